@@ -1,0 +1,116 @@
+cmake_minimum_required(VERSION 3.16)
+project(cutflow VERSION 0.1.0 LANGUAGES CXX)
+
+# Defaults ON only when cutflow is the top-level project (libigl's approach).
+set(CUTFLOW_TOPLEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(CUTFLOW_TOPLEVEL ON)
+endif()
+option(CUTFLOW_BUILD_TESTS "Build the doctest suite" ${CUTFLOW_TOPLEVEL})
+option(CUTFLOW_BUILD_CLI "Build the cutflow command-line tool" ${CUTFLOW_TOPLEVEL})
+option(CUTFLOW_BUILD_BENCHMARKS "Build the benchmarks" ${CUTFLOW_TOPLEVEL})
+option(CUTFLOW_WITH_CHOLMOD "Use CHOLMOD (SuiteSparse) when found" ON)
+option(CUTFLOW_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+
+find_package(CGAL REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost REQUIRED COMPONENTS iostreams)
+find_package(ZLIB REQUIRED)
+if(CUTFLOW_WITH_CHOLMOD)
+  find_package(CHOLMOD)
+  if(NOT CHOLMOD_FOUND)
+    message(STATUS "cutflow: CHOLMOD not found, using Eigen's SimplicialLDLT")
+  endif()
+endif()
+
+add_library(cutflow
+  src/core/errors.cpp
+  src/mesh/load_mesh.cpp
+  src/mesh/read_polygon_soup.cpp
+  src/mesh/repair_soup.cpp
+  src/mesh/mesh_report.cpp
+  src/geometry/triangle_mesh.cpp
+  src/mesh/mesh_conversion.cpp
+  src/geometry/operators.cpp
+  src/geometry/curvature.cpp
+  src/solve/linear_solver.cpp
+  src/cut/extract_cut_mesh.cpp
+  src/solve/yamabe.cpp
+  src/redistance/redistance.cpp
+  src/flow/initialize.cpp
+  src/flow/cut_flow.cpp
+  src/flow/write_outputs.cpp
+)
+add_library(cutflow::cutflow ALIAS cutflow)
+target_compile_features(cutflow PUBLIC cxx_std_17)
+target_include_directories(cutflow PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(cutflow PUBLIC CGAL::CGAL Eigen3::Eigen PRIVATE Boost::iostreams ZLIB::ZLIB)
+if(CHOLMOD_FOUND)
+  target_link_libraries(cutflow PRIVATE CHOLMOD::CHOLMOD)
+  target_compile_definitions(cutflow PRIVATE CUTFLOW_HAS_CHOLMOD)
+endif()
+
+set(CUTFLOW_WARNING_FLAGS -Wall -Wextra -Wpedantic)
+if(CUTFLOW_WARNINGS_AS_ERRORS)
+  list(APPEND CUTFLOW_WARNING_FLAGS -Werror)
+endif()
+target_compile_options(cutflow PRIVATE ${CUTFLOW_WARNING_FLAGS})
+
+if(CUTFLOW_BUILD_CLI)
+  add_executable(cutflow_cli src/cli/main.cpp src/cli/info_command.cpp src/cli/flow_command.cpp
+                             src/cli/cli_args.cpp)
+  set_target_properties(cutflow_cli PROPERTIES OUTPUT_NAME cutflow)
+  target_link_libraries(cutflow_cli PRIVATE cutflow)
+  target_compile_options(cutflow_cli PRIVATE ${CUTFLOW_WARNING_FLAGS})
+endif()
+
+if(CUTFLOW_BUILD_TESTS)
+  enable_testing()
+  find_package(doctest REQUIRED)
+  add_executable(cutflow_tests
+    test/main.cpp
+    test/support/mesh_generators.cpp
+    test/mesh/test_load_mesh.cpp
+    test/geometry/test_operators.cpp
+    test/solve/test_linear_solver.cpp
+    test/cut/test_extract_cut_mesh.cpp
+    test/solve/test_yamabe.cpp
+    test/redistance/test_redistance.cpp
+    test/flow/test_cut_flow.cpp
+    test/cli/test_cli.cpp
+  )
+  target_include_directories(cutflow_tests PRIVATE test)
+  target_link_libraries(cutflow_tests PRIVATE cutflow doctest::doctest)
+  target_compile_definitions(cutflow_tests PRIVATE
+    CUTFLOW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    CUTFLOW_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data"
+    CUTFLOW_CLI_PATH="$<TARGET_FILE:cutflow_cli>")
+  add_dependencies(cutflow_tests cutflow_cli)
+  add_test(NAME cutflow_tests COMMAND cutflow_tests)
+  set_tests_properties(cutflow_tests PROPERTIES TIMEOUT 1500)
+endif()
+
+if(CUTFLOW_BUILD_BENCHMARKS)
+  add_executable(bench_foundation benchmarks/bench_foundation.cpp)
+  target_link_libraries(bench_foundation PRIVATE cutflow)
+  add_executable(bench_flow benchmarks/bench_flow.cpp)
+  target_link_libraries(bench_flow PRIVATE cutflow)
+endif()
+
+include(GNUInstallDirs)
+install(TARGETS cutflow EXPORT cutflowTargets)
+install(DIRECTORY include/cutflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(CUTFLOW_BUILD_CLI)
+  install(TARGETS cutflow_cli)
+endif()
+install(EXPORT cutflowTargets NAMESPACE cutflow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cutflow)

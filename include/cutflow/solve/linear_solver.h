@@ -1,0 +1,55 @@
+#pragma once
+/// \file linear_solver.h
+/// \brief A sparse symmetric positive-definite solver: CHOLMOD supernodal Cholesky when available,
+/// Eigen's SimplicialLDLT otherwise. The symbolic analysis is kept and reused by every numeric
+/// factorization of a matrix with the same sparsity pattern.
+
+#include "cutflow/core/eigen_types.h"
+
+#include <vector>
+
+#include <memory>
+#include <string>
+
+namespace cutflow {
+
+enum class SolverBackend { Auto, Cholmod, EigenLDLT };
+
+class PositiveDefiniteSolver {
+ public:
+  /// \param backend Auto picks CHOLMOD when cutflow was built with it.
+  /// \throws SolverError if Cholmod is requested but not built in.
+  explicit PositiveDefiniteSolver(SolverBackend backend = SolverBackend::Auto);
+  ~PositiveDefiniteSolver();
+  PositiveDefiniteSolver(PositiveDefiniteSolver&&) noexcept;
+  PositiveDefiniteSolver& operator=(PositiveDefiniteSolver&&) noexcept;
+
+  /// \brief Symbolic analysis (ordering, elimination tree) of the pattern of `A` (lower triangle read).
+  void analyze(const SparseMatrix& A);
+  /// \brief Numeric factorization; reuses the last analysis (analyzes first if there is none).
+  /// \pre `A` has the pattern given to analyze().
+  /// \throws SolverError if `A` is not positive definite or has non-finite entries.
+  void factorize(const SparseMatrix& A);
+  /// \brief analyze() then factorize().
+  void compute(const SparseMatrix& A);
+  /// \brief Solves A x = b for every column of b.
+  /// \throws SolverError if nothing is factored, b is non-finite, or x is non-finite.
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
+
+  SolverBackend backend() const;  ///< the backend actually in use (never Auto)
+  int rows() const;               ///< size of the factored matrix, 0 if none
+  /// \brief Whether cutflow was built with CHOLMOD.
+  static bool has_cholmod();
+  /// \brief Set a context string ("yamabe", "length step", …) used in error messages.
+  void set_context(std::string context);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// \brief Principal submatrix A(idx, idx) for the index list `idx` (sorted or not).
+SparseMatrix principal_submatrix(const SparseMatrix& A, const std::vector<int>& idx);
+
+}  // namespace cutflow

@@ -1,0 +1,35 @@
+#pragma once
+// Minimal, strict command-line parsing shared by the subcommands: unknown options and missing
+// values are ArgumentErrors (exit code 2), never silently ignored.
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace cutflow::cli {
+
+struct CliOption {
+  std::string name;      // "--iters"
+  std::string value;     // placeholder for the value ("N"); empty for a flag
+  std::string help;      // one line
+};
+
+struct CliArgs {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> values;  // option → value ("" for flags)
+
+  bool has(const std::string& name) const { return values.count(name) > 0; }
+  std::string get(const std::string& name, const std::string& fallback) const;
+  double get_double(const std::string& name, double fallback) const;
+  int get_int(const std::string& name, int fallback) const;
+};
+
+// Accepts "--name value" and "--name=value". Throws ArgumentError.
+CliArgs parse_cli_args(const std::vector<std::string>& args, const std::vector<CliOption>& spec);
+std::string format_help(const std::string& usage, const std::string& description,
+                        const std::vector<CliOption>& spec);
+
+int run_info(const std::vector<std::string>& args);  // cutflow info
+int run_flow(const std::vector<std::string>& args);  // cutflow flow
+
+}  // namespace cutflow::cli

@@ -1,0 +1,1 @@
+// placeholder: owned by a work-in-progress stage
