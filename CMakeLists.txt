@@ -34,6 +34,7 @@ endif()
 
 add_library(cutflow
   src/core/errors.cpp
+  src/core/json_writer.cpp
   src/mesh/load_mesh.cpp
   src/mesh/read_polygon_soup.cpp
   src/mesh/repair_soup.cpp
@@ -44,9 +45,13 @@ add_library(cutflow
   src/geometry/curvature.cpp
   src/solve/linear_solver.cpp
   src/cut/extract_cut_mesh.cpp
+  src/cut/cut_surface_mesh.cpp
+  src/solve/dirichlet_solver.cpp
   src/solve/yamabe.cpp
   src/redistance/redistance.cpp
   src/flow/initialize.cpp
+  src/flow/shape_gradient.cpp
+  src/flow/length_smoothing.cpp
   src/flow/cut_flow.cpp
   src/flow/write_outputs.cpp
 )

@@ -1,1 +1,211 @@
-// placeholder: owned by a work-in-progress stage
+#include "cutflow/flow/cut_flow.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/flow/shape_gradient.h"
+#include "cutflow/geometry/curvature.h"
+#include "cutflow/geometry/operators.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace cutflow {
+
+// Sign of the velocity. Side 0 is Ω₀ = {φ < 0}; its outward normal along the cut is n = ∇φ/|∇φ|.
+// Moving the cut with normal speed w along n grows Ω₀ and shrinks Ω₁, and by the shape
+// derivative of the Dirichlet energy (Eq. 13; each side with its own outward normal)
+//   dE_D/dt = ∫_γ w [ (∂u₀/∂n₀)² − (∂u₁/∂n₁)² ] ds.
+// Gradient descent takes w = −[(∂u₀/∂n₀)² − (∂u₁/∂n₁)²], and the level set moves by
+// φ_t = −w |∇φ| = (∂u₀/∂n₀)² − (∂u₁/∂n₁)² for a distance function: the side that is harder to
+// flatten gives up area. The length term αℓ has gradient ακ with κ = ∇·n = −Δφ, so
+// φ_t = −αΔφ, integrated implicitly. test/flow/test_cut_flow.cpp checks both signs numerically.
+
+std::string to_string(StopReason r) {
+  switch (r) {
+    case StopReason::MaxIterations: return "max_iterations";
+    case StopReason::Converged: return "converged";
+    case StopReason::CutVanished: return "cut_vanished";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFlowOptions& options)
+    : options_(options), tm_(tm) {
+  CUTFLOW_CHECK(phi.size() == tm.num_vertices(), "cut flow: level set has " +
+                std::to_string(phi.size()) + " values for " + std::to_string(tm.num_vertices()) +
+                " vertices");
+  CUTFLOW_CHECK(phi.allFinite(), "cut flow: level set has non-finite values");
+  CUTFLOW_CHECK(options.time_step > 0 && std::isfinite(options.time_step),
+                "cut flow: time step must be positive");
+  CUTFLOW_CHECK(options.length_weight >= 0 && std::isfinite(options.length_weight),
+                "cut flow: length weight must be non-negative");
+  const double area = face_areas(tm).sum();
+  CUTFLOW_CHECK(area > 0 && std::isfinite(area), "cut flow: mesh has zero area");
+  scale_ = std::sqrt(area);
+  tm_.V /= scale_;
+  phi_ = phi / scale_;
+  mean_edge_ = mean_edge_length(tm_);
+
+  // Pointwise face curvature K_f = Θ_f / 𝒜_f (Eq. 24), split later by sub-face area.
+  const Eigen::VectorXd theta = face_gaussian_curvature(tm_);
+  const Eigen::VectorXd areas = face_areas(tm_);
+  face_curvature_ = Eigen::VectorXd::Zero(tm_.num_faces());
+  for (int f = 0; f < tm_.num_faces(); ++f)
+    if (areas[f] > 0) face_curvature_[f] = theta[f] / areas[f];
+
+  // The length step's matrix depends only on (τ, α_L): factor it once for the whole run.
+  // Start from a distance function with the same zero set.
+  if (options_.redistance) phi_ = redistance(tm_, phi_);
+}
+
+CutFlow::~CutFlow() = default;
+
+Eigen::VectorXd CutFlow::phi() const { return phi_ * scale_; }
+
+TriangleMesh CutFlow::cut_mesh_input_units() const {
+  TriangleMesh out = cut_.tm;
+  out.V *= scale_;
+  return out;
+}
+
+Eigen::VectorXd CutFlow::parent_u() const {
+  return yamabe_.u.head(cut_.num_parent_vertices);
+}
+
+const IterationRecord& CutFlow::evaluate() {
+  IterationRecord rec;
+  rec.iter = static_cast<int>(history_.size());
+  rec.stages = pending_stages_;
+  rec.tau = last_tau_;
+  auto t0 = Clock::now();
+  cut_ = extract_cut_mesh(tm_, phi_, options_.cut);  // reads φ; writes the split mesh
+  rec.stages["extract"] = seconds_since(t0);
+
+  t0 = Clock::now();
+  yamabe_ = solve_yamabe(cut_, face_curvature_, dirichlet_);  // reads cut, K; writes u, v
+  rec.stages["yamabe"] = seconds_since(t0);
+
+  rec.E_dirichlet = yamabe_.total_dirichlet_energy();
+  rec.E_hencky = yamabe_.hencky_energy[0] + yamabe_.hencky_energy[1];  // area is 1
+  rec.cut_length_normalized = cut_length(cut_);
+  rec.cut_length = rec.cut_length_normalized * scale_;
+  rec.E_total = rec.E_dirichlet + options_.length_weight * rec.cut_length_normalized;
+  bool side_used[2] = {false, false};
+  for (int s : cut_.face_side) side_used[s] = true;
+  rec.regions = side_used[0] + side_used[1];
+  rec.crossings = cut_.num_crossings();
+  for (const auto& line : cut_polylines(cut_)) {
+    if (line.size() > 1 && line.front() == line.back()) ++rec.cut_loops;
+    else ++rec.cut_open_chains;
+  }
+  double eval = 0;
+  for (const auto& [name, sec] : rec.stages) eval += sec;
+  rec.seconds = eval;
+  pending_stages_.clear();
+  history_.push_back(rec);
+  return history_.back();
+}
+
+double CutFlow::step_size(const Eigen::VectorXd& sigma) const {
+  double tau = options_.time_step;
+  if (sigma.size() == 0) return tau;
+  std::vector<double> mag(sigma.size());
+  for (int k = 0; k < sigma.size(); ++k) mag[k] = std::abs(sigma[k]);
+  const size_t q = static_cast<size_t>(0.95 * static_cast<double>(mag.size() - 1));
+  std::nth_element(mag.begin(), mag.begin() + q, mag.end());
+  const double speed = mag[q];
+  for (int k = 0; k < kMaxStepHalvings && tau * speed > options_.max_move * mean_edge_; ++k)
+    tau *= 0.5;
+  return tau;
+}
+
+const LengthSmoother& CutFlow::length_smoother(double tau) {
+  auto it = length_smoothers_.find(tau);
+  if (it == length_smoothers_.end())
+    it = length_smoothers_
+             .emplace(tau, std::make_unique<LengthSmoother>(tm_, tau * options_.length_weight))
+             .first;
+  return *it->second;
+}
+
+void CutFlow::step() {
+  if (history_.empty()) throw Error("cut flow: step() before evaluate()");
+  const int n0 = cut_.num_parent_vertices;
+  const int n = cut_.tm.num_vertices();
+
+  auto t0 = Clock::now();
+  // reads v on both sides; writes σ on the cut
+  sigma_ = smooth_sliver_values(cut_, dirichlet_shape_gradient(cut_, yamabe_), options_.sliver_aspect);
+  // Adaptive step: τ is halved until the cut moves at most max_move mean edge lengths at the
+  // 95th percentile of |σ| (outliers beyond are clipped, which keeps a descent direction). The
+  // step is quantized to τ·2^−k so the length step's factorizations are few and cached.
+  const double tau = step_size(sigma_);
+  const double limit = options_.max_move * mean_edge_ / tau;
+  const Eigen::VectorXd sigma_step = sigma_.cwiseMax(-limit).cwiseMin(limit);
+  pending_stages_["gradient"] = seconds_since(t0);
+
+  // Harmonic extension of σ to every vertex (Sec. 5.3.1): Dirichlet data on the cut; the mesh
+  // boundary is free (natural condition). Reuses the Yamabe factorization when the Dirichlet
+  // sets agree (closed meshes).
+  t0 = Clock::now();
+  std::vector<char> fixed(n, 0);
+  for (int i = n0; i < n; ++i) fixed[i] = 1;
+  int num_components = 0;
+  const std::vector<int> comp = vertex_components(cut_.tm, &num_components);
+  std::vector<char> comp_cut(num_components, 0);
+  for (int i = n0; i < n; ++i) comp_cut[comp[i]] = 1;
+  for (int i = 0; i < n0; ++i)
+    if (!comp_cut[comp[i]]) fixed[i] = 1;  // no cut in this component: velocity 0
+  const DirichletSolver* ext = &dirichlet_;
+  if (fixed != dirichlet_.fixed()) {
+    extension_.factor(cotan_laplacian(cut_.tm), fixed, "velocity extension");
+    ext = &extension_;
+  }
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  g.tail(n - n0) = sigma_step;
+  const Eigen::VectorXd velocity = ext->solve(Eigen::VectorXd::Zero(n), g).col(0).head(n0);
+  pending_stages_["extend"] = seconds_since(t0);
+
+  // Explicit distortion step, then the implicit length step (W_V + τα L)φ = W_V φ̃.
+  t0 = Clock::now();
+  Eigen::VectorXd phi_tilde = phi_ + tau * velocity;
+  phi_ = options_.length_weight > 0 ? length_smoother(tau).apply(phi_tilde) : phi_tilde;
+  pending_stages_["advect"] = seconds_since(t0);
+  last_tau_ = tau;
+
+  t0 = Clock::now();
+  if (options_.redistance) phi_ = redistance(tm_, phi_);
+  pending_stages_["redistance"] = seconds_since(t0);
+  if (!phi_.allFinite()) throw SolverError("cut flow: level set became non-finite");
+}
+
+StopReason CutFlow::run(const std::function<void(const IterationRecord&)>& on_iteration) {
+  auto report = [&](const IterationRecord& r) {
+    if (on_iteration) on_iteration(r);
+  };
+  if (history_.empty()) report(evaluate());
+  for (int it = 0; it < options_.max_iterations; ++it) {
+    if (history_.back().crossings == 0) return StopReason::CutVanished;
+    step();
+    report(evaluate());
+    const int w = options_.stop_window;
+    const int k = static_cast<int>(history_.size()) - 1;
+    if (w > 0 && k >= w) {
+      const double now = history_[k].E_total, before = history_[k - w].E_total;
+      if (std::abs(before - now) <= options_.stop_tolerance * w * std::abs(now))
+        return StopReason::Converged;
+    }
+  }
+  return history_.back().crossings == 0 ? StopReason::CutVanished : StopReason::MaxIterations;
+}
+
+}  // namespace cutflow

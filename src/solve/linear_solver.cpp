@@ -1,1 +1,196 @@
-// placeholder: owned by a work-in-progress stage
+#include "cutflow/solve/linear_solver.h"
+
+#include "cutflow/core/errors.h"
+
+#include <Eigen/SparseCholesky>
+
+#ifdef CUTFLOW_HAS_CHOLMOD
+#include <Eigen/CholmodSupport>
+#endif
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace cutflow {
+
+// === implementation ===========================================================================
+
+struct PositiveDefiniteSolver::Impl {
+  SolverBackend backend = SolverBackend::EigenLDLT;
+  std::string context;
+  int n = -1;  // size of the analyzed matrix, −1 before analyze()
+  bool is_factored = false;
+  // Pattern of the analyzed matrix, kept to detect a factorize() call with another pattern.
+  std::vector<SparseMatrix::StorageIndex> outer, inner;
+
+#ifdef CUTFLOW_HAS_CHOLMOD
+  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> cholmod;
+#endif
+  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> ldlt;
+
+  std::string where() const {
+    const std::string b = backend == SolverBackend::Cholmod ? "CHOLMOD" : "Eigen LDLT";
+    return "linear solver (" + b + (context.empty() ? "" : ", " + context) + ")";
+  }
+  std::string size_text(const SparseMatrix& A) const {
+    return " [matrix " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()) +
+           ", nnz " + std::to_string(A.nonZeros()) + "]";
+  }
+
+  bool same_pattern(const SparseMatrix& A) const {
+    if (A.rows() != n || A.nonZeros() != static_cast<Eigen::Index>(inner.size())) return false;
+    return std::equal(outer.begin(), outer.end(), A.outerIndexPtr()) &&
+           std::equal(inner.begin(), inner.end(), A.innerIndexPtr());
+  }
+
+  void analyze(const SparseMatrix& A_in) {
+    CUTFLOW_CHECK(A_in.rows() == A_in.cols(), where() + ": matrix is not square" + size_text(A_in));
+    SparseMatrix A = A_in;
+    A.makeCompressed();
+    n = static_cast<int>(A.rows());
+    outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
+    inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+    is_factored = false;
+    if (n == 0) return;
+#ifdef CUTFLOW_HAS_CHOLMOD
+    if (backend == SolverBackend::Cholmod) {
+      cholmod.cholmod().print = 0;  // we report failures ourselves, with context
+      cholmod.analyzePattern(A);
+      if (cholmod.info() != Eigen::Success)
+        throw SolverError(where() + ": symbolic analysis failed" + size_text(A));
+      return;
+    }
+#endif
+    ldlt.analyzePattern(A);
+    if (ldlt.info() != Eigen::Success)
+      throw SolverError(where() + ": symbolic analysis failed" + size_text(A));
+  }
+
+  void factorize(const SparseMatrix& A_in) {
+    SparseMatrix A = A_in;
+    A.makeCompressed();
+    // A different pattern would silently use a wrong elimination tree: analyze again instead.
+    if (n < 0 || !same_pattern(A)) analyze(A);
+    is_factored = false;
+    // CHOLMOD does not reliably flag NaN entries, so check them before factoring.
+    for (Eigen::Index k = 0; k < A.nonZeros(); ++k)
+      if (!std::isfinite(A.valuePtr()[k]))
+        throw SolverError(where() + ": matrix has a non-finite entry" + size_text(A));
+    if (n == 0) {
+      is_factored = true;
+      return;
+    }
+#ifdef CUTFLOW_HAS_CHOLMOD
+    if (backend == SolverBackend::Cholmod) {
+      cholmod.factorize(A);
+      if (cholmod.info() != Eigen::Success)
+        throw SolverError(where() + ": factorization failed, matrix is not positive definite" +
+                          size_text(A));
+      is_factored = true;
+      return;
+    }
+#endif
+    ldlt.factorize(A);
+    // LDLᵀ succeeds on indefinite matrices; positive definiteness is D > 0.
+    if (ldlt.info() != Eigen::Success || !ldlt.vectorD().allFinite() ||
+        ldlt.vectorD().minCoeff() <= 0)
+      throw SolverError(where() + ": factorization failed, matrix is not positive definite" +
+                        size_text(A));
+    is_factored = true;
+  }
+
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const {
+    if (!is_factored) throw SolverError(where() + ": solve() called before factorize()");
+    if (b.rows() != n)
+      throw SolverError(where() + ": right-hand side has " + std::to_string(b.rows()) +
+                        " rows, matrix has " + std::to_string(n));
+    if (!b.allFinite())
+      throw SolverError(where() + ": right-hand side has a non-finite entry (n=" +
+                        std::to_string(n) + ")");
+    if (n == 0) return b;
+    Eigen::MatrixXd x;
+#ifdef CUTFLOW_HAS_CHOLMOD
+    if (backend == SolverBackend::Cholmod)
+      x = cholmod.solve(b);
+    else
+#endif
+      x = ldlt.solve(b);
+    if (!x.allFinite())
+      throw SolverError(where() + ": solution has a non-finite entry (n=" + std::to_string(n) +
+                        ")");
+    return x;
+  }
+};
+
+// === public class =============================================================================
+
+PositiveDefiniteSolver::PositiveDefiniteSolver(SolverBackend backend)
+    : impl_(std::make_unique<Impl>()) {
+  if (backend == SolverBackend::Cholmod && !has_cholmod())
+    throw SolverError("linear solver: CHOLMOD requested but cutflow was built without it");
+  if (backend == SolverBackend::Auto)
+    backend = has_cholmod() ? SolverBackend::Cholmod : SolverBackend::EigenLDLT;
+  impl_->backend = backend;
+}
+
+PositiveDefiniteSolver::~PositiveDefiniteSolver() = default;
+PositiveDefiniteSolver::PositiveDefiniteSolver(PositiveDefiniteSolver&&) noexcept = default;
+PositiveDefiniteSolver& PositiveDefiniteSolver::operator=(PositiveDefiniteSolver&&) noexcept =
+    default;
+
+void PositiveDefiniteSolver::analyze(const SparseMatrix& A) { impl_->analyze(A); }
+void PositiveDefiniteSolver::factorize(const SparseMatrix& A) { impl_->factorize(A); }
+void PositiveDefiniteSolver::compute(const SparseMatrix& A) {
+  impl_->analyze(A);
+  impl_->factorize(A);
+}
+
+Eigen::MatrixXd PositiveDefiniteSolver::solve(const Eigen::MatrixXd& b) const {
+  return impl_->solve(b);
+}
+Eigen::VectorXd PositiveDefiniteSolver::solve(const Eigen::VectorXd& b) const {
+  return impl_->solve(Eigen::MatrixXd(b)).col(0);
+}
+
+SolverBackend PositiveDefiniteSolver::backend() const { return impl_->backend; }
+int PositiveDefiniteSolver::rows() const { return impl_->is_factored ? impl_->n : 0; }
+
+bool PositiveDefiniteSolver::has_cholmod() {
+#ifdef CUTFLOW_HAS_CHOLMOD
+  return true;
+#else
+  return false;
+#endif
+}
+
+void PositiveDefiniteSolver::set_context(std::string context) { impl_->context = std::move(context); }
+
+// === principal_submatrix ======================================================================
+
+SparseMatrix principal_submatrix(const SparseMatrix& A, const std::vector<int>& idx) {
+  CUTFLOW_CHECK(A.rows() == A.cols(), "principal_submatrix: matrix is not square");
+  // new_index[old] = position in idx, or −1 when the row/column is dropped.
+  std::vector<int> new_index(static_cast<size_t>(A.rows()), -1);
+  for (size_t k = 0; k < idx.size(); ++k) {
+    const int i = idx[k];
+    CUTFLOW_CHECK(i >= 0 && i < A.rows(), "principal_submatrix: index " + std::to_string(i) +
+                                              " out of range [0, " + std::to_string(A.rows()) +
+                                              ")");
+    CUTFLOW_CHECK(new_index[i] < 0, "principal_submatrix: index " + std::to_string(i) +
+                                        " appears twice");
+    new_index[i] = static_cast<int>(k);
+  }
+  std::vector<Triplet> triplets;
+  for (size_t k = 0; k < idx.size(); ++k)
+    for (SparseMatrix::InnerIterator it(A, idx[k]); it; ++it) {
+      const int r = new_index[it.row()];
+      if (r >= 0) triplets.emplace_back(r, static_cast<int>(k), it.value());
+    }
+  const auto m = static_cast<Eigen::Index>(idx.size());
+  SparseMatrix S(m, m);
+  S.setFromTriplets(triplets.begin(), triplets.end());
+  return S;
+}
+
+}  // namespace cutflow

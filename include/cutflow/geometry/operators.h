@@ -28,6 +28,8 @@ Eigen::VectorXd face_areas(const TriangleMesh& tm);
 Eigen::VectorXd vertex_dual_areas(const TriangleMesh& tm);
 
 /// \brief #F×3 cotangents; entry (f, k) is cot of the angle at corner k, clamped to ±kMaxCotan.
+/// \note Clamping scales the three cotangents of a face by one common factor (so the face's
+///       stiffness stays PSD); degenerate faces get three zeros.
 Eigen::MatrixX3d corner_cotans(const TriangleMesh& tm);
 
 /// \brief The cotan Laplacian L, #V×#V (Eq. 25).

@@ -30,6 +30,7 @@ struct MeshReport {
   std::string format;          ///< "obj", "off", "ply", "stl" (+ ".gz" when compressed)
   long input_vertices = 0;     ///< as stored in the file
   long input_faces = 0;        ///< polygons as stored in the file
+  long triangulated_polygons = 0;  ///< input polygons with more than 3 corners (not a repair)
   long vertices = 0;           ///< of the final mesh
   long faces = 0;
   long edges = 0;

@@ -5,6 +5,7 @@
 
 #include "cutflow/geometry/triangle_mesh.h"
 
+#include <limits>
 #include <vector>
 
 namespace cutflow {
@@ -16,12 +17,20 @@ struct FastMarchingOptions {
 };
 
 /// \brief Unsigned geodesic distance from seed vertices with given initial distances.
-/// \param seeds vertex indices whose distance is fixed
+/// \param seeds vertex indices whose distance is fixed (a vertex listed twice takes the smaller
+///        value)
 /// \param seed_values their distances (≥ 0)
 /// \returns #V distances; +inf at vertices not reached (other components, beyond max_distance).
+/// \pre every face index is in [0, #V); seeds.size() == seed_values.size(); each seed index is
+///      in [0, #V) and each seed value is finite and ≥ 0.
+/// \throws InvalidInputError if a precondition fails.
 /// \note Triangle updates use the planar wavefront through two known corners when the update
 ///       direction lies inside the triangle, and edge (Dijkstra) updates otherwise, so obtuse
-///       triangles never produce a value below the true distance along the mesh.
+///       triangles never produce a value below the true distance along the mesh. On a flat mesh
+///       whose triangles are acute, the distance from a straight line (seeded exactly) is
+///       reproduced to round-off; on curved meshes the error is first order in edge length.
+///       Degenerate faces (zero area, zero-length edges) only contribute edge updates.
+///       Cost O(n log n): binary heap with lazy deletion, vertex→face adjacency built once.
 Eigen::VectorXd fast_marching_distance(const TriangleMesh& tm, const std::vector<int>& seeds,
                                        const std::vector<double>& seed_values,
                                        const FastMarchingOptions& options = {});
@@ -31,6 +40,14 @@ Eigen::VectorXd fast_marching_distance(const TriangleMesh& tm, const std::vector
 /// their value; every other vertex gets ±(geodesic distance), with its own sign kept.
 /// Vertices in components without any crossing keep their value.
 /// \param phi #V level-set values
+/// \returns #V values: φ at cut-adjacent vertices and in uncut components; elsewhere
+///          sign(φ)·d, with d the fast-marching distance seeded with |φ| at the cut-adjacent
+///          vertices (paper Sec. 6.4). Vertices of a cut component beyond
+///          options.max_distance get sign(φ)·max_distance (a narrow band).
+/// \pre phi.size() == #V, phi finite; face indices in [0, #V).
+/// \throws InvalidInputError if a precondition fails.
+/// \note Sign convention: side 0 is φ < 0, side 1 is φ ≥ 0 (so φ = 0 counts as positive).
+///       The output is deterministic (heap ties are broken by vertex index).
 Eigen::VectorXd redistance(const TriangleMesh& tm, const Eigen::VectorXd& phi,
                            const FastMarchingOptions& options = {});
 

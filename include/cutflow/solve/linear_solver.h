@@ -27,7 +27,8 @@ class PositiveDefiniteSolver {
   /// \brief Symbolic analysis (ordering, elimination tree) of the pattern of `A` (lower triangle read).
   void analyze(const SparseMatrix& A);
   /// \brief Numeric factorization; reuses the last analysis (analyzes first if there is none).
-  /// \pre `A` has the pattern given to analyze().
+  /// \note Reuse needs `A` to have the pattern given to analyze(); a matrix with another pattern
+  ///       is analyzed again (correct, but it costs the symbolic analysis).
   /// \throws SolverError if `A` is not positive definite or has non-finite entries.
   void factorize(const SparseMatrix& A);
   /// \brief analyze() then factorize().

@@ -1,0 +1,115 @@
+#pragma once
+/// \file cut_flow.h
+/// \brief The conformal cut flow for two regions with the Dirichlet energy (paper Fig. 9).
+///
+/// Normalization: the flow runs on a copy of the mesh scaled to unit total area, so every weight
+/// is dimensionless: E_total = E_D + α_L · ℓ/√A, with E_D = ∫|∇u|² (scale invariant) and ℓ/√A the
+/// cut length measured against the square root of the surface area A. The time step τ is in
+/// these units too (it has dimension length³ in general). Lengths in reports are converted
+/// back to input units.
+///
+/// Each step: (1) extract the cut mesh from φ; (2) Yamabe solve on both sides; (3) velocity
+/// σ = (v⁰/ℓ)² − (v¹/ℓ)² on the cut, where side 0 is φ < 0 (derived in cut_flow.cpp), sliver
+/// smoothing; (4) harmonic extension; (5) explicit step φ̃ = φ + τσ; (6) implicit length step
+/// (W_V + τα_L L)φ = W_V φ̃ (Eq. 29); (7) redistancing.
+
+#include "cutflow/cut/extract_cut_mesh.h"
+#include "cutflow/flow/length_smoothing.h"
+#include "cutflow/redistance/redistance.h"
+#include "cutflow/solve/yamabe.h"
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cutflow {
+
+struct CutFlowOptions {
+  double length_weight = 1.0;   ///< α_L, weight of ℓ/√A against E_D (dimensionless)
+  double time_step = 1e-3;      ///< largest τ, in unit-area units
+  int max_iterations = 100;     ///< iterations (steps) at most
+  /// Adaptive step: τ is halved (τ·2^−k) until the explicit step moves the cut at most this
+  /// many mean edge lengths (95th percentile of |σ|; faster outliers are clipped).
+  double max_move = 0.5;
+  int stop_window = 10;           ///< converged when E changed by less than
+  double stop_tolerance = 1e-4;   ///< stop_tolerance·stop_window relative over stop_window steps
+  double sliver_aspect = 5.0;     ///< ρ₀ of Sec. 6.2: smooth σ at vertices of such sub-triangles
+  bool redistance = true;         ///< redistance after each step (Sec. 6.4)
+  CutMeshOptions cut;             ///< cut extraction
+};
+
+/// \brief What one evaluation of the current cut gives (an entry of report.json "iterations").
+struct IterationRecord {
+  int iter = 0;
+  double E_dirichlet = 0;       ///< ∫|∇u|² over both sides
+  double E_hencky = 0;          ///< ∫u² over both sides, divided by the area (dimensionless)
+  double cut_length = 0;        ///< in input units
+  double cut_length_normalized = 0;  ///< ℓ/√A
+  double E_total = 0;           ///< E_dirichlet + α_L ℓ/√A
+  int regions = 0;              ///< non-empty sides
+  int crossings = 0;            ///< cut vertices
+  int cut_loops = 0;            ///< closed cut polylines
+  int cut_open_chains = 0;      ///< open cut polylines (ending on the mesh boundary)
+  double tau = 0;               ///< step size of the step that led here (0 for the initial cut)
+  double seconds = 0;           ///< wall time of this iteration (evaluation + the step before it)
+  std::map<std::string, double> stages;  ///< seconds per stage
+};
+
+enum class StopReason { MaxIterations, Converged, CutVanished };
+std::string to_string(StopReason r);
+
+/// \brief A flow in progress: owns the normalized mesh, the level set and the factorizations
+/// that persist across iterations (the length step's, once per (τ, α_L)).
+class CutFlow {
+ public:
+  /// \param tm the input mesh (input units)
+  /// \param phi #V initial level set in input units (negative on side 0)
+  /// \throws InvalidInputError if phi has the wrong size or is not finite.
+  CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFlowOptions& options = {});
+  ~CutFlow();
+
+  /// \brief Extracts the cut of the current φ and solves Yamabe; returns the record.
+  const IterationRecord& evaluate();
+  /// \brief One flow step from the last evaluation (evaluate() must have been called).
+  void step();
+  /// \brief evaluate(); then up to max_iterations × (step(); evaluate()) with the stopping test.
+  /// \param on_iteration called after every evaluation (progress reporting)
+  StopReason run(const std::function<void(const IterationRecord&)>& on_iteration = {});
+
+  const std::vector<IterationRecord>& history() const { return history_; }
+  Eigen::VectorXd phi() const;                  ///< #V level set, input units
+  const CutMesh& cut() const { return cut_; }   ///< normalized coordinates
+  const YamabeResult& yamabe() const { return yamabe_; }
+  double scale() const { return scale_; }       ///< √A: input units per normalized unit
+  const CutFlowOptions& options() const { return options_; }
+  /// \brief The cut mesh in input units.
+  TriangleMesh cut_mesh_input_units() const;
+  /// \brief u at the parent's vertices.
+  Eigen::VectorXd parent_u() const;
+  /// \brief Velocity σ on the cut vertices of the last step (for tests).
+  const Eigen::VectorXd& last_cut_velocity() const { return sigma_; }
+
+ private:
+  static constexpr int kMaxStepHalvings = 30;
+  double step_size(const Eigen::VectorXd& sigma) const;
+  const LengthSmoother& length_smoother(double tau);  // W_V + τα_L L, factored once per τ
+  CutFlowOptions options_;
+  TriangleMesh tm_;                 // scaled to unit area
+  double scale_ = 1;                // √A of the input
+  double mean_edge_ = 0;            // normalized units
+  Eigen::VectorXd phi_;             // normalized units
+  Eigen::VectorXd face_curvature_;  // pointwise K_f per parent face
+  std::map<double, std::unique_ptr<LengthSmoother>> length_smoothers_;  // per step size used
+  double last_tau_ = 0;
+  CutMesh cut_;
+  YamabeResult yamabe_;
+  DirichletSolver dirichlet_;       // L_II of the current cut mesh (Yamabe)
+  DirichletSolver extension_;       // harmonic extension when its Dirichlet set differs
+  Eigen::VectorXd sigma_;
+  std::vector<IterationRecord> history_;
+  std::map<std::string, double> pending_stages_;  // step stages, reported with the next record
+};
+
+}  // namespace cutflow

@@ -1,0 +1,29 @@
+#pragma once
+/// \file write_outputs.h
+/// \brief Files written by `cutflow flow`: the cut as polylines, the split mesh grouped by
+/// region, per-vertex fields. Every file is written to a temporary name and renamed when
+/// complete, so a crash never leaves a half-written output.
+
+#include "cutflow/cut/extract_cut_mesh.h"
+
+#include <string>
+
+namespace cutflow {
+
+/// \brief Writes `text` to `path` atomically (temporary file, then rename).
+/// \throws IoError if the file cannot be written.
+void write_file_atomically(const std::string& path, const std::string& text);
+
+/// \brief OBJ with `v` lines for the cut vertices and one `l` line per polyline.
+/// \param positions the cut mesh in output units (usually CutFlow::cut_mesh_input_units()).
+void write_cut_polylines_obj(const std::string& path, const CutMesh& cut,
+                             const TriangleMesh& positions);
+
+/// \brief OBJ of the split mesh, one group `region_<s>` per side.
+void write_cut_mesh_obj(const std::string& path, const CutMesh& cut, const TriangleMesh& positions);
+
+/// \brief ASCII PLY of the parent mesh with per-vertex scalar properties `phi` and `u`.
+void write_fields_ply(const std::string& path, const TriangleMesh& parent,
+                      const Eigen::VectorXd& phi, const Eigen::VectorXd& u);
+
+}  // namespace cutflow

@@ -1,0 +1,47 @@
+#include "cutflow/flow/shape_gradient.h"
+
+#include "cutflow/geometry/operators.h"
+
+namespace cutflow {
+
+Eigen::VectorXd dirichlet_shape_gradient(const CutMesh& cut, const YamabeResult& yamabe) {
+  const int m = cut.num_crossings();
+  const Eigen::VectorXd ell = cut_vertex_dual_lengths(cut);
+  Eigen::VectorXd sigma = Eigen::VectorXd::Zero(m);
+  for (int k = 0; k < m; ++k) {
+    if (!(ell[k] > 0)) continue;  // an isolated crossing (the cut touching a boundary corner)
+    const double g0 = yamabe.v[0][k] / ell[k], g1 = yamabe.v[1][k] / ell[k];
+    sigma[k] = g0 * g0 - g1 * g1;
+  }
+  return sigma;
+}
+
+Eigen::VectorXd smooth_sliver_values(const CutMesh& cut, const Eigen::VectorXd& sigma,
+                                     double max_aspect) {
+  // Neumann data next to a sliver sub-triangle is unreliable; its neighbours along the cut are not.
+  const int m = cut.num_crossings(), n0 = cut.num_parent_vertices;
+  const Eigen::VectorXd aspect = face_aspect_ratios(cut.tm);
+  std::vector<char> sliver(m, 0);
+  for (int f = 0; f < cut.tm.num_faces(); ++f)
+    if (aspect[f] > max_aspect)
+      for (int c = 0; c < 3; ++c)
+        if (cut.tm.F(f, c) >= n0) sliver[cut.tm.F(f, c) - n0] = 1;
+  std::vector<std::array<int, 2>> nbr(m, {-1, -1});
+  for (const auto& seg : cut.segments) {
+    const int a = seg[0] - n0, b = seg[1] - n0;
+    (nbr[a][0] < 0 ? nbr[a][0] : nbr[a][1]) = b;
+    (nbr[b][0] < 0 ? nbr[b][0] : nbr[b][1]) = a;
+  }
+  Eigen::VectorXd out = sigma;
+  for (int k = 0; k < m; ++k) {
+    if (!sliver[k]) continue;
+    double sum = 0;
+    int count = 0;
+    for (int j : nbr[k])
+      if (j >= 0) sum += sigma[j], ++count;
+    if (count > 0) out[k] = sum / count;
+  }
+  return out;
+}
+
+}  // namespace cutflow
