@@ -1,14 +1,13 @@
 #include "cutflow/cut/extract_cut_mesh.h"
 
-#include "cutflow/core/errors.h"
-
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
 #include <unordered_map>
+
+#include "cutflow/core/errors.h"
 
 namespace cutflow {
 namespace {
@@ -43,9 +42,9 @@ CutMesh extract_cut_mesh(const TriangleMesh& parent, const Eigen::VectorXd& phi,
     CUTFLOW_CHECK(std::isfinite(phi[i]), "extract_cut_mesh: phi[" + std::to_string(i) +
                                              "] is not finite (" + std::to_string(phi[i]) + ")");
   const double delta = options.min_edge_fraction;
-  CUTFLOW_CHECK(delta > 0.0 && delta <= 0.5,
-                "extract_cut_mesh: min_edge_fraction must be in (0, 0.5], got " +
-                    std::to_string(delta));
+  CUTFLOW_CHECK(
+      delta > 0.0 && delta <= 0.5,
+      "extract_cut_mesh: min_edge_fraction must be in (0, 0.5], got " + std::to_string(delta));
   for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k)
       CUTFLOW_CHECK(parent.F(f, k) >= 0 && parent.F(f, k) < nv,

@@ -188,7 +188,8 @@ std::string MeshReport::to_text() const {
   os << "bbox:            [" << bbox_min[0] << ", " << bbox_min[1] << ", " << bbox_min[2]
      << "] .. [" << bbox_max[0] << ", " << bbox_max[1] << ", " << bbox_max[2] << "]\n";
   os << "mean edge len.:  " << mean_edge_length << "\n";
-  os << "repairs:         " << (repairs.empty() ? "none" : "") << "\n";
+  if (repairs.empty()) os << "repairs:         none\n";
+  else os << "repairs:         " << total_repairs() << " in total\n";
   for (const auto& [name, count] : repairs) os << "  " << name << ": " << count << "\n";
   for (const auto& w : warnings) os << "warning: " << w << "\n";
   return os.str();

@@ -78,6 +78,8 @@ void check_refused_by_cli(const std::string& path, const std::string& extra = ""
 
 }  // namespace
 
+TEST_SUITE_BEGIN("cli");
+
 TEST_CASE("cli info: spot.obj --json prints one JSON object and exits 0") {
   const RunResult r = run_cli("info " + shell_quote(shared("spot.obj")) + " --json");
   CAPTURE(r.err);
@@ -152,3 +154,17 @@ TEST_CASE("cli info: a bowtie loads with repair and is refused with --no-repair"
   CHECK(ok.out.find("\"split_nonmanifold_vertices\":1") != std::string::npos);
   check_refused_by_cli(path, " --no-repair");
 }
+
+TEST_CASE("cli info: --no-repair accepts a clean mesh; --min-component-faces filters") {
+  RunResult r = run_cli("info " + shell_quote(shared("blobby_3cc.off")) + " --no-repair --json");
+  CHECK(r.status == 0);
+  CHECK(r.out.find("\"components\":3") != std::string::npos);
+  r = run_cli("info " + shell_quote(shared("spider.obj")) + " --min-component-faces 30 --json");
+  CHECK(r.status == 0);
+  CHECK(r.out.find("\"removed_small_components\":4") != std::string::npos);  // 18 → 14
+  r = run_cli("info " + shell_quote(shared("teapot.obj")) + " --no-repair");
+  CHECK(r.status == 3);
+  CHECK(r.err.find("repair disabled") != std::string::npos);
+}
+
+TEST_SUITE_END();

@@ -1,16 +1,11 @@
 // Tests for cut mesh extraction (paper Sec. 5.4): geometry of the cut, conformity and orientation
 // of the split faces, robustness to exact and tiny φ values, determinism, bad input.
 
-#include "cutflow/core/errors.h"
-#include "cutflow/cut/extract_cut_mesh.h"
-#include "support/mesh_generators.h"
-
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <doctest/doctest.h>
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -18,6 +13,10 @@
 #include <map>
 #include <set>
 #include <vector>
+
+#include "cutflow/core/errors.h"
+#include "cutflow/cut/extract_cut_mesh.h"
+#include "support/mesh_generators.h"
 
 using namespace cutflow;
 
@@ -73,7 +72,8 @@ void check_invariants(const TriangleMesh& parent, const Eigen::VectorXd& phi, co
   // Crossings: one per edge with a sign change, on a real parent edge, side(a) = 0 first.
   const auto edges = edge_face_counts(parent);
   int num_crossed_edges = 0;
-  for (const auto& [e, n] : edges) num_crossed_edges += cut.vertex_side[e.first] != cut.vertex_side[e.second];
+  for (const auto& [e, n] : edges)
+    num_crossed_edges += cut.vertex_side[e.first] != cut.vertex_side[e.second];
   CHECK(cut.num_crossings() == num_crossed_edges);
   std::set<std::pair<int, int>> seen;
   for (int k = 0; k < cut.num_crossings(); ++k) {
@@ -137,12 +137,13 @@ void check_invariants(const TriangleMesh& parent, const Eigen::VectorXd& phi, co
     std::vector<int> t2{cut.tm.F(f + 2, 0), cut.tm.F(f + 2, 1), cut.tm.F(f + 2, 2)};
     std::vector<int> shared, only;
     for (int v : t1) (std::count(t2.begin(), t2.end(), v) ? shared : only).push_back(v);
-    for (int v : t2) if (!std::count(t1.begin(), t1.end(), v)) only.push_back(v);
+    for (int v : t2)
+      if (!std::count(t1.begin(), t1.end(), v)) only.push_back(v);
     REQUIRE(shared.size() == 2);
     REQUIRE(only.size() == 2);
     const auto X = [&](int v) { return vtx(cut.tm, v); };
-    const double chosen = std::min(min_angle(X(t1[0]), X(t1[1]), X(t1[2])),
-                                   min_angle(X(t2[0]), X(t2[1]), X(t2[2])));
+    const double chosen =
+        std::min(min_angle(X(t1[0]), X(t1[1]), X(t1[2])), min_angle(X(t2[0]), X(t2[1]), X(t2[2])));
     const double other = std::min(min_angle(X(only[0]), X(only[1]), X(shared[0])),
                                   min_angle(X(only[0]), X(only[1]), X(shared[1])));
     // 1e-12 rad: both sides are computed from the same points; only rounding can differ.
@@ -160,7 +161,8 @@ void check_invariants(const TriangleMesh& parent, const Eigen::VectorXd& phi, co
     const Eigen::Vector3d n = area_vector(parent, pf);
     for (int k = 0; k < 3; ++k) {
       const int v = parent.F(pf, k);
-      const double s = (vtx(cut.tm, q) - vtx(cut.tm, p)).cross(vtx(parent, v) - vtx(cut.tm, p)).dot(n);
+      const double s =
+          (vtx(cut.tm, q) - vtx(cut.tm, p)).cross(vtx(parent, v) - vtx(cut.tm, p)).dot(n);
       if (cut.vertex_side[v] == 0) CHECK(s > 0.0);
       if (cut.vertex_side[v] == 1) CHECK(s < 0.0);
     }
@@ -179,13 +181,16 @@ void check_invariants(const TriangleMesh& parent, const Eigen::VectorXd& phi, co
   std::size_t covered = 0;
   for (const auto& line : cut_polylines(cut)) {
     REQUIRE(line.size() >= 2);
-    for (std::size_t j = 0; j + 1 < line.size(); ++j) CHECK(seg_set.count({line[j], line[j + 1]}) == 1);
+    for (std::size_t j = 0; j + 1 < line.size(); ++j)
+      CHECK(seg_set.count({line[j], line[j + 1]}) == 1);
     covered += line.size() - 1;
   }
   CHECK(covered == cut.segments.size());
 }
 
-bool is_closed(const std::vector<int>& line) { return line.size() > 2 && line.front() == line.back(); }
+bool is_closed(const std::vector<int>& line) {
+  return line.size() > 2 && line.front() == line.back();
+}
 
 void check_identical(const CutMesh& a, const CutMesh& b) {
   REQUIRE(a.tm.V.rows() == b.tm.V.rows());
@@ -287,8 +292,9 @@ TEST_CASE("extract_cut_mesh: planar level set x = 0.3 on the flat disk") {
   // 1e-9: the chord is straight up to the clamping above; rounding of ~20 segment lengths.
   CHECK(std::abs(cut_length(cut) - std::abs(y1 - y0)) <= 1e-9);
   // The inscribed polygon's chord is shorter than the circle's by O(h²); 1e-2 absolute is several
-  // times the sagitta 1 − cos(π/n) of the boundary polygon at this resolution.
+  // times the sagitta 1 − cos(π/n) of the boundary polygon at this resolution (measured 2.0e-3).
   const double chord = 2.0 * std::sqrt(1.0 - c * c);
+  // The polygon lies inside the circle, so its chord is shorter; 1e-12 absorbs rounding only.
   CHECK(cut_length(cut) <= chord + 1e-12);
   CHECK(std::abs(cut_length(cut) - chord) <= 1e-2);
 
@@ -300,16 +306,18 @@ TEST_CASE("extract_cut_mesh: planar level set x = 0.3 on the flat disk") {
     for (int k = 0; k < 3; ++k) tri.push_back(disk.V.row(disk.F(f, k)).head<2>().transpose());
     clipped += std::abs(clipped_area_2d(tri, c));
   }
-  for (int f = 0; f < cut.tm.num_faces(); ++f) (cut.face_side[f] == 0 ? side0 : side1) += area(cut.tm, f);
+  for (int f = 0; f < cut.tm.num_faces(); ++f)
+    (cut.face_side[f] == 0 ? side0 : side1) += area(cut.tm, f);
   // 1e-12 relative: the same triangles re-partitioned, rounding only.
   CHECK(std::abs(side0 + side1 - total) <= 1e-12 * total);
   // 1e-9: the clip is exact, the cut differs only by the δ-clamping (area ≤ δ·h² per face).
   CHECK(std::abs(side0 - clipped) <= 1e-9);
   // Circular segment {x < c} of the unit disk: π − (acos c − c√(1−c²)). The polygon misses
-  // O(h²) slivers along the circle; 2e-2 is a few times that at 12 rings.
+  // O(h²) slivers along the circle (72 boundary edges at 12 rings: measured 2.4e-3); 1e-2
+  // is about 4× that (the exact-clip check above is the sharp one).
   const double segment = kPi - (std::acos(c) - c * std::sqrt(1.0 - c * c));
   CHECK(side0 < segment);
-  CHECK(std::abs(side0 - segment) <= 2e-2);
+  CHECK(std::abs(side0 - segment) <= 1e-2);
 }
 
 TEST_CASE("extract_cut_mesh: latitude z = c on icospheres converges to the circle") {
@@ -330,7 +338,8 @@ TEST_CASE("extract_cut_mesh: latitude z = c on icospheres converges to the circl
     // z is linear along every edge, so each unclamped crossing has z = c; 1e-12: rounding.
     for (int k = 0; k < cut.num_crossings(); ++k) {
       const double t = cut.crossing_t[k];
-      if (t > 1e-3 && t < 1.0 - 1e-3) CHECK(std::abs(cut.tm.V(cut.num_parent_vertices + k, 2) - c) <= 1e-12);
+      if (t > 1e-3 && t < 1.0 - 1e-3)
+        CHECK(std::abs(cut.tm.V(cut.num_parent_vertices + k, 2) - c) <= 1e-12);
     }
     // Side 0 is the cap z < c, to the left of the cut: with outward normals the loop runs
     // counter-clockwise around −z, i.e. clockwise seen from +z (reversed for inward normals).
@@ -347,17 +356,24 @@ TEST_CASE("extract_cut_mesh: latitude z = c on icospheres converges to the circl
 
     const double error = std::abs(cut_length(cut) - exact);
     CHECK(cut_length(cut) < exact);  // a polygon inscribed in the sphere is shorter
-    CHECK(error < previous_error);
+    // Second order in h: each level halves h, so the error should drop by about 4 (measured 5.1
+    // and 3.5 for levels 2→3→4); 2.5 leaves room for pre-asymptotic behaviour, 1 would not be
+    // convergence.
+    CHECK(error * 2.5 < previous_error);
     previous_error = error;
   }
-  // Error is O(h²): at level 4 (h ≈ 0.08) 2e-2 relative leaves a margin over the measured value.
-  CHECK(previous_error <= 2e-2 * exact);
+  // Measured 7.1e-4 relative at level 4; 2e-3 allows generator changes of the same resolution
+  // while still failing for a first-order (or wrongly placed) cut.
+  CHECK(previous_error <= 2e-3 * exact);
 }
 
 TEST_CASE("extract_cut_mesh: exact zeros and tiny values at vertices stay non-degenerate") {
   const TriangleMesh sphere = test::icosphere(3);
   SUBCASE("phi = z (equator through vertices if the icosphere has any)") {
     const Eigen::VectorXd phi = sphere.V.col(2);
+    // The icosahedron's golden rectangle puts vertices on z = 0 (32 at level 3); the point of
+    // this subcase is φ = 0 exactly at vertices.
+    CHECK((phi.array() == 0.0).count() > 0);
     const CutMesh cut = extract_cut_mesh(sphere, phi);
     check_invariants(sphere, phi, cut);
     for (const auto& line : cut_polylines(cut)) CHECK(is_closed(line));  // closed surface
@@ -370,10 +386,17 @@ TEST_CASE("extract_cut_mesh: exact zeros and tiny values at vertices stay non-de
       if (std::abs(phi[i]) > 0.15) continue;  // about one edge length around the cut
       const double s = phi[i] < 0 ? -1.0 : 1.0;
       switch (count++ % 4) {
-        case 0: phi[i] = 0.0; break;
-        case 1: phi[i] = s * 1e-300; break;
-        case 2: phi[i] = s * 1e-14; break;
-        default: break;
+        case 0:
+          phi[i] = 0.0;
+          break;
+        case 1:
+          phi[i] = s * 1e-300;
+          break;
+        case 2:
+          phi[i] = s * 1e-14;
+          break;
+        default:
+          break;
       }
     }
     REQUIRE(count > 8);
@@ -464,7 +487,8 @@ TEST_CASE("cut_surface_mesh: conforming, closed, with side and parent maps") {
   // Closed means no T-junction: every crossing is shared by both faces of its edge.
   CHECK(CGAL::is_closed(mesh));
   // Same orientation as the parent (rebuilt through the same function from an uncut copy).
-  const Mesh uncut = cut_surface_mesh(extract_cut_mesh(sphere, Eigen::VectorXd::Ones(sphere.num_vertices())));
+  const Mesh uncut =
+      cut_surface_mesh(extract_cut_mesh(sphere, Eigen::VectorXd::Ones(sphere.num_vertices())));
   CHECK(CGAL::Polygon_mesh_processing::is_outward_oriented(mesh) ==
         CGAL::Polygon_mesh_processing::is_outward_oriented(uncut));
   const auto [side, has_side] = mesh.property_map<FaceIndex, int>("f:side");

@@ -189,6 +189,8 @@ void check_refused(const std::string& path, const std::string& what,
 
 }  // namespace
 
+TEST_SUITE_BEGIN("mesh");
+
 // === the shared mesh collection ===========================================================
 
 namespace {
@@ -280,7 +282,8 @@ TEST_CASE("load_mesh: every shared mesh up to 5 MB loads with its repairs report
   }
 }
 
-TEST_CASE("load_mesh: large shared meshes (> 5 MB) load" * doctest::skip()) {
+// About 10 s on a loaded 2-core machine, so it runs by default (no doctest::skip()).
+TEST_CASE("load_mesh: large shared meshes (> 5 MB) load") {
   for (const Expected& e : kExpected) {
     const std::string path = shared_mesh(e.file);
     if (fs::exists(path) && fs::file_size(path) > 5'000'000) check_shared_mesh(e);
@@ -573,3 +576,23 @@ TEST_CASE("mesh_conversion: to_triangle_mesh and to_surface_mesh round-trip") {
   fin.F(0, 0) = 7;
   CHECK_THROWS_AS(to_surface_mesh(fin), InvalidInputError);
 }
+
+TEST_SUITE_END();
+
+TEST_SUITE_BEGIN("mesh");
+
+TEST_CASE("load_mesh: the malformed files in test/data are refused") {
+  const std::string dir = CUTFLOW_TEST_DATA_DIR;
+  check_refused(dir + "/bad_index_zero.obj", "face index 0");
+  check_refused(dir + "/bad_index_out_of_range.obj", "out of range");
+  check_refused(dir + "/nan_coordinate.obj", "non-finite");
+  check_refused(dir + "/lying_header.off", "lying header");
+  check_refused(dir + "/lying_header_face_count.ply", "");
+  LoadOptions strict;
+  strict.repair = false;
+  check_refused(dir + "/bowtie_nonmanifold_vertex.off", "non-manifold", strict);
+  const LoadResult r = load_mesh(dir + "/bowtie_nonmanifold_vertex.off");
+  CHECK(r.report.repairs.at("split_nonmanifold_vertices") == 1);
+}
+
+TEST_SUITE_END();

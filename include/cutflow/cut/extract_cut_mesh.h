@@ -15,11 +15,11 @@
 /// keeps the parent's orientation. Runs in time linear in the mesh size (expected; edges are
 /// keyed by a hash of their vertex pair).
 
-#include "cutflow/core/types.h"
-#include "cutflow/geometry/triangle_mesh.h"
-
 #include <array>
 #include <vector>
+
+#include "cutflow/core/types.h"
+#include "cutflow/geometry/triangle_mesh.h"
 
 namespace cutflow {
 

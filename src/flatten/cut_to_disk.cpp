@@ -1,0 +1,289 @@
+#include "cutflow/flatten/cut_to_disk.h"
+
+#include "cutflow/core/errors.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <queue>
+#include <string>
+#include <unordered_map>
+
+namespace cutflow {
+
+namespace {
+
+// Undirected edges of a face list, with the face sides (f, k) that use them; local edge k of f
+// runs from corner k to corner k+1.
+struct EdgeTable {
+  std::vector<std::array<int, 2>> ends;            // per edge: (min, max) vertex
+  std::vector<std::vector<std::array<int, 2>>> sides;  // per edge: (face, local edge)
+  std::vector<int> face_edge;                       // 3f+k → edge
+};
+
+EdgeTable build_edges(const TriangleMesh& tm) {
+  EdgeTable t;
+  t.face_edge.resize(static_cast<size_t>(tm.num_faces()) * 3);
+  std::unordered_map<std::uint64_t, int> id;
+  id.reserve(t.face_edge.size());
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = tm.F(f, k), b = tm.F(f, (k + 1) % 3);
+      const std::uint64_t key =
+          (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+      auto [it, inserted] = id.emplace(key, static_cast<int>(t.ends.size()));
+      if (inserted) {
+        t.ends.push_back({std::min(a, b), std::max(a, b)});
+        t.sides.emplace_back();
+      }
+      t.sides[it->second].push_back({f, k});
+      t.face_edge[3 * f + k] = it->second;
+    }
+  return t;
+}
+
+struct Dsu {
+  std::vector<int> p;
+  explicit Dsu(int n) : p(n) { std::iota(p.begin(), p.end(), 0); }
+  int find(int x) {
+    while (p[x] != x) x = p[x] = p[p[x]];
+    return x;
+  }
+  bool unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return false;
+    p[b] = a;
+    return true;
+  }
+};
+
+// Multi-source Dijkstra on edge lengths. `terminal` vertices are reached but never expanded, so
+// no path runs through them. Writes dist and the edge to the parent (−1 at sources/unreached).
+void dijkstra(const std::vector<std::vector<std::array<int, 2>>>& adj, const std::vector<double>& len,
+              const std::vector<int>& sources, const std::vector<char>& terminal,
+              std::vector<double>& dist, std::vector<int>& parent_edge) {
+  const int n = static_cast<int>(adj.size());
+  dist.assign(n, std::numeric_limits<double>::infinity());
+  parent_edge.assign(n, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (int s : sources) {
+    dist[s] = 0;
+    queue.push({0.0, s});
+  }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v] || (!terminal.empty() && terminal[v])) continue;
+    for (const auto& [w, e] : adj[v])
+      if (d + len[e] < dist[w]) {
+        dist[w] = d + len[e];
+        parent_edge[w] = e;
+        queue.push({dist[w], w});
+      }
+  }
+}
+
+}  // namespace
+
+int euler_characteristic(const TriangleMesh& tm) {
+  std::vector<char> used(static_cast<size_t>(tm.num_vertices()), 0);
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) used[tm.F(f, k)] = 1;
+  const int nv = static_cast<int>(std::count(used.begin(), used.end(), 1));
+  return nv - static_cast<int>(build_edges(tm).ends.size()) + tm.num_faces();
+}
+
+std::vector<std::vector<int>> boundary_loops(const TriangleMesh& tm) {
+  const EdgeTable t = build_edges(tm);
+  // Boundary halfedges a→b in face orientation: the face lies to their left.
+  std::vector<int> next(static_cast<size_t>(tm.num_vertices()), -1);
+  std::vector<int> starts;
+  for (size_t e = 0; e < t.ends.size(); ++e) {
+    if (t.sides[e].size() != 1) continue;
+    const auto [f, k] = t.sides[e][0];
+    const int a = tm.F(f, k), b = tm.F(f, (k + 1) % 3);
+    if (next[a] >= 0)
+      throw TopologyError("boundary_loops: vertex " + std::to_string(a) +
+                          " has two outgoing boundary edges (pinched boundary)");
+    next[a] = b;
+    starts.push_back(a);
+  }
+  std::sort(starts.begin(), starts.end());
+  std::vector<char> seen(static_cast<size_t>(tm.num_vertices()), 0);
+  std::vector<std::vector<int>> loops;
+  for (int s : starts) {
+    if (seen[s]) continue;
+    std::vector<int> loop;
+    for (int v = s; !seen[v]; v = next[v]) {
+      if (next[v] < 0) throw TopologyError("boundary_loops: open boundary chain at vertex " + std::to_string(v));
+      seen[v] = 1;
+      loop.push_back(v);
+    }
+    loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
+DiskCutResult cut_to_disk(const TriangleMesh& patch, const DiskCutOptions& options) {
+  const int nv = patch.num_vertices(), nf = patch.num_faces();
+  CUTFLOW_CHECK(nf > 0, "cut_to_disk: empty patch");
+  int components = 0;
+  vertex_components(patch, &components);
+  CUTFLOW_CHECK(components == 1, "cut_to_disk: the patch has " + std::to_string(components) +
+                                     " connected components (expected 1)");
+  DiskCutResult result;
+  const std::vector<std::vector<int>> loops = boundary_loops(patch);
+  result.euler_characteristic_before = euler_characteristic(patch);
+  result.boundary_loops_before = static_cast<int>(loops.size());
+  result.genus_before = (2 - result.euler_characteristic_before - result.boundary_loops_before) / 2;
+  result.was_disk = result.euler_characteristic_before == 1 && loops.size() == 1;
+  if (result.was_disk) {
+    result.disk = patch;
+    result.vertex_to_patch.resize(nv);
+    std::iota(result.vertex_to_patch.begin(), result.vertex_to_patch.end(), 0);
+    return result;
+  }
+
+  const EdgeTable t = build_edges(patch);
+  const int ne = static_cast<int>(t.ends.size());
+  std::vector<double> len(ne);
+  std::vector<std::vector<std::array<int, 2>>> adj(nv);
+  for (int e = 0; e < ne; ++e) {
+    const auto [a, b] = t.ends[e];
+    len[e] = (patch.V.row(a) - patch.V.row(b)).norm();
+    adj[a].push_back({b, e});
+    adj[b].push_back({a, e});
+  }
+  std::vector<char> is_cut(ne, 0);       // extra cut edges
+  std::vector<char> on_cut(nv, 0);       // vertex on the boundary or an extra cut
+  auto other_end = [&](int e, int v) { return t.ends[e][0] == v ? t.ends[e][1] : t.ends[e][0]; };
+  // Marks the tree path from v back to a source as cut.
+  auto cut_path_to_source = [&](int v, const std::vector<int>& parent_edge) {
+    on_cut[v] = 1;
+    while (parent_edge[v] >= 0) {
+      const int e = parent_edge[v];
+      is_cut[e] = 1;
+      v = other_end(e, v);
+      on_cut[v] = 1;
+    }
+  };
+  std::vector<double> dist;
+  std::vector<int> parent_edge;
+
+  // (1) Join boundary loops greedily (Prim-like): from everything joined so far, the shortest
+  // path to the nearest loop not yet joined. Unjoined loops are terminals, so a path never runs
+  // through a third loop (that would join it twice and cut a piece off).
+  if (loops.size() > 1) {
+    std::vector<int> loop_of(nv, -1);
+    for (size_t l = 0; l < loops.size(); ++l)
+      for (int v : loops[l]) loop_of[v] = static_cast<int>(l);
+    std::vector<char> joined(loops.size(), 0);
+    joined[0] = 1;
+    for (int v : loops[0]) on_cut[v] = 1;
+    for (size_t round = 1; round < loops.size(); ++round) {
+      std::vector<int> sources;
+      std::vector<char> terminal(nv, 0);
+      for (int v = 0; v < nv; ++v) {
+        if (on_cut[v]) sources.push_back(v);
+        else if (loop_of[v] >= 0 && !joined[loop_of[v]]) terminal[v] = 1;
+      }
+      dijkstra(adj, len, sources, terminal, dist, parent_edge);
+      int best = -1;
+      for (int v = 0; v < nv; ++v)
+        if (terminal[v] && dist[v] < std::numeric_limits<double>::infinity() &&
+            (best < 0 || dist[v] < dist[best]))
+          best = v;
+      if (best < 0) throw TopologyError("cut_to_disk: a boundary loop cannot be reached");
+      cut_path_to_source(best, parent_edge);
+      joined[loop_of[best]] = 1;
+      for (int v : loops[loop_of[best]]) on_cut[v] = 1;
+    }
+  } else if (loops.size() == 1) {
+    for (int v : loops[0]) on_cut[v] = 1;
+  }
+
+  // (2) Tree–cotree for the handles. The primal tree T is the shortest-path forest from the
+  // boundary-plus-cuts (contracted to one root), or from vertex 0 on a closed patch.
+  std::vector<int> sources;
+  for (int v = 0; v < nv; ++v)
+    if (on_cut[v]) sources.push_back(v);
+  const bool closed = sources.empty();
+  if (closed) sources.push_back(patch.F(0, 0));
+  dijkstra(adj, len, sources, {}, dist, parent_edge);
+  std::vector<char> in_tree(ne, 0);
+  for (int v = 0; v < nv; ++v)
+    if (parent_edge[v] >= 0) in_tree[parent_edge[v]] = 1;
+  // The cotree: a maximal spanning tree of the dual graph over interior edges not in T and not
+  // cut, weighted by the length of the loop each edge closes (d(a) + ℓ + d(b)), so that the
+  // leftover generators close the shortest loops (Erickson & Whittlesey's greedy system).
+  std::vector<int> dual_edges;
+  for (int e = 0; e < ne; ++e)
+    if (t.sides[e].size() == 2 && !in_tree[e] && !is_cut[e]) dual_edges.push_back(e);
+  auto loop_length = [&](int e) { return dist[t.ends[e][0]] + len[e] + dist[t.ends[e][1]]; };
+  std::sort(dual_edges.begin(), dual_edges.end(),
+            [&](int a, int b) { return loop_length(a) > loop_length(b); });
+  Dsu faces(nf);
+  std::vector<int> generators;
+  for (int e : dual_edges)
+    if (!faces.unite(t.sides[e][0][0], t.sides[e][1][0])) generators.push_back(e);
+  // Cut graph = T ∪ generators with dangling branches pruned, i.e. each generator plus the tree
+  // paths from its two ends down to the root set.
+  for (int e : generators) {
+    is_cut[e] = 1;
+    cut_path_to_source(t.ends[e][0], parent_edge);
+    cut_path_to_source(t.ends[e][1], parent_edge);
+  }
+  if (closed && generators.empty()) {
+    if (!options.slit_spheres) throw TopologyError("cut_to_disk: closed genus-0 patch (slit_spheres is off)");
+    int far = sources[0];
+    for (int v = 0; v < nv; ++v)
+      if (dist[v] < std::numeric_limits<double>::infinity() && dist[v] > dist[far]) far = v;
+    cut_path_to_source(far, parent_edge);
+  }
+
+  // (3) Cut: corners around a vertex stay one vertex when they are joined through uncut interior
+  // edges (union-find on corners 3f+k); each class becomes one disk vertex.
+  Dsu corners(3 * nf);
+  for (int e = 0; e < ne; ++e) {
+    if (is_cut[e] || t.sides[e].size() != 2) continue;
+    const auto [f1, k1] = t.sides[e][0];
+    const auto [f2, k2] = t.sides[e][1];
+    for (int c1 : {k1, (k1 + 1) % 3})
+      for (int c2 : {k2, (k2 + 1) % 3})
+        if (patch.F(f1, c1) == patch.F(f2, c2)) corners.unite(3 * f1 + c1, 3 * f2 + c2);
+  }
+  std::vector<int> class_vertex(3 * nf, -1);
+  result.disk.F.resize(nf, 3);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int r = corners.find(3 * f + k);
+      if (class_vertex[r] < 0) {
+        class_vertex[r] = static_cast<int>(result.vertex_to_patch.size());
+        result.vertex_to_patch.push_back(patch.F(f, k));
+      }
+      result.disk.F(f, k) = class_vertex[r];
+    }
+  result.disk.V.resize(static_cast<Eigen::Index>(result.vertex_to_patch.size()), 3);
+  for (size_t i = 0; i < result.vertex_to_patch.size(); ++i)
+    result.disk.V.row(static_cast<Eigen::Index>(i)) = patch.V.row(result.vertex_to_patch[i]);
+  for (int e = 0; e < ne; ++e)
+    if (is_cut[e]) {
+      result.cut_edges.push_back(t.ends[e]);
+      result.extra_cut_length += len[e];
+    }
+
+  const int chi = euler_characteristic(result.disk);
+  const size_t disk_loops = boundary_loops(result.disk).size();
+  if (chi != 1 || disk_loops != 1)
+    throw TopologyError("cut_to_disk: result has χ = " + std::to_string(chi) + " and " +
+                        std::to_string(disk_loops) + " boundary loops (patch: χ = " +
+                        std::to_string(result.euler_characteristic_before) + ", " +
+                        std::to_string(loops.size()) + " loops, " + std::to_string(nf) + " faces)");
+  return result;
+}
+
+}  // namespace cutflow
