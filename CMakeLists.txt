@@ -12,6 +12,24 @@ option(CUTFLOW_BUILD_EXAMPLES "Build the examples" ${CUTFLOW_TOPLEVEL})
 option(CUTFLOW_BUILD_BENCHMARKS "Build the benchmarks" ${CUTFLOW_TOPLEVEL})
 option(CUTFLOW_WITH_CHOLMOD "Use CHOLMOD (SuiteSparse) when found" ON)
 option(CUTFLOW_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(CUTFLOW_SANITIZE "Build everything with AddressSanitizer + UBSan (see scripts/sanitize.sh)" OFF)
+option(CUTFLOW_BUILD_FUZZERS "Build libFuzzer targets (clang only; see scripts/fuzz.sh)" OFF)
+
+# Sanitizers apply to every target, so that the library, the CLI and the tests agree.
+if(CUTFLOW_SANITIZE)
+  set(CUTFLOW_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+                             -fno-sanitize-recover=undefined)
+  add_compile_options(${CUTFLOW_SANITIZE_FLAGS})
+  add_link_options(${CUTFLOW_SANITIZE_FLAGS})
+endif()
+# Fuzzers: coverage instrumentation + ASan on everything; only the fuzz targets link libFuzzer.
+if(CUTFLOW_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CUTFLOW_BUILD_FUZZERS needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address)
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -55,6 +73,13 @@ add_library(cutflow
   src/flow/length_smoothing.cpp
   src/flow/cut_flow.cpp
   src/flow/write_outputs.cpp
+  src/flatten/split_patches.cpp
+  src/flatten/cut_to_disk.cpp
+  src/flatten/flatten_disk.cpp
+  src/flatten/layout_charts.cpp
+  src/flatten/distortion_metrics.cpp
+  src/flatten/flatten_cut.cpp
+  src/flatten/write_pattern.cpp
 )
 add_library(cutflow::cutflow ALIAS cutflow)
 target_compile_features(cutflow PUBLIC cxx_std_17)
@@ -94,6 +119,8 @@ if(CUTFLOW_BUILD_TESTS)
     test/redistance/test_redistance.cpp
     test/flow/test_cut_flow.cpp
     test/cli/test_cli.cpp
+    test/cli/test_flow_all_meshes.cpp
+    test/flatten/test_flatten.cpp
   )
   target_include_directories(cutflow_tests PRIVATE test)
   target_link_libraries(cutflow_tests PRIVATE cutflow doctest::doctest)
@@ -116,6 +143,12 @@ if(CUTFLOW_BUILD_BENCHMARKS)
   target_link_libraries(bench_foundation PRIVATE cutflow)
   add_executable(bench_flow benchmarks/bench_flow.cpp)
   target_link_libraries(bench_flow PRIVATE cutflow)
+endif()
+
+if(CUTFLOW_BUILD_FUZZERS)
+  add_executable(fuzz_load_mesh test/fuzz/fuzz_load_mesh.cpp)
+  target_link_libraries(fuzz_load_mesh PRIVATE cutflow)
+  target_link_options(fuzz_load_mesh PRIVATE -fsanitize=fuzzer)
 endif()
 
 include(GNUInstallDirs)

@@ -1,7 +1,7 @@
 #include <string>
 
 #include "cutflow/core/errors.h"
-#include "cutflow/cut/extract_cut_mesh.h"
+#include "cutflow/cut/cut_surface_mesh.h"
 
 namespace cutflow {
 

@@ -78,6 +78,7 @@ std::vector<SeamLabel> pattern_seams(const FlattenResult& result) {
     const int nb = static_cast<int>(mate[c].size());
     const Occ a = mate[c][(j + nb - 1) % nb], b = mate[c][j];
     if (a.chart < 0 || b.chart < 0) return a.chart < 0 && b.chart < 0;
+    if (b.chart == c && b.pos == (j + nb - 1) % nb) return false;  // the tip of a slit
     const int nm = static_cast<int>(mate[b.chart].size());
     return a.chart == b.chart && (b.pos + 1) % nm == a.pos;
   };

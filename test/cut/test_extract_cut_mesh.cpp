@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "cutflow/core/errors.h"
-#include "cutflow/cut/extract_cut_mesh.h"
+#include "cutflow/cut/cut_surface_mesh.h"
 #include "support/mesh_generators.h"
 
 using namespace cutflow;

@@ -18,7 +18,6 @@
 #include <array>
 #include <vector>
 
-#include "cutflow/core/types.h"
 #include "cutflow/geometry/triangle_mesh.h"
 
 namespace cutflow {
@@ -80,11 +79,5 @@ Eigen::VectorXd cut_vertex_dual_lengths(const CutMesh& cut);
 /// \note Deterministic order: open chains first, by their first vertex; then closed loops, each
 /// starting at the tail of its lowest-numbered segment.
 std::vector<std::vector<int>> cut_polylines(const CutMesh& cut);
-
-/// \brief The cut mesh as a CGAL Surface_mesh; vertex i and face f are vertex i and face f of
-/// `cut.tm`. Property maps: "f:side" (int, 0 or 1), "f:parent" (int, parent face), "v:is_cut"
-/// (bool, true for crossing vertices).
-/// \throws TopologyError if CGAL refuses a face (non-manifold parent).
-Mesh cut_surface_mesh(const CutMesh& cut);
 
 }  // namespace cutflow

@@ -1,0 +1,312 @@
+// Robustness of `cutflow flow` on the real meshes of /work/shared/meshes (issue 7): every mesh
+// either runs to a valid report (exit 0) or is refused as invalid input (exit 3) with a reason
+// listed below. Also: determinism of the outputs (across runs and BLAS/OpenMP thread counts) and
+// malformed inputs through `flow`.
+//
+// Runs the built CLI as a subprocess (`timeout` guards against hangs). The meshes above ~150k
+// faces are in a separate test case skipped by default (benchmark-length run); run it with
+//   cutflow_tests -tc='*benchmark-length*' --no-skip
+
+#include <doctest/doctest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct FlowRun {
+  int status = -1;  ///< exit code; 128+N for signal N (through the shell); 124 on timeout
+  double seconds = 0;
+  std::string err;
+};
+
+fs::path scratch_root() {
+  const fs::path dir = fs::temp_directory_path() / ("cutflow_flow_test_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string read_all(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string mesh_path(const std::string& name) {
+  return std::string(CUTFLOW_SHARED_DIR) + "/meshes/" + name;
+}
+
+/// Runs `[env] cutflow flow MESH --quiet -o OUTDIR <extra>` under `timeout`.
+FlowRun run_flow(const std::string& mesh, const fs::path& outdir, const std::string& extra,
+                 const std::string& env = "", int timeout_seconds = 900) {
+  fs::remove_all(outdir);
+  const fs::path err = outdir.string() + ".stderr";
+  const std::string cmd = "env " + env + " timeout -k 5 " + std::to_string(timeout_seconds) + " " +
+                          quoted(CUTFLOW_CLI_PATH) + " flow " + quoted(mesh) + " --quiet -o " +
+                          quoted(outdir.string()) + " " + extra + " >/dev/null 2>" +
+                          quoted(err.string());
+  const auto t0 = std::chrono::steady_clock::now();
+  const int raw = std::system(cmd.c_str());
+  FlowRun r;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (raw != -1 && WIFEXITED(raw)) r.status = WEXITSTATUS(raw);
+  if (raw != -1 && WIFSIGNALED(raw)) r.status = 128 + WTERMSIG(raw);
+  r.err = read_all(err);
+  return r;
+}
+
+/// The text between `"key":` and the matching close of the array/object that follows.
+std::string json_member(const std::string& json, const std::string& key) {
+  const std::string tag = "\"" + key + "\":";
+  const std::size_t at = json.find(tag);
+  if (at == std::string::npos) return {};
+  std::size_t i = at + tag.size();
+  if (i >= json.size() || (json[i] != '[' && json[i] != '{')) {
+    const std::size_t end = json.find_first_of(",}", i);
+    return json.substr(i, end - i);
+  }
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t k = i; k < json.size(); ++k) {
+    const char c = json[k];
+    if (in_string) {
+      if (c == '\\') ++k;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    else if (c == '[' || c == '{') ++depth;
+    else if ((c == ']' || c == '}') && --depth == 0) return json.substr(i, k - i + 1);
+  }
+  return {};
+}
+
+std::size_t count_of(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
+
+/// A successful run: status ok, `iterations` entries, finite energies, all four outputs.
+void check_ok_report(const fs::path& outdir, int iterations) {
+  const std::string report = read_all(outdir / "report.json");
+  REQUIRE(!report.empty());
+  CHECK(json_member(report, "status") == "\"ok\"");
+  const std::string iters = json_member(report, "iterations");
+  CHECK(static_cast<int>(count_of(iters, "{\"iter\":")) == iterations);
+  const std::string final_record = json_member(report, "final");
+  CHECK(final_record.rfind("{\"iter\":", 0) == 0);
+  // Non-finite doubles are written as null by JsonWriter; "nan" guards against a raw printf.
+  for (const std::string& part : {iters, final_record}) {
+    CHECK(part.find("null") == std::string::npos);
+    CHECK(part.find("nan") == std::string::npos);
+    CHECK(part.find("inf") == std::string::npos);
+  }
+  for (const char* file : {"cut.obj", "cut_mesh.obj", "fields.ply"}) {
+    CAPTURE(file);
+    CHECK(fs::exists(outdir / file));
+    CHECK(fs::file_size(outdir / file) > 0);
+  }
+}
+
+/// A refused input: exit 3, one stderr line, report.json with status "error" and the message.
+void check_refused_report(const FlowRun& r, const fs::path& outdir) {
+  CAPTURE(r.err);
+  CHECK(r.status == 3);
+  CHECK(r.err.rfind("cutflow: error: ", 0) == 0);
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  const std::string report = read_all(outdir / "report.json");
+  REQUIRE(!report.empty());
+  CHECK(json_member(report, "status") == "\"error\"");
+  CHECK(json_member(report, "error").size() > 2);
+}
+
+/// Meshes the loader rightly refuses (exit 3), with the reason; the stderr line must contain
+/// the given fragment.
+struct Refusal {
+  std::string reason;
+  std::string message_fragment;
+};
+const std::map<std::string, Refusal>& unrepairable_meshes() {
+  static const std::map<std::string, Refusal> m = {
+      {"moebius.obj", {"non-orientable surface: no consistent orientation exists", "orient"}},
+  };
+  return m;
+}
+
+/// Meshes above ~150k faces: minutes per run, so only in the skipped benchmark-length case.
+const std::set<std::string>& benchmark_length_meshes() {
+  static const std::set<std::string> s = {"ultimaker_robot_support.stl", "motorbike.obj"};
+  return s;
+}
+
+std::vector<std::string> shared_meshes() {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(std::string(CUTFLOW_SHARED_DIR) + "/meshes"))
+    if (entry.is_regular_file() && entry.path().filename() != "MANIFEST.md")
+      names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+void check_mesh(const std::string& name, int iters) {
+  CAPTURE(name);
+  const fs::path outdir = scratch_root() / name;
+  const FlowRun r = run_flow(mesh_path(name), outdir, "--iters " + std::to_string(iters));
+  CAPTURE(r.status);
+  CAPTURE(r.err);
+  MESSAGE(name << ": exit " << r.status << ", " << r.seconds << " s");
+  const auto refused = unrepairable_meshes().find(name);
+  if (refused != unrepairable_meshes().end()) {
+    CAPTURE(refused->second.reason);
+    check_refused_report(r, outdir);
+    CHECK(r.err.find(refused->second.message_fragment) != std::string::npos);
+  } else {
+    REQUIRE(r.status == 0);
+    check_ok_report(outdir, iters + 1);  // the initial evaluation + one per step
+  }
+  fs::remove_all(outdir);
+}
+
+/// The given output files, and report.json with every "seconds"/"total_seconds" value blanked.
+std::map<std::string, std::string> outputs_for_comparison(const fs::path& outdir) {
+  std::map<std::string, std::string> files;
+  for (const char* f : {"cut.obj", "cut_mesh.obj", "fields.ply"}) files[f] = read_all(outdir / f);
+  std::string report = read_all(outdir / "report.json");
+  // Timings: "seconds":X, "total_seconds":X and the per-stage timings inside "stages":{...}.
+  std::string stripped;
+  for (std::size_t i = 0; i < report.size();) {
+    const std::size_t stages = report.find("\"stages\":{", i);
+    const std::size_t secs = std::min(report.find("seconds\":", i), stages);
+    if (secs == std::string::npos) {
+      stripped += report.substr(i);
+      break;
+    }
+    if (secs == stages) {
+      const std::size_t close = report.find('}', stages);
+      stripped += report.substr(i, stages - i) + "\"stages\":{}";
+      i = close + 1;
+    } else {
+      const std::size_t value = secs + 9;
+      const std::size_t end = report.find_first_of(",}", value);
+      stripped += report.substr(i, value - i) + "_";
+      i = end;
+    }
+  }
+  files["report.json"] = stripped;
+  return files;
+}
+
+void check_same_outputs(const fs::path& a, const fs::path& b) {
+  const auto fa = outputs_for_comparison(a), fb = outputs_for_comparison(b);
+  for (const auto& [name, bytes] : fa) {
+    CAPTURE(name);
+    CHECK(!bytes.empty());
+    CHECK(bytes == fb.at(name));
+  }
+}
+
+std::string write_scratch(const std::string& name, const std::string& bytes) {
+  const fs::path path = scratch_root() / name;
+  std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  return path.string();
+}
+
+}  // namespace
+
+TEST_SUITE_BEGIN("cli");
+
+TEST_CASE("cli flow: every shared mesh below ~150k faces runs 5 iterations or is refused") {
+  const std::vector<std::string> names = shared_meshes();
+  REQUIRE(names.size() >= 40);
+  for (const std::string& name : names) {
+    if (benchmark_length_meshes().count(name)) continue;
+    SUBCASE(name.c_str()) { check_mesh(name, 5); }
+  }
+  fs::remove_all(scratch_root());
+}
+
+// Benchmark-length run: the largest meshes take minutes each (see the report of issue 7).
+TEST_CASE("cli flow: benchmark-length shared meshes (>150k faces) run 5 iterations" *
+          doctest::skip()) {
+  for (const std::string& name : benchmark_length_meshes()) {
+    SUBCASE(name.c_str()) { check_mesh(name, 5); }
+  }
+  fs::remove_all(scratch_root());
+}
+
+TEST_CASE("cli flow: outputs are deterministic across runs and BLAS/OpenMP thread counts") {
+  const fs::path root = scratch_root();
+  for (const std::string name : {"spot.obj", "spider.obj"}) {
+    CAPTURE(name);
+    const std::string mesh = mesh_path(name);
+    const std::string opts = "--iters 5";
+    const fs::path a = root / "det_a", b = root / "det_b", c = root / "det_c", d = root / "det_d";
+    REQUIRE(run_flow(mesh, a, opts, "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1").status == 0);
+    REQUIRE(run_flow(mesh, b, opts, "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1").status == 0);
+    check_same_outputs(a, b);
+    REQUIRE(run_flow(mesh, c, opts, "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=1").status == 0);
+    check_same_outputs(a, c);
+    REQUIRE(run_flow(mesh, d, opts, "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=2").status == 0);
+    check_same_outputs(a, d);
+    REQUIRE(run_flow(mesh, b, opts, "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=2").status == 0);
+    check_same_outputs(a, b);
+    for (const auto& p : {a, b, c, d}) fs::remove_all(p);
+  }
+}
+
+TEST_CASE("cli flow: malformed inputs exit 3 and leave report.json with status error") {
+  const std::string v3 = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  std::string truncated_stl(80, ' ');
+  const std::uint32_t n = 5856;
+  truncated_stl.append(reinterpret_cast<const char*>(&n), 4);  // little-endian host
+  truncated_stl.append(100, '\0');
+  std::mt19937 rng(11);
+  std::string noise(4096, '\0');
+  for (char& c : noise) c = static_cast<char>(rng() & 0xff);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"trunc.stl", truncated_stl},
+      {"nan.obj", v3 + "v nan 0 0\nf 1 2 4\nf 1 2 3\n"},
+      {"inf.off", "OFF\n3 1 0\n0 0 0\ninf 0 0\n0 1 0\n3 0 1 2\n"},
+      {"lying.off", "OFF\n1000 1000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"},
+      {"lying.ply",
+       "ply\nformat ascii 1.0\nelement vertex 30\nproperty float x\nproperty float y\n"
+       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+       "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"},
+      {"random.obj", noise},
+      {"random.ply", noise},
+      {"empty.obj", ""},
+      {"no_faces.obj", v3},
+  };
+  for (const auto& [name, bytes] : cases) {
+    CAPTURE(name);
+    const std::string path = write_scratch(name, bytes);
+    const fs::path outdir = scratch_root() / ("out_" + name);
+    const FlowRun r = run_flow(path, outdir, "--iters 2", "", 60);
+    check_refused_report(r, outdir);
+    CHECK(r.err.find(path) != std::string::npos);
+    CHECK(!fs::exists(outdir / "cut.obj"));
+  }
+  fs::remove_all(scratch_root());
+}
+
+TEST_SUITE_END();
