@@ -70,8 +70,12 @@ add_library(cutflow
   src/redistance/redistance.cpp
   src/flow/initialize.cpp
   src/flow/shape_gradient.cpp
+  src/flow/distortion_energy.cpp
   src/flow/length_smoothing.cpp
   src/flow/cut_flow.cpp
+  src/levelset/multi_level_set.cpp
+  src/cut/extract_multi_cut_mesh.cpp
+  src/flow/multi_region_flow.cpp
   src/flow/write_outputs.cpp
   src/flatten/split_patches.cpp
   src/flatten/cut_to_disk.cpp
@@ -89,6 +93,7 @@ target_link_libraries(cutflow PUBLIC CGAL::CGAL Eigen3::Eigen PRIVATE Boost::ios
 if(CHOLMOD_FOUND)
   target_link_libraries(cutflow PRIVATE CHOLMOD::CHOLMOD)
   target_compile_definitions(cutflow PRIVATE CUTFLOW_HAS_CHOLMOD)
+  target_link_libraries(cutflow PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
 set(CUTFLOW_WARNING_FLAGS -Wall -Wextra -Wpedantic)
@@ -118,7 +123,11 @@ if(CUTFLOW_BUILD_TESTS)
     test/solve/test_yamabe.cpp
     test/redistance/test_redistance.cpp
     test/flow/test_cut_flow.cpp
+    test/flow/test_multi_region_flow.cpp
+    test/flow/test_distortion_energy.cpp
     test/cli/test_cli.cpp
+    test/cli/test_cli_flow.cpp
+    test/support/cli_runner.cpp
     test/cli/test_flow_all_meshes.cpp
     test/flatten/test_flatten.cpp
   )
@@ -146,8 +155,14 @@ if(CUTFLOW_BUILD_BENCHMARKS)
 endif()
 
 if(CUTFLOW_BUILD_FUZZERS)
-  add_executable(fuzz_load_mesh test/fuzz/fuzz_load_mesh.cpp)
-  target_link_libraries(fuzz_load_mesh PRIVATE cutflow)
+  # The loader is self-contained: compile just its sources (the whole library takes far longer
+  # to build instrumented). Keep in sync with the loader's files in add_library(cutflow ...).
+  add_executable(fuzz_load_mesh test/fuzz/fuzz_load_mesh.cpp
+    src/core/errors.cpp src/core/json_writer.cpp src/mesh/load_mesh.cpp
+    src/mesh/read_polygon_soup.cpp src/mesh/repair_soup.cpp src/mesh/mesh_report.cpp)
+  target_compile_features(fuzz_load_mesh PRIVATE cxx_std_17)
+  target_include_directories(fuzz_load_mesh PRIVATE ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(fuzz_load_mesh PRIVATE CGAL::CGAL Eigen3::Eigen Boost::iostreams ZLIB::ZLIB)
   target_link_options(fuzz_load_mesh PRIVATE -fsanitize=fuzzer)
 endif()
 

@@ -30,6 +30,7 @@ std::string format_help(const std::string& usage, const std::string& description
                         const std::vector<CliOption>& spec);
 
 int run_info(const std::vector<std::string>& args);  // cutflow info
-int run_flow(const std::vector<std::string>& args);  // cutflow flow
+int run_flow(const std::vector<std::string>& args);     // cutflow flow
+int run_flatten(const std::vector<std::string>& args);  // cutflow flatten
 
 }  // namespace cutflow::cli

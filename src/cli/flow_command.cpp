@@ -1,13 +1,19 @@
-// `cutflow flow`: load → initialize φ → run the cut flow → write cut.obj, cut_mesh.obj,
-// fields.ply and report.json. On failure report.json is still written, with the error.
+// `cutflow flow` and `cutflow flatten`: load → initialize φ → run the cut flow (two regions, or
+// N regions for the clustering/label initializations) → flatten → write cut.obj, cut_mesh.obj,
+// pattern.svg, fields.ply and report.json. On failure report.json is still written, with the
+// error, and the exception reaches main() for its exit code.
 
 #include "cli_args.h"
 
 #include "cutflow/core/errors.h"
 #include "cutflow/core/json_writer.h"
+#include "cutflow/flatten/flatten_cut.h"
+#include "cutflow/flatten/write_pattern.h"
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/flow/write_outputs.h"
+#include "cutflow/levelset/multi_level_set.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 
@@ -24,28 +30,56 @@ namespace {
 
 const std::vector<CliOption> kFlowOptions = {
     {"--output", "OUTDIR", "output directory (also -o); created if missing"},
-    {"--init", "SPEC", "initial cut: plane:NX,NY,NZ,D (default: plane through the centroid, "
-                       "normal to the longest bounding-box axis)"},
-    {"--energy", "NAME", "distortion energy: dirichlet (default)"},
-    {"--length", "W", "length weight alpha_L on cut length / sqrt(area) (default 1)"},
+    {"--init", "SPEC", "initial cut (default: plane through the centroid, normal to the longest "
+                       "axis): plane:NX,NY,NZ,D | normals:K | random:K[,SEED] | meancurv:K | "
+                       "patch:X,Y,Z,R | labels:FILE"},
+    {"--energy", "NAME", "distortion energy: dirichlet (default), rescaled, hencky (two regions)"},
+    {"--length", "W", "length weight alpha_L on cut length / sqrt(area) (default 1; hencky 0.05)"},
     {"--tau", "T", "largest time step, unit-area units (default 0.001; halved as needed)"},
     {"--iters", "N", "maximum number of iterations (default 100; 0 writes the initial cut)"},
     {"--max-move", "H", "largest explicit move of the cut, in mean edge lengths (default 0.5)"},
     {"--stop-tol", "R", "converged when E_total changes by < R per iteration over 10 (default 1e-4)"},
+    {"--no-flatten", "", "skip flattening (no UVs, pattern.svg or distortion metrics)"},
+    {"--svg-scale", "S", "millimetres per input unit in pattern.svg (default 1)"},
+    {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
     {"--quiet", "", "no progress output"},
     {"--help", "", "show this help"},
 };
 
 const char* kFlowUsage = "cutflow flow MESH -o OUTDIR [options]";
 const char* kFlowDescription =
-    "Runs the conformal cut flow (Sharp & Crane 2018) with the Dirichlet energy on a two-region\n"
-    "cut and writes OUTDIR/report.json, cut.obj (polylines), cut_mesh.obj (faces grouped by\n"
-    "region) and fields.ply (per-vertex phi and u). Weights are dimensionless: the surface is\n"
-    "scaled to unit area internally; lengths in the report are in input units.";
+    "Runs the conformal cut flow (Sharp & Crane 2018), then cuts every patch to a disk and\n"
+    "flattens it at true scale. `plane:` starts from a two-region cut; the other initializations\n"
+    "start from N regions meeting at triple points (Dirichlet energy). Writes OUTDIR/report.json,\n"
+    "cut.obj (the cut as polylines or segments), cut_mesh.obj (the split mesh, one group per\n"
+    "patch, a vt per corner unless --no-flatten), pattern.svg (true-scale panels with seam\n"
+    "labels) and fields.ply (per-vertex phi or region, and u). Weights are dimensionless: the\n"
+    "surface is scaled to unit area internally; lengths in the report are in input units.";
 
-void write_options(JsonWriter& j, const CutFlowOptions& o, const std::string& init) {
+const std::vector<CliOption> kFlattenOptions = {
+    {"--output", "OUTDIR", "output directory (also -o); created if missing"},
+    {"--labels", "FILE", "region id per vertex or per face, one integer a line"},
+    {"--svg-scale", "S", "millimetres per input unit in pattern.svg (default 1)"},
+    {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
+    {"--quiet", "", "no progress output"},
+    {"--help", "", "show this help"},
+};
+
+const char* kFlattenUsage = "cutflow flatten MESH --labels FILE -o OUTDIR [options]";
+const char* kFlattenDescription =
+    "Flattens a given cut without running the flow: the regions of FILE are cut to disks and\n"
+    "flattened at true scale, with the same outputs and metrics as `cutflow flow`.";
+
+bool is_multi_region_init(const std::string& spec) {
+  const std::string kind = spec.substr(0, spec.find(':'));
+  return kind == "normals" || kind == "random" || kind == "meancurv" || kind == "patch" ||
+         kind == "labels";
+}
+
+void write_options(JsonWriter& j, const CutFlowOptions& o, const std::string& init, bool multi) {
   j.key("options").begin_object();
-  j.field("init", init).field("energy", "dirichlet").field("length_weight", o.length_weight);
+  j.field("init", init).field("regions_mode", multi ? "multi" : "two");
+  j.field("energy", to_string(o.energy)).field("length_weight", o.length_weight);
   j.field("tau", o.time_step).field("max_iterations", o.max_iterations);
   j.field("max_move", o.max_move).field("stop_window", o.stop_window);
   j.field("stop_tolerance", o.stop_tolerance).field("sliver_aspect", o.sliver_aspect);
@@ -54,52 +88,228 @@ void write_options(JsonWriter& j, const CutFlowOptions& o, const std::string& in
   j.end_object();
 }
 
-void write_record(JsonWriter& j, const IterationRecord& r) {
+void write_stages(JsonWriter& j, const std::map<std::string, double>& stages) {
+  j.key("stages").begin_object();
+  for (const auto& [name, sec] : stages) j.field(name, sec);
+  j.end_object();
+}
+
+// One entry of "iterations" (fields shared by both flows first, so scripts can rely on them).
+std::string record_json(const IterationRecord& r) {
+  JsonWriter j;
   j.begin_object();
   j.field("iter", r.iter).field("E_dirichlet", r.E_dirichlet).field("E_hencky", r.E_hencky);
+  j.field("E_distortion", r.E_distortion);
   j.field("cut_length", r.cut_length).field("cut_length_over_sqrt_area", r.cut_length_normalized);
   j.field("E_total", r.E_total).field("regions", r.regions).field("cut_vertices", r.crossings);
   j.field("cut_loops", r.cut_loops).field("cut_open_chains", r.cut_open_chains);
   j.field("tau", r.tau).field("seconds", r.seconds);
-  j.key("stages").begin_object();
-  for (const auto& [name, sec] : r.stages) j.field(name, sec);
+  write_stages(j, r.stages);
   j.end_object();
-  j.end_object();
+  return j.str();
 }
 
-std::string report_json(const MeshReport* mesh, const std::string& path, const CutFlowOptions& o,
-                        const std::string& init, const CutFlow* flow, const std::string& status,
-                        const std::string& stop_reason, const std::string& error,
+std::string record_json(const MultiRegionRecord& r) {
+  JsonWriter j;
+  j.begin_object();
+  j.field("iter", r.iter).field("E_dirichlet", r.E_dirichlet).field("E_hencky", r.E_hencky);
+  j.field("E_distortion", r.E_dirichlet);
+  j.field("cut_length", r.cut_length).field("cut_length_over_sqrt_area", r.cut_length_normalized);
+  j.field("E_total", r.E_total).field("regions", r.regions).field("cut_vertices", r.crossings);
+  j.field("patches", r.patches).field("triple_points", r.triple_points);
+  j.field("topology_events", r.topology_events);
+  j.field("total_topology_events", r.total_topology_events);
+  j.key("region_patches").begin_array();
+  for (int p : r.region_patches) j.value(p);
+  j.end_array();
+  j.field("tau", r.tau).field("seconds", r.seconds);
+  write_stages(j, r.stages);
+  j.end_object();
+  return j.str();
+}
+
+void write_flatten_metrics(JsonWriter& j, const FlattenResult& f, double sqrt_area) {
+  const DistortionMetrics& m = f.metrics;
+  j.field("charts", static_cast<long>(f.charts.size())).field("flipped_triangles", m.flipped_triangles);
+  j.field("area_distortion_mean_abs_log", m.area_distortion_mean_abs_log);
+  j.field("area_distortion_max_abs_log", m.area_distortion_max_abs_log);
+  j.field("quasi_conformal_mean", m.quasi_conformal_mean);
+  j.field("quasi_conformal_max", m.quasi_conformal_max);
+  j.field("symmetric_dirichlet_mean", m.symmetric_dirichlet_mean);
+  j.field("seam_length", m.seam_length).field("seam_length_over_sqrt_area", m.seam_length / sqrt_area);
+  j.field("extra_cut_length", f.extra_cut_length).field("flatten_fallbacks", f.fallbacks);
+  j.field("skipped_patches", f.skipped_patches);
+  j.key("flatten_notes").begin_array();
+  for (const auto& line : f.report) j.value(line);
+  j.end_array();
+}
+
+// Everything report.json holds; filled as the run goes, so a failure still reports what was done.
+struct RunState {
+  std::string mesh_path;
+  std::string init;
+  bool multi = false;
+  CutFlowOptions options;
+  std::unique_ptr<LoadResult> loaded;
+  std::vector<std::string> records;  // serialized iteration records
+  std::unique_ptr<FlattenResult> flat;
+  double sqrt_area = 1;
+  std::string stop_reason = "none";
+};
+
+std::string report_json(const RunState& st, const std::string& status, const std::string& error,
                         double total_seconds) {
   JsonWriter j;
   j.begin_object();
   j.field("status", status);
   if (!error.empty()) j.field("error", error);
   j.key("input").begin_object();
-  j.field("path", path);
-  if (mesh) {
-    j.field("vertices", mesh->vertices).field("faces", mesh->faces);
+  j.field("path", st.mesh_path);
+  if (st.loaded) {
+    const MeshReport& mesh = st.loaded->report;
+    j.field("vertices", mesh.vertices).field("faces", mesh.faces);
     j.key("repairs").begin_object();
-    for (const auto& [name, count] : mesh->repairs) j.field(name, count);
+    for (const auto& [name, count] : mesh.repairs) j.field(name, count);
     j.end_object();
-    j.key("mesh").raw(mesh->to_json());
+    j.key("mesh").raw(mesh.to_json());
   }
   j.end_object();
-  write_options(j, o, init);
+  write_options(j, st.options, st.init, st.multi);
   j.key("iterations").begin_array();
-  if (flow)
-    for (const auto& r : flow->history()) write_record(j, r);
+  for (const auto& r : st.records) j.raw(r);
   j.end_array();
   j.key("final");
-  if (flow && !flow->history().empty()) {
-    write_record(j, flow->history().back());
-  } else {
+  if (st.records.empty()) {
     j.null();
+  } else {
+    // The last record, extended with the flattening's metrics.
+    std::string text = st.records.back();
+    if (st.flat) {
+      JsonWriter extra;
+      extra.begin_object();
+      write_flatten_metrics(extra, *st.flat, st.sqrt_area);
+      extra.end_object();
+      text = text.substr(0, text.size() - 1) + "," + extra.str().substr(1);
+    }
+    j.raw(text);
   }
-  j.field("stop_reason", stop_reason.empty() ? std::string("none") : stop_reason);
+  j.field("stop_reason", st.stop_reason);
   j.field("total_seconds", total_seconds);
   j.end_object();
   return j.str() + "\n";
+}
+
+struct OutputOptions {
+  bool flatten = true;
+  PatternSvgOptions svg;
+};
+
+OutputOptions parse_output_options(const CliArgs& args, const std::string& command) {
+  OutputOptions out;
+  out.flatten = !args.has("--no-flatten");
+  out.svg.mm_per_unit = args.get_double("--svg-scale", 1.0);
+  if (!(out.svg.mm_per_unit > 0)) throw ArgumentError(command + ": --svg-scale must be > 0");
+  const double allowance = args.get_double("--seam-allowance", 0.0);
+  if (allowance < 0) throw ArgumentError(command + ": --seam-allowance must be >= 0");
+  out.svg.seam_allowance = allowance * out.svg.mm_per_unit;
+  return out;
+}
+
+// Flattens a cut in input units (so UVs, the SVG and the metrics are at true scale) and writes
+// cut_mesh.obj with UVs and pattern.svg; without flattening, cut_mesh.obj is grouped by region.
+void write_mesh_outputs(const std::filesystem::path& outdir, CutMesh cut,
+                        const TriangleMesh& positions, const OutputOptions& out, RunState& st) {
+  cut.tm = positions;
+  if (!out.flatten) {
+    write_cut_mesh_obj((outdir / "cut_mesh.obj").string(), cut, positions);
+    return;
+  }
+  st.flat = std::make_unique<FlattenResult>(flatten_cut(cut));
+  write_pattern_obj((outdir / "cut_mesh.obj").string(), *st.flat, positions);
+  write_pattern_svg((outdir / "pattern.svg").string(), *st.flat, out.svg);
+}
+
+// A progress line on a terminal: iteration, energy, cut length, elapsed time.
+void print_progress(int iter, int max_iter, double E, double cut_length, double seconds) {
+  const int width = 30;
+  const int filled = max_iter > 0 ? width * iter / max_iter : width;
+  std::fprintf(stderr, "\r[%-*s] iter %d/%d  E=%.5g  cut=%.4g  %.1fs ", width,
+               std::string(filled, '#').c_str(), iter, max_iter, E, cut_length, seconds);
+}
+
+int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outdir,
+                 const std::string& init_arg, const CutFlowOptions& options,
+                 const OutputOptions& out, bool quiet) {
+  const bool progress = !quiet && isatty(STDERR_FILENO);
+  std::error_code ec;
+  std::filesystem::create_directories(outdir, ec);
+  if (ec) throw IoError(outdir.string() + ": cannot create output directory: " + ec.message());
+  const std::string report_path = (outdir / "report.json").string();
+  const auto t_start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
+
+  RunState st;
+  st.mesh_path = mesh_path;
+  st.init = init_arg;
+  st.multi = is_multi_region_init(init_arg);
+  st.options = options;
+  try {
+    if (st.multi && options.energy != DistortionEnergy::Dirichlet)
+      throw ArgumentError("flow: --energy " + to_string(options.energy) +
+                          " is not available with multi-region initializations yet");
+    st.loaded = std::make_unique<LoadResult>(load_mesh(mesh_path));
+    const TriangleMesh tm = to_triangle_mesh(st.loaded->mesh);
+    if (!quiet)
+      std::cerr << "cutflow: " << mesh_path << ": " << tm.num_vertices() << " vertices, "
+                << tm.num_faces() << " faces\n";
+    auto on_record = [&](const auto& r) {
+      st.records.push_back(record_json(r));
+      if (progress) print_progress(r.iter, options.max_iterations, r.E_total, r.cut_length, elapsed());
+    };
+
+    if (st.multi) {
+      MultiRegionFlow flow(tm, initial_multi_level_set(tm, st.init), options);
+      st.sqrt_area = flow.scale();
+      st.stop_reason = to_string(flow.run(on_record));
+      if (progress) std::fprintf(stderr, "\n");
+      const TriangleMesh positions = flow.cut_mesh_input_units();
+      write_cut_segments_obj((outdir / "cut.obj").string(), flow.cut().num_parent_vertices,
+                             flow.cut().segments, positions);
+      Eigen::VectorXd region(tm.num_vertices());
+      const std::vector<int> labels = flow.vertex_regions();
+      for (int i = 0; i < tm.num_vertices(); ++i) region[i] = labels[i];
+      write_fields_ply((outdir / "fields.ply").string(), tm,
+                       {{"region", region}, {"u", flow.yamabe().u.head(tm.num_vertices())}});
+      write_mesh_outputs(outdir, as_cut_mesh(flow.cut()), positions, out, st);
+    } else {
+      st.init = effective_init_spec(tm, st.init);
+      CutFlow flow(tm, initial_level_set(tm, st.init), options);
+      st.sqrt_area = flow.scale();
+      st.stop_reason = to_string(flow.run(on_record));
+      if (progress) std::fprintf(stderr, "\n");
+      const TriangleMesh positions = flow.cut_mesh_input_units();
+      write_cut_polylines_obj((outdir / "cut.obj").string(), flow.cut(), positions);
+      write_fields_ply((outdir / "fields.ply").string(), tm,
+                       {{"phi", flow.phi()}, {"u", flow.parent_u()}});
+      write_mesh_outputs(outdir, flow.cut(), positions, out, st);
+    }
+    write_file_atomically(report_path, report_json(st, "ok", "", elapsed()));
+    if (!quiet)
+      std::cerr << "cutflow: " << st.stop_reason << " after " << st.records.size() - 1
+                << " iterations; wrote " << outdir.string() << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    if (progress) std::fprintf(stderr, "\n");
+    st.stop_reason = "error";
+    try {
+      write_file_atomically(report_path, report_json(st, "error", e.what(), elapsed()));
+    } catch (const std::exception&) {
+      // The original error matters more than a failure to record it.
+    }
+    throw;
+  }
 }
 
 }  // namespace
@@ -112,11 +322,10 @@ int run_flow(const std::vector<std::string>& argv) {
   }
   if (args.positional.size() != 1) throw ArgumentError("flow: expected one MESH argument (see --help)");
   if (!args.has("--output")) throw ArgumentError("flow: missing -o OUTDIR");
-  const std::string energy = args.get("--energy", "dirichlet");
-  if (energy != "dirichlet") throw ArgumentError("flow: unknown --energy '" + energy + "'");
 
   CutFlowOptions options;
-  options.length_weight = args.get_double("--length", options.length_weight);
+  options.energy = parse_distortion_energy(args.get("--energy", "dirichlet"));
+  options.length_weight = args.get_double("--length", default_length_weight(options.energy));
   options.time_step = args.get_double("--tau", options.time_step);
   options.max_iterations = args.get_int("--iters", options.max_iterations);
   options.max_move = args.get_double("--max-move", options.max_move);
@@ -125,66 +334,27 @@ int run_flow(const std::vector<std::string>& argv) {
   if (!(options.time_step > 0)) throw ArgumentError("flow: --tau must be > 0");
   if (options.max_iterations < 0) throw ArgumentError("flow: --iters must be >= 0");
   if (!(options.max_move > 0)) throw ArgumentError("flow: --max-move must be > 0");
-  const bool quiet = args.has("--quiet");
-  const bool progress = !quiet && isatty(STDERR_FILENO);
+  if (!(options.stop_tolerance >= 0)) throw ArgumentError("flow: --stop-tol must be >= 0");
+  return run_cut_flow(args.positional[0], args.get("--output", ""), args.get("--init", ""), options,
+                      parse_output_options(args, "flow"), args.has("--quiet"));
+}
 
-  const std::string mesh_path = args.positional[0];
-  const std::filesystem::path outdir = args.get("--output", "");
-  std::error_code ec;
-  std::filesystem::create_directories(outdir, ec);
-  if (ec) throw IoError(outdir.string() + ": cannot create output directory: " + ec.message());
-  const std::string report_path = (outdir / "report.json").string();
-
-  const auto t_start = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  };
-  std::string init_spec = args.get("--init", "");
-  std::unique_ptr<LoadResult> loaded;
-  std::unique_ptr<CutFlow> flow;
-  try {
-    loaded = std::make_unique<LoadResult>(load_mesh(mesh_path));
-    const TriangleMesh tm = to_triangle_mesh(loaded->mesh);
-    init_spec = effective_init_spec(tm, init_spec);
-    const Eigen::VectorXd phi0 = initial_level_set(tm, init_spec);
-    flow = std::make_unique<CutFlow>(tm, phi0, options);
-    if (!quiet) std::cerr << "cutflow: " << mesh_path << ": " << tm.num_vertices() << " vertices, "
-                          << tm.num_faces() << " faces\n";
-    const StopReason stop = flow->run([&](const IterationRecord& r) {
-      if (!progress) return;
-      const int width = 30;
-      const int filled = options.max_iterations > 0 ? width * r.iter / options.max_iterations : width;
-      std::fprintf(stderr, "\r[%-*s] iter %d/%d  E=%.5g  E_D=%.5g  cut=%.4g  %.1fs ", width,
-                   std::string(filled, '#').c_str(), r.iter, options.max_iterations, r.E_total,
-                   r.E_dirichlet, r.cut_length, elapsed());
-    });
-    if (progress) std::fprintf(stderr, "\n");
-
-    const TriangleMesh cut_positions = flow->cut_mesh_input_units();
-    write_cut_polylines_obj((outdir / "cut.obj").string(), flow->cut(), cut_positions);
-    write_cut_mesh_obj((outdir / "cut_mesh.obj").string(), flow->cut(), cut_positions);
-    write_fields_ply((outdir / "fields.ply").string(), tm, flow->phi(), flow->parent_u());
-    write_file_atomically(report_path, report_json(&loaded->report, mesh_path, options, init_spec,
-                                                  flow.get(), "ok", to_string(stop), "",
-                                                  elapsed()));
-    if (!quiet) {
-      const auto& f = flow->history().back();
-      std::cerr << "cutflow: " << to_string(stop) << " after " << f.iter << " iterations: E_total "
-                << flow->history().front().E_total << " -> " << f.E_total << ", cut length "
-                << f.cut_length << "; wrote " << outdir.string() << "\n";
-    }
+int run_flatten(const std::vector<std::string>& argv) {
+  const CliArgs args = parse_cli_args(argv, kFlattenOptions);
+  if (args.has("--help")) {
+    std::cout << format_help(kFlattenUsage, kFlattenDescription, kFlattenOptions);
     return 0;
-  } catch (const std::exception& e) {
-    if (progress) std::fprintf(stderr, "\n");
-    try {
-      write_file_atomically(report_path,
-                            report_json(loaded ? &loaded->report : nullptr, mesh_path, options,
-                                        init_spec, flow.get(), "error", "error", e.what(), elapsed()));
-    } catch (const std::exception&) {
-      // The original error matters more than a failure to record it.
-    }
-    throw;
   }
+  if (args.positional.size() != 1)
+    throw ArgumentError("flatten: expected one MESH argument (see --help)");
+  if (!args.has("--output")) throw ArgumentError("flatten: missing -o OUTDIR");
+  if (!args.has("--labels")) throw ArgumentError("flatten: missing --labels FILE");
+  // The given cut is the initial state of a multi-region flow run for zero iterations.
+  CutFlowOptions options;
+  options.max_iterations = 0;
+  return run_cut_flow(args.positional[0], args.get("--output", ""),
+                      "labels:" + args.get("--labels", ""), options,
+                      parse_output_options(args, "flatten"), args.has("--quiet"));
 }
 
 }  // namespace cutflow::cli

@@ -18,7 +18,8 @@ const char* kUsage =
     "\n"
     "commands:\n"
     "  info MESH [--json]          load and repair a mesh, print its report\n"
-    "  flow MESH -o OUTDIR [...]   run the conformal cut flow and write the cut and report\n"
+    "  flow MESH -o OUTDIR [...]   run the conformal cut flow, flatten, write cut and report\n"
+    "  flatten MESH --labels FILE -o OUTDIR   flatten a given cut without running the flow\n"
     "\n"
     "Run 'cutflow <command> --help' for the options of a command.\n"
     "exit codes: 0 success, 1 other failure, 2 bad arguments, 3 invalid input,\n"
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
     }
     if (command == "info") return cutflow::cli::run_info(args);
     if (command == "flow") return cutflow::cli::run_flow(args);
+    if (command == "flatten") return cutflow::cli::run_flatten(args);
     throw cutflow::ArgumentError("unknown command '" + command + "' (see cutflow --help)");
   } catch (const std::bad_alloc&) {
     std::cerr << "cutflow: error: out of memory\n";

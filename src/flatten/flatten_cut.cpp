@@ -36,37 +36,45 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options) {
                            ", " + std::to_string(patch.tm.num_faces()) + " faces) skipped: too small");
       continue;
     }
-    Chart chart;
-    chart.side = patch.side;
-    // Stage 2: disk topology (reads the patch; writes the disk and its vertex map).
-    chart.topology = cut_to_disk(patch.tm, options.disk);
-    chart.disk = std::move(chart.topology.disk);
-    chart.topology.disk = TriangleMesh{};  // the chart keeps the one copy
-    if (!chart.topology.was_disk) {
-      std::ostringstream os;
-      os << "patch " << p << " (side " << patch.side << ", χ = " << chart.topology.euler_characteristic_before
-         << ", " << chart.topology.boundary_loops_before << " boundary loops, genus "
-         << chart.topology.genus_before << ") cut to a disk along " << chart.topology.cut_edges.size()
-         << " edges, length " << chart.topology.extra_cut_length;
-      res.report.push_back(os.str());
+    // A patch that cannot be cut to a disk or flattened (a degenerate sliver component) is
+    // skipped and reported, so one bad patch never costs the user the rest of the pattern.
+    try {
+      Chart chart;
+      chart.side = patch.side;
+      // Stage 2: disk topology (reads the patch; writes the disk and its vertex map).
+      chart.topology = cut_to_disk(patch.tm, options.disk);
+      chart.disk = std::move(chart.topology.disk);
+      chart.topology.disk = TriangleMesh{};  // the chart keeps the one copy
+      if (!chart.topology.was_disk) {
+        std::ostringstream os;
+        os << "patch " << p << " (side " << patch.side << ", χ = " << chart.topology.euler_characteristic_before
+           << ", " << chart.topology.boundary_loops_before << " boundary loops, genus "
+           << chart.topology.genus_before << ") cut to a disk along " << chart.topology.cut_edges.size()
+           << " edges, length " << chart.topology.extra_cut_length;
+        res.report.push_back(os.str());
+      }
+      chart.vertex_to_cut.resize(chart.topology.vertex_to_patch.size());
+      for (size_t i = 0; i < chart.vertex_to_cut.size(); ++i)
+        chart.vertex_to_cut[i] = patch.vertex_to_cut[chart.topology.vertex_to_patch[i]];
+      chart.face_to_cut = patch.face_to_cut;  // cut_to_disk keeps face indices
+      // Stage 3: flattening (reads the disk; writes UVs, boundary loop, flips, fallback).
+      FlattenDiskResult flat = flatten_disk(chart.disk, options.flatten);
+      chart.uv = std::move(flat.uv);
+      chart.boundary = std::move(flat.boundary);
+      chart.method = flat.method;
+      chart.flipped_triangles = flat.flipped_triangles;
+      chart.closure_error = flat.closure_error;
+      if (flat.method == FlattenMethod::Tutte) ++res.fallbacks;
+      for (const std::string& w : flat.warnings)
+        res.report.push_back("chart " + std::to_string(res.charts.size()) + ": " + w);
+      chart.metrics = distortion_metrics(chart.disk, corners_of(chart.disk, chart.uv));
+      res.extra_cut_length += chart.topology.extra_cut_length;
+      res.charts.push_back(std::move(chart));
+    } catch (const Error& e) {
+      ++res.skipped_patches;
+      res.report.push_back("patch " + std::to_string(p) + " (side " + std::to_string(patch.side) +
+                           ", " + std::to_string(patch.tm.num_faces()) + " faces) skipped: " + e.what());
     }
-    res.extra_cut_length += chart.topology.extra_cut_length;
-    chart.vertex_to_cut.resize(chart.topology.vertex_to_patch.size());
-    for (size_t i = 0; i < chart.vertex_to_cut.size(); ++i)
-      chart.vertex_to_cut[i] = patch.vertex_to_cut[chart.topology.vertex_to_patch[i]];
-    chart.face_to_cut = patch.face_to_cut;  // cut_to_disk keeps face indices
-    // Stage 3: flattening (reads the disk; writes UVs, boundary loop, flips, fallback).
-    FlattenDiskResult flat = flatten_disk(chart.disk, options.flatten);
-    chart.uv = std::move(flat.uv);
-    chart.boundary = std::move(flat.boundary);
-    chart.method = flat.method;
-    chart.flipped_triangles = flat.flipped_triangles;
-    chart.closure_error = flat.closure_error;
-    if (flat.method == FlattenMethod::Tutte) ++res.fallbacks;
-    for (const std::string& w : flat.warnings)
-      res.report.push_back("chart " + std::to_string(res.charts.size()) + ": " + w);
-    chart.metrics = distortion_metrics(chart.disk, corners_of(chart.disk, chart.uv));
-    res.charts.push_back(std::move(chart));
   }
 
   // Stage 4: layout (reads chart UVs; writes laid-out chart UVs, rigid motions only).

@@ -100,10 +100,11 @@ std::vector<SeamLabel> pattern_seams(const FlattenResult& result) {
   // Label each run with a mate, and the mate's run with the same label.
   std::vector<SeamLabel> seams;
   std::map<std::pair<int, int>, bool> labelled;
-  auto anchor = [&](int c, const std::vector<int>& edges, Eigen::Vector2d& pos, Eigen::Vector2d& inward) {
+  // The anchor of both labels is the same seam edge (the run's middle edge and its mate), so the
+  // two labels mark matching points of the seam.
+  auto anchor = [&](int c, int j, Eigen::Vector2d& pos, Eigen::Vector2d& inward) {
     const Chart& ch = result.charts[c];
     const int nb = static_cast<int>(ch.boundary.size());
-    const int j = edges[edges.size() / 2];
     const Eigen::Vector2d p = ch.uv.row(ch.boundary[j]).transpose(), q = ch.uv.row(ch.boundary[(j + 1) % nb]).transpose();
     pos = 0.5 * (p + q);
     const Eigen::Vector2d d = q - p;
@@ -120,8 +121,8 @@ std::vector<SeamLabel> pattern_seams(const FlattenResult& result) {
       s.label = "A" + std::to_string(seams.size() + 1);
       s.chart[0] = c;
       s.chart[1] = m.chart;
-      anchor(c, edges, s.position[0], s.inward[0]);
-      anchor(m.chart, runs[m.chart][mr], s.position[1], s.inward[1]);
+      anchor(c, edges[edges.size() / 2], s.position[0], s.inward[0]);
+      anchor(m.chart, m.pos, s.position[1], s.inward[1]);
       const Chart& ch = result.charts[c];
       const int nb = static_cast<int>(ch.boundary.size());
       for (int j : edges) s.length += (ch.disk.V.row(ch.boundary[j]) - ch.disk.V.row(ch.boundary[(j + 1) % nb])).norm();
@@ -187,6 +188,14 @@ void write_pattern_obj(const std::string& path, const FlattenResult& result, con
       }
       faces << "\n";
     }
+  }
+  // Faces of skipped patches keep their place in the mesh, without texture coordinates.
+  bool any_skipped = false;
+  for (int f = 0; f < positions.num_faces(); ++f) {
+    if (f < static_cast<int>(result.face_chart.size()) && result.face_chart[f] >= 0) continue;
+    if (!any_skipped) faces << "g unflattened\n";
+    any_skipped = true;
+    faces << "f " << positions.F(f, 0) + 1 << ' ' << positions.F(f, 1) + 1 << ' ' << positions.F(f, 2) + 1 << "\n";
   }
   os << faces.str();
   write_file_atomically(path, os.str());

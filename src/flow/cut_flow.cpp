@@ -62,6 +62,8 @@ CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFl
   for (int f = 0; f < tm_.num_faces(); ++f)
     if (areas[f] > 0) face_curvature_[f] = theta[f] / areas[f];
 
+  if (options_.energy == DistortionEnergy::RescaledDirichlet)
+    rescaling_ = feature_size_weights(tm_, options_.feature_size);
   // The length step's matrix depends only on (τ, α_L): factor it once for the whole run.
   // Start from a distance function with the same zero set.
   if (options_.redistance) phi_ = redistance(tm_, phi_);
@@ -98,7 +100,16 @@ const IterationRecord& CutFlow::evaluate() {
   rec.E_hencky = yamabe_.hencky_energy[0] + yamabe_.hencky_energy[1];  // area is 1
   rec.cut_length_normalized = cut_length(cut_);
   rec.cut_length = rec.cut_length_normalized * scale_;
-  rec.E_total = rec.E_dirichlet + options_.length_weight * rec.cut_length_normalized;
+  switch (options_.energy) {
+    case DistortionEnergy::Dirichlet: rec.E_distortion = rec.E_dirichlet; break;
+    case DistortionEnergy::Hencky: rec.E_distortion = rec.E_hencky; break;
+    case DistortionEnergy::RescaledDirichlet: {
+      const auto e = weighted_dirichlet_energy(cut_, yamabe_.u, interpolate_to_cut(cut_, rescaling_));
+      rec.E_distortion = e[0] + e[1];
+      break;
+    }
+  }
+  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized;
   bool side_used[2] = {false, false};
   for (int s : cut_.face_side) side_used[s] = true;
   rec.regions = side_used[0] + side_used[1];
@@ -144,7 +155,12 @@ void CutFlow::step() {
 
   auto t0 = Clock::now();
   // reads v on both sides; writes σ on the cut
-  sigma_ = smooth_sliver_values(cut_, dirichlet_shape_gradient(cut_, yamabe_), options_.sliver_aspect);
+  const Eigen::VectorXd a_cut = options_.energy == DistortionEnergy::RescaledDirichlet
+                                    ? interpolate_to_cut(cut_, rescaling_)
+                                    : Eigen::VectorXd();
+  sigma_ = smooth_sliver_values(
+      cut_, distortion_shape_gradient(options_.energy, cut_, yamabe_, dirichlet_, a_cut),
+      options_.sliver_aspect);
   // Adaptive step: τ is halved until the cut moves at most max_move mean edge lengths at the
   // 95th percentile of |σ| (outliers beyond are clipped, which keeps a descent direction). The
   // step is quantized to τ·2^−k so the length step's factorizations are few and cached.

@@ -4,18 +4,6 @@
 
 namespace cutflow {
 
-Eigen::VectorXd dirichlet_shape_gradient(const CutMesh& cut, const YamabeResult& yamabe) {
-  const int m = cut.num_crossings();
-  const Eigen::VectorXd ell = cut_vertex_dual_lengths(cut);
-  Eigen::VectorXd sigma = Eigen::VectorXd::Zero(m);
-  for (int k = 0; k < m; ++k) {
-    if (!(ell[k] > 0)) continue;  // an isolated crossing (the cut touching a boundary corner)
-    const double g0 = yamabe.v[0][k] / ell[k], g1 = yamabe.v[1][k] / ell[k];
-    sigma[k] = g0 * g0 - g1 * g1;
-  }
-  return sigma;
-}
-
 Eigen::VectorXd smooth_sliver_values(const CutMesh& cut, const Eigen::VectorXd& sigma,
                                      double max_aspect) {
   // Neumann data next to a sliver sub-triangle is unreliable; its neighbours along the cut are not.

@@ -2,6 +2,7 @@
 
 #include "cutflow/core/errors.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -52,7 +53,10 @@ void write_cut_mesh_obj(const std::string& path, const CutMesh& cut, const Trian
   os << "# cutflow cut mesh: " << positions.num_vertices() << " vertices, "
      << positions.num_faces() << " faces, grouped by region\n";
   for (int i = 0; i < positions.num_vertices(); ++i) put_vertex(os, positions.V.row(i));
-  for (int s = 0; s < 2; ++s) {
+  const int regions = cut.face_side.empty()
+                          ? 0
+                          : *std::max_element(cut.face_side.begin(), cut.face_side.end()) + 1;
+  for (int s = 0; s < regions; ++s) {
     bool any = false;
     for (int f = 0; f < positions.num_faces(); ++f) {
       if (cut.face_side[f] != s) continue;
@@ -66,22 +70,44 @@ void write_cut_mesh_obj(const std::string& path, const CutMesh& cut, const Trian
 }
 
 void write_fields_ply(const std::string& path, const TriangleMesh& parent,
-                      const Eigen::VectorXd& phi, const Eigen::VectorXd& u) {
+                      const std::vector<std::pair<std::string, Eigen::VectorXd>>& fields) {
   std::ostringstream os;
-  os << "ply\nformat ascii 1.0\ncomment cutflow fields: phi (level set), u (log scale factor)\n"
+  os << "ply\nformat ascii 1.0\ncomment cutflow per-vertex fields\n"
      << "element vertex " << parent.num_vertices() << "\n"
-     << "property double x\nproperty double y\nproperty double z\n"
-     << "property double phi\nproperty double u\n"
-     << "element face " << parent.num_faces() << "\nproperty list uchar int vertex_indices\n"
+     << "property double x\nproperty double y\nproperty double z\n";
+  for (const auto& [name, values] : fields) {
+    if (values.size() != parent.num_vertices())
+      throw Error("fields.ply: field '" + name + "' has the wrong size");
+    os << "property double " << name << "\n";
+  }
+  os << "element face " << parent.num_faces() << "\nproperty list uchar int vertex_indices\n"
      << "end_header\n";
-  char buf[160];
+  char buf[48];
   for (int i = 0; i < parent.num_vertices(); ++i) {
-    std::snprintf(buf, sizeof buf, "%.10g %.10g %.10g %.10g %.10g\n", parent.V(i, 0), parent.V(i, 1),
-                  parent.V(i, 2), phi[i], u[i]);
-    os << buf;
+    for (int c = 0; c < 3; ++c) {
+      std::snprintf(buf, sizeof buf, c ? " %.10g" : "%.10g", parent.V(i, c));
+      os << buf;
+    }
+    for (const auto& field : fields) {
+      std::snprintf(buf, sizeof buf, " %.10g", field.second[i]);
+      os << buf;
+    }
+    os << "\n";
   }
   for (int f = 0; f < parent.num_faces(); ++f)
     os << "3 " << parent.F(f, 0) << ' ' << parent.F(f, 1) << ' ' << parent.F(f, 2) << "\n";
+  write_file_atomically(path, os.str());
+}
+
+void write_cut_segments_obj(const std::string& path, int num_parent_vertices,
+                            const std::vector<std::array<int, 2>>& segments,
+                            const TriangleMesh& positions) {
+  std::ostringstream os;
+  const int n0 = num_parent_vertices;
+  os << "# cutflow cut network: " << positions.num_vertices() - n0 << " vertices, "
+     << segments.size() << " segments\n";
+  for (int v = n0; v < positions.num_vertices(); ++v) put_vertex(os, positions.V.row(v));
+  for (const auto& s : segments) os << "l " << s[0] - n0 + 1 << ' ' << s[1] - n0 + 1 << "\n";
   write_file_atomically(path, os.str());
 }
 

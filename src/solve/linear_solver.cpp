@@ -6,6 +6,7 @@
 
 #ifdef CUTFLOW_HAS_CHOLMOD
 #include <Eigen/CholmodSupport>
+#include <dlfcn.h>
 #endif
 
 #include <algorithm>
@@ -15,6 +16,23 @@
 namespace cutflow {
 
 // === implementation ===========================================================================
+
+#ifdef CUTFLOW_HAS_CHOLMOD
+namespace {
+// A multithreaded BLAS sums in a thread-count-dependent order, so results would differ in their
+// last bits between machines; users need byte-identical outputs. When the BLAS under CHOLMOD is
+// OpenBLAS (found at run time, so any BLAS still links), pin it to one thread.
+void make_blas_deterministic() {
+  static const bool done = [] {
+    using SetThreads = void (*)(int);
+    if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+      f(1);
+    return true;
+  }();
+  (void)done;
+}
+}  // namespace
+#endif
 
 struct PositiveDefiniteSolver::Impl {
   SolverBackend backend = SolverBackend::EigenLDLT;
@@ -55,6 +73,7 @@ struct PositiveDefiniteSolver::Impl {
     if (n == 0) return;
 #ifdef CUTFLOW_HAS_CHOLMOD
     if (backend == SolverBackend::Cholmod) {
+      make_blas_deterministic();
       cholmod.cholmod().print = 0;  // we report failures ourselves, with context
       cholmod.analyzePattern(A);
       if (cholmod.info() != Eigen::Success)

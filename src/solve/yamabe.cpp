@@ -22,24 +22,39 @@ Eigen::VectorXd cut_face_curvature(const CutMesh& cut, const Eigen::VectorXd& pa
   return k;
 }
 
-std::array<Eigen::VectorXd, 2> cut_normal_derivatives(const CutMesh& cut, const Eigen::VectorXd& x,
-                                                      const Eigen::VectorXd& face_source) {
+std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut, const Eigen::VectorXd& x,
+                                                     const Eigen::VectorXd& a) {
   const int n0 = cut.num_parent_vertices;
-  std::array<Eigen::VectorXd, 2> v{Eigen::VectorXd::Zero(cut.num_crossings()),
-                                   Eigen::VectorXd::Zero(cut.num_crossings())};
+  std::array<Eigen::VectorXd, 2> out{Eigen::VectorXd::Zero(cut.num_crossings()),
+                                     Eigen::VectorXd::Zero(cut.num_crossings())};
   const Eigen::MatrixX3d cot = corner_cotans(cut.tm);
   const auto& F = cut.tm.F;
+  const bool weighted = a.size() > 0;
   for (int f = 0; f < cut.tm.num_faces(); ++f) {
-    Eigen::VectorXd& vs = v[cut.face_side[f]];
+    Eigen::VectorXd& row = out[cut.face_side[f]];
     for (int c = 0; c < 3; ++c) {
       const int i = F(f, c);
       if (i < n0) continue;
-      // Row i of this face's stiffness matrix applied to x: Σ_j ½ cot θ_opp(ij) (x_i − x_j).
+      // Row i of this face's stiffness matrix: Σ_j ½ cot θ_opp(ij) a_ij (x_i − x_j).
       const int j = F(f, (c + 1) % 3), k = F(f, (c + 2) % 3);
-      const double wij = 0.5 * cot(f, (c + 2) % 3), wik = 0.5 * cot(f, (c + 1) % 3);
-      vs[i - n0] += wij * (x[i] - x[j]) + wik * (x[i] - x[k]) + face_source[f] / 3.0;
+      double wij = 0.5 * cot(f, (c + 2) % 3), wik = 0.5 * cot(f, (c + 1) % 3);
+      if (weighted) {
+        wij *= 0.5 * (a[i] + a[j]);
+        wik *= 0.5 * (a[i] + a[k]);
+      }
+      row[i - n0] += wij * (x[i] - x[j]) + wik * (x[i] - x[k]);
     }
   }
+  return out;
+}
+
+std::array<Eigen::VectorXd, 2> cut_normal_derivatives(const CutMesh& cut, const Eigen::VectorXd& x,
+                                                      const Eigen::VectorXd& face_source) {
+  std::array<Eigen::VectorXd, 2> v = side_stiffness_at_cut(cut, x);
+  const int n0 = cut.num_parent_vertices;
+  for (int f = 0; f < cut.tm.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c)
+      if (cut.tm.F(f, c) >= n0) v[cut.face_side[f]][cut.tm.F(f, c) - n0] += face_source[f] / 3.0;
   return v;
 }
 

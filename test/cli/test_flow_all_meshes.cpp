@@ -106,13 +106,22 @@ std::size_t count_of(const std::string& s, const std::string& what) {
   return n;
 }
 
-/// A successful run: status ok, `iterations` entries, finite energies, all four outputs.
-void check_ok_report(const fs::path& outdir, int iterations) {
+/// A successful run: status ok, `iterations` entries (fewer only for an expected early stop),
+/// finite energies, all four outputs.
+void check_ok_report(const fs::path& outdir, int iterations, const std::string& early_stop = "") {
   const std::string report = read_all(outdir / "report.json");
   REQUIRE(!report.empty());
   CHECK(json_member(report, "status") == "\"ok\"");
   const std::string iters = json_member(report, "iterations");
-  CHECK(static_cast<int>(count_of(iters, "{\"iter\":")) == iterations);
+  const int records = static_cast<int>(count_of(iters, "{\"iter\":"));
+  if (early_stop.empty()) {
+    CHECK(records == iterations);
+    CHECK(json_member(report, "stop_reason") == "\"max_iterations\"");
+  } else {
+    CHECK(records >= 1);
+    CHECK(records <= iterations);
+    CHECK(json_member(report, "stop_reason") == "\"" + early_stop + "\"");
+  }
   const std::string final_record = json_member(report, "final");
   CHECK(final_record.rfind("{\"iter\":", 0) == 0);
   // Non-finite doubles are written as null by JsonWriter; "nan" guards against a raw printf.
@@ -148,7 +157,23 @@ struct Refusal {
 };
 const std::map<std::string, Refusal>& unrepairable_meshes() {
   static const std::map<std::string, Refusal> m = {
-      {"moebius.obj", {"non-orientable surface: no consistent orientation exists", "orient"}},
+      {"moebius.obj", {"non-orientable surface: no consistent orientation exists", "non-orientable"}},
+  };
+  return m;
+}
+
+/// Meshes on which the flow legitimately stops early, with the stop reason and why.
+struct EarlyStop {
+  std::string stop_reason;
+  std::string why;
+};
+const std::map<std::string, EarlyStop>& early_stopping_meshes() {
+  static const std::map<std::string, EarlyStop> m = {
+      // The default plane cuts a small component (the repaired pig has 17 components) with two
+      // short open chains; the implicit length step (diffusion time tau*alpha = 1e-3, about 3
+      // mean edge lengths here) removes that cut in the first step. E_total decreases (35.1 ->
+      // 34.2) and the two regions remain as separate components.
+      {"pig.stl", {"cut_vanished", "length step removes the cut on a small component"}},
   };
   return m;
 }
@@ -182,7 +207,10 @@ void check_mesh(const std::string& name, int iters) {
     CHECK(r.err.find(refused->second.message_fragment) != std::string::npos);
   } else {
     REQUIRE(r.status == 0);
-    check_ok_report(outdir, iters + 1);  // the initial evaluation + one per step
+    const auto early = early_stopping_meshes().find(name);
+    // The initial evaluation + one per step.
+    check_ok_report(outdir, iters + 1,
+                    early == early_stopping_meshes().end() ? "" : early->second.stop_reason);
   }
   fs::remove_all(outdir);
 }
@@ -221,7 +249,14 @@ void check_same_outputs(const fs::path& a, const fs::path& b) {
   for (const auto& [name, bytes] : fa) {
     CAPTURE(name);
     CHECK(!bytes.empty());
-    CHECK(bytes == fb.at(name));
+    const std::string& other = fb.at(name);
+    if (bytes == other) continue;
+    // Show only where they first differ (the files are large).
+    const auto diff = std::mismatch(bytes.begin(), bytes.end(), other.begin(), other.end());
+    const std::size_t at = static_cast<std::size_t>(diff.first - bytes.begin());
+    const std::size_t from = at > 60 ? at - 60 : 0;
+    FAIL_CHECK(name << " differs at byte " << at << ": '" << bytes.substr(from, 120) << "' vs '"
+                    << other.substr(from, 120) << "'");
   }
 }
 
@@ -254,24 +289,46 @@ TEST_CASE("cli flow: benchmark-length shared meshes (>150k faces) run 5 iteratio
   fs::remove_all(scratch_root());
 }
 
-TEST_CASE("cli flow: outputs are deterministic across runs and BLAS/OpenMP thread counts") {
+/// Runs `flow MESH opts` under each environment and checks every run matches the first.
+void check_deterministic(const std::string& name, const std::string& opts,
+                         const std::vector<std::string>& envs) {
+  CAPTURE(name);
   const fs::path root = scratch_root();
-  for (const std::string name : {"spot.obj", "spider.obj"}) {
-    CAPTURE(name);
-    const std::string mesh = mesh_path(name);
-    const std::string opts = "--iters 5";
-    const fs::path a = root / "det_a", b = root / "det_b", c = root / "det_c", d = root / "det_d";
-    REQUIRE(run_flow(mesh, a, opts, "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1").status == 0);
-    REQUIRE(run_flow(mesh, b, opts, "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1").status == 0);
-    check_same_outputs(a, b);
-    REQUIRE(run_flow(mesh, c, opts, "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=1").status == 0);
-    check_same_outputs(a, c);
-    REQUIRE(run_flow(mesh, d, opts, "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=2").status == 0);
-    check_same_outputs(a, d);
-    REQUIRE(run_flow(mesh, b, opts, "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=2").status == 0);
-    check_same_outputs(a, b);
-    for (const auto& p : {a, b, c, d}) fs::remove_all(p);
+  const fs::path first = root / ("det_" + name + "_0");
+  REQUIRE(run_flow(mesh_path(name), first, opts, envs.at(0)).status == 0);
+  for (std::size_t k = 1; k < envs.size(); ++k) {
+    CAPTURE(envs[k]);
+    const fs::path other = root / ("det_" + name + "_" + std::to_string(k));
+    REQUIRE(run_flow(mesh_path(name), other, opts, envs[k]).status == 0);
+    check_same_outputs(first, other);
+    fs::remove_all(other);
   }
+  fs::remove_all(first);
+}
+
+TEST_CASE("cli flow: two runs with the same input and options give identical outputs") {
+  // spot: clean; spider: repaired (merged vertices, removed faces, reoriented).
+  for (const std::string name : {"spot.obj", "spider.obj"})
+    check_deterministic(name, "--iters 5",
+                        {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1",
+                         "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1"});
+}
+
+TEST_CASE("cli flow: outputs do not depend on OpenMP thread counts") {
+  for (const std::string name : {"spot.obj", "bunny_watertight.obj"})
+    check_deterministic(name, "--iters 2",
+                        {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1",
+                         "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=2"});
+}
+
+// On meshes large enough for CHOLMOD's supernodal path to call BLAS (bunny_watertight, 70k faces)
+// a multithreaded OpenBLAS changed the last digits; the solver now pins OpenBLAS to one thread.
+TEST_CASE("cli flow: outputs do not depend on OpenBLAS thread counts") {
+  for (const std::string name : {"spot.obj", "bunny_watertight.obj"})
+    check_deterministic(name, "--iters 2",
+                        {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1",
+                         "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=1",
+                         "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=2"});
 }
 
 TEST_CASE("cli flow: malformed inputs exit 3 and leave report.json with status error") {

@@ -4,7 +4,7 @@
 
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
-#include "cutflow/flow/shape_gradient.h"
+#include "cutflow/flow/distortion_energy.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/mesh/load_mesh.h"
@@ -45,7 +45,7 @@ TEST_CASE("shape derivative: predicted change of E_D matches the finite differen
   const CutMesh cut = extract_cut_mesh(tm, phi);
   DirichletSolver solver;
   const YamabeResult y = solve_yamabe(cut, pointwise_face_curvature(tm), solver);
-  const Eigen::VectorXd sigma = dirichlet_shape_gradient(cut, y);
+  const Eigen::VectorXd sigma = distortion_shape_gradient(DistortionEnergy::Dirichlet, cut, y, solver, {});
   const Eigen::VectorXd ell = cut_vertex_dual_lengths(cut);
   double predicted = 0;
   for (int k = 0; k < cut.num_crossings(); ++k) {

@@ -2,7 +2,7 @@
 
 #include "support/mesh_generators.h"
 
-#include "cutflow/flow/shape_gradient.h"
+#include "cutflow/flow/distortion_energy.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/solve/yamabe.h"
@@ -91,7 +91,7 @@ TEST_CASE("yamabe: signs — u is non-positive on a sphere and the rim derivativ
   CHECK(y.v[1].minCoeff() > 0);
   // The larger cap (side 0, z < 0.1) is harder to flatten: σ = g0² − g1² > 0 pushes φ up,
   // shrinking side 0, so the cut moves toward the equator.
-  const Eigen::VectorXd sigma = dirichlet_shape_gradient(cut, y);
+  const Eigen::VectorXd sigma = distortion_shape_gradient(DistortionEnergy::Dirichlet, cut, y, solver, {});
   CHECK(sigma.minCoeff() > 0);
 }
 

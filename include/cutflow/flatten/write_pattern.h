@@ -22,7 +22,7 @@ struct PatternSvgOptions {
 struct SeamLabel {
   std::string label;
   int chart[2] = {-1, -1};         ///< the two charts (may be equal for an extra cut)
-  Eigen::Vector2d position[2];     ///< label anchor on each chart: the middle edge's midpoint (laid-out UV units)
+  Eigen::Vector2d position[2];     ///< label anchor on each chart: midpoint of the same seam edge (laid-out UV units)
   Eigen::Vector2d inward[2];       ///< unit normal into each chart at the anchor
   double length = 0;               ///< 3D length of the seam
 };

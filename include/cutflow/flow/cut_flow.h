@@ -1,11 +1,12 @@
 #pragma once
 /// \file cut_flow.h
-/// \brief The conformal cut flow for two regions with the Dirichlet energy (paper Fig. 9).
+/// \brief The conformal cut flow for two regions (paper Fig. 9) with the Dirichlet, rescaled
+/// Dirichlet or Hencky energy.
 ///
 /// Normalization: the flow runs on a copy of the mesh scaled to unit total area, so every weight
 /// is dimensionless: E_total = E_D + α_L · ℓ/√A, with E_D = ∫|∇u|² (scale invariant) and ℓ/√A the
 /// cut length measured against the square root of the surface area A. The time step τ is in
-/// these units too (it has dimension length³ in general). Lengths in reports are converted
+/// these units too (it has dimension length³ in general). E_hencky = ∫u² dA / A. Lengths in reports are converted
 /// back to input units.
 ///
 /// Each step: (1) extract the cut mesh from φ; (2) Yamabe solve on both sides; (3) velocity
@@ -14,6 +15,7 @@
 /// (W_V + τα_L L)φ = W_V φ̃ (Eq. 29); (7) redistancing.
 
 #include "cutflow/cut/extract_cut_mesh.h"
+#include "cutflow/flow/distortion_energy.h"
 #include "cutflow/flow/length_smoothing.h"
 #include "cutflow/redistance/redistance.h"
 #include "cutflow/solve/yamabe.h"
@@ -27,7 +29,9 @@
 namespace cutflow {
 
 struct CutFlowOptions {
-  double length_weight = 1.0;   ///< α_L, weight of ℓ/√A against E_D (dimensionless)
+  DistortionEnergy energy = DistortionEnergy::Dirichlet;  ///< the distortion term E_distortion
+  FeatureSizeOptions feature_size;  ///< rescaling a = r³ of the rescaled Dirichlet energy
+  double length_weight = 1.0;   ///< α_L, weight of ℓ/√A against E_distortion (dimensionless)
   double time_step = 1e-3;      ///< largest τ, in unit-area units
   int max_iterations = 100;     ///< iterations (steps) at most
   /// Adaptive step: τ is halved (τ·2^−k) until the explicit step moves the cut at most this
@@ -47,7 +51,8 @@ struct IterationRecord {
   double E_hencky = 0;          ///< ∫u² over both sides, divided by the area (dimensionless)
   double cut_length = 0;        ///< in input units
   double cut_length_normalized = 0;  ///< ℓ/√A
-  double E_total = 0;           ///< E_dirichlet + α_L ℓ/√A
+  double E_distortion = 0;      ///< the chosen energy (rescaled: ∫a|∇u|², a of mean 1)
+  double E_total = 0;           ///< E_distortion + α_L ℓ/√A
   int regions = 0;              ///< non-empty sides
   int crossings = 0;            ///< cut vertices
   int cut_loops = 0;            ///< closed cut polylines
@@ -101,6 +106,7 @@ class CutFlow {
   double mean_edge_ = 0;            // normalized units
   Eigen::VectorXd phi_;             // normalized units
   Eigen::VectorXd face_curvature_;  // pointwise K_f per parent face
+  Eigen::VectorXd rescaling_;       // a per parent vertex (rescaled energy only)
   std::map<double, std::unique_ptr<LengthSmoother>> length_smoothers_;  // per step size used
   double last_tau_ = 0;
   CutMesh cut_;

@@ -7,6 +7,8 @@
 #include "cutflow/cut/extract_cut_mesh.h"
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace cutflow {
 
@@ -22,8 +24,16 @@ void write_cut_polylines_obj(const std::string& path, const CutMesh& cut,
 /// \brief OBJ of the split mesh, one group `region_<s>` per side.
 void write_cut_mesh_obj(const std::string& path, const CutMesh& cut, const TriangleMesh& positions);
 
-/// \brief ASCII PLY of the parent mesh with per-vertex scalar properties `phi` and `u`.
+/// \brief ASCII PLY of the parent mesh with named per-vertex scalar properties.
+/// \param fields (name, #V values) pairs, e.g. {"phi", φ}, {"u", u}
 void write_fields_ply(const std::string& path, const TriangleMesh& parent,
-                      const Eigen::VectorXd& phi, const Eigen::VectorXd& u);
+                      const std::vector<std::pair<std::string, Eigen::VectorXd>>& fields);
+
+/// \brief OBJ with `v` lines for the cut vertices and one `l` line per cut segment (for cut
+/// networks with triple points, whose segments do not chain into simple polylines).
+/// \param segments pairs of cut-mesh vertex indices (≥ num_parent_vertices)
+void write_cut_segments_obj(const std::string& path, int num_parent_vertices,
+                            const std::vector<std::array<int, 2>>& segments,
+                            const TriangleMesh& positions);
 
 }  // namespace cutflow

@@ -42,8 +42,14 @@ Eigen::VectorXd cut_face_curvature(const CutMesh& cut, const Eigen::VectorXd& pa
 YamabeResult solve_yamabe(const CutMesh& cut, const Eigen::VectorXd& parent_face_curvature,
                           DirichletSolver& solver);
 
-/// \brief Integrated outward normal derivatives v_k^s of a function x with source density
-/// `face_source` (integrated per cut-mesh face), per side: v = L^s x + W_F^s source.
+/// \brief Per side s and crossing k: (L^s_a x)_k, the row of the side's (weighted) cotan
+/// stiffness matrix at a cut vertex applied to x.
+/// \param a per cut-mesh vertex weights (edge weight (a_i + a_j)/2); empty means a ≡ 1
+std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut, const Eigen::VectorXd& x,
+                                                     const Eigen::VectorXd& a = {});
+
+/// \brief Integrated outward normal derivatives v_k^s of x with ∇·∇x = source, where `face_source`
+/// holds the source integrated per cut-mesh face: v = L^s x + W_F^s source.
 std::array<Eigen::VectorXd, 2> cut_normal_derivatives(const CutMesh& cut, const Eigen::VectorXd& x,
                                                       const Eigen::VectorXd& face_source);
 

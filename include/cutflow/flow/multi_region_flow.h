@@ -1,0 +1,122 @@
+#pragma once
+/// \file multi_region_flow.h
+/// \brief The conformal cut flow for N regions with the Dirichlet energy (paper App. A).
+///
+/// Same normalization and step as CutFlow (unit-area copy of the mesh, E_total = E_D + α ℓ/√A,
+/// adaptive τ, implicit length step, redistancing); per iteration:
+///  (1) extract_multi_cut_mesh() from the #V×N matrix φ;
+///  (2) one Yamabe solve on the whole cut mesh, u = 0 on every cut vertex and on the mesh
+///      boundary: the patches (components of one region's faces) decouple, so one factorization
+///      of L_II serves all of them; Neumann data v_{c,k} per cut vertex c and adjacent region k;
+///  (3) velocity per cut vertex and adjacent region, the two-region rule with side 0 = region k:
+///      σ_{c,k} = g_k² − g_j² on a k|j crossing, g_r = v_{c,r}/ℓ_{c,r}; at a triple point the
+///      mean over the two other regions, σ_{c,k} = g_k² − ½(g_i² + g_j²) (a choice: it is the
+///      average of the two boundaries meeting there, and the three rates sum to zero);
+///  (4) extension (App. A.3): column k of one N-column harmonic solve takes σ_{·,k} on the cut
+///      vertices of region k; region r's vertices read dφ_r/dt from column r and substitute
+///      dφ_j/dt := −dφ_r/dt for every other j. All columns share the Dirichlet set (every cut
+///      vertex), hence one factorization — the Yamabe one on closed meshes;
+///  (5) φ̃ = φ + τ·velocity, (W_V + τα L) φ = W_V φ̃ per column (one factorization);
+///  (6) redistance_multi(): fast marching per column with the Losasso projection.
+/// Regions that are empty keep their column unchanged (they never reappear). Topology events
+/// (a region's patch count changing, including vanishing) are counted per evaluation.
+
+#include "cutflow/cut/extract_multi_cut_mesh.h"
+#include "cutflow/flow/cut_flow.h"
+#include "cutflow/levelset/multi_level_set.h"
+
+namespace cutflow {
+
+/// \brief Scale factors and Neumann data of an N-region cut.
+struct MultiYamabeResult {
+  Eigen::VectorXd u;                  ///< per cut-mesh vertex; 0 on the cut and mesh boundary
+  Eigen::MatrixXd v;                  ///< #cut-vertices × N integrated outward ∂u/∂n per region
+  Eigen::VectorXd dirichlet_energy;   ///< N: ∫|∇u|² over each region
+  Eigen::VectorXd hencky_energy;      ///< N: ∫u² over each region (vertex-lumped)
+  int uncut_closed_components = 0;    ///< components with no Dirichlet vertex (pinned, u = 0)
+  std::vector<char> fixed;            ///< per cut-mesh vertex: Dirichlet
+};
+
+/// \brief Solves L_II u_I = −(W_F K)_I on the cut mesh (sign conventions of yamabe.h) and the
+/// Neumann data v_{c,k} = (L^k u)_c + (W_F^k K)_c from the faces of region k.
+/// \param parent_face_curvature #F_parent pointwise curvature K_f
+/// \throws SolverError on a failed factorization or non-finite values.
+MultiYamabeResult solve_multi_yamabe(const MultiCutMesh& cut,
+                                     const Eigen::VectorXd& parent_face_curvature,
+                                     DirichletSolver& solver);
+
+/// \brief One evaluation of an N-region cut.
+struct MultiRegionRecord {
+  int iter = 0;
+  double E_dirichlet = 0;             ///< ∫|∇u|² over all regions
+  double E_hencky = 0;                ///< ∫u² over all regions (unit area)
+  double cut_length = 0;              ///< input units
+  double cut_length_normalized = 0;   ///< ℓ/√A
+  double E_total = 0;                 ///< E_dirichlet + α_L ℓ/√A
+  int regions = 0;                    ///< non-empty regions
+  int patches = 0;                    ///< patches over all regions
+  std::vector<int> region_patches;    ///< N: patches per region (0 = empty)
+  int triple_points = 0;
+  int crossings = 0;
+  int topology_events = 0;            ///< regions whose patch count changed since the last record
+  int total_topology_events = 0;      ///< cumulative
+  double tau = 0;                     ///< step leading here (0 for the initial cut)
+  double seconds = 0;                 ///< wall time of the evaluation and the step before it
+  std::map<std::string, double> stages;  ///< seconds per stage
+};
+
+class MultiRegionFlow {
+ public:
+  /// \param tm the input mesh (input units)
+  /// \param phi #V×N initial level sets in input units (N ≥ 2), negative inside each region;
+  ///        need not be distances (they are projected and redistanced)
+  /// \param options as for CutFlow (same meaning and units)
+  /// \throws InvalidInputError if phi has the wrong shape or is not finite, or bad options.
+  MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& phi,
+                  const CutFlowOptions& options = {});
+  ~MultiRegionFlow();
+
+  /// \brief Extracts the cut of the current φ, solves Yamabe; appends and returns the record.
+  const MultiRegionRecord& evaluate();
+  /// \brief One flow step from the last evaluation.
+  /// \throws Error if evaluate() was not called.
+  void step();
+  /// \brief evaluate(); then up to max_iterations × (step(); evaluate()) with CutFlow's stopping
+  /// test; CutVanished when a single region is left.
+  StopReason run(const std::function<void(const MultiRegionRecord&)>& on_iteration = {});
+
+  const std::vector<MultiRegionRecord>& history() const { return history_; }
+  int num_regions() const { return static_cast<int>(phi_.cols()); }
+  Eigen::MatrixXd phi() const { return phi_ * scale_; }    ///< #V×N, input units
+  std::vector<int> vertex_regions() const { return region_labels(phi_); }  ///< #V labels
+  const MultiCutMesh& cut() const { return cut_; }       ///< normalized coordinates
+  const std::vector<int>& face_regions() const { return cut_.face_region; }  ///< per cut face
+  TriangleMesh cut_mesh_input_units() const;
+  const MultiYamabeResult& yamabe() const { return yamabe_; }
+  double scale() const { return scale_; }                 ///< √A: input units per normalized unit
+  const CutFlowOptions& options() const { return options_; }
+  /// \brief #cut-vertices × N velocities σ_{c,k} of the last step (0 where k does not meet c).
+  const Eigen::MatrixXd& last_cut_velocity() const { return sigma_; }
+
+ private:
+  static constexpr int kMaxStepHalvings = 30;
+  double step_size(const Eigen::MatrixXd& sigma) const;
+  const LengthSmoother& length_smoother(double tau);
+  CutFlowOptions options_;
+  TriangleMesh tm_;                  // unit area
+  double scale_ = 1;
+  double mean_edge_ = 0;
+  Eigen::MatrixXd phi_;              // normalized units
+  Eigen::VectorXd face_curvature_;   // pointwise K_f per parent face
+  std::map<double, std::unique_ptr<LengthSmoother>> length_smoothers_;
+  double last_tau_ = 0;
+  MultiCutMesh cut_;
+  MultiYamabeResult yamabe_;
+  DirichletSolver dirichlet_;        // Yamabe's L_II
+  DirichletSolver extension_;        // when the extension's Dirichlet set differs
+  Eigen::MatrixXd sigma_;
+  std::vector<MultiRegionRecord> history_;
+  std::map<std::string, double> pending_stages_;
+};
+
+}  // namespace cutflow

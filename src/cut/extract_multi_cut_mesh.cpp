@@ -1,0 +1,277 @@
+#include "cutflow/cut/extract_multi_cut_mesh.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/levelset/multi_level_set.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+
+namespace cutflow {
+namespace {
+
+using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point2 = Epick::Point_2;
+
+std::uint64_t edge_key(int a, int b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
+  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
+  return (lo << 32) | hi;
+}
+
+// Smallest interior angle of triangle (a, b, c), as extract_cut_mesh() measures it.
+double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  auto angle = [](const Eigen::Vector3d& o, const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+    const Eigen::Vector3d e1 = u - o, e2 = v - o;
+    return std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+  };
+  return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+}
+
+bool is_ccw(const Point2& a, const Point2& b, const Point2& c) {
+  return CGAL::orientation(a, b, c) == CGAL::COUNTERCLOCKWISE;  // exact predicate
+}
+
+}  // namespace
+
+std::vector<int> MultiCutMesh::cut_vertex_regions(int c) const {
+  if (c < num_crossings()) return {crossing_regions[c][0], crossing_regions[c][1]};
+  const auto& r = triple_point_regions[c - num_crossings()];
+  return {r[0], r[1], r[2]};
+}
+
+MultiCutMesh extract_multi_cut_mesh(const TriangleMesh& parent, const Eigen::MatrixXd& phi,
+                                    const CutMeshOptions& options) {
+  const int nv = parent.num_vertices(), nf = parent.num_faces();
+  CUTFLOW_CHECK(phi.rows() == nv && phi.cols() >= 1,
+                "extract_multi_cut_mesh: phi is " + std::to_string(phi.rows()) + "x" +
+                    std::to_string(phi.cols()) + ", mesh has " + std::to_string(nv) +
+                    " vertices");
+  CUTFLOW_CHECK(phi.allFinite(), "extract_multi_cut_mesh: phi has non-finite values");
+  const double delta = options.min_edge_fraction;
+  CUTFLOW_CHECK(delta > 0.0 && delta <= 0.5,
+                "extract_multi_cut_mesh: min_edge_fraction must be in (0, 0.5], got " +
+                    std::to_string(delta));
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k)
+      CUTFLOW_CHECK(parent.F(f, k) >= 0 && parent.F(f, k) < nv,
+                    "extract_multi_cut_mesh: face " + std::to_string(f) +
+                        " has a vertex index outside [0, " + std::to_string(nv) + ")");
+
+  MultiCutMesh cut;
+  cut.num_parent_vertices = nv;
+  cut.num_regions = static_cast<int>(phi.cols());
+  cut.vertex_region = region_labels(phi);
+  const auto& label = cut.vertex_region;
+
+  std::unordered_map<std::uint64_t, int> crossing_of_edge;
+  crossing_of_edge.reserve(static_cast<std::size_t>(nf) / 4 + 16);
+  std::vector<Eigen::Vector3d> crossing_pos, triple_pos;
+  std::vector<std::array<int, 3>> faces;  // triple point t is written −1 − t until the end
+  faces.reserve(static_cast<std::size_t>(nf) + 16);
+
+  auto crossing = [&](int u, int w) {
+    auto [it, is_new] = crossing_of_edge.emplace(edge_key(u, w), cut.num_crossings());
+    if (is_new) {
+      const int a = label[u] < label[w] ? u : w, b = a == u ? w : u;
+      const int i = label[a], j = label[b];
+      // Eq. 31: both differences are ≤ 0 because i is the argmin at a and j at b.
+      const double num = phi(a, i) - phi(a, j);
+      const double den = num + (phi(b, j) - phi(b, i));
+      double t = den < 0 ? num / den : 0.5;  // den = 0 only for ties at both ends
+      t = std::clamp(t, delta, 1.0 - delta);
+      cut.crossing_edges.push_back({a, b});
+      cut.crossing_t.push_back(t);
+      cut.crossing_regions.push_back({i, j});
+      crossing_pos.push_back((1.0 - t) * parent.V.row(a).transpose() +
+                             t * parent.V.row(b).transpose());
+    }
+    return nv + it->second;
+  };
+  auto pos = [&](int v) -> Eigen::Vector3d {
+    if (v < 0) return triple_pos[-1 - v];
+    return v < nv ? Eigen::Vector3d(parent.V.row(v).transpose()) : crossing_pos[v - nv];
+  };
+  auto emit = [&](int a, int b, int c, int f, int r) {
+    faces.push_back({a, b, c});
+    cut.face_parent.push_back(f);
+    cut.face_region.push_back(r);
+  };
+  auto segment = [&](int p, int q, int left, int right, int f) {
+    cut.segments.push_back({p, q});
+    cut.segment_regions.push_back({left, right});
+    cut.segment_face.push_back(f);
+  };
+  auto split_failed = [](int f) {
+    return Error("extract_multi_cut_mesh: face " + std::to_string(f) +
+                 " admits no positively oriented split");
+  };
+
+  for (int f = 0; f < nf; ++f) {
+    const int v[3] = {parent.F(f, 0), parent.F(f, 1), parent.F(f, 2)};
+    const int l[3] = {label[v[0]], label[v[1]], label[v[2]]};
+    if (l[0] == l[1] && l[1] == l[2]) {
+      emit(v[0], v[1], v[2], f, l[0]);
+      continue;
+    }
+    const bool three = l[0] != l[1] && l[1] != l[2] && l[0] != l[2];
+    // Rotate so that c0 is the lone corner (two labels) or corner 0 (three labels); a rotation
+    // keeps the cyclic order, hence the orientation.
+    int k = 0;
+    if (!three)
+      while (l[k] == l[(k + 1) % 3] || l[k] == l[(k + 2) % 3]) ++k;
+    const int c0 = v[k], c1 = v[(k + 1) % 3], c2 = v[(k + 2) % 3];
+    // The face's own 2D frame: c0, c1, c2 ↦ (0,0), (1,0), (0,1) (orientation preserving).
+    auto frame = [&](int u) -> Eigen::Vector2d {
+      if (u == c0) return {0, 0};
+      if (u == c1) return {1, 0};
+      return {0, 1};
+    };
+    auto crossing2d = [&](int x) -> Eigen::Vector2d {
+      const int idx = x - nv;
+      const double t = cut.crossing_t[idx];
+      return (1.0 - t) * frame(cut.crossing_edges[idx][0]) + t * frame(cut.crossing_edges[idx][1]);
+    };
+    auto P = [](const Eigen::Vector2d& x) { return Point2(x.x(), x.y()); };
+
+    if (!three) {
+      const int p = crossing(c0, c1), q = crossing(c0, c2);
+      const Point2 P0 = P(frame(c0)), P1 = P(frame(c1)), P2 = P(frame(c2));
+      const Point2 Pp = P(crossing2d(p)), Pq = P(crossing2d(q));
+      if (!is_ccw(P0, Pp, Pq)) throw split_failed(f);
+      emit(c0, p, q, f, label[c0]);
+      // The quad (p, c1, c2, q) is convex; prefer the diagonal with the larger smallest angle
+      // (as extract_cut_mesh()) among the ones whose two triangles are exactly positive.
+      const bool ok_pc2 = is_ccw(Pp, P1, P2) && is_ccw(Pp, P2, Pq);
+      const bool ok_c1q = is_ccw(Pp, P1, Pq) && is_ccw(P1, P2, Pq);
+      const Eigen::Vector3d xp = pos(p), x1 = pos(c1), x2 = pos(c2), xq = pos(q);
+      const double angle_pc2 = std::min(min_angle(xp, x1, x2), min_angle(xp, x2, xq));
+      const double angle_c1q = std::min(min_angle(xp, x1, xq), min_angle(x1, x2, xq));
+      if (ok_pc2 && (angle_pc2 >= angle_c1q || !ok_c1q)) {
+        emit(p, c1, c2, f, label[c1]);
+        emit(p, c2, q, f, label[c1]);
+      } else if (ok_c1q) {
+        emit(p, c1, q, f, label[c1]);
+        emit(c1, c2, q, f, label[c1]);
+      } else {
+        throw split_failed(f);
+      }
+      // Triangle (c0, p, q) is counter-clockwise, so c0 is on the left of p → q.
+      segment(p, q, label[c0], label[c1], f);
+      continue;
+    }
+
+    // Three labels: crossings on every edge and the triple point at their centroid.
+    const int p01 = crossing(c0, c1), p12 = crossing(c1, c2), p20 = crossing(c2, c0);
+    const int t = static_cast<int>(triple_pos.size());
+    const int T = -1 - t;
+    triple_pos.push_back((pos(p01) + pos(p12) + pos(p20)) / 3.0);
+    cut.triple_point_face.push_back(f);
+    cut.triple_point_regions.push_back({label[c0], label[c1], label[c2]});
+    const Eigen::Vector2d q01 = crossing2d(p01), q12 = crossing2d(p12), q20 = crossing2d(p20);
+    const Point2 PT = P((q01 + q12 + q20) / 3.0);
+    // Corner c_i owns the quad (c_i, next crossing, T, previous crossing), counter-clockwise.
+    const int corner[3] = {c0, c1, c2};
+    const int next[3] = {p01, p12, p20}, prev[3] = {p20, p01, p12};
+    const Eigen::Vector2d qnext[3] = {q01, q12, q20}, qprev[3] = {q20, q01, q12};
+    for (int i = 0; i < 3; ++i) {
+      const Point2 C = P(frame(corner[i])), N = P(qnext[i]), R = P(qprev[i]);
+      const int r = label[corner[i]];
+      if (is_ccw(C, N, PT) && is_ccw(C, PT, R)) {
+        emit(corner[i], next[i], T, f, r);
+        emit(corner[i], T, prev[i], f, r);
+      } else if (is_ccw(C, N, R) && is_ccw(N, PT, R)) {
+        emit(corner[i], next[i], prev[i], f, r);
+        emit(next[i], T, prev[i], f, r);
+      } else {
+        throw split_failed(f);
+      }
+    }
+    // Triangle (c0, p01, T) is counter-clockwise, so c0 is left of p01 → T; likewise around.
+    segment(p01, T, label[c0], label[c1], f);
+    segment(p12, T, label[c1], label[c2], f);
+    segment(p20, T, label[c2], label[c0], f);
+  }
+
+  // Assemble: parent vertices, crossings, triple points.
+  const int nc = cut.num_crossings(), nt = cut.num_triple_points();
+  auto final_index = [&](int x) { return x < 0 ? nv + nc + (-1 - x) : x; };
+  cut.tm.V.resize(nv + nc + nt, 3);
+  cut.tm.V.topRows(nv) = parent.V;
+  for (int c = 0; c < nc; ++c) cut.tm.V.row(nv + c) = crossing_pos[c].transpose();
+  for (int t = 0; t < nt; ++t) cut.tm.V.row(nv + nc + t) = triple_pos[t].transpose();
+  cut.tm.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    for (int j = 0; j < 3; ++j)
+      cut.tm.F(static_cast<Eigen::Index>(i), j) = final_index(faces[i][j]);
+  for (auto& s : cut.segments) s = {final_index(s[0]), final_index(s[1])};
+  return cut;
+}
+
+double cut_length(const MultiCutMesh& cut) {
+  double total = 0.0;
+  for (const auto& s : cut.segments) total += (cut.tm.V.row(s[1]) - cut.tm.V.row(s[0])).norm();
+  return total;
+}
+
+Eigen::MatrixXd cut_vertex_region_dual_lengths(const MultiCutMesh& cut) {
+  Eigen::MatrixXd ell = Eigen::MatrixXd::Zero(cut.num_cut_vertices(), cut.num_regions);
+  const int n0 = cut.num_parent_vertices;
+  for (std::size_t s = 0; s < cut.segments.size(); ++s) {
+    const auto& seg = cut.segments[s];
+    const double half = 0.5 * (cut.tm.V.row(seg[1]) - cut.tm.V.row(seg[0])).norm();
+    for (int end : seg)
+      for (int r : cut.segment_regions[s]) ell(end - n0, r) += half;
+  }
+  return ell;
+}
+
+std::vector<int> region_patch_counts(const MultiCutMesh& cut, std::vector<int>* face_patch) {
+  const int nf = cut.tm.num_faces();
+  std::vector<int> root(nf);
+  std::iota(root.begin(), root.end(), 0);
+  auto find = [&](int x) {
+    while (root[x] != x) x = root[x] = root[root[x]];
+    return x;
+  };
+  // Faces of one region sharing an edge belong to one patch (a cut segment always separates two
+  // different regions, so it never joins anything).
+  std::unordered_map<std::uint64_t, int> first_face;
+  first_face.reserve(static_cast<std::size_t>(nf) * 2);
+  for (int f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      const auto [it, is_new] =
+          first_face.emplace(edge_key(cut.tm.F(f, c), cut.tm.F(f, (c + 1) % 3)), f);
+      if (!is_new && cut.face_region[it->second] == cut.face_region[f])
+        root[find(f)] = find(it->second);
+    }
+  std::vector<int> counts(cut.num_regions, 0), id(nf, -1);
+  if (face_patch) face_patch->assign(nf, -1);
+  int next = 0;
+  for (int f = 0; f < nf; ++f) {
+    const int r = find(f);
+    if (id[r] < 0) id[r] = next++, ++counts[cut.face_region[f]];
+    if (face_patch) (*face_patch)[f] = id[r];
+  }
+  return counts;
+}
+
+CutMesh as_cut_mesh(const MultiCutMesh& cut) {
+  CutMesh out;
+  out.tm = cut.tm;
+  out.num_parent_vertices = cut.num_parent_vertices;
+  out.face_parent = cut.face_parent;
+  out.face_side = cut.face_region;
+  out.vertex_side = cut.vertex_region;
+  out.segments = cut.segments;
+  out.segment_face = cut.segment_face;
+  return out;
+}
+
+}  // namespace cutflow

@@ -1,0 +1,321 @@
+#include "cutflow/flow/multi_region_flow.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/geometry/curvature.h"
+#include "cutflow/geometry/operators.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace cutflow {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// σ_{c,k} per cut vertex and adjacent region (see the header for the rule). A cut vertex with a
+// zero dual length for some region (an isolated crossing at a boundary corner) gets no velocity,
+// as in dirichlet_shape_gradient().
+Eigen::MatrixXd multi_shape_gradient(const MultiCutMesh& cut, const MultiYamabeResult& y) {
+  const int m = cut.num_cut_vertices();
+  const Eigen::MatrixXd ell = cut_vertex_region_dual_lengths(cut);
+  Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(m, cut.num_regions);
+  for (int c = 0; c < m; ++c) {
+    const std::vector<int> R = cut.cut_vertex_regions(c);
+    bool ok = true;
+    for (int r : R) ok = ok && ell(c, r) > 0;
+    if (!ok) continue;
+    for (int k : R) {
+      const double gk = y.v(c, k) / ell(c, k);
+      double others = 0;
+      for (int j : R)
+        if (j != k) {
+          const double gj = y.v(c, j) / ell(c, j);
+          others += gj * gj;
+        }
+      sigma(c, k) = gk * gk - others / static_cast<double>(R.size() - 1);
+    }
+  }
+  return sigma;
+}
+
+// Sliver smoothing (Sec. 6.2) per region: at cut vertices of sub-triangles with aspect ratio
+// above max_aspect, σ_{·,k} becomes the mean over its cut neighbours that also meet region k.
+Eigen::MatrixXd smooth_multi_slivers(const MultiCutMesh& cut, const Eigen::MatrixXd& sigma,
+                                     double max_aspect) {
+  const int m = cut.num_cut_vertices(), n0 = cut.num_parent_vertices;
+  const Eigen::VectorXd aspect = face_aspect_ratios(cut.tm);
+  std::vector<char> sliver(m, 0);
+  for (int f = 0; f < cut.tm.num_faces(); ++f)
+    if (aspect[f] > max_aspect)
+      for (int c = 0; c < 3; ++c)
+        if (cut.tm.F(f, c) >= n0) sliver[cut.tm.F(f, c) - n0] = 1;
+  std::vector<std::vector<int>> nbr(m);
+  for (const auto& s : cut.segments) {
+    nbr[s[0] - n0].push_back(s[1] - n0);
+    nbr[s[1] - n0].push_back(s[0] - n0);
+  }
+  Eigen::MatrixXd out = sigma;
+  for (int c = 0; c < m; ++c) {
+    if (!sliver[c]) continue;
+    for (int k : cut.cut_vertex_regions(c)) {
+      double sum = 0;
+      int count = 0;
+      for (int j : nbr[c]) {
+        const auto R = cut.cut_vertex_regions(j);
+        if (std::find(R.begin(), R.end(), k) != R.end()) sum += sigma(j, k), ++count;
+      }
+      if (count > 0) out(c, k) = sum / count;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+// === Yamabe on all patches =======================================================================
+
+MultiYamabeResult solve_multi_yamabe(const MultiCutMesh& cut,
+                                     const Eigen::VectorXd& parent_face_curvature,
+                                     DirichletSolver& solver) {
+  const TriangleMesh& tm = cut.tm;
+  const int n = tm.num_vertices(), n0 = cut.num_parent_vertices, N = cut.num_regions;
+  MultiYamabeResult result;
+
+  // Dirichlet set: every cut vertex and the mesh boundary; the patches decouple because u_B = 0,
+  // so one factorization of L_II solves them all. A component reaching neither is pinned.
+  result.fixed = boundary_vertex_flags(tm);
+  for (int i = n0; i < n; ++i) result.fixed[i] = 1;
+  int num_components = 0;
+  const std::vector<int> comp = vertex_components(tm, &num_components);
+  std::vector<char> comp_has_fixed(num_components, 0);
+  for (int i = 0; i < n; ++i)
+    if (result.fixed[i]) comp_has_fixed[comp[i]] = 1;
+  for (int c = 0; c < num_components; ++c) result.uncut_closed_components += !comp_has_fixed[c];
+  if (result.uncut_closed_components > 0)
+    for (int i = 0; i < n; ++i)
+      if (!comp_has_fixed[comp[i]]) result.fixed[i] = 1;
+
+  const Eigen::VectorXd areas = face_areas(tm);
+  Eigen::VectorXd face_k(tm.num_faces());  // integrated curvature per sub-face (Sec. 5.2)
+  for (int f = 0; f < tm.num_faces(); ++f)
+    face_k[f] = parent_face_curvature[cut.face_parent[f]] * areas[f];
+  Eigen::VectorXd source = Eigen::VectorXd::Zero(n);
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) source[tm.F(f, c)] += face_k[f] / 3.0;
+
+  solver.factor(cotan_laplacian(tm), result.fixed, "multi-region yamabe");
+  result.u = solver.solve(-source, Eigen::VectorXd::Zero(n)).col(0);
+
+  // v_{c,k} = (L^k u)_c + (W_F^k K)_c and the energies, face by face.
+  result.v = Eigen::MatrixXd::Zero(cut.num_cut_vertices(), N);
+  result.dirichlet_energy = Eigen::VectorXd::Zero(N);
+  result.hencky_energy = Eigen::VectorXd::Zero(N);
+  const Eigen::MatrixX3d cot = corner_cotans(tm);
+  const auto& u = result.u;
+  for (int f = 0; f < tm.num_faces(); ++f) {
+    const int r = cut.face_region[f];
+    double e = 0, h = 0;
+    for (int c = 0; c < 3; ++c) {
+      const int i = tm.F(f, c), j = tm.F(f, (c + 1) % 3), k = tm.F(f, (c + 2) % 3);
+      if (i >= n0) {
+        const double wij = 0.5 * cot(f, (c + 2) % 3), wik = 0.5 * cot(f, (c + 1) % 3);
+        result.v(i - n0, r) += wij * (u[i] - u[j]) + wik * (u[i] - u[k]) + face_k[f] / 3.0;
+      }
+      const double d = u[j] - u[k];  // edge opposite corner c
+      e += 0.5 * cot(f, c) * d * d;
+      h += areas[f] / 3.0 * u[i] * u[i];
+    }
+    result.dirichlet_energy[r] += e;
+    result.hencky_energy[r] += h;
+  }
+  if (!result.dirichlet_energy.allFinite() || !result.v.allFinite())
+    throw SolverError("multi-region yamabe: non-finite scale factor or normal derivative (" +
+                      std::to_string(n) + " vertices)");
+  return result;
+}
+
+// === the flow ====================================================================================
+
+MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& phi,
+                                 const CutFlowOptions& options)
+    : options_(options), tm_(tm) {
+  CUTFLOW_CHECK(phi.rows() == tm.num_vertices(),
+                "multi-region flow: level set has " + std::to_string(phi.rows()) + " rows for " +
+                    std::to_string(tm.num_vertices()) + " vertices");
+  CUTFLOW_CHECK(phi.cols() >= 2, "multi-region flow: need at least two regions");
+  CUTFLOW_CHECK(phi.allFinite(), "multi-region flow: level set has non-finite values");
+  CUTFLOW_CHECK(options.time_step > 0 && std::isfinite(options.time_step),
+                "multi-region flow: time step must be positive");
+  CUTFLOW_CHECK(options.length_weight >= 0 && std::isfinite(options.length_weight),
+                "multi-region flow: length weight must be non-negative");
+  const double area = face_areas(tm).sum();
+  CUTFLOW_CHECK(area > 0 && std::isfinite(area), "multi-region flow: mesh has zero area");
+  scale_ = std::sqrt(area);
+  tm_.V /= scale_;
+  phi_ = phi / scale_;
+  mean_edge_ = mean_edge_length(tm_);
+
+  const Eigen::VectorXd theta = face_gaussian_curvature(tm_);
+  const Eigen::VectorXd areas = face_areas(tm_);
+  face_curvature_ = Eigen::VectorXd::Zero(tm_.num_faces());
+  for (int f = 0; f < tm_.num_faces(); ++f)
+    if (areas[f] > 0) face_curvature_[f] = theta[f] / areas[f];
+
+  if (options_.redistance) phi_ = redistance_multi(tm_, phi_);
+  else project_level_set(phi_);
+}
+
+MultiRegionFlow::~MultiRegionFlow() = default;
+
+TriangleMesh MultiRegionFlow::cut_mesh_input_units() const {
+  TriangleMesh out = cut_.tm;
+  out.V *= scale_;
+  return out;
+}
+
+const MultiRegionRecord& MultiRegionFlow::evaluate() {
+  MultiRegionRecord rec;
+  rec.iter = static_cast<int>(history_.size());
+  rec.stages = pending_stages_;
+  rec.tau = last_tau_;
+  auto t0 = Clock::now();
+  cut_ = extract_multi_cut_mesh(tm_, phi_, options_.cut);  // reads φ; writes the split mesh
+  rec.stages["extract"] = seconds_since(t0);
+
+  t0 = Clock::now();
+  yamabe_ = solve_multi_yamabe(cut_, face_curvature_, dirichlet_);  // reads cut, K; writes u, v
+  rec.stages["yamabe"] = seconds_since(t0);
+
+  rec.E_dirichlet = yamabe_.dirichlet_energy.sum();
+  rec.E_hencky = yamabe_.hencky_energy.sum();
+  rec.cut_length_normalized = cut_length(cut_);
+  rec.cut_length = rec.cut_length_normalized * scale_;
+  rec.E_total = rec.E_dirichlet + options_.length_weight * rec.cut_length_normalized;
+  rec.region_patches = region_patch_counts(cut_);
+  for (int p : rec.region_patches) rec.regions += p > 0, rec.patches += p;
+  rec.triple_points = cut_.num_triple_points();
+  rec.crossings = cut_.num_crossings();
+  if (!history_.empty()) {
+    const auto& before = history_.back();
+    for (int k = 0; k < num_regions(); ++k)
+      rec.topology_events += before.region_patches[k] != rec.region_patches[k];
+    rec.total_topology_events = before.total_topology_events + rec.topology_events;
+  }
+  for (const auto& [name, sec] : rec.stages) rec.seconds += sec;
+  pending_stages_.clear();
+  history_.push_back(rec);
+  return history_.back();
+}
+
+double MultiRegionFlow::step_size(const Eigen::MatrixXd& sigma) const {
+  double tau = options_.time_step;
+  if (sigma.rows() == 0) return tau;
+  // One speed per cut vertex: on a crossing both regions' rates have the same magnitude, so
+  // this matches CutFlow's per-crossing |σ| for two regions.
+  std::vector<double> mag(static_cast<size_t>(sigma.rows()));
+  for (Eigen::Index c = 0; c < sigma.rows(); ++c) mag[c] = sigma.row(c).cwiseAbs().maxCoeff();
+  const size_t q = static_cast<size_t>(0.95 * static_cast<double>(mag.size() - 1));
+  std::nth_element(mag.begin(), mag.begin() + q, mag.end());
+  const double speed = mag[q];
+  for (int k = 0; k < kMaxStepHalvings && tau * speed > options_.max_move * mean_edge_; ++k)
+    tau *= 0.5;
+  return tau;
+}
+
+const LengthSmoother& MultiRegionFlow::length_smoother(double tau) {
+  auto it = length_smoothers_.find(tau);
+  if (it == length_smoothers_.end())
+    it = length_smoothers_
+             .emplace(tau, std::make_unique<LengthSmoother>(tm_, tau * options_.length_weight))
+             .first;
+  return *it->second;
+}
+
+void MultiRegionFlow::step() {
+  if (history_.empty()) throw Error("multi-region flow: step() before evaluate()");
+  const int n0 = cut_.num_parent_vertices, n = cut_.tm.num_vertices(), N = num_regions();
+
+  auto t0 = Clock::now();
+  sigma_ = smooth_multi_slivers(cut_, multi_shape_gradient(cut_, yamabe_), options_.sliver_aspect);
+  const double tau = step_size(sigma_);
+  const double limit = options_.max_move * mean_edge_ / tau;  // clip outliers, as CutFlow
+  const Eigen::MatrixXd sigma_step = sigma_.cwiseMax(-limit).cwiseMin(limit);
+  pending_stages_["gradient"] = seconds_since(t0);
+
+  // Extension (App. A.3): N columns, Dirichlet on every cut vertex (and on components without a
+  // cut, velocity 0); the mesh boundary is free. Column r is read only inside region r, where
+  // every Dirichlet vertex meets r, so the substitution dφ_j/dt := −dφ_r/dt fills the rest.
+  t0 = Clock::now();
+  std::vector<char> fixed(n, 0);
+  for (int i = n0; i < n; ++i) fixed[i] = 1;
+  int num_components = 0;
+  const std::vector<int> comp = vertex_components(cut_.tm, &num_components);
+  std::vector<char> comp_cut(num_components, 0);
+  for (int i = n0; i < n; ++i) comp_cut[comp[i]] = 1;
+  for (int i = 0; i < n0; ++i)
+    if (!comp_cut[comp[i]]) fixed[i] = 1;
+  const DirichletSolver* ext = &dirichlet_;
+  if (fixed != dirichlet_.fixed()) {
+    extension_.factor(cotan_laplacian(cut_.tm), fixed, "multi-region velocity extension");
+    ext = &extension_;
+  }
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, N);
+  G.bottomRows(n - n0) = sigma_step;
+  const Eigen::MatrixXd X = ext->solve(Eigen::MatrixXd::Zero(n, N), G);
+  const std::vector<int>& label = cut_.vertex_region;
+  std::vector<char> empty(N, 1);
+  for (int l : label) empty[l] = 0;
+  Eigen::MatrixXd velocity(n0, N);
+  for (int x = 0; x < n0; ++x) {
+    const double rate = X(x, label[x]);
+    for (int k = 0; k < N; ++k) velocity(x, k) = empty[k] ? 0.0 : (k == label[x] ? rate : -rate);
+  }
+  pending_stages_["extend"] = seconds_since(t0);
+
+  t0 = Clock::now();
+  const Eigen::MatrixXd phi_old = phi_;
+  Eigen::MatrixXd phi_tilde = phi_ + tau * velocity;
+  if (options_.length_weight > 0) {
+    const LengthSmoother& smoother = length_smoother(tau);  // one factorization, N solves
+    for (int k = 0; k < N; ++k)
+      if (!empty[k]) phi_.col(k) = smoother.apply(phi_tilde.col(k));
+  } else {
+    phi_ = phi_tilde;
+  }
+  for (int k = 0; k < N; ++k)
+    if (empty[k]) phi_.col(k) = phi_old.col(k);  // an empty region stays frozen
+  pending_stages_["advect"] = seconds_since(t0);
+  last_tau_ = tau;
+
+  t0 = Clock::now();
+  if (options_.redistance) phi_ = redistance_multi(tm_, phi_);
+  else project_level_set(phi_);
+  pending_stages_["redistance"] = seconds_since(t0);
+  if (!phi_.allFinite()) throw SolverError("multi-region flow: level set became non-finite");
+}
+
+StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord&)>& on_iteration) {
+  auto report = [&](const MultiRegionRecord& r) {
+    if (on_iteration) on_iteration(r);
+  };
+  if (history_.empty()) report(evaluate());
+  for (int it = 0; it < options_.max_iterations; ++it) {
+    if (history_.back().crossings == 0) return StopReason::CutVanished;
+    step();
+    report(evaluate());
+    const int w = options_.stop_window;
+    const int k = static_cast<int>(history_.size()) - 1;
+    if (w > 0 && k >= w) {
+      const double now = history_[k].E_total, before = history_[k - w].E_total;
+      if (std::abs(before - now) <= options_.stop_tolerance * w * std::abs(now))
+        return StopReason::Converged;
+    }
+  }
+  return history_.back().crossings == 0 ? StopReason::CutVanished : StopReason::MaxIterations;
+}
+
+}  // namespace cutflow

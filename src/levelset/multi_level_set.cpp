@@ -1,0 +1,357 @@
+#include "cutflow/levelset/multi_level_set.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/geometry/operators.h"
+#include "cutflow/solve/linear_solver.h"
+
+#include <Eigen/Geometry>  // cross product
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+
+namespace cutflow {
+
+// === representation ==============================================================================
+
+std::vector<int> region_labels(const Eigen::MatrixXd& phi) {
+  std::vector<int> labels(static_cast<size_t>(phi.rows()), 0);
+  for (Eigen::Index v = 0; v < phi.rows(); ++v) {
+    int best = 0;
+    for (int k = 1; k < phi.cols(); ++k)
+      if (phi(v, k) < phi(v, best)) best = k;  // strict: ties stay with the lower index
+    labels[static_cast<size_t>(v)] = best;
+  }
+  return labels;
+}
+
+void project_level_set(Eigen::MatrixXd& phi) {
+  if (phi.cols() == 1) {
+    phi = -phi.cwiseAbs();
+    return;
+  }
+  for (Eigen::Index v = 0; v < phi.rows(); ++v) {
+    int a = 0;  // smallest (lowest index on ties)
+    for (int k = 1; k < phi.cols(); ++k)
+      if (phi(v, k) < phi(v, a)) a = k;
+    double second = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < phi.cols(); ++k)
+      if (k != a) second = std::min(second, phi(v, k));
+    const double shift = 0.5 * (phi(v, a) + second);
+    phi.row(v).array() -= shift;
+    // An exact tie leaves two zeros; the vertex must still belong to exactly one region.
+    if (!(phi(v, a) < 0)) phi(v, a) = -std::numeric_limits<double>::min();
+  }
+}
+
+Eigen::MatrixXd level_set_from_labels(const TriangleMesh& tm, const std::vector<int>& labels,
+                                      int num_regions) {
+  const int nv = tm.num_vertices();
+  CUTFLOW_CHECK(static_cast<int>(labels.size()) == nv,
+                "level_set_from_labels: " + std::to_string(labels.size()) + " labels for " +
+                    std::to_string(nv) + " vertices");
+  CUTFLOW_CHECK(num_regions >= 1, "level_set_from_labels: need at least one region");
+  for (int v = 0; v < nv; ++v)
+    CUTFLOW_CHECK(labels[v] >= 0 && labels[v] < num_regions,
+                  "level_set_from_labels: label " + std::to_string(labels[v]) + " of vertex " +
+                      std::to_string(v) + " outside [0, " + std::to_string(num_regions) + ")");
+  const Eigen::MatrixX3d len = face_edge_lengths(tm);
+  const double far = std::max(len.sum(), 1.0);
+
+  // Seeds per region: both ends of every edge whose labels differ, at half the edge length. Only
+  // the two regions of the edge see a boundary there.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd seed(nv, num_regions);
+  seed.setConstant(kInf);
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int i = tm.F(f, (c + 1) % 3), j = tm.F(f, (c + 2) % 3);  // edge opposite corner c
+      if (labels[i] == labels[j]) continue;
+      const double h = 0.5 * len(f, c);
+      for (int r : {labels[i], labels[j]}) {
+        seed(i, r) = std::min(seed(i, r), h);
+        seed(j, r) = std::min(seed(j, r), h);
+      }
+    }
+  Eigen::MatrixXd phi(nv, num_regions);
+  for (int k = 0; k < num_regions; ++k) {
+    std::vector<int> seeds;
+    std::vector<double> values;
+    for (int v = 0; v < nv; ++v)
+      if (std::isfinite(seed(v, k))) seeds.push_back(v), values.push_back(seed(v, k));
+    const Eigen::VectorXd d = seeds.empty() ? Eigen::VectorXd::Constant(nv, kInf)
+                                            : fast_marching_distance(tm, seeds, values);
+    for (int v = 0; v < nv; ++v) {
+      const double dist = std::isfinite(d[v]) ? d[v] : far;
+      phi(v, k) = labels[v] == k ? -dist : dist;
+    }
+  }
+  project_level_set(phi);
+  return phi;
+}
+
+Eigen::MatrixXd redistance_multi(const TriangleMesh& tm, const Eigen::MatrixXd& phi_in,
+                                 const FastMarchingOptions& options) {
+  CUTFLOW_CHECK(phi_in.rows() == tm.num_vertices(), "redistance_multi: phi has " +
+                std::to_string(phi_in.rows()) + " rows for " +
+                std::to_string(tm.num_vertices()) + " vertices");
+  CUTFLOW_CHECK(phi_in.allFinite(), "redistance_multi: phi has non-finite values");
+  Eigen::MatrixXd phi = phi_in;
+  project_level_set(phi);  // now sign(φ_k) < 0 exactly on region k
+  std::vector<char> used(static_cast<size_t>(phi.cols()), 0);
+  for (int l : region_labels(phi)) used[static_cast<size_t>(l)] = 1;
+  for (int k = 0; k < phi.cols(); ++k)
+    if (used[static_cast<size_t>(k)]) phi.col(k) = redistance(tm, phi.col(k), options);
+  project_level_set(phi);
+  return phi;
+}
+
+// === initialization ==============================================================================
+
+namespace {
+
+[[noreturn]] void bad_spec(const std::string& spec, const std::string& why) {
+  throw ArgumentError("--init " + spec + ": " + why);
+}
+
+std::vector<std::string> split_commas(const std::string& body) {
+  std::vector<std::string> out;
+  std::stringstream ss(body);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  return out;
+}
+
+double parse_double(const std::string& s, const std::string& spec) {
+  try {
+    size_t used = 0;
+    const double x = std::stod(s, &used);
+    if (used == s.size() && std::isfinite(x)) return x;
+  } catch (const std::exception&) {
+  }
+  bad_spec(spec, "'" + s + "' is not a number");
+}
+
+long long parse_integer(const std::string& s, const std::string& spec) {
+  try {
+    size_t used = 0;
+    const long long x = std::stoll(s, &used);
+    if (used == s.size()) return x;
+  } catch (const std::exception&) {
+  }
+  bad_spec(spec, "'" + s + "' is not an integer");
+}
+
+int parse_region_count(const std::string& s, const TriangleMesh& tm, const std::string& spec) {
+  const long long k = parse_integer(s, spec);
+  const long long hi = std::min<long long>(tm.num_vertices(), 256);
+  if (k < 2 || k > hi)
+    bad_spec(spec, "the region count must be in [2, " + std::to_string(hi) + "], got " + s);
+  return static_cast<int>(k);
+}
+
+// Area-weighted vertex normals (unnormalized face cross products summed, then normalized).
+Eigen::MatrixX3d vertex_normals(const TriangleMesh& tm) {
+  Eigen::MatrixX3d n = Eigen::MatrixX3d::Zero(tm.num_vertices(), 3);
+  for (int f = 0; f < tm.num_faces(); ++f) {
+    const Eigen::Vector3d a = tm.V.row(tm.F(f, 0)), b = tm.V.row(tm.F(f, 1)),
+                          c = tm.V.row(tm.F(f, 2));
+    const Eigen::RowVector3d fn = (b - a).cross(c - a).transpose();
+    for (int k = 0; k < 3; ++k) n.row(tm.F(f, k)) += fn;
+  }
+  for (int v = 0; v < tm.num_vertices(); ++v) {
+    const double len = n.row(v).norm();
+    if (len > 0) n.row(v) /= len;
+  }
+  return n;
+}
+
+std::vector<int> normal_cluster_labels(const TriangleMesh& tm, int K) {
+  const int nv = tm.num_vertices();
+  const Eigen::MatrixX3d n = vertex_normals(tm);
+  const Eigen::VectorXd area = vertex_dual_areas(tm);
+  // Farthest-point sampling on the sphere: each new centre is the normal least aligned with its
+  // closest centre so far.
+  std::vector<Eigen::Vector3d> centre{n.row(0).transpose()};
+  Eigen::VectorXd best_dot = n * centre[0];
+  while (static_cast<int>(centre.size()) < K) {
+    Eigen::Index far = 0;
+    best_dot.minCoeff(&far);
+    centre.push_back(n.row(far).transpose());
+    best_dot = best_dot.cwiseMax(n * centre.back());
+  }
+  std::vector<int> labels(nv, 0);
+  auto assign = [&] {
+    for (int v = 0; v < nv; ++v) {
+      int best = 0;
+      double bd = -2;
+      for (int k = 0; k < K; ++k) {
+        const double d = n.row(v).dot(centre[k].transpose());
+        if (d > bd) bd = d, best = k;
+      }
+      labels[v] = best;
+    }
+  };
+  assign();
+  for (int iter = 0; iter < 5; ++iter) {  // Lloyd: centre ← normalized area-weighted mean
+    std::vector<Eigen::Vector3d> sum(K, Eigen::Vector3d::Zero());
+    for (int v = 0; v < nv; ++v) sum[labels[v]] += area[v] * n.row(v).transpose();
+    for (int k = 0; k < K; ++k)
+      if (sum[k].norm() > 0) centre[k] = sum[k].normalized();  // an empty cluster keeps its centre
+    assign();
+  }
+  // Noisy normals leave single-vertex islands whose cuts only add length: two passes of a 1-ring
+  // majority vote (a vertex keeps its label on ties) remove them before the flow starts.
+  std::vector<std::vector<int>> ring(nv);
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) ring[tm.F(f, c)].push_back(tm.F(f, (c + 1) % 3));
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<int> next = labels, count(K, 0);
+    for (int v = 0; v < nv; ++v) {
+      for (int u : ring[v]) ++count[labels[u]];
+      ++count[labels[v]];
+      for (int u : ring[v])
+        if (count[labels[u]] > count[next[v]]) next[v] = labels[u];
+      for (int u : ring[v]) count[labels[u]] = 0;
+      count[labels[v]] = 0;
+    }
+    labels.swap(next);
+  }
+  return labels;
+}
+
+std::vector<int> random_voronoi_labels(const TriangleMesh& tm, int K, unsigned seed) {
+  const int nv = tm.num_vertices();
+  std::mt19937 rng(seed);
+  std::vector<int> seeds;
+  std::vector<char> taken(nv, 0);
+  while (static_cast<int>(seeds.size()) < K) {
+    const int v = static_cast<int>(rng() % static_cast<unsigned>(nv));  // portable, unlike
+    if (!taken[v]) taken[v] = 1, seeds.push_back(v);                     // uniform_int_distribution
+  }
+  std::vector<int> labels(nv, 0);
+  Eigen::VectorXd best = Eigen::VectorXd::Constant(nv, std::numeric_limits<double>::infinity());
+  for (int k = 0; k < K; ++k) {
+    const Eigen::VectorXd d = fast_marching_distance(tm, {seeds[k]}, {0.0});
+    for (int v = 0; v < nv; ++v)
+      if (d[v] < best[v]) best[v] = d[v], labels[v] = k;
+  }
+  return labels;
+}
+
+std::vector<int> mean_curvature_labels(const TriangleMesh& tm, int K) {
+  const int nv = tm.num_vertices();
+  const SparseMatrix L = cotan_laplacian(tm);
+  const SparseMatrix W = vertex_mass_matrix(tm);
+  const Eigen::VectorXd area = vertex_dual_areas(tm);
+  const Eigen::MatrixX3d n = vertex_normals(tm);
+  const Eigen::MatrixX3d LX = L * tm.V;  // ≈ 2H n 𝒜 with the PSD Laplacian
+  Eigen::VectorXd H0(nv);
+  for (int v = 0; v < nv; ++v) H0[v] = area[v] > 0 ? LX.row(v).dot(n.row(v)) / (2 * area[v]) : 0;
+  const double h = mean_edge_length(tm);
+  PositiveDefiniteSolver solver;
+  solver.set_context("meancurv init smoothing");
+  solver.compute(SparseMatrix(W + 25.0 * h * h * L));
+  const Eigen::VectorXd H = solver.solve(Eigen::VectorXd(W * H0));
+  std::vector<int> order(nv);
+  for (int v = 0; v < nv; ++v) order[v] = v;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return H[a] < H[b]; });
+  std::vector<int> labels(nv);
+  for (int r = 0; r < nv; ++r)
+    labels[order[r]] = static_cast<int>(static_cast<long long>(r) * K / nv);
+  return labels;
+}
+
+std::vector<int> patch_labels(const TriangleMesh& tm, const Eigen::Vector3d& x, double R) {
+  Eigen::Index centre = 0;
+  (tm.V.rowwise() - x.transpose()).rowwise().squaredNorm().minCoeff(&centre);
+  const Eigen::VectorXd d = fast_marching_distance(tm, {static_cast<int>(centre)}, {0.0});
+  std::vector<int> labels(tm.num_vertices());
+  for (int v = 0; v < tm.num_vertices(); ++v) labels[v] = d[v] <= R ? 0 : 1;
+  return labels;
+}
+
+std::vector<int> file_labels(const TriangleMesh& tm, const std::string& path,
+                             const std::string& spec, int* num_regions) {
+  std::ifstream in(path);
+  if (!in) throw IoError("--init " + spec + ": cannot open '" + path + "'");
+  std::vector<int> values;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const auto b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos) continue;  // blank lines are ignored
+    const auto e = line.find_last_not_of(" \t\r");
+    const std::string item = line.substr(b, e - b + 1);
+    const long long x = parse_integer(item, spec + " (line " + std::to_string(lineno) + ")");
+    if (x < 0 || x > 255)
+      bad_spec(spec, "label " + item + " on line " + std::to_string(lineno) +
+                         " outside [0, 255]");
+    values.push_back(static_cast<int>(x));
+  }
+  const int nv = tm.num_vertices(), nf = tm.num_faces();
+  std::vector<int> labels;
+  if (static_cast<int>(values.size()) == nv) {
+    labels = values;
+  } else if (static_cast<int>(values.size()) == nf) {
+    const int N = *std::max_element(values.begin(), values.end()) + 1;
+    std::vector<int> count(static_cast<size_t>(nv) * N, 0);
+    for (int f = 0; f < nf; ++f)
+      for (int c = 0; c < 3; ++c) ++count[static_cast<size_t>(tm.F(f, c)) * N + values[f]];
+    labels.assign(nv, 0);
+    for (int v = 0; v < nv; ++v)
+      for (int k = 1; k < N; ++k)
+        if (count[static_cast<size_t>(v) * N + k] > count[static_cast<size_t>(v) * N + labels[v]])
+          labels[v] = k;
+  } else {
+    bad_spec(spec, std::to_string(values.size()) + " labels, but the mesh has " +
+                       std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces");
+  }
+  *num_regions = *std::max_element(labels.begin(), labels.end()) + 1;
+  return labels;
+}
+
+}  // namespace
+
+Eigen::MatrixXd initial_multi_level_set(const TriangleMesh& tm, const std::string& spec) {
+  if (tm.num_vertices() < 2 || tm.num_faces() < 1) bad_spec(spec, "the mesh is empty");
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos) bad_spec(spec, "expected KIND:ARGS");
+  const std::string kind = spec.substr(0, colon), body = spec.substr(colon + 1);
+  const std::vector<std::string> args = split_commas(body);
+  std::vector<int> labels;
+  int N = 0;
+  if (kind == "normals" || kind == "meancurv") {
+    if (args.size() != 1) bad_spec(spec, "expected " + kind + ":K");
+    N = parse_region_count(args[0], tm, spec);
+    labels = kind == "normals" ? normal_cluster_labels(tm, N) : mean_curvature_labels(tm, N);
+  } else if (kind == "random") {
+    if (args.size() != 1 && args.size() != 2) bad_spec(spec, "expected random:K[,SEED]");
+    N = parse_region_count(args[0], tm, spec);
+    long long seed = 0;
+    if (args.size() == 2) seed = parse_integer(args[1], spec);
+    if (seed < 0 || seed > 0xffffffffLL) bad_spec(spec, "the seed must be in [0, 2^32)");
+    labels = random_voronoi_labels(tm, N, static_cast<unsigned>(seed));
+  } else if (kind == "patch") {
+    if (args.size() != 4) bad_spec(spec, "expected patch:X,Y,Z,R");
+    const Eigen::Vector3d x(parse_double(args[0], spec), parse_double(args[1], spec),
+                            parse_double(args[2], spec));
+    const double R = parse_double(args[3], spec);
+    if (!(R > 0)) bad_spec(spec, "the radius must be positive");
+    N = 2;
+    labels = patch_labels(tm, x, R);
+  } else if (kind == "labels") {
+    if (body.empty()) bad_spec(spec, "expected labels:FILE");
+    labels = file_labels(tm, body, spec, &N);
+  } else {
+    bad_spec(spec, "unknown multi-region initialization '" + kind +
+                       "' (expected normals, random, meancurv, patch or labels)");
+  }
+  return level_set_from_labels(tm, labels, N);
+}
+
+}  // namespace cutflow

@@ -1,0 +1,139 @@
+// Tests of `cutflow flow` and `cutflow flatten` through the built binary: outputs, report fields,
+// argument errors, multi-region and flatten-only runs.
+
+#include <doctest/doctest.h>
+
+#include "support/cli_runner.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+using namespace cutflow::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string spot() { return std::string(CUTFLOW_SHARED_DIR) + "/meshes/spot.obj"; }
+
+bool contains(const std::string& text, const std::string& what) {
+  return text.find(what) != std::string::npos;
+}
+
+// Parses an XML file with Python's minidom: true when well-formed.
+bool is_well_formed_xml(const std::string& path) {
+  const std::string cmd = "python3 -c 'import sys, xml.dom.minidom; xml.dom.minidom.parse(sys.argv[1])' " +
+                          shell_quote(path) + " >/dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("cli flow: --iters 0 writes the initial state and every output") {
+  const std::string out = cli_scratch("flow_iters0");
+  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) + " --iters 0 --quiet");
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  for (const char* f : {"report.json", "cut.obj", "cut_mesh.obj", "fields.ply", "pattern.svg"})
+    CHECK(fs::exists(fs::path(out) / f));
+  const std::string report = slurp(out + "/report.json");
+  CHECK(contains(report, "\"status\":\"ok\""));
+  CHECK(contains(report, "\"iterations\":[{\"iter\":0,"));
+  CHECK(!contains(report, "\"iter\":1,"));  // no step was taken
+  CHECK(contains(report, "\"stop_reason\":\"max_iterations\""));
+  CHECK(contains(report, "\"init\":\"plane:"));  // the default init is spelled out
+  for (const char* key : {"\"E_dirichlet\"", "\"E_hencky\"", "\"E_distortion\"", "\"cut_length\"",
+                          "\"E_total\"", "\"regions\"", "\"seconds\"", "\"stages\"", "\"charts\"",
+                          "\"flipped_triangles\"", "\"area_distortion_mean_abs_log\"",
+                          "\"quasi_conformal_mean\"", "\"symmetric_dirichlet_mean\"",
+                          "\"seam_length_over_sqrt_area\""})
+    CHECK_MESSAGE(contains(report, key), key);
+  const std::string obj = slurp(out + "/cut_mesh.obj");
+  CHECK(contains(obj, "\nvt "));
+  CHECK(contains(obj, "\ng chart_0\n"));
+  CHECK(contains(slurp(out + "/cut.obj"), "\nl "));
+  CHECK(contains(slurp(out + "/fields.ply"), "property double phi\nproperty double u\n"));
+  CHECK(is_well_formed_xml(out + "/pattern.svg"));
+}
+
+TEST_CASE("cli flow: bad arguments exit 2 with one line") {
+  for (const std::string& args : std::vector<std::string>{"flow", "flow " + shell_quote(spot()), "flow x.obj -o d --tau -1",
+                                 "flow x.obj -o d --bogus", "flow x.obj -o d --energy elastic",
+                                 "flow x.obj -o d --iters many"}) {
+    CAPTURE(args);
+    const RunResult r = run_cli(args);
+    CHECK(r.status == 2);
+    CHECK(r.err.rfind("cutflow: error: ", 0) == 0);
+  }
+  CHECK(run_cli("flow --help").status == 0);
+  CHECK(contains(run_cli("flow --help").out, "--init SPEC"));
+}
+
+TEST_CASE("cli flow: an unknown init is reported in report.json with status error") {
+  const std::string out = cli_scratch("flow_bad_init");
+  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) + " --init sphere:1 --quiet");
+  CHECK(r.status == 2);
+  const std::string report = slurp(out + "/report.json");
+  CHECK(contains(report, "\"status\":\"error\""));
+  CHECK(contains(report, "sphere"));
+}
+
+TEST_CASE("cli flow: each energy runs and reports its distortion") {
+  for (const char* energy : {"rescaled", "hencky"}) {
+    CAPTURE(energy);
+    const std::string out = cli_scratch(std::string("flow_") + energy);
+    const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
+                                " --iters 3 --no-flatten --quiet --energy " + energy);
+    CAPTURE(r.err);
+    REQUIRE(r.status == 0);
+    const std::string report = slurp(out + "/report.json");
+    CHECK(contains(report, std::string("\"energy\":\"") + energy + "\""));
+    CHECK(contains(report, "\"iter\":3,"));
+    CHECK(!fs::exists(fs::path(out) / "pattern.svg"));  // --no-flatten
+    CHECK(contains(slurp(out + "/cut_mesh.obj"), "g region_1"));
+  }
+}
+
+TEST_CASE("cli flow: normals:6 runs the multi-region flow and reports patches and triple points") {
+  const std::string out = cli_scratch("flow_normals");
+  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
+                              " --init normals:6 --iters 3 --quiet --seam-allowance 0.01 --svg-scale 100");
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  const std::string report = slurp(out + "/report.json");
+  for (const char* key : {"\"regions_mode\":\"multi\"", "\"patches\"", "\"triple_points\"",
+                          "\"topology_events\"", "\"iter\":3,", "\"charts\""})
+    CHECK_MESSAGE(contains(report, key), key);
+  CHECK(contains(slurp(out + "/fields.ply"), "property double region\n"));
+  const std::string svg = slurp(out + "/pattern.svg");
+  CHECK(contains(svg, "allowance"));
+  CHECK(is_well_formed_xml(out + "/pattern.svg"));
+}
+
+TEST_CASE("cli flatten: flattens a labelled cut without running the flow") {
+  // Label each vertex by the sign of y − 0.1, read from spot's own vertex lines.
+  std::ifstream in(spot());
+  const std::string labels = cli_scratch("spot_labels.txt");
+  std::ofstream lab(labels);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("v ", 0) == 0) {
+      double x, y, z;
+      std::sscanf(line.c_str(), "v %lf %lf %lf", &x, &y, &z);
+      lab << (y > 0.1 ? 1 : 0) << "\n";
+    }
+  lab.close();
+  const std::string out = cli_scratch("flatten_labels");
+  const RunResult r = run_cli("flatten " + shell_quote(spot()) + " --labels " + shell_quote(labels) +
+                              " -o " + shell_quote(out) + " --quiet");
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  const std::string report = slurp(out + "/report.json");
+  CHECK(contains(report, "\"max_iterations\":0"));
+  CHECK(contains(report, "\"flipped_triangles\":0"));
+  CHECK(is_well_formed_xml(out + "/pattern.svg"));
+  CHECK(run_cli("flatten " + shell_quote(spot()) + " -o " + shell_quote(out)).status == 2);  // no --labels
+}

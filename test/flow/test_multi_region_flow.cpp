@@ -1,0 +1,342 @@
+#include <doctest/doctest.h>
+
+#include "support/mesh_generators.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/cut/extract_multi_cut_mesh.h"
+#include "cutflow/flow/multi_region_flow.h"
+#include "cutflow/geometry/operators.h"
+#include "cutflow/levelset/multi_level_set.h"
+#include "cutflow/mesh/load_mesh.h"
+#include "cutflow/mesh/mesh_conversion.h"
+
+#include <Eigen/Geometry>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+
+using namespace cutflow;
+
+namespace {
+
+// Three sectors around an axis through (0.05, 0.03, ·): φ_k = −d_k·(x − c) for three directions
+// 120° apart, so region k is where d_k·(x − c) is largest; they meet near both poles. The offset
+// keeps the junction off the pole vertices (no exact ties).
+Eigen::MatrixXd three_sectors(const TriangleMesh& tm) {
+  Eigen::MatrixXd phi(tm.num_vertices(), 3);
+  for (int k = 0; k < 3; ++k) {
+    const double a = 2.0 * M_PI * k / 3.0 + 0.1;
+    const Eigen::Vector3d d(std::cos(a), std::sin(a), 0.0), c(0.05, 0.03, 0.0);
+    for (int v = 0; v < tm.num_vertices(); ++v)
+      phi(v, k) = -d.dot(tm.V.row(v).transpose() - c);
+  }
+  return phi;
+}
+
+int count_negative(const Eigen::MatrixXd& phi, int v) {
+  return static_cast<int>((phi.row(v).array() < 0).count());
+}
+
+// Checks every structural promise of App. A.2 on one cut mesh.
+void check_multi_cut(const TriangleMesh& parent, const Eigen::MatrixXd& phi,
+                     const MultiCutMesh& cut) {
+  const std::vector<int> label = region_labels(phi);
+  // at most one crossing per edge
+  std::set<std::pair<int, int>> edges;
+  for (const auto& e : cut.crossing_edges)
+    CHECK(edges.insert({std::min(e[0], e[1]), std::max(e[0], e[1])}).second);
+  // every edge with differing labels is crossed (and only those)
+  int differing = 0;
+  std::set<std::pair<int, int>> seen;
+  for (int f = 0; f < parent.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = parent.F(f, c), b = parent.F(f, (c + 1) % 3);
+      if (label[a] != label[b] && seen.insert({std::min(a, b), std::max(a, b)}).second) ++differing;
+    }
+  CHECK(differing == cut.num_crossings());
+  // one triple point per face with three labels, none elsewhere
+  std::set<int> triple_faces(cut.triple_point_face.begin(), cut.triple_point_face.end());
+  CHECK(static_cast<int>(triple_faces.size()) == cut.num_triple_points());
+  int three_label_faces = 0;
+  for (int f = 0; f < parent.num_faces(); ++f) {
+    const int l0 = label[parent.F(f, 0)], l1 = label[parent.F(f, 1)], l2 = label[parent.F(f, 2)];
+    const bool three = l0 != l1 && l1 != l2 && l0 != l2;
+    three_label_faces += three;
+    CHECK(three == (triple_faces.count(f) == 1));
+  }
+  CHECK(three_label_faces == cut.num_triple_points());
+  // sub-triangles: positive area, the parent's orientation, areas add up to the parent's
+  const Eigen::VectorXd parent_area = face_areas(parent), sub_area = face_areas(cut.tm);
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(parent.num_faces());
+  for (int f = 0; f < cut.tm.num_faces(); ++f) {
+    const int p = cut.face_parent[f];
+    auto corner = [&](const TriangleMesh& m, int face, int k) -> Eigen::Vector3d {
+      return m.V.row(m.F(face, k)).transpose();
+    };
+    const Eigen::Vector3d np = (corner(parent, p, 1) - corner(parent, p, 0))
+                                   .cross(corner(parent, p, 2) - corner(parent, p, 0));
+    const Eigen::Vector3d ns = (corner(cut.tm, f, 1) - corner(cut.tm, f, 0))
+                                   .cross(corner(cut.tm, f, 2) - corner(cut.tm, f, 0));
+    CHECK(ns.dot(np) > 0);  // strict: same orientation, non-degenerate
+    CHECK(sub_area[f] > 1e-9 * parent_area[p]);  // δ = 1e-3 bounds sub-areas far above this
+    CHECK(cut.face_region[f] >= 0);
+    CHECK(cut.face_region[f] < cut.num_regions);
+    sum[p] += sub_area[f];
+  }
+  // round-off of Heron's formula over ≤ 6 sub-triangles is ~1e-15 relative
+  CHECK((sum - parent_area).cwiseAbs().maxCoeff() <= 1e-12 * parent_area.maxCoeff());
+  // segments separate two different regions, with the `left` region's corner on their left
+  for (size_t s = 0; s < cut.segments.size(); ++s) {
+    const auto [left, right] = cut.segment_regions[s];
+    CHECK(left != right);
+    const int f = cut.segment_face[s];
+    const Eigen::Vector3d a = parent.V.row(parent.F(f, 0)), b = parent.V.row(parent.F(f, 1)),
+                          c = parent.V.row(parent.F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const Eigen::Vector3d p = cut.tm.V.row(cut.segments[s][0]), q = cut.tm.V.row(cut.segments[s][1]);
+    int lefts = 0;
+    for (int k = 0; k < 3; ++k)
+      if (label[parent.F(f, k)] == left) {
+        const Eigen::Vector3d x = parent.V.row(parent.F(f, k));
+        CHECK((q - p).cross(x - p).dot(n) > 0);
+        ++lefts;
+      }
+    CHECK(lefts >= 1);
+  }
+}
+
+TriangleMesh load_shared(const std::string& name) {
+  return to_triangle_mesh(load_mesh(std::string(CUTFLOW_SHARED_DIR) + "/meshes/" + name).mesh);
+}
+
+}  // namespace
+
+TEST_CASE("multi level set: projection, labels and label-to-distance conversion") {
+  const TriangleMesh tm = test::icosphere(3);
+  Eigen::MatrixXd phi = three_sectors(tm);
+  const std::vector<int> before = region_labels(phi);
+  project_level_set(phi);
+  CHECK(region_labels(phi) == before);
+  for (int v = 0; v < tm.num_vertices(); ++v) CHECK(count_negative(phi, v) == 1);
+
+  Eigen::MatrixXd tie(1, 3);
+  tie << 0.2, 0.2, 0.5;  // an exact tie still yields one region (the lower index)
+  project_level_set(tie);
+  CHECK(count_negative(tie, 0) == 1);
+  CHECK(region_labels(tie)[0] == 0);
+
+  const Eigen::MatrixXd d = level_set_from_labels(tm, before, 3);
+  CHECK(region_labels(d) == before);
+  const double h = mean_edge_length(tm);
+  // On a boundary edge both ends are seeded with half the edge length; far values are bounded
+  // by the sphere's geodesic diameter π (plus slack for the first-order fast-marching error).
+  CHECK(d.cwiseAbs().maxCoeff() < M_PI + 2 * h);
+  CHECK_THROWS_AS(level_set_from_labels(tm, std::vector<int>(3, 0), 3), InvalidInputError);
+}
+
+TEST_CASE("multi cut: two regions reproduce extract_cut_mesh exactly") {
+  const TriangleMesh tm = test::icosphere(3);
+  const Eigen::VectorXd phi = (tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array()).matrix();
+  Eigen::MatrixXd phi2(tm.num_vertices(), 2);
+  phi2 << phi, -phi;
+  const CutMesh two = extract_cut_mesh(tm, phi);
+  const MultiCutMesh multi = extract_multi_cut_mesh(tm, phi2);
+  REQUIRE(multi.num_crossings() == two.num_crossings());
+  CHECK(multi.num_triple_points() == 0);
+  CHECK(multi.crossing_t == two.crossing_t);  // Eq. 31 with φ₁ = −φ₀ is bitwise φ_a/(φ_a − φ_b)
+  CHECK(multi.tm.V == two.tm.V);
+  CHECK(multi.tm.F == two.tm.F);
+  CHECK(multi.face_parent == two.face_parent);
+  CHECK(multi.face_region == two.face_side);
+  CHECK(cut_length(multi) == doctest::Approx(cut_length(two)).epsilon(1e-14));  // same segments
+  check_multi_cut(tm, phi2, multi);
+}
+
+TEST_CASE("multi cut: three regions on a sphere meet at triple points, valid sub-triangles") {
+  for (int level : {2, 3, 4}) {
+    CAPTURE(level);
+    const TriangleMesh tm = test::icosphere(level);
+    const Eigen::MatrixXd phi = three_sectors(tm);
+    const MultiCutMesh cut = extract_multi_cut_mesh(tm, phi);
+    CHECK(cut.num_triple_points() >= 2);  // the sectors meet near both poles
+    check_multi_cut(tm, phi, cut);
+    const auto patches = region_patch_counts(cut);
+    CHECK(patches == std::vector<int>{1, 1, 1});
+    // A triple point has dual length in all three regions; a crossing in exactly two.
+    const Eigen::MatrixXd ell = cut_vertex_region_dual_lengths(cut);
+    for (int c = 0; c < cut.num_cut_vertices(); ++c)
+      CHECK((ell.row(c).array() > 0).count() == (c < cut.num_crossings() ? 2 : 3));
+  }
+  // A level set that is not generic: δ clamping keeps crossings strictly inside edges.
+  const TriangleMesh tm = test::icosphere(2);
+  Eigen::MatrixXd phi = three_sectors(tm);
+  phi = (phi.array() * 1e6).round() / 1e6;  // many near ties
+  check_multi_cut(tm, phi, extract_multi_cut_mesh(tm, phi));
+  CHECK_THROWS_AS(extract_multi_cut_mesh(tm, Eigen::MatrixXd::Zero(3, 3)), InvalidInputError);
+}
+
+TEST_CASE("multi flow: two regions reproduce CutFlow's energies over five iterations") {
+  const TriangleMesh tm = test::icosphere(3);
+  const Eigen::VectorXd phi = (tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array()).matrix();
+  Eigen::MatrixXd phi2(tm.num_vertices(), 2);
+  phi2 << phi, -phi;
+  CutFlowOptions opt;
+  opt.max_iterations = 5;
+  opt.stop_window = 0;
+  CutFlow two(tm, phi, opt);
+  MultiRegionFlow multi(tm, phi2, opt);
+  two.run();
+  multi.run();
+  REQUIRE(two.history().size() == 6);
+  REQUIRE(multi.history().size() == 6);
+  double worst = 0;
+  for (size_t i = 0; i < 6; ++i)
+    worst = std::max(worst, std::abs(multi.history()[i].E_total - two.history()[i].E_total) /
+                                two.history()[i].E_total);
+  MESSAGE("largest relative E_total difference over 6 evaluations: " << worst);
+  for (size_t i = 0; i < 6; ++i) {
+    const auto& a = two.history()[i];
+    const auto& b = multi.history()[i];
+    CAPTURE(i);
+    // Same cut meshes, same factorizations, same arithmetic up to summation order: round-off.
+    CHECK(b.E_dirichlet == doctest::Approx(a.E_dirichlet).epsilon(1e-9));
+    CHECK(b.cut_length == doctest::Approx(a.cut_length).epsilon(1e-9));
+    CHECK(b.E_total == doctest::Approx(a.E_total).epsilon(1e-9));
+    CHECK(b.tau == a.tau);
+    CHECK(b.crossings == a.crossings);
+    CHECK(b.triple_points == 0);
+  }
+  // and the level sets stay antisymmetric copies of CutFlow's φ (relative to the mesh size 1)
+  CHECK((multi.phi().col(0) - two.phi()).cwiseAbs().maxCoeff() < 1e-9);
+  CHECK((multi.phi().col(1) + two.phi()).cwiseAbs().maxCoeff() < 1e-9);
+}
+
+TEST_CASE("multi flow: three regions on a sphere, one region per vertex after every step") {
+  const TriangleMesh tm = test::icosphere(4);
+  CutFlowOptions opt;
+  opt.max_iterations = 15;
+  opt.stop_window = 0;
+  MultiRegionFlow flow(tm, three_sectors(tm), opt);
+  const double total_area = face_areas(tm).sum();
+  flow.run([&](const MultiRegionRecord& r) {
+    CAPTURE(r.iter);
+    CHECK(std::isfinite(r.E_total));
+    const Eigen::MatrixXd phi = flow.phi();
+    for (int v = 0; v < tm.num_vertices(); ++v) CHECK(count_negative(phi, v) == 1);
+    const MultiCutMesh& cut = flow.cut();
+    CHECK(static_cast<int>(cut.face_region.size()) == cut.tm.num_faces());
+    // the regions cover the mesh: sub-face areas add up to the total (scaled back to input units)
+    CHECK(face_areas(cut.tm).sum() * flow.scale() * flow.scale() ==
+          doctest::Approx(total_area).epsilon(1e-10));  // round-off only
+    TriangleMesh unit = tm;  // the cut mesh is in the flow's unit-area coordinates
+    unit.V /= flow.scale();
+    check_multi_cut(unit, flow.phi(), cut);
+    CHECK(r.regions == 3);
+    CHECK(r.triple_points >= 2);
+  });
+  const auto& h = flow.history();
+  CHECK(h.back().E_total < h.front().E_total);
+}
+
+TEST_CASE("multi init: specs, determinism and errors") {
+  const TriangleMesh tm = test::icosphere(3);
+  for (const std::string spec : {"normals:4", "random:5,7", "random:3", "meancurv:3",
+                                 "patch:0,0,1,0.8"}) {
+    CAPTURE(spec);
+    const Eigen::MatrixXd phi = initial_multi_level_set(tm, spec);
+    CHECK(phi.rows() == tm.num_vertices());
+    CHECK(phi.allFinite());
+    for (int v = 0; v < tm.num_vertices(); ++v) CHECK(count_negative(phi, v) == 1);
+    CHECK(initial_multi_level_set(tm, spec) == phi);  // deterministic
+  }
+  CHECK(initial_multi_level_set(tm, "normals:6").cols() == 6);
+  CHECK(initial_multi_level_set(tm, "random:5,1") != initial_multi_level_set(tm, "random:5,2"));
+  // normals:6 on a sphere: six well-spread clusters, none empty
+  {
+    const auto labels = region_labels(initial_multi_level_set(tm, "normals:6"));
+    std::set<int> used(labels.begin(), labels.end());
+    CHECK(used.size() == 6);
+  }
+  // patch: the disk around the north pole of radius 0.8 holds exactly the vertices within 0.8
+  {
+    const auto labels = region_labels(initial_multi_level_set(tm, "patch:0,0,1,0.8"));
+    for (int v = 0; v < tm.num_vertices(); ++v) {
+      const double geo = std::acos(std::clamp(tm.V(v, 2), -1.0, 1.0));
+      if (geo < 0.7) CHECK(labels[v] == 0);  // 0.1 slack for the fast-marching error
+      if (geo > 0.9) CHECK(labels[v] == 1);
+    }
+  }
+  // labels: per vertex and per face files
+  const std::string path = "multi_labels_test.txt";
+  {
+    std::ofstream out(path);
+    for (int v = 0; v < tm.num_vertices(); ++v) out << (tm.V(v, 2) > 0 ? 1 : 0) << "\n";
+  }
+  const auto from_file = region_labels(initial_multi_level_set(tm, "labels:" + path));
+  for (int v = 0; v < tm.num_vertices(); ++v) CHECK(from_file[v] == (tm.V(v, 2) > 0 ? 1 : 0));
+  {
+    std::ofstream out(path);
+    for (int f = 0; f < tm.num_faces(); ++f) out << f % 3 << "\n";
+  }
+  CHECK(initial_multi_level_set(tm, "labels:" + path).cols() == 3);
+  {
+    std::ofstream out(path);
+    out << "1\n2\n";
+  }
+  CHECK_THROWS_AS(initial_multi_level_set(tm, "labels:" + path), ArgumentError);
+  std::remove(path.c_str());
+  for (const std::string bad : {"", "normals", "normals:", "normals:1", "normals:x", "normals:3,4",
+                                "random:0", "random:3,-1", "random:3,2,1", "meancurv:100000",
+                                "patch:0,0,1", "patch:0,0,1,-1", "patch:a,0,1,1", "voronoi:3",
+                                "labels:"}) {
+    CAPTURE(bad);
+    CHECK_THROWS_AS(initial_multi_level_set(tm, bad), ArgumentError);
+  }
+  CHECK_THROWS_AS(initial_multi_level_set(tm, "labels:/nonexistent/file.txt"), IoError);
+}
+
+TEST_CASE("multi flow: normals:8 on spot and fertility lowers E_total over 40 iterations") {
+  for (const std::string name : {"spot.obj", "fertility.off"}) {
+    CAPTURE(name);
+    const TriangleMesh tm = load_shared(name);
+    CutFlowOptions opt;
+    opt.max_iterations = 40;
+    opt.stop_window = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    MultiRegionFlow flow(tm, initial_multi_level_set(tm, "normals:8"), opt);
+    flow.run([&](const MultiRegionRecord& r) {
+      CAPTURE(r.iter);
+      CHECK(std::isfinite(r.E_total));
+      const Eigen::MatrixXd phi = flow.phi();
+      int bad = 0;
+      for (int v = 0; v < tm.num_vertices(); ++v) bad += count_negative(phi, v) != 1;
+      CHECK(bad == 0);
+      if (std::getenv("CUTFLOW_MULTI_VERBOSE"))
+        std::printf("%s %d E_D %.5f len %.5f E %.5f regions %d patches %d triple %d events %d tau %g\n",
+                    name.c_str(), r.iter, r.E_dirichlet, r.cut_length_normalized, r.E_total,
+                    r.regions, r.patches, r.triple_points, r.topology_events, r.tau);
+    });
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto& h = flow.history();
+    REQUIRE(h.size() == 41);
+    MESSAGE(name << ": E_total " << h.front().E_total << " -> " << h.back().E_total
+                 << ", E_D " << h.front().E_dirichlet << " -> " << h.back().E_dirichlet
+                 << ", regions " << h.front().regions << " -> " << h.back().regions
+                 << ", patches " << h.front().patches << " -> " << h.back().patches
+                 << ", triple points " << h.front().triple_points << " -> "
+                 << h.back().triple_points << ", topology events "
+                 << h.back().total_topology_events << ", " << seconds << " s");
+    // A visible decrease, beyond the iteration-to-iteration noise of E_D (about ±0.5 on spot).
+    // Measured: spot 18.42 -> 17.09 (0.93), fertility 23.50 -> 18.58 (0.79).
+    CHECK(h.back().E_total < 0.95 * h.front().E_total);
+    CHECK(h.back().regions >= 3);                       // several regions survive
+    TriangleMesh unit = tm;  // the cut mesh is in the flow's unit-area coordinates
+    unit.V /= flow.scale();
+    check_multi_cut(unit, flow.phi(), flow.cut());  // the final cut is still valid
+  }
+}
