@@ -3,6 +3,8 @@
 
 #include "cutflow/mesh/load_mesh.h"
 
+#include "cutflow/core/json_writer.h"
+
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -11,30 +13,7 @@ namespace cutflow {
 
 namespace {
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    const unsigned char c = static_cast<unsigned char>(ch);
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += ch;  // UTF-8 passes through unchanged
-        }
-    }
-  }
-  return out + "\"";
-}
+std::string json_string(const std::string& s) { return JsonWriter::escape(s); }
 
 std::string json_number(double x) {
   if (!std::isfinite(x)) return "null";  // JSON has no NaN/inf

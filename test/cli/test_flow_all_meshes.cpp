@@ -9,6 +9,8 @@
 
 #include <doctest/doctest.h>
 
+#include "support/cli_runner.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,6 +27,8 @@
 #include <vector>
 
 namespace fs = std::filesystem;
+using cutflow::test::shell_quote;
+using cutflow::test::slurp;
 
 namespace {
 
@@ -40,17 +44,6 @@ fs::path scratch_root() {
   return dir;
 }
 
-std::string read_all(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 std::string mesh_path(const std::string& name) {
   return std::string(CUTFLOW_SHARED_DIR) + "/meshes/" + name;
 }
@@ -61,16 +54,16 @@ FlowRun run_flow(const std::string& mesh, const fs::path& outdir, const std::str
   fs::remove_all(outdir);
   const fs::path err = outdir.string() + ".stderr";
   const std::string cmd = "env " + env + " timeout -k 5 " + std::to_string(timeout_seconds) + " " +
-                          quoted(CUTFLOW_CLI_PATH) + " flow " + quoted(mesh) + " --quiet -o " +
-                          quoted(outdir.string()) + " " + extra + " >/dev/null 2>" +
-                          quoted(err.string());
+                          shell_quote(CUTFLOW_CLI_PATH) + " flow " + shell_quote(mesh) + " --quiet -o " +
+                          shell_quote(outdir.string()) + " " + extra + " >/dev/null 2>" +
+                          shell_quote(err.string());
   const auto t0 = std::chrono::steady_clock::now();
   const int raw = std::system(cmd.c_str());
   FlowRun r;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (raw != -1 && WIFEXITED(raw)) r.status = WEXITSTATUS(raw);
   if (raw != -1 && WIFSIGNALED(raw)) r.status = 128 + WTERMSIG(raw);
-  r.err = read_all(err);
+  r.err = slurp(fs::path(err).string());
   return r;
 }
 
@@ -109,7 +102,7 @@ std::size_t count_of(const std::string& s, const std::string& what) {
 /// A successful run: status ok, `iterations` entries (fewer only for an expected early stop),
 /// finite energies, all four outputs.
 void check_ok_report(const fs::path& outdir, int iterations, const std::string& early_stop = "") {
-  const std::string report = read_all(outdir / "report.json");
+  const std::string report = slurp((outdir / "report.json").string());
   REQUIRE(!report.empty());
   CHECK(json_member(report, "status") == "\"ok\"");
   const std::string iters = json_member(report, "iterations");
@@ -143,7 +136,7 @@ void check_refused_report(const FlowRun& r, const fs::path& outdir) {
   CHECK(r.status == 3);
   CHECK(r.err.rfind("cutflow: error: ", 0) == 0);
   CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-  const std::string report = read_all(outdir / "report.json");
+  const std::string report = slurp((outdir / "report.json").string());
   REQUIRE(!report.empty());
   CHECK(json_member(report, "status") == "\"error\"");
   CHECK(json_member(report, "error").size() > 2);
@@ -218,8 +211,8 @@ void check_mesh(const std::string& name, int iters) {
 /// The given output files, and report.json with every "seconds"/"total_seconds" value blanked.
 std::map<std::string, std::string> outputs_for_comparison(const fs::path& outdir) {
   std::map<std::string, std::string> files;
-  for (const char* f : {"cut.obj", "cut_mesh.obj", "fields.ply"}) files[f] = read_all(outdir / f);
-  std::string report = read_all(outdir / "report.json");
+  for (const char* f : {"cut.obj", "cut_mesh.obj", "fields.ply"}) files[f] = slurp((outdir / f).string());
+  std::string report = slurp((outdir / "report.json").string());
   // Timings: "seconds":X, "total_seconds":X and the per-stage timings inside "stages":{...}.
   std::string stripped;
   for (std::size_t i = 0; i < report.size();) {
