@@ -58,6 +58,9 @@ CapErrors sphere_cap_errors(int level, double c) {
 TEST_CASE("yamabe: sphere cap matches the analytic energy and rim derivative at 10k vertices") {
   const double c = 0.3;
   const CapErrors e = sphere_cap_errors(5, c);  // 10242 vertices
+  MESSAGE("cap errors at 10242 vertices: energy " << e.energy_rel[0] << ", " << e.energy_rel[1]
+          << "; mean rim derivative " << e.derivative_rel[0] << ", " << e.derivative_rel[1]
+          << "; RMS " << e.derivative_rms[0] << ", " << e.derivative_rms[1]);
   for (int s = 0; s < 2; ++s) {
     CAPTURE(s);
     CHECK(e.energy_rel[s] < 0.005);      // the bound: 0.5% at about 10k vertices
