@@ -60,6 +60,8 @@ add_library(cutflow
   src/mesh/mesh_report.cpp
   src/geometry/triangle_mesh.cpp
   src/mesh/mesh_conversion.cpp
+  src/mesh/mesh_quality.cpp
+  src/mesh/remesh.cpp
   src/geometry/operators.cpp
   src/geometry/curvature.cpp
   src/solve/linear_solver.cpp
@@ -117,6 +119,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/main.cpp
     test/support/mesh_generators.cpp
     test/mesh/test_load_mesh.cpp
+    test/mesh/test_remesh.cpp
     test/geometry/test_operators.cpp
     test/solve/test_linear_solver.cpp
     test/cut/test_extract_cut_mesh.cpp

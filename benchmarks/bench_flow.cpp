@@ -1,12 +1,22 @@
 // Benchmark of the cut flow: per-stage seconds, the per-iteration median, and — the yardstick —
 // one numeric Cholesky factorization of the same mesh's cotan Laplacian in the same run.
-// usage: bench_flow [--iters N] [MESH ...]   (default: a ladder of meshes from ../shared/meshes)
-// Prints one JSON object per mesh on its own line.
+//
+// usage: bench_flow [--iters N] [--multi SPEC] [--subdivide-to F] [MESH ...]
+//   --iters N         flow iterations (steps) per mesh, default 10
+//   --multi SPEC      run the N-region flow (MultiRegionFlow) from initial_multi_level_set(SPEC),
+//                     e.g. "normals:10", instead of the two-region flow
+//   --subdivide-to F  midpoint-subdivide each mesh (1 → 4 faces) until it has at least F faces
+//                     before running (e.g. 1000000; slow, so off by default)
+//   MESH              default: a ladder of meshes from ../shared/meshes (run from the repo root)
+// Prints one JSON object per mesh on its own line. peak_rss_mb is the process's peak so far, so
+// run one mesh per process to attribute it (benchmarks/run_benchmarks.sh does).
 
 #include "cutflow/core/json_writer.h"
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/levelset/multi_level_set.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/solve/linear_solver.h"
@@ -15,8 +25,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <iostream>
 #include <map>
+#include <unordered_map>
 
 using namespace cutflow;
 using Clock = std::chrono::steady_clock;
@@ -37,12 +49,81 @@ static double median(std::vector<double> x) {
   return x[x.size() / 2];
 }
 
+// One level of midpoint subdivision: every edge gets its midpoint, every face becomes four with
+// the parent's orientation. Keeps a closed manifold closed and manifold.
+static TriangleMesh midpoint_subdivide(const TriangleMesh& tm) {
+  const int nv = tm.num_vertices(), nf = tm.num_faces();
+  std::unordered_map<std::uint64_t, int> mid;
+  mid.reserve(static_cast<size_t>(nf) * 2);
+  std::vector<Eigen::RowVector3d> extra;
+  auto midpoint = [&](int a, int b) {
+    const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+                              static_cast<std::uint32_t>(std::max(a, b));
+    auto it = mid.find(key);
+    if (it != mid.end()) return it->second;
+    const int id = nv + static_cast<int>(extra.size());
+    extra.push_back(0.5 * (tm.V.row(a) + tm.V.row(b)));
+    mid.emplace(key, id);
+    return id;
+  };
+  TriangleMesh out;
+  out.F.resize(4 * nf, 3);
+  for (int f = 0; f < nf; ++f) {
+    const int a = tm.F(f, 0), b = tm.F(f, 1), c = tm.F(f, 2);
+    const int ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+    out.F.row(4 * f + 0) << a, ab, ca;
+    out.F.row(4 * f + 1) << ab, b, bc;
+    out.F.row(4 * f + 2) << ca, bc, c;
+    out.F.row(4 * f + 3) << ab, bc, ca;
+  }
+  out.V.resize(nv + static_cast<int>(extra.size()), 3);
+  out.V.topRows(nv) = tm.V;
+  for (size_t k = 0; k < extra.size(); ++k) out.V.row(nv + static_cast<int>(k)) = extra[k];
+  return out;
+}
+
+#ifndef CUTFLOW_BENCH_NO_STATS
+static void write_solver_counts(JsonWriter& j, const SolverStatistics& a,
+                                const SolverStatistics& b, int steps) {
+  const double d = steps > 0 ? steps : 1;
+  j.key("solver_per_iteration").begin_object();
+  j.field("analyses", static_cast<double>(b.analyses - a.analyses) / d);
+  j.field("factorizations", static_cast<double>(b.factorizations - a.factorizations) / d);
+  j.field("solves", static_cast<double>(b.solves - a.solves) / d);
+  j.end_object();
+}
+#endif
+
+template <class Record>
+static void write_timings(JsonWriter& j, const std::vector<Record>& history, double factor) {
+  std::vector<double> per_iter;
+  std::map<std::string, std::vector<double>> stages;
+  for (const auto& r : history) {
+    if (r.iter == 0) continue;  // the initial evaluation has no step
+    per_iter.push_back(r.seconds);
+    for (const auto& [name, sec] : r.stages) stages[name].push_back(sec);
+  }
+  const double med = median(per_iter);
+  j.field("steps", static_cast<int>(per_iter.size()));
+  j.field("iteration_median_seconds", med);
+  j.field("ratio_iteration_over_factorization", med / factor);
+  j.key("stage_median_seconds").begin_object();
+  for (const auto& [name, v] : stages) j.field(name, median(v));
+  j.end_object();
+  j.field("E_total_first", history.front().E_total);
+  j.field("E_total_last", history.back().E_total);
+}
+
 int main(int argc, char** argv) {
   int iters = 10;
+  long subdivide_to = 0;
+  std::string multi;
   std::vector<std::string> meshes;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--iters" && i + 1 < argc) iters = std::stoi(argv[++i]);
+    else if (a == "--multi" && i + 1 < argc) multi = argv[++i];
+    else if (a == "--subdivide-to" && i + 1 < argc) subdivide_to = std::stol(argv[++i]);
     else meshes.push_back(a);
   }
   if (meshes.empty())
@@ -54,47 +135,72 @@ int main(int argc, char** argv) {
     JsonWriter j;
     j.begin_object().field("mesh", path).field("iterations", iters);
     try {
-      const TriangleMesh tm = to_triangle_mesh(load_mesh(path).mesh);
+      TriangleMesh tm = to_triangle_mesh(load_mesh(path).mesh);
+      if (subdivide_to > 0) {
+        int levels = 0;
+        const auto t0 = Clock::now();
+        while (tm.num_faces() < subdivide_to) tm = midpoint_subdivide(tm), ++levels;
+        j.field("subdivision_levels", levels).field("subdivision_seconds", since(t0));
+      }
       j.field("vertices", tm.num_vertices()).field("faces", tm.num_faces());
 
       // Yardstick: analyze once, then time one numeric factorization of L + εW (PD).
-      const SparseMatrix L = cotan_laplacian(tm);
-      const SparseMatrix W = vertex_mass_matrix(tm);
-      // A shift of 1e-8 relative to L's diagonal makes it definite without changing its cost.
-      const double shift = 1e-8 * L.diagonal().mean() / W.diagonal().mean();
-      const SparseMatrix A = L + shift * W;
-      PositiveDefiniteSolver solver;
-      auto t0 = Clock::now();
-      solver.analyze(A);
-      const double analyze = since(t0);
-      t0 = Clock::now();
-      solver.factorize(A);
-      const double factor = since(t0);
+      double factor = 0;
+      {
+        const SparseMatrix L = cotan_laplacian(tm);
+        const SparseMatrix W = vertex_mass_matrix(tm);
+        // A shift of 1e-8 relative to L's diagonal makes it definite without changing its cost.
+        const double shift = 1e-8 * L.diagonal().mean() / W.diagonal().mean();
+        const SparseMatrix A = L + shift * W;
+        PositiveDefiniteSolver solver;
+        auto t0 = Clock::now();
+        solver.analyze(A);
+        const double analyze = since(t0);
+        t0 = Clock::now();
+        solver.factorize(A);
+        factor = since(t0);
+        j.field("backend", solver.backend() == SolverBackend::Cholmod ? "cholmod" : "eigen_ldlt");
+        j.field("analyze_seconds", analyze).field("factorization_seconds", factor);
+      }
 
       CutFlowOptions opt;
       opt.max_iterations = iters;
       opt.stop_window = 0;
-      t0 = Clock::now();
-      CutFlow flow(tm, initial_level_set(tm, ""), opt);
-      const double setup = since(t0);
-      flow.run();
-      std::vector<double> per_iter;
-      std::map<std::string, std::vector<double>> stages;
-      for (const auto& r : flow.history()) {
-        if (r.iter == 0) continue;  // the initial evaluation has no step
-        per_iter.push_back(r.seconds);
-        for (const auto& [name, sec] : r.stages) stages[name].push_back(sec);
+      if (multi.empty()) {
+        j.field("flow", "two_region");
+        auto t0 = Clock::now();
+        CutFlow flow(tm, initial_level_set(tm, ""), opt);
+        j.field("setup_seconds", since(t0));
+#ifndef CUTFLOW_BENCH_NO_STATS
+        const SolverStatistics s0 = PositiveDefiniteSolver::statistics();
+#endif
+        t0 = Clock::now();
+        flow.run();
+        j.field("run_seconds", since(t0));
+#ifndef CUTFLOW_BENCH_NO_STATS
+        write_solver_counts(j, s0, PositiveDefiniteSolver::statistics(),
+                            static_cast<int>(flow.history().size()));
+#endif
+        write_timings(j, flow.history(), factor);
+      } else {
+        j.field("flow", "multi_region").field("init", multi);
+        auto t0 = Clock::now();
+        MultiRegionFlow flow(tm, initial_multi_level_set(tm, multi), opt);
+        j.field("regions", flow.num_regions());
+        j.field("setup_seconds", since(t0));
+#ifndef CUTFLOW_BENCH_NO_STATS
+        const SolverStatistics s0 = PositiveDefiniteSolver::statistics();
+#endif
+        t0 = Clock::now();
+        flow.run();
+        j.field("run_seconds", since(t0));
+#ifndef CUTFLOW_BENCH_NO_STATS
+        write_solver_counts(j, s0, PositiveDefiniteSolver::statistics(),
+                            static_cast<int>(flow.history().size()));
+#endif
+        write_timings(j, flow.history(), factor);
+        j.field("regions_left", flow.history().back().regions);
       }
-      const double med = median(per_iter);
-      j.field("backend", solver.backend() == SolverBackend::Cholmod ? "cholmod" : "eigen_ldlt");
-      j.field("analyze_seconds", analyze).field("factorization_seconds", factor);
-      j.field("setup_seconds", setup).field("iteration_median_seconds", med);
-      j.field("ratio_iteration_over_factorization", med / factor);
-      j.key("stage_median_seconds").begin_object();
-      for (const auto& [name, v] : stages) j.field(name, median(v));
-      j.end_object();
-      j.field("E_total_first", flow.history().front().E_total);
-      j.field("E_total_last", flow.history().back().E_total);
     } catch (const std::exception& e) {
       j.field("error", e.what());
     }

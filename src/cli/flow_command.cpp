@@ -16,10 +16,13 @@
 #include "cutflow/levelset/multi_level_set.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
+#include "cutflow/mesh/mesh_quality.h"
+#include "cutflow/mesh/remesh.h"
 
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -31,8 +34,13 @@ namespace {
 const std::vector<CliOption> kFlowOptions = {
     {"--output", "OUTDIR", "output directory (also -o); created if missing"},
     {"--init", "SPEC", "initial cut (default: plane through the centroid, normal to the longest "
-                       "axis): plane:NX,NY,NZ,D | normals:K | random:K[,SEED] | meancurv:K | "
+                       "axis, one per connected component): plane:NX,NY,NZ,D | "
+                       "plane-per-component | normals:K | random:K[,SEED] | meancurv:K | "
                        "patch:X,Y,Z,R | labels:FILE"},
+    {"--remesh", "TARGET", "isotropic remeshing first, to TARGET x the mean edge length (use 1 "
+                           "for the mean); every output is on the remeshed surface"},
+    {"--refine-curvature", "BOUND", "then split edges until each face's integrated curvature "
+                                    "|K_f| < BOUND (face count capped); outputs on that surface"},
     {"--energy", "NAME", "distortion energy: dirichlet (default), rescaled, hencky (two regions)"},
     {"--length", "W", "length weight alpha_L on cut length / sqrt(area) (default 1; hencky 0.05)"},
     {"--tau", "T", "largest time step, unit-area units (default 0.001; halved as needed)"},
@@ -54,7 +62,10 @@ const char* kFlowDescription =
     "cut.obj (the cut as polylines or segments), cut_mesh.obj (the split mesh, one group per\n"
     "patch, a vt per corner unless --no-flatten), pattern.svg (true-scale panels with seam\n"
     "labels) and fields.ply (per-vertex phi or region, and u). Weights are dimensionless: the\n"
-    "surface is scaled to unit area internally; lengths in the report are in input units.";
+    "surface is scaled to unit area internally; lengths in the report are in input units.\n"
+    "With --remesh and/or --refine-curvature the flow runs on the preprocessed surface and ALL\n"
+    "outputs (fields.ply, cut.obj, cut_mesh.obj, pattern.svg) are on that surface, not the\n"
+    "input's; report.json input.remeshed gives the counts before and after.";
 
 const std::vector<CliOption> kFlattenOptions = {
     {"--output", "OUTDIR", "output directory (also -o); created if missing"},
@@ -151,6 +162,9 @@ struct RunState {
   bool multi = false;
   CutFlowOptions options;
   std::unique_ptr<LoadResult> loaded;
+  std::string quality_json;           // assess_mesh_quality of the loaded mesh
+  std::vector<std::string> warnings;  // quality (and preprocessing) warnings
+  std::string remeshed_json;          // what --remesh / --refine-curvature did, if given
   std::vector<std::string> records;  // serialized iteration records
   std::unique_ptr<FlattenResult> flat;
   double sqrt_area = 1;
@@ -173,6 +187,13 @@ std::string report_json(const RunState& st, const std::string& status, const std
     j.end_object();
     j.key("mesh").raw(mesh.to_json());
   }
+  if (!st.quality_json.empty()) {
+    j.key("quality").raw(st.quality_json);
+    j.key("warnings").begin_array();
+    for (const auto& w : st.warnings) j.value(w);
+    j.end_array();
+  }
+  if (!st.remeshed_json.empty()) j.key("remeshed").raw(st.remeshed_json);
   j.end_object();
   write_options(j, st.options, st.init, st.multi);
   j.key("iterations").begin_array();
@@ -197,6 +218,66 @@ std::string report_json(const RunState& st, const std::string& status, const std
   j.field("total_seconds", total_seconds);
   j.end_object();
   return j.str() + "\n";
+}
+
+// Preprocessing of the triangulation before the flow (paper Sec. 6.1); 0 = off.
+struct PreprocessOptions {
+  double remesh_target = 0;     // --remesh: target edge length in mean edge lengths
+  double curvature_bound = 0;   // --refine-curvature: bound on |K_f|
+  bool any() const { return remesh_target > 0 || curvature_bound > 0; }
+};
+
+// Runs the requested preprocessing; the flow and every output then use the returned surface.
+TriangleMesh preprocess(const Mesh& mesh, const PreprocessOptions& pre, RunState& st, bool quiet) {
+  TriangleMesh tm = to_triangle_mesh(mesh);
+  if (!pre.any()) return tm;
+  JsonWriter j;
+  j.begin_object();
+  j.field("vertices_before", static_cast<long>(tm.num_vertices()));
+  j.field("faces_before", static_cast<long>(tm.num_faces()));
+  if (pre.remesh_target > 0) {
+    RemeshOptions ro;
+    ro.target_factor = pre.remesh_target;
+    const RemeshResult r = remesh_isotropic(mesh, ro);
+    tm = to_triangle_mesh(r.mesh);
+    j.key("isotropic").begin_object();
+    j.field("target_factor", pre.remesh_target).field("target_edge_length", r.target_edge_length);
+    j.field("iterations", ro.iterations).field("protect_boundary", ro.protect_boundary);
+    j.field("vertices", r.vertices_after).field("faces", r.faces_after);
+    j.field("mean_edge_before", r.mean_edge_before).field("mean_edge_after", r.mean_edge_after);
+    j.end_object();
+    if (!quiet)
+      std::cerr << "cutflow: remeshed to " << r.vertices_after << " vertices, " << r.faces_after
+                << " faces (target edge " << r.target_edge_length << ")\n";
+  }
+  if (pre.curvature_bound > 0) {
+    CurvatureRefineOptions co;
+    co.bound = pre.curvature_bound;
+    CurvatureRefineResult r = refine_curvature(tm, co);
+    tm = std::move(r.mesh);
+    j.key("refine_curvature").begin_object();
+    j.field("bound", co.bound).field("faces_before", r.faces_before).field("faces", r.faces_after);
+    j.field("max_abs_K_before", r.max_abs_curvature_before);
+    j.field("max_abs_K_after", r.max_abs_curvature_after);
+    j.field("rounds", r.rounds).field("splits", r.splits).field("converged", r.converged);
+    j.field("cap_hit", r.cap_hit);
+    j.end_object();
+    if (r.cap_hit) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "--refine-curvature: face cap reached at %ld faces; max |K_f| = %.3g is "
+                    "still above the bound %g", r.faces_after, r.max_abs_curvature_after, co.bound);
+      st.warnings.push_back(buf);
+      if (!quiet) std::cerr << "cutflow: warning: " << buf << "\n";
+    }
+  }
+  const MeshQualityReport q = assess_mesh_quality(tm);
+  j.field("vertices", static_cast<long>(tm.num_vertices()));
+  j.field("faces", static_cast<long>(tm.num_faces()));
+  j.key("quality").raw(q.to_json());
+  j.end_object();
+  st.remeshed_json = j.str();
+  return tm;
 }
 
 struct OutputOptions {
@@ -239,7 +320,7 @@ void print_progress(int iter, int max_iter, double E, double cut_length, double 
 
 int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outdir,
                  const std::string& init_arg, const CutFlowOptions& options,
-                 const OutputOptions& out, bool quiet) {
+                 const OutputOptions& out, const PreprocessOptions& pre, bool quiet) {
   const bool progress = !quiet && isatty(STDERR_FILENO);
   std::error_code ec;
   std::filesystem::create_directories(outdir, ec);
@@ -259,11 +340,22 @@ int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outd
     if (st.multi && options.energy != DistortionEnergy::Dirichlet)
       throw ArgumentError("flow: --energy " + to_string(options.energy) +
                           " is not available with multi-region initializations yet");
+    if (pre.any() && init_arg.rfind("labels:", 0) == 0)
+      throw ArgumentError("flow: --remesh/--refine-curvature cannot be combined with labels:");
     st.loaded = std::make_unique<LoadResult>(load_mesh(mesh_path));
-    const TriangleMesh tm = to_triangle_mesh(st.loaded->mesh);
-    if (!quiet)
-      std::cerr << "cutflow: " << mesh_path << ": " << tm.num_vertices() << " vertices, "
-                << tm.num_faces() << " faces\n";
+    {
+      const TriangleMesh input = to_triangle_mesh(st.loaded->mesh);
+      if (!quiet)
+        std::cerr << "cutflow: " << mesh_path << ": " << input.num_vertices() << " vertices, "
+                  << input.num_faces() << " faces\n";
+      MeshQualityReport quality = assess_mesh_quality(input);
+      st.quality_json = quality.to_json();
+      st.warnings = quality.warnings;
+      if (!quiet)
+        for (const auto& w : st.warnings) std::cerr << "cutflow: warning: " << w << "\n";
+    }
+    // Everything from here on (flow, fields, cut, pattern) is on the preprocessed surface.
+    const TriangleMesh tm = preprocess(st.loaded->mesh, pre, st, quiet);
     auto on_record = [&](const auto& r) {
       st.records.push_back(record_json(r));
       if (progress) print_progress(r.iter, options.max_iterations, r.E_total, r.cut_length, elapsed());
@@ -335,8 +427,15 @@ int run_flow(const std::vector<std::string>& argv) {
   if (options.max_iterations < 0) throw ArgumentError("flow: --iters must be >= 0");
   if (!(options.max_move > 0)) throw ArgumentError("flow: --max-move must be > 0");
   if (!(options.stop_tolerance >= 0)) throw ArgumentError("flow: --stop-tol must be >= 0");
+  PreprocessOptions pre;
+  pre.remesh_target = args.get_double("--remesh", 0.0);
+  pre.curvature_bound = args.get_double("--refine-curvature", 0.0);
+  if (args.has("--remesh") && !(pre.remesh_target > 0 && std::isfinite(pre.remesh_target)))
+    throw ArgumentError("flow: --remesh must be > 0 (1 = the mean edge length)");
+  if (args.has("--refine-curvature") && !(pre.curvature_bound > 0))
+    throw ArgumentError("flow: --refine-curvature must be > 0");
   return run_cut_flow(args.positional[0], args.get("--output", ""), args.get("--init", ""), options,
-                      parse_output_options(args, "flow"), args.has("--quiet"));
+                      parse_output_options(args, "flow"), pre, args.has("--quiet"));
 }
 
 int run_flatten(const std::vector<std::string>& argv) {
@@ -354,7 +453,7 @@ int run_flatten(const std::vector<std::string>& argv) {
   options.max_iterations = 0;
   return run_cut_flow(args.positional[0], args.get("--output", ""),
                       "labels:" + args.get("--labels", ""), options,
-                      parse_output_options(args, "flatten"), args.has("--quiet"));
+                      parse_output_options(args, "flatten"), PreprocessOptions{}, args.has("--quiet"));
 }
 
 }  // namespace cutflow::cli

@@ -41,6 +41,20 @@ FaceMap face_map(const TriangleMesh& tm, const Eigen::MatrixXd& uv, int f) {
 
 }  // namespace
 
+bool face_is_flipped(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
+                     const Eigen::Vector2d& u0, const Eigen::Vector2d& u1, const Eigen::Vector2d& u2) {
+  const Eigen::Vector2d a = u1 - u0, b = u2 - u0;
+  const double area2 = 0.5 * (a.x() * b.y() - a.y() * b.x());
+  if (area2 > 0) return false;
+  // Relative thresholds: 1e-12 of the squared longest edge is far below any real triangle's
+  // area-to-edge² ratio (≈ 0.43 equilateral) but far above rounding of a degenerate one.
+  const double l3 = std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});
+  const double l2 = std::max({a.squaredNorm(), b.squaredNorm(), (u2 - u1).squaredNorm()});
+  const bool degenerate_3d = 0.5 * (p1 - p0).cross(p2 - p0).norm() <= 1e-12 * l3;
+  const bool degenerate_uv = std::abs(area2) <= 1e-12 * l2;
+  return !(degenerate_3d && degenerate_uv);
+}
+
 Eigen::MatrixX2d face_singular_values(const TriangleMesh& tm, const Eigen::MatrixXd& corner_uv) {
   CUTFLOW_CHECK(corner_uv.rows() == 3 * tm.num_faces() && corner_uv.cols() == 2,
                 "face_singular_values: corner_uv must be #F·3×2");
@@ -77,7 +91,10 @@ DistortionMetrics distortion_metrics(const TriangleMesh& tm, const Eigen::Matrix
   constexpr double kHuge = 1e12;
   for (int f = 0; f < tm.num_faces(); ++f) {
     const FaceMap m = face_map(tm, corner_uv, f);
-    if (m.area2 <= 0) ++d.flipped_triangles;
+    if (face_is_flipped(tm.V.row(tm.F(f, 0)).transpose(), tm.V.row(tm.F(f, 1)).transpose(),
+                        tm.V.row(tm.F(f, 2)).transpose(), corner_uv.row(3 * f).transpose(),
+                        corner_uv.row(3 * f + 1).transpose(), corner_uv.row(3 * f + 2).transpose()))
+      ++d.flipped_triangles;
     d.area_2d += std::abs(m.area2);
     if (m.area3 <= 1e-300) continue;
     const Eigen::Vector2d s = Eigen::JacobiSVD<Eigen::Matrix2d>(m.J).singularValues();

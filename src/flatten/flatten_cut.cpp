@@ -64,7 +64,11 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options) {
       chart.method = flat.method;
       chart.flipped_triangles = flat.flipped_triangles;
       chart.closure_error = flat.closure_error;
-      if (flat.method == FlattenMethod::Tutte) ++res.fallbacks;
+      chart.harmonic_flipped_triangles = flat.harmonic_flipped_triangles;
+      chart.harmonic_boundary_simple = flat.harmonic_boundary_simple;
+      res.harmonic_flipped_triangles += flat.harmonic_flipped_triangles;
+      res.self_overlapping_boundaries += !flat.harmonic_boundary_simple;
+      if (flat.method != FlattenMethod::Harmonic) ++res.fallbacks;
       for (const std::string& w : flat.warnings)
         res.report.push_back("chart " + std::to_string(res.charts.size()) + ": " + w);
       chart.metrics = distortion_metrics(chart.disk, corners_of(chart.disk, chart.uv));
@@ -105,6 +109,11 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options) {
   }
   res.metrics = distortion_metrics(flat_faces, uv);
   res.metrics.seam_length = res.cut_length + res.extra_cut_length;
+  if (res.fallbacks > 0)
+    res.report.push_back(std::to_string(res.fallbacks) + " of " + std::to_string(res.charts.size()) +
+                         " charts replaced by a Tutte fallback (harmonic maps flipped " +
+                         std::to_string(res.harmonic_flipped_triangles) + " triangles; " +
+                         std::to_string(res.self_overlapping_boundaries) + " self-intersecting boundaries)");
   if (res.metrics.flipped_triangles > 0)
     res.report.push_back(std::to_string(res.metrics.flipped_triangles) + " flipped triangles in the pattern");
   if (!res.corner_uv.allFinite()) throw SolverError("flatten_cut: non-finite UV");

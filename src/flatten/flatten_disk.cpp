@@ -2,16 +2,25 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/flatten/cut_to_disk.h"
+#include "cutflow/flatten/distortion_metrics.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/solve/dirichlet_solver.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace cutflow {
 
-std::string to_string(FlattenMethod m) { return m == FlattenMethod::Tutte ? "tutte" : "harmonic"; }
+std::string to_string(FlattenMethod m) {
+  switch (m) {
+    case FlattenMethod::Tutte: return "tutte";
+    case FlattenMethod::TutteCircle: return "tutte_circle";
+    default: return "harmonic";
+  }
+}
 
 Eigen::VectorXd signed_uv_areas(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
   Eigen::VectorXd a(tm.num_faces());
@@ -26,21 +35,50 @@ Eigen::VectorXd signed_uv_areas(const TriangleMesh& tm, const Eigen::MatrixX2d& 
 namespace {
 
 int count_flips(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
-  const Eigen::VectorXd a = signed_uv_areas(tm, uv);
-  return static_cast<int>((a.array() <= 0).count());
+  int n = 0;
+  for (int f = 0; f < tm.num_faces(); ++f)
+    n += face_is_flipped(tm.V.row(tm.F(f, 0)).transpose(), tm.V.row(tm.F(f, 1)).transpose(),
+                         tm.V.row(tm.F(f, 2)).transpose(), uv.row(tm.F(f, 0)).transpose(),
+                         uv.row(tm.F(f, 1)).transpose(), uv.row(tm.F(f, 2)).transpose());
+  return n;
 }
 
-// Graph Laplacian with unit weights (PSD): the Tutte embedding's operator.
-SparseMatrix uniform_laplacian(const TriangleMesh& tm) {
+double cross2(const Eigen::RowVector2d& a, const Eigen::RowVector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Orientation of c relative to the line a→b: +1 left, −1 right, 0 collinear.
+int orient(const Eigen::RowVector2d& a, const Eigen::RowVector2d& b, const Eigen::RowVector2d& c) {
+  const double d = cross2(b - a, c - a);
+  return (d > 0) - (d < 0);
+}
+
+// Closed segments [a,b] and [c,d] share a point (touching counts).
+bool segments_meet(const Eigen::RowVector2d& a, const Eigen::RowVector2d& b, const Eigen::RowVector2d& c,
+                   const Eigen::RowVector2d& d) {
+  const int o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
+  if (o1 * o2 < 0 && o3 * o4 < 0) return true;
+  // On-segment tests for the collinear / touching cases.
+  auto on = [](const Eigen::RowVector2d& p, const Eigen::RowVector2d& q, const Eigen::RowVector2d& r) {
+    return std::min(p.x(), q.x()) <= r.x() && r.x() <= std::max(p.x(), q.x()) && std::min(p.y(), q.y()) <= r.y() &&
+           r.y() <= std::max(p.y(), q.y());
+  };
+  return (o1 == 0 && on(a, b, c)) || (o2 == 0 && on(a, b, d)) || (o3 == 0 && on(c, d, a)) ||
+         (o4 == 0 && on(c, d, b));
+}
+
+// Weighted graph Laplacian (PSD) of the mesh edges, weight w(cot) per face side: a convex-
+// combination operator whenever every edge's summed weight is positive.
+template <class Weight>
+SparseMatrix edge_laplacian(const TriangleMesh& tm, Weight weight) {
   std::vector<Triplet> t;
   for (int f = 0; f < tm.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) {
-      const int i = tm.F(f, k), j = tm.F(f, (k + 1) % 3);
-      // Each interior edge is seen from two faces, so 0.5 per face side gives weight 1.
-      t.emplace_back(i, j, -0.5);
-      t.emplace_back(j, i, -0.5);
-      t.emplace_back(i, i, 0.5);
-      t.emplace_back(j, j, 0.5);
+      const int i = tm.F(f, k), j = tm.F(f, (k + 1) % 3), o = tm.F(f, (k + 2) % 3);
+      const Eigen::Vector3d a = tm.V.row(i) - tm.V.row(o), b = tm.V.row(j) - tm.V.row(o);
+      const double w = weight(a.dot(b) / std::max(a.cross(b).norm(), 1e-300));
+      t.emplace_back(i, j, -w);
+      t.emplace_back(j, i, -w);
+      t.emplace_back(i, i, w);
+      t.emplace_back(j, j, w);
     }
   SparseMatrix L(tm.num_vertices(), tm.num_vertices());
   L.setFromTriplets(t.begin(), t.end());
@@ -48,6 +86,37 @@ SparseMatrix uniform_laplacian(const TriangleMesh& tm) {
 }
 
 }  // namespace
+
+bool polygon_is_simple(const Eigen::MatrixX2d& P) {
+  const int n = static_cast<int>(P.rows());
+  if (n < 3) return false;
+  // Adjacent edges only meet at their shared vertex unless they fold back (turn of π) or a
+  // vertex repeats; a zero-length edge is a repeated vertex.
+  for (int i = 0; i < n; ++i) {
+    const Eigen::RowVector2d e0 = P.row(i) - P.row((i + n - 1) % n), e1 = P.row((i + 1) % n) - P.row(i);
+    if (e1.squaredNorm() == 0) return false;
+    if (cross2(e0, e1) == 0 && e0.dot(e1) < 0) return false;
+  }
+  // Sweep: edges by increasing min x; an edge leaves the active set once its max x is passed.
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  auto xmin = [&](int i) { return std::min(P(i, 0), P((i + 1) % n, 0)); };
+  auto xmax = [&](int i) { return std::max(P(i, 0), P((i + 1) % n, 0)); };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return xmin(a) < xmin(b); });
+  std::vector<int> active;
+  for (int i : order) {
+    const double x0 = xmin(i);
+    active.erase(std::remove_if(active.begin(), active.end(), [&](int j) { return xmax(j) < x0; }), active.end());
+    const double y0 = std::min(P(i, 1), P((i + 1) % n, 1)), y1 = std::max(P(i, 1), P((i + 1) % n, 1));
+    for (int j : active) {
+      if (j == (i + 1) % n || i == (j + 1) % n) continue;  // adjacent: checked above
+      if (std::max(P(j, 1), P((j + 1) % n, 1)) < y0 || std::min(P(j, 1), P((j + 1) % n, 1)) > y1) continue;
+      if (segments_meet(P.row(i), P.row((i + 1) % n), P.row(j), P.row((j + 1) % n))) return false;
+    }
+    active.push_back(i);
+  }
+  return true;
+}
 
 FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOptions& options) {
   const int n = disk.num_vertices();
@@ -90,17 +159,56 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
     T.row(i) << std::cos(phi), std::sin(phi);
     ell[i] = (disk.V.row(b[(i + 1) % nb]) - disk.V.row(b[i])).norm();
   }
-  // Closure with the least change Σ (ℓ̃ − ℓ)²/ℓ subject to Σ ℓ̃ T = 0 (BFF): ℓ̃_i = ℓ_i(1 − T_i·λ)
-  // with (Σ ℓ T Tᵀ) λ = Σ ℓ T.
   const Eigen::Vector2d gap = T.transpose() * ell;
   r.closure_error = gap.norm();
-  Eigen::Matrix2d M = T.transpose() * ell.asDiagonal() * T;
-  const Eigen::Vector2d lambda = M.fullPivLu().solve(gap);
   Eigen::VectorXd ell_new = ell;
-  if (lambda.allFinite())
-    for (int i = 0; i < nb; ++i) ell_new[i] = ell[i] * (1.0 - T.row(i).dot(lambda));
-  else
-    r.warnings.push_back("boundary closure system is singular; polygon left open");
+  bool closed = false;
+  if (options.closure == BoundaryClosure::Angles) {
+    // Lengths kept exactly (seams then match their partner panel edge for edge); the edge
+    // directions φ_i turn instead, by the least Σ ℓ_i δφ_i² closing Σ ℓ_i T(φ_i) = 0. Gauss–Newton:
+    // δφ_i = T_i⊥·μ with (Σ ℓ T⊥ T⊥ᵀ) μ = −gap, a smooth rotation field along the boundary.
+    Eigen::VectorXd phis(nb);
+    for (int i = 0; i < nb; ++i) phis[i] = std::atan2(T(i, 1), T(i, 0));
+    const Eigen::VectorXd phis0 = phis;
+    const double L = ell.sum();
+    Eigen::MatrixX2d Tn = T;
+    for (int it = 0; it < 30; ++it) {
+      const Eigen::Vector2d gp = Tn.transpose() * ell;
+      if (gp.norm() <= 1e-13 * L) {
+        closed = true;
+        break;
+      }
+      Eigen::MatrixX2d Tp(nb, 2);
+      Tp.col(0) = -Tn.col(1);
+      Tp.col(1) = Tn.col(0);
+      const Eigen::Matrix2d M = Tp.transpose() * ell.asDiagonal() * Tp;
+      const Eigen::Vector2d mu = M.fullPivLu().solve(-gp);
+      if (!mu.allFinite()) break;
+      phis += Tp * mu;
+      for (int i = 0; i < nb; ++i) Tn.row(i) << std::cos(phis[i]), std::sin(phis[i]);
+    }
+    // Large turns mean the conformal angles were far from closing; then BFF's length change is
+    // the smaller evil (its polygon stays closer to the conformal shape).
+    const double max_turn = (phis - phis0).cwiseAbs().maxCoeff();
+    if (closed && max_turn < 0.25) {
+      T = Tn;
+      r.max_angle_change = max_turn;
+    } else {
+      closed = false;
+      r.warnings.push_back("closing by angles failed (max turn " + std::to_string(max_turn) +
+                           " rad); closed by changing lengths");
+    }
+  }
+  if (!closed) {
+    // Closure with the least change Σ (ℓ̃ − ℓ)²/ℓ subject to Σ ℓ̃ T = 0 (BFF): ℓ̃_i = ℓ_i(1 − T_i·λ)
+    // with (Σ ℓ T Tᵀ) λ = Σ ℓ T.
+    Eigen::Matrix2d M = T.transpose() * ell.asDiagonal() * T;
+    const Eigen::Vector2d lambda = M.fullPivLu().solve(gap);
+    if (lambda.allFinite())
+      for (int i = 0; i < nb; ++i) ell_new[i] = ell[i] * (1.0 - T.row(i).dot(lambda));
+    else
+      r.warnings.push_back("boundary closure system is singular; polygon left open");
+  }
   for (int i = 0; i < nb; ++i) {
     if (ell[i] > 0) r.max_length_change = std::max(r.max_length_change, std::abs(ell_new[i] / ell[i] - 1));
     if (ell_new[i] <= 0) {
@@ -117,31 +225,90 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
 
   // (5) Interior: cotan-harmonic extension of both coordinates (reuses the Yamabe factorization).
   r.uv = solver.solve(Eigen::MatrixXd::Zero(n, 2), g);
-  r.flipped_triangles = count_flips(disk, r.uv);
-  if (r.flipped_triangles > 0 && options.tutte_fallback) {
-    bool convex = true;  // every turn counter-clockwise (collinear allowed)
-    for (int i = 0; i < nb && convex; ++i) {
-      const Eigen::RowVector2d e0 = g.row(b[i]) - g.row(b[(i + nb - 1) % nb]);
-      const Eigen::RowVector2d e1 = g.row(b[(i + 1) % nb]) - g.row(b[i]);
-      convex = e0.x() * e1.y() - e0.y() * e1.x() >= -1e-12 * e0.norm() * e1.norm();
-    }
-    if (convex) {
-      DirichletSolver tutte;
-      tutte.factor(uniform_laplacian(disk), fixed, "flatten_disk (Tutte fallback)");
-      const Eigen::MatrixX2d uv_t = tutte.solve(Eigen::MatrixXd::Zero(n, 2), g);
-      const int flips_t = count_flips(disk, uv_t);
-      r.warnings.push_back("harmonic map flipped " + std::to_string(r.flipped_triangles) +
-                           " triangles; Tutte fallback flips " + std::to_string(flips_t));
-      if (flips_t < r.flipped_triangles) {
-        r.uv = uv_t;
-        r.flipped_triangles = flips_t;
-        r.method = FlattenMethod::Tutte;
-      }
-    } else {
-      r.warnings.push_back("harmonic map flipped " + std::to_string(r.flipped_triangles) +
-                           " triangles; boundary not convex, no Tutte fallback");
-    }
+  Eigen::MatrixX2d polygon(nb, 2);
+  for (int i = 0; i < nb; ++i) polygon.row(i) = g.row(b[i]);
+  r.harmonic_flipped_triangles = r.flipped_triangles = count_flips(disk, r.uv);
+  r.harmonic_boundary_simple = r.boundary_simple = polygon_is_simple(polygon);
+  if ((r.flipped_triangles == 0 && r.boundary_simple) || !options.tutte_fallback) {
+    if (r.flipped_triangles > 0 || !r.boundary_simple)
+      r.warnings.push_back("harmonic map flips " + std::to_string(r.flipped_triangles) + " triangles" +
+                           (r.boundary_simple ? "" : ", boundary self-intersects") + "; fallback disabled");
+    if (!r.uv.allFinite() || !r.u.allFinite())
+      throw SolverError("flatten_disk: non-finite UV (" + std::to_string(n) + " vertices)");
+    return r;
   }
+  std::string why = r.flipped_triangles > 0 ? "harmonic map flips " + std::to_string(r.flipped_triangles) + " triangles"
+                                            : std::string();
+  if (!r.boundary_simple) why += std::string(why.empty() ? "" : ", ") + "boundary polygon self-intersects";
+
+  // Fallback boundaries: the conformal polygon if it is convex (every turn counter-clockwise,
+  // strictly, so no boundary triangle can collapse on a straight run), else the circle.
+  bool convex = r.boundary_simple;
+  for (int i = 0; i < nb && convex; ++i) {
+    const Eigen::RowVector2d e0 = polygon.row(i) - polygon.row((i + nb - 1) % nb);
+    const Eigen::RowVector2d e1 = polygon.row((i + 1) % nb) - polygon.row(i);
+    convex = cross2(e0, e1) > 0;
+  }
+  std::vector<std::pair<FlattenMethod, Eigen::MatrixXd>> boundaries;
+  if (convex) boundaries.emplace_back(FlattenMethod::Tutte, g);
+  {
+    // Circle with every edge at its 3D length: the cyclic polygon, central angles
+    // α_i = 2 asin(ℓ_i/2R) with Σ α_i = 2π. f(R) = Σ α_i decreases in R, and f(L/2π) ≥ 2π ≥
+    // f(L/4) (x ≤ asin x ≤ πx/2), so bisect on [max(ℓ_max/2, L/2π), L/4]. If even R = ℓ_max/2
+    // gives Σ α_i < 2π (one edge longer than the rest can span), place by arc length on the
+    // circle of perimeter L instead.
+    const double L = ell.sum();
+    const auto total_angle = [&](double R) {
+      double t = 0;
+      for (int i = 0; i < nb; ++i) t += 2 * std::asin(std::min(1.0, ell[i] / (2 * R)));
+      return t;
+    };
+    double lo = std::max(ell.maxCoeff() / 2, L / (2 * M_PI)), hi = std::max(lo, L / 4);
+    const bool cyclic = total_angle(lo) >= 2 * M_PI;
+    for (int it = 0; it < 200 && cyclic && hi - lo > 1e-15 * hi; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (total_angle(mid) >= 2 * M_PI ? lo : hi) = mid;
+    }
+    const double R = cyclic ? 0.5 * (lo + hi) : L / (2 * M_PI);
+    Eigen::MatrixXd gc = Eigen::MatrixXd::Zero(n, 2);
+    double angle = 0;
+    for (int i = 0; i < nb; ++i) {
+      gc.row(b[i]) << R * std::cos(angle), R * std::sin(angle);
+      angle += cyclic ? 2 * std::asin(std::min(1.0, ell[i] / (2 * R))) : 2 * M_PI * ell[i] / L;
+    }
+    boundaries.emplace_back(FlattenMethod::TutteCircle, gc);
+  }
+  // Positive weights make every map below a convex combination: clamped cotan (½ cot per face
+  // side, at least 1e-3 so obtuse triangles keep a positive, tiny pull) and uniform (½ per side).
+  const auto cotan_plus = [](double cot) { return std::max(0.5 * cot, 1e-3); };
+  const auto uniform = [](double) { return 0.5; };
+  const std::pair<const char*, SparseMatrix> weights[2] = {{"cotan+", edge_laplacian(disk, cotan_plus)},
+                                                           {"uniform", edge_laplacian(disk, uniform)}};
+  int best = -1;
+  std::string tried;
+  for (const auto& [method, gb] : boundaries) {
+    for (const auto& [name, W] : weights) {
+      DirichletSolver tutte;
+      tutte.factor(W, fixed, "flatten_disk (Tutte fallback)");
+      const Eigen::MatrixX2d uv_t = tutte.solve(Eigen::MatrixXd::Zero(n, 2), gb);
+      const int flips = uv_t.allFinite() ? count_flips(disk, uv_t) : disk.num_faces();
+      tried += std::string(tried.empty() ? "" : ", ") + to_string(method) + "/" + name + ": " +
+               std::to_string(flips) + " flips";
+      if (best < 0 || flips < best) {
+        best = flips;
+        r.uv = uv_t;
+        r.flipped_triangles = flips;
+        r.method = method;
+        r.weights = name;
+      }
+      if (best == 0) break;
+    }
+    if (best == 0) break;
+  }
+  // The fallback boundary is convex, hence simple; the flag follows the returned map.
+  r.boundary_simple = true;
+  r.warnings.push_back(why + "; fallback " + to_string(r.method) + " (" + r.weights + " weights), " +
+                       std::to_string(r.flipped_triangles) + " flips [" + tried + "]");
   if (!r.uv.allFinite() || !r.u.allFinite())
     throw SolverError("flatten_disk: non-finite UV (" + std::to_string(n) + " vertices)");
   return r;

@@ -260,6 +260,8 @@ void write_flatten_outputs(const std::string& outdir, const FlattenResult& resul
       .field("charts", static_cast<int>(result.charts.size()))
       .field("skipped_patches", result.skipped_patches)
       .field("fallbacks", result.fallbacks)
+      .field("harmonic_flipped_triangles", result.harmonic_flipped_triangles)
+      .field("self_overlapping_boundaries", result.self_overlapping_boundaries)
       .field("cut_length", result.cut_length)
       .field("extra_cut_length", result.extra_cut_length)
       .field("seam_length", m.seam_length)

@@ -64,6 +64,15 @@ CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFl
 
   if (options_.energy == DistortionEnergy::RescaledDirichlet)
     rescaling_ = feature_size_weights(tm_, options_.feature_size);
+  // One symbolic analysis of the parent's pattern for the whole run: every cut vertex is fixed
+  // in the Yamabe and extension problems, so each iteration only factors numerically (see
+  // dirichlet_solver.h). The Yamabe factorization also serves the adjoint solves and, on closed
+  // meshes, the extension; with a mesh boundary the extension frees the boundary vertices, a
+  // second numeric factorization on its own (identical) analysis.
+  dirichlet_.analyze_parent(tm_, "yamabe");
+  const std::vector<char> on_boundary = boundary_vertex_flags(tm_);
+  if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
+    extension_.analyze_parent(tm_, "velocity extension");
   // The length step's matrix depends only on (τ, α_L): factor it once for the whole run.
   // Start from a distance function with the same zero set.
   if (options_.redistance) phi_ = redistance(tm_, phi_);
@@ -171,7 +180,7 @@ void CutFlow::step() {
 
   // Harmonic extension of σ to every vertex (Sec. 5.3.1): Dirichlet data on the cut; the mesh
   // boundary is free (natural condition). Reuses the Yamabe factorization when the Dirichlet
-  // sets agree (closed meshes).
+  // sets agree (closed meshes); otherwise one numeric factorization on the parent analysis.
   t0 = Clock::now();
   std::vector<char> fixed(n, 0);
   for (int i = n0; i < n; ++i) fixed[i] = 1;

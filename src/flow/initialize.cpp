@@ -34,19 +34,51 @@ std::vector<double> parse_numbers(const std::string& body, const std::string& sp
   return out;
 }
 
+// The default plane of a vertex set: through its centroid, normal to the longest bounding-box
+// axis, which cuts most shapes into two comparable halves.
+struct AxisPlane {
+  int axis = 0;
+  double offset = 0;
+};
+
+template <class Rows>
+AxisPlane axis_plane(const Rows& P) {
+  const Eigen::Vector3d lo = P.colwise().minCoeff(), hi = P.colwise().maxCoeff();
+  AxisPlane out;
+  (hi - lo).maxCoeff(&out.axis);
+  out.offset = P.col(out.axis).mean();
+  return out;
+}
+
+const char* const kPerComponent = "plane-per-component";
+
 }  // namespace
+
+Eigen::VectorXd plane_per_component_level_set(const TriangleMesh& tm) {
+  int count = 0;
+  const std::vector<int> comp = vertex_components(tm, &count);
+  std::vector<std::vector<int>> members(static_cast<size_t>(count));
+  for (int v = 0; v < tm.num_vertices(); ++v) members[comp[v]].push_back(v);
+  Eigen::VectorXd phi(tm.num_vertices());
+  for (const auto& idx : members) {
+    Eigen::MatrixX3d P(static_cast<Eigen::Index>(idx.size()), 3);
+    for (size_t k = 0; k < idx.size(); ++k) P.row(static_cast<Eigen::Index>(k)) = tm.V.row(idx[k]);
+    const AxisPlane plane = axis_plane(P);
+    for (int v : idx) phi[v] = tm.V(v, plane.axis) - plane.offset;
+  }
+  return phi;
+}
 
 std::string effective_init_spec(const TriangleMesh& tm, const std::string& spec) {
   if (!spec.empty()) return spec;
-  // Default: a plane through the centroid, normal to the longest bounding-box axis, which cuts
-  // most shapes into two comparable halves.
-  const Eigen::Vector3d lo = tm.V.colwise().minCoeff(), hi = tm.V.colwise().maxCoeff();
-  int axis = 0;
-  (hi - lo).maxCoeff(&axis);
-  const Eigen::Vector3d c = tm.V.colwise().mean();
+  int count = 0;
+  if (tm.num_vertices() > 0) vertex_components(tm, &count);
+  // Several components: one global plane may miss the small ones, so each gets its own plane.
+  if (count > 1) return kPerComponent;
+  const AxisPlane plane = axis_plane(tm.V);
   std::ostringstream os;
-  os << std::setprecision(17) << "plane:" << (axis == 0) << "," << (axis == 1) << "," << (axis == 2)
-     << "," << c[axis];
+  os << std::setprecision(17) << "plane:" << (plane.axis == 0) << "," << (plane.axis == 1) << ","
+     << (plane.axis == 2) << "," << plane.offset;
   return os.str();
 }
 
@@ -55,13 +87,14 @@ Eigen::VectorXd initial_level_set(const TriangleMesh& tm, const std::string& spe
   const auto colon = spec.find(':');
   const std::string kind = spec.substr(0, colon);
   const std::string body = colon == std::string::npos ? "" : spec.substr(colon + 1);
+  if (spec == kPerComponent) return plane_per_component_level_set(tm);
   if (kind == "plane") {
     const auto x = parse_numbers(body, spec);
     if (x.size() != 4) throw ArgumentError("--init " + spec + ": expected plane:NX,NY,NZ,D");
     return plane_level_set(tm, Eigen::Vector3d(x[0], x[1], x[2]), x[3]);
   }
   throw ArgumentError("--init " + spec + ": unknown initialization '" + kind +
-                      "' (supported: plane:NX,NY,NZ,D)");
+                      "' (supported: plane:NX,NY,NZ,D, plane-per-component)");
 }
 
 }  // namespace cutflow

@@ -167,6 +167,12 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
 
   if (options_.redistance) phi_ = redistance_multi(tm_, phi_);
   else project_level_set(phi_);
+  // One symbolic analysis of the parent pattern per run; each iteration factors numerically
+  // (dirichlet_solver.h). The extension needs its own factorization only with a mesh boundary.
+  dirichlet_.analyze_parent(tm_, "multi-region yamabe");
+  const std::vector<char> on_boundary = boundary_vertex_flags(tm_);
+  if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
+    extension_.analyze_parent(tm_, "multi-region velocity extension");
 }
 
 MultiRegionFlow::~MultiRegionFlow() = default;

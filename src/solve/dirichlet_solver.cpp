@@ -2,13 +2,73 @@
 
 #include "cutflow/core/errors.h"
 
+#include <algorithm>
+
 namespace cutflow {
 
-void DirichletSolver::factor(const SparseMatrix& L, const std::vector<char>& fixed,
-                             const std::string& context) {
+void DirichletSolver::analyze_parent(const TriangleMesh& parent, const std::string& context) {
+  const int n0 = parent.num_vertices();
+  // Lower triangle of the vertex adjacency: the diagonal and every edge of every face.
+  std::vector<Triplet> t;
+  t.reserve(static_cast<size_t>(n0) + 3 * static_cast<size_t>(parent.num_faces()));
+  for (int i = 0; i < n0; ++i) t.emplace_back(i, i, 1.0);
+  for (int f = 0; f < parent.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int a = parent.F(f, c), b = parent.F(f, (c + 1) % 3);
+      CUTFLOW_CHECK(a >= 0 && a < n0 && b >= 0 && b < n0,
+                    context + ": face index out of range in the parent mesh");
+      if (a != b) t.emplace_back(std::max(a, b), std::min(a, b), 1.0);
+    }
+  parent_A_ = SparseMatrix(n0, n0);
+  parent_A_.setFromTriplets(t.begin(), t.end());
+  parent_A_.makeCompressed();
+  parent_n_ = n0;
+  solver_.set_context(context);
+  solver_.analyze(parent_A_);  // the one symbolic analysis; factor() only factors numerically
+  factored_ = false;
+  use_parent_ = false;
+}
+
+// Assembles L restricted to the parent vertices into the analyzed pattern: L_ij for free i, j,
+// identity rows/columns for fixed parent vertices, explicit zeros elsewhere; and L_IB (rows: free
+// parent vertices) for the right-hand side. Returns false, leaving the solver unchanged, when L
+// does not fit (a free cut vertex, a coupling that is not a parent edge).
+bool DirichletSolver::assemble_parent(const SparseMatrix& L, const std::vector<char>& fixed) {
+  const int n0 = parent_n_, n = static_cast<int>(L.rows());
+  if (n0 < 0 || n < n0) return false;
+  for (int i = n0; i < n; ++i)
+    if (!fixed[i]) return false;
+  const auto* outer = parent_A_.outerIndexPtr();
+  const auto* inner = parent_A_.innerIndexPtr();
+  std::vector<double> values(static_cast<size_t>(parent_A_.nonZeros()), 0.0);
+  std::vector<Triplet> ib;
+  for (int j = 0; j < n0; ++j) {
+    // The lower column j starts at its diagonal (inner indices are sorted and ≥ j).
+    if (fixed[j]) {
+      values[outer[j]] = 1.0;
+      continue;
+    }
+    for (SparseMatrix::InnerIterator it(L, j); it; ++it) {
+      const int i = static_cast<int>(it.row());
+      if (fixed[i]) {
+        ib.emplace_back(j, i, it.value());  // L symmetric: L(j, i) = L(i, j)
+      } else if (i >= j) {
+        const auto* first = inner + outer[j];
+        const auto* last = inner + outer[j + 1];
+        const auto* pos = std::lower_bound(first, last, i);
+        if (pos == last || *pos != i) return false;
+        values[pos - inner] += it.value();
+      }  // i < j: the upper triangle, read from column i
+    }
+  }
+  std::copy(values.begin(), values.end(), parent_A_.valuePtr());
+  L_IB_ = SparseMatrix(n0, n);
+  L_IB_.setFromTriplets(ib.begin(), ib.end());
+  return true;
+}
+
+void DirichletSolver::factor_general(const SparseMatrix& L, const std::vector<char>& fixed) {
   const int n = static_cast<int>(L.rows());
-  if (static_cast<int>(fixed.size()) != n) throw Error(context + ": fixed mask has wrong size");
-  fixed_ = fixed;
   interior_.clear();
   interior_of_.assign(n, -1);
   for (int i = 0; i < n; ++i)
@@ -30,9 +90,27 @@ void DirichletSolver::factor(const SparseMatrix& L, const std::vector<char>& fix
   LII.setFromTriplets(ii.begin(), ii.end());
   L_IB_ = SparseMatrix(m, n);
   L_IB_.setFromTriplets(ib.begin(), ib.end());
-  solver_.set_context(context);
-  factored_ = false;
+  // compute() analyzes again: L_II's pattern is not the one analyze_parent() saw, if any.
   if (m > 0) solver_.compute(LII);
+}
+
+void DirichletSolver::factor(const SparseMatrix& L, const std::vector<char>& fixed,
+                             const std::string& context) {
+  const int n = static_cast<int>(L.rows());
+  if (static_cast<int>(fixed.size()) != n) throw Error(context + ": fixed mask has wrong size");
+  CUTFLOW_CHECK(L.rows() == L.cols(), context + ": matrix is not square");
+  factored_ = false;
+  fixed_ = fixed;
+  num_interior_ = static_cast<int>(std::count(fixed.begin(), fixed.end(), char(0)));
+  solver_.set_context(context);
+  use_parent_ = assemble_parent(L, fixed);
+  if (use_parent_) {
+    solver_.factorize(parent_A_);  // same pattern as analyzed: numeric factorization only
+  } else {
+    // The general path replaces the analysis; analyze_parent() is needed to return to the
+    // parent pattern (its next factorize() would otherwise re-analyze, still correctly).
+    factor_general(L, fixed);
+  }
   factored_ = true;
 }
 
@@ -45,6 +123,18 @@ Eigen::MatrixXd DirichletSolver::solve(const Eigen::MatrixXd& f, const Eigen::Ma
   for (int i = 0; i < n; ++i)
     if (!fixed_[i]) gB.row(i).setZero();
   Eigen::MatrixXd x = gB;
+  if (use_parent_) {
+    const int n0 = parent_n_;
+    Eigen::MatrixXd rhs = -(L_IB_ * gB);  // n₀×k, zero on fixed rows
+    for (int i = 0; i < n0; ++i) {
+      if (fixed_[i]) rhs.row(i) = gB.row(i);  // identity row: x_i = g_i
+      else rhs.row(i) += f.row(i);
+    }
+    const Eigen::MatrixXd xP = solver_.solve(rhs);
+    for (int i = 0; i < n0; ++i)
+      if (!fixed_[i]) x.row(i) = xP.row(i);
+    return x;
+  }
   const int m = static_cast<int>(interior_.size());
   if (m == 0) return x;
   Eigen::MatrixXd rhs = -(L_IB_ * gB);

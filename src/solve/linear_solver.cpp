@@ -10,10 +10,15 @@
 #endif
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
 
 namespace cutflow {
+
+namespace {
+std::atomic<long> g_analyses{0}, g_factorizations{0}, g_solves{0};
+}  // namespace
 
 // === implementation ===========================================================================
 
@@ -71,6 +76,7 @@ struct PositiveDefiniteSolver::Impl {
     inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
     is_factored = false;
     if (n == 0) return;
+    ++g_analyses;
 #ifdef CUTFLOW_HAS_CHOLMOD
     if (backend == SolverBackend::Cholmod) {
       make_blas_deterministic();
@@ -100,6 +106,7 @@ struct PositiveDefiniteSolver::Impl {
       is_factored = true;
       return;
     }
+    ++g_factorizations;
 #ifdef CUTFLOW_HAS_CHOLMOD
     if (backend == SolverBackend::Cholmod) {
       cholmod.factorize(A);
@@ -128,6 +135,7 @@ struct PositiveDefiniteSolver::Impl {
       throw SolverError(where() + ": right-hand side has a non-finite entry (n=" +
                         std::to_string(n) + ")");
     if (n == 0) return b;
+    ++g_solves;
     Eigen::MatrixXd x;
 #ifdef CUTFLOW_HAS_CHOLMOD
     if (backend == SolverBackend::Cholmod)
@@ -181,6 +189,14 @@ bool PositiveDefiniteSolver::has_cholmod() {
 #else
   return false;
 #endif
+}
+
+SolverStatistics PositiveDefiniteSolver::statistics() {
+  SolverStatistics s;
+  s.analyses = g_analyses.load();
+  s.factorizations = g_factorizations.load();
+  s.solves = g_solves.load();
+  return s;
 }
 
 void PositiveDefiniteSolver::set_context(std::string context) { impl_->context = std::move(context); }

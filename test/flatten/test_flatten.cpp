@@ -7,12 +7,18 @@
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/split_patches.h"
 #include "cutflow/flatten/write_pattern.h"
+#include "cutflow/flow/multi_region_flow.h"
+#include "cutflow/levelset/multi_level_set.h"
+#include "cutflow/mesh/load_mesh.h"
+#include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/solve/yamabe.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -294,4 +300,131 @@ TEST_CASE("flatten: OBJ and SVG outputs") {
   CHECK(count_substr(obj, "\nf ") == cut.tm.num_faces());
   CHECK(read_text(dir + "/flatten_report.json").find("\"flipped_triangles\"") != std::string::npos);
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("flatten: polygon_is_simple") {
+  Eigen::MatrixX2d sq(4, 2), bow(4, 2), fold(4, 2), touch(6, 2);
+  sq << 0, 0, 1, 0, 1, 1, 0, 1;
+  bow << 0, 0, 1, 1, 1, 0, 0, 1;            // bow tie: edges 0 and 2 cross
+  fold << 0, 0, 2, 0, 1, 0, 1, 1;           // edge 1 folds back onto edge 0
+  touch << 0, 0, 2, 0, 2, 2, 1, 0, 0, 2, -1, 1;  // vertex 3 touches edge 0
+  CHECK(polygon_is_simple(sq));
+  CHECK_FALSE(polygon_is_simple(bow));
+  CHECK_FALSE(polygon_is_simple(fold));
+  CHECK_FALSE(polygon_is_simple(touch));
+}
+
+TEST_CASE("flatten: degenerate faces count as flipped only if they had an orientation") {
+  const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0), m(0.5, 0, 0);
+  const Eigen::Vector2d ua(0, 0), ub(1, 0), uc(0, 1), um(0.5, 0);
+  CHECK_FALSE(face_is_flipped(a, b, c, ua, ub, uc));
+  CHECK(face_is_flipped(a, b, c, ua, uc, ub));   // reversed
+  CHECK(face_is_flipped(a, b, c, ua, ub, um));   // collapsed
+  CHECK_FALSE(face_is_flipped(a, b, m, ua, ub, um));  // degenerate in 3D and in UV
+  CHECK(face_is_flipped(a, b, m, ua, uc, ub));   // degenerate in 3D but inverted in UV
+}
+
+namespace {
+
+// One seam (a pair of charts): its 3D length and the 2D length of each of its two copies.
+struct SeamTotals {
+  double l3 = 0, l2[2] = {0, 0};
+};
+
+// Per pair of charts (a ≤ b), the seam's 3D length and the 2D length of each of its two copies.
+// Every chart boundary edge, as a cut-mesh vertex pair, must occur exactly twice.
+std::map<std::pair<int, int>, SeamTotals> seam_totals(const FlattenResult& fr, const TriangleMesh& cut_tm,
+                                                      int* unmatched) {
+  struct Copy {
+    int chart;
+    double l2;
+  };
+  std::map<std::pair<int, int>, std::vector<Copy>> edges;
+  for (size_t c = 0; c < fr.charts.size(); ++c) {
+    const Chart& ch = fr.charts[c];
+    const size_t n = ch.boundary.size();
+    for (size_t i = 0; i < n; ++i) {
+      const int p = ch.boundary[i], q = ch.boundary[(i + 1) % n];
+      const int a = ch.vertex_to_cut[p], b = ch.vertex_to_cut[q];
+      edges[{std::min(a, b), std::max(a, b)}].push_back({static_cast<int>(c), (ch.uv.row(p) - ch.uv.row(q)).norm()});
+    }
+  }
+  std::map<std::pair<int, int>, SeamTotals> seams;
+  *unmatched = 0;
+  for (const auto& [e, copies] : edges) {
+    if (copies.size() != 2) {
+      ++*unmatched;
+      continue;
+    }
+    const int lo = copies[0].chart <= copies[1].chart ? 0 : 1;
+    SeamTotals& s = seams[{copies[lo].chart, copies[1 - lo].chart}];
+    s.l3 += (cut_tm.V.row(e.first) - cut_tm.V.row(e.second)).norm();
+    s.l2[0] += copies[lo].l2;
+    s.l2[1] += copies[1 - lo].l2;
+  }
+  return seams;
+}
+
+}  // namespace
+
+// Issue 6 on real meshes: the multi-region flow from normals:8, 30 iterations, then flatten_cut().
+// Runtime ≈ 12 s for all eight in a Release build on 2 cores (feline_half, 20k faces, ≈ 6 s).
+TEST_CASE("flatten: real meshes after the multi-region flow have no flips, disk charts, matching seams") {
+  const std::string dir = std::getenv("CUTFLOW_MESH_DIR") ? std::getenv("CUTFLOW_MESH_DIR") : "/work/shared/meshes";
+  const std::vector<std::pair<std::string, int>> meshes = {
+      {"spot.obj", 30},          {"bob_torus.ply", 30},        {"fertility.off", 30}, {"hand.off", 30},
+      {"sphere966.off", 30},     {"decimated_knight.off", 30}, {"trefoil.obj", 30},   {"feline_half.obj", 30}};
+  for (const auto& [name, iters] : meshes) {
+    CAPTURE(name);
+    const std::string path = dir + "/" + name;
+    REQUIRE_MESSAGE(std::filesystem::exists(path), "missing test mesh " << path);
+    const auto t0 = std::chrono::steady_clock::now();
+    const TriangleMesh tm = to_triangle_mesh(load_mesh(path).mesh);
+    CutFlowOptions o;
+    o.max_iterations = iters;
+    MultiRegionFlow flow(tm, initial_multi_level_set(tm, "normals:8"), o);
+    flow.run();
+    CutMesh cut = as_cut_mesh(flow.cut());
+    cut.tm = flow.cut_mesh_input_units();
+    const FlattenResult fr = flatten_cut(cut);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    CHECK(fr.skipped_patches == 0);
+    CHECK(fr.metrics.flipped_triangles == 0);
+    CHECK(fr.metrics.faces == cut.tm.num_faces());
+    for (const Chart& c : fr.charts) {
+      CHECK(c.flipped_triangles == 0);
+      CHECK(euler_characteristic(c.disk) == 1);
+      CHECK(boundary_loops(c.disk).size() == 1);
+      Eigen::MatrixX2d poly(c.boundary.size(), 2);
+      for (size_t i = 0; i < c.boundary.size(); ++i) poly.row(static_cast<Eigen::Index>(i)) = c.uv.row(c.boundary[i]);
+      CHECK(polygon_is_simple(poly));  // with no flips: the chart does not overlap itself
+    }
+    // Seams: u = 0 on the boundary keeps every boundary edge's length; the default closure turns
+    // angles and keeps lengths exactly, and the circle fallback is the cyclic polygon of the same
+    // lengths, so seams agree to rounding (measured ≤ 2e-12). 2% is the contract when a chart
+    // falls back to BFF's length closure (ℓ̃ = ℓ(1 − T·λ), measured up to 14% on feline_half with
+    // it, so this check does fail without the angle closure). Floor 1e-6·√A for tiny seams.
+    int unmatched = 0;
+    const auto seams = seam_totals(fr, cut.tm, &unmatched);
+    CHECK(unmatched == 0);  // closed meshes: every chart boundary edge is a seam
+    const double floor = 1e-6 * std::sqrt(fr.metrics.area_3d);
+    double worst = 0;
+    for (const auto& [charts, s] : seams) {
+      CAPTURE(charts.first);
+      CAPTURE(charts.second);
+      CAPTURE(to_string(fr.charts[charts.first].method));
+      CAPTURE(to_string(fr.charts[charts.second].method));
+      CAPTURE(s.l3);
+      for (int k = 0; k < 2; ++k) {
+        const double rel = std::abs(s.l2[k] - s.l3) / std::max(s.l3, floor);
+        worst = std::max(worst, rel);
+        CHECK(rel < 0.02);
+      }
+    }
+    MESSAGE(name << ": " << iters << " iters, " << fr.charts.size() << " charts, " << seams.size() << " seams, "
+                 << fr.fallbacks << " fallbacks, harmonic flips " << fr.harmonic_flipped_triangles
+                 << ", self-intersecting boundaries " << fr.self_overlapping_boundaries << ", worst seam "
+                 << worst << ", area |log| " << fr.metrics.area_distortion_mean_abs_log << ", " << secs << " s");
+  }
 }

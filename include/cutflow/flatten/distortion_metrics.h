@@ -5,6 +5,11 @@
 /// Per face, J is the 2×2 Jacobian of the map from the triangle's own 2D frame to its UV image,
 /// with singular values σ1 ≥ σ2 (σ2 < 0 is not used: a flipped face is counted and its σ are
 /// those of |det|). Area distortion is log(A2/A3) = log(σ1σ2).
+///
+/// Flipped: a face is flipped when its signed UV area is ≤ 0 (collapsed counts: it has lost its
+/// orientation), except a face that is already degenerate in 3D (A3 ≤ 1e-12·ℓ_max²) and whose UV
+/// image is degenerate too (|A2| ≤ 1e-12·ℓ_max,uv²): such a face had no orientation to lose, and
+/// no map can give it one honestly. A degenerate 3D face with A2 < 0 still counts.
 
 #include "cutflow/geometry/triangle_mesh.h"
 
@@ -13,7 +18,7 @@ namespace cutflow {
 /// \brief Summary of a map's distortion (area weighted means over faces with A3 > 0).
 struct DistortionMetrics {
   int faces = 0;                           ///< faces measured
-  int flipped_triangles = 0;               ///< faces with signed UV area ≤ 0
+  int flipped_triangles = 0;               ///< faces with face_is_flipped()
   double area_distortion_mean_abs_log = 0; ///< Σ A3 |log(A2/A3)| / Σ A3
   double area_distortion_max_abs_log = 0;  ///< max |log(A2/A3)|
   double quasi_conformal_mean = 1;         ///< area-weighted σ1/σ2 (1 = conformal)
@@ -23,6 +28,10 @@ struct DistortionMetrics {
   double area_3d = 0;                      ///< Σ A3
   double area_2d = 0;                      ///< Σ |A2|
 };
+
+/// \brief The flip rule of this file (see above) for one triangle, 3D corners p and UV corners u.
+bool face_is_flipped(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
+                     const Eigen::Vector2d& u0, const Eigen::Vector2d& u1, const Eigen::Vector2d& u2);
 
 /// \brief Per face singular values.
 /// \param tm the 3D mesh (#F faces)

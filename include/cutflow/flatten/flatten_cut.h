@@ -33,7 +33,9 @@ struct Chart {
   std::vector<int> boundary;         ///< the boundary loop (disk vertices, counter-clockwise)
   DiskCutResult topology;            ///< what cut_to_disk() did (its disk is `disk`)
   FlattenMethod method = FlattenMethod::Harmonic;
-  int flipped_triangles = 0;
+  int flipped_triangles = 0;         ///< in the returned map (face_is_flipped())
+  int harmonic_flipped_triangles = 0;  ///< of the harmonic map, before any fallback
+  bool harmonic_boundary_simple = true;  ///< the conformal boundary polygon did not self-intersect
   double closure_error = 0;          ///< boundary polygon closure error before closing
   DistortionMetrics metrics;         ///< of this chart alone
 };
@@ -46,7 +48,9 @@ struct FlattenResult {
   DistortionMetrics metrics;         ///< over all charts; seam_length = cut + extra cuts
   double cut_length = 0;             ///< Σ cut segment lengths (input cut)
   double extra_cut_length = 0;       ///< added by cut_to_disk()
-  int fallbacks = 0;                 ///< charts flattened by the Tutte fallback
+  int fallbacks = 0;                 ///< charts flattened by a Tutte fallback (method ≠ Harmonic)
+  int harmonic_flipped_triangles = 0;  ///< Σ flips of the harmonic maps before the fallbacks
+  int self_overlapping_boundaries = 0; ///< charts whose conformal polygon self-intersected
   int skipped_patches = 0;
   Eigen::Vector2d sheet_size{0, 0};  ///< of the layout
   std::vector<std::string> report;   ///< one line per notable action (extra cuts, fallbacks)

@@ -8,10 +8,24 @@
 /// (3) target exterior angles κ̃_i = (π − Θ_i) + v_i, since for the metric e^{2u} g the geodesic
 /// curvature becomes k̃ ds̃ = (k + ∂u/∂n) ds and ds̃ = ds where u = 0; Σ κ̃_i = 2π by
 /// Gauss–Bonnet; (4) the boundary polygon from the kept lengths and these turning angles, closed
-/// by the smallest length change Σ (ℓ̃ − ℓ)²/ℓ (BFF's closure); (5) the interior as the cotan-
+/// by the smallest turn of the edge directions Σ ℓ δφ² that keeps every length (default), or by
+/// the smallest length change Σ (ℓ̃ − ℓ)²/ℓ (BFF's closure; see BoundaryClosure); (5) the interior as the cotan-
 /// harmonic extension of both coordinates, which with a fixed boundary is also the LSCM
-/// minimiser (the signed area depends on the boundary only). If triangles flip and the polygon
-/// is convex, a Tutte embedding (uniform weights) onto the same polygon replaces it.
+/// minimiser (the signed area depends on the boundary only).
+///
+/// No flipped triangle and no self-overlap may leave this function (issue 6). The harmonic map is
+/// kept only if no face is flipped (face_is_flipped()) and the boundary polygon is simple: a
+/// locally injective map of a disk whose boundary image is a simple closed curve is injective
+/// (degree argument), so nothing else can overlap. Otherwise a convex-combination (Tutte) map is
+/// used, injective by Tutte's/Floater's theorem whenever the boundary goes to a convex polygon:
+///  (a) onto the conformal polygon itself if it is convex (keeps the boundary shape);
+///  (b) else onto a circle: the cyclic polygon whose edges have exactly their 3D lengths (so the
+///      seams still match their partner panels), or, if no such polygon exists (one edge longer
+///      than the rest can span), the vertices placed by 3D arc length on a circle of the true
+///      perimeter.
+/// Each tries positive (clamped) cotan weights first — closer to conformal — then uniform weights.
+/// Only if every candidate still has flips in floating point is the one with the fewest returned
+/// (method TutteCircle, flipped_triangles > 0, a warning).
 
 #include "cutflow/geometry/triangle_mesh.h"
 
@@ -20,13 +34,30 @@
 
 namespace cutflow {
 
+/// \brief How the boundary polygon of step (4) is closed.
+enum class BoundaryClosure {
+  /// Keep every edge length, turn the edge directions by the least Σ ℓ δφ² (Gauss–Newton).
+  /// Seams then have the same length on both panels, edge for edge. Falls back to Lengths if it
+  /// does not converge or needs turns above 0.25 rad.
+  Angles,
+  /// BFF's closure: keep the angles, change lengths by the least Σ (ℓ̃ − ℓ)²/ℓ.
+  Lengths,
+};
+
 /// \brief Parameters of flatten_disk().
 struct FlattenDiskOptions {
-  bool tutte_fallback = true;  ///< replace a flipped harmonic map by Tutte when the polygon is convex
+  BoundaryClosure closure = BoundaryClosure::Angles;  ///< see BoundaryClosure
+  /// Replace a flipped or self-overlapping harmonic map by a Tutte map (see the file comment).
+  /// Off: the harmonic map is returned as is, flips and all (for diagnostics only).
+  bool tutte_fallback = true;
 };
 
 /// \brief How the interior was placed.
-enum class FlattenMethod { Harmonic, Tutte };
+enum class FlattenMethod {
+  Harmonic,     ///< cotan-harmonic extension of the conformal boundary polygon
+  Tutte,        ///< convex-combination map onto the (convex) conformal polygon
+  TutteCircle,  ///< convex-combination map onto a circle of the true perimeter
+};
 std::string to_string(FlattenMethod m);
 
 /// \brief A flattened disk.
@@ -36,9 +67,14 @@ struct FlattenDiskResult {
   std::vector<int> boundary;       ///< the boundary loop, counter-clockwise in the plane
   Eigen::VectorXd target_angles;   ///< per boundary vertex (loop order): κ̃_i (radians)
   double closure_error = 0;        ///< |Σ ℓ_i T_i| before closing, input units
-  double max_length_change = 0;    ///< max |ℓ̃ − ℓ|/ℓ of the closed polygon
-  int flipped_triangles = 0;       ///< faces with signed UV area ≤ 0 in the returned map
+  double max_length_change = 0;    ///< max |ℓ̃ − ℓ|/ℓ of the closed polygon (0 when closed by angles)
+  double max_angle_change = 0;     ///< max |δφ| of the edge directions (radians; 0 when closed by lengths)
+  int flipped_triangles = 0;       ///< faces with face_is_flipped() in the returned map
   FlattenMethod method = FlattenMethod::Harmonic;
+  int harmonic_flipped_triangles = 0;  ///< flips of the harmonic map (before any fallback)
+  bool harmonic_boundary_simple = true;  ///< the conformal boundary polygon does not self-intersect
+  bool boundary_simple = true;     ///< the returned map's boundary polygon does not self-intersect
+  std::string weights;             ///< fallback weights used: "cotan+" (clamped cotan) or "uniform"; empty for Harmonic
   std::vector<std::string> warnings;
 };
 
@@ -46,6 +82,12 @@ struct FlattenDiskResult {
 /// \param disk a connected mesh with χ = 1 and one boundary loop (see cut_to_disk()).
 /// \throws TopologyError if it is not a disk; SolverError if a solve fails or gives non-finite values.
 FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOptions& options = {});
+
+/// \brief True if the closed polygon (rows in order, last joined to first) does not touch
+/// itself: no two non-adjacent edges meet and no two adjacent edges fold back onto each other.
+/// Sweep over edges sorted by x, O(n log n + k) with k the edge pairs whose x-ranges overlap.
+/// Polygons with fewer than 3 vertices are not simple.
+bool polygon_is_simple(const Eigen::MatrixX2d& polygon);
 
 /// \brief #F signed areas of the faces of `tm` mapped to `uv` (positive = counter-clockwise).
 Eigen::VectorXd signed_uv_areas(const TriangleMesh& tm, const Eigen::MatrixX2d& uv);

@@ -67,6 +67,13 @@ std::string to_string(StopReason r);
 
 /// \brief A flow in progress: owns the normalized mesh, the level set and the factorizations
 /// that persist across iterations (the length step's, once per (τ, α_L)).
+///
+/// Linear algebra per iteration: the symbolic analysis of the parent's Laplacian pattern is done
+/// once, in the constructor; each iteration does ONE numeric factorization (Yamabe's L_II padded
+/// to the parent pattern, see dirichlet_solver.h) that serves the Yamabe solve, the adjoint solve
+/// (rescaled/Hencky) and, on closed meshes, the harmonic extension. On a mesh with boundary the
+/// extension frees the boundary vertices, so it costs a second numeric factorization (on its own
+/// analysis, also done once).
 class CutFlow {
  public:
   /// \param tm the input mesh (input units)
@@ -111,8 +118,8 @@ class CutFlow {
   double last_tau_ = 0;
   CutMesh cut_;
   YamabeResult yamabe_;
-  DirichletSolver dirichlet_;       // L_II of the current cut mesh (Yamabe)
-  DirichletSolver extension_;       // harmonic extension when its Dirichlet set differs
+  DirichletSolver dirichlet_;       // L_II of the current cut mesh (Yamabe), parent pattern
+  DirichletSolver extension_;       // harmonic extension when its Dirichlet set differs (boundary)
   Eigen::VectorXd sigma_;
   std::vector<IterationRecord> history_;
   std::map<std::string, double> pending_stages_;  // step stages, reported with the next record

@@ -12,13 +12,22 @@ namespace cutflow {
 /// \throws ArgumentError if n = 0.
 Eigen::VectorXd plane_level_set(const TriangleMesh& tm, const Eigen::Vector3d& n, double D);
 
+/// \brief Per connected component, the signed distance to the plane through that component's
+/// vertex centroid, normal to the longest axis of that component's bounding box.
+/// \note Every component gets its own cut, so small components are never missed by one global
+///       plane (which would leave them uncut, or cut away in one step).
+Eigen::VectorXd plane_per_component_level_set(const TriangleMesh& tm);
+
 /// \brief Parses an initialization spec and evaluates it on `tm` (in the input's coordinates).
-/// Supported: "plane:NX,NY,NZ,D". An empty spec means the default: the plane through the
-/// centroid of the vertices, normal to the axis of largest extent of the bounding box.
+/// Supported: "plane:NX,NY,NZ,D" (one global plane) and "plane-per-component". An empty spec
+/// means the default: for a connected mesh, the plane through the centroid of the vertices,
+/// normal to the axis of largest extent of the bounding box; for several components,
+/// "plane-per-component" (that plane computed for each component on its own).
 /// \throws ArgumentError on an unknown or malformed spec.
 Eigen::VectorXd initial_level_set(const TriangleMesh& tm, const std::string& spec);
 
-/// \brief The effective spec of initial_level_set (the default spelled out), for reports.
+/// \brief The effective spec of initial_level_set (the default spelled out), for reports:
+/// "plane:..." for a connected mesh, "plane-per-component" for several components.
 std::string effective_init_spec(const TriangleMesh& tm, const std::string& spec);
 
 }  // namespace cutflow

@@ -2,15 +2,33 @@
 /// \file dirichlet_solver.h
 /// \brief Poisson problems L x = f with Dirichlet values on a vertex subset (paper Eq. 26–27):
 /// factors L_II once and solves many right-hand sides, in one multi-column solve.
+///
+/// Parent-pattern mode (the cut flow's fast path). A cut mesh refines a fixed parent mesh: its
+/// vertices [0, n₀) are the parent's, the rest are cut vertices. When every cut vertex is fixed,
+/// the unknowns are parent vertices, and two of them are coupled in the cut mesh only through a
+/// sub-face of a parent face they share, i.e. along a parent edge. So L_II, padded with identity
+/// rows/columns for the fixed parent vertices, fits the n₀×n₀ pattern of the parent's
+/// Laplacian (diagonal + edges). analyze_parent() runs the symbolic analysis of that pattern once;
+/// each factor() then assembles the values into it (explicit zeros where the cut removed a
+/// coupling or a vertex is fixed) and runs only the numeric factorization. A matrix that does not
+/// fit (a free cut vertex, a coupling off the parent pattern) falls back to the general path.
 
+#include "cutflow/geometry/triangle_mesh.h"
 #include "cutflow/solve/linear_solver.h"
 
+#include <string>
 #include <vector>
 
 namespace cutflow {
 
 class DirichletSolver {
  public:
+  /// \brief Parent-pattern mode: the symbolic analysis of the lower triangle of the parent's
+  /// vertex adjacency (diagonal + edges of `parent`'s faces), reused by every later factor() of
+  /// a cut mesh of `parent` whose vertices ≥ #V(parent) are all fixed.
+  /// \param context used in error messages
+  void analyze_parent(const TriangleMesh& parent, const std::string& context);
+
   /// \brief Factors the interior block L_II of `L` for the vertices with fixed[i] == 0.
   /// \param L #V×#V symmetric PSD matrix (cotan Laplacian); L_II must be positive definite, i.e.
   ///        every connected component must hold a fixed vertex.
@@ -24,16 +42,28 @@ class DirichletSolver {
   Eigen::MatrixXd solve(const Eigen::MatrixXd& f, const Eigen::MatrixXd& g) const;
 
   const std::vector<char>& fixed() const { return fixed_; }
-  int num_interior() const { return static_cast<int>(interior_.size()); }
+  int num_interior() const { return num_interior_; }
   bool is_factored() const { return factored_; }
+  /// \brief Whether the last factor() used the parent pattern (numeric factorization only).
+  bool used_parent_pattern() const { return use_parent_; }
 
  private:
+  bool assemble_parent(const SparseMatrix& L, const std::vector<char>& fixed);
+  void factor_general(const SparseMatrix& L, const std::vector<char>& fixed);
+
   std::vector<char> fixed_;
-  std::vector<int> interior_;       // interior index → vertex
-  std::vector<int> interior_of_;    // vertex → interior index or −1
-  SparseMatrix L_IB_;               // |I|×#V, columns of interior vertices zeroed
+  int num_interior_ = 0;
+  std::vector<int> interior_;       // general mode: interior index → vertex
+  std::vector<int> interior_of_;    // general mode: vertex → interior index or −1
+  // Rows: interior index (general mode) or parent vertex (parent mode); columns: every vertex,
+  // only fixed ones non-zero.
+  SparseMatrix L_IB_;
   PositiveDefiniteSolver solver_;
   bool factored_ = false;
+  // Parent-pattern mode.
+  int parent_n_ = -1;               // n₀, −1 without analyze_parent()
+  SparseMatrix parent_A_;           // n₀×n₀ lower triangle, fixed pattern, values per factor()
+  bool use_parent_ = false;         // the current factorization is in parent mode
 };
 
 }  // namespace cutflow

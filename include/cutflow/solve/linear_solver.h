@@ -15,6 +15,14 @@ namespace cutflow {
 
 enum class SolverBackend { Auto, Cholmod, EigenLDLT };
 
+/// \brief Process-wide counts of the work done by every PositiveDefiniteSolver (for benchmarks
+/// and tests of the reuse of symbolic analyses).
+struct SolverStatistics {
+  long analyses = 0;        ///< symbolic analyses (explicit, or forced by a changed pattern)
+  long factorizations = 0;  ///< numeric factorizations
+  long solves = 0;          ///< solve() calls (any number of columns)
+};
+
 class PositiveDefiniteSolver {
  public:
   /// \param backend Auto picks CHOLMOD when cutflow was built with it.
@@ -42,6 +50,8 @@ class PositiveDefiniteSolver {
   int rows() const;               ///< size of the factored matrix, 0 if none
   /// \brief Whether cutflow was built with CHOLMOD.
   static bool has_cholmod();
+  /// \brief Counts since the start of the process (thread-safe).
+  static SolverStatistics statistics();
   /// \brief Set a context string ("yamabe", "length step", …) used in error messages.
   void set_context(std::string context);
 

@@ -37,7 +37,9 @@ Eigen::VectorXd cut_face_curvature(const CutMesh& cut, const Eigen::VectorXd& pa
 /// \brief Solves the Yamabe equation on both sides of `cut`.
 /// \param parent_face_curvature #F_parent pointwise curvature K_f
 /// \param solver receives the factorization of L_II (reusable by the caller for more solves
-///        with the same Dirichlet set, e.g. the harmonic extension on a closed mesh)
+///        with the same Dirichlet set, e.g. the harmonic extension on a closed mesh). If
+///        solver.analyze_parent() was called with the parent of `cut`, only a numeric
+///        factorization is done (every cut vertex is fixed here); otherwise L_II is analyzed too.
 /// \throws SolverError on a failed factorization or non-finite values.
 YamabeResult solve_yamabe(const CutMesh& cut, const Eigen::VectorXd& parent_face_curvature,
                           DirichletSolver& solver);

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Runs the cut-flow benchmark suite and writes one JSON file.
+#
+# usage: benchmarks/run_benchmarks.sh [--bench PATH] [--iters N] [--large] [--out FILE]
+#   --bench PATH  the bench_flow executable (default: ../build-perf/bench_flow, relative to the
+#                 repository root)
+#   --iters N     flow steps per run (default 10; the ~1M-face run uses min(N, 3))
+#   --large       also run the ~1M-face mesh (kitten midpoint-subdivided to ≥ 1M faces; slow)
+#   --out FILE    output (default benchmarks/results.json)
+# Run from anywhere: it changes to the repository root so that ../shared/meshes resolves.
+# Every configuration runs in its own process, so each peak_rss_mb belongs to one run.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+bench="../build-perf/bench_flow"
+iters=10
+large=0
+out="benchmarks/results.json"
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --bench) bench="$2"; shift 2 ;;
+    --iters) iters="$2"; shift 2 ;;
+    --large) large=1; shift ;;
+    --out) out="$2"; shift 2 ;;
+    *) echo "run_benchmarks.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+[[ -x "$bench" ]] || { echo "run_benchmarks.sh: $bench is not executable (build bench_flow)" >&2; exit 1; }
+
+meshes=(spot.obj bunny_watertight.obj armadillo.obj kitten.obj)
+runs=()
+for m in "${meshes[@]}"; do
+  echo "two-region: $m" >&2
+  runs+=("$("$bench" --iters "$iters" "../shared/meshes/$m")")
+done
+# An open mesh: the extension frees the boundary, so two numeric factorizations per iteration.
+echo "two-region (open mesh): face_bff.obj" >&2
+runs+=("$("$bench" --iters "$iters" ../shared/meshes/face_bff.obj)")
+for m in bunny_watertight.obj kitten.obj; do
+  echo "10-region (normals:10): $m" >&2
+  runs+=("$("$bench" --iters "$iters" --multi normals:10 "../shared/meshes/$m")")
+done
+if [[ $large -eq 1 ]]; then
+  big_iters=$(( iters < 3 ? iters : 3 ))
+  echo "two-region: kitten subdivided to >= 1M faces" >&2
+  runs+=("$("$bench" --iters "$big_iters" --subdivide-to 1000000 ../shared/meshes/kitten.obj)")
+fi
+
+commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+dirty=false
+[[ -n "$(git status --porcelain 2>/dev/null)" ]] && dirty=true
+{
+  printf '{"generated":"%s","host":"%s","cores":%s,"commit":"%s","dirty_tree":%s,"iterations":%s,"runs":[\n' \
+    "$(date -u +%Y-%m-%dT%H:%M:%SZ)" "$(uname -n)" "$(nproc)" "$commit" "$dirty" "$iters"
+  for i in "${!runs[@]}"; do
+    [[ $i -gt 0 ]] && printf ',\n'
+    printf '%s' "${runs[$i]}"
+  done
+  printf '\n]}\n'
+} > "$out"
+echo "wrote $out" >&2
