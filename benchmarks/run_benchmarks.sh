@@ -2,7 +2,7 @@
 # Runs the cut-flow benchmark suite and writes one JSON file.
 #
 # usage: benchmarks/run_benchmarks.sh [--bench PATH] [--iters N] [--large] [--out FILE]
-#   --bench PATH  the bench_flow executable (default: ../build-perf/bench_flow, relative to the
+#   --bench PATH  the bench_flow executable (default: build/bench_flow, relative to the
 #                 repository root)
 #   --iters N     flow steps per run (default 10; the ~1M-face run uses min(N, 3))
 #   --large       also run the ~1M-face mesh (kitten midpoint-subdivided to ≥ 1M faces; slow)
@@ -12,7 +12,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-bench="../build-perf/bench_flow"
+bench="build/bench_flow"
 iters=10
 large=0
 out="benchmarks/results.json"
