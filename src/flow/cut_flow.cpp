@@ -73,7 +73,6 @@ CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFl
   const std::vector<char> on_boundary = boundary_vertex_flags(tm_);
   if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
     extension_.analyze_parent(tm_, "velocity extension");
-  // The length step's matrix depends only on (τ, α_L): factor it once for the whole run.
   // Start from a distance function with the same zero set.
   if (options_.redistance) phi_ = redistance(tm_, phi_);
 }
