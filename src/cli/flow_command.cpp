@@ -41,7 +41,7 @@ const std::vector<CliOption> kFlowOptions = {
                            "for the mean); every output is on the remeshed surface"},
     {"--refine-curvature", "BOUND", "then split edges until each face's integrated curvature "
                                     "|K_f| < BOUND (face count capped); outputs on that surface"},
-    {"--energy", "NAME", "distortion energy: dirichlet (default), rescaled, hencky (two regions)"},
+    {"--energy", "NAME", "distortion energy: dirichlet (default), rescaled, hencky"},
     {"--length", "W", "length weight alpha_L on cut length / sqrt(area) (default 1; hencky 0.05)"},
     {"--tau", "T", "largest time step, unit-area units (default 0.001; halved as needed)"},
     {"--iters", "N", "maximum number of iterations (default 100; 0 writes the initial cut)"},
@@ -58,7 +58,7 @@ const char* kFlowUsage = "cutflow flow MESH -o OUTDIR [options]";
 const char* kFlowDescription =
     "Runs the conformal cut flow (Sharp & Crane 2018), then cuts every patch to a disk and\n"
     "flattens it at true scale. `plane:` starts from a two-region cut; the other initializations\n"
-    "start from N regions meeting at triple points (Dirichlet energy). Writes OUTDIR/report.json,\n"
+    "start from N regions meeting at triple points. Writes OUTDIR/report.json,\n"
     "cut.obj (the cut as polylines or segments), cut_mesh.obj (the split mesh, one group per\n"
     "patch, a vt per corner unless --no-flatten), pattern.svg (true-scale panels with seam\n"
     "labels) and fields.ply (per-vertex phi or region, and u). Weights are dimensionless: the\n"
@@ -124,7 +124,7 @@ std::string record_json(const MultiRegionRecord& r) {
   JsonWriter j;
   j.begin_object();
   j.field("iter", r.iter).field("E_dirichlet", r.E_dirichlet).field("E_hencky", r.E_hencky);
-  j.field("E_distortion", r.E_dirichlet);
+  j.field("E_distortion", r.E_distortion);
   j.field("cut_length", r.cut_length).field("cut_length_over_sqrt_area", r.cut_length_normalized);
   j.field("E_total", r.E_total).field("regions", r.regions).field("cut_vertices", r.crossings);
   j.field("patches", r.patches).field("triple_points", r.triple_points);
@@ -337,9 +337,6 @@ int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outd
   st.multi = is_multi_region_init(init_arg);
   st.options = options;
   try {
-    if (st.multi && options.energy != DistortionEnergy::Dirichlet)
-      throw ArgumentError("flow: --energy " + to_string(options.energy) +
-                          " is not available with multi-region initializations yet");
     if (pre.any() && init_arg.rfind("labels:", 0) == 0)
       throw ArgumentError("flow: --remesh/--refine-curvature cannot be combined with labels:");
     st.loaded = std::make_unique<LoadResult>(load_mesh(mesh_path));

@@ -113,7 +113,7 @@ const IterationRecord& CutFlow::evaluate() {
     case DistortionEnergy::Hencky: rec.E_distortion = rec.E_hencky; break;
     case DistortionEnergy::RescaledDirichlet: {
       const auto e = weighted_dirichlet_energy(cut_, yamabe_.u, interpolate_to_cut(cut_, rescaling_));
-      rec.E_distortion = e[0] + e[1];
+      rec.E_distortion = e.sum();
       break;
     }
   }

@@ -5,6 +5,7 @@
 #include "cutflow/geometry/operators.h"
 #include "cutflow/solve/linear_solver.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace cutflow {
@@ -72,10 +73,12 @@ Eigen::VectorXd interpolate_to_cut(const CutMesh& cut, const Eigen::VectorXd& pa
   return out;
 }
 
-std::array<double, 2> weighted_dirichlet_energy(const CutMesh& cut, const Eigen::VectorXd& u,
-                                                const Eigen::VectorXd& a_cut) {
+Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::VectorXd& u,
+                                          const Eigen::VectorXd& a_cut) {
   const Eigen::MatrixX3d cot = corner_cotans(cut.tm);
-  std::array<double, 2> e{0, 0};
+  int sides = 0;
+  for (int s : cut.face_side) sides = std::max(sides, s + 1);
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(sides);
   for (int f = 0; f < cut.tm.num_faces(); ++f)
     for (int c = 0; c < 3; ++c) {
       const int i = cut.tm.F(f, (c + 1) % 3), j = cut.tm.F(f, (c + 2) % 3);

@@ -16,10 +16,82 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// σ_{c,k} per cut vertex and adjacent region (see the header for the rule). A cut vertex with a
-// zero dual length for some region (an isolated crossing at a boundary corner) gets no velocity,
-// as in dirichlet_shape_gradient().
-Eigen::MatrixXd multi_shape_gradient(const MultiCutMesh& cut, const MultiYamabeResult& y) {
+// Values at every cut-mesh vertex: linear along crossed edges; a triple point takes the mean of
+// its parent face's corners.
+Eigen::VectorXd multi_cut_values(const MultiCutMesh& cut, const TriangleMesh& parent,
+                                 const Eigen::VectorXd& values) {
+  const int n0 = cut.num_parent_vertices;
+  Eigen::VectorXd out(cut.tm.num_vertices());
+  out.head(n0) = values.head(n0);
+  for (int k = 0; k < cut.num_crossings(); ++k) {
+    const auto [a, b] = cut.crossing_edges[k];
+    out[n0 + k] = (1 - cut.crossing_t[k]) * values[a] + cut.crossing_t[k] * values[b];
+  }
+  for (int t = 0; t < cut.num_triple_points(); ++t) {
+    const int f = cut.triple_point_face[t];
+    out[cut.triple_point_vertex(t)] =
+        (values[parent.F(f, 0)] + values[parent.F(f, 1)] + values[parent.F(f, 2)]) / 3.0;
+  }
+  return out;
+}
+
+// Per cut vertex c and region r: (L_a^r x)_c, the row of region r's (weighted) stiffness matrix.
+Eigen::MatrixXd region_stiffness_at_cut(const MultiCutMesh& cut, const Eigen::VectorXd& x,
+                                        const Eigen::VectorXd& a = {}) {
+  const int n0 = cut.num_parent_vertices;
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(cut.num_cut_vertices(), cut.num_regions);
+  const Eigen::MatrixX3d cot = corner_cotans(cut.tm);
+  for (int f = 0; f < cut.tm.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int i = cut.tm.F(f, c);
+      if (i < n0) continue;
+      const int j = cut.tm.F(f, (c + 1) % 3), k = cut.tm.F(f, (c + 2) % 3);
+      double wij = 0.5 * cot(f, (c + 2) % 3), wik = 0.5 * cot(f, (c + 1) % 3);
+      if (a.size() > 0) wij *= 0.5 * (a[i] + a[j]), wik *= 0.5 * (a[i] + a[k]);
+      out(i - n0, cut.face_region[f]) += wij * (x[i] - x[j]) + wik * (x[i] - x[k]);
+    }
+  return out;
+}
+
+// Per cut vertex c and adjacent region r: the shape-gradient density G_r of the chosen energy
+// (distortion_energy.h): g² (Dirichlet), −a g² − g q (rescaled), −g q (Hencky), with g and q the
+// pointwise normal derivatives of u and of the adjoint p. The adjoint reuses the Yamabe solver.
+Eigen::MatrixXd gradient_density(DistortionEnergy energy, const MultiCutMesh& cut,
+                                 const MultiYamabeResult& y, const DirichletSolver& solver,
+                                 const Eigen::VectorXd& a_cut) {
+  const int n0 = cut.num_parent_vertices, n = cut.tm.num_vertices();
+  const Eigen::VectorXd& u = y.u;
+  Eigen::MatrixXd q;
+  if (energy == DistortionEnergy::RescaledDirichlet) {
+    const Eigen::VectorXd La_u = cotan_laplacian(cut.tm, a_cut) * u;
+    const Eigen::VectorXd p = solver.solve(-2.0 * La_u, Eigen::VectorXd::Zero(n)).col(0);
+    q = region_stiffness_at_cut(cut, p) + 2.0 * region_stiffness_at_cut(cut, u, a_cut);
+    for (int c = 0; c < cut.num_cut_vertices(); ++c) q.row(c) -= 2.0 * a_cut[n0 + c] * y.v.row(c);
+  } else if (energy == DistortionEnergy::Hencky) {
+    const Eigen::VectorXd source = -2.0 * vertex_dual_areas(cut.tm).cwiseProduct(u);
+    q = region_stiffness_at_cut(cut, solver.solve(source, Eigen::VectorXd::Zero(n)).col(0));
+  }
+  const Eigen::MatrixXd ell = cut_vertex_region_dual_lengths(cut);
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(cut.num_cut_vertices(), cut.num_regions);
+  for (int c = 0; c < cut.num_cut_vertices(); ++c)
+    for (int r = 0; r < cut.num_regions; ++r) {
+      if (!(ell(c, r) > 0)) continue;
+      const double g = y.v(c, r) / ell(c, r);
+      switch (energy) {
+        case DistortionEnergy::Dirichlet: D(c, r) = g * g; break;
+        case DistortionEnergy::RescaledDirichlet:
+          D(c, r) = -a_cut[n0 + c] * g * g - g * q(c, r) / ell(c, r);
+          break;
+        case DistortionEnergy::Hencky: D(c, r) = -g * q(c, r) / ell(c, r); break;
+      }
+    }
+  return D;
+}
+
+// σ_{c,k} per cut vertex and adjacent region (see the header for the rule), from the gradient
+// densities D. A cut vertex with a zero dual length for some region (an isolated crossing at a
+// boundary corner) gets no velocity, as in the two-region flow.
+Eigen::MatrixXd multi_shape_gradient(const MultiCutMesh& cut, const Eigen::MatrixXd& D) {
   const int m = cut.num_cut_vertices();
   const Eigen::MatrixXd ell = cut_vertex_region_dual_lengths(cut);
   Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(m, cut.num_regions);
@@ -29,14 +101,10 @@ Eigen::MatrixXd multi_shape_gradient(const MultiCutMesh& cut, const MultiYamabeR
     for (int r : R) ok = ok && ell(c, r) > 0;
     if (!ok) continue;
     for (int k : R) {
-      const double gk = y.v(c, k) / ell(c, k);
       double others = 0;
       for (int j : R)
-        if (j != k) {
-          const double gj = y.v(c, j) / ell(c, j);
-          others += gj * gj;
-        }
-      sigma(c, k) = gk * gk - others / static_cast<double>(R.size() - 1);
+        if (j != k) others += D(c, j);
+      sigma(c, k) = D(c, k) - others / static_cast<double>(R.size() - 1);
     }
   }
   return sigma;
@@ -169,6 +237,8 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
   else project_level_set(phi_);
   // One symbolic analysis of the parent pattern per run; each iteration factors numerically
   // (dirichlet_solver.h). The extension needs its own factorization only with a mesh boundary.
+  if (options_.energy == DistortionEnergy::RescaledDirichlet)
+    rescaling_ = feature_size_weights(tm_, options_.feature_size);
   dirichlet_.analyze_parent(tm_, "multi-region yamabe");
   const std::vector<char> on_boundary = boundary_vertex_flags(tm_);
   if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
@@ -200,7 +270,17 @@ const MultiRegionRecord& MultiRegionFlow::evaluate() {
   rec.E_hencky = yamabe_.hencky_energy.sum();
   rec.cut_length_normalized = cut_length(cut_);
   rec.cut_length = rec.cut_length_normalized * scale_;
-  rec.E_total = rec.E_dirichlet + options_.length_weight * rec.cut_length_normalized;
+  switch (options_.energy) {
+    case DistortionEnergy::Dirichlet: rec.E_distortion = rec.E_dirichlet; break;
+    case DistortionEnergy::Hencky: rec.E_distortion = rec.E_hencky; break;
+    case DistortionEnergy::RescaledDirichlet: {
+      const auto e = weighted_dirichlet_energy(as_cut_mesh(cut_), yamabe_.u,
+                                               multi_cut_values(cut_, tm_, rescaling_));
+      rec.E_distortion = e.sum();  // as_cut_mesh keeps the region ids as sides
+      break;
+    }
+  }
+  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized;
   rec.region_patches = region_patch_counts(cut_);
   for (int p : rec.region_patches) rec.regions += p > 0, rec.patches += p;
   rec.triple_points = cut_.num_triple_points();
@@ -246,7 +326,11 @@ void MultiRegionFlow::step() {
   const int n0 = cut_.num_parent_vertices, n = cut_.tm.num_vertices(), N = num_regions();
 
   auto t0 = Clock::now();
-  sigma_ = smooth_multi_slivers(cut_, multi_shape_gradient(cut_, yamabe_), options_.sliver_aspect);
+  const Eigen::VectorXd a_cut = options_.energy == DistortionEnergy::RescaledDirichlet
+                                    ? multi_cut_values(cut_, tm_, rescaling_)
+                                    : Eigen::VectorXd();
+  const Eigen::MatrixXd density = gradient_density(options_.energy, cut_, yamabe_, dirichlet_, a_cut);
+  sigma_ = smooth_multi_slivers(cut_, multi_shape_gradient(cut_, density), options_.sliver_aspect);
   const double tau = step_size(sigma_);
   const double limit = options_.max_move * mean_edge_ / tau;  // clip outliers, as CutFlow
   const Eigen::MatrixXd sigma_step = sigma_.cwiseMax(-limit).cwiseMin(limit);

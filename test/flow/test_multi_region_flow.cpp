@@ -179,6 +179,34 @@ TEST_CASE("multi cut: three regions on a sphere meet at triple points, valid sub
   CHECK_THROWS_AS(extract_multi_cut_mesh(tm, Eigen::MatrixXd::Zero(3, 3)), InvalidInputError);
 }
 
+TEST_CASE("multi flow: two regions reproduce CutFlow's rescaled and Hencky flows") {
+  const TriangleMesh tm = test::icosphere(3);
+  const Eigen::VectorXd phi = (tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array()).matrix();
+  Eigen::MatrixXd phi2(tm.num_vertices(), 2);
+  phi2 << phi, -phi;
+  for (auto energy : {DistortionEnergy::RescaledDirichlet, DistortionEnergy::Hencky}) {
+    CAPTURE(to_string(energy));
+    CutFlowOptions opt;
+    opt.energy = energy;
+    opt.length_weight = default_length_weight(energy);
+    opt.max_iterations = 4;
+    opt.stop_window = 0;
+    CutFlow two(tm, phi, opt);
+    MultiRegionFlow multi(tm, phi2, opt);
+    two.run();
+    multi.run();
+    REQUIRE(multi.history().size() == two.history().size());
+    for (size_t i = 0; i < two.history().size(); ++i) {
+      CAPTURE(i);
+      // Round-off only: the same cut, solves and adjoints, assembled in a different order.
+      CHECK(multi.history()[i].E_distortion ==
+            doctest::Approx(two.history()[i].E_distortion).epsilon(1e-9));
+      CHECK(multi.history()[i].E_total == doctest::Approx(two.history()[i].E_total).epsilon(1e-9));
+    }
+    CHECK(multi.history().back().E_total < multi.history().front().E_total);
+  }
+}
+
 TEST_CASE("multi flow: two regions reproduce CutFlow's energies over five iterations") {
   const TriangleMesh tm = test::icosphere(3);
   const Eigen::VectorXd phi = (tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array()).matrix();

@@ -40,9 +40,9 @@ Eigen::VectorXd feature_size_weights(const TriangleMesh& tm, const FeatureSizeOp
 /// crossed edge at crossings.
 Eigen::VectorXd interpolate_to_cut(const CutMesh& cut, const Eigen::VectorXd& parent_values);
 
-/// \brief ∫a|∇u|² per side: Σ_faces Σ_edges ½cot·(a_i + a_j)/2·(u_i − u_j)².
-std::array<double, 2> weighted_dirichlet_energy(const CutMesh& cut, const Eigen::VectorXd& u,
-                                                const Eigen::VectorXd& a_cut);
+/// \brief ∫a|∇u|² per side (or region id in face_side): Σ_faces Σ_edges ½cot·(a_i + a_j)/2·(u_i − u_j)².
+Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::VectorXd& u,
+                                          const Eigen::VectorXd& a_cut);
 
 /// \brief Per crossing: the rate dφ/dt of steepest descent of the chosen energy at the cut,
 /// σ = G⁰ − G¹ with G^s the side's gradient density (side 0 is φ < 0).

@@ -53,7 +53,8 @@ struct MultiRegionRecord {
   double E_hencky = 0;                ///< ∫u² over all regions (unit area)
   double cut_length = 0;              ///< input units
   double cut_length_normalized = 0;   ///< ℓ/√A
-  double E_total = 0;                 ///< E_dirichlet + α_L ℓ/√A
+  double E_distortion = 0;            ///< the chosen energy (options.energy)
+  double E_total = 0;                 ///< E_distortion + α_L ℓ/√A
   int regions = 0;                    ///< non-empty regions
   int patches = 0;                    ///< patches over all regions
   std::vector<int> region_patches;    ///< N: patches per region (0 = empty)
@@ -109,6 +110,7 @@ class MultiRegionFlow {
   double mean_edge_ = 0;
   Eigen::MatrixXd phi_;              // normalized units
   Eigen::VectorXd face_curvature_;   // pointwise K_f per parent face
+  Eigen::VectorXd rescaling_;        // a per parent vertex (rescaled energy only)
   std::map<double, std::unique_ptr<LengthSmoother>> length_smoothers_;
   double last_tau_ = 0;
   MultiCutMesh cut_;
