@@ -115,7 +115,7 @@ Eigen::VectorXd distortion_shape_gradient(DistortionEnergy energy, const CutMesh
   Eigen::VectorXd sigma = Eigen::VectorXd::Zero(m);
   for (int k = 0; k < m; ++k) {
     if (!(ell[k] > 0)) continue;  // an isolated crossing (the cut touching a boundary corner)
-    double G[2];
+    double G[2] = {0, 0};
     for (int s = 0; s < 2; ++s) {
       const double du = yamabe.v[s][k] / ell[k];
       switch (energy) {

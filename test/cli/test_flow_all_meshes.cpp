@@ -161,13 +161,9 @@ struct EarlyStop {
   std::string why;
 };
 const std::map<std::string, EarlyStop>& early_stopping_meshes() {
-  static const std::map<std::string, EarlyStop> m = {
-      // The default plane cuts a small component (the repaired pig has 17 components) with two
-      // short open chains; the implicit length step (diffusion time tau*alpha = 1e-3, about 3
-      // mean edge lengths here) removes that cut in the first step. E_total decreases (35.1 ->
-      // 34.2) and the two regions remain as separate components.
-      {"pig.stl", {"cut_vanished", "length step removes the cut on a small component"}},
-  };
+  // Empty since the default init cuts every component with its own plane: pig.stl (17
+  // components after repair) used to lose its only cut, on a small component, in one step.
+  static const std::map<std::string, EarlyStop> m = {};
   return m;
 }
 
