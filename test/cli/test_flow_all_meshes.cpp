@@ -269,9 +269,8 @@ TEST_CASE("cli flow: every shared mesh below ~150k faces runs 5 iterations or is
   fs::remove_all(scratch_root());
 }
 
-// Benchmark-length run: the largest meshes take minutes each (see the report of issue 7).
-TEST_CASE("cli flow: benchmark-length shared meshes (>150k faces) run 5 iterations" *
-          doctest::skip()) {
+// The largest meshes (ultimaker 188k faces, motorbike 332k) take about a minute each on 2 cores.
+TEST_CASE("cli flow: the largest shared meshes (>150k faces) run 5 iterations") {
   for (const std::string& name : benchmark_length_meshes()) {
     SUBCASE(name.c_str()) { check_mesh(name, 5); }
   }
