@@ -134,28 +134,6 @@ const IterationRecord& CutFlow::evaluate() {
   return history_.back();
 }
 
-double CutFlow::step_size(const Eigen::VectorXd& sigma) const {
-  double tau = options_.time_step;
-  if (sigma.size() == 0) return tau;
-  std::vector<double> mag(sigma.size());
-  for (int k = 0; k < sigma.size(); ++k) mag[k] = std::abs(sigma[k]);
-  const size_t q = static_cast<size_t>(0.95 * static_cast<double>(mag.size() - 1));
-  std::nth_element(mag.begin(), mag.begin() + q, mag.end());
-  const double speed = mag[q];
-  for (int k = 0; k < kMaxStepHalvings && tau * speed > options_.max_move * mean_edge_; ++k)
-    tau *= 0.5;
-  return tau;
-}
-
-const LengthSmoother& CutFlow::length_smoother(double tau) {
-  auto it = length_smoothers_.find(tau);
-  if (it == length_smoothers_.end())
-    it = length_smoothers_
-             .emplace(tau, std::make_unique<LengthSmoother>(tm_, tau * options_.length_weight))
-             .first;
-  return *it->second;
-}
-
 void CutFlow::step() {
   if (history_.empty()) throw Error("cut flow: step() before evaluate()");
   const int n0 = cut_.num_parent_vertices;
@@ -172,7 +150,9 @@ void CutFlow::step() {
   // Adaptive step: τ is halved until the cut moves at most max_move mean edge lengths at the
   // 95th percentile of |σ| (outliers beyond are clipped, which keeps a descent direction). The
   // step is quantized to τ·2^−k so the length step's factorizations are few and cached.
-  const double tau = step_size(sigma_);
+  const Eigen::VectorXd speed = sigma_.cwiseAbs();
+  const double tau = adaptive_time_step(std::vector<double>(speed.data(), speed.data() + speed.size()),
+                                        options_.time_step, options_.max_move * mean_edge_);
   const double limit = options_.max_move * mean_edge_ / tau;
   const Eigen::VectorXd sigma_step = sigma_.cwiseMax(-limit).cwiseMin(limit);
   pending_stages_["gradient"] = seconds_since(t0);
@@ -202,7 +182,7 @@ void CutFlow::step() {
   // Explicit distortion step, then the implicit length step (W_V + τα L)φ = W_V φ̃.
   t0 = Clock::now();
   Eigen::VectorXd phi_tilde = phi_ + tau * velocity;
-  phi_ = options_.length_weight > 0 ? length_smoother(tau).apply(phi_tilde) : phi_tilde;
+  phi_ = options_.length_weight > 0 ? length_smoothers_.at(tau).apply(phi_tilde) : phi_tilde;
   pending_stages_["advect"] = seconds_since(t0);
   last_tau_ = tau;
 
@@ -221,13 +201,10 @@ StopReason CutFlow::run(const std::function<void(const IterationRecord&)>& on_it
     if (history_.back().crossings == 0) return StopReason::CutVanished;
     step();
     report(evaluate());
-    const int w = options_.stop_window;
-    const int k = static_cast<int>(history_.size()) - 1;
-    if (w > 0 && k >= w) {
-      const double now = history_[k].E_total, before = history_[k - w].E_total;
-      if (std::abs(before - now) <= options_.stop_tolerance * w * std::abs(now))
-        return StopReason::Converged;
-    }
+    const int w = options_.stop_window, k = static_cast<int>(history_.size()) - 1;
+    if (k >= w && window_converged(history_[k - w].E_total, history_[k].E_total, w,
+                                   options_.stop_tolerance))
+      return StopReason::Converged;
   }
   return history_.back().crossings == 0 ? StopReason::CutVanished : StopReason::MaxIterations;
 }

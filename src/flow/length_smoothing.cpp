@@ -3,6 +3,9 @@
 #include "cutflow/core/errors.h"
 #include "cutflow/geometry/operators.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace cutflow {
 
 LengthSmoother::LengthSmoother(const TriangleMesh& tm, double tau_alpha)
@@ -14,6 +17,28 @@ LengthSmoother::LengthSmoother(const TriangleMesh& tm, double tau_alpha)
 
 Eigen::VectorXd LengthSmoother::apply(const Eigen::VectorXd& phi) const {
   return solver_.solve(Eigen::VectorXd(mass_ * phi));
+}
+
+const LengthSmoother& LengthSmootherCache::at(double tau) {
+  auto it = smoothers_.find(tau);
+  if (it == smoothers_.end())
+    it = smoothers_.emplace(tau, std::make_unique<LengthSmoother>(tm_, tau * alpha_)).first;
+  return *it->second;
+}
+
+double adaptive_time_step(std::vector<double> speeds, double tau_max, double max_move_length) {
+  double tau = tau_max;
+  if (speeds.empty()) return tau;
+  // The 95th percentile, so a few outliers (clipped by the caller) do not stall the flow.
+  const size_t q = static_cast<size_t>(0.95 * static_cast<double>(speeds.size() - 1));
+  std::nth_element(speeds.begin(), speeds.begin() + q, speeds.end());
+  const double speed = speeds[q];
+  for (int k = 0; k < 30 && tau * speed > max_move_length; ++k) tau *= 0.5;
+  return tau;
+}
+
+bool window_converged(double E_before, double E_now, int window, double tolerance) {
+  return window > 0 && std::abs(E_before - E_now) <= tolerance * window * std::abs(E_now);
 }
 
 }  // namespace cutflow

@@ -297,30 +297,6 @@ const MultiRegionRecord& MultiRegionFlow::evaluate() {
   return history_.back();
 }
 
-double MultiRegionFlow::step_size(const Eigen::MatrixXd& sigma) const {
-  double tau = options_.time_step;
-  if (sigma.rows() == 0) return tau;
-  // One speed per cut vertex: on a crossing both regions' rates have the same magnitude, so
-  // this matches CutFlow's per-crossing |σ| for two regions.
-  std::vector<double> mag(static_cast<size_t>(sigma.rows()));
-  for (Eigen::Index c = 0; c < sigma.rows(); ++c) mag[c] = sigma.row(c).cwiseAbs().maxCoeff();
-  const size_t q = static_cast<size_t>(0.95 * static_cast<double>(mag.size() - 1));
-  std::nth_element(mag.begin(), mag.begin() + q, mag.end());
-  const double speed = mag[q];
-  for (int k = 0; k < kMaxStepHalvings && tau * speed > options_.max_move * mean_edge_; ++k)
-    tau *= 0.5;
-  return tau;
-}
-
-const LengthSmoother& MultiRegionFlow::length_smoother(double tau) {
-  auto it = length_smoothers_.find(tau);
-  if (it == length_smoothers_.end())
-    it = length_smoothers_
-             .emplace(tau, std::make_unique<LengthSmoother>(tm_, tau * options_.length_weight))
-             .first;
-  return *it->second;
-}
-
 void MultiRegionFlow::step() {
   if (history_.empty()) throw Error("multi-region flow: step() before evaluate()");
   const int n0 = cut_.num_parent_vertices, n = cut_.tm.num_vertices(), N = num_regions();
@@ -331,7 +307,11 @@ void MultiRegionFlow::step() {
                                     : Eigen::VectorXd();
   const Eigen::MatrixXd density = gradient_density(options_.energy, cut_, yamabe_, dirichlet_, a_cut);
   sigma_ = smooth_multi_slivers(cut_, multi_shape_gradient(cut_, density), options_.sliver_aspect);
-  const double tau = step_size(sigma_);
+  // One speed per cut vertex: on a crossing both regions' rates have the same magnitude, so
+  // this matches CutFlow's per-crossing |σ| for two regions.
+  std::vector<double> speeds(static_cast<size_t>(sigma_.rows()));
+  for (Eigen::Index c = 0; c < sigma_.rows(); ++c) speeds[c] = sigma_.row(c).cwiseAbs().maxCoeff();
+  const double tau = adaptive_time_step(speeds, options_.time_step, options_.max_move * mean_edge_);
   const double limit = options_.max_move * mean_edge_ / tau;  // clip outliers, as CutFlow
   const Eigen::MatrixXd sigma_step = sigma_.cwiseMax(-limit).cwiseMin(limit);
   pending_stages_["gradient"] = seconds_since(t0);
@@ -370,7 +350,7 @@ void MultiRegionFlow::step() {
   const Eigen::MatrixXd phi_old = phi_;
   Eigen::MatrixXd phi_tilde = phi_ + tau * velocity;
   if (options_.length_weight > 0) {
-    const LengthSmoother& smoother = length_smoother(tau);  // one factorization, N solves
+    const LengthSmoother& smoother = length_smoothers_.at(tau);  // one factorization, N solves
     for (int k = 0; k < N; ++k)
       if (!empty[k]) phi_.col(k) = smoother.apply(phi_tilde.col(k));
   } else {
@@ -397,13 +377,10 @@ StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord
     if (history_.back().crossings == 0) return StopReason::CutVanished;
     step();
     report(evaluate());
-    const int w = options_.stop_window;
-    const int k = static_cast<int>(history_.size()) - 1;
-    if (w > 0 && k >= w) {
-      const double now = history_[k].E_total, before = history_[k - w].E_total;
-      if (std::abs(before - now) <= options_.stop_tolerance * w * std::abs(now))
-        return StopReason::Converged;
-    }
+    const int w = options_.stop_window, k = static_cast<int>(history_.size()) - 1;
+    if (k >= w && window_converged(history_[k - w].E_total, history_[k].E_total, w,
+                                   options_.stop_tolerance))
+      return StopReason::Converged;
   }
   return history_.back().crossings == 0 ? StopReason::CutVanished : StopReason::MaxIterations;
 }

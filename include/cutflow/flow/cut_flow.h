@@ -104,9 +104,6 @@ class CutFlow {
   const Eigen::VectorXd& last_cut_velocity() const { return sigma_; }
 
  private:
-  static constexpr int kMaxStepHalvings = 30;
-  double step_size(const Eigen::VectorXd& sigma) const;
-  const LengthSmoother& length_smoother(double tau);  // W_V + τα_L L, factored once per τ
   CutFlowOptions options_;
   TriangleMesh tm_;                 // scaled to unit area
   double scale_ = 1;                // √A of the input
@@ -114,7 +111,7 @@ class CutFlow {
   Eigen::VectorXd phi_;             // normalized units
   Eigen::VectorXd face_curvature_;  // pointwise K_f per parent face
   Eigen::VectorXd rescaling_;       // a per parent vertex (rescaled energy only)
-  std::map<double, std::unique_ptr<LengthSmoother>> length_smoothers_;  // per step size used
+  LengthSmootherCache length_smoothers_{tm_, options_.length_weight};  // W_V + τα_L L per τ
   double last_tau_ = 0;
   CutMesh cut_;
   YamabeResult yamabe_;

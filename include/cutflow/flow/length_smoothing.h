@@ -7,6 +7,10 @@
 #include "cutflow/solve/linear_solver.h"
 #include "cutflow/geometry/triangle_mesh.h"
 
+#include <map>
+#include <memory>
+#include <vector>
+
 namespace cutflow {
 
 class LengthSmoother {
@@ -22,5 +26,27 @@ class LengthSmoother {
   SparseMatrix mass_;
   PositiveDefiniteSolver solver_;
 };
+
+/// \brief Length smoothers by step size: the adaptive step takes few distinct values τ·2^−k, so
+/// each is factored once and kept for the whole run.
+class LengthSmootherCache {
+ public:
+  /// \param tm the mesh (kept by reference; must outlive the cache)
+  /// \param alpha the length weight α_L
+  LengthSmootherCache(const TriangleMesh& tm, double alpha) : tm_(tm), alpha_(alpha) {}
+  const LengthSmoother& at(double tau);
+
+ private:
+  const TriangleMesh& tm_;
+  double alpha_;
+  std::map<double, std::unique_ptr<LengthSmoother>> smoothers_;
+};
+
+/// \brief The adaptive step (shared by both flows): τ is halved from `tau_max` until
+/// τ·speed ≤ max_move_length at the 95th percentile of `speeds`, at most 30 times.
+double adaptive_time_step(std::vector<double> speeds, double tau_max, double max_move_length);
+
+/// \brief The stopping test: E changed by at most tolerance·window relative over `window` steps.
+bool window_converged(double E_before, double E_now, int window, double tolerance);
 
 }  // namespace cutflow

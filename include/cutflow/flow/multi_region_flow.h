@@ -101,9 +101,6 @@ class MultiRegionFlow {
   const Eigen::MatrixXd& last_cut_velocity() const { return sigma_; }
 
  private:
-  static constexpr int kMaxStepHalvings = 30;
-  double step_size(const Eigen::MatrixXd& sigma) const;
-  const LengthSmoother& length_smoother(double tau);
   CutFlowOptions options_;
   TriangleMesh tm_;                  // unit area
   double scale_ = 1;
@@ -111,7 +108,7 @@ class MultiRegionFlow {
   Eigen::MatrixXd phi_;              // normalized units
   Eigen::VectorXd face_curvature_;   // pointwise K_f per parent face
   Eigen::VectorXd rescaling_;        // a per parent vertex (rescaled energy only)
-  std::map<double, std::unique_ptr<LengthSmoother>> length_smoothers_;
+  LengthSmootherCache length_smoothers_{tm_, options_.length_weight};  // W_V + τα_L L per τ
   double last_tau_ = 0;
   MultiCutMesh cut_;
   MultiYamabeResult yamabe_;
