@@ -155,17 +155,7 @@ MultiYamabeResult solve_multi_yamabe(const MultiCutMesh& cut,
 
   // Dirichlet set: every cut vertex and the mesh boundary; the patches decouple because u_B = 0,
   // so one factorization of L_II solves them all. A component reaching neither is pinned.
-  result.fixed = boundary_vertex_flags(tm);
-  for (int i = n0; i < n; ++i) result.fixed[i] = 1;
-  int num_components = 0;
-  const std::vector<int> comp = vertex_components(tm, &num_components);
-  std::vector<char> comp_has_fixed(num_components, 0);
-  for (int i = 0; i < n; ++i)
-    if (result.fixed[i]) comp_has_fixed[comp[i]] = 1;
-  for (int c = 0; c < num_components; ++c) result.uncut_closed_components += !comp_has_fixed[c];
-  if (result.uncut_closed_components > 0)
-    for (int i = 0; i < n; ++i)
-      if (!comp_has_fixed[comp[i]]) result.fixed[i] = 1;
+  result.fixed = yamabe_dirichlet_set(tm, n0, &result.uncut_closed_components);
 
   const Eigen::VectorXd areas = face_areas(tm);
   Eigen::VectorXd face_k(tm.num_faces());  // integrated curvature per sub-face (Sec. 5.2)

@@ -58,25 +58,32 @@ std::array<Eigen::VectorXd, 2> cut_normal_derivatives(const CutMesh& cut, const 
   return v;
 }
 
+std::vector<char> yamabe_dirichlet_set(const TriangleMesh& tm, int num_parent_vertices,
+                                       int* uncut_closed_components) {
+  const int n = tm.num_vertices();
+  std::vector<char> fixed = boundary_vertex_flags(tm);
+  for (int i = num_parent_vertices; i < n; ++i) fixed[i] = 1;
+  int num_components = 0;
+  const std::vector<int> comp = vertex_components(tm, &num_components);
+  std::vector<char> comp_has_fixed(num_components, 0);
+  for (int i = 0; i < n; ++i)
+    if (fixed[i]) comp_has_fixed[comp[i]] = 1;
+  int uncut = 0;
+  for (int c = 0; c < num_components; ++c) uncut += !comp_has_fixed[c];
+  if (uncut > 0)
+    for (int i = 0; i < n; ++i)
+      if (!comp_has_fixed[comp[i]]) fixed[i] = 1;
+  if (uncut_closed_components) *uncut_closed_components = uncut;
+  return fixed;
+}
+
 YamabeResult solve_yamabe(const CutMesh& cut, const Eigen::VectorXd& parent_face_curvature,
                           DirichletSolver& solver) {
   const TriangleMesh& tm = cut.tm;
   const int n = tm.num_vertices();
   YamabeResult result;
 
-  // Dirichlet set: the cut and the mesh's own boundary. A component reaching neither is a closed
-  // surface the cut misses: it cannot be flattened, so it is pinned (u = 0) and counted.
-  result.fixed = boundary_vertex_flags(tm);
-  for (int i = cut.num_parent_vertices; i < n; ++i) result.fixed[i] = 1;
-  int num_components = 0;
-  const std::vector<int> comp = vertex_components(tm, &num_components);
-  std::vector<char> comp_has_fixed(num_components, 0);
-  for (int i = 0; i < n; ++i)
-    if (result.fixed[i]) comp_has_fixed[comp[i]] = 1;
-  for (int c = 0; c < num_components; ++c) result.uncut_closed_components += !comp_has_fixed[c];
-  if (result.uncut_closed_components > 0)
-    for (int i = 0; i < n; ++i)
-      if (!comp_has_fixed[comp[i]]) result.fixed[i] = 1;
+  result.fixed = yamabe_dirichlet_set(tm, cut.num_parent_vertices, &result.uncut_closed_components);
 
   const Eigen::VectorXd face_k = cut_face_curvature(cut, parent_face_curvature);
   Eigen::VectorXd source = Eigen::VectorXd::Zero(n);  // (W_F K) per vertex

@@ -29,6 +29,13 @@ struct YamabeResult {
   double total_dirichlet_energy() const { return dirichlet_energy[0] + dirichlet_energy[1]; }
 };
 
+/// \brief The Yamabe problem's Dirichlet set on a cut mesh: every cut vertex (index ≥
+/// num_parent_vertices) and the mesh's own boundary. A component reaching neither is a closed
+/// surface the cut misses: it cannot be flattened, so it is pinned too (u = 0) and counted.
+/// \param uncut_closed_components receives the number of pinned components
+std::vector<char> yamabe_dirichlet_set(const TriangleMesh& tm, int num_parent_vertices,
+                                       int* uncut_closed_components);
+
 /// \brief Per cut-mesh face: integrated Gaussian curvature, the parent face's pointwise
 /// curvature K_f times the sub-face area (Sec. 5.2, so curvature moves continuously with the cut).
 /// \param parent_face_curvature #F_parent pointwise curvature K_f = Θ_f / 𝒜_f
