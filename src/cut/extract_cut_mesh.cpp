@@ -8,25 +8,13 @@
 #include <unordered_map>
 
 #include "cutflow/core/errors.h"
+#include "cut_geometry.h"
 
 namespace cutflow {
 namespace {
 
-// Key of the undirected edge {a, b}: both faces of an edge must find the same crossing.
-std::uint64_t edge_key(int a, int b) {
-  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
-  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
-  return (lo << 32) | hi;
-}
-
-// Smallest interior angle of triangle (a, b, c); atan2 stays accurate for tiny and wide angles.
-double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  auto angle = [](const Eigen::Vector3d& o, const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
-    const Eigen::Vector3d e1 = u - o, e2 = v - o;
-    return std::atan2(e1.cross(e2).norm(), e1.dot(e2));
-  };
-  return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
-}
+using internal::edge_key;
+using internal::min_angle;
 
 }  // namespace
 

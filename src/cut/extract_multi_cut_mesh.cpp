@@ -1,5 +1,7 @@
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 
+#include "cut_geometry.h"
+
 #include "cutflow/core/errors.h"
 #include "cutflow/levelset/multi_level_set.h"
 
@@ -19,20 +21,8 @@ namespace {
 using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point2 = Epick::Point_2;
 
-std::uint64_t edge_key(int a, int b) {
-  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
-  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
-  return (lo << 32) | hi;
-}
-
-// Smallest interior angle of triangle (a, b, c), as extract_cut_mesh() measures it.
-double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  auto angle = [](const Eigen::Vector3d& o, const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
-    const Eigen::Vector3d e1 = u - o, e2 = v - o;
-    return std::atan2(e1.cross(e2).norm(), e1.dot(e2));
-  };
-  return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
-}
+using internal::edge_key;
+using internal::min_angle;
 
 bool is_ccw(const Point2& a, const Point2& b, const Point2& c) {
   return CGAL::orientation(a, b, c) == CGAL::COUNTERCLOCKWISE;  // exact predicate

@@ -1,5 +1,7 @@
 #include "cutflow/flow/multi_region_flow.h"
 
+#include "cutflow/flow/shape_gradient.h"
+
 #include "cutflow/core/errors.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
@@ -115,12 +117,7 @@ Eigen::MatrixXd multi_shape_gradient(const MultiCutMesh& cut, const Eigen::Matri
 Eigen::MatrixXd smooth_multi_slivers(const MultiCutMesh& cut, const Eigen::MatrixXd& sigma,
                                      double max_aspect) {
   const int m = cut.num_cut_vertices(), n0 = cut.num_parent_vertices;
-  const Eigen::VectorXd aspect = face_aspect_ratios(cut.tm);
-  std::vector<char> sliver(m, 0);
-  for (int f = 0; f < cut.tm.num_faces(); ++f)
-    if (aspect[f] > max_aspect)
-      for (int c = 0; c < 3; ++c)
-        if (cut.tm.F(f, c) >= n0) sliver[cut.tm.F(f, c) - n0] = 1;
+  const std::vector<char> sliver = sliver_cut_vertices(cut.tm, n0, m, max_aspect);
   std::vector<std::vector<int>> nbr(m);
   for (const auto& s : cut.segments) {
     nbr[s[0] - n0].push_back(s[1] - n0);

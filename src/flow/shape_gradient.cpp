@@ -4,16 +4,22 @@
 
 namespace cutflow {
 
+std::vector<char> sliver_cut_vertices(const TriangleMesh& tm, int num_parent_vertices, int count,
+                                      double max_aspect) {
+  const Eigen::VectorXd aspect = face_aspect_ratios(tm);
+  std::vector<char> sliver(count, 0);
+  for (int f = 0; f < tm.num_faces(); ++f)
+    if (aspect[f] > max_aspect)
+      for (int c = 0; c < 3; ++c)
+        if (tm.F(f, c) >= num_parent_vertices) sliver[tm.F(f, c) - num_parent_vertices] = 1;
+  return sliver;
+}
+
 Eigen::VectorXd smooth_sliver_values(const CutMesh& cut, const Eigen::VectorXd& sigma,
                                      double max_aspect) {
   // Neumann data next to a sliver sub-triangle is unreliable; its neighbours along the cut are not.
   const int m = cut.num_crossings(), n0 = cut.num_parent_vertices;
-  const Eigen::VectorXd aspect = face_aspect_ratios(cut.tm);
-  std::vector<char> sliver(m, 0);
-  for (int f = 0; f < cut.tm.num_faces(); ++f)
-    if (aspect[f] > max_aspect)
-      for (int c = 0; c < 3; ++c)
-        if (cut.tm.F(f, c) >= n0) sliver[cut.tm.F(f, c) - n0] = 1;
+  const std::vector<char> sliver = sliver_cut_vertices(cut.tm, n0, m, max_aspect);
   std::vector<std::array<int, 2>> nbr(m, {-1, -1});
   for (const auto& seg : cut.segments) {
     const int a = seg[0] - n0, b = seg[1] - n0;
