@@ -1,12 +1,14 @@
 // Benchmark of the cut flow: per-stage seconds, the per-iteration median, and — the yardstick —
 // one numeric Cholesky factorization of the same mesh's cotan Laplacian in the same run.
 //
-// usage: bench_flow [--iters N] [--multi SPEC] [--subdivide-to F] [MESH ...]
+// usage: bench_flow [--iters N] [--multi SPEC] [--subdivide-to F] [--threads T] [MESH ...]
 //   --iters N         flow iterations (steps) per mesh, default 10
 //   --multi SPEC      run the N-region flow (MultiRegionFlow) from initial_multi_level_set(SPEC),
 //                     e.g. "normals:10", instead of the two-region flow
 //   --subdivide-to F  midpoint-subdivide each mesh (1 → 4 faces) until it has at least F faces
 //                     before running (e.g. 1000000; slow, so off by default)
+//   --threads T       BLAS threads of the factorizations (set_solver_threads; default 1), used
+//                     by the yardstick and the flow alike
 //   MESH              default: a ladder of meshes from ../shared/meshes (run from the repo root)
 // Prints one JSON object per mesh on its own line. peak_rss_mb is the process's peak so far, so
 // run one mesh per process to attribute it (benchmarks/run_benchmarks.sh does).
@@ -124,6 +126,7 @@ int main(int argc, char** argv) {
     if (a == "--iters" && i + 1 < argc) iters = std::stoi(argv[++i]);
     else if (a == "--multi" && i + 1 < argc) multi = argv[++i];
     else if (a == "--subdivide-to" && i + 1 < argc) subdivide_to = std::stol(argv[++i]);
+    else if (a == "--threads" && i + 1 < argc) set_solver_threads(std::stoi(argv[++i]));
     else meshes.push_back(a);
   }
   if (meshes.empty())
@@ -144,7 +147,9 @@ int main(int argc, char** argv) {
       }
       j.field("vertices", tm.num_vertices()).field("faces", tm.num_faces());
 
-      // Yardstick: analyze once, then time one numeric factorization of L + εW (PD).
+      j.field("threads", solver_threads());
+      // Yardstick: analyze once, then time a numeric factorization of L + εW (PD); the median of
+      // three, as one sample is at the mercy of the machine's other load.
       double factor = 0;
       {
         const SparseMatrix L = cotan_laplacian(tm);
@@ -156,9 +161,13 @@ int main(int argc, char** argv) {
         auto t0 = Clock::now();
         solver.analyze(A);
         const double analyze = since(t0);
-        t0 = Clock::now();
-        solver.factorize(A);
-        factor = since(t0);
+        std::vector<double> samples;
+        for (int rep = 0; rep < 3; ++rep) {
+          t0 = Clock::now();
+          solver.factorize(A);
+          samples.push_back(since(t0));
+        }
+        factor = median(samples);
         j.field("backend", solver.backend() == SolverBackend::Cholmod ? "cholmod" : "eigen_ldlt");
         j.field("analyze_seconds", analyze).field("factorization_seconds", factor);
       }

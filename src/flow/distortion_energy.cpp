@@ -75,7 +75,12 @@ Eigen::VectorXd interpolate_to_cut(const CutMesh& cut, const Eigen::VectorXd& pa
 
 Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::VectorXd& u,
                                           const Eigen::VectorXd& a_cut) {
-  const Eigen::MatrixX3d cot = corner_cotans(cut.tm);
+  return weighted_dirichlet_energy(cut, corner_cotans(cut.tm), u, a_cut);
+}
+
+Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::MatrixX3d& cot,
+                                          const Eigen::VectorXd& u, const Eigen::VectorXd& a_cut) {
+  CUTFLOW_CHECK(cot.rows() == cut.tm.num_faces(), "weighted energy: cotangents do not match the cut");
   int sides = 0;
   for (int s : cut.face_side) sides = std::max(sides, s + 1);
   Eigen::VectorXd e = Eigen::VectorXd::Zero(sides);
@@ -88,28 +93,51 @@ Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::Vecto
   return e;
 }
 
+namespace {
+
+// L_a x face by face (L_a = cotan Laplacian with edge weights (a_i + a_j)/2), without forming L_a.
+Eigen::VectorXd weighted_laplacian_times(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
+                                         const Eigen::VectorXd& a, const Eigen::VectorXd& x) {
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(tm.num_vertices());
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int i = tm.F(f, (k + 1) % 3), j = tm.F(f, (k + 2) % 3);
+      const double w = 0.5 * cot(f, k) * 0.5 * (a[i] + a[j]) * (x[i] - x[j]);
+      out[i] += w;
+      out[j] -= w;
+    }
+  return out;
+}
+
+}  // namespace
+
 Eigen::VectorXd distortion_shape_gradient(DistortionEnergy energy, const CutMesh& cut,
                                           const YamabeResult& yamabe, const DirichletSolver& solver,
                                           const Eigen::VectorXd& a_cut) {
   const int m = cut.num_crossings(), n0 = cut.num_parent_vertices, n = cut.tm.num_vertices();
   const Eigen::VectorXd ell = cut_vertex_dual_lengths(cut);
   const Eigen::VectorXd& u = yamabe.u;
+  const Eigen::MatrixX3d& cot = yamabe.faces.cotan;
+  CUTFLOW_CHECK(cot.rows() == cut.tm.num_faces() && yamabe.faces.area.size() == cut.tm.num_faces(),
+                "shape gradient: the Yamabe result does not belong to this cut");
 
   // Adjoint p and its Neumann data q per side (not needed for the self-adjoint Dirichlet case).
   std::array<Eigen::VectorXd, 2> q;
   if (energy == DistortionEnergy::RescaledDirichlet) {
-    const Eigen::VectorXd La_u = cotan_laplacian(cut.tm, a_cut) * u;
+    const Eigen::VectorXd La_u = weighted_laplacian_times(cut.tm, cot, a_cut, u);
     const Eigen::VectorXd p = solver.solve(-2.0 * La_u, Eigen::VectorXd::Zero(n)).col(0);
-    q = side_stiffness_at_cut(cut, p);
-    const std::array<Eigen::VectorXd, 2> La_u_side = side_stiffness_at_cut(cut, u, a_cut);
+    q = side_stiffness_at_cut(cut, cot, p);
+    const std::array<Eigen::VectorXd, 2> La_u_side = side_stiffness_at_cut(cut, cot, u, a_cut);
     for (int s = 0; s < 2; ++s)
       for (int k = 0; k < m; ++k)
         q[s][k] += 2.0 * La_u_side[s][k] - 2.0 * a_cut[n0 + k] * yamabe.v[s][k];
   } else if (energy == DistortionEnergy::Hencky) {
-    const Eigen::VectorXd mass = vertex_dual_areas(cut.tm);
+    Eigen::VectorXd mass = Eigen::VectorXd::Zero(n);  // barycentric dual areas
+    for (int f = 0; f < cut.tm.num_faces(); ++f)
+      for (int c = 0; c < 3; ++c) mass[cut.tm.F(f, c)] += yamabe.faces.area[f] / 3.0;
     const Eigen::VectorXd source = -2.0 * mass.cwiseProduct(u);
     const Eigen::VectorXd p = solver.solve(source, Eigen::VectorXd::Zero(n)).col(0);
-    q = side_stiffness_at_cut(cut, p);  // + 2 A_k u_k, which is 0 on the cut
+    q = side_stiffness_at_cut(cut, cot, p);  // + 2 A_k u_k, which is 0 on the cut
   }
 
   Eigen::VectorXd sigma = Eigen::VectorXd::Zero(m);

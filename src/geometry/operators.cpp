@@ -55,7 +55,7 @@ double heron_area(double a, double b, double c) {
   return p > 0 ? 0.25 * std::sqrt(p) : 0.0;
 }
 
-FaceGeometry face_geometry(const TriangleMesh& tm, int f) {
+FaceGeometry face_geometry(const TriangleMesh& tm, int f, bool with_angles = true) {
   FaceGeometry g;
   const std::array<Eigen::Vector3d, 3> p = {tm.V.row(tm.F(f, 0)).transpose(),
                                             tm.V.row(tm.F(f, 1)).transpose(),
@@ -77,8 +77,9 @@ FaceGeometry face_geometry(const TriangleMesh& tm, int f) {
   for (int k = 0; k < 3; ++k) {
     const Eigen::Vector3d e1 = p[(k + 1) % 3] - p[k], e2 = p[(k + 2) % 3] - p[k];
     const double s = e1.cross(e2).norm(), c = e1.dot(e2);
-    // atan2(|e1×e2|, e1·e2) is accurate for angles near 0 and near π, where acos is not.
-    g.angle[k] = std::atan2(s, c);
+    // atan2(|e1×e2|, e1·e2) is accurate for angles near 0 and near π, where acos is not. It is
+    // the expensive part, so the per-iteration operators (cotans, areas) skip it.
+    if (with_angles) g.angle[k] = std::atan2(s, c);
     g.cotan[k] = c / s;  // s > 0: the face is not degenerate
     cmax = std::max(cmax, std::abs(g.cotan[k]));
   }
@@ -93,17 +94,19 @@ FaceGeometry face_geometry(const TriangleMesh& tm, int f) {
   return g;
 }
 
-// Shared assembly of L and L_a; `a` may be null (unit weights).
-SparseMatrix assemble_laplacian(const TriangleMesh& tm, const Eigen::VectorXd* a) {
+// Shared assembly of L and L_a from per-face cotangents; `a` may be null (unit weights).
+SparseMatrix assemble_laplacian(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
+                                const Eigen::VectorXd* a) {
   const int nv = tm.num_vertices();
   std::vector<Triplet> triplets;
   triplets.reserve(static_cast<size_t>(tm.num_faces()) * 12);
   for (int f = 0; f < tm.num_faces(); ++f) {
-    const FaceGeometry g = face_geometry(tm, f);
-    if (g.is_degenerate) continue;
+    // A degenerate face has three zero cotangents (no real triangle has): it adds nothing, not
+    // even structural zeros.
+    if (cot(f, 0) == 0.0 && cot(f, 1) == 0.0 && cot(f, 2) == 0.0) continue;
     for (int k = 0; k < 3; ++k) {
       const int i = tm.F(f, (k + 1) % 3), j = tm.F(f, (k + 2) % 3);
-      double w = 0.5 * g.cotan[k];
+      double w = 0.5 * cot(f, k);
       if (a) w *= 0.5 * ((*a)[i] + (*a)[j]);
       triplets.emplace_back(i, j, -w);
       triplets.emplace_back(j, i, -w);
@@ -114,6 +117,13 @@ SparseMatrix assemble_laplacian(const TriangleMesh& tm, const Eigen::VectorXd* a
   SparseMatrix L(nv, nv);
   L.setFromTriplets(triplets.begin(), triplets.end());
   return L;
+}
+
+void check_face_operators(const TriangleMesh& tm, const FaceOperators& faces, const char* where) {
+  CUTFLOW_CHECK(faces.cotan.rows() == tm.num_faces() && faces.area.size() == tm.num_faces(),
+                std::string(where) + ": face operators do not match the mesh (" +
+                    std::to_string(faces.cotan.rows()) + " rows for " +
+                    std::to_string(tm.num_faces()) + " faces)");
 }
 
 }  // namespace
@@ -142,16 +152,52 @@ Eigen::MatrixX3d corner_angles(const TriangleMesh& tm) {
 Eigen::VectorXd face_areas(const TriangleMesh& tm) {
   check_mesh(tm, "face_areas");
   Eigen::VectorXd out(tm.num_faces());
-  for (int f = 0; f < tm.num_faces(); ++f) out[f] = face_geometry(tm, f).area;
+  for (int f = 0; f < tm.num_faces(); ++f) out[f] = face_geometry(tm, f, false).area;
   return out;
 }
 
 Eigen::MatrixX3d corner_cotans(const TriangleMesh& tm) {
-  check_mesh(tm, "corner_cotans");
-  Eigen::MatrixX3d out(tm.num_faces(), 3);
+  return face_operators(tm).cotan;
+}
+
+FaceOperators face_operators(const TriangleMesh& tm) {
+  check_mesh(tm, "face_operators");
+  FaceOperators out;
+  out.cotan.resize(tm.num_faces(), 3);
+  out.area.resize(tm.num_faces());
   for (int f = 0; f < tm.num_faces(); ++f) {
-    const FaceGeometry g = face_geometry(tm, f);
-    for (int k = 0; k < 3; ++k) out(f, k) = g.cotan[k];
+    const FaceGeometry g = face_geometry(tm, f, /*with_angles=*/false);
+    for (int k = 0; k < 3; ++k) out.cotan(f, k) = g.cotan[k];
+    out.area[f] = g.area;
+  }
+  return out;
+}
+
+FaceOperators refined_face_operators(const TriangleMesh& refined,
+                                     const std::vector<int>& face_parent,
+                                     const Eigen::MatrixX3i& parent_F,
+                                     const FaceOperators& parent_faces) {
+  check_mesh(refined, "refined_face_operators");
+  CUTFLOW_CHECK(parent_faces.cotan.rows() == parent_F.rows() &&
+                    parent_faces.area.size() == parent_F.rows(),
+                "refined_face_operators: parent face operators do not match the parent faces");
+  CUTFLOW_CHECK(static_cast<int>(face_parent.size()) == refined.num_faces(),
+                "refined_face_operators: face_parent has the wrong size");
+  FaceOperators out;
+  out.cotan.resize(refined.num_faces(), 3);
+  out.area.resize(refined.num_faces());
+  for (int f = 0; f < refined.num_faces(); ++f) {
+    const int p = face_parent[f];
+    CUTFLOW_CHECK(p >= 0 && p < parent_F.rows(),
+                  "refined_face_operators: parent face index out of range");
+    if (refined.F.row(f) == parent_F.row(p)) {  // a copied face: same corners, same positions
+      out.cotan.row(f) = parent_faces.cotan.row(p);
+      out.area[f] = parent_faces.area[p];
+      continue;
+    }
+    const FaceGeometry g = face_geometry(refined, f, /*with_angles=*/false);
+    for (int k = 0; k < 3; ++k) out.cotan(f, k) = g.cotan[k];
+    out.area[f] = g.area;
   }
   return out;
 }
@@ -181,7 +227,13 @@ Eigen::VectorXd vertex_dual_areas(const TriangleMesh& tm) {
 
 SparseMatrix cotan_laplacian(const TriangleMesh& tm) {
   check_mesh(tm, "cotan_laplacian");
-  return assemble_laplacian(tm, nullptr);
+  return assemble_laplacian(tm, corner_cotans(tm), nullptr);
+}
+
+SparseMatrix cotan_laplacian(const TriangleMesh& tm, const FaceOperators& faces) {
+  check_mesh(tm, "cotan_laplacian");
+  check_face_operators(tm, faces, "cotan_laplacian");
+  return assemble_laplacian(tm, faces.cotan, nullptr);
 }
 
 SparseMatrix cotan_laplacian(const TriangleMesh& tm, const Eigen::VectorXd& a) {
@@ -191,7 +243,7 @@ SparseMatrix cotan_laplacian(const TriangleMesh& tm, const Eigen::VectorXd& a) {
                     " entries, mesh has " + std::to_string(tm.num_vertices()) + " vertices");
   CUTFLOW_CHECK(a.allFinite() && (a.size() == 0 || a.minCoeff() >= 0),
                 "cotan_laplacian: weights must be finite and non-negative");
-  return assemble_laplacian(tm, &a);
+  return assemble_laplacian(tm, corner_cotans(tm), &a);
 }
 
 SparseMatrix vertex_mass_matrix(const TriangleMesh& tm) {

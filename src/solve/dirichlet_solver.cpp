@@ -1,6 +1,7 @@
 #include "cutflow/solve/dirichlet_solver.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/geometry/operators.h"
 
 #include <algorithm>
 
@@ -67,6 +68,49 @@ bool DirichletSolver::assemble_parent(const SparseMatrix& L, const std::vector<c
   return true;
 }
 
+// The same assembly straight from the faces' cotangents, without forming L: each face adds its
+// stiffness ½cot(θ_k) on edge (i, j) to the analyzed pattern (free–free couplings and diagonals)
+// or to L_IB (free–fixed). Returns false, leaving the solver unchanged, when L does not fit.
+bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
+                                                 const std::vector<char>& fixed) {
+  const int n0 = parent_n_, n = tm.num_vertices();
+  if (n0 < 0 || n < n0) return false;
+  for (int i = n0; i < n; ++i)
+    if (!fixed[i]) return false;
+  const auto* outer = parent_A_.outerIndexPtr();
+  const auto* inner = parent_A_.innerIndexPtr();
+  std::vector<double> values(static_cast<size_t>(parent_A_.nonZeros()), 0.0);
+  for (int j = 0; j < n0; ++j)
+    if (fixed[j]) values[outer[j]] = 1.0;  // the lower column j starts at its diagonal
+  std::vector<Triplet> ib;
+  for (int f = 0; f < tm.num_faces(); ++f) {
+    if (cot(f, 0) == 0.0 && cot(f, 1) == 0.0 && cot(f, 2) == 0.0) continue;  // degenerate face
+    for (int k = 0; k < 3; ++k) {
+      const int i = tm.F(f, (k + 1) % 3), j = tm.F(f, (k + 2) % 3);
+      const double w = 0.5 * cot(f, k);
+      const bool free_i = !fixed[i], free_j = !fixed[j];  // free implies a parent vertex
+      if (free_i) values[outer[i]] += w;
+      if (free_j) values[outer[j]] += w;
+      if (free_i && free_j) {
+        const int lo = std::min(i, j), hi = std::max(i, j);
+        const auto* first = inner + outer[lo];
+        const auto* last = inner + outer[lo + 1];
+        const auto* pos = std::lower_bound(first, last, hi);
+        if (pos == last || *pos != hi) return false;
+        values[pos - inner] -= w;
+      } else if (free_i) {
+        ib.emplace_back(i, j, -w);
+      } else if (free_j) {
+        ib.emplace_back(j, i, -w);
+      }
+    }
+  }
+  std::copy(values.begin(), values.end(), parent_A_.valuePtr());
+  L_IB_ = SparseMatrix(n0, n);
+  L_IB_.setFromTriplets(ib.begin(), ib.end());
+  return true;
+}
+
 void DirichletSolver::factor_general(const SparseMatrix& L, const std::vector<char>& fixed) {
   const int n = static_cast<int>(L.rows());
   interior_.clear();
@@ -111,6 +155,22 @@ void DirichletSolver::factor(const SparseMatrix& L, const std::vector<char>& fix
     // parent pattern (its next factorize() would otherwise re-analyze, still correctly).
     factor_general(L, fixed);
   }
+  factored_ = true;
+}
+
+void DirichletSolver::factor(const TriangleMesh& tm, const FaceOperators& faces,
+                             const std::vector<char>& fixed, const std::string& context) {
+  const int n = tm.num_vertices();
+  if (static_cast<int>(fixed.size()) != n) throw Error(context + ": fixed mask has wrong size");
+  CUTFLOW_CHECK(faces.cotan.rows() == tm.num_faces(),
+                context + ": face cotangents do not match the mesh");
+  factored_ = false;
+  fixed_ = fixed;
+  num_interior_ = static_cast<int>(std::count(fixed.begin(), fixed.end(), char(0)));
+  solver_.set_context(context);
+  use_parent_ = assemble_parent_from_faces(tm, faces.cotan, fixed);
+  if (use_parent_) solver_.factorize(parent_A_);
+  else factor_general(cotan_laplacian(tm, faces), fixed);
   factored_ = true;
 }
 

@@ -13,6 +13,8 @@
 #include <atomic>
 #include <cmath>
 #include <string>
+#include <mutex>
+#include <algorithm>
 
 namespace cutflow {
 
@@ -22,22 +24,34 @@ std::atomic<long> g_analyses{0}, g_factorizations{0}, g_solves{0};
 
 // === implementation ===========================================================================
 
-#ifdef CUTFLOW_HAS_CHOLMOD
 namespace {
-// A multithreaded BLAS sums in a thread-count-dependent order, so results would differ in their
-// last bits between machines; users need byte-identical outputs. When the BLAS under CHOLMOD is
-// OpenBLAS (found at run time, so any BLAS still links), pin it to one thread.
-void make_blas_deterministic() {
-  static const bool done = [] {
-    using SetThreads = void (*)(int);
-    if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
-      f(1);
-    return true;
-  }();
-  (void)done;
+// A multithreaded BLAS sums in a thread-count-dependent order, so results differ in their last
+// bits between thread counts. The default is one thread (byte-identical outputs on every
+// machine); set_solver_threads() trades that for speed in CHOLMOD's supernodal BLAS calls.
+std::atomic<int> g_blas_threads{1};
+
+// OpenBLAS is found at run time, so any BLAS still links (another BLAS keeps its own default).
+void apply_blas_threads() {
+#ifdef CUTFLOW_HAS_CHOLMOD
+  using SetThreads = void (*)(int);
+  static const auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  static int applied = 0;
+  static std::mutex m;
+  std::lock_guard<std::mutex> lock(m);
+  if (set && applied != g_blas_threads.load()) {
+    applied = g_blas_threads.load();
+    set(applied);
+  }
+#endif
 }
 }  // namespace
-#endif
+
+void set_solver_threads(int threads) {
+  g_blas_threads = std::max(1, threads);
+  apply_blas_threads();
+}
+
+int solver_threads() { return g_blas_threads.load(); }
 
 struct PositiveDefiniteSolver::Impl {
   SolverBackend backend = SolverBackend::EigenLDLT;
@@ -79,7 +93,7 @@ struct PositiveDefiniteSolver::Impl {
     ++g_analyses;
 #ifdef CUTFLOW_HAS_CHOLMOD
     if (backend == SolverBackend::Cholmod) {
-      make_blas_deterministic();
+      apply_blas_threads();
       cholmod.cholmod().print = 0;  // we report failures ourselves, with context
       cholmod.analyzePattern(A);
       if (cholmod.info() != Eigen::Success)
@@ -93,8 +107,12 @@ struct PositiveDefiniteSolver::Impl {
   }
 
   void factorize(const SparseMatrix& A_in) {
-    SparseMatrix A = A_in;
-    A.makeCompressed();
+    SparseMatrix compressed;  // a copy only when the input is not compressed already
+    if (!A_in.isCompressed()) {
+      compressed = A_in;
+      compressed.makeCompressed();
+    }
+    const SparseMatrix& A = A_in.isCompressed() ? A_in : compressed;
     // A different pattern would silently use a wrong elimination tree: analyze again instead.
     if (n < 0 || !same_pattern(A)) analyze(A);
     is_factored = false;

@@ -4,6 +4,7 @@
 #include "cutflow/geometry/operators.h"
 
 #include <cmath>
+#include <utility>
 
 namespace cutflow {
 
@@ -14,20 +15,18 @@ namespace cutflow {
 //   interior i:  (L u)_i = −(W_F K)_i            (the two sides decouple because u_B = 0)
 //   cut vertex:  v_i^s := ∮ ∂u/∂n w_i = (L^s u)_i + (W_F^s K)_i.
 
-Eigen::VectorXd cut_face_curvature(const CutMesh& cut, const Eigen::VectorXd& parent_face_curvature) {
-  const Eigen::VectorXd areas = face_areas(cut.tm);
-  Eigen::VectorXd k(cut.tm.num_faces());
-  for (int f = 0; f < cut.tm.num_faces(); ++f)
-    k[f] = parent_face_curvature[cut.face_parent[f]] * areas[f];
-  return k;
+std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut, const Eigen::VectorXd& x,
+                                                     const Eigen::VectorXd& a) {
+  return side_stiffness_at_cut(cut, corner_cotans(cut.tm), x, a);
 }
 
-std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut, const Eigen::VectorXd& x,
+std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut, const Eigen::MatrixX3d& cot,
+                                                     const Eigen::VectorXd& x,
                                                      const Eigen::VectorXd& a) {
   const int n0 = cut.num_parent_vertices;
   std::array<Eigen::VectorXd, 2> out{Eigen::VectorXd::Zero(cut.num_crossings()),
                                      Eigen::VectorXd::Zero(cut.num_crossings())};
-  const Eigen::MatrixX3d cot = corner_cotans(cut.tm);
+  CUTFLOW_CHECK(cot.rows() == cut.tm.num_faces(), "side stiffness: cotangents do not match the cut");
   const auto& F = cut.tm.F;
   const bool weighted = a.size() > 0;
   for (int f = 0; f < cut.tm.num_faces(); ++f) {
@@ -48,9 +47,10 @@ std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut, const E
   return out;
 }
 
-std::array<Eigen::VectorXd, 2> cut_normal_derivatives(const CutMesh& cut, const Eigen::VectorXd& x,
+std::array<Eigen::VectorXd, 2> cut_normal_derivatives(const CutMesh& cut, const Eigen::MatrixX3d& cot,
+                                                      const Eigen::VectorXd& x,
                                                       const Eigen::VectorXd& face_source) {
-  std::array<Eigen::VectorXd, 2> v = side_stiffness_at_cut(cut, x);
+  std::array<Eigen::VectorXd, 2> v = side_stiffness_at_cut(cut, cot, x);
   const int n0 = cut.num_parent_vertices;
   for (int f = 0; f < cut.tm.num_faces(); ++f)
     for (int c = 0; c < 3; ++c)
@@ -77,26 +77,62 @@ std::vector<char> yamabe_dirichlet_set(const TriangleMesh& tm, int num_parent_ve
   return fixed;
 }
 
-YamabeResult solve_yamabe(const CutMesh& cut, const Eigen::VectorXd& parent_face_curvature,
-                          DirichletSolver& solver) {
+YamabeParent::YamabeParent(const TriangleMesh& parent)
+    : F(parent.F),
+      faces(face_operators(parent)),
+      boundary(boundary_vertex_flags(parent)) {
+  component = vertex_components(parent, &num_components);  // num_components is declared last
+}
+
+std::vector<char> yamabe_dirichlet_set(const TriangleMesh& tm, int num_parent_vertices,
+                                       const std::vector<int>& face_parent,
+                                       const YamabeParent& parent, int* uncut_closed_components,
+                                       bool fix_boundary) {
+  const int n = tm.num_vertices(), n0 = num_parent_vertices;
+  CUTFLOW_CHECK(static_cast<int>(parent.boundary.size()) == n0 && n >= n0 &&
+                    static_cast<int>(face_parent.size()) == tm.num_faces(),
+                "yamabe: the cut mesh does not refine the cached parent mesh");
+  std::vector<char> fixed = fix_boundary ? parent.boundary : std::vector<char>(n0, 0);
+  fixed.resize(n, 1);  // every cut vertex
+  // The cut mesh has the parent's components; a component holds a Dirichlet vertex when one of
+  // its parent vertices is on the boundary or one of its faces was split by the cut.
+  std::vector<char> comp_has_fixed(parent.num_components, 0);
+  for (int i = 0; i < n0; ++i)
+    if (fixed[i]) comp_has_fixed[parent.component[i]] = 1;
+  for (int f = 0; f < tm.num_faces(); ++f)
+    if (tm.F(f, 0) >= n0 || tm.F(f, 1) >= n0 || tm.F(f, 2) >= n0)
+      comp_has_fixed[parent.component[parent.F(face_parent[f], 0)]] = 1;
+  int uncut = 0;
+  for (int c = 0; c < parent.num_components; ++c) uncut += !comp_has_fixed[c];
+  if (uncut > 0)
+    for (int i = 0; i < n0; ++i)
+      if (!comp_has_fixed[parent.component[i]]) fixed[i] = 1;
+  if (uncut_closed_components) *uncut_closed_components = uncut;
+  return fixed;
+}
+
+namespace {
+
+// Both entry points: the Dirichlet set and the cut mesh's face operators are given.
+YamabeResult solve_yamabe_with(const CutMesh& cut, const Eigen::VectorXd& parent_face_curvature,
+                               DirichletSolver& solver, YamabeResult result) {
   const TriangleMesh& tm = cut.tm;
   const int n = tm.num_vertices();
-  YamabeResult result;
+  const Eigen::MatrixX3d& cot = result.faces.cotan;
+  const Eigen::VectorXd& areas = result.faces.area;
 
-  result.fixed = yamabe_dirichlet_set(tm, cut.num_parent_vertices, &result.uncut_closed_components);
-
-  const Eigen::VectorXd face_k = cut_face_curvature(cut, parent_face_curvature);
+  Eigen::VectorXd face_k(tm.num_faces());  // integrated curvature per sub-face (Sec. 5.2)
+  for (int f = 0; f < tm.num_faces(); ++f)
+    face_k[f] = parent_face_curvature[cut.face_parent[f]] * areas[f];
   Eigen::VectorXd source = Eigen::VectorXd::Zero(n);  // (W_F K) per vertex
   for (int f = 0; f < tm.num_faces(); ++f)
     for (int c = 0; c < 3; ++c) source[tm.F(f, c)] += face_k[f] / 3.0;
 
-  solver.factor(cotan_laplacian(tm), result.fixed, "yamabe");
+  solver.factor(tm, result.faces, result.fixed, "yamabe");
   result.u = solver.solve(-source, Eigen::VectorXd::Zero(n)).col(0);
-  result.v = cut_normal_derivatives(cut, result.u, face_k);
+  result.v = cut_normal_derivatives(cut, cot, result.u, face_k);
 
   // Energies per side, face by face: ∫|∇u|² = Σ_edges ½cot (u_i − u_j)², ∫u² lumped per corner.
-  const Eigen::MatrixX3d cot = corner_cotans(tm);
-  const Eigen::VectorXd areas = face_areas(tm);
   for (int f = 0; f < tm.num_faces(); ++f) {
     double e = 0, h = 0;
     for (int c = 0; c < 3; ++c) {
@@ -113,6 +149,26 @@ YamabeResult solve_yamabe(const CutMesh& cut, const Eigen::VectorXd& parent_face
       throw SolverError("yamabe: non-finite scale factor or normal derivative (" +
                         std::to_string(n) + " vertices)");
   return result;
+}
+
+}  // namespace
+
+YamabeResult solve_yamabe(const CutMesh& cut, const Eigen::VectorXd& parent_face_curvature,
+                          DirichletSolver& solver) {
+  YamabeResult result;
+  result.fixed = yamabe_dirichlet_set(cut.tm, cut.num_parent_vertices,
+                                      &result.uncut_closed_components);
+  result.faces = face_operators(cut.tm);
+  return solve_yamabe_with(cut, parent_face_curvature, solver, std::move(result));
+}
+
+YamabeResult solve_yamabe(const CutMesh& cut, const Eigen::VectorXd& parent_face_curvature,
+                          DirichletSolver& solver, const YamabeParent& parent) {
+  YamabeResult result;
+  result.fixed = yamabe_dirichlet_set(cut.tm, cut.num_parent_vertices, cut.face_parent, parent,
+                                      &result.uncut_closed_components);
+  result.faces = refined_face_operators(cut.tm, cut.face_parent, parent.F, parent.faces);
+  return solve_yamabe_with(cut, parent_face_curvature, solver, std::move(result));
 }
 
 }  // namespace cutflow

@@ -43,9 +43,13 @@ Eigen::VectorXd interpolate_to_cut(const CutMesh& cut, const Eigen::VectorXd& pa
 /// \brief ∫a|∇u|² per side (or region id in face_side): Σ_faces Σ_edges ½cot·(a_i + a_j)/2·(u_i − u_j)².
 Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::VectorXd& u,
                                           const Eigen::VectorXd& a_cut);
+/// \brief The same with the cut mesh's cotangents given (YamabeResult::faces.cotan).
+Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::MatrixX3d& cot,
+                                          const Eigen::VectorXd& u, const Eigen::VectorXd& a_cut);
 
 /// \brief Per crossing: the rate dφ/dt of steepest descent of the chosen energy at the cut,
 /// σ = G⁰ − G¹ with G^s the side's gradient density (side 0 is φ < 0).
+/// \param yamabe the Yamabe solve of this cut (its u, v and the cut mesh's face operators)
 /// \param solver the factorization of the Yamabe solve of this cut (reused for the adjoint)
 /// \param a_cut rescaling at cut-mesh vertices (only read for RescaledDirichlet)
 Eigen::VectorXd distortion_shape_gradient(DistortionEnergy energy, const CutMesh& cut,

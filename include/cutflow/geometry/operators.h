@@ -9,6 +9,8 @@
 
 #include "cutflow/geometry/triangle_mesh.h"
 
+#include <vector>
+
 namespace cutflow {
 
 /// Largest magnitude a cotangent weight may take (an angle of about 1e-6 rad).
@@ -32,10 +34,34 @@ Eigen::VectorXd vertex_dual_areas(const TriangleMesh& tm);
 ///       stiffness stays PSD); degenerate faces get three zeros.
 Eigen::MatrixX3d corner_cotans(const TriangleMesh& tm);
 
+/// \brief What the Laplacian and the lumped mass need per face, computed in one pass.
+struct FaceOperators {
+  Eigen::MatrixX3d cotan;  ///< #F×3, as corner_cotans()
+  Eigen::VectorXd area;    ///< #F, as face_areas()
+};
+
+/// \brief corner_cotans() and face_areas() together (the angles are not computed: cheaper).
+FaceOperators face_operators(const TriangleMesh& tm);
+
+/// \brief face_operators() of a refinement of `parent` whose faces know their parent face: a face
+/// with the same three corners as its parent face copies the parent's values, the others are
+/// computed. Identical to face_operators(refined) when the refinement keeps the parent's vertex
+/// positions and indices (a cut mesh does), at the cost of the split faces only.
+/// \param face_parent #F(refined) parent face per face
+/// \param parent_F the parent's faces
+/// \param parent_faces face_operators(parent)
+FaceOperators refined_face_operators(const TriangleMesh& refined,
+                                     const std::vector<int>& face_parent,
+                                     const Eigen::MatrixX3i& parent_F,
+                                     const FaceOperators& parent_faces);
+
 /// \brief The cotan Laplacian L, #V×#V (Eq. 25).
 /// \note L is symmetric POSITIVE semidefinite: L_ij = −½ Σ cot θ_k^{ij} (i≠j), L_ii = −Σ_j L_ij.
 ///       With this sign, uᵀLu = ∫|∇u|² for piecewise linear u, and L·1 = 0.
 SparseMatrix cotan_laplacian(const TriangleMesh& tm);
+
+/// \brief cotan_laplacian() from precomputed face_operators(tm) (same matrix, no geometry work).
+SparseMatrix cotan_laplacian(const TriangleMesh& tm, const FaceOperators& faces);
 
 /// \brief The inhomogeneous Laplacian L_a for Δ_a = −∇·a∇: cotans scaled by (a_i + a_j)/2.
 /// \param a #V positive vertex weights.

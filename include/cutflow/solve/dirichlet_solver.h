@@ -13,6 +13,7 @@
 /// coupling or a vertex is fixed) and runs only the numeric factorization. A matrix that does not
 /// fit (a free cut vertex, a coupling off the parent pattern) falls back to the general path.
 
+#include "cutflow/geometry/operators.h"
 #include "cutflow/geometry/triangle_mesh.h"
 #include "cutflow/solve/linear_solver.h"
 
@@ -35,6 +36,12 @@ class DirichletSolver {
   /// \throws SolverError if L_II is not positive definite.
   void factor(const SparseMatrix& L, const std::vector<char>& fixed, const std::string& context);
 
+  /// \brief factor() of the cotan Laplacian of `tm`, given its face cotangents, without forming
+  /// L: in parent-pattern mode each face's stiffness is added straight into the analyzed pattern.
+  /// Same matrix as factor(cotan_laplacian(tm), fixed, context) up to summation order.
+  void factor(const TriangleMesh& tm, const FaceOperators& faces, const std::vector<char>& fixed,
+              const std::string& context);
+
   /// \brief Solves L_II x_I = f_I − L_IB g_B for every column; x_B = g_B.
   /// \param f #V×k integrated sources (only interior rows are read)
   /// \param g #V×k Dirichlet values (only fixed rows are read)
@@ -49,6 +56,8 @@ class DirichletSolver {
 
  private:
   bool assemble_parent(const SparseMatrix& L, const std::vector<char>& fixed);
+  bool assemble_parent_from_faces(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
+                                  const std::vector<char>& fixed);
   void factor_general(const SparseMatrix& L, const std::vector<char>& fixed);
 
   std::vector<char> fixed_;

@@ -60,6 +60,12 @@ class PositiveDefiniteSolver {
   std::unique_ptr<Impl> impl_;
 };
 
+/// \brief Threads of the BLAS under CHOLMOD's supernodal factorization (OpenBLAS), process-wide.
+/// Default 1: outputs are then byte-identical on every machine; more threads factor faster on
+/// large meshes but change the last bits of the results with the thread count.
+void set_solver_threads(int threads);
+int solver_threads();
+
 /// \brief Principal submatrix A(idx, idx) for the index list `idx` (sorted or not).
 SparseMatrix principal_submatrix(const SparseMatrix& A, const std::vector<int>& idx);
 
