@@ -128,6 +128,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_cut_flow.cpp
     test/flow/test_multi_region_flow.cpp
     test/flow/test_distortion_energy.cpp
+    test/flow/test_step_control.cpp
     test/cli/test_cli.cpp
     test/cli/test_cli_flow.cpp
     test/support/cli_runner.cpp
@@ -159,6 +160,8 @@ if(CUTFLOW_BUILD_BENCHMARKS)
   target_link_libraries(bench_foundation PRIVATE cutflow)
   add_executable(bench_flow benchmarks/bench_flow.cpp)
   target_link_libraries(bench_flow PRIVATE cutflow)
+  add_executable(bench_convergence benchmarks/bench_convergence.cpp)
+  target_link_libraries(bench_convergence PRIVATE cutflow)
 endif()
 
 if(CUTFLOW_BUILD_FUZZERS)

@@ -1,10 +1,12 @@
 // Benchmark of the cut flow: per-stage seconds, the per-iteration median, and — the yardstick —
 // one numeric Cholesky factorization of the same mesh's cotan Laplacian in the same run.
 //
-// usage: bench_flow [--iters N] [--multi SPEC] [--subdivide-to F] [--threads T] [MESH ...]
+// usage: bench_flow [--iters N] [--multi SPEC] [--energy E] [--subdivide-to F] [--threads T]
+//                   [MESH ...]
 //   --iters N         flow iterations (steps) per mesh, default 10
 //   --multi SPEC      run the N-region flow (MultiRegionFlow) from initial_multi_level_set(SPEC),
 //                     e.g. "normals:10", instead of the two-region flow
+//   --energy E        dirichlet (default), rescaled or hencky, with its default length weight
 //   --subdivide-to F  midpoint-subdivide each mesh (1 → 4 faces) until it has at least F faces
 //                     before running (e.g. 1000000; slow, so off by default)
 //   --threads T       BLAS threads of the factorizations (set_solver_threads; default 1), used
@@ -120,12 +122,14 @@ int main(int argc, char** argv) {
   int iters = 10;
   long subdivide_to = 0;
   std::string multi;
+  DistortionEnergy energy = DistortionEnergy::Dirichlet;
   std::vector<std::string> meshes;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--iters" && i + 1 < argc) iters = std::stoi(argv[++i]);
     else if (a == "--multi" && i + 1 < argc) multi = argv[++i];
     else if (a == "--subdivide-to" && i + 1 < argc) subdivide_to = std::stol(argv[++i]);
+    else if (a == "--energy" && i + 1 < argc) energy = parse_distortion_energy(argv[++i]);
     else if (a == "--threads" && i + 1 < argc) set_solver_threads(std::stoi(argv[++i]));
     else meshes.push_back(a);
   }
@@ -173,6 +177,9 @@ int main(int argc, char** argv) {
       }
 
       CutFlowOptions opt;
+      opt.energy = energy;
+      opt.length_weight = default_length_weight(energy);
+      j.field("energy", to_string(energy));
       opt.max_iterations = iters;
       opt.stop_window = 0;
       if (multi.empty()) {

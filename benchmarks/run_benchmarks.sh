@@ -4,8 +4,9 @@
 # usage: benchmarks/run_benchmarks.sh [--bench PATH] [--iters N] [--large] [--out FILE]
 #   --bench PATH  the bench_flow executable (default: build/bench_flow, relative to the
 #                 repository root)
-#   --iters N     flow steps per run (default 10; the ~1M-face run uses min(N, 3))
-#   --large       also run the ~1M-face mesh (kitten midpoint-subdivided to ≥ 1M faces; slow)
+#   --iters N     flow steps per run (default 10)
+#   --large       also run 100 iterations on a ~1.1M-face mesh (bunny_watertight midpoint-
+#                 subdivided twice; about 10 minutes) with 1 and with 2 BLAS threads
 #   --out FILE    output (default benchmarks/results.json)
 # Run from anywhere: it changes to the repository root so that ../shared/meshes resolves.
 # Every configuration runs in its own process, so each peak_rss_mb belongs to one run.
@@ -40,10 +41,17 @@ for m in bunny_watertight.obj kitten.obj; do
   echo "10-region (normals:10): $m" >&2
   runs+=("$("$bench" --iters "$iters" --multi normals:10 "../shared/meshes/$m")")
 done
+# The authors' reference configuration (issue 8): spot subdivided to 47k vertices, Hencky, 10
+# regions.
+echo "10-region Hencky: spot subdivided to 47k vertices" >&2
+runs+=("$("$bench" --iters "$iters" --multi normals:10 --energy hencky --subdivide-to 90000 \
+  ../shared/meshes/spot.obj)")
 if [[ $large -eq 1 ]]; then
-  big_iters=$(( iters < 3 ? iters : 3 ))
-  echo "two-region: kitten subdivided to >= 1M faces" >&2
-  runs+=("$("$bench" --iters "$big_iters" --subdivide-to 1000000 ../shared/meshes/kitten.obj)")
+  for t in 1 2; do
+    echo "two-region: bunny_watertight subdivided to >= 1M faces, 100 iterations, $t thread(s)" >&2
+    runs+=("$("$bench" --iters 100 --threads "$t" --subdivide-to 1000000 \
+      ../shared/meshes/bunny_watertight.obj)")
+  done
 fi
 
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"

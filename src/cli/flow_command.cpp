@@ -18,6 +18,7 @@
 #include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/mesh/mesh_quality.h"
 #include "cutflow/mesh/remesh.h"
+#include "cutflow/solve/linear_solver.h"
 
 #include <unistd.h>
 
@@ -46,6 +47,14 @@ const std::vector<CliOption> kFlowOptions = {
     {"--tau", "T", "largest time step, unit-area units (default 0.001; halved as needed)"},
     {"--iters", "N", "maximum number of iterations (default 100; 0 writes the initial cut)"},
     {"--max-move", "H", "largest explicit move of the cut, in mean edge lengths (default 0.5)"},
+    {"--step", "MODE", "step control: line-search (default: backtracking on E_total; two "
+                       "regions: tau doubled after an accepted step, moves <= 2 edges), adaptive "
+                       "(tau halved until the cut moves <= --max-move), fixed (--tau every step, "
+                       "no move limit; two regions only)"},
+    {"--band", "B", "redistance only within B mean edge lengths of the cut (default 16; 0 = "
+                    "everywhere); fields.ply's phi is clamped to +-band beyond"},
+    {"--threads", "T", "BLAS threads in the factorizations (default 1: byte-identical results on "
+                       "every machine; more is faster on large meshes)"},
     {"--stop-tol", "R", "converged when E_total changes by < R per iteration over 10 (default 1e-4)"},
     {"--no-flatten", "", "skip flattening (no UVs, pattern.svg or distortion metrics)"},
     {"--svg-scale", "S", "millimetres per input unit in pattern.svg (default 1)"},
@@ -92,9 +101,17 @@ void write_options(JsonWriter& j, const CutFlowOptions& o, const std::string& in
   j.field("init", init).field("regions_mode", multi ? "multi" : "two");
   j.field("energy", to_string(o.energy)).field("length_weight", o.length_weight);
   j.field("tau", o.time_step).field("max_iterations", o.max_iterations);
+  j.field("step_control", to_string(o.step_control));
+  if (o.step_control == StepControl::LineSearch) {
+    j.key("line_search").begin_object();
+    j.field("max_move", o.line_search.max_move).field("armijo", o.line_search.armijo);
+    j.field("max_retries", o.line_search.max_retries);
+    j.end_object();
+  }
   j.field("max_move", o.max_move).field("stop_window", o.stop_window);
   j.field("stop_tolerance", o.stop_tolerance).field("sliver_aspect", o.sliver_aspect);
-  j.field("redistance", o.redistance).field("min_edge_fraction", o.cut.min_edge_fraction);
+  j.field("redistance", o.redistance).field("redistance_band", o.redistance_band);
+  j.field("min_edge_fraction", o.cut.min_edge_fraction);
   j.field("normalization", "unit area");
   j.end_object();
 }
@@ -114,7 +131,8 @@ std::string record_json(const IterationRecord& r) {
   j.field("cut_length", r.cut_length).field("cut_length_over_sqrt_area", r.cut_length_normalized);
   j.field("E_total", r.E_total).field("regions", r.regions).field("cut_vertices", r.crossings);
   j.field("cut_loops", r.cut_loops).field("cut_open_chains", r.cut_open_chains);
-  j.field("tau", r.tau).field("seconds", r.seconds);
+  j.field("tau", r.tau).field("rejected_steps", r.rejected_steps);
+  j.field("line_search_exhausted", r.line_search_exhausted).field("seconds", r.seconds);
   write_stages(j, r.stages);
   j.end_object();
   return j.str();
@@ -418,7 +436,16 @@ int run_flow(const std::vector<std::string>& argv) {
   options.time_step = args.get_double("--tau", options.time_step);
   options.max_iterations = args.get_int("--iters", options.max_iterations);
   options.max_move = args.get_double("--max-move", options.max_move);
+  options.step_control = parse_step_control(args.get("--step", "line-search"));
+  if (options.step_control == StepControl::Fixed && is_multi_region_init(args.get("--init", "")))
+    throw ArgumentError("flow: --step fixed applies to the two-region flow only (the N-region "
+                        "flow takes adaptive or line-search)");
   options.stop_tolerance = args.get_double("--stop-tol", options.stop_tolerance);
+  options.redistance_band = args.get_double("--band", options.redistance_band);
+  if (!(options.redistance_band >= 0)) throw ArgumentError("flow: --band must be >= 0");
+  const int threads = args.get_int("--threads", 1);
+  if (threads < 1) throw ArgumentError("flow: --threads must be >= 1");
+  set_solver_threads(threads);
   if (options.length_weight < 0) throw ArgumentError("flow: --length must be >= 0");
   if (!(options.time_step > 0)) throw ArgumentError("flow: --tau must be > 0");
   if (options.max_iterations < 0) throw ArgumentError("flow: --iters must be >= 0");

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace cutflow {
 
@@ -27,6 +28,11 @@ std::string to_string(StopReason r) {
     case StopReason::CutVanished: return "cut_vanished";
   }
   return "unknown";
+}
+
+double redistance_band_width(const CutFlowOptions& options, double mean_edge, double tau) {
+  if (!(options.redistance_band > 0)) return std::numeric_limits<double>::infinity();
+  return std::max(options.redistance_band * mean_edge, 4.0 * std::sqrt(tau * options.length_weight));
 }
 
 namespace {
@@ -69,12 +75,15 @@ CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFl
   // dirichlet_solver.h). The Yamabe factorization also serves the adjoint solves and, on closed
   // meshes, the extension; with a mesh boundary the extension frees the boundary vertices, a
   // second numeric factorization on its own (identical) analysis.
+  parent_ = std::make_unique<YamabeParent>(tm_);  // after scaling: its areas are normalized
   dirichlet_.analyze_parent(tm_, "yamabe");
   const std::vector<char> on_boundary = boundary_vertex_flags(tm_);
   if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
     extension_.analyze_parent(tm_, "velocity extension");
   // Start from a distance function with the same zero set.
-  if (options_.redistance) phi_ = redistance(tm_, phi_);
+  band_.max_distance = redistance_band_width(options_, mean_edge_, 0.0);
+  redistancer_ = std::make_unique<Redistancer>(tm_);
+  if (options_.redistance) phi_ = redistancer_->redistance(phi_, band_);
 }
 
 CutFlow::~CutFlow() = default;
@@ -101,7 +110,7 @@ const IterationRecord& CutFlow::evaluate() {
   rec.stages["extract"] = seconds_since(t0);
 
   t0 = Clock::now();
-  yamabe_ = solve_yamabe(cut_, face_curvature_, dirichlet_);  // reads cut, K; writes u, v
+  yamabe_ = solve_yamabe(cut_, face_curvature_, dirichlet_, *parent_);  // reads cut, K; writes u, v
   rec.stages["yamabe"] = seconds_since(t0);
 
   rec.E_dirichlet = yamabe_.total_dirichlet_energy();
@@ -112,7 +121,8 @@ const IterationRecord& CutFlow::evaluate() {
     case DistortionEnergy::Dirichlet: rec.E_distortion = rec.E_dirichlet; break;
     case DistortionEnergy::Hencky: rec.E_distortion = rec.E_hencky; break;
     case DistortionEnergy::RescaledDirichlet: {
-      const auto e = weighted_dirichlet_energy(cut_, yamabe_.u, interpolate_to_cut(cut_, rescaling_));
+      const auto e = weighted_dirichlet_energy(cut_, yamabe_.faces.cotan, yamabe_.u,
+                                               interpolate_to_cut(cut_, rescaling_));
       rec.E_distortion = e.sum();
       break;
     }
@@ -138,6 +148,7 @@ void CutFlow::step() {
   if (history_.empty()) throw Error("cut flow: step() before evaluate()");
   const int n0 = cut_.num_parent_vertices;
   const int n = cut_.tm.num_vertices();
+  const StepControl control = options_.step_control;
 
   auto t0 = Clock::now();
   // reads v on both sides; writes σ on the cut
@@ -150,28 +161,34 @@ void CutFlow::step() {
   // Adaptive step: τ is halved until the cut moves at most max_move mean edge lengths at the
   // 95th percentile of |σ| (outliers beyond are clipped, which keeps a descent direction). The
   // step is quantized to τ·2^−k so the length step's factorizations are few and cached.
-  const Eigen::VectorXd speed = sigma_.cwiseAbs();
-  const double tau = adaptive_time_step(std::vector<double>(speed.data(), speed.data() + speed.size()),
-                                        options_.time_step, options_.max_move * mean_edge_);
-  const double limit = options_.max_move * mean_edge_ / tau;
-  const Eigen::VectorXd sigma_step = sigma_.cwiseMax(-limit).cwiseMin(limit);
+  // Fixed: τ = time_step, no clipping (a move beyond the redistancing band would leave the
+  // clamped plateau; such a τ is unstable anyway). Line search: the same bound with
+  // line_search.max_move, from the trial τ run() carries over (also time_step·2^−k).
+  double tau = options_.time_step;
+  Eigen::VectorXd sigma_step = sigma_;
+  if (control != StepControl::Fixed) {
+    const bool ls = control == StepControl::LineSearch;
+    const double move = (ls ? options_.line_search.max_move : options_.max_move) * mean_edge_;
+    const double tau_max = ls && ls_tau_ > 0 ? ls_tau_ : options_.time_step;
+    const Eigen::VectorXd speed = sigma_.cwiseAbs();
+    tau = adaptive_time_step(std::vector<double>(speed.data(), speed.data() + speed.size()),
+                             tau_max, move);
+    const double limit = move / tau;
+    sigma_step = sigma_.cwiseMax(-limit).cwiseMin(limit);
+  }
   pending_stages_["gradient"] = seconds_since(t0);
+  widen_band(tau);
 
   // Harmonic extension of σ to every vertex (Sec. 5.3.1): Dirichlet data on the cut; the mesh
   // boundary is free (natural condition). Reuses the Yamabe factorization when the Dirichlet
   // sets agree (closed meshes); otherwise one numeric factorization on the parent analysis.
   t0 = Clock::now();
-  std::vector<char> fixed(n, 0);
-  for (int i = n0; i < n; ++i) fixed[i] = 1;
-  int num_components = 0;
-  const std::vector<int> comp = vertex_components(cut_.tm, &num_components);
-  std::vector<char> comp_cut(num_components, 0);
-  for (int i = n0; i < n; ++i) comp_cut[comp[i]] = 1;
-  for (int i = 0; i < n0; ++i)
-    if (!comp_cut[comp[i]]) fixed[i] = 1;  // no cut in this component: velocity 0
+  // Dirichlet set: the cut, and every vertex of a component the cut misses (velocity 0 there).
+  const std::vector<char> fixed = yamabe_dirichlet_set(cut_.tm, n0, cut_.face_parent, *parent_,
+                                                       nullptr, /*fix_boundary=*/false);
   const DirichletSolver* ext = &dirichlet_;
   if (fixed != dirichlet_.fixed()) {
-    extension_.factor(cotan_laplacian(cut_.tm), fixed, "velocity extension");
+    extension_.factor(cut_.tm, yamabe_.faces, fixed, "velocity extension");
     ext = &extension_;
   }
   Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
@@ -179,17 +196,96 @@ void CutFlow::step() {
   const Eigen::VectorXd velocity = ext->solve(Eigen::VectorXd::Zero(n), g).col(0).head(n0);
   pending_stages_["extend"] = seconds_since(t0);
 
-  // Explicit distortion step, then the implicit length step (W_V + τα L)φ = W_V φ̃.
-  t0 = Clock::now();
+  if (control == StepControl::LineSearch) {
+    // What a retry needs: the step's origin and direction, and the predicted rate of decrease
+    // D = Σ ℓ_k σ̂_k² of E_distortion: the cut moves by τσ̂, so dE/dτ = −Σ ℓ_k σ_k σ̂_k at τ = 0
+    // (see the sign note above); σσ̂ ≥ σ̂², and σ̂² ignores the clipped outliers, whose σ is
+    // the least accurate (slivers), so D is the conservative prediction.
+    const Eigen::VectorXd ell = cut_vertex_dual_lengths(cut_);
+    ls_rate_ = (ell.array() * sigma_step.array().square()).sum();
+    ls_phi_before_ = phi_;
+    ls_velocity_ = velocity;
+    ls_direction_stages_ = pending_stages_;
+  }
+  advance(tau, velocity);
+}
+
+// Explicit distortion step, then the implicit length step (W_V + τα L)φ = W_V φ̃, then the
+// redistancing: steps (5)–(7) from the current φ along an extended velocity.
+void CutFlow::advance(double tau, const Eigen::VectorXd& velocity) {
+  auto t0 = Clock::now();
   Eigen::VectorXd phi_tilde = phi_ + tau * velocity;
   phi_ = options_.length_weight > 0 ? length_smoothers_.at(tau).apply(phi_tilde) : phi_tilde;
   pending_stages_["advect"] = seconds_since(t0);
   last_tau_ = tau;
 
   t0 = Clock::now();
-  if (options_.redistance) phi_ = redistance(tm_, phi_);
+  // The band for the next step, which may double τ (line search).
+  band_.max_distance =
+      redistance_band_width(options_, mean_edge_, std::min(2 * tau, options_.time_step));
+  if (options_.redistance) phi_ = redistancer_->redistance(phi_, band_);
   pending_stages_["redistance"] = seconds_since(t0);
   if (!phi_.allFinite()) throw SolverError("cut flow: level set became non-finite");
+}
+
+// The length step of τ diffuses φ over √(τα): the clamped plateau beyond the band must stay
+// farther than a few diffusion lengths from the cut. If the last redistancing's band is too
+// narrow for this τ, redistance the current φ wider first; values inside the old band are
+// unchanged (fast marching accepts vertices in the same order), so the cut does not move.
+void CutFlow::widen_band(double tau) {
+  const double band = redistance_band_width(options_, mean_edge_, tau);
+  if (!options_.redistance || !(band > band_.max_distance)) return;
+  const auto t0 = Clock::now();
+  band_.max_distance = band;
+  phi_ = redistancer_->redistance(phi_, band_);
+  pending_stages_["redistance_widen"] = seconds_since(t0);
+}
+
+bool CutFlow::line_search_accepts(size_t k) const {
+  // Armijo on E_total with the distortion part's first-order prediction; the slack only absorbs
+  // round-off (equal energies), not discretization noise. A vanished cut is never accepted.
+  // Nonmonotone (M > 0): the reference is the largest E_total of the last M + 1 records.
+  const IterationRecord& after = history_[k];
+  double reference = history_[k - 1].E_total;
+  const size_t M = static_cast<size_t>(std::max(0, options_.line_search.nonmonotone_window));
+  for (size_t i = k - 1 > M ? k - 1 - M : 0; i + 1 < k; ++i)
+    reference = std::max(reference, history_[i].E_total);
+  const double bound = reference - options_.line_search.armijo * after.tau * ls_rate_ +
+                       1e-12 * std::abs(reference);
+  return std::isfinite(after.E_total) && after.crossings > 0 && after.E_total <= bound;
+}
+
+void CutFlow::line_search() {
+  const size_t k = history_.size() - 1;  // the trial's record; k − 1 is the step's origin
+  double tau = last_tau_;
+  int rejected = 0;
+  double rejected_seconds = 0;
+  while (!line_search_accepts(k) &&
+         rejected < options_.line_search.max_retries) {
+    // Reject: the trial's seconds except the direction (gradient, extension), which is kept.
+    rejected_seconds += history_[k].seconds;
+    for (const auto& [name, sec] : ls_direction_stages_) rejected_seconds -= sec;
+    history_.pop_back();
+    ++rejected;
+    tau *= 0.5;  // stays time_step·2^−k: the length step's cache hits
+    phi_ = ls_phi_before_;
+    pending_stages_ = ls_direction_stages_;
+    advance(tau, ls_velocity_);
+    evaluate();  // overwrites the cut, the Yamabe result and its factorization
+  }
+  IterationRecord& r = history_[k];
+  r.rejected_steps = rejected;
+  r.line_search_exhausted = !line_search_accepts(k);
+  if (rejected > 0) {
+    r.stages["rejected_trials"] = rejected_seconds;
+    r.seconds += rejected_seconds;
+  }
+  // Grow after a first-try acceptance, keep τ after a backtrack (so that a step which needed
+  // τ/2 does not alternate between rejected and accepted), all capped by time_step. After an
+  // exhausted search restart from time_step (the max_move bound then decides): otherwise τ only
+  // ratchets down where the discrete energy is noisy.
+  if (r.line_search_exhausted) ls_tau_ = options_.time_step;
+  else ls_tau_ = rejected == 0 ? std::min(2 * tau, options_.time_step) : tau;
 }
 
 StopReason CutFlow::run(const std::function<void(const IterationRecord&)>& on_iteration) {
@@ -200,7 +296,9 @@ StopReason CutFlow::run(const std::function<void(const IterationRecord&)>& on_it
   for (int it = 0; it < options_.max_iterations; ++it) {
     if (history_.back().crossings == 0) return StopReason::CutVanished;
     step();
-    report(evaluate());
+    evaluate();
+    if (options_.step_control == StepControl::LineSearch) line_search();
+    report(history_.back());
     const int w = options_.stop_window, k = static_cast<int>(history_.size()) - 1;
     if (k >= w && window_converged(history_[k - w].E_total, history_[k].E_total, w,
                                    options_.stop_tolerance))

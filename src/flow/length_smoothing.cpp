@@ -37,6 +37,22 @@ double adaptive_time_step(std::vector<double> speeds, double tau_max, double max
   return tau;
 }
 
+std::string to_string(StepControl c) {
+  switch (c) {
+    case StepControl::Fixed: return "fixed";
+    case StepControl::Adaptive: return "adaptive";
+    case StepControl::LineSearch: return "line-search";
+  }
+  return "unknown";
+}
+
+StepControl parse_step_control(const std::string& name) {
+  if (name == "fixed") return StepControl::Fixed;
+  if (name == "adaptive") return StepControl::Adaptive;
+  if (name == "line-search" || name == "line_search") return StepControl::LineSearch;
+  throw ArgumentError("unknown step control '" + name + "' (fixed, adaptive, line-search)");
+}
+
 bool window_converged(double E_before, double E_now, int window, double tolerance) {
   return window > 0 && std::abs(E_before - E_now) <= tolerance * window * std::abs(E_now);
 }

@@ -13,6 +13,11 @@
 namespace cutflow {
 namespace {
 
+// Islands below this many mean vertex areas are removed after each step (advance()).
+constexpr double kIslandVertexAreas = 1.0;
+// Halvings of the step's motion when E_total would increase (guard_step()).
+constexpr int kMaxRetries = 4;
+
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -37,12 +42,25 @@ Eigen::VectorXd multi_cut_values(const MultiCutMesh& cut, const TriangleMesh& pa
   return out;
 }
 
+// L_a x face by face (edge weights (a_i + a_j)/2), without forming L_a.
+Eigen::VectorXd weighted_laplacian_times(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
+                                         const Eigen::VectorXd& a, const Eigen::VectorXd& x) {
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(tm.num_vertices());
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int i = tm.F(f, (k + 1) % 3), j = tm.F(f, (k + 2) % 3);
+      const double w = 0.5 * cot(f, k) * 0.5 * (a[i] + a[j]) * (x[i] - x[j]);
+      out[i] += w;
+      out[j] -= w;
+    }
+  return out;
+}
+
 // Per cut vertex c and region r: (L_a^r x)_c, the row of region r's (weighted) stiffness matrix.
-Eigen::MatrixXd region_stiffness_at_cut(const MultiCutMesh& cut, const Eigen::VectorXd& x,
-                                        const Eigen::VectorXd& a = {}) {
+Eigen::MatrixXd region_stiffness_at_cut(const MultiCutMesh& cut, const Eigen::MatrixX3d& cot,
+                                        const Eigen::VectorXd& x, const Eigen::VectorXd& a = {}) {
   const int n0 = cut.num_parent_vertices;
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(cut.num_cut_vertices(), cut.num_regions);
-  const Eigen::MatrixX3d cot = corner_cotans(cut.tm);
   for (int f = 0; f < cut.tm.num_faces(); ++f)
     for (int c = 0; c < 3; ++c) {
       const int i = cut.tm.F(f, c);
@@ -63,15 +81,19 @@ Eigen::MatrixXd gradient_density(DistortionEnergy energy, const MultiCutMesh& cu
                                  const Eigen::VectorXd& a_cut) {
   const int n0 = cut.num_parent_vertices, n = cut.tm.num_vertices();
   const Eigen::VectorXd& u = y.u;
+  const Eigen::MatrixX3d& cot = y.faces.cotan;
   Eigen::MatrixXd q;
   if (energy == DistortionEnergy::RescaledDirichlet) {
-    const Eigen::VectorXd La_u = cotan_laplacian(cut.tm, a_cut) * u;
+    const Eigen::VectorXd La_u = weighted_laplacian_times(cut.tm, cot, a_cut, u);
     const Eigen::VectorXd p = solver.solve(-2.0 * La_u, Eigen::VectorXd::Zero(n)).col(0);
-    q = region_stiffness_at_cut(cut, p) + 2.0 * region_stiffness_at_cut(cut, u, a_cut);
+    q = region_stiffness_at_cut(cut, cot, p) + 2.0 * region_stiffness_at_cut(cut, cot, u, a_cut);
     for (int c = 0; c < cut.num_cut_vertices(); ++c) q.row(c) -= 2.0 * a_cut[n0 + c] * y.v.row(c);
   } else if (energy == DistortionEnergy::Hencky) {
-    const Eigen::VectorXd source = -2.0 * vertex_dual_areas(cut.tm).cwiseProduct(u);
-    q = region_stiffness_at_cut(cut, solver.solve(source, Eigen::VectorXd::Zero(n)).col(0));
+    Eigen::VectorXd mass = Eigen::VectorXd::Zero(n);  // barycentric dual areas
+    for (int f = 0; f < cut.tm.num_faces(); ++f)
+      for (int c = 0; c < 3; ++c) mass[cut.tm.F(f, c)] += y.faces.area[f] / 3.0;
+    const Eigen::VectorXd source = -2.0 * mass.cwiseProduct(u);
+    q = region_stiffness_at_cut(cut, cot, solver.solve(source, Eigen::VectorXd::Zero(n)).col(0));
   }
   const Eigen::MatrixXd ell = cut_vertex_region_dual_lengths(cut);
   Eigen::MatrixXd D = Eigen::MatrixXd::Zero(cut.num_cut_vertices(), cut.num_regions);
@@ -145,16 +167,18 @@ Eigen::MatrixXd smooth_multi_slivers(const MultiCutMesh& cut, const Eigen::Matri
 
 MultiYamabeResult solve_multi_yamabe(const MultiCutMesh& cut,
                                      const Eigen::VectorXd& parent_face_curvature,
-                                     DirichletSolver& solver) {
+                                     DirichletSolver& solver, const YamabeParent& parent) {
   const TriangleMesh& tm = cut.tm;
   const int n = tm.num_vertices(), n0 = cut.num_parent_vertices, N = cut.num_regions;
   MultiYamabeResult result;
 
   // Dirichlet set: every cut vertex and the mesh boundary; the patches decouple because u_B = 0,
   // so one factorization of L_II solves them all. A component reaching neither is pinned.
-  result.fixed = yamabe_dirichlet_set(tm, n0, &result.uncut_closed_components);
+  result.fixed = yamabe_dirichlet_set(tm, n0, cut.face_parent, parent,
+                                      &result.uncut_closed_components);
+  result.faces = refined_face_operators(tm, cut.face_parent, parent.F, parent.faces);
 
-  const Eigen::VectorXd areas = face_areas(tm);
+  const Eigen::VectorXd& areas = result.faces.area;
   Eigen::VectorXd face_k(tm.num_faces());  // integrated curvature per sub-face (Sec. 5.2)
   for (int f = 0; f < tm.num_faces(); ++f)
     face_k[f] = parent_face_curvature[cut.face_parent[f]] * areas[f];
@@ -162,14 +186,14 @@ MultiYamabeResult solve_multi_yamabe(const MultiCutMesh& cut,
   for (int f = 0; f < tm.num_faces(); ++f)
     for (int c = 0; c < 3; ++c) source[tm.F(f, c)] += face_k[f] / 3.0;
 
-  solver.factor(cotan_laplacian(tm), result.fixed, "multi-region yamabe");
+  solver.factor(tm, result.faces, result.fixed, "multi-region yamabe");
   result.u = solver.solve(-source, Eigen::VectorXd::Zero(n)).col(0);
 
   // v_{c,k} = (L^k u)_c + (W_F^k K)_c and the energies, face by face.
   result.v = Eigen::MatrixXd::Zero(cut.num_cut_vertices(), N);
   result.dirichlet_energy = Eigen::VectorXd::Zero(N);
   result.hencky_energy = Eigen::VectorXd::Zero(N);
-  const Eigen::MatrixX3d cot = corner_cotans(tm);
+  const Eigen::MatrixX3d& cot = result.faces.cotan;
   const auto& u = result.u;
   for (int f = 0; f < tm.num_faces(); ++f) {
     const int r = cut.face_region[f];
@@ -220,8 +244,11 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
   for (int f = 0; f < tm_.num_faces(); ++f)
     if (areas[f] > 0) face_curvature_[f] = theta[f] / areas[f];
 
-  if (options_.redistance) phi_ = redistance_multi(tm_, phi_);
+  band_.max_distance = redistance_band_width(options_, mean_edge_, 0.0);
+  redistancer_ = std::make_unique<Redistancer>(tm_);
+  if (options_.redistance) phi_ = redistance_multi(*redistancer_, phi_, band_);
   else project_level_set(phi_);
+  parent_ = std::make_unique<YamabeParent>(tm_);  // after scaling: its areas are normalized
   // One symbolic analysis of the parent pattern per run; each iteration factors numerically
   // (dirichlet_solver.h). The extension needs its own factorization only with a mesh boundary.
   if (options_.energy == DistortionEnergy::RescaledDirichlet)
@@ -245,12 +272,14 @@ const MultiRegionRecord& MultiRegionFlow::evaluate() {
   rec.iter = static_cast<int>(history_.size());
   rec.stages = pending_stages_;
   rec.tau = last_tau_;
+  rec.islands_removed = pending_islands_;
+  pending_islands_ = 0;
   auto t0 = Clock::now();
   cut_ = extract_multi_cut_mesh(tm_, phi_, options_.cut);  // reads φ; writes the split mesh
   rec.stages["extract"] = seconds_since(t0);
 
   t0 = Clock::now();
-  yamabe_ = solve_multi_yamabe(cut_, face_curvature_, dirichlet_);  // reads cut, K; writes u, v
+  yamabe_ = solve_multi_yamabe(cut_, face_curvature_, dirichlet_, *parent_);  // writes u, v
   rec.stages["yamabe"] = seconds_since(t0);
 
   rec.E_dirichlet = yamabe_.dirichlet_energy.sum();
@@ -261,7 +290,7 @@ const MultiRegionRecord& MultiRegionFlow::evaluate() {
     case DistortionEnergy::Dirichlet: rec.E_distortion = rec.E_dirichlet; break;
     case DistortionEnergy::Hencky: rec.E_distortion = rec.E_hencky; break;
     case DistortionEnergy::RescaledDirichlet: {
-      const auto e = weighted_dirichlet_energy(as_cut_mesh(cut_), yamabe_.u,
+      const auto e = weighted_dirichlet_energy(as_cut_mesh(cut_), yamabe_.faces.cotan, yamabe_.u,
                                                multi_cut_values(cut_, tm_, rescaling_));
       rec.E_distortion = e.sum();  // as_cut_mesh keeps the region ids as sides
       break;
@@ -307,17 +336,11 @@ void MultiRegionFlow::step() {
   // cut, velocity 0); the mesh boundary is free. Column r is read only inside region r, where
   // every Dirichlet vertex meets r, so the substitution dφ_j/dt := −dφ_r/dt fills the rest.
   t0 = Clock::now();
-  std::vector<char> fixed(n, 0);
-  for (int i = n0; i < n; ++i) fixed[i] = 1;
-  int num_components = 0;
-  const std::vector<int> comp = vertex_components(cut_.tm, &num_components);
-  std::vector<char> comp_cut(num_components, 0);
-  for (int i = n0; i < n; ++i) comp_cut[comp[i]] = 1;
-  for (int i = 0; i < n0; ++i)
-    if (!comp_cut[comp[i]]) fixed[i] = 1;
+  const std::vector<char> fixed = yamabe_dirichlet_set(cut_.tm, n0, cut_.face_parent, *parent_,
+                                                       nullptr, /*fix_boundary=*/false);
   const DirichletSolver* ext = &dirichlet_;
   if (fixed != dirichlet_.fixed()) {
-    extension_.factor(cotan_laplacian(cut_.tm), fixed, "multi-region velocity extension");
+    extension_.factor(cut_.tm, yamabe_.faces, fixed, "multi-region velocity extension");
     ext = &extension_;
   }
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, N);
@@ -333,26 +356,79 @@ void MultiRegionFlow::step() {
   }
   pending_stages_["extend"] = seconds_since(t0);
 
-  t0 = Clock::now();
-  const Eigen::MatrixXd phi_old = phi_;
-  Eigen::MatrixXd phi_tilde = phi_ + tau * velocity;
+  // The length step of τ diffuses φ over √(τα): widen the band first if the last redistancing's
+  // is too narrow for this τ (values inside the old band, hence the cut, are unchanged).
+  const double band = redistance_band_width(options_, mean_edge_, tau);
+  if (options_.redistance && band > band_.max_distance) {
+    band_.max_distance = band;
+    phi_ = redistance_multi(*redistancer_, phi_, band_);
+  }
+  step_origin_ = phi_;
+  step_velocity_ = velocity;
+  step_frozen_ = empty;
+  advance(tau);
+}
+
+// Steps (5)–(7) from step_origin_ along step_velocity_ with step τ: explicit distortion step,
+// implicit length step, redistancing, then removal of sub-resolution islands.
+void MultiRegionFlow::advance(double tau) {
+  const int N = num_regions();
+  auto t0 = Clock::now();
+  const Eigen::MatrixXd& phi_old = step_origin_;
+  const Eigen::MatrixXd phi_tilde = phi_old + tau * step_velocity_;
   if (options_.length_weight > 0) {
     const LengthSmoother& smoother = length_smoothers_.at(tau);  // one factorization, N solves
     for (int k = 0; k < N; ++k)
-      if (!empty[k]) phi_.col(k) = smoother.apply(phi_tilde.col(k));
+      if (!step_frozen_[k]) phi_.col(k) = smoother.apply(phi_tilde.col(k));
   } else {
     phi_ = phi_tilde;
   }
   for (int k = 0; k < N; ++k)
-    if (empty[k]) phi_.col(k) = phi_old.col(k);  // an empty region stays frozen
+    if (step_frozen_[k]) phi_.col(k) = phi_old.col(k);  // an empty region stays frozen
   pending_stages_["advect"] = seconds_since(t0);
   last_tau_ = tau;
 
   t0 = Clock::now();
-  if (options_.redistance) phi_ = redistance_multi(tm_, phi_);
+  // The band for the next step, which may take up to twice this τ.
+  band_.max_distance =
+      redistance_band_width(options_, mean_edge_, std::min(2 * tau, options_.time_step));
+  if (options_.redistance) phi_ = redistance_multi(*redistancer_, phi_, band_);
   else project_level_set(phi_);
+  // Islands smaller than one mean vertex area (a single vertex whose region barely reaches
+  // it) are below the resolution of φ: their crossings sit at t ≈ δ, so their dual lengths are
+  // tiny and their σ are the flow's worst outliers (measured up to 10⁵× the clip limit); left
+  // alone they flicker in and out every other step (see issue 4). Hand them to their
+  // neighbours and redistance again.
+  pending_islands_ = remove_small_islands(tm_, phi_, kIslandVertexAreas / tm_.num_vertices());
+  if (pending_islands_ > 0 && options_.redistance)
+    phi_ = redistance_multi(*redistancer_, phi_, band_);
   pending_stages_["redistance"] = seconds_since(t0);
   if (!phi_.allFinite()) throw SolverError("multi-region flow: level set became non-finite");
+}
+
+void MultiRegionFlow::guard_step() {
+  const size_t k = history_.size() - 1;  // the trial's record; k − 1 is the step's origin
+  const double E_before = history_[k - 1].E_total;
+  double tau = history_[k].tau;
+  int rejected = 0;
+  double rejected_seconds = 0;
+  auto accepts = [&](const MultiRegionRecord& r) {
+    return std::isfinite(r.E_total) && r.E_total <= E_before + 1e-12 * std::abs(E_before);
+  };
+  while (rejected < kMaxRetries && !accepts(history_[k])) {
+    rejected_seconds += history_[k].seconds;
+    history_.pop_back();
+    ++rejected;
+    tau *= 0.5;  // stays time_step·2^−k: the length step's cache hits
+    advance(tau);
+    evaluate();  // overwrites the cut, the Yamabe result and its factorization
+  }
+  MultiRegionRecord& r = history_[k];
+  r.rejected_steps = rejected;
+  if (rejected > 0) {
+    r.stages["rejected_trials"] = rejected_seconds;
+    r.seconds += rejected_seconds;
+  }
 }
 
 StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord&)>& on_iteration) {
@@ -363,7 +439,9 @@ StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord
   for (int it = 0; it < options_.max_iterations; ++it) {
     if (history_.back().crossings == 0) return StopReason::CutVanished;
     step();
-    report(evaluate());
+    evaluate();
+    if (options_.step_control == StepControl::LineSearch) guard_step();
+    report(history_.back());
     const int w = options_.stop_window, k = static_cast<int>(history_.size()) - 1;
     if (k >= w && window_converged(history_[k - w].E_total, history_[k].E_total, w,
                                    options_.stop_tolerance))

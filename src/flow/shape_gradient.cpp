@@ -6,12 +6,14 @@ namespace cutflow {
 
 std::vector<char> sliver_cut_vertices(const TriangleMesh& tm, int num_parent_vertices, int count,
                                       double max_aspect) {
-  const Eigen::VectorXd aspect = face_aspect_ratios(tm);
   std::vector<char> sliver(count, 0);
-  for (int f = 0; f < tm.num_faces(); ++f)
-    if (aspect[f] > max_aspect)
-      for (int c = 0; c < 3; ++c)
-        if (tm.F(f, c) >= num_parent_vertices) sliver[tm.F(f, c) - num_parent_vertices] = 1;
+  for (int f = 0; f < tm.num_faces(); ++f) {
+    const bool at_cut = tm.F(f, 0) >= num_parent_vertices || tm.F(f, 1) >= num_parent_vertices ||
+                        tm.F(f, 2) >= num_parent_vertices;
+    if (!at_cut || !(face_aspect_ratio(tm, f) > max_aspect)) continue;  // only faces at the cut
+    for (int c = 0; c < 3; ++c)
+      if (tm.F(f, c) >= num_parent_vertices) sliver[tm.F(f, c) - num_parent_vertices] = 1;
+  }
   return sliver;
 }
 

@@ -1,6 +1,7 @@
 #include "cutflow/flow/write_outputs.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/cut/extract_multi_cut_mesh.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -104,10 +105,15 @@ void write_cut_segments_obj(const std::string& path, int num_parent_vertices,
                             const TriangleMesh& positions) {
   std::ostringstream os;
   const int n0 = num_parent_vertices;
+  const std::vector<std::vector<int>> lines = chain_cut_segments(segments);
   os << "# cutflow cut network: " << positions.num_vertices() - n0 << " vertices, "
-     << segments.size() << " segments\n";
+     << segments.size() << " segments in " << lines.size() << " polylines\n";
   for (int v = n0; v < positions.num_vertices(); ++v) put_vertex(os, positions.V.row(v));
-  for (const auto& s : segments) os << "l " << s[0] - n0 + 1 << ' ' << s[1] - n0 + 1 << "\n";
+  for (const auto& line : lines) {
+    os << "l";
+    for (int v : line) os << ' ' << (v - n0 + 1);
+    os << "\n";
+  }
   write_file_atomically(path, os.str());
 }
 

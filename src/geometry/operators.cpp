@@ -202,16 +202,18 @@ FaceOperators refined_face_operators(const TriangleMesh& refined,
   return out;
 }
 
+double face_aspect_ratio(const TriangleMesh& tm, int f) {
+  const FaceGeometry g = face_geometry(tm, f, /*with_angles=*/false);
+  const double lmax = std::max({g.length[0], g.length[1], g.length[2]});
+  // longest edge / shortest altitude = lmax / (2A / lmax)
+  const double r = g.is_degenerate ? kMaxCotan : lmax * lmax / (2.0 * g.area);
+  return std::min(r, kMaxCotan);
+}
+
 Eigen::VectorXd face_aspect_ratios(const TriangleMesh& tm) {
   check_mesh(tm, "face_aspect_ratios");
   Eigen::VectorXd out(tm.num_faces());
-  for (int f = 0; f < tm.num_faces(); ++f) {
-    const FaceGeometry g = face_geometry(tm, f);
-    const double lmax = std::max({g.length[0], g.length[1], g.length[2]});
-    // longest edge / shortest altitude = lmax / (2A / lmax)
-    const double r = g.is_degenerate ? kMaxCotan : lmax * lmax / (2.0 * g.area);
-    out[f] = std::min(r, kMaxCotan);
-  }
+  for (int f = 0; f < tm.num_faces(); ++f) out[f] = face_aspect_ratio(tm, f);
   return out;
 }
 

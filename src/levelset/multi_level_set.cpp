@@ -98,15 +98,74 @@ Eigen::MatrixXd redistance_multi(const TriangleMesh& tm, const Eigen::MatrixXd& 
   CUTFLOW_CHECK(phi_in.rows() == tm.num_vertices(), "redistance_multi: phi has " +
                 std::to_string(phi_in.rows()) + " rows for " +
                 std::to_string(tm.num_vertices()) + " vertices");
+  return redistance_multi(Redistancer(tm), phi_in, options);
+}
+
+Eigen::MatrixXd redistance_multi(const Redistancer& redistancer, const Eigen::MatrixXd& phi_in,
+                                 const FastMarchingOptions& options) {
   CUTFLOW_CHECK(phi_in.allFinite(), "redistance_multi: phi has non-finite values");
   Eigen::MatrixXd phi = phi_in;
   project_level_set(phi);  // now sign(φ_k) < 0 exactly on region k
   std::vector<char> used(static_cast<size_t>(phi.cols()), 0);
   for (int l : region_labels(phi)) used[static_cast<size_t>(l)] = 1;
-  for (int k = 0; k < phi.cols(); ++k)
-    if (used[static_cast<size_t>(k)]) phi.col(k) = redistance(tm, phi.col(k), options);
+  phi = redistancer.redistance_columns(phi, used, options);
   project_level_set(phi);
   return phi;
+}
+
+int remove_small_islands(const TriangleMesh& tm, Eigen::MatrixXd& phi, double min_area) {
+  const int nv = tm.num_vertices();
+  CUTFLOW_CHECK(phi.rows() == nv, "remove_small_islands: phi has " + std::to_string(phi.rows()) +
+                                      " rows for " + std::to_string(nv) + " vertices");
+  if (phi.cols() < 2 || !(min_area > 0)) return 0;
+  const std::vector<int> label = region_labels(phi);
+  const Eigen::VectorXd area = vertex_dual_areas(tm);
+  // Vertex adjacency in CSR form (each edge listed from both faces; duplicates are harmless).
+  std::vector<int> start(nv + 1, 0), nbr(6 * static_cast<std::size_t>(tm.num_faces()));
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) start[tm.F(f, c) + 1] += 2;
+  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int f = 0; f < tm.num_faces(); ++f)
+      for (int c = 0; c < 3; ++c) {
+        const int v = tm.F(f, c);
+        nbr[fill[v]++] = tm.F(f, (c + 1) % 3);
+        nbr[fill[v]++] = tm.F(f, (c + 2) % 3);
+      }
+  }
+  std::vector<int> comp(nv, -1), queue;
+  int removed = 0;
+  for (int s = 0; s < nv; ++s) {
+    if (comp[s] >= 0) continue;
+    queue.assign(1, s);
+    comp[s] = s;
+    bool touches_other = false;
+    double sum = 0;
+    for (std::size_t h = 0; h < queue.size(); ++h) {
+      const int v = queue[h];
+      sum += area[v];
+      for (int j = start[v]; j < start[v + 1]; ++j) {
+        const int u = nbr[j];
+        if (label[u] != label[s]) touches_other = true;
+        else if (comp[u] < 0) comp[u] = s, queue.push_back(u);
+      }
+    }
+    // A component alone on its connected component of the mesh is a whole region, not an island.
+    if (!touches_other || sum >= min_area) continue;
+    ++removed;
+    const int k = label[s];
+    for (int v : queue) {
+      double second = std::numeric_limits<double>::infinity();
+      for (int r = 0; r < phi.cols(); ++r)
+        if (r != k) second = std::min(second, phi(v, r));
+      // Any value above the second smallest hands v to that region; the projection below then
+      // makes the row a valid Losasso row again.
+      phi(v, k) = second + std::abs(second) + 1e-12;
+    }
+  }
+  if (removed > 0) project_level_set(phi);
+  return removed;
 }
 
 // === initialization ==============================================================================

@@ -5,6 +5,10 @@
 #include <Eigen/Geometry>  // cross product
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -94,11 +98,11 @@ double triangle_update(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 
 // === Fast marching ===========================================================================
 
-Eigen::VectorXd fast_marching_distance(const TriangleMesh& tm, const std::vector<int>& seeds,
-                                       const std::vector<double>& seed_values,
-                                       const FastMarchingOptions& options) {
+namespace {
+
+Eigen::VectorXd march(const TriangleMesh& tm, const VertexFaces& vf, const std::vector<int>& seeds,
+                      const std::vector<double>& seed_values, const FastMarchingOptions& options) {
   const int nv = tm.num_vertices();
-  check_faces(tm, "fast_marching_distance");
   CUTFLOW_CHECK(seeds.size() == seed_values.size(),
                 "fast_marching_distance: " + std::to_string(seeds.size()) + " seeds but " +
                     std::to_string(seed_values.size()) + " seed values");
@@ -126,7 +130,6 @@ Eigen::VectorXd fast_marching_distance(const TriangleMesh& tm, const std::vector
     }
   }
 
-  const VertexFaces vf = build_vertex_faces(tm);
   auto pos = [&](int v) -> Eigen::Vector3d { return tm.V.row(v).transpose(); };
 
   while (!heap.empty()) {
@@ -168,15 +171,14 @@ Eigen::VectorXd fast_marching_distance(const TriangleMesh& tm, const std::vector
   return dist;
 }
 
-// === Redistancing (paper Sec. 6.4) ===========================================================
-
-Eigen::VectorXd redistance(const TriangleMesh& tm, const Eigen::VectorXd& phi,
-                           const FastMarchingOptions& options) {
+// Redistancing (paper Sec. 6.4) of one column, with the adjacency and components given.
+Eigen::VectorXd redistance_one(const TriangleMesh& tm, const VertexFaces& vf,
+                               const std::vector<int>& component, int num_components,
+                               const Eigen::VectorXd& phi, const FastMarchingOptions& options) {
   const int nv = tm.num_vertices();
   CUTFLOW_CHECK(phi.size() == nv, "redistance: phi has " + std::to_string(phi.size()) +
                                       " entries, mesh has " + std::to_string(nv) + " vertices");
   CUTFLOW_CHECK(phi.allFinite(), "redistance: phi has non-finite values");
-  check_faces(tm, "redistance");
 
   // Vertices adjacent to the cut: endpoints of a face edge whose ends lie on different sides.
   // Their values are kept so the zero set does not drift (paper Sec. 6.4).
@@ -191,42 +193,105 @@ Eigen::VectorXd redistance(const TriangleMesh& tm, const Eigen::VectorXd& phi,
 
   std::vector<int> seeds;
   std::vector<double> seed_values;
+  std::vector<char> has_crossing(num_components, 0);
   for (int v = 0; v < nv; ++v) {
     if (!is_cut_adjacent[v]) continue;
     seeds.push_back(v);
     seed_values.push_back(std::abs(phi[v]));
+    has_crossing[component[v]] = 1;
   }
-  const Eigen::VectorXd dist = fast_marching_distance(tm, seeds, seed_values, options);
+  const Eigen::VectorXd dist = march(tm, vf, seeds, seed_values, options);
 
   // Components reached by no seed keep φ; those with a crossing but beyond max_distance are
-  // clamped to ±max_distance. Components are found by a flood fill from the seeds.
-  std::vector<char> has_crossing(nv, 0);
-  {
-    const VertexFaces vf = build_vertex_faces(tm);
-    std::vector<int> stack(seeds.begin(), seeds.end());
-    for (int s : seeds) has_crossing[s] = 1;
-    while (!stack.empty()) {
-      const int v = stack.back();
-      stack.pop_back();
-      for (int idx = vf.offsets[v]; idx < vf.offsets[v + 1]; ++idx) {
-        for (int k = 0; k < 3; ++k) {
-          const int u = tm.F(vf.face_ids[idx], k);
-          if (!has_crossing[u]) {
-            has_crossing[u] = 1;
-            stack.push_back(u);
-          }
-        }
-      }
-    }
-  }
-
+  // clamped to ±max_distance.
   Eigen::VectorXd out = phi;
   for (int v = 0; v < nv; ++v) {
-    if (is_cut_adjacent[v] || !has_crossing[v]) continue;
+    if (is_cut_adjacent[v] || !has_crossing[component[v]]) continue;
     const double sign = phi[v] < 0.0 ? -1.0 : 1.0;
     out[v] = sign * (std::isfinite(dist[v]) ? dist[v] : options.max_distance);
   }
   return out;
+}
+
+}  // namespace
+
+// === Redistancer =============================================================================
+
+struct Redistancer::Adjacency {
+  VertexFaces vertex_faces;
+  std::vector<int> component;
+  int num_components = 0;
+};
+
+Redistancer::Redistancer(const TriangleMesh& tm) : tm_(tm) {
+  check_faces(tm, "redistance");
+  auto adjacency = std::make_shared<Adjacency>();
+  adjacency->vertex_faces = build_vertex_faces(tm);
+  adjacency->component = vertex_components(tm, &adjacency->num_components);
+  adjacency_ = std::move(adjacency);
+}
+
+Eigen::VectorXd Redistancer::distance(const std::vector<int>& seeds,
+                                      const std::vector<double>& seed_values,
+                                      const FastMarchingOptions& options) const {
+  return march(tm_, adjacency_->vertex_faces, seeds, seed_values, options);
+}
+
+Eigen::VectorXd Redistancer::redistance(const Eigen::VectorXd& phi,
+                                        const FastMarchingOptions& options) const {
+  return redistance_one(tm_, adjacency_->vertex_faces, adjacency_->component,
+                        adjacency_->num_components, phi, options);
+}
+
+Eigen::MatrixXd Redistancer::redistance_columns(const Eigen::MatrixXd& phi,
+                                                const std::vector<char>& columns,
+                                                const FastMarchingOptions& options) const {
+  CUTFLOW_CHECK(static_cast<Eigen::Index>(columns.size()) == phi.cols(),
+                "redistance: column mask has the wrong size");
+  Eigen::MatrixXd out = phi;
+  std::vector<int> todo;
+  for (int k = 0; k < static_cast<int>(columns.size()); ++k)
+    if (columns[k]) todo.push_back(k);
+  // Columns are independent: spread them over the cores. Each column is computed exactly as
+  // alone, so the result does not depend on the number of threads.
+  const int threads = static_cast<int>(std::min<std::size_t>(
+      todo.size(), std::max(1u, std::thread::hardware_concurrency())));
+  std::atomic<int> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    for (int i = next++; i < static_cast<int>(todo.size()); i = next++) {
+      try {
+        out.col(todo[i]) = redistance(phi.col(todo[i]), options);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  return out;
+}
+
+// === One-shot functions ======================================================================
+
+Eigen::VectorXd fast_marching_distance(const TriangleMesh& tm, const std::vector<int>& seeds,
+                                       const std::vector<double>& seed_values,
+                                       const FastMarchingOptions& options) {
+  check_faces(tm, "fast_marching_distance");
+  return march(tm, build_vertex_faces(tm), seeds, seed_values, options);
+}
+
+Eigen::VectorXd redistance(const TriangleMesh& tm, const Eigen::VectorXd& phi,
+                           const FastMarchingOptions& options) {
+  CUTFLOW_CHECK(phi.size() == tm.num_vertices(), "redistance: phi has " +
+                std::to_string(phi.size()) + " entries, mesh has " +
+                std::to_string(tm.num_vertices()) + " vertices");
+  return Redistancer(tm).redistance(phi, options);
 }
 
 }  // namespace cutflow

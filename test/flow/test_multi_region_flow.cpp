@@ -368,3 +368,82 @@ TEST_CASE("multi flow: normals:8 on spot and fertility lowers E_total over 40 it
     check_multi_cut(unit, flow.phi(), flow.cut());  // the final cut is still valid
   }
 }
+
+TEST_CASE("multi cut: polylines chain between triple points, loops close") {
+  for (int level : {3, 4}) {
+    CAPTURE(level);
+    const TriangleMesh tm = test::icosphere(level);
+    const MultiCutMesh cut = extract_multi_cut_mesh(tm, three_sectors(tm));
+    REQUIRE(cut.num_triple_points() == 2);  // the three sectors meet once near each pole
+    const auto lines = cut_polylines(cut);
+    REQUIRE(lines.size() == 3);             // one chain per pair of regions
+    std::set<std::pair<int, int>> segs;
+    for (const auto& s : cut.segments) segs.insert({std::min(s[0], s[1]), std::max(s[0], s[1])});
+    const int t0 = cut.triple_point_vertex(0), t1 = cut.triple_point_vertex(1);
+    std::set<std::pair<int, int>> covered;
+    size_t total = 0;
+    for (const auto& line : lines) {
+      REQUIRE(line.size() >= 2);
+      // every chain runs from one triple point to the other and never passes through one
+      CHECK(std::set<int>{line.front(), line.back()} == std::set<int>{t0, t1});
+      for (size_t i = 1; i + 1 < line.size(); ++i) CHECK(!(line[i] == t0 || line[i] == t1));
+      for (size_t i = 0; i + 1 < line.size(); ++i) {
+        const std::pair<int, int> e{std::min(line[i], line[i + 1]), std::max(line[i], line[i + 1])};
+        CHECK(segs.count(e) == 1);  // consecutive vertices are a cut segment
+        CHECK(covered.insert(e).second);  // used once
+        ++total;
+      }
+    }
+    CHECK(total == cut.segments.size());  // and every segment is used
+  }
+  // Two regions: the cut is one closed loop (first vertex repeated), no triple point.
+  const TriangleMesh tm = test::icosphere(3);
+  Eigen::MatrixXd phi2(tm.num_vertices(), 2);
+  phi2.col(0) = (tm.V.col(2).array() - 0.2).matrix();
+  phi2.col(1) = -phi2.col(0);
+  const MultiCutMesh cut = extract_multi_cut_mesh(tm, phi2);
+  const auto lines = cut_polylines(cut);
+  REQUIRE(lines.size() == 1);
+  CHECK(lines[0].front() == lines[0].back());
+  CHECK(lines[0].size() == cut.segments.size() + 1);
+  // An open path (degree-1 ends) and an empty input.
+  const auto path = chain_cut_segments({{5, 6}, {7, 6}, {7, 8}});
+  REQUIRE(path.size() == 1);
+  CHECK(path[0] == std::vector<int>{5, 6, 7, 8});
+  CHECK(chain_cut_segments({}).empty());
+}
+
+TEST_CASE("multi flow: spot normals:8 decreases E_total nearly monotonically, few topology events") {
+  const TriangleMesh tm = load_shared("spot.obj");
+  CutFlowOptions opt;
+  opt.max_iterations = 30;
+  opt.stop_window = 0;
+  MultiRegionFlow flow(tm, initial_multi_level_set(tm, "normals:8"), opt);
+  flow.run();
+  const auto& h = flow.history();
+  REQUIRE(h.size() == 31);
+  int increases = 0, late_events = 0, islands = 0, rejected = 0;
+  double worst = 0;
+  for (size_t i = 1; i < h.size(); ++i) {
+    const double rel = (h[i].E_total - h[i - 1].E_total) / h[i - 1].E_total;
+    if (rel > 0) ++increases, worst = std::max(worst, rel);
+    if (i > 5) late_events += h[i].topology_events;
+    islands += h[i].islands_removed;
+    rejected += h[i].rejected_steps;
+  }
+  MESSAGE("spot normals:8, 30 iterations: E_total " << h.front().E_total << " -> "
+          << h.back().E_total << ", " << increases << " increases (worst " << 100 * worst
+          << "%), topology events after iteration 5: " << late_events << " (total "
+          << h.back().total_topology_events << "), islands removed " << islands
+          << ", rejected trials " << rejected << ", regions " << h.back().regions);
+  // Before the fix (issue 4), over these 30 iterations: 10 increases of up to 3.9% and ≈90
+  // topology events after iteration 5 (small patches pulsing). Measured with the energy guard
+  // and island removal: 5 increases (worst 0.77%; an increase survives only when all 4 halvings
+  // failed), 8 late events (13 in all). The bounds leave ≥ 1.6× margin for round-off drift in the
+  // solves, and the old behaviour fails the last two.
+  CHECK(increases <= 8);
+  CHECK(worst < 0.02);
+  CHECK(late_events <= 30);
+  CHECK(h.back().E_total < 0.95 * h.front().E_total);
+  CHECK(h.back().regions >= 6);
+}

@@ -32,15 +32,37 @@ struct CutFlowOptions {
   DistortionEnergy energy = DistortionEnergy::Dirichlet;  ///< the distortion term E_distortion
   FeatureSizeOptions feature_size;  ///< rescaling a = r³ of the rescaled Dirichlet energy
   double length_weight = 1.0;   ///< α_L, weight of ℓ/√A against E_distortion (dimensionless)
-  double time_step = 1e-3;      ///< largest τ, in unit-area units
+  double time_step = 1e-3;      ///< largest τ, in unit-area units (the τ of StepControl::Fixed)
   int max_iterations = 100;     ///< iterations (steps) at most
+  /// How τ is chosen. Line search is the default: it reaches a given energy in fewer iterations
+  /// and less time than the adaptive step (benchmarks/bench_convergence.cpp) and never accepts
+  /// an energy increase unless its retries run out. MultiRegionFlow supports Adaptive and
+  /// LineSearch (its energy guard, multi_region_flow.h).
+  StepControl step_control = StepControl::LineSearch;
   /// Adaptive step: τ is halved (τ·2^−k) until the explicit step moves the cut at most this
   /// many mean edge lengths (95th percentile of |σ|; faster outliers are clipped).
   double max_move = 0.5;
+  /// StepControl::LineSearch (see CutFlow::run()). τ stays time_step·2^−k, so the length step's
+  /// factorizations are shared across steps (LengthSmootherCache).
+  struct LineSearch {
+    /// Safety bound, as max_move of the adaptive step but looser: the first trial τ moves the cut
+    /// at most this many mean edge lengths (95th percentile; faster outliers clipped).
+    double max_move = 2.0;
+    /// Armijo constant c: accept E ≤ E_prev − c·τ·Σ_k ℓ_k σ̂_k² (+ round-off slack). Measured
+    /// decreases are 0.1–60% of the prediction τD, so c = 1e-4 is near a non-increase test.
+    double armijo = 1e-4;
+    int max_retries = 4;        ///< halvings of τ per step; then the smallest trial is accepted
+    /// M > 0: nonmonotone test (Grippo–Lampariello–Lucidi), against the largest E_total of the
+    /// last M + 1 iterations instead of the previous one. 0: monotone.
+    int nonmonotone_window = 0;
+  } line_search;
   int stop_window = 10;           ///< converged when E changed by less than
   double stop_tolerance = 1e-4;   ///< stop_tolerance·stop_window relative over stop_window steps
   double sliver_aspect = 5.0;     ///< ρ₀ of Sec. 6.2: smooth σ at vertices of such sub-triangles
   bool redistance = true;         ///< redistance after each step (Sec. 6.4)
+  /// Narrow band of the redistancing, in mean edge lengths (0: everywhere). Beyond it φ is
+  /// clamped to ±band: only the zero set matters, and a step moves it by at most max_move.
+  double redistance_band = 16.0;
   CutMeshOptions cut;             ///< cut extraction
 };
 
@@ -58,9 +80,22 @@ struct IterationRecord {
   int cut_loops = 0;            ///< closed cut polylines
   int cut_open_chains = 0;      ///< open cut polylines (ending on the mesh boundary)
   double tau = 0;               ///< step size of the step that led here (0 for the initial cut)
-  double seconds = 0;           ///< wall time of this iteration (evaluation + the step before it)
+  /// Line search: trial steps rejected before this one (each cost an extra evaluation).
+  int rejected_steps = 0;
+  /// Line search: this step did not pass the decrease test, but the retries were exhausted and
+  /// the smallest trial was accepted anyway (E_total may have increased).
+  bool line_search_exhausted = false;
+  /// Wall time of this iteration: evaluation + the step before it, including every rejected
+  /// trial (stage "rejected_trials").
+  double seconds = 0;
   std::map<std::string, double> stages;  ///< seconds per stage
 };
+
+/// \brief The redistancing band for a step τ, in normalized units: redistance_band mean edge
+/// lengths, and at least 4√(τ α_L), four diffusion lengths of the implicit length step, so that
+/// the clamped plateau never reaches the cut through the smoothing. Infinite when
+/// redistance_band is 0.
+double redistance_band_width(const CutFlowOptions& options, double mean_edge, double tau);
 
 enum class StopReason { MaxIterations, Converged, CutVanished };
 std::string to_string(StopReason r);
@@ -84,9 +119,24 @@ class CutFlow {
 
   /// \brief Extracts the cut of the current φ and solves Yamabe; returns the record.
   const IterationRecord& evaluate();
-  /// \brief One flow step from the last evaluation (evaluate() must have been called).
+  /// \brief One flow step from the last evaluation (evaluate() must have been called), with the
+  /// τ of options().step_control. With LineSearch this is one trial step with the current trial
+  /// τ; the backtracking (and the growth of τ) happens in run().
   void step();
   /// \brief evaluate(); then up to max_iterations × (step(); evaluate()) with the stopping test.
+  ///
+  /// With StepControl::LineSearch each iteration is a backtracking line search along the fixed
+  /// direction of step(): the trial φ(τ) is evaluated and accepted when
+  ///   E_total(τ) ≤ E_total(0) − c·τ·D + 1e-12·|E_total(0)|,  D = Σ_k ℓ_k σ̂_k² ≥ 0
+  /// (c = line_search.armijo, ℓ_k the dual length of cut vertex k, σ̂ the clipped σ the cut
+  /// moves with; −τD is the first-order change of E_distortion along σ̂, up to the clipped
+  /// outliers, and the implicit length step only shortens the cut further).
+  /// Otherwise φ is restored and the step retried with τ/2 (evaluate() overwrites the cut and
+  /// Yamabe state; the rejected record is removed from history), at most line_search.max_retries
+  /// times, after which the smallest trial is accepted and flagged line_search_exhausted. The
+  /// next iteration's trial τ doubles after a first-try acceptance (up to time_step), stays after
+  /// a backtrack, restarts at time_step after an exhausted search; line_search.max_move bounds
+  /// every first trial. The rejected trials' seconds are in the record (stage rejected_trials).
   /// \param on_iteration called after every evaluation (progress reporting)
   StopReason run(const std::function<void(const IterationRecord&)>& on_iteration = {});
 
@@ -108,9 +158,13 @@ class CutFlow {
   TriangleMesh tm_;                 // scaled to unit area
   double scale_ = 1;                // √A of the input
   double mean_edge_ = 0;            // normalized units
+  FastMarchingOptions band_;        // the redistancing band (normalized units)
+  std::unique_ptr<const Redistancer> redistancer_;  // adjacency of tm_, built once
+  void widen_band(double tau);      // before a step: the band this τ's length step needs
   Eigen::VectorXd phi_;             // normalized units
   Eigen::VectorXd face_curvature_;  // pointwise K_f per parent face
   Eigen::VectorXd rescaling_;       // a per parent vertex (rescaled energy only)
+  std::unique_ptr<const YamabeParent> parent_;  // cached parent geometry/topology for the solves
   LengthSmootherCache length_smoothers_{tm_, options_.length_weight};  // W_V + τα_L L per τ
   double last_tau_ = 0;
   CutMesh cut_;
@@ -120,6 +174,16 @@ class CutFlow {
   Eigen::VectorXd sigma_;
   std::vector<IterationRecord> history_;
   std::map<std::string, double> pending_stages_;  // step stages, reported with the next record
+
+  // Line search (StepControl::LineSearch): the state step() leaves for the retries in run().
+  void advance(double tau, const Eigen::VectorXd& velocity);  // steps (5)–(7) from phi_
+  bool line_search_accepts(size_t k) const;  // whether history_[k] passes the decrease test
+  void line_search();               // backtracks until the last record is accepted
+  double ls_tau_ = 0;               // next trial τ (0: time_step)
+  double ls_rate_ = 0;              // D = Σ ℓ σ̂² of the last step
+  Eigen::VectorXd ls_phi_before_;   // φ before the last step
+  Eigen::VectorXd ls_velocity_;     // extended (clipped) velocity of the last step
+  std::map<std::string, double> ls_direction_stages_;  // gradient + extension seconds
 };
 
 }  // namespace cutflow

@@ -9,6 +9,7 @@
 
 #include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace cutflow {
@@ -41,6 +42,18 @@ class LengthSmootherCache {
   double alpha_;
   std::map<double, std::unique_ptr<LengthSmoother>> smoothers_;
 };
+
+/// \brief How the two-region flow chooses its step size τ (CutFlowOptions::step_control).
+/// - Fixed: τ = time_step every step, σ not clipped (the paper's plain explicit scheme, Sec. 6).
+/// - Adaptive: τ = time_step·2^−k, halved until the cut moves ≤ max_move mean edge lengths at the
+///   95th percentile of |σ| (faster outliers clipped). The default.
+/// - LineSearch: backtracking on E_total (a true objective), see CutFlow::run().
+enum class StepControl { Fixed, Adaptive, LineSearch };
+/// "fixed", "adaptive", "line-search".
+std::string to_string(StepControl c);
+/// \brief Inverse of to_string (also accepts "line_search").
+/// \throws ArgumentError for any other name.
+StepControl parse_step_control(const std::string& name);
 
 /// \brief The adaptive step (shared by both flows): τ is halved from `tau_max` until
 /// τ·speed ≤ max_move_length at the 95th percentile of `speeds`, at most 30 times.

@@ -18,13 +18,25 @@
 ///      vertex), hence one factorization — the Yamabe one on closed meshes (one numeric
 ///      factorization per iteration on the parent pattern analyzed once, dirichlet_solver.h);
 ///  (5) φ̃ = φ + τ·velocity, (W_V + τα L) φ = W_V φ̃ per column (one factorization);
-///  (6) redistance_multi(): fast marching per column with the Losasso projection.
+///  (6) redistance_multi(): fast marching per column with the Losasso projection; then
+///      remove_small_islands() hands islands smaller than one mean vertex area to their
+///      neighbours (and redistances again if any was removed);
+///  (7) run() only, with StepControl::LineSearch (the default; Adaptive skips it, Fixed is not
+///      supported): an energy guard. If E_total rose, the step is retried from the same φ along
+///      the same (clipped) velocity with τ halved, up to 4 times; the last trial is kept. The
+///      direction (Yamabe, σ, extension) is not recomputed, so the extension still costs one
+///      factorization per iteration; each retry costs one extraction and one Yamabe solve.
+/// Why (7): σ is heavy-tailed on small patches (95th percentile ≈ 40× the median on spot
+/// normals:8), so τ is set by them and their clipped outliers move a full max_move each step;
+/// without the guard such patches pulse and E_D jumps by up to 30% between iterations.
 /// Regions that are empty keep their column unchanged (they never reappear). Topology events
 /// (a region's patch count changing, including vanishing) are counted per evaluation.
 
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/levelset/multi_level_set.h"
+
+#include <memory>
 
 namespace cutflow {
 
@@ -36,15 +48,17 @@ struct MultiYamabeResult {
   Eigen::VectorXd hencky_energy;      ///< N: ∫u² over each region (vertex-lumped)
   int uncut_closed_components = 0;    ///< components with no Dirichlet vertex (pinned, u = 0)
   std::vector<char> fixed;            ///< per cut-mesh vertex: Dirichlet
+  FaceOperators faces;                ///< cotangents and areas of the cut mesh's faces
 };
 
 /// \brief Solves L_II u_I = −(W_F K)_I on the cut mesh (sign conventions of yamabe.h) and the
 /// Neumann data v_{c,k} = (L^k u)_c + (W_F^k K)_c from the faces of region k.
 /// \param parent_face_curvature #F_parent pointwise curvature K_f
+/// \param parent the cut's parent mesh, cached (only split faces' cotangents are computed)
 /// \throws SolverError on a failed factorization or non-finite values.
 MultiYamabeResult solve_multi_yamabe(const MultiCutMesh& cut,
                                      const Eigen::VectorXd& parent_face_curvature,
-                                     DirichletSolver& solver);
+                                     DirichletSolver& solver, const YamabeParent& parent);
 
 /// \brief One evaluation of an N-region cut.
 struct MultiRegionRecord {
@@ -62,6 +76,8 @@ struct MultiRegionRecord {
   int crossings = 0;
   int topology_events = 0;            ///< regions whose patch count changed since the last record
   int total_topology_events = 0;      ///< cumulative
+  int islands_removed = 0;            ///< sub-resolution islands removed by the step (advance)
+  int rejected_steps = 0;             ///< trial steps rejected by the energy guard
   double tau = 0;                     ///< step leading here (0 for the initial cut)
   double seconds = 0;                 ///< wall time of the evaluation and the step before it
   std::map<std::string, double> stages;  ///< seconds per stage
@@ -83,8 +99,8 @@ class MultiRegionFlow {
   /// \brief One flow step from the last evaluation.
   /// \throws Error if evaluate() was not called.
   void step();
-  /// \brief evaluate(); then up to max_iterations × (step(); evaluate()) with CutFlow's stopping
-  /// test; CutVanished when a single region is left.
+  /// \brief evaluate(); then up to max_iterations × (step(); evaluate(); energy guard, see (7))
+  /// with CutFlow's stopping test; CutVanished when a single region is left.
   StopReason run(const std::function<void(const MultiRegionRecord&)>& on_iteration = {});
 
   const std::vector<MultiRegionRecord>& history() const { return history_; }
@@ -108,6 +124,9 @@ class MultiRegionFlow {
   Eigen::MatrixXd phi_;              // normalized units
   Eigen::VectorXd face_curvature_;   // pointwise K_f per parent face
   Eigen::VectorXd rescaling_;        // a per parent vertex (rescaled energy only)
+  FastMarchingOptions band_;         // the redistancing band (normalized units)
+  std::unique_ptr<const Redistancer> redistancer_;  // adjacency of tm_, built once
+  std::unique_ptr<const YamabeParent> parent_;  // cached parent geometry/topology
   LengthSmootherCache length_smoothers_{tm_, options_.length_weight};  // W_V + τα_L L per τ
   double last_tau_ = 0;
   MultiCutMesh cut_;
@@ -116,6 +135,12 @@ class MultiRegionFlow {
   DirichletSolver extension_;        // when the extension's Dirichlet set differs
   Eigen::MatrixXd sigma_;
   std::vector<MultiRegionRecord> history_;
+  Eigen::MatrixXd step_origin_;     // φ before the step (a retry restarts from it)
+  Eigen::MatrixXd step_velocity_;   // #V×N extended, clipped velocity of the step
+  std::vector<char> step_frozen_;   // per region: empty at the step's origin
+  int pending_islands_ = 0;
+  void advance(double tau);
+  void guard_step();
   std::map<std::string, double> pending_stages_;
 };
 

@@ -29,8 +29,9 @@ void write_cut_mesh_obj(const std::string& path, const CutMesh& cut, const Trian
 void write_fields_ply(const std::string& path, const TriangleMesh& parent,
                       const std::vector<std::pair<std::string, Eigen::VectorXd>>& fields);
 
-/// \brief OBJ with `v` lines for the cut vertices and one `l` line per cut segment (for cut
-/// networks with triple points, whose segments do not chain into simple polylines).
+/// \brief OBJ with `v` lines for the cut vertices and one `l` line per polyline of a cut network
+/// with triple points: the segments chained by chain_cut_segments() into maximal chains between
+/// triple points / boundary ends, and closed loops (first vertex repeated).
 /// \param segments pairs of cut-mesh vertex indices (≥ num_parent_vertices)
 void write_cut_segments_obj(const std::string& path, int num_parent_vertices,
                             const std::vector<std::array<int, 2>>& segments,

@@ -79,5 +79,7 @@ double mean_edge_length(const TriangleMesh& tm);
 /// \brief #F aspect ratios (longest edge over shortest altitude, ≥ 2/√3; +inf-free: degenerate
 /// faces get kMaxCotan).
 Eigen::VectorXd face_aspect_ratios(const TriangleMesh& tm);
+/// \brief face_aspect_ratios() of one face (no validation: f and its indices must be valid).
+double face_aspect_ratio(const TriangleMesh& tm, int f);
 
 }  // namespace cutflow

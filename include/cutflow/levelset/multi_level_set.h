@@ -43,6 +43,18 @@ Eigen::MatrixXd level_set_from_labels(const TriangleMesh& tm, const std::vector<
 /// \throws InvalidInputError if phi has non-finite values or the wrong number of rows.
 Eigen::MatrixXd redistance_multi(const TriangleMesh& tm, const Eigen::MatrixXd& phi,
                                  const FastMarchingOptions& options = {});
+/// \brief The same with the mesh's adjacency built once (the flows' path); the columns are
+/// spread over the cores, with results independent of the thread count.
+Eigen::MatrixXd redistance_multi(const Redistancer& redistancer, const Eigen::MatrixXd& phi,
+                                 const FastMarchingOptions& options = {});
+
+/// \brief Removes islands below the mesh resolution: every connected set of equally labelled
+/// vertices (joined by edges) whose vertex dual areas sum to less than `min_area` and that
+/// borders another region is handed to its neighbours. Each of its vertices moves to the region
+/// of its second smallest entry (φ_k is raised above it), then the rows are projected
+/// (project_level_set()). Values are not redistanced here.
+/// \returns the number of islands removed.
+int remove_small_islands(const TriangleMesh& tm, Eigen::MatrixXd& phi, double min_area);
 
 /// \brief Parses a multi-region initialization spec and evaluates it on `tm` (input units).
 /// Each spec yields vertex labels, turned into signed distances by level_set_from_labels():

@@ -6,6 +6,7 @@
 #include "cutflow/geometry/triangle_mesh.h"
 
 #include <limits>
+#include <memory>
 #include <vector>
 
 namespace cutflow {
@@ -50,5 +51,28 @@ Eigen::VectorXd fast_marching_distance(const TriangleMesh& tm, const std::vector
 ///       The output is deterministic (heap ties are broken by vertex index).
 Eigen::VectorXd redistance(const TriangleMesh& tm, const Eigen::VectorXd& phi,
                            const FastMarchingOptions& options = {});
+
+/// \brief fast_marching_distance() and redistance() for many calls on one mesh (the flows
+/// redistance every iteration, N columns each): the vertex→face adjacency and the components are
+/// built once. Results are identical to the one-shot functions.
+class Redistancer {
+ public:
+  /// \param tm kept by reference: must outlive the Redistancer and not change
+  /// \throws InvalidInputError if a face index is out of range.
+  explicit Redistancer(const TriangleMesh& tm);
+  Eigen::VectorXd distance(const std::vector<int>& seeds, const std::vector<double>& seed_values,
+                           const FastMarchingOptions& options = {}) const;
+  Eigen::VectorXd redistance(const Eigen::VectorXd& phi,
+                             const FastMarchingOptions& options = {}) const;
+  /// \brief redistance() of every column k of `phi` with columns[k] != 0 (others copied), the
+  /// columns spread over the machine's cores; the result does not depend on the thread count.
+  Eigen::MatrixXd redistance_columns(const Eigen::MatrixXd& phi, const std::vector<char>& columns,
+                                     const FastMarchingOptions& options = {}) const;
+
+ private:
+  struct Adjacency;
+  const TriangleMesh& tm_;
+  std::shared_ptr<const Adjacency> adjacency_;
+};
 
 }  // namespace cutflow

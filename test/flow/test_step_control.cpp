@@ -1,0 +1,159 @@
+// Step controls of the two-region cut flow (CutFlowOptions::step_control): fixed, adaptive (the
+// pinned) and the line search on E_total (the default); and the CLI's --step flag.
+
+#include <doctest/doctest.h>
+
+#include "support/cli_runner.h"
+#include "support/mesh_generators.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/initialize.h"
+#include "cutflow/mesh/load_mesh.h"
+#include "cutflow/mesh/mesh_conversion.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+using namespace cutflow;
+
+namespace {
+
+const TriangleMesh& spot_mesh() {
+  static const TriangleMesh tm =
+      to_triangle_mesh(load_mesh(std::string(CUTFLOW_SHARED_DIR) + "/meshes/spot.obj").mesh);
+  return tm;
+}
+
+// The flow on spot from the default plane cut, `iters` iterations, no stopping test.
+std::vector<IterationRecord> spot_history(StepControl control, int iters) {
+  const TriangleMesh& tm = spot_mesh();
+  CutFlowOptions opt;
+  opt.step_control = control;
+  opt.max_iterations = iters;
+  opt.stop_window = 0;
+  CutFlow flow(tm, initial_level_set(tm, ""), opt);
+  flow.run();
+  return flow.history();
+}
+
+// log2(time_step / τ) is a whole number: τ stays on the length step's cached ladder.
+bool on_power_of_two_ladder(double tau, double time_step) {
+  const double k = std::log2(time_step / tau);
+  return k > -0.5 && std::abs(k - std::round(k)) < 1e-9;
+}
+
+bool contains(const std::string& text, const std::string& what) {
+  return text.find(what) != std::string::npos;
+}
+
+}  // namespace
+
+TEST_CASE("step control: names round-trip; an unknown name is an argument error") {
+  for (StepControl c : {StepControl::Fixed, StepControl::Adaptive, StepControl::LineSearch})
+    CHECK(parse_step_control(to_string(c)) == c);
+  CHECK(parse_step_control("line_search") == StepControl::LineSearch);
+  CHECK_THROWS_AS(parse_step_control("armijo"), ArgumentError);
+  CHECK(CutFlowOptions{}.step_control == StepControl::LineSearch);  // the default
+}
+
+TEST_CASE("step control: adaptive is unchanged on spot") {
+  // Pinned before the step controls were added (then the default).
+  const double E[] = {107.88315746536188, 105.3166035687531, 104.34896278521568,
+                      103.59206835539891, 102.7879504003009};
+  const double tau[] = {0, 1.5625e-05, 7.8125e-06, 3.90625e-06, 7.8125e-06};
+  const TriangleMesh& tm = spot_mesh();
+  CutFlowOptions opt;
+  opt.step_control = StepControl::Adaptive;
+  opt.max_iterations = 4;
+  CutFlow flow(tm, initial_level_set(tm, ""), opt);
+  flow.run();
+  const auto& h = flow.history();
+  REQUIRE(h.size() == 5);
+  for (int k = 0; k < 5; ++k) {
+    CAPTURE(k);
+    CHECK(h[k].E_total == doctest::Approx(E[k]).epsilon(1e-9));
+    CHECK(h[k].tau == tau[k]);
+    CHECK(h[k].rejected_steps == 0);
+    CHECK(!h[k].line_search_exhausted);
+  }
+}
+
+TEST_CASE("step control: fixed takes tau = time_step every step") {
+  const TriangleMesh tm = test::icosphere(3);
+  const Eigen::VectorXd phi = tm.V.col(2).array() - 0.3;
+  CutFlowOptions opt;
+  opt.step_control = StepControl::Fixed;
+  opt.time_step = 2e-5;
+  opt.max_iterations = 3;
+  opt.stop_window = 0;
+  CutFlow flow(tm, phi, opt);
+  flow.run();
+  const auto& h = flow.history();
+  REQUIRE(h.size() == 4);
+  for (size_t k = 1; k < h.size(); ++k) {
+    CHECK(h[k].tau == opt.time_step);
+    CHECK(h[k].rejected_steps == 0);
+  }
+  CHECK(h.back().E_total < h.front().E_total);
+}
+
+TEST_CASE("line search: no accepted increase of E_total unless the retries ran out") {
+  const int iters = 70;  // long enough to backtrack (measured: ~30 rejected trials)
+  const std::vector<IterationRecord> h = spot_history(StepControl::LineSearch, iters);
+  REQUIRE(h.size() == static_cast<size_t>(iters) + 1);  // rejected trials leave no record
+  const CutFlowOptions defaults;
+  int rejected = 0;
+  for (size_t k = 1; k < h.size(); ++k) {
+    CAPTURE(k);
+    CHECK(h[k].iter == static_cast<int>(k));
+    CHECK(on_power_of_two_ladder(h[k].tau, defaults.time_step));
+    rejected += h[k].rejected_steps;
+    if (h[k].line_search_exhausted) {
+      CHECK(h[k].rejected_steps == defaults.line_search.max_retries);
+    } else {
+      CHECK(h[k].E_total <= h[k - 1].E_total + 1e-12 * std::abs(h[k - 1].E_total));
+      CHECK(h[k].rejected_steps <= defaults.line_search.max_retries);
+    }
+    if (h[k].rejected_steps > 0) {  // the rejected trials' time is in the iteration's seconds
+      REQUIRE(h[k].stages.count("rejected_trials") == 1);
+      CHECK(h[k].seconds >= h[k].stages.at("rejected_trials"));
+    }
+  }
+  CHECK(rejected > 0);  // the backtracking was exercised
+}
+
+TEST_CASE("line search: lower E_total than the adaptive step after 40 iterations on spot") {
+  // Measured (deterministic): after 40 iterations adaptive is at ~93 (1 to 3 cut loops, its steps
+  // capped at 0.5 mean edge lengths), the line search well below 80. The margin is wide because the
+  // trajectories are sensitive to round-off (cut topology changes).
+  const double adaptive = spot_history(StepControl::Adaptive, 40).back().E_total;
+  const double line_search = spot_history(StepControl::LineSearch, 40).back().E_total;
+  CAPTURE(adaptive);
+  CAPTURE(line_search);
+  CHECK(line_search < 0.9 * adaptive);
+}
+
+TEST_CASE("cli flow: --step selects the step control; a bad value exits 2") {
+  using namespace cutflow::test;
+  const std::string spot = std::string(CUTFLOW_SHARED_DIR) + "/meshes/spot.obj";
+  for (const std::string& args :
+       std::vector<std::string>{"flow x.obj -o d --step armijo", "flow x.obj -o d --step",
+                                "flow x.obj -o d --step fixed --init normals:6"}) {
+    CAPTURE(args);
+    const RunResult r = run_cli(args);
+    CHECK(r.status == 2);
+    CHECK(r.err.rfind("cutflow: error: ", 0) == 0);
+  }
+  CHECK(contains(run_cli("flow --help").out, "--step MODE"));
+  const std::string out = cli_scratch("flow_step_line_search");
+  const RunResult r = run_cli("flow " + shell_quote(spot) + " -o " + shell_quote(out) +
+                              " --iters 3 --no-flatten --quiet --step line-search");
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  const std::string report = slurp(out + "/report.json");
+  CHECK(contains(report, "\"step_control\":\"line-search\""));
+  CHECK(contains(report, "\"rejected_steps\":"));
+  CHECK(contains(report, "\"iter\":3,"));
+}
