@@ -1,12 +1,15 @@
 // Benchmark of the cut flow: per-stage seconds, the per-iteration median, and — the yardstick —
 // one numeric Cholesky factorization of the same mesh's cotan Laplacian in the same run.
 //
-// usage: bench_flow [--iters N] [--multi SPEC] [--energy E] [--subdivide-to F] [--threads T]
-//                   [MESH ...]
+// usage: bench_flow [--iters N] [--multi SPEC] [--energy E] [--step S] [--subdivide-to F]
+//                   [--threads T] [MESH ...]
 //   --iters N         flow iterations (steps) per mesh, default 10
 //   --multi SPEC      run the N-region flow (MultiRegionFlow) from initial_multi_level_set(SPEC),
 //                     e.g. "normals:10", instead of the two-region flow
 //   --energy E        dirichlet (default), rescaled or hencky, with its default length weight
+//   --step S          line-search (default, as the CLI), adaptive or fixed (two regions). With
+//                     the line search an iteration may evaluate rejected trials: the JSON also
+//                     gives the per-evaluation median (seconds / (1 + rejected_steps))
 //   --subdivide-to F  midpoint-subdivide each mesh (1 → 4 faces) until it has at least F faces
 //                     before running (e.g. 1000000; slow, so off by default)
 //   --threads T       BLAS threads of the factorizations (set_solver_threads; default 1), used
@@ -94,23 +97,31 @@ static void write_solver_counts(JsonWriter& j, const SolverStatistics& a,
   j.field("analyses", static_cast<double>(b.analyses - a.analyses) / d);
   j.field("factorizations", static_cast<double>(b.factorizations - a.factorizations) / d);
   j.field("solves", static_cast<double>(b.solves - a.solves) / d);
+  // The flow's own numeric factorizations: how much of an iteration they take.
+  j.field("factorization_seconds", (b.factorization_seconds - a.factorization_seconds) / d);
   j.end_object();
 }
 #endif
 
 template <class Record>
 static void write_timings(JsonWriter& j, const std::vector<Record>& history, double factor) {
-  std::vector<double> per_iter;
+  std::vector<double> per_iter, per_evaluation;
   std::map<std::string, std::vector<double>> stages;
+  int rejected = 0;
   for (const auto& r : history) {
     if (r.iter == 0) continue;  // the initial evaluation has no step
     per_iter.push_back(r.seconds);
+    per_evaluation.push_back(r.seconds / (1 + r.rejected_steps));
+    rejected += r.rejected_steps;
     for (const auto& [name, sec] : r.stages) stages[name].push_back(sec);
   }
   const double med = median(per_iter);
   j.field("steps", static_cast<int>(per_iter.size()));
   j.field("iteration_median_seconds", med);
   j.field("ratio_iteration_over_factorization", med / factor);
+  j.field("rejected_steps", rejected);
+  j.field("evaluation_median_seconds", median(per_evaluation));
+  j.field("ratio_evaluation_over_factorization", median(per_evaluation) / factor);
   j.key("stage_median_seconds").begin_object();
   for (const auto& [name, v] : stages) j.field(name, median(v));
   j.end_object();
@@ -123,6 +134,7 @@ int main(int argc, char** argv) {
   long subdivide_to = 0;
   std::string multi;
   DistortionEnergy energy = DistortionEnergy::Dirichlet;
+  StepControl step = CutFlowOptions{}.step_control;
   std::vector<std::string> meshes;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -130,6 +142,7 @@ int main(int argc, char** argv) {
     else if (a == "--multi" && i + 1 < argc) multi = argv[++i];
     else if (a == "--subdivide-to" && i + 1 < argc) subdivide_to = std::stol(argv[++i]);
     else if (a == "--energy" && i + 1 < argc) energy = parse_distortion_energy(argv[++i]);
+    else if (a == "--step" && i + 1 < argc) step = parse_step_control(argv[++i]);
     else if (a == "--threads" && i + 1 < argc) set_solver_threads(std::stoi(argv[++i]));
     else meshes.push_back(a);
   }
@@ -152,34 +165,36 @@ int main(int argc, char** argv) {
       j.field("vertices", tm.num_vertices()).field("faces", tm.num_faces());
 
       j.field("threads", solver_threads());
-      // Yardstick: analyze once, then time a numeric factorization of L + εW (PD); the median of
-      // three, as one sample is at the mercy of the machine's other load.
-      double factor = 0;
-      {
-        const SparseMatrix L = cotan_laplacian(tm);
-        const SparseMatrix W = vertex_mass_matrix(tm);
-        // A shift of 1e-8 relative to L's diagonal makes it definite without changing its cost.
-        const double shift = 1e-8 * L.diagonal().mean() / W.diagonal().mean();
-        const SparseMatrix A = L + shift * W;
-        PositiveDefiniteSolver solver;
-        auto t0 = Clock::now();
-        solver.analyze(A);
-        const double analyze = since(t0);
-        std::vector<double> samples;
+      // Yardstick: analyze once, then time numeric factorizations of L + εW (PD): three before
+      // and three after the flow, and their median, as one sample is at the mercy of the
+      // machine's other load and the flow changes the cache state.
+      const SparseMatrix L = cotan_laplacian(tm);
+      const SparseMatrix W = vertex_mass_matrix(tm);
+      // A shift of 1e-8 relative to L's diagonal makes it definite without changing its cost.
+      const double shift = 1e-8 * L.diagonal().mean() / W.diagonal().mean();
+      const SparseMatrix A = L + shift * W;
+      PositiveDefiniteSolver yardstick;
+      auto t_analyze = Clock::now();
+      yardstick.analyze(A);
+      j.field("backend", yardstick.backend() == SolverBackend::Cholmod ? "cholmod" : "eigen_ldlt");
+      j.field("analyze_seconds", since(t_analyze));
+      std::vector<double> samples;
+      auto sample_factorizations = [&] {
         for (int rep = 0; rep < 3; ++rep) {
-          t0 = Clock::now();
-          solver.factorize(A);
+          const auto t0 = Clock::now();
+          yardstick.factorize(A);
           samples.push_back(since(t0));
         }
-        factor = median(samples);
-        j.field("backend", solver.backend() == SolverBackend::Cholmod ? "cholmod" : "eigen_ldlt");
-        j.field("analyze_seconds", analyze).field("factorization_seconds", factor);
-      }
+        return median(samples);
+      };
+      double factor = sample_factorizations();
 
       CutFlowOptions opt;
       opt.energy = energy;
       opt.length_weight = default_length_weight(energy);
       j.field("energy", to_string(energy));
+      opt.step_control = step;
+      j.field("step_control", to_string(step));
       opt.max_iterations = iters;
       opt.stop_window = 0;
       if (multi.empty()) {
@@ -197,6 +212,8 @@ int main(int argc, char** argv) {
         write_solver_counts(j, s0, PositiveDefiniteSolver::statistics(),
                             static_cast<int>(flow.history().size()));
 #endif
+        factor = sample_factorizations();
+        j.field("factorization_seconds", factor);
         write_timings(j, flow.history(), factor);
       } else {
         j.field("flow", "multi_region").field("init", multi);
@@ -214,6 +231,8 @@ int main(int argc, char** argv) {
         write_solver_counts(j, s0, PositiveDefiniteSolver::statistics(),
                             static_cast<int>(flow.history().size()));
 #endif
+        factor = sample_factorizations();
+        j.field("factorization_seconds", factor);
         write_timings(j, flow.history(), factor);
         j.field("regions_left", flow.history().back().regions);
       }

@@ -5,8 +5,8 @@
 #   --bench PATH  the bench_flow executable (default: build/bench_flow, relative to the
 #                 repository root)
 #   --iters N     flow steps per run (default 10)
-#   --large       also run 100 iterations on a ~1.1M-face mesh (bunny_watertight midpoint-
-#                 subdivided twice; about 10 minutes) with 1 and with 2 BLAS threads
+#   --large       also run 100 iterations (default line search, 2 BLAS threads) on a ~1.1M-face
+#                 mesh, bunny_watertight midpoint-subdivided twice (about 10 minutes)
 #   --out FILE    output (default benchmarks/results.json)
 # Run from anywhere: it changes to the repository root so that ../shared/meshes resolves.
 # Every configuration runs in its own process, so each peak_rss_mb belongs to one run.
@@ -28,30 +28,36 @@ while [[ $# -gt 0 ]]; do
 done
 [[ -x "$bench" ]] || { echo "run_benchmarks.sh: $bench is not executable (build bench_flow)" >&2; exit 1; }
 
+# The ratio rows use the adaptive step, where every iteration is exactly one evaluation (one
+# numeric factorization); the default line search is shown per evaluation on two rows, and
+# bench_convergence compares the step controls by time to a given energy.
 meshes=(spot.obj bunny_watertight.obj armadillo.obj kitten.obj)
 runs=()
 for m in "${meshes[@]}"; do
   echo "two-region: $m" >&2
-  runs+=("$("$bench" --iters "$iters" "../shared/meshes/$m")")
+  runs+=("$("$bench" --iters "$iters" --step adaptive "../shared/meshes/$m")")
 done
+echo "two-region, line search: kitten.obj" >&2
+runs+=("$("$bench" --iters "$iters" --step line-search ../shared/meshes/kitten.obj)")
 # An open mesh: the extension frees the boundary, so two numeric factorizations per iteration.
 echo "two-region (open mesh): face_bff.obj" >&2
-runs+=("$("$bench" --iters "$iters" ../shared/meshes/face_bff.obj)")
+runs+=("$("$bench" --iters "$iters" --step adaptive ../shared/meshes/face_bff.obj)")
 for m in bunny_watertight.obj kitten.obj; do
   echo "10-region (normals:10): $m" >&2
-  runs+=("$("$bench" --iters "$iters" --multi normals:10 "../shared/meshes/$m")")
+  runs+=("$("$bench" --iters "$iters" --step adaptive --multi normals:10 "../shared/meshes/$m")")
 done
+echo "10-region, line search: kitten.obj" >&2
+runs+=("$("$bench" --iters "$iters" --step line-search --multi normals:10 ../shared/meshes/kitten.obj)")
 # The authors' reference configuration (issue 8): spot subdivided to 47k vertices, Hencky, 10
 # regions.
 echo "10-region Hencky: spot subdivided to 47k vertices" >&2
-runs+=("$("$bench" --iters "$iters" --multi normals:10 --energy hencky --subdivide-to 90000 \
+runs+=("$("$bench" --iters "$iters" --step adaptive --multi normals:10 --energy hencky \
+  --subdivide-to 90000 \
   ../shared/meshes/spot.obj)")
 if [[ $large -eq 1 ]]; then
-  for t in 1 2; do
-    echo "two-region: bunny_watertight subdivided to >= 1M faces, 100 iterations, $t thread(s)" >&2
-    runs+=("$("$bench" --iters 100 --threads "$t" --subdivide-to 1000000 \
-      ../shared/meshes/bunny_watertight.obj)")
-  done
+  echo "two-region: bunny_watertight subdivided to >= 1M faces, 100 iterations, 2 threads" >&2
+  runs+=("$("$bench" --iters 100 --threads 2 --subdivide-to 1000000 \
+    ../shared/meshes/bunny_watertight.obj)")
 fi
 
 commit="$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"

@@ -51,7 +51,7 @@ const std::vector<CliOption> kFlowOptions = {
                        "regions: tau doubled after an accepted step, moves <= 2 edges), adaptive "
                        "(tau halved until the cut moves <= --max-move), fixed (--tau every step, "
                        "no move limit; two regions only)"},
-    {"--band", "B", "redistance only within B mean edge lengths of the cut (default 16; 0 = "
+    {"--band", "B", "redistance only within B mean edge lengths of the cut (default 8; 0 = "
                     "everywhere); fields.ply's phi is clamped to +-band beyond"},
     {"--threads", "T", "BLAS threads in the factorizations (default 1: byte-identical results on "
                        "every machine; more is faster on large meshes)"},
@@ -151,7 +151,8 @@ std::string record_json(const MultiRegionRecord& r) {
   j.key("region_patches").begin_array();
   for (int p : r.region_patches) j.value(p);
   j.end_array();
-  j.field("tau", r.tau).field("seconds", r.seconds);
+  j.field("islands_removed", r.islands_removed);
+  j.field("tau", r.tau).field("rejected_steps", r.rejected_steps).field("seconds", r.seconds);
   write_stages(j, r.stages);
   j.end_object();
   return j.str();

@@ -231,16 +231,33 @@ std::vector<int> region_patch_counts(const MultiCutMesh& cut, std::vector<int>* 
     return x;
   };
   // Faces of one region sharing an edge belong to one patch (a cut segment always separates two
-  // different regions, so it never joins anything).
-  std::unordered_map<std::uint64_t, int> first_face;
-  first_face.reserve(static_cast<std::size_t>(nf) * 2);
+  // different regions, so it never joins anything). Without hashing edges: every face at a
+  // parent vertex v lies in v's region, and v's faces form an edge-connected fan, so they are
+  // joined through v; an edge with no parent-vertex end joins two crossings or a crossing and a
+  // triple point, so it lies inside one parent face, whose sub-faces are consecutive.
+  const int n0 = cut.num_parent_vertices;
+  std::vector<int> anchor(n0, -1);  // first face seen at each parent vertex
+  auto unite = [&](int a, int b) { root[find(a)] = find(b); };
   for (int f = 0; f < nf; ++f)
     for (int c = 0; c < 3; ++c) {
-      const auto [it, is_new] =
-          first_face.emplace(edge_key(cut.tm.F(f, c), cut.tm.F(f, (c + 1) % 3)), f);
-      if (!is_new && cut.face_region[it->second] == cut.face_region[f])
-        root[find(f)] = find(it->second);
+      const int v = cut.tm.F(f, c);
+      if (v >= n0) continue;
+      if (anchor[v] < 0) anchor[v] = f;
+      else unite(f, anchor[v]);
     }
+  for (int begin = 0; begin < nf;) {
+    int end = begin;
+    while (end < nf && cut.face_parent[end] == cut.face_parent[begin]) ++end;
+    for (int f = begin; f < end; ++f)
+      for (int g = f + 1; g < end; ++g) {
+        if (cut.face_region[f] != cut.face_region[g]) continue;
+        int shared = 0;
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) shared += cut.tm.F(f, a) == cut.tm.F(g, b);
+        if (shared >= 2) unite(f, g);
+      }
+    begin = end;
+  }
   std::vector<int> counts(cut.num_regions, 0), id(nf, -1);
   if (face_patch) face_patch->assign(nf, -1);
   int next = 0;

@@ -93,24 +93,6 @@ Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::Matri
   return e;
 }
 
-namespace {
-
-// L_a x face by face (L_a = cotan Laplacian with edge weights (a_i + a_j)/2), without forming L_a.
-Eigen::VectorXd weighted_laplacian_times(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
-                                         const Eigen::VectorXd& a, const Eigen::VectorXd& x) {
-  Eigen::VectorXd out = Eigen::VectorXd::Zero(tm.num_vertices());
-  for (int f = 0; f < tm.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int i = tm.F(f, (k + 1) % 3), j = tm.F(f, (k + 2) % 3);
-      const double w = 0.5 * cot(f, k) * 0.5 * (a[i] + a[j]) * (x[i] - x[j]);
-      out[i] += w;
-      out[j] -= w;
-    }
-  return out;
-}
-
-}  // namespace
-
 Eigen::VectorXd distortion_shape_gradient(DistortionEnergy energy, const CutMesh& cut,
                                           const YamabeResult& yamabe, const DirichletSolver& solver,
                                           const Eigen::VectorXd& a_cut) {
@@ -132,9 +114,7 @@ Eigen::VectorXd distortion_shape_gradient(DistortionEnergy energy, const CutMesh
       for (int k = 0; k < m; ++k)
         q[s][k] += 2.0 * La_u_side[s][k] - 2.0 * a_cut[n0 + k] * yamabe.v[s][k];
   } else if (energy == DistortionEnergy::Hencky) {
-    Eigen::VectorXd mass = Eigen::VectorXd::Zero(n);  // barycentric dual areas
-    for (int f = 0; f < cut.tm.num_faces(); ++f)
-      for (int c = 0; c < 3; ++c) mass[cut.tm.F(f, c)] += yamabe.faces.area[f] / 3.0;
+    const Eigen::VectorXd mass = vertex_dual_areas(cut.tm, yamabe.faces);
     const Eigen::VectorXd source = -2.0 * mass.cwiseProduct(u);
     const Eigen::VectorXd p = solver.solve(source, Eigen::VectorXd::Zero(n)).col(0);
     q = side_stiffness_at_cut(cut, cot, p);  // + 2 A_k u_k, which is 0 on the cut

@@ -15,15 +15,44 @@ LengthSmoother::LengthSmoother(const TriangleMesh& tm, double tau_alpha)
   solver_.compute(SparseMatrix(mass_ + tau_alpha * cotan_laplacian(tm)));
 }
 
+LengthSmoother::LengthSmoother(const SparseMatrix& mass, const SparseMatrix& laplacian,
+                               double tau_alpha, const PositiveDefiniteSolver* analyzed)
+    : tau_alpha_(tau_alpha), mass_(mass) {
+  CUTFLOW_CHECK(tau_alpha > 0, "length step: tau * alpha must be positive");
+  solver_.set_context("length step");
+  if (analyzed) solver_.adopt_analysis(*analyzed);
+  solver_.factorize(SparseMatrix(mass_ + tau_alpha * laplacian));  // analyzes if not adopted
+}
+
 Eigen::VectorXd LengthSmoother::apply(const Eigen::VectorXd& phi) const {
   return solver_.solve(Eigen::VectorXd(mass_ * phi));
 }
 
+Eigen::MatrixXd LengthSmoother::apply(const Eigen::MatrixXd& phi) const {
+  return solver_.solve(Eigen::MatrixXd(mass_ * phi));
+}
+
 const LengthSmoother& LengthSmootherCache::at(double tau) {
+  ++clock_;
   auto it = smoothers_.find(tau);
-  if (it == smoothers_.end())
-    it = smoothers_.emplace(tau, std::make_unique<LengthSmoother>(tm_, tau * alpha_)).first;
-  return *it->second;
+  if (it != smoothers_.end()) {
+    it->second.last_use = clock_;
+    return *it->second.smoother;
+  }
+  if (mass_.rows() == 0) {
+    mass_ = vertex_mass_matrix(tm_);
+    laplacian_ = cotan_laplacian(tm_);
+    analyzed_.set_context("length step");
+    analyzed_.analyze(SparseMatrix(mass_ + laplacian_));  // the pattern of every τ
+  }
+  if (static_cast<int>(smoothers_.size()) >= kMaxCached) {
+    auto oldest = smoothers_.begin();
+    for (auto e = smoothers_.begin(); e != smoothers_.end(); ++e)
+      if (e->second.last_use < oldest->second.last_use) oldest = e;
+    smoothers_.erase(oldest);
+  }
+  Entry entry{std::make_unique<LengthSmoother>(mass_, laplacian_, tau * alpha_, &analyzed_), clock_};
+  return *smoothers_.emplace(tau, std::move(entry)).first->second.smoother;
 }
 
 double adaptive_time_step(std::vector<double> speeds, double tau_max, double max_move_length) {

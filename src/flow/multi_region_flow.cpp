@@ -42,19 +42,6 @@ Eigen::VectorXd multi_cut_values(const MultiCutMesh& cut, const TriangleMesh& pa
   return out;
 }
 
-// L_a x face by face (edge weights (a_i + a_j)/2), without forming L_a.
-Eigen::VectorXd weighted_laplacian_times(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
-                                         const Eigen::VectorXd& a, const Eigen::VectorXd& x) {
-  Eigen::VectorXd out = Eigen::VectorXd::Zero(tm.num_vertices());
-  for (int f = 0; f < tm.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int i = tm.F(f, (k + 1) % 3), j = tm.F(f, (k + 2) % 3);
-      const double w = 0.5 * cot(f, k) * 0.5 * (a[i] + a[j]) * (x[i] - x[j]);
-      out[i] += w;
-      out[j] -= w;
-    }
-  return out;
-}
 
 // Per cut vertex c and region r: (L_a^r x)_c, the row of region r's (weighted) stiffness matrix.
 Eigen::MatrixXd region_stiffness_at_cut(const MultiCutMesh& cut, const Eigen::MatrixX3d& cot,
@@ -89,9 +76,7 @@ Eigen::MatrixXd gradient_density(DistortionEnergy energy, const MultiCutMesh& cu
     q = region_stiffness_at_cut(cut, cot, p) + 2.0 * region_stiffness_at_cut(cut, cot, u, a_cut);
     for (int c = 0; c < cut.num_cut_vertices(); ++c) q.row(c) -= 2.0 * a_cut[n0 + c] * y.v.row(c);
   } else if (energy == DistortionEnergy::Hencky) {
-    Eigen::VectorXd mass = Eigen::VectorXd::Zero(n);  // barycentric dual areas
-    for (int f = 0; f < cut.tm.num_faces(); ++f)
-      for (int c = 0; c < 3; ++c) mass[cut.tm.F(f, c)] += y.faces.area[f] / 3.0;
+    const Eigen::VectorXd mass = vertex_dual_areas(cut.tm, y.faces);
     const Eigen::VectorXd source = -2.0 * mass.cwiseProduct(u);
     q = region_stiffness_at_cut(cut, cot, solver.solve(source, Eigen::VectorXd::Zero(n)).col(0));
   }
@@ -377,9 +362,8 @@ void MultiRegionFlow::advance(double tau) {
   const Eigen::MatrixXd& phi_old = step_origin_;
   const Eigen::MatrixXd phi_tilde = phi_old + tau * step_velocity_;
   if (options_.length_weight > 0) {
-    const LengthSmoother& smoother = length_smoothers_.at(tau);  // one factorization, N solves
-    for (int k = 0; k < N; ++k)
-      if (!step_frozen_[k]) phi_.col(k) = smoother.apply(phi_tilde.col(k));
+    // One factorization, one N-column solve (frozen columns are restored below).
+    phi_ = length_smoothers_.at(tau).apply(phi_tilde);
   } else {
     phi_ = phi_tilde;
   }

@@ -248,6 +248,30 @@ SparseMatrix cotan_laplacian(const TriangleMesh& tm, const Eigen::VectorXd& a) {
   return assemble_laplacian(tm, corner_cotans(tm), &a);
 }
 
+Eigen::VectorXd weighted_laplacian_times(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
+                                         const Eigen::VectorXd& a, const Eigen::VectorXd& x) {
+  CUTFLOW_CHECK(cot.rows() == tm.num_faces() && a.size() == tm.num_vertices() &&
+                    x.size() == tm.num_vertices(),
+                "weighted_laplacian_times: sizes do not match the mesh");
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(tm.num_vertices());
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int i = tm.F(f, (k + 1) % 3), j = tm.F(f, (k + 2) % 3);
+      const double w = 0.5 * cot(f, k) * 0.5 * (a[i] + a[j]) * (x[i] - x[j]);
+      out[i] += w;
+      out[j] -= w;
+    }
+  return out;
+}
+
+Eigen::VectorXd vertex_dual_areas(const TriangleMesh& tm, const FaceOperators& faces) {
+  check_face_operators(tm, faces, "vertex_dual_areas");
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(tm.num_vertices());
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) out[tm.F(f, k)] += faces.area[f] / 3.0;
+  return out;
+}
+
 SparseMatrix vertex_mass_matrix(const TriangleMesh& tm) {
   const Eigen::VectorXd A = vertex_dual_areas(tm);
   SparseMatrix M(tm.num_vertices(), tm.num_vertices());

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <mutex>
@@ -20,6 +21,17 @@ namespace cutflow {
 
 namespace {
 std::atomic<long> g_analyses{0}, g_factorizations{0}, g_solves{0};
+std::atomic<long long> g_factorization_ns{0};  // wall time inside numeric factorizations
+
+// Adds the wall time of its scope to g_factorization_ns.
+struct FactorizationTimer {
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  ~FactorizationTimer() {
+    g_factorization_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(
+                              std::chrono::steady_clock::now() - start)
+                              .count();
+  }
+};
 }  // namespace
 
 // === implementation ===========================================================================
@@ -53,6 +65,29 @@ void set_solver_threads(int threads) {
 
 int solver_threads() { return g_blas_threads.load(); }
 
+#ifdef CUTFLOW_HAS_CHOLMOD
+namespace {
+// Eigen's supernodal LLT plus one operation it lacks: taking over another solver's symbolic
+// analysis (a copy of its CHOLMOD factor), so that factorizations of many matrices with one
+// pattern cost a single analysis.
+class CholmodLLT : public Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> {
+ public:
+  bool adopt_analysis(const CholmodLLT& other) {
+    if (!other.m_analysisIsOk || !other.m_cholmodFactor) return false;
+    cholmod_factor* copy = cholmod_copy_factor(other.m_cholmodFactor, &cholmod());
+    if (!copy) return false;
+    if (m_cholmodFactor) cholmod_free_factor(&m_cholmodFactor, &cholmod());
+    m_cholmodFactor = copy;
+    this->m_isInitialized = true;
+    m_info = Eigen::Success;
+    m_analysisIsOk = true;
+    m_factorizationIsOk = false;
+    return true;
+  }
+};
+}  // namespace
+#endif
+
 struct PositiveDefiniteSolver::Impl {
   SolverBackend backend = SolverBackend::EigenLDLT;
   std::string context;
@@ -62,7 +97,7 @@ struct PositiveDefiniteSolver::Impl {
   std::vector<SparseMatrix::StorageIndex> outer, inner;
 
 #ifdef CUTFLOW_HAS_CHOLMOD
-  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> cholmod;
+  CholmodLLT cholmod;
 #endif
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> ldlt;
 
@@ -125,6 +160,7 @@ struct PositiveDefiniteSolver::Impl {
       return;
     }
     ++g_factorizations;
+    const FactorizationTimer timer;
 #ifdef CUTFLOW_HAS_CHOLMOD
     if (backend == SolverBackend::Cholmod) {
       cholmod.factorize(A);
@@ -185,6 +221,24 @@ PositiveDefiniteSolver& PositiveDefiniteSolver::operator=(PositiveDefiniteSolver
     default;
 
 void PositiveDefiniteSolver::analyze(const SparseMatrix& A) { impl_->analyze(A); }
+
+bool PositiveDefiniteSolver::adopt_analysis(const PositiveDefiniteSolver& analyzed) {
+#ifdef CUTFLOW_HAS_CHOLMOD
+  const Impl& other = *analyzed.impl_;
+  if (impl_->backend != SolverBackend::Cholmod || other.backend != SolverBackend::Cholmod ||
+      other.n <= 0 || !impl_->cholmod.adopt_analysis(other.cholmod))
+    return false;
+  impl_->n = other.n;
+  impl_->outer = other.outer;
+  impl_->inner = other.inner;
+  impl_->is_factored = false;
+  impl_->cholmod.cholmod().print = 0;
+  return true;
+#else
+  (void)analyzed;
+  return false;
+#endif
+}
 void PositiveDefiniteSolver::factorize(const SparseMatrix& A) { impl_->factorize(A); }
 void PositiveDefiniteSolver::compute(const SparseMatrix& A) {
   impl_->analyze(A);
@@ -214,6 +268,7 @@ SolverStatistics PositiveDefiniteSolver::statistics() {
   s.analyses = g_analyses.load();
   s.factorizations = g_factorizations.load();
   s.solves = g_solves.load();
+  s.factorization_seconds = 1e-9 * static_cast<double>(g_factorization_ns.load());
   return s;
 }
 

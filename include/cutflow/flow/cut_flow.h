@@ -62,7 +62,7 @@ struct CutFlowOptions {
   bool redistance = true;         ///< redistance after each step (Sec. 6.4)
   /// Narrow band of the redistancing, in mean edge lengths (0: everywhere). Beyond it φ is
   /// clamped to ±band: only the zero set matters, and a step moves it by at most max_move.
-  double redistance_band = 16.0;
+  double redistance_band = 8.0;
   CutMeshOptions cut;             ///< cut extraction
 };
 

@@ -19,7 +19,13 @@ class LengthSmoother {
   /// \brief Factors W_V + τα L once; apply() then costs one solve.
   /// \param tau_alpha the product τ·α_L (> 0)
   LengthSmoother(const TriangleMesh& tm, double tau_alpha);
+  /// \brief The same from W_V and L given, numeric factorization only when `analyzed` holds the
+  /// symbolic analysis of their pattern (see PositiveDefiniteSolver::adopt_analysis).
+  LengthSmoother(const SparseMatrix& mass, const SparseMatrix& laplacian, double tau_alpha,
+                 const PositiveDefiniteSolver* analyzed = nullptr);
   Eigen::VectorXd apply(const Eigen::VectorXd& phi) const;
+  /// \brief apply() to every column in one multi-column solve (BLAS-3 in the supernodal solve).
+  Eigen::MatrixXd apply(const Eigen::MatrixXd& phi) const;
   double tau_alpha() const { return tau_alpha_; }
 
  private:
@@ -28,19 +34,30 @@ class LengthSmoother {
   PositiveDefiniteSolver solver_;
 };
 
-/// \brief Length smoothers by step size: the adaptive step takes few distinct values τ·2^−k, so
-/// each is factored once and kept for the whole run.
+/// \brief Length smoothers by step size: the steps are τ·2^−k, so few distinct values occur.
+/// W_V, L and the symbolic analysis of their pattern are computed once per run; each τ costs one
+/// numeric factorization, and the most recently used kMaxCached are kept (a bound on memory:
+/// on a million faces each factor holds hundreds of MB).
 class LengthSmootherCache {
  public:
+  static constexpr int kMaxCached = 4;
   /// \param tm the mesh (kept by reference; must outlive the cache)
   /// \param alpha the length weight α_L
   LengthSmootherCache(const TriangleMesh& tm, double alpha) : tm_(tm), alpha_(alpha) {}
   const LengthSmoother& at(double tau);
+  int size() const { return static_cast<int>(smoothers_.size()); }
 
  private:
   const TriangleMesh& tm_;
   double alpha_;
-  std::map<double, std::unique_ptr<LengthSmoother>> smoothers_;
+  SparseMatrix mass_, laplacian_;    // built on the first at()
+  PositiveDefiniteSolver analyzed_;  // the pattern's analysis, never factored
+  long clock_ = 0;                   // use counter for the least-recently-used eviction
+  struct Entry {
+    std::unique_ptr<LengthSmoother> smoother;
+    long last_use = 0;
+  };
+  std::map<double, Entry> smoothers_;
 };
 
 /// \brief How the two-region flow chooses its step size τ (CutFlowOptions::step_control).

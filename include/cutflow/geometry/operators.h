@@ -63,6 +63,14 @@ SparseMatrix cotan_laplacian(const TriangleMesh& tm);
 /// \brief cotan_laplacian() from precomputed face_operators(tm) (same matrix, no geometry work).
 SparseMatrix cotan_laplacian(const TriangleMesh& tm, const FaceOperators& faces);
 
+/// \brief L_a x computed face by face from precomputed cotangents, without forming L_a
+/// (edge weights (a_i + a_j)/2, the convention of cotan_laplacian(tm, a)).
+Eigen::VectorXd weighted_laplacian_times(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
+                                         const Eigen::VectorXd& a, const Eigen::VectorXd& x);
+
+/// \brief vertex_dual_areas() from precomputed face areas.
+Eigen::VectorXd vertex_dual_areas(const TriangleMesh& tm, const FaceOperators& faces);
+
 /// \brief The inhomogeneous Laplacian L_a for Δ_a = −∇·a∇: cotans scaled by (a_i + a_j)/2.
 /// \param a #V positive vertex weights.
 SparseMatrix cotan_laplacian(const TriangleMesh& tm, const Eigen::VectorXd& a);

@@ -21,6 +21,7 @@ struct SolverStatistics {
   long analyses = 0;        ///< symbolic analyses (explicit, or forced by a changed pattern)
   long factorizations = 0;  ///< numeric factorizations
   long solves = 0;          ///< solve() calls (any number of columns)
+  double factorization_seconds = 0;  ///< wall time spent in numeric factorizations
 };
 
 class PositiveDefiniteSolver {
@@ -34,6 +35,12 @@ class PositiveDefiniteSolver {
 
   /// \brief Symbolic analysis (ordering, elimination tree) of the pattern of `A` (lower triangle read).
   void analyze(const SparseMatrix& A);
+  /// \brief Takes a copy of `analyzed`'s symbolic analysis (CHOLMOD only), so that factorize()
+  /// of a matrix with that pattern is numeric only. `analyzed` should be analyzed but not
+  /// factored (a factored one is copied with its numbers, which costs memory).
+  /// \returns false, changing nothing, when there is no CHOLMOD analysis to adopt (the next
+  ///          factorize() then analyzes by itself).
+  bool adopt_analysis(const PositiveDefiniteSolver& analyzed);
   /// \brief Numeric factorization; reuses the last analysis (analyzes first if there is none).
   /// \note Reuse needs `A` to have the pattern given to analyze(); a matrix with another pattern
   ///       is analyzed again (correct, but it costs the symbolic analysis).
