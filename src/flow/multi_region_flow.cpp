@@ -231,6 +231,7 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
 
   band_.max_distance = redistance_band_width(options_, mean_edge_, 0.0);
   redistancer_ = std::make_unique<Redistancer>(tm_);
+  islands_ = std::make_unique<IslandRemover>(tm_);
   if (options_.redistance) phi_ = redistance_multi(*redistancer_, phi_, band_);
   else project_level_set(phi_);
   parent_ = std::make_unique<YamabeParent>(tm_);  // after scaling: its areas are normalized
@@ -383,7 +384,7 @@ void MultiRegionFlow::advance(double tau) {
   // tiny and their σ are the flow's worst outliers (measured up to 10⁵× the clip limit); left
   // alone they flicker in and out every other step (see issue 4). Hand them to their
   // neighbours and redistance again.
-  pending_islands_ = remove_small_islands(tm_, phi_, kIslandVertexAreas / tm_.num_vertices());
+  pending_islands_ = islands_->remove(phi_, kIslandVertexAreas / tm_.num_vertices());
   if (pending_islands_ > 0 && options_.redistance)
     phi_ = redistance_multi(*redistancer_, phi_, band_);
   pending_stages_["redistance"] = seconds_since(t0);

@@ -113,27 +113,37 @@ Eigen::MatrixXd redistance_multi(const Redistancer& redistancer, const Eigen::Ma
   return phi;
 }
 
-int remove_small_islands(const TriangleMesh& tm, Eigen::MatrixXd& phi, double min_area) {
+IslandRemover::IslandRemover(const TriangleMesh& tm)
+    : area_(vertex_dual_areas(tm)) {
   const int nv = tm.num_vertices();
+  // Vertex adjacency in CSR form (each edge listed from both faces; duplicates are harmless).
+  start_.assign(nv + 1, 0);
+  nbr_.resize(6 * static_cast<std::size_t>(tm.num_faces()));
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) start_[tm.F(f, c) + 1] += 2;
+  for (int v = 0; v < nv; ++v) start_[v + 1] += start_[v];
+  std::vector<int> fill(start_.begin(), start_.end() - 1);
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int v = tm.F(f, c);
+      nbr_[fill[v]++] = tm.F(f, (c + 1) % 3);
+      nbr_[fill[v]++] = tm.F(f, (c + 2) % 3);
+    }
+}
+
+int remove_small_islands(const TriangleMesh& tm, Eigen::MatrixXd& phi, double min_area) {
+  return IslandRemover(tm).remove(phi, min_area);
+}
+
+int IslandRemover::remove(Eigen::MatrixXd& phi, double min_area) const {
+  const int nv = static_cast<int>(area_.size());
   CUTFLOW_CHECK(phi.rows() == nv, "remove_small_islands: phi has " + std::to_string(phi.rows()) +
                                       " rows for " + std::to_string(nv) + " vertices");
   if (phi.cols() < 2 || !(min_area > 0)) return 0;
   const std::vector<int> label = region_labels(phi);
-  const Eigen::VectorXd area = vertex_dual_areas(tm);
-  // Vertex adjacency in CSR form (each edge listed from both faces; duplicates are harmless).
-  std::vector<int> start(nv + 1, 0), nbr(6 * static_cast<std::size_t>(tm.num_faces()));
-  for (int f = 0; f < tm.num_faces(); ++f)
-    for (int c = 0; c < 3; ++c) start[tm.F(f, c) + 1] += 2;
-  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int f = 0; f < tm.num_faces(); ++f)
-      for (int c = 0; c < 3; ++c) {
-        const int v = tm.F(f, c);
-        nbr[fill[v]++] = tm.F(f, (c + 1) % 3);
-        nbr[fill[v]++] = tm.F(f, (c + 2) % 3);
-      }
-  }
+  const Eigen::VectorXd& area = area_;
+  const std::vector<int>& start = start_;
+  const std::vector<int>& nbr = nbr_;
   std::vector<int> comp(nv, -1), queue;
   int removed = 0;
   for (int s = 0; s < nv; ++s) {

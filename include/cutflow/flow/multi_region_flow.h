@@ -126,6 +126,7 @@ class MultiRegionFlow {
   Eigen::VectorXd rescaling_;        // a per parent vertex (rescaled energy only)
   FastMarchingOptions band_;         // the redistancing band (normalized units)
   std::unique_ptr<const Redistancer> redistancer_;  // adjacency of tm_, built once
+  std::unique_ptr<const IslandRemover> islands_;     // adjacency and areas of tm_
   std::unique_ptr<const YamabeParent> parent_;  // cached parent geometry/topology
   LengthSmootherCache length_smoothers_{tm_, options_.length_weight};  // W_V + τα_L L per τ
   double last_tau_ = 0;

@@ -56,6 +56,18 @@ Eigen::MatrixXd redistance_multi(const Redistancer& redistancer, const Eigen::Ma
 /// \returns the number of islands removed.
 int remove_small_islands(const TriangleMesh& tm, Eigen::MatrixXd& phi, double min_area);
 
+/// \brief remove_small_islands() for many calls on one mesh (the flows call it every step): the
+/// vertex adjacency and dual areas are built once.
+class IslandRemover {
+ public:
+  explicit IslandRemover(const TriangleMesh& tm);
+  int remove(Eigen::MatrixXd& phi, double min_area) const;
+
+ private:
+  Eigen::VectorXd area_;              // vertex dual areas
+  std::vector<int> start_, nbr_;      // vertex adjacency, CSR
+};
+
 /// \brief Parses a multi-region initialization spec and evaluates it on `tm` (input units).
 /// Each spec yields vertex labels, turned into signed distances by level_set_from_labels():
 ///  - `normals:K` — K clusters of area-weighted vertex normals: K well-spread centres by
