@@ -15,8 +15,6 @@ namespace {
 
 // Islands below this many mean vertex areas are removed after each step (advance()).
 constexpr double kIslandVertexAreas = 1.0;
-// Halvings of the step's motion when E_total would increase (guard_step()).
-constexpr int kMaxRetries = 4;
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
@@ -400,7 +398,7 @@ void MultiRegionFlow::guard_step() {
   auto accepts = [&](const MultiRegionRecord& r) {
     return std::isfinite(r.E_total) && r.E_total <= E_before + 1e-12 * std::abs(E_before);
   };
-  while (rejected < kMaxRetries && !accepts(history_[k])) {
+  while (rejected < options_.line_search.max_retries && !accepts(history_[k])) {
     rejected_seconds += history_[k].seconds;
     history_.pop_back();
     ++rejected;

@@ -6,14 +6,14 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
-#include <mutex>
-#include <thread>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <limits>
+#include <mutex>
 #include <queue>
 #include <string>
+#include <thread>
 #include <utility>
 
 namespace cutflow {

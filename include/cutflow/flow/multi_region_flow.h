@@ -23,9 +23,10 @@
 ///      neighbours (and redistances again if any was removed);
 ///  (7) run() only, with StepControl::LineSearch (the default; Adaptive skips it, Fixed is not
 ///      supported): an energy guard. If E_total rose, the step is retried from the same φ along
-///      the same (clipped) velocity with τ halved, up to 4 times; the last trial is kept. The
-///      direction (Yamabe, σ, extension) is not recomputed, so the extension still costs one
-///      factorization per iteration; each retry costs one extraction and one Yamabe solve.
+///      the same (clipped) velocity with τ halved, up to line_search.max_retries (4) times; the
+///      last trial is kept. The direction (Yamabe, σ, extension) is not recomputed, so the
+///      extension still costs one factorization per iteration; each retry costs one extraction
+///      and one Yamabe solve.
 /// Why (7): σ is heavy-tailed on small patches (95th percentile ≈ 40× the median on spot
 /// normals:8), so τ is set by them and their clipped outliers move a full max_move each step;
 /// without the guard such patches pulse and E_D jumps by up to 30% between iterations.
