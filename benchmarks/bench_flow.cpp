@@ -197,15 +197,12 @@ int main(int argc, char** argv) {
       j.field("step_control", to_string(step));
       opt.max_iterations = iters;
       opt.stop_window = 0;
-      if (multi.empty()) {
-        j.field("flow", "two_region");
-        auto t0 = Clock::now();
-        CutFlow flow(tm, initial_level_set(tm, ""), opt);
-        j.field("setup_seconds", since(t0));
+      // Runs a constructed flow and writes its solver counts and timings (both flows alike).
+      auto run_flow = [&](auto& flow) {
 #ifndef CUTFLOW_BENCH_NO_STATS
         const SolverStatistics s0 = PositiveDefiniteSolver::statistics();
 #endif
-        t0 = Clock::now();
+        const auto t0 = Clock::now();
         flow.run();
         j.field("run_seconds", since(t0));
 #ifndef CUTFLOW_BENCH_NO_STATS
@@ -215,25 +212,20 @@ int main(int argc, char** argv) {
         factor = sample_factorizations();
         j.field("factorization_seconds", factor);
         write_timings(j, flow.history(), factor);
+      };
+      if (multi.empty()) {
+        j.field("flow", "two_region");
+        const auto t0 = Clock::now();
+        CutFlow flow(tm, initial_level_set(tm, ""), opt);
+        j.field("setup_seconds", since(t0));
+        run_flow(flow);
       } else {
         j.field("flow", "multi_region").field("init", multi);
-        auto t0 = Clock::now();
+        const auto t0 = Clock::now();
         MultiRegionFlow flow(tm, initial_multi_level_set(tm, multi), opt);
         j.field("regions", flow.num_regions());
         j.field("setup_seconds", since(t0));
-#ifndef CUTFLOW_BENCH_NO_STATS
-        const SolverStatistics s0 = PositiveDefiniteSolver::statistics();
-#endif
-        t0 = Clock::now();
-        flow.run();
-        j.field("run_seconds", since(t0));
-#ifndef CUTFLOW_BENCH_NO_STATS
-        write_solver_counts(j, s0, PositiveDefiniteSolver::statistics(),
-                            static_cast<int>(flow.history().size()));
-#endif
-        factor = sample_factorizations();
-        j.field("factorization_seconds", factor);
-        write_timings(j, flow.history(), factor);
+        run_flow(flow);
         j.field("regions_left", flow.history().back().regions);
       }
     } catch (const std::exception& e) {

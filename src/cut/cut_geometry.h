@@ -5,8 +5,10 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace cutflow::internal {
 
@@ -24,6 +26,13 @@ inline double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, cons
     return std::atan2(e1.cross(e2).norm(), e1.dot(e2));
   };
   return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+}
+
+// Total length of segments (pairs of row indices into V).
+inline double segments_length(const Eigen::MatrixX3d& V, const std::vector<std::array<int, 2>>& segments) {
+  double total = 0.0;
+  for (const auto& s : segments) total += (V.row(s[1]) - V.row(s[0])).norm();
+  return total;
 }
 
 }  // namespace cutflow::internal

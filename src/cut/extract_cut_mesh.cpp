@@ -123,11 +123,7 @@ CutMesh extract_cut_mesh(const TriangleMesh& parent, const Eigen::VectorXd& phi,
 
 // === cut curve queries ===========================================================================
 
-double cut_length(const CutMesh& cut) {
-  double total = 0.0;
-  for (const auto& s : cut.segments) total += (cut.tm.V.row(s[1]) - cut.tm.V.row(s[0])).norm();
-  return total;
-}
+double cut_length(const CutMesh& cut) { return internal::segments_length(cut.tm.V, cut.segments); }
 
 Eigen::VectorXd cut_vertex_dual_lengths(const CutMesh& cut) {
   Eigen::VectorXd ell = Eigen::VectorXd::Zero(cut.num_crossings());
@@ -139,37 +135,38 @@ Eigen::VectorXd cut_vertex_dual_lengths(const CutMesh& cut) {
   return ell;
 }
 
-std::vector<std::vector<int>> cut_polylines(const CutMesh& cut) {
-  const int nc = cut.num_crossings();
-  const int ns = static_cast<int>(cut.segments.size());
-  const int base = cut.num_parent_vertices;
-  // Segments incident to each crossing, in segment order (CSR layout keeps this linear). On a
-  // manifold every crossing has one (boundary edge) or two (interior edge) segments.
-  std::vector<int> start(nc + 1, 0), incident(2 * static_cast<std::size_t>(ns));
-  for (const auto& s : cut.segments) {
-    ++start[s[0] - base + 1];
-    ++start[s[1] - base + 1];
-  }
-  for (int c = 0; c < nc; ++c) start[c + 1] += start[c];
+std::vector<std::vector<int>> chain_cut_segments(const std::vector<std::array<int, 2>>& segments,
+                                                 bool follow_orientation) {
+  const int ns = static_cast<int>(segments.size());
+  if (ns == 0) return {};
+  int lo = segments[0][0], hi = lo;
+  for (const auto& s : segments)
+    for (int v : s) lo = std::min(lo, v), hi = std::max(hi, v);
+  const int nv = hi - lo + 1;
+  // Segments incident to each vertex (CSR, in segment order); a segment with equal ends counts
+  // twice at its vertex.
+  std::vector<int> start(nv + 1, 0), incident(2 * static_cast<std::size_t>(ns));
+  for (const auto& s : segments) ++start[s[0] - lo + 1], ++start[s[1] - lo + 1];
+  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
   {
     std::vector<int> fill(start.begin(), start.end() - 1);
     for (int i = 0; i < ns; ++i)
-      for (int e = 0; e < 2; ++e) incident[fill[cut.segments[i][e] - base]++] = i;
+      for (int e = 0; e < 2; ++e) incident[fill[segments[i][e] - lo]++] = i;
   }
+  auto degree = [&](int v) { return start[v - lo + 1] - start[v - lo]; };
   std::vector<char> used(ns, 0);
-
-  // Walks from crossing vertex `v` along unused segment `s`, then through any unused segment at
-  // each reached vertex, until none is left; a walk back to its first vertex closes the loop.
+  // From vertex v along unused segment s, through degree-2 vertices, until a node (degree ≠ 2)
+  // or the first vertex again (a loop).
   auto walk = [&](int v, int s) {
     std::vector<int> line{v};
     const int first = v;
     while (s >= 0) {
       used[s] = 1;
-      v = cut.segments[s][0] == v ? cut.segments[s][1] : cut.segments[s][0];
+      v = segments[s][0] == v ? segments[s][1] : segments[s][0];
       line.push_back(v);
-      if (v == first) break;
+      if (v == first || degree(v) != 2) break;
       s = -1;
-      for (int j = start[v - base]; j < start[v - base + 1]; ++j)
+      for (int j = start[v - lo]; j < start[v - lo + 1]; ++j)
         if (!used[incident[j]]) {
           s = incident[j];
           break;
@@ -177,21 +174,24 @@ std::vector<std::vector<int>> cut_polylines(const CutMesh& cut) {
     }
     return line;
   };
-
   std::vector<std::vector<int>> lines;
-  // Open chains start at a degree-1 crossing; prefer the tail so the chain follows the segment
-  // orientation (the second pass only matters for inconsistently oriented input).
-  for (int pass = 0; pass < 2; ++pass)
-    for (int c = 0; c < nc; ++c) {
-      if (start[c + 1] - start[c] != 1) continue;
-      const int s = incident[start[c]];
-      if (used[s] || (pass == 0 && cut.segments[s][0] != base + c)) continue;
-      lines.push_back(walk(base + c, s));
+  // Chains start at nodes. Following the orientation, a first pass only leaves a node along a
+  // segment whose tail it is; the second pass takes the rest (inconsistently oriented input).
+  for (int pass = follow_orientation ? 0 : 1; pass < 2; ++pass)
+    for (int v = lo; v <= hi; ++v) {
+      if (degree(v) == 0 || degree(v) == 2) continue;
+      for (int j = start[v - lo]; j < start[v - lo + 1]; ++j) {
+        const int s = incident[j];
+        if (!used[s] && (pass == 1 || segments[s][0] == v)) lines.push_back(walk(v, s));
+      }
     }
-  // What remains are closed loops.
-  for (int s = 0; s < ns; ++s)
-    if (!used[s]) lines.push_back(walk(cut.segments[s][0], s));
+  for (int s = 0; s < ns; ++s)  // what remains are closed loops of degree-2 vertices
+    if (!used[s]) lines.push_back(walk(segments[s][0], s));
   return lines;
+}
+
+std::vector<std::vector<int>> cut_polylines(const CutMesh& cut) {
+  return chain_cut_segments(cut.segments, /*follow_orientation=*/true);
 }
 
 }  // namespace cutflow

@@ -205,9 +205,7 @@ MultiCutMesh extract_multi_cut_mesh(const TriangleMesh& parent, const Eigen::Mat
 }
 
 double cut_length(const MultiCutMesh& cut) {
-  double total = 0.0;
-  for (const auto& s : cut.segments) total += (cut.tm.V.row(s[1]) - cut.tm.V.row(s[0])).norm();
-  return total;
+  return internal::segments_length(cut.tm.V, cut.segments);
 }
 
 Eigen::MatrixXd cut_vertex_region_dual_lengths(const MultiCutMesh& cut) {
@@ -279,55 +277,6 @@ CutMesh as_cut_mesh(const MultiCutMesh& cut) {
   out.segments = cut.segments;
   out.segment_face = cut.segment_face;
   return out;
-}
-
-std::vector<std::vector<int>> chain_cut_segments(const std::vector<std::array<int, 2>>& segments) {
-  const int ns = static_cast<int>(segments.size());
-  if (ns == 0) return {};
-  int lo = segments[0][0], hi = lo;
-  for (const auto& s : segments)
-    for (int v : s) lo = std::min(lo, v), hi = std::max(hi, v);
-  const int nv = hi - lo + 1;
-  // Segments incident to each vertex (CSR, in segment order); a segment with equal ends counts
-  // twice at its vertex.
-  std::vector<int> start(nv + 1, 0), incident(2 * static_cast<std::size_t>(ns));
-  for (const auto& s : segments) ++start[s[0] - lo + 1], ++start[s[1] - lo + 1];
-  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int i = 0; i < ns; ++i)
-      for (int e = 0; e < 2; ++e) incident[fill[segments[i][e] - lo]++] = i;
-  }
-  auto degree = [&](int v) { return start[v - lo + 1] - start[v - lo]; };
-  std::vector<char> used(ns, 0);
-  // From vertex v along unused segment s, through degree-2 vertices, until a node (degree ≠ 2)
-  // or the first vertex again (a loop).
-  auto walk = [&](int v, int s) {
-    std::vector<int> line{v};
-    const int first = v;
-    while (s >= 0) {
-      used[s] = 1;
-      v = segments[s][0] == v ? segments[s][1] : segments[s][0];
-      line.push_back(v);
-      if (v == first || degree(v) != 2) break;
-      s = -1;
-      for (int j = start[v - lo]; j < start[v - lo + 1]; ++j)
-        if (!used[incident[j]]) {
-          s = incident[j];
-          break;
-        }
-    }
-    return line;
-  };
-  std::vector<std::vector<int>> lines;
-  for (int v = lo; v <= hi; ++v) {
-    if (degree(v) == 0 || degree(v) == 2) continue;
-    for (int j = start[v - lo]; j < start[v - lo + 1]; ++j)
-      if (!used[incident[j]]) lines.push_back(walk(v, incident[j]));
-  }
-  for (int s = 0; s < ns; ++s)  // what remains are closed loops of degree-2 vertices
-    if (!used[s]) lines.push_back(walk(segments[s][0], s));
-  return lines;
 }
 
 std::vector<std::vector<int>> cut_polylines(const MultiCutMesh& cut) {

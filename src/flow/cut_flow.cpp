@@ -4,6 +4,7 @@
 #include "cutflow/flow/shape_gradient.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
+#include "run_loop.h"
 
 #include <algorithm>
 #include <chrono>
@@ -289,22 +290,16 @@ void CutFlow::line_search() {
 }
 
 StopReason CutFlow::run(const std::function<void(const IterationRecord&)>& on_iteration) {
-  auto report = [&](const IterationRecord& r) {
-    if (on_iteration) on_iteration(r);
-  };
-  if (history_.empty()) report(evaluate());
-  for (int it = 0; it < options_.max_iterations; ++it) {
-    if (history_.back().crossings == 0) return StopReason::CutVanished;
-    step();
-    evaluate();
-    if (options_.step_control == StepControl::LineSearch) line_search();
-    report(history_.back());
-    const int w = options_.stop_window, k = static_cast<int>(history_.size()) - 1;
-    if (k >= w && window_converged(history_[k - w].E_total, history_[k].E_total, w,
-                                   options_.stop_tolerance))
-      return StopReason::Converged;
-  }
-  return history_.back().crossings == 0 ? StopReason::CutVanished : StopReason::MaxIterations;
+  return internal::run_iterations(
+      options_, history_, [&] { evaluate(); },
+      [&] {
+        step();
+        evaluate();
+        if (options_.step_control == StepControl::LineSearch) line_search();
+      },
+      [&](const IterationRecord& r) {
+        if (on_iteration) on_iteration(r);
+      });
 }
 
 }  // namespace cutflow

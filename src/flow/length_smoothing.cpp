@@ -9,11 +9,7 @@
 namespace cutflow {
 
 LengthSmoother::LengthSmoother(const TriangleMesh& tm, double tau_alpha)
-    : tau_alpha_(tau_alpha), mass_(vertex_mass_matrix(tm)) {
-  CUTFLOW_CHECK(tau_alpha > 0, "length step: tau * alpha must be positive");
-  solver_.set_context("length step");
-  solver_.compute(SparseMatrix(mass_ + tau_alpha * cotan_laplacian(tm)));
-}
+    : LengthSmoother(vertex_mass_matrix(tm), cotan_laplacian(tm), tau_alpha) {}
 
 LengthSmoother::LengthSmoother(const SparseMatrix& mass, const SparseMatrix& laplacian,
                                double tau_alpha, const PositiveDefiniteSolver* analyzed)

@@ -1,10 +1,10 @@
 #include "cutflow/flow/multi_region_flow.h"
 
-#include "cutflow/flow/shape_gradient.h"
-
 #include "cutflow/core/errors.h"
+#include "cutflow/flow/shape_gradient.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
+#include "run_loop.h"
 
 #include <algorithm>
 #include <chrono>
@@ -415,22 +415,16 @@ void MultiRegionFlow::guard_step() {
 }
 
 StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord&)>& on_iteration) {
-  auto report = [&](const MultiRegionRecord& r) {
-    if (on_iteration) on_iteration(r);
-  };
-  if (history_.empty()) report(evaluate());
-  for (int it = 0; it < options_.max_iterations; ++it) {
-    if (history_.back().crossings == 0) return StopReason::CutVanished;
-    step();
-    evaluate();
-    if (options_.step_control == StepControl::LineSearch) guard_step();
-    report(history_.back());
-    const int w = options_.stop_window, k = static_cast<int>(history_.size()) - 1;
-    if (k >= w && window_converged(history_[k - w].E_total, history_[k].E_total, w,
-                                   options_.stop_tolerance))
-      return StopReason::Converged;
-  }
-  return history_.back().crossings == 0 ? StopReason::CutVanished : StopReason::MaxIterations;
+  return internal::run_iterations(
+      options_, history_, [&] { evaluate(); },
+      [&] {
+        step();
+        evaluate();
+        if (options_.step_control == StepControl::LineSearch) guard_step();
+      },
+      [&](const MultiRegionRecord& r) {
+        if (on_iteration) on_iteration(r);
+      });
 }
 
 }  // namespace cutflow

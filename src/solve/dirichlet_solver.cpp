@@ -30,47 +30,11 @@ void DirichletSolver::analyze_parent(const TriangleMesh& parent, const std::stri
   use_parent_ = false;
 }
 
-// Assembles L restricted to the parent vertices into the analyzed pattern: L_ij for free i, j,
-// identity rows/columns for fixed parent vertices, explicit zeros elsewhere; and L_IB (rows: free
-// parent vertices) for the right-hand side. Returns false, leaving the solver unchanged, when L
-// does not fit (a free cut vertex, a coupling that is not a parent edge).
-bool DirichletSolver::assemble_parent(const SparseMatrix& L, const std::vector<char>& fixed) {
-  const int n0 = parent_n_, n = static_cast<int>(L.rows());
-  if (n0 < 0 || n < n0) return false;
-  for (int i = n0; i < n; ++i)
-    if (!fixed[i]) return false;
-  const auto* outer = parent_A_.outerIndexPtr();
-  const auto* inner = parent_A_.innerIndexPtr();
-  std::vector<double> values(static_cast<size_t>(parent_A_.nonZeros()), 0.0);
-  std::vector<Triplet> ib;
-  for (int j = 0; j < n0; ++j) {
-    // The lower column j starts at its diagonal (inner indices are sorted and ≥ j).
-    if (fixed[j]) {
-      values[outer[j]] = 1.0;
-      continue;
-    }
-    for (SparseMatrix::InnerIterator it(L, j); it; ++it) {
-      const int i = static_cast<int>(it.row());
-      if (fixed[i]) {
-        ib.emplace_back(j, i, it.value());  // L symmetric: L(j, i) = L(i, j)
-      } else if (i >= j) {
-        const auto* first = inner + outer[j];
-        const auto* last = inner + outer[j + 1];
-        const auto* pos = std::lower_bound(first, last, i);
-        if (pos == last || *pos != i) return false;
-        values[pos - inner] += it.value();
-      }  // i < j: the upper triangle, read from column i
-    }
-  }
-  std::copy(values.begin(), values.end(), parent_A_.valuePtr());
-  L_IB_ = SparseMatrix(n0, n);
-  L_IB_.setFromTriplets(ib.begin(), ib.end());
-  return true;
-}
-
-// The same assembly straight from the faces' cotangents, without forming L: each face adds its
-// stiffness ½cot(θ_k) on edge (i, j) to the analyzed pattern (free–free couplings and diagonals)
-// or to L_IB (free–fixed). Returns false, leaving the solver unchanged, when L does not fit.
+// Assembles L restricted to the parent vertices into the analyzed pattern straight from the
+// faces' cotangents, without forming L: each face adds its stiffness ½cot(θ_k) on edge (i, j) to
+// the pattern (free–free couplings and diagonals) or to L_IB (free–fixed, rows: free parent
+// vertices); fixed parent vertices get identity rows. Returns false, leaving the solver
+// unchanged, when L does not fit (a free cut vertex, a coupling that is not a parent edge).
 bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
                                                  const std::vector<char>& fixed) {
   const int n0 = parent_n_, n = tm.num_vertices();
@@ -138,38 +102,33 @@ void DirichletSolver::factor_general(const SparseMatrix& L, const std::vector<ch
   if (m > 0) solver_.compute(LII);
 }
 
-void DirichletSolver::factor(const SparseMatrix& L, const std::vector<char>& fixed,
-                             const std::string& context) {
-  const int n = static_cast<int>(L.rows());
+// What both factor() paths do first: validate and record the Dirichlet set.
+void DirichletSolver::begin_factor(int n, const std::vector<char>& fixed,
+                                   const std::string& context) {
   if (static_cast<int>(fixed.size()) != n) throw Error(context + ": fixed mask has wrong size");
-  CUTFLOW_CHECK(L.rows() == L.cols(), context + ": matrix is not square");
   factored_ = false;
   fixed_ = fixed;
   num_interior_ = static_cast<int>(std::count(fixed.begin(), fixed.end(), char(0)));
   solver_.set_context(context);
-  use_parent_ = assemble_parent(L, fixed);
-  if (use_parent_) {
-    solver_.factorize(parent_A_);  // same pattern as analyzed: numeric factorization only
-  } else {
-    // The general path replaces the analysis; analyze_parent() is needed to return to the
-    // parent pattern (its next factorize() would otherwise re-analyze, still correctly).
-    factor_general(L, fixed);
-  }
+}
+
+void DirichletSolver::factor(const SparseMatrix& L, const std::vector<char>& fixed,
+                             const std::string& context) {
+  CUTFLOW_CHECK(L.rows() == L.cols(), context + ": matrix is not square");
+  begin_factor(static_cast<int>(L.rows()), fixed, context);
+  // The general path replaces any parent analysis; analyze_parent() is needed to return to it.
+  use_parent_ = false;
+  factor_general(L, fixed);
   factored_ = true;
 }
 
 void DirichletSolver::factor(const TriangleMesh& tm, const FaceOperators& faces,
                              const std::vector<char>& fixed, const std::string& context) {
-  const int n = tm.num_vertices();
-  if (static_cast<int>(fixed.size()) != n) throw Error(context + ": fixed mask has wrong size");
   CUTFLOW_CHECK(faces.cotan.rows() == tm.num_faces(),
                 context + ": face cotangents do not match the mesh");
-  factored_ = false;
-  fixed_ = fixed;
-  num_interior_ = static_cast<int>(std::count(fixed.begin(), fixed.end(), char(0)));
-  solver_.set_context(context);
+  begin_factor(tm.num_vertices(), fixed, context);
   use_parent_ = assemble_parent_from_faces(tm, faces.cotan, fixed);
-  if (use_parent_) solver_.factorize(parent_A_);
+  if (use_parent_) solver_.factorize(parent_A_);  // same pattern as analyzed: numeric only
   else factor_general(cotan_laplacian(tm, faces), fixed);
   factored_ = true;
 }

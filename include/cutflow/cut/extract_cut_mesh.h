@@ -73,6 +73,18 @@ double cut_length(const CutMesh& cut);
 /// \returns #crossings vector; sums to cut_length(cut).
 Eigen::VectorXd cut_vertex_dual_lengths(const CutMesh& cut);
 
+/// \brief Chains cut segments (pairs of vertex indices) into maximal polylines: an open chain
+/// runs between two nodes, vertices whose segment count is not 2 (triple points, ends on the
+/// mesh boundary); every other vertex is interior to exactly one chain. Components without a
+/// node become closed loops, which repeat their first vertex at the end.
+/// \param follow_orientation start open chains at a node that is their first segment's tail
+///        where one exists (a consistently oriented cut then chains head to tail)
+/// \note Deterministic: chains from the nodes in increasing vertex order (each node's segments
+///       in input order; tails first when following the orientation), then loops, each from the
+///       tail of its lowest-numbered segment.
+std::vector<std::vector<int>> chain_cut_segments(const std::vector<std::array<int, 2>>& segments,
+                                                 bool follow_orientation = false);
+
 /// \brief The cut as polylines of cut-mesh vertex indices, chained through shared crossings and
 /// following the segment orientation. A closed loop repeats its first vertex at the end; an open
 /// chain (ending on the mesh boundary) does not.

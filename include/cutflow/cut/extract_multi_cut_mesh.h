@@ -87,15 +87,6 @@ Eigen::MatrixXd cut_vertex_region_dual_lengths(const MultiCutMesh& cut);
 /// (patches numbered 0.. over all regions).
 std::vector<int> region_patch_counts(const MultiCutMesh& cut, std::vector<int>* face_patch = nullptr);
 
-/// \brief Chains cut segments (pairs of vertex indices) into maximal polylines: an open chain
-/// runs between two nodes, vertices whose segment count is not 2 (triple points, ends on the
-/// mesh boundary); every other vertex is interior to exactly one chain. Components without a
-/// node become closed loops, which repeat their first vertex at the end.
-/// \note Deterministic: chains from the nodes in increasing vertex order (each node's segments in
-///       input order), then loops, each from the tail of its lowest-numbered segment. A chain
-///       follows segment orientation only where its walk happens to; segments keep no direction.
-std::vector<std::vector<int>> chain_cut_segments(const std::vector<std::array<int, 2>>& segments);
-
 /// \brief The cut network as polylines of cut-mesh vertex indices (chain_cut_segments() of
 /// cut.segments): chains between triple points / boundary ends, and closed loops.
 std::vector<std::vector<int>> cut_polylines(const MultiCutMesh& cut);

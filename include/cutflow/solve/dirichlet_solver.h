@@ -9,9 +9,10 @@
 /// sub-face of a parent face they share, i.e. along a parent edge. So L_II, padded with identity
 /// rows/columns for the fixed parent vertices, fits the n₀×n₀ pattern of the parent's
 /// Laplacian (diagonal + edges). analyze_parent() runs the symbolic analysis of that pattern once;
-/// each factor() then assembles the values into it (explicit zeros where the cut removed a
-/// coupling or a vertex is fixed) and runs only the numeric factorization. A matrix that does not
-/// fit (a free cut vertex, a coupling off the parent pattern) falls back to the general path.
+/// each factor(tm, faces, …) then adds the faces' stiffness into it (explicit zeros where the cut
+/// removed a coupling or a vertex is fixed) and runs only the numeric factorization. A mesh that
+/// does not fit (a free cut vertex, a coupling off the parent pattern) falls back to the general
+/// path, as does factor(L, …) of an assembled matrix.
 
 #include "cutflow/geometry/operators.h"
 #include "cutflow/geometry/triangle_mesh.h"
@@ -30,7 +31,8 @@ class DirichletSolver {
   /// \param context used in error messages
   void analyze_parent(const TriangleMesh& parent, const std::string& context);
 
-  /// \brief Factors the interior block L_II of `L` for the vertices with fixed[i] == 0.
+  /// \brief Factors the interior block L_II of `L` for the vertices with fixed[i] == 0 (general
+  /// path: analyzes L_II's own pattern).
   /// \param L #V×#V symmetric PSD matrix (cotan Laplacian); L_II must be positive definite, i.e.
   ///        every connected component must hold a fixed vertex.
   /// \throws SolverError if L_II is not positive definite.
@@ -55,7 +57,7 @@ class DirichletSolver {
   bool used_parent_pattern() const { return use_parent_; }
 
  private:
-  bool assemble_parent(const SparseMatrix& L, const std::vector<char>& fixed);
+  void begin_factor(int n, const std::vector<char>& fixed, const std::string& context);
   bool assemble_parent_from_faces(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
                                   const std::vector<char>& fixed);
   void factor_general(const SparseMatrix& L, const std::vector<char>& fixed);
