@@ -122,6 +122,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/mesh/test_remesh.cpp
     test/geometry/test_operators.cpp
     test/solve/test_linear_solver.cpp
+    test/solve/test_dirichlet_solver.cpp
     test/cut/test_extract_cut_mesh.cpp
     test/solve/test_yamabe.cpp
     test/redistance/test_redistance.cpp

@@ -1,19 +1,15 @@
 #include "cutflow/redistance/redistance.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parallel.h"
 
 #include <Eigen/Geometry>  // cross product
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
-#include <functional>
 #include <limits>
-#include <mutex>
 #include <queue>
 #include <string>
-#include <thread>
 #include <utility>
 
 namespace cutflow {
@@ -254,26 +250,8 @@ Eigen::MatrixXd Redistancer::redistance_columns(const Eigen::MatrixXd& phi,
     if (columns[k]) todo.push_back(k);
   // Columns are independent: spread them over the cores. Each column is computed exactly as
   // alone, so the result does not depend on the number of threads.
-  const int threads = static_cast<int>(std::min<std::size_t>(
-      todo.size(), std::max(1u, std::thread::hardware_concurrency())));
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto work = [&] {
-    for (int i = next++; i < static_cast<int>(todo.size()); i = next++) {
-      try {
-        out.col(todo[i]) = redistance(phi.col(todo[i]), options);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  parallel_for(static_cast<int>(todo.size()),
+               [&](int i) { out.col(todo[i]) = redistance(phi.col(todo[i]), options); });
   return out;
 }
 

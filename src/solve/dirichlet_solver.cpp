@@ -1,6 +1,7 @@
 #include "cutflow/solve/dirichlet_solver.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parallel.h"
 #include "cutflow/geometry/operators.h"
 
 #include <algorithm>
@@ -24,17 +25,24 @@ void DirichletSolver::analyze_parent(const TriangleMesh& parent, const std::stri
   parent_A_.setFromTriplets(t.begin(), t.end());
   parent_A_.makeCompressed();
   parent_n_ = n0;
-  solver_.set_context(context);
-  solver_.analyze(parent_A_);  // the one symbolic analysis; factor() only factors numerically
+  blocks_.clear();
   factored_ = false;
   use_parent_ = false;
 }
 
-// Assembles L restricted to the parent vertices into the analyzed pattern straight from the
-// faces' cotangents, without forming L: each face adds its stiffness ½cot(θ_k) on edge (i, j) to
-// the pattern (free–free couplings and diagonals) or to L_IB (free–fixed, rows: free parent
-// vertices); fixed parent vertices get identity rows. Returns false, leaving the solver
-// unchanged, when L does not fit (a free cut vertex, a coupling that is not a parent edge).
+namespace {
+int find_root(std::vector<int>& root, int v) {
+  while (root[v] != v) v = root[v] = root[root[v]];  // path halving
+  return v;
+}
+}  // namespace
+
+// Assembles L restricted to the parent vertices into the parent pattern straight from the faces'
+// cotangents, without forming L: each face adds its stiffness ½cot(θ_k) on edge (i, j) to the
+// pattern (free–free couplings, marked in coupled_, and diagonals) or to L_IB (free–fixed, rows:
+// free parent vertices). Free vertices joined by a coupling are united in block_root_. Returns
+// false, leaving the solver unchanged, when L does not fit (a free cut vertex, a coupling that is
+// not a parent edge).
 bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
                                                  const std::vector<char>& fixed) {
   const int n0 = parent_n_, n = tm.num_vertices();
@@ -44,8 +52,10 @@ bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm, const E
   const auto* outer = parent_A_.outerIndexPtr();
   const auto* inner = parent_A_.innerIndexPtr();
   std::vector<double> values(static_cast<size_t>(parent_A_.nonZeros()), 0.0);
-  for (int j = 0; j < n0; ++j)
-    if (fixed[j]) values[outer[j]] = 1.0;  // the lower column j starts at its diagonal
+  std::vector<char> coupled(values.size(), 0);
+  std::vector<int> root(static_cast<size_t>(n0), -1);
+  for (int i = 0; i < n0; ++i)
+    if (!fixed[i]) root[i] = i;
   std::vector<Triplet> ib;
   for (int f = 0; f < tm.num_faces(); ++f) {
     if (cot(f, 0) == 0.0 && cot(f, 1) == 0.0 && cot(f, 2) == 0.0) continue;  // degenerate face
@@ -62,6 +72,9 @@ bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm, const E
         const auto* pos = std::lower_bound(first, last, hi);
         if (pos == last || *pos != hi) return false;
         values[pos - inner] -= w;
+        coupled[pos - inner] = 1;
+        const int ri = find_root(root, i), rj = find_root(root, j);
+        if (ri != rj) root[std::max(ri, rj)] = std::min(ri, rj);  // the root is the smallest
       } else if (free_i) {
         ib.emplace_back(i, j, -w);
       } else if (free_j) {
@@ -70,9 +83,89 @@ bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm, const E
     }
   }
   std::copy(values.begin(), values.end(), parent_A_.valuePtr());
+  coupled_ = std::move(coupled);
+  block_root_ = std::move(root);
   L_IB_ = SparseMatrix(n0, n);
   L_IB_.setFromTriplets(ib.begin(), ib.end());
   return true;
+}
+
+// Splits the assembled parent-pattern matrix into its diagonal blocks and factors each, largest
+// first, on all cores. A block is known across calls by its smallest vertex; it keeps its solver
+// (and so its symbolic analysis, when the pattern is unchanged).
+void DirichletSolver::factor_blocks(const std::string& context) {
+  const int n0 = parent_n_;
+  std::vector<int> block_of(static_cast<size_t>(n0), -1);
+  std::vector<std::vector<int>> members;
+  for (int v = 0; v < n0; ++v) {
+    if (block_root_[v] < 0) continue;
+    const int r = find_root(block_root_, v);  // r ≤ v: the block's smallest vertex came first
+    if (r == v) {
+      block_of[v] = static_cast<int>(members.size());
+      members.emplace_back();
+    }
+    block_of[v] = block_of[r];
+    members[block_of[v]].push_back(v);
+  }
+  std::vector<int> old_index(static_cast<size_t>(n0), -1);
+  for (int b = 0; b < static_cast<int>(blocks_.size()); ++b)
+    old_index[blocks_[b].vertices.front()] = b;
+  std::vector<Block> blocks(members.size());
+  for (size_t b = 0; b < members.size(); ++b) {
+    const int old = old_index[members[b].front()];
+    if (old >= 0) {
+      blocks[b].A = std::move(blocks_[old].A);
+      blocks[b].solver = std::move(blocks_[old].solver);
+    }
+    blocks[b].solver.set_context(context);
+    blocks[b].vertices = std::move(members[b]);
+  }
+  std::sort(blocks.begin(), blocks.end(), [](const Block& a, const Block& b) {
+    return a.vertices.size() > b.vertices.size() ||
+           (a.vertices.size() == b.vertices.size() && a.vertices.front() < b.vertices.front());
+  });
+  blocks_.clear();  // no stale blocks if a factorization throws
+
+  const auto* outer = parent_A_.outerIndexPtr();
+  const auto* inner = parent_A_.innerIndexPtr();
+  const double* values = parent_A_.valuePtr();
+  std::vector<char> reanalyzed(blocks.size(), 0);
+  // Blocks are independent and each is factored exactly as alone: the result does not depend
+  // on the number of threads. With a multithreaded BLAS the blocks go one at a time instead.
+  const FactorizationPhase timing;
+  parallel_for(
+      static_cast<int>(blocks.size()),
+      [&](int b) {
+        Block& block = blocks[b];
+        const auto& vs = block.vertices;
+        const int m = static_cast<int>(vs.size());
+        // Local lower triangle: ascending vertices keep each column's rows ascending.
+        std::vector<SparseMatrix::StorageIndex> col(static_cast<size_t>(m) + 1, 0), row;
+        std::vector<double> val;
+        for (int c = 0; c < m; ++c) {
+          const int j = vs[c];
+          row.push_back(c);  // the diagonal leads each lower column of parent_A_
+          val.push_back(values[outer[j]]);
+          for (auto k = outer[j] + 1; k < outer[j + 1]; ++k)
+            if (coupled_[k]) {
+              row.push_back(static_cast<SparseMatrix::StorageIndex>(
+                  std::lower_bound(vs.begin(), vs.end(), inner[k]) - vs.begin()));
+              val.push_back(values[k]);
+            }
+          col[c + 1] = static_cast<SparseMatrix::StorageIndex>(row.size());
+        }
+        const bool same_pattern =
+            block.A.rows() == m && block.A.nonZeros() == static_cast<Eigen::Index>(row.size()) &&
+            std::equal(col.begin(), col.end(), block.A.outerIndexPtr()) &&
+            std::equal(row.begin(), row.end(), block.A.innerIndexPtr());
+        reanalyzed[b] = !same_pattern;
+        block.A = Eigen::Map<const SparseMatrix>(m, m, static_cast<Eigen::Index>(row.size()),
+                                                 col.data(), row.data(), val.data());
+        block.solver.factorize(block.A);  // analyzes first only when the pattern is new
+      },
+      solver_threads() > 1 ? 1 : 0);
+  block_analyses_ = static_cast<int>(std::count(reanalyzed.begin(), reanalyzed.end(), char(1)));
+  blocks_ = std::move(blocks);
 }
 
 void DirichletSolver::factor_general(const SparseMatrix& L, const std::vector<char>& fixed) {
@@ -128,7 +221,7 @@ void DirichletSolver::factor(const TriangleMesh& tm, const FaceOperators& faces,
                 context + ": face cotangents do not match the mesh");
   begin_factor(tm.num_vertices(), fixed, context);
   use_parent_ = assemble_parent_from_faces(tm, faces.cotan, fixed);
-  if (use_parent_) solver_.factorize(parent_A_);  // same pattern as analyzed: numeric only
+  if (use_parent_) factor_blocks(context);
   else factor_general(cotan_laplacian(tm, faces), fixed);
   factored_ = true;
 }
@@ -143,15 +236,25 @@ Eigen::MatrixXd DirichletSolver::solve(const Eigen::MatrixXd& f, const Eigen::Ma
     if (!fixed_[i]) gB.row(i).setZero();
   Eigen::MatrixXd x = gB;
   if (use_parent_) {
-    const int n0 = parent_n_;
-    Eigen::MatrixXd rhs = -(L_IB_ * gB);  // n₀×k, zero on fixed rows
-    for (int i = 0; i < n0; ++i) {
-      if (fixed_[i]) rhs.row(i) = gB.row(i);  // identity row: x_i = g_i
-      else rhs.row(i) += f.row(i);
-    }
-    const Eigen::MatrixXd xP = solver_.solve(rhs);
-    for (int i = 0; i < n0; ++i)
-      if (!fixed_[i]) x.row(i) = xP.row(i);
+    const Eigen::MatrixXd rhs = -(L_IB_ * gB);  // n₀×k, rows: free parent vertices
+    const Eigen::Index k = f.cols();
+    // Each block solves only its columns with a non-zero right-hand side (the others are
+    // exactly zero there): a region's Yamabe problem touches only that region's blocks.
+    parallel_for(static_cast<int>(blocks_.size()), [&](int b) {
+      const auto& vs = blocks_[b].vertices;
+      const auto m = static_cast<Eigen::Index>(vs.size());
+      Eigen::MatrixXd local(m, k);
+      for (Eigen::Index r = 0; r < m; ++r) local.row(r) = rhs.row(vs[r]) + f.row(vs[r]);
+      std::vector<Eigen::Index> active;
+      for (Eigen::Index c = 0; c < k; ++c)
+        if (!local.col(c).isZero(0.0)) active.push_back(c);
+      if (active.empty()) return;  // x is zero on this block
+      Eigen::MatrixXd packed(m, static_cast<Eigen::Index>(active.size()));
+      for (size_t c = 0; c < active.size(); ++c) packed.col(c) = local.col(active[c]);
+      const Eigen::MatrixXd solved = blocks_[b].solver.solve(packed);
+      for (size_t c = 0; c < active.size(); ++c)
+        for (Eigen::Index r = 0; r < m; ++r) x(vs[r], active[c]) = solved(r, c);
+    });
     return x;
   }
   const int m = static_cast<int>(interior_.size());

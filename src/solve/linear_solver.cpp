@@ -13,9 +13,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <string>
 #include <mutex>
-#include <algorithm>
+#include <string>
 
 namespace cutflow {
 
@@ -23,16 +22,31 @@ namespace {
 std::atomic<long> g_analyses{0}, g_factorizations{0}, g_solves{0};
 std::atomic<long long> g_factorization_ns{0};  // wall time inside numeric factorizations
 
-// Adds the wall time of its scope to g_factorization_ns.
+std::atomic<int> g_phase_depth{0};  // open FactorizationPhase scopes
+
+long long now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// Adds the wall time of its scope to g_factorization_ns, unless a FactorizationPhase counts it.
 struct FactorizationTimer {
-  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  long long start = now_ns();
   ~FactorizationTimer() {
-    g_factorization_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(
-                              std::chrono::steady_clock::now() - start)
-                              .count();
+    if (g_phase_depth.load() == 0) g_factorization_ns += now_ns() - start;
   }
 };
 }  // namespace
+
+FactorizationPhase::FactorizationPhase() : start_ns_(now_ns()) {
+  if (g_phase_depth++ != 0) start_ns_ = -1;  // an outer phase counts this time
+}
+
+FactorizationPhase::~FactorizationPhase() {
+  if (start_ns_ >= 0) g_factorization_ns += now_ns() - start_ns_;
+  --g_phase_depth;
+}
 
 // === implementation ===========================================================================
 

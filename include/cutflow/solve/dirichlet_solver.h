@@ -6,13 +6,18 @@
 /// Parent-pattern mode (the cut flow's fast path). A cut mesh refines a fixed parent mesh: its
 /// vertices [0, n₀) are the parent's, the rest are cut vertices. When every cut vertex is fixed,
 /// the unknowns are parent vertices, and two of them are coupled in the cut mesh only through a
-/// sub-face of a parent face they share, i.e. along a parent edge. So L_II, padded with identity
-/// rows/columns for the fixed parent vertices, fits the n₀×n₀ pattern of the parent's
-/// Laplacian (diagonal + edges). analyze_parent() runs the symbolic analysis of that pattern once;
-/// each factor(tm, faces, …) then adds the faces' stiffness into it (explicit zeros where the cut
-/// removed a coupling or a vertex is fixed) and runs only the numeric factorization. A mesh that
-/// does not fit (a free cut vertex, a coupling off the parent pattern) falls back to the general
-/// path, as does factor(L, …) of an assembled matrix.
+/// sub-face of a parent face they share, i.e. along a parent edge. So each factor(tm, faces, …)
+/// adds the faces' stiffness straight into the parent's edge pattern, with no assembled L.
+///
+/// The cut separates the unknowns: L_II is block diagonal, one block per connected piece of the
+/// free vertices (each side of each cut loop, each region). The blocks are factored separately,
+/// on all cores: their factors together hold far fewer entries than a factor of the whole
+/// Laplacian (whose ordering must treat the cut couplings as present), so one factor() costs less
+/// than one factorization of the parent's Laplacian. A block keeps its symbolic analysis from one
+/// factor() to the next while its pattern does not change (the cut moves by a fraction of an edge
+/// per step, so most blocks keep theirs). solve() solves each block only for the columns with a
+/// non-zero right-hand side in it. A mesh that does not fit (a free cut vertex, a coupling off the
+/// parent pattern) falls back to the general path, as does factor(L, …) of an assembled matrix.
 
 #include "cutflow/geometry/operators.h"
 #include "cutflow/geometry/triangle_mesh.h"
@@ -25,9 +30,9 @@ namespace cutflow {
 
 class DirichletSolver {
  public:
-  /// \brief Parent-pattern mode: the symbolic analysis of the lower triangle of the parent's
-  /// vertex adjacency (diagonal + edges of `parent`'s faces), reused by every later factor() of
-  /// a cut mesh of `parent` whose vertices ≥ #V(parent) are all fixed.
+  /// \brief Parent-pattern mode: records the lower triangle of the parent's vertex adjacency
+  /// (diagonal + edges of `parent`'s faces), used by every later factor() of a cut mesh of
+  /// `parent` whose vertices ≥ #V(parent) are all fixed.
   /// \param context used in error messages
   void analyze_parent(const TriangleMesh& parent, const std::string& context);
 
@@ -53,13 +58,25 @@ class DirichletSolver {
   const std::vector<char>& fixed() const { return fixed_; }
   int num_interior() const { return num_interior_; }
   bool is_factored() const { return factored_; }
-  /// \brief Whether the last factor() used the parent pattern (numeric factorization only).
+  /// \brief Whether the last factor() used the parent pattern (factored by blocks).
   bool used_parent_pattern() const { return use_parent_; }
+  /// \brief Parent-pattern mode: the number of blocks of the last factor(), and how many of
+  /// them needed a new symbolic analysis.
+  int num_blocks() const { return static_cast<int>(blocks_.size()); }
+  int num_block_analyses() const { return block_analyses_; }
 
  private:
+  // One diagonal block of L_II in parent-pattern mode.
+  struct Block {
+    std::vector<int> vertices;  // parent vertices, ascending (local index = position)
+    SparseMatrix A;             // lower triangle of the block
+    PositiveDefiniteSolver solver;
+  };
+
   void begin_factor(int n, const std::vector<char>& fixed, const std::string& context);
   bool assemble_parent_from_faces(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
                                   const std::vector<char>& fixed);
+  void factor_blocks(const std::string& context);
   void factor_general(const SparseMatrix& L, const std::vector<char>& fixed);
 
   std::vector<char> fixed_;
@@ -69,11 +86,15 @@ class DirichletSolver {
   // Rows: interior index (general mode) or parent vertex (parent mode); columns: every vertex,
   // only fixed ones non-zero.
   SparseMatrix L_IB_;
-  PositiveDefiniteSolver solver_;
+  PositiveDefiniteSolver solver_;   // general mode
   bool factored_ = false;
   // Parent-pattern mode.
   int parent_n_ = -1;               // n₀, −1 without analyze_parent()
   SparseMatrix parent_A_;           // n₀×n₀ lower triangle, fixed pattern, values per factor()
+  std::vector<char> coupled_;       // per entry of parent_A_: a free–free coupling of this cut
+  std::vector<int> block_root_;     // union–find over free parent vertices (−1: fixed)
+  std::vector<Block> blocks_;       // the current factorization, largest block first
+  int block_analyses_ = 0;
   bool use_parent_ = false;         // the current factorization is in parent mode
 };
 

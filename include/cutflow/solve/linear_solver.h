@@ -67,6 +67,21 @@ class PositiveDefiniteSolver {
   std::unique_ptr<Impl> impl_;
 };
 
+/// \brief While alive, the numeric factorizations of every PositiveDefiniteSolver, on any thread,
+/// count their wall time as a whole: the scope's duration is added to
+/// SolverStatistics::factorization_seconds once, instead of each factorization's own time (which
+/// would count twice when they run in parallel).
+class FactorizationPhase {
+ public:
+  FactorizationPhase();
+  ~FactorizationPhase();
+  FactorizationPhase(const FactorizationPhase&) = delete;
+  FactorizationPhase& operator=(const FactorizationPhase&) = delete;
+
+ private:
+  long long start_ns_;
+};
+
 /// \brief Threads of the BLAS under CHOLMOD's supernodal factorization (OpenBLAS), process-wide.
 /// Default 1: outputs are then byte-identical on every machine; more threads factor faster on
 /// large meshes but change the last bits of the results with the thread count.
