@@ -93,6 +93,9 @@ static TriangleMesh midpoint_subdivide(const TriangleMesh& tm) {
 static void write_solver_counts(JsonWriter& j, const SolverStatistics& a,
                                 const SolverStatistics& b, int steps) {
   const double d = steps > 0 ? steps : 1;
+  // Counted per PositiveDefiniteSolver: the cut flows factor the Dirichlet problems by blocks
+  // (one per piece of the free vertices), so "factorizations" counts blocks, "analyses" the
+  // blocks whose pattern was new, and "factorization_seconds" the wall time of those phases.
   j.key("solver_per_iteration").begin_object();
   j.field("analyses", static_cast<double>(b.analyses - a.analyses) / d);
   j.field("factorizations", static_cast<double>(b.factorizations - a.factorizations) / d);

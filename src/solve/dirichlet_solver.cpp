@@ -5,6 +5,7 @@
 #include "cutflow/geometry/operators.h"
 
 #include <algorithm>
+#include <numeric>
 
 namespace cutflow {
 
@@ -90,9 +91,29 @@ bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm, const E
   return true;
 }
 
+namespace {
+// Positions of the sorted `sub` in the sorted `super`, or an empty vector if `sub` ⊄ `super`.
+std::vector<int> positions_in(const std::vector<int>& sub, const std::vector<int>& super) {
+  std::vector<int> pos;
+  pos.reserve(sub.size());
+  auto it = super.begin();
+  for (const int v : sub) {
+    it = std::lower_bound(it, super.end(), v);
+    if (it == super.end() || *it != v) return {};
+    pos.push_back(static_cast<int>(it - super.begin()));
+  }
+  return pos;
+}
+}  // namespace
+
 // Splits the assembled parent-pattern matrix into its diagonal blocks and factors each, largest
-// first, on all cores. A block is known across calls by its smallest vertex; it keeps its solver
-// (and so its symbolic analysis, when the pattern is unchanged).
+// first, on all cores. A block's matrix lives on its domain, a superset of its free vertices
+// where the others get identity rows and explicit zero couplings. A block whose free vertices
+// lie in the domain of a block of the last factor() (it kept or lost vertices, e.g. on the side
+// the cut moved into) takes over that block's pattern and solver, so it is factored numerically
+// only; the others are analyzed on their own vertices. (Padding new domains with rings of
+// vertices, so that growing blocks fit too, was measured slower: the padding's fill costs more
+// than the analyses it saves.)
 void DirichletSolver::factor_blocks(const std::string& context) {
   const int n0 = parent_n_;
   std::vector<int> block_of(static_cast<size_t>(n0), -1);
@@ -107,29 +128,51 @@ void DirichletSolver::factor_blocks(const std::string& context) {
     block_of[v] = block_of[r];
     members[block_of[v]].push_back(v);
   }
-  std::vector<int> old_index(static_cast<size_t>(n0), -1);
+  // Match each new block with the old block that held its first vertex that was free before.
+  std::vector<int> old_owner(static_cast<size_t>(n0), -1);
   for (int b = 0; b < static_cast<int>(blocks_.size()); ++b)
-    old_index[blocks_[b].vertices.front()] = b;
+    for (const int local : blocks_[b].free_local) old_owner[blocks_[b].domain[local]] = b;
+  std::vector<char> claimed(blocks_.size(), 0);
   std::vector<Block> blocks(members.size());
   for (size_t b = 0; b < members.size(); ++b) {
-    const int old = old_index[members[b].front()];
-    if (old >= 0) {
-      blocks[b].A = std::move(blocks_[old].A);
-      blocks[b].solver = std::move(blocks_[old].solver);
+    Block& block = blocks[b];
+    int old = -1;
+    for (const int v : members[b])
+      if (old_owner[v] >= 0) {
+        old = old_owner[v];
+        break;
+      }
+    if (old >= 0 && !claimed[old]) {
+      std::vector<int> local = positions_in(members[b], blocks_[old].domain);
+      if (!local.empty()) {
+        claimed[old] = 1;
+        block.domain = std::move(blocks_[old].domain);
+        block.free_local = std::move(local);
+        block.A = std::move(blocks_[old].A);
+        block.solver = std::move(blocks_[old].solver);
+      }
     }
-    blocks[b].solver.set_context(context);
-    blocks[b].vertices = std::move(members[b]);
+    block.vertices = std::move(members[b]);
+    block.solver.set_context(context);
   }
   std::sort(blocks.begin(), blocks.end(), [](const Block& a, const Block& b) {
     return a.vertices.size() > b.vertices.size() ||
            (a.vertices.size() == b.vertices.size() && a.vertices.front() < b.vertices.front());
   });
   blocks_.clear();  // no stale blocks if a factorization throws
+  int analyses = 0;
+  for (Block& block : blocks)
+    if (block.domain.empty()) {  // a new pattern
+      block.domain = block.vertices;
+      block.free_local.resize(block.vertices.size());
+      std::iota(block.free_local.begin(), block.free_local.end(), 0);
+      ++analyses;
+    }
+  block_analyses_ = analyses;
 
   const auto* outer = parent_A_.outerIndexPtr();
   const auto* inner = parent_A_.innerIndexPtr();
   const double* values = parent_A_.valuePtr();
-  std::vector<char> reanalyzed(blocks.size(), 0);
   // Blocks are independent and each is factored exactly as alone: the result does not depend
   // on the number of threads. With a multithreaded BLAS the blocks go one at a time instead.
   const FactorizationPhase timing;
@@ -137,34 +180,33 @@ void DirichletSolver::factor_blocks(const std::string& context) {
       static_cast<int>(blocks.size()),
       [&](int b) {
         Block& block = blocks[b];
-        const auto& vs = block.vertices;
-        const int m = static_cast<int>(vs.size());
-        // Local lower triangle: ascending vertices keep each column's rows ascending.
+        const auto& dom = block.domain;
+        const int m = static_cast<int>(dom.size());
+        std::vector<char> is_free(static_cast<size_t>(m), 0);
+        for (const int local : block.free_local) is_free[local] = 1;
+        // Lower triangle on the domain: the parent pattern restricted to it (ascending vertices
+        // keep each column's rows ascending), values only between this block's free vertices.
         std::vector<SparseMatrix::StorageIndex> col(static_cast<size_t>(m) + 1, 0), row;
         std::vector<double> val;
         for (int c = 0; c < m; ++c) {
-          const int j = vs[c];
+          const int j = dom[c];
           row.push_back(c);  // the diagonal leads each lower column of parent_A_
-          val.push_back(values[outer[j]]);
-          for (auto k = outer[j] + 1; k < outer[j + 1]; ++k)
-            if (coupled_[k]) {
-              row.push_back(static_cast<SparseMatrix::StorageIndex>(
-                  std::lower_bound(vs.begin(), vs.end(), inner[k]) - vs.begin()));
-              val.push_back(values[k]);
-            }
+          val.push_back(is_free[c] ? values[outer[j]] : 1.0);
+          auto from = dom.begin() + c;
+          for (auto k = outer[j] + 1; k < outer[j + 1]; ++k) {
+            from = std::lower_bound(from, dom.end(), inner[k]);
+            if (from == dom.end()) break;
+            if (*from != inner[k]) continue;
+            row.push_back(static_cast<SparseMatrix::StorageIndex>(from - dom.begin()));
+            val.push_back(is_free[c] && coupled_[k] ? values[k] : 0.0);  // coupled: same block
+          }
           col[c + 1] = static_cast<SparseMatrix::StorageIndex>(row.size());
         }
-        const bool same_pattern =
-            block.A.rows() == m && block.A.nonZeros() == static_cast<Eigen::Index>(row.size()) &&
-            std::equal(col.begin(), col.end(), block.A.outerIndexPtr()) &&
-            std::equal(row.begin(), row.end(), block.A.innerIndexPtr());
-        reanalyzed[b] = !same_pattern;
         block.A = Eigen::Map<const SparseMatrix>(m, m, static_cast<Eigen::Index>(row.size()),
                                                  col.data(), row.data(), val.data());
-        block.solver.factorize(block.A);  // analyzes first only when the pattern is new
+        block.solver.factorize(block.A);  // analyzes first only for a new domain
       },
       solver_threads() > 1 ? 1 : 0);
-  block_analyses_ = static_cast<int>(std::count(reanalyzed.begin(), reanalyzed.end(), char(1)));
   blocks_ = std::move(blocks);
 }
 
@@ -241,19 +283,21 @@ Eigen::MatrixXd DirichletSolver::solve(const Eigen::MatrixXd& f, const Eigen::Ma
     // Each block solves only its columns with a non-zero right-hand side (the others are
     // exactly zero there): a region's Yamabe problem touches only that region's blocks.
     parallel_for(static_cast<int>(blocks_.size()), [&](int b) {
-      const auto& vs = blocks_[b].vertices;
-      const auto m = static_cast<Eigen::Index>(vs.size());
-      Eigen::MatrixXd local(m, k);
-      for (Eigen::Index r = 0; r < m; ++r) local.row(r) = rhs.row(vs[r]) + f.row(vs[r]);
+      const Block& block = blocks_[b];
+      const auto& vs = block.vertices;
+      const auto m = static_cast<Eigen::Index>(block.domain.size());
+      Eigen::MatrixXd local = Eigen::MatrixXd::Zero(m, k);  // zero on the margin: x = 0 there
+      for (size_t r = 0; r < vs.size(); ++r)
+        local.row(block.free_local[r]) = rhs.row(vs[r]) + f.row(vs[r]);
       std::vector<Eigen::Index> active;
       for (Eigen::Index c = 0; c < k; ++c)
         if (!local.col(c).isZero(0.0)) active.push_back(c);
       if (active.empty()) return;  // x is zero on this block
       Eigen::MatrixXd packed(m, static_cast<Eigen::Index>(active.size()));
       for (size_t c = 0; c < active.size(); ++c) packed.col(c) = local.col(active[c]);
-      const Eigen::MatrixXd solved = blocks_[b].solver.solve(packed);
+      const Eigen::MatrixXd solved = block.solver.solve(packed);
       for (size_t c = 0; c < active.size(); ++c)
-        for (Eigen::Index r = 0; r < m; ++r) x(vs[r], active[c]) = solved(r, c);
+        for (size_t r = 0; r < vs.size(); ++r) x(vs[r], active[c]) = solved(block.free_local[r], c);
     });
     return x;
   }

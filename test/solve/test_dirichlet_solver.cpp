@@ -68,18 +68,26 @@ TEST_CASE("dirichlet solver: blocks of a cut mesh solve exactly like the assembl
     CHECK((blocks.solve(f, g) - xg).cwiseAbs().maxCoeff() <
           1e-10 * (1.0 + xg.cwiseAbs().maxCoeff()));
 
-    // A wider band moves vertices between the pieces: their patterns change, analyses rerun.
-    const CutMesh wider = extract_cut_mesh(sphere, Eigen::VectorXd(phi.array() - 0.1));
-    const std::vector<char> fixed2 = cut_vertices_fixed(wider.tm, n0);
-    blocks.factor(wider.tm, face_operators(wider.tm), fixed2, "test");
-    CHECK(blocks.num_block_analyses() == 3);
-    DirichletSolver general2;
-    general2.factor(cotan_laplacian(wider.tm), fixed2, "test");
-    const int n2 = wider.tm.num_vertices();
-    const Eigen::MatrixXd f2 = wavy(n2, 2), g2 = wavy(n2, 2);
-    const Eigen::MatrixXd x2 = general2.solve(f2, g2);
-    CHECK((blocks.solve(f2, g2) - x2).cwiseAbs().maxCoeff() <
-          1e-10 * (1.0 + x2.cwiseAbs().maxCoeff()));
+    // Moving the cut: a block whose free vertices stay among those it was analyzed on keeps
+    // its analysis (vertices it lost become identity rows); one that grows is analyzed anew.
+    auto refactor = [&](double shift) {
+      const CutMesh moved = extract_cut_mesh(sphere, Eigen::VectorXd(phi.array() - shift));
+      const std::vector<char> fixed2 = cut_vertices_fixed(moved.tm, n0);
+      blocks.factor(moved.tm, face_operators(moved.tm), fixed2, "test");
+      DirichletSolver general2;
+      general2.factor(cotan_laplacian(moved.tm), fixed2, "test");
+      const int n2 = moved.tm.num_vertices();
+      const Eigen::MatrixXd f2 = wavy(n2, 2), g2 = wavy(n2, 2);
+      const Eigen::MatrixXd x2 = general2.solve(f2, g2);
+      CHECK(blocks.num_blocks() == 3);
+      CHECK((blocks.solve(f2, g2) - x2).cwiseAbs().maxCoeff() <
+            1e-10 * (1.0 + x2.cwiseAbs().maxCoeff()));
+      return blocks.num_block_analyses();
+    };
+    CHECK(refactor(0.3) == 1);   // the band grows; the shrunken caps fit their old patterns
+    CHECK(refactor(0.3) == 0);   // the same cut
+    CHECK(refactor(0.0) == 0);   // back: every block fits the pattern it still holds
+    CHECK(refactor(-0.2) == 2);  // the caps grow beyond their first patterns; the band shrinks
   }
   SUBCASE("three regions: one block per sector; a source in one sector stays there") {
     const MultiCutMesh cut = extract_multi_cut_mesh(sphere, three_sectors(sphere));

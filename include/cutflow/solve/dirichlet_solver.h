@@ -14,8 +14,8 @@
 /// on all cores: their factors together hold far fewer entries than a factor of the whole
 /// Laplacian (whose ordering must treat the cut couplings as present), so one factor() costs less
 /// than one factorization of the parent's Laplacian. A block keeps its symbolic analysis from one
-/// factor() to the next while its pattern does not change (the cut moves by a fraction of an edge
-/// per step, so most blocks keep theirs). solve() solves each block only for the columns with a
+/// factor() to the next while its free vertices stay within the vertices it was analyzed on
+/// (a block the cut moves into loses vertices, which become identity rows). solve() solves each block only for the columns with a
 /// non-zero right-hand side in it. A mesh that does not fit (a free cut vertex, a coupling off the
 /// parent pattern) falls back to the general path, as does factor(L, …) of an assembled matrix.
 
@@ -66,10 +66,12 @@ class DirichletSolver {
   int num_block_analyses() const { return block_analyses_; }
 
  private:
-  // One diagonal block of L_II in parent-pattern mode.
+  // One diagonal block of L_II in parent-pattern mode, factored on its domain.
   struct Block {
-    std::vector<int> vertices;  // parent vertices, ascending (local index = position)
-    SparseMatrix A;             // lower triangle of the block
+    std::vector<int> vertices;    // its free parent vertices, ascending
+    std::vector<int> domain;      // parent vertices of its matrix, ascending, ⊇ vertices
+    std::vector<int> free_local;  // position in `domain` of each of `vertices`
+    SparseMatrix A;               // lower triangle on the domain
     PositiveDefiniteSolver solver;
   };
 
