@@ -329,13 +329,15 @@ void MultiRegionFlow::step() {
   }
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, N);
   G.bottomRows(n - n0) = sigma_step;
-  const Eigen::MatrixXd X = ext->solve(Eigen::MatrixXd::Zero(n, N), G);
   const std::vector<int>& label = cut_.vertex_region;
+  std::vector<int> column(label);
+  column.resize(static_cast<size_t>(n), 0);  // cut vertices: Dirichlet, not read
+  const Eigen::VectorXd X = ext->solve_entries(Eigen::MatrixXd::Zero(n, N), G, column);
   std::vector<char> empty(N, 1);
   for (int l : label) empty[l] = 0;
   Eigen::MatrixXd velocity(n0, N);
   for (int x = 0; x < n0; ++x) {
-    const double rate = X(x, label[x]);
+    const double rate = X[x];
     for (int k = 0; k < N; ++k) velocity(x, k) = empty[k] ? 0.0 : (k == label[x] ? rate : -rate);
   }
   pending_stages_["extend"] = seconds_since(t0);

@@ -268,7 +268,9 @@ void DirichletSolver::factor(const TriangleMesh& tm, const FaceOperators& faces,
   factored_ = true;
 }
 
-Eigen::MatrixXd DirichletSolver::solve(const Eigen::MatrixXd& f, const Eigen::MatrixXd& g) const {
+// Validates f and g and returns g zeroed on the free rows (the Dirichlet data g_B).
+Eigen::MatrixXd DirichletSolver::dirichlet_data(const Eigen::MatrixXd& f,
+                                                const Eigen::MatrixXd& g) const {
   if (!factored_) throw SolverError("DirichletSolver::solve called before factor");
   const int n = static_cast<int>(fixed_.size());
   if (f.rows() != n || g.rows() != n || f.cols() != g.cols())
@@ -276,28 +278,44 @@ Eigen::MatrixXd DirichletSolver::solve(const Eigen::MatrixXd& f, const Eigen::Ma
   Eigen::MatrixXd gB = g;
   for (int i = 0; i < n; ++i)
     if (!fixed_[i]) gB.row(i).setZero();
+  return gB;
+}
+
+// Parent mode: block `block`'s solution, one column per entry of `columns`, on its free
+// vertices. rhs = f − L_IB g_B on the parent vertices. Columns whose right-hand side is zero on
+// the block are not solved (their solution is exactly zero there).
+Eigen::MatrixXd DirichletSolver::solve_block(const Block& block, const Eigen::MatrixXd& rhs,
+                                             const std::vector<Eigen::Index>& columns) const {
+  const auto& vs = block.vertices;
+  const auto m = static_cast<Eigen::Index>(block.domain.size());
+  const auto k = static_cast<Eigen::Index>(columns.size());
+  Eigen::MatrixXd local = Eigen::MatrixXd::Zero(m, k);  // zero on vertices not free here
+  for (size_t r = 0; r < vs.size(); ++r)
+    for (Eigen::Index c = 0; c < k; ++c) local(block.free_local[r], c) = rhs(vs[r], columns[c]);
+  std::vector<Eigen::Index> active;
+  for (Eigen::Index c = 0; c < k; ++c)
+    if (!local.col(c).isZero(0.0)) active.push_back(c);
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(vs.size()), k);
+  if (active.empty()) return x;
+  Eigen::MatrixXd packed(m, static_cast<Eigen::Index>(active.size()));
+  for (size_t c = 0; c < active.size(); ++c) packed.col(c) = local.col(active[c]);
+  const Eigen::MatrixXd solved = block.solver.solve(packed);
+  for (size_t c = 0; c < active.size(); ++c)
+    for (size_t r = 0; r < vs.size(); ++r) x(r, active[c]) = solved(block.free_local[r], c);
+  return x;
+}
+
+Eigen::MatrixXd DirichletSolver::solve(const Eigen::MatrixXd& f, const Eigen::MatrixXd& g) const {
+  const Eigen::MatrixXd gB = dirichlet_data(f, g);
   Eigen::MatrixXd x = gB;
   if (use_parent_) {
-    const Eigen::MatrixXd rhs = -(L_IB_ * gB);  // n₀×k, rows: free parent vertices
-    const Eigen::Index k = f.cols();
-    // Each block solves only its columns with a non-zero right-hand side (the others are
-    // exactly zero there): a region's Yamabe problem touches only that region's blocks.
+    const Eigen::MatrixXd rhs = f.topRows(parent_n_) - L_IB_ * gB;
+    std::vector<Eigen::Index> all(static_cast<size_t>(f.cols()));
+    std::iota(all.begin(), all.end(), 0);
     parallel_for(static_cast<int>(blocks_.size()), [&](int b) {
-      const Block& block = blocks_[b];
-      const auto& vs = block.vertices;
-      const auto m = static_cast<Eigen::Index>(block.domain.size());
-      Eigen::MatrixXd local = Eigen::MatrixXd::Zero(m, k);  // zero on the margin: x = 0 there
-      for (size_t r = 0; r < vs.size(); ++r)
-        local.row(block.free_local[r]) = rhs.row(vs[r]) + f.row(vs[r]);
-      std::vector<Eigen::Index> active;
-      for (Eigen::Index c = 0; c < k; ++c)
-        if (!local.col(c).isZero(0.0)) active.push_back(c);
-      if (active.empty()) return;  // x is zero on this block
-      Eigen::MatrixXd packed(m, static_cast<Eigen::Index>(active.size()));
-      for (size_t c = 0; c < active.size(); ++c) packed.col(c) = local.col(active[c]);
-      const Eigen::MatrixXd solved = block.solver.solve(packed);
-      for (size_t c = 0; c < active.size(); ++c)
-        for (size_t r = 0; r < vs.size(); ++r) x(vs[r], active[c]) = solved(block.free_local[r], c);
+      const Eigen::MatrixXd xb = solve_block(blocks_[b], rhs, all);
+      const auto& vs = blocks_[b].vertices;
+      for (size_t r = 0; r < vs.size(); ++r) x.row(vs[r]) = xb.row(r);
     });
     return x;
   }
@@ -308,6 +326,39 @@ Eigen::MatrixXd DirichletSolver::solve(const Eigen::MatrixXd& f, const Eigen::Ma
   const Eigen::MatrixXd xI = solver_.solve(rhs);
   for (int r = 0; r < m; ++r) x.row(interior_[r]) = xI.row(r);
   return x;
+}
+
+Eigen::VectorXd DirichletSolver::solve_entries(const Eigen::MatrixXd& f, const Eigen::MatrixXd& g,
+                                               const std::vector<int>& column) const {
+  const int n = static_cast<int>(fixed_.size());
+  if (static_cast<int>(column.size()) != n)
+    throw SolverError("DirichletSolver::solve_entries: column list has the wrong size");
+  for (const int c : column)
+    if (c < 0 || c >= f.cols())
+      throw SolverError("DirichletSolver::solve_entries: column index out of range");
+  if (!use_parent_) {
+    const Eigen::MatrixXd x = solve(f, g);
+    Eigen::VectorXd out(n);
+    for (int i = 0; i < n; ++i) out[i] = x(i, column[i]);
+    return out;
+  }
+  const Eigen::MatrixXd gB = dirichlet_data(f, g);
+  Eigen::VectorXd out(n);
+  for (int i = 0; i < n; ++i) out[i] = gB(i, column[i]);  // free rows are overwritten below
+  const Eigen::MatrixXd rhs = f.topRows(parent_n_) - L_IB_ * gB;
+  parallel_for(static_cast<int>(blocks_.size()), [&](int b) {
+    const auto& vs = blocks_[b].vertices;
+    // The block's wanted columns, usually one (a region's blocks want the region's column).
+    std::vector<Eigen::Index> wanted;
+    for (const int v : vs)
+      if (std::find(wanted.begin(), wanted.end(), column[v]) == wanted.end())
+        wanted.push_back(column[v]);
+    const Eigen::MatrixXd xb = solve_block(blocks_[b], rhs, wanted);
+    for (size_t r = 0; r < vs.size(); ++r)
+      out[vs[r]] = xb(static_cast<Eigen::Index>(r),
+                      std::find(wanted.begin(), wanted.end(), column[vs[r]]) - wanted.begin());
+  });
+  return out;
 }
 
 }  // namespace cutflow

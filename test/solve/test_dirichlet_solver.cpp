@@ -7,6 +7,7 @@
 #include "cutflow/geometry/operators.h"
 #include "cutflow/solve/dirichlet_solver.h"
 
+#include <algorithm>
 #include <cmath>
 
 using namespace cutflow;
@@ -111,6 +112,22 @@ TEST_CASE("dirichlet solver: blocks of a cut mesh solve exactly like the assembl
         if (c == cut.vertex_region[v]) CHECK(xb(v, c) > 0.0);  // L is PSD: a positive source
         else CHECK(xb(v, c) == 0.0);
       }
+
+    // solve_entries: each vertex's own region's column, with data on every cut vertex in
+    // every column (as the velocity extension), equals those entries of the full solve.
+    const Eigen::MatrixXd f3 = wavy(n, 3), g3 = wavy(n, 3).array() + 1.0;
+    std::vector<int> column(static_cast<size_t>(n), 2);
+    for (int v = 0; v < n0; ++v) column[v] = cut.vertex_region[v];
+    const Eigen::MatrixXd full = general.solve(f3, g3);
+    const Eigen::VectorXd picked = blocks.solve_entries(f3, g3, column);
+    const Eigen::VectorXd picked_general = general.solve_entries(f3, g3, column);
+    double worst = 0, worst_general = 0;
+    for (int v = 0; v < n; ++v) {
+      worst = std::max(worst, std::abs(picked[v] - full(v, column[v])));
+      worst_general = std::max(worst_general, std::abs(picked_general[v] - full(v, column[v])));
+    }
+    CHECK(worst < 1e-10 * (1.0 + full.cwiseAbs().maxCoeff()));
+    CHECK(worst_general == 0.0);
   }
 }
 

@@ -55,6 +55,14 @@ class DirichletSolver {
   /// \returns #V×k solutions.
   Eigen::MatrixXd solve(const Eigen::MatrixXd& f, const Eigen::MatrixXd& g) const;
 
+  /// \brief Entry i of column column[i] of solve(f, g), for every vertex i: only the entries
+  /// asked for are computed (in parent-pattern mode each block solves only the columns its
+  /// vertices ask for; a region's blocks usually ask for one).
+  /// \param column #V indices in [0, k)
+  /// \returns #V values.
+  Eigen::VectorXd solve_entries(const Eigen::MatrixXd& f, const Eigen::MatrixXd& g,
+                                const std::vector<int>& column) const;
+
   const std::vector<char>& fixed() const { return fixed_; }
   int num_interior() const { return num_interior_; }
   bool is_factored() const { return factored_; }
@@ -80,6 +88,9 @@ class DirichletSolver {
                                   const std::vector<char>& fixed);
   void factor_blocks(const std::string& context);
   void factor_general(const SparseMatrix& L, const std::vector<char>& fixed);
+  Eigen::MatrixXd dirichlet_data(const Eigen::MatrixXd& f, const Eigen::MatrixXd& g) const;
+  Eigen::MatrixXd solve_block(const Block& block, const Eigen::MatrixXd& rhs,
+                              const std::vector<Eigen::Index>& columns) const;
 
   std::vector<char> fixed_;
   int num_interior_ = 0;
