@@ -71,16 +71,16 @@ CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFl
 
   if (options_.energy == DistortionEnergy::RescaledDirichlet)
     rescaling_ = feature_size_weights(tm_, options_.feature_size);
-  // One symbolic analysis of the parent's pattern for the whole run: every cut vertex is fixed
-  // in the Yamabe and extension problems, so each iteration only factors numerically (see
-  // dirichlet_solver.h). The Yamabe factorization also serves the adjoint solves and, on closed
-  // meshes, the extension; with a mesh boundary the extension frees the boundary vertices, a
-  // second numeric factorization on its own (identical) analysis.
+  // Every cut vertex is fixed in the Yamabe and extension problems, so their matrices fit the
+  // parent's pattern and split into blocks, one per piece between cuts (dirichlet_solver.h).
+  // The Yamabe factorization also serves the adjoint solves and, on closed meshes, the
+  // extension; with a mesh boundary the extension frees the boundary vertices, a second
+  // factorization.
   parent_ = std::make_unique<YamabeParent>(tm_);  // after scaling: its areas are normalized
-  dirichlet_.analyze_parent(tm_, "yamabe");
+  dirichlet_.set_parent(tm_, "yamabe");
   const std::vector<char> on_boundary = boundary_vertex_flags(tm_);
   if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
-    extension_.analyze_parent(tm_, "velocity extension");
+    extension_.set_parent(tm_, "velocity extension");
   // Start from a distance function with the same zero set.
   band_.max_distance = redistance_band_width(options_, mean_edge_, 0.0);
   redistancer_ = std::make_unique<Redistancer>(tm_);

@@ -233,14 +233,15 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
   if (options_.redistance) phi_ = redistance_multi(*redistancer_, phi_, band_);
   else project_level_set(phi_);
   parent_ = std::make_unique<YamabeParent>(tm_);  // after scaling: its areas are normalized
-  // One symbolic analysis of the parent pattern per run; each iteration factors numerically
-  // (dirichlet_solver.h). The extension needs its own factorization only with a mesh boundary.
+  // The Yamabe matrix fits the parent's pattern and is factored by blocks, one per piece of a
+  // region (dirichlet_solver.h). The extension needs its own factorization only with a mesh
+  // boundary.
   if (options_.energy == DistortionEnergy::RescaledDirichlet)
     rescaling_ = feature_size_weights(tm_, options_.feature_size);
-  dirichlet_.analyze_parent(tm_, "multi-region yamabe");
+  dirichlet_.set_parent(tm_, "multi-region yamabe");
   const std::vector<char> on_boundary = boundary_vertex_flags(tm_);
   if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
-    extension_.analyze_parent(tm_, "multi-region velocity extension");
+    extension_.set_parent(tm_, "multi-region velocity extension");
 }
 
 MultiRegionFlow::~MultiRegionFlow() = default;

@@ -9,7 +9,7 @@
 
 namespace cutflow {
 
-void DirichletSolver::analyze_parent(const TriangleMesh& parent, const std::string& context) {
+void DirichletSolver::set_parent(const TriangleMesh& parent, const std::string& context) {
   const int n0 = parent.num_vertices();
   // Lower triangle of the vertex adjacency: the diagonal and every edge of every face.
   std::vector<Triplet> t;
@@ -233,7 +233,7 @@ void DirichletSolver::factor_general(const SparseMatrix& L, const std::vector<ch
   LII.setFromTriplets(ii.begin(), ii.end());
   L_IB_ = SparseMatrix(m, n);
   L_IB_.setFromTriplets(ib.begin(), ib.end());
-  // compute() analyzes again: L_II's pattern is not the one analyze_parent() saw, if any.
+  // compute() analyzes L_II's own pattern.
   if (m > 0) solver_.compute(LII);
 }
 
@@ -251,7 +251,7 @@ void DirichletSolver::factor(const SparseMatrix& L, const std::vector<char>& fix
                              const std::string& context) {
   CUTFLOW_CHECK(L.rows() == L.cols(), context + ": matrix is not square");
   begin_factor(static_cast<int>(L.rows()), fixed, context);
-  // The general path replaces any parent analysis; analyze_parent() is needed to return to it.
+  // The general path does not use the parent's pattern.
   use_parent_ = false;
   factor_general(L, fixed);
   factored_ = true;

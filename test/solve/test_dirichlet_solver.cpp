@@ -52,7 +52,7 @@ TEST_CASE("dirichlet solver: blocks of a cut mesh solve exactly like the assembl
     const CutMesh cut = extract_cut_mesh(sphere, phi);
     const std::vector<char> fixed = cut_vertices_fixed(cut.tm, n0);
     DirichletSolver blocks, general;
-    blocks.analyze_parent(sphere, "test");
+    blocks.set_parent(sphere, "test");
     blocks.factor(cut.tm, face_operators(cut.tm), fixed, "test");
     general.factor(cotan_laplacian(cut.tm), fixed, "test");
     REQUIRE(blocks.used_parent_pattern());
@@ -94,7 +94,7 @@ TEST_CASE("dirichlet solver: blocks of a cut mesh solve exactly like the assembl
     const MultiCutMesh cut = extract_multi_cut_mesh(sphere, three_sectors(sphere));
     const std::vector<char> fixed = cut_vertices_fixed(cut.tm, n0);
     DirichletSolver blocks, general;
-    blocks.analyze_parent(sphere, "test");
+    blocks.set_parent(sphere, "test");
     blocks.factor(cut.tm, face_operators(cut.tm), fixed, "test");
     general.factor(cotan_laplacian(cut.tm), fixed, "test");
     REQUIRE(blocks.used_parent_pattern());
@@ -138,7 +138,7 @@ TEST_CASE("dirichlet solver: a free cut vertex falls back to the general path") 
   std::vector<char> fixed = cut_vertices_fixed(cut.tm, sphere.num_vertices());
   fixed[sphere.num_vertices()] = 0;  // one crossing becomes an unknown
   DirichletSolver blocks, general;
-  blocks.analyze_parent(sphere, "test");
+  blocks.set_parent(sphere, "test");
   blocks.factor(cut.tm, face_operators(cut.tm), fixed, "test");
   general.factor(cotan_laplacian(cut.tm), fixed, "test");
   CHECK_FALSE(blocks.used_parent_pattern());

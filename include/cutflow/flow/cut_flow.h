@@ -103,12 +103,11 @@ std::string to_string(StopReason r);
 /// \brief A flow in progress: owns the normalized mesh, the level set and the factorizations
 /// that persist across iterations (the length step's, once per (τ, α_L)).
 ///
-/// Linear algebra per iteration: the symbolic analysis of the parent's Laplacian pattern is done
-/// once, in the constructor; each iteration does ONE numeric factorization (Yamabe's L_II padded
-/// to the parent pattern, see dirichlet_solver.h) that serves the Yamabe solve, the adjoint solve
-/// (rescaled/Hencky) and, on closed meshes, the harmonic extension. On a mesh with boundary the
-/// extension frees the boundary vertices, so it costs a second numeric factorization (on its own
-/// analysis, also done once).
+/// Linear algebra per iteration: ONE factorization of Yamabe's L_II, assembled into the parent's
+/// pattern and factored by its diagonal blocks (the pieces of the surface between cuts, on all
+/// cores; see dirichlet_solver.h), serves the Yamabe solve, the adjoint solve (rescaled/Hencky)
+/// and, on closed meshes, the harmonic extension. On a mesh with boundary the extension frees
+/// the boundary vertices, so it costs a second factorization.
 class CutFlow {
  public:
   /// \param tm the input mesh (input units)

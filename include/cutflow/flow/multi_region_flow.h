@@ -15,8 +15,8 @@
 ///  (4) extension (App. A.3): column k of one N-column harmonic solve takes σ_{·,k} on the cut
 ///      vertices of region k; region r's vertices read dφ_r/dt from column r and substitute
 ///      dφ_j/dt := −dφ_r/dt for every other j. All columns share the Dirichlet set (every cut
-///      vertex), hence one factorization — the Yamabe one on closed meshes (one numeric
-///      factorization per iteration on the parent pattern analyzed once, dirichlet_solver.h);
+///      vertex), hence one factorization — the Yamabe one on closed meshes (factored by blocks,
+///      one per piece of a region, dirichlet_solver.h); each vertex solves only its own column;
 ///  (5) φ̃ = φ + τ·velocity, (W_V + τα L) φ = W_V φ̃ per column (one factorization);
 ///  (6) redistance_multi(): fast marching per column with the Losasso projection; then
 ///      remove_small_islands() hands islands smaller than one mean vertex area to their

@@ -34,7 +34,7 @@ class DirichletSolver {
   /// (diagonal + edges of `parent`'s faces), used by every later factor() of a cut mesh of
   /// `parent` whose vertices ≥ #V(parent) are all fixed.
   /// \param context used in error messages
-  void analyze_parent(const TriangleMesh& parent, const std::string& context);
+  void set_parent(const TriangleMesh& parent, const std::string& context);
 
   /// \brief Factors the interior block L_II of `L` for the vertices with fixed[i] == 0 (general
   /// path: analyzes L_II's own pattern).
@@ -102,7 +102,7 @@ class DirichletSolver {
   PositiveDefiniteSolver solver_;   // general mode
   bool factored_ = false;
   // Parent-pattern mode.
-  int parent_n_ = -1;               // n₀, −1 without analyze_parent()
+  int parent_n_ = -1;               // n₀, −1 without set_parent()
   SparseMatrix parent_A_;           // n₀×n₀ lower triangle, fixed pattern, values per factor()
   std::vector<char> coupled_;       // per entry of parent_A_: a free–free coupling of this cut
   std::vector<int> block_root_;     // union–find over free parent vertices (−1: fixed)

@@ -63,8 +63,8 @@ std::vector<char> yamabe_dirichlet_set(const TriangleMesh& tm, int num_parent_ve
 /// \param parent_face_curvature #F_parent pointwise curvature K_f
 /// \param solver receives the factorization of L_II (reusable by the caller for more solves
 ///        with the same Dirichlet set, e.g. the harmonic extension on a closed mesh). If
-///        solver.analyze_parent() was called with the parent of `cut`, only a numeric
-///        factorization is done (every cut vertex is fixed here); otherwise L_II is analyzed too.
+///        solver.set_parent() was called with the parent of `cut`, L_II is factored by blocks
+///        (every cut vertex is fixed here, see dirichlet_solver.h); otherwise as one matrix.
 /// \throws SolverError on a failed factorization or non-finite values.
 YamabeResult solve_yamabe(const CutMesh& cut, const Eigen::VectorXd& parent_face_curvature,
                           DirichletSolver& solver);
