@@ -2,9 +2,8 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/flow/shape_gradient.h"
-#include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
-#include "run_loop.h"
+#include "flow_common.h"
 
 #include <algorithm>
 #include <chrono>
@@ -51,36 +50,14 @@ CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFl
                 std::to_string(phi.size()) + " values for " + std::to_string(tm.num_vertices()) +
                 " vertices");
   CUTFLOW_CHECK(phi.allFinite(), "cut flow: level set has non-finite values");
-  CUTFLOW_CHECK(options.time_step > 0 && std::isfinite(options.time_step),
-                "cut flow: time step must be positive");
-  CUTFLOW_CHECK(options.length_weight >= 0 && std::isfinite(options.length_weight),
-                "cut flow: length weight must be non-negative");
-  const double area = face_areas(tm).sum();
-  CUTFLOW_CHECK(area > 0 && std::isfinite(area), "cut flow: mesh has zero area");
-  scale_ = std::sqrt(area);
-  tm_.V /= scale_;
+  scale_ = internal::scale_to_unit_area(tm_, options_, "cut flow");
   phi_ = phi / scale_;
   mean_edge_ = mean_edge_length(tm_);
-
-  // Pointwise face curvature K_f = Θ_f / 𝒜_f (Eq. 24), split later by sub-face area.
-  const Eigen::VectorXd theta = face_gaussian_curvature(tm_);
-  const Eigen::VectorXd areas = face_areas(tm_);
-  face_curvature_ = Eigen::VectorXd::Zero(tm_.num_faces());
-  for (int f = 0; f < tm_.num_faces(); ++f)
-    if (areas[f] > 0) face_curvature_[f] = theta[f] / areas[f];
-
+  face_curvature_ = internal::pointwise_face_curvature(tm_);
   if (options_.energy == DistortionEnergy::RescaledDirichlet)
     rescaling_ = feature_size_weights(tm_, options_.feature_size);
-  // Every cut vertex is fixed in the Yamabe and extension problems, so their matrices fit the
-  // parent's pattern and split into blocks, one per piece between cuts (dirichlet_solver.h).
-  // The Yamabe factorization also serves the adjoint solves and, on closed meshes, the
-  // extension; with a mesh boundary the extension frees the boundary vertices, a second
-  // factorization.
   parent_ = std::make_unique<YamabeParent>(tm_);  // after scaling: its areas are normalized
-  dirichlet_.set_parent(tm_, "yamabe");
-  const std::vector<char> on_boundary = boundary_vertex_flags(tm_);
-  if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
-    extension_.set_parent(tm_, "velocity extension");
+  internal::set_solver_parents(tm_, dirichlet_, extension_, "cut flow");
   // Start from a distance function with the same zero set.
   band_.max_distance = redistance_band_width(options_, mean_edge_, 0.0);
   redistancer_ = std::make_unique<Redistancer>(tm_);

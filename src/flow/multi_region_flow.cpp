@@ -2,9 +2,8 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/flow/shape_gradient.h"
-#include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
-#include "run_loop.h"
+#include "flow_common.h"
 
 #include <algorithm>
 #include <chrono>
@@ -210,22 +209,10 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
                     std::to_string(tm.num_vertices()) + " vertices");
   CUTFLOW_CHECK(phi.cols() >= 2, "multi-region flow: need at least two regions");
   CUTFLOW_CHECK(phi.allFinite(), "multi-region flow: level set has non-finite values");
-  CUTFLOW_CHECK(options.time_step > 0 && std::isfinite(options.time_step),
-                "multi-region flow: time step must be positive");
-  CUTFLOW_CHECK(options.length_weight >= 0 && std::isfinite(options.length_weight),
-                "multi-region flow: length weight must be non-negative");
-  const double area = face_areas(tm).sum();
-  CUTFLOW_CHECK(area > 0 && std::isfinite(area), "multi-region flow: mesh has zero area");
-  scale_ = std::sqrt(area);
-  tm_.V /= scale_;
+  scale_ = internal::scale_to_unit_area(tm_, options_, "multi-region flow");
   phi_ = phi / scale_;
   mean_edge_ = mean_edge_length(tm_);
-
-  const Eigen::VectorXd theta = face_gaussian_curvature(tm_);
-  const Eigen::VectorXd areas = face_areas(tm_);
-  face_curvature_ = Eigen::VectorXd::Zero(tm_.num_faces());
-  for (int f = 0; f < tm_.num_faces(); ++f)
-    if (areas[f] > 0) face_curvature_[f] = theta[f] / areas[f];
+  face_curvature_ = internal::pointwise_face_curvature(tm_);
 
   band_.max_distance = redistance_band_width(options_, mean_edge_, 0.0);
   redistancer_ = std::make_unique<Redistancer>(tm_);
@@ -233,15 +220,9 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
   if (options_.redistance) phi_ = redistance_multi(*redistancer_, phi_, band_);
   else project_level_set(phi_);
   parent_ = std::make_unique<YamabeParent>(tm_);  // after scaling: its areas are normalized
-  // The Yamabe matrix fits the parent's pattern and is factored by blocks, one per piece of a
-  // region (dirichlet_solver.h). The extension needs its own factorization only with a mesh
-  // boundary.
   if (options_.energy == DistortionEnergy::RescaledDirichlet)
     rescaling_ = feature_size_weights(tm_, options_.feature_size);
-  dirichlet_.set_parent(tm_, "multi-region yamabe");
-  const std::vector<char> on_boundary = boundary_vertex_flags(tm_);
-  if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
-    extension_.set_parent(tm_, "multi-region velocity extension");
+  internal::set_solver_parents(tm_, dirichlet_, extension_, "multi-region flow");
 }
 
 MultiRegionFlow::~MultiRegionFlow() = default;

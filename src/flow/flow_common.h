@@ -1,0 +1,77 @@
+#pragma once
+// Internal: what both flows (CutFlow, MultiRegionFlow) share: their setup and iteration loop.
+
+#include "cutflow/core/errors.h"
+#include "cutflow/flow/cut_flow.h"
+#include "cutflow/geometry/curvature.h"
+#include "cutflow/geometry/operators.h"
+#include "cutflow/solve/dirichlet_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace cutflow::internal {
+
+// Checks the options both flows read, then scales `tm` to unit area (every weight of the flow is
+// then dimensionless) and returns the factor √A it was divided by. `who` prefixes errors.
+inline double scale_to_unit_area(TriangleMesh& tm, const CutFlowOptions& options,
+                                 const std::string& who) {
+  CUTFLOW_CHECK(options.time_step > 0 && std::isfinite(options.time_step),
+                who + ": time step must be positive");
+  CUTFLOW_CHECK(options.length_weight >= 0 && std::isfinite(options.length_weight),
+                who + ": length weight must be non-negative");
+  const double area = face_areas(tm).sum();
+  CUTFLOW_CHECK(area > 0 && std::isfinite(area), who + ": mesh has zero area");
+  const double scale = std::sqrt(area);
+  tm.V /= scale;
+  return scale;
+}
+
+// Pointwise face curvature K_f = Θ_f / 𝒜_f (Eq. 24), split later by sub-face area; 0 on
+// degenerate faces.
+inline Eigen::VectorXd pointwise_face_curvature(const TriangleMesh& tm) {
+  const Eigen::VectorXd theta = face_gaussian_curvature(tm);
+  const Eigen::VectorXd areas = face_areas(tm);
+  Eigen::VectorXd K = Eigen::VectorXd::Zero(tm.num_faces());
+  for (int f = 0; f < tm.num_faces(); ++f)
+    if (areas[f] > 0) K[f] = theta[f] / areas[f];
+  return K;
+}
+
+// Every cut vertex is fixed in the Yamabe and extension problems, so their matrices fit the
+// parent's pattern and split into blocks, one per piece between cuts (dirichlet_solver.h). The
+// Yamabe factorization also serves the adjoint solves and, on closed meshes, the extension;
+// with a mesh boundary the extension frees the boundary vertices, a second factorization.
+inline void set_solver_parents(const TriangleMesh& tm, DirichletSolver& yamabe,
+                               DirichletSolver& extension, const std::string& who) {
+  yamabe.set_parent(tm, who + " yamabe");
+  const std::vector<char> on_boundary = boundary_vertex_flags(tm);
+  if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
+    extension.set_parent(tm, who + " velocity extension");
+}
+
+// Evaluates the initial cut if nothing is evaluated yet, then iterates (a step, its evaluation
+// and any backtracking, all in `iterate`) until the iteration budget, a vanished cut or the
+// stopping test over options.stop_window records. `report` sees every new record.
+template <class Record, class Evaluate, class Iterate, class Report>
+StopReason run_iterations(const CutFlowOptions& options, const std::vector<Record>& history,
+                          Evaluate evaluate, Iterate iterate, Report report) {
+  if (history.empty()) {
+    evaluate();
+    report(history.back());
+  }
+  for (int it = 0; it < options.max_iterations; ++it) {
+    if (history.back().crossings == 0) return StopReason::CutVanished;
+    iterate();
+    report(history.back());
+    const int w = options.stop_window, k = static_cast<int>(history.size()) - 1;
+    if (k >= w && window_converged(history[k - w].E_total, history[k].E_total, w,
+                                   options.stop_tolerance))
+      return StopReason::Converged;
+  }
+  return history.back().crossings == 0 ? StopReason::CutVanished : StopReason::MaxIterations;
+}
+
+}  // namespace cutflow::internal
