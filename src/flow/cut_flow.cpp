@@ -235,35 +235,26 @@ bool CutFlow::line_search_accepts(size_t k) const {
 
 void CutFlow::line_search() {
   const size_t k = history_.size() - 1;  // the trial's record; k − 1 is the step's origin
-  double tau = last_tau_;
-  int rejected = 0;
-  double rejected_seconds = 0;
-  while (!line_search_accepts(k) &&
-         rejected < options_.line_search.max_retries) {
-    // Reject: the trial's seconds except the direction (gradient, extension), which is kept.
-    rejected_seconds += history_[k].seconds;
-    for (const auto& [name, sec] : ls_direction_stages_) rejected_seconds -= sec;
-    history_.pop_back();
-    ++rejected;
-    tau *= 0.5;  // stays time_step·2^−k: the length step's cache hits
-    phi_ = ls_phi_before_;
-    pending_stages_ = ls_direction_stages_;
-    advance(tau, ls_velocity_);
-    evaluate();  // overwrites the cut, the Yamabe result and its factorization
-  }
+  // A retry keeps the direction (gradient, extension): its seconds are not rejected work.
+  double direction_seconds = 0;
+  for (const auto& [name, sec] : ls_direction_stages_) direction_seconds += sec;
+  const double tau = internal::backtrack(
+      history_, last_tau_, options_.line_search.max_retries, direction_seconds,
+      [&](const IterationRecord&) { return line_search_accepts(k); },
+      [&](double t) {
+        phi_ = ls_phi_before_;
+        pending_stages_ = ls_direction_stages_;
+        advance(t, ls_velocity_);
+        evaluate();  // overwrites the cut, the Yamabe result and its factorization
+      });
   IterationRecord& r = history_[k];
-  r.rejected_steps = rejected;
   r.line_search_exhausted = !line_search_accepts(k);
-  if (rejected > 0) {
-    r.stages["rejected_trials"] = rejected_seconds;
-    r.seconds += rejected_seconds;
-  }
   // Grow after a first-try acceptance, keep τ after a backtrack (so that a step which needed
   // τ/2 does not alternate between rejected and accepted), all capped by time_step. After an
   // exhausted search restart from time_step (the max_move bound then decides): otherwise τ only
   // ratchets down where the discrete energy is noisy.
   if (r.line_search_exhausted) ls_tau_ = options_.time_step;
-  else ls_tau_ = rejected == 0 ? std::min(2 * tau, options_.time_step) : tau;
+  else ls_tau_ = r.rejected_steps == 0 ? std::min(2 * tau, options_.time_step) : tau;
 }
 
 StopReason CutFlow::run(const std::function<void(const IterationRecord&)>& on_iteration) {

@@ -374,28 +374,16 @@ void MultiRegionFlow::advance(double tau) {
 }
 
 void MultiRegionFlow::guard_step() {
-  const size_t k = history_.size() - 1;  // the trial's record; k − 1 is the step's origin
-  const double E_before = history_[k - 1].E_total;
-  double tau = history_[k].tau;
-  int rejected = 0;
-  double rejected_seconds = 0;
-  auto accepts = [&](const MultiRegionRecord& r) {
-    return std::isfinite(r.E_total) && r.E_total <= E_before + 1e-12 * std::abs(E_before);
-  };
-  while (rejected < options_.line_search.max_retries && !accepts(history_[k])) {
-    rejected_seconds += history_[k].seconds;
-    history_.pop_back();
-    ++rejected;
-    tau *= 0.5;  // stays time_step·2^−k: the length step's cache hits
-    advance(tau);
-    evaluate();  // overwrites the cut, the Yamabe result and its factorization
-  }
-  MultiRegionRecord& r = history_[k];
-  r.rejected_steps = rejected;
-  if (rejected > 0) {
-    r.stages["rejected_trials"] = rejected_seconds;
-    r.seconds += rejected_seconds;
-  }
+  const double E_before = history_[history_.size() - 2].E_total;  // the step's origin
+  internal::backtrack(
+      history_, history_.back().tau, options_.line_search.max_retries, 0.0,
+      [&](const MultiRegionRecord& r) {
+        return std::isfinite(r.E_total) && r.E_total <= E_before + 1e-12 * std::abs(E_before);
+      },
+      [&](double tau) {
+        advance(tau);
+        evaluate();  // overwrites the cut, the Yamabe result and its factorization
+      });
 }
 
 StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord&)>& on_iteration) {
