@@ -207,14 +207,10 @@ void CutFlow::advance(double tau, const Eigen::VectorXd& velocity) {
 }
 
 // The length step of τ diffuses φ over √(τα): the clamped plateau beyond the band must stay
-// farther than a few diffusion lengths from the cut. If the last redistancing's band is too
-// narrow for this τ, redistance the current φ wider first; values inside the old band are
-// unchanged (fast marching accepts vertices in the same order), so the cut does not move.
+// farther than a few diffusion lengths from the cut (see widen_band_for_step).
 void CutFlow::widen_band(double tau) {
-  const double band = redistance_band_width(options_, mean_edge_, tau);
-  if (!options_.redistance || !(band > band_.max_distance)) return;
   const auto t0 = Clock::now();
-  band_.max_distance = band;
+  if (!internal::widen_band_for_step(options_, mean_edge_, tau, band_)) return;
   phi_ = redistancer_->redistance(phi_, band_);
   pending_stages_["redistance_widen"] = seconds_since(t0);
 }

@@ -5,6 +5,7 @@
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/redistance/redistance.h"
 #include "cutflow/solve/dirichlet_solver.h"
 
 #include <algorithm>
@@ -50,6 +51,18 @@ inline void set_solver_parents(const TriangleMesh& tm, DirichletSolver& yamabe,
   const std::vector<char> on_boundary = boundary_vertex_flags(tm);
   if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
     extension.set_parent(tm, who + " velocity extension");
+}
+
+// Before a step of τ: widens `band` if the last redistancing's is too narrow for this τ (the
+// length step diffuses φ over √(τα)) and returns true; the caller then redistances φ again.
+// Values inside the old band are unchanged (fast marching accepts vertices in the same order),
+// so the cut does not move.
+inline bool widen_band_for_step(const CutFlowOptions& options, double mean_edge, double tau,
+                                FastMarchingOptions& band) {
+  const double width = redistance_band_width(options, mean_edge, tau);
+  if (!options.redistance || !(width > band.max_distance)) return false;
+  band.max_distance = width;
+  return true;
 }
 
 // The backtracking of both flows' step controls: while the last record (the trial) fails

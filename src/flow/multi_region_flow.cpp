@@ -324,12 +324,10 @@ void MultiRegionFlow::step() {
   }
   pending_stages_["extend"] = seconds_since(t0);
 
-  // The length step of τ diffuses φ over √(τα): widen the band first if the last redistancing's
-  // is too narrow for this τ (values inside the old band, hence the cut, are unchanged).
-  const double band = redistance_band_width(options_, mean_edge_, tau);
-  if (options_.redistance && band > band_.max_distance) {
-    band_.max_distance = band;
+  t0 = Clock::now();
+  if (internal::widen_band_for_step(options_, mean_edge_, tau, band_)) {
     phi_ = redistance_multi(*redistancer_, phi_, band_);
+    pending_stages_["redistance_widen"] = seconds_since(t0);
   }
   step_origin_ = phi_;
   step_velocity_ = velocity;
