@@ -31,7 +31,7 @@ struct FastMarchingOptions {
 ///       whose triangles are acute, the distance from a straight line (seeded exactly) is
 ///       reproduced to round-off; on curved meshes the error is first order in edge length.
 ///       Degenerate faces (zero area, zero-length edges) only contribute edge updates.
-///       Cost O(n log n): binary heap with lazy deletion, vertex→face adjacency built once.
+///       Cost O(n log n): indexed heap, per-corner face geometry built once per call.
 Eigen::VectorXd fast_marching_distance(const TriangleMesh& tm, const std::vector<int>& seeds,
                                        const std::vector<double>& seed_values,
                                        const FastMarchingOptions& options = {});
@@ -53,8 +53,10 @@ Eigen::VectorXd redistance(const TriangleMesh& tm, const Eigen::VectorXd& phi,
                            const FastMarchingOptions& options = {});
 
 /// \brief fast_marching_distance() and redistance() for many calls on one mesh (the flows
-/// redistance every iteration, N columns each): the vertex→face adjacency and the components are
-/// built once. Results are identical to the one-shot functions.
+/// redistance every iteration, N columns each): the per-corner face geometry (about 200 bytes
+/// per face) and the components are built once, and the work arrays are reused, so a call with
+/// a finite max_distance costs O(#F) for the crossing scan plus the marching in the band.
+/// Results are identical to the one-shot functions. Safe to call from several threads at once.
 class Redistancer {
  public:
   /// \param tm kept by reference: must outlive the Redistancer and not change
