@@ -1,7 +1,6 @@
 #include "cutflow/solve/linear_solver.h"
 
 #include "cutflow/core/errors.h"
-#include "cutflow/core/parallel.h"
 
 #include <Eigen/SparseCholesky>
 
@@ -16,7 +15,6 @@
 #include <cmath>
 #include <mutex>
 #include <string>
-#include <thread>
 
 namespace cutflow {
 
@@ -100,41 +98,9 @@ class CholmodLLT : public Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower
     m_factorizationIsOk = false;
     return true;
   }
-
-  // X = A⁻¹B, its columns in two halves solved at once on two threads when the machine has
-  // them (the second through its own cholmod_common: the factor is only read). The split does
-  // not depend on the machine, so neither do the results.
-  bool solve_halves(const Eigen::MatrixXd& b, Eigen::MatrixXd& x, cholmod_common& second) const {
-    const Eigen::Index k = b.cols(), h = k / 2;
-    x.resize(b.rows(), k);
-    bool ok[2] = {false, false};
-    auto half = [&](int part, cholmod_common& common) {
-      const Eigen::Index first = part == 0 ? 0 : h, count = part == 0 ? h : k - h;
-      Eigen::MatrixXd in = b.middleCols(first, count);
-      cholmod_dense view = Eigen::viewAsCholmod(in);
-      cholmod_dense* out = cholmod_solve(CHOLMOD_A, m_cholmodFactor, &view, &common);
-      if (!out) return;
-      x.middleCols(first, count) =
-          Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(out->x), b.rows(), count);
-      cholmod_free_dense(&out, &common);
-      ok[part] = true;
-    };
-    if (std::thread::hardware_concurrency() > 1 && !inside_parallel_for()) {
-      std::thread other([&] { half(1, second); });
-      half(0, const_cast<CholmodLLT*>(this)->cholmod());
-      other.join();
-    } else {
-      half(0, const_cast<CholmodLLT*>(this)->cholmod());
-      half(1, second);
-    }
-    return ok[0] && ok[1];
-  }
 };
 }  // namespace
 #endif
-
-// Right-hand sides from which a CHOLMOD solve is split over two threads.
-constexpr Eigen::Index kSplitColumns = 4;
 
 struct PositiveDefiniteSolver::Impl {
   SolverBackend backend = SolverBackend::EigenLDLT;
@@ -146,12 +112,6 @@ struct PositiveDefiniteSolver::Impl {
 
 #ifdef CUTFLOW_HAS_CHOLMOD
   CholmodLLT cholmod;
-  // Workspace of the second thread of a two-part solve, started on first use.
-  mutable std::unique_ptr<cholmod_common, void (*)(cholmod_common*)> second_common{
-      nullptr, [](cholmod_common* c) {
-        cholmod_finish(c);
-        delete c;
-      }};
 #endif
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> ldlt;
 
@@ -246,20 +206,9 @@ struct PositiveDefiniteSolver::Impl {
     ++g_solves;
     Eigen::MatrixXd x;
 #ifdef CUTFLOW_HAS_CHOLMOD
-    // Many columns (N-region solves): two halves on two threads. Not with a multithreaded
-    // BLAS, whose threads would then compete.
-    if (backend == SolverBackend::Cholmod && b.cols() >= kSplitColumns &&
-        solver_threads() == 1) {
-      if (!second_common) {
-        second_common.reset(new cholmod_common);
-        cholmod_start(second_common.get());
-        second_common->print = 0;
-      }
-      if (!cholmod.solve_halves(b, x, *second_common))
-        throw SolverError(where() + ": solve failed (n=" + std::to_string(n) + ")");
-    } else if (backend == SolverBackend::Cholmod) {
+    if (backend == SolverBackend::Cholmod)
       x = cholmod.solve(b);
-    } else
+    else
 #endif
       x = ldlt.solve(b);
     if (!x.allFinite())

@@ -97,26 +97,6 @@ TEST_CASE("solver: analyze once, factorize twice on the same pattern") {
   }
 }
 
-TEST_CASE("solver: many columns (solved in two halves with CHOLMOD) match one by one") {
-  const TriangleMesh s = test::icosphere(4);
-  const SparseMatrix A = laplacian_plus_mass(s, 1.0);
-  for (SolverBackend backend : available_backends()) {
-    CAPTURE(static_cast<int>(backend));
-    PositiveDefiniteSolver solver(backend);
-    solver.compute(A);
-    for (const int cols : {4, 7}) {  // even and odd halves
-      const Eigen::MatrixXd b = test_rhs(A.rows(), cols);
-      const Eigen::MatrixXd x = solver.solve(b);
-      REQUIRE(x.cols() == cols);
-      for (int c = 0; c < cols; ++c) {
-        const Eigen::VectorXd xc = solver.solve(Eigen::VectorXd(b.col(c)));
-        CHECK((x.col(c) - xc).norm() <= 1e-12 * xc.norm());
-      }
-      CHECK((A * x - b).norm() <= 1e-10 * b.norm());
-    }
-  }
-}
-
 TEST_CASE("solver: failures throw SolverError") {
   const TriangleMesh s = test::icosphere(2);
   const SparseMatrix A = laplacian_plus_mass(s, 1.0);

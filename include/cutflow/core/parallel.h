@@ -11,29 +11,19 @@
 
 namespace cutflow {
 
-/// \brief Whether the calling thread is running a parallel_for task (nested parallel work
-/// should then stay on this thread: the cores are taken).
-inline bool& inside_parallel_for() {
-  thread_local bool inside = false;
-  return inside;
-}
-
 /// \brief Runs task(i) for i in [0, count) on up to `max_threads` threads (0: one per core),
 /// handing out indices in increasing order as threads become free; the calling thread works too.
-/// Tasks must be independent. Inside a task, parallel_for runs serially. The first exception a
-/// task throws is rethrown after all threads have stopped; the remaining tasks still run.
+/// Tasks must be independent. The first exception a task throws is rethrown after all threads
+/// have stopped; the remaining tasks still run.
 template <class Task>
 void parallel_for(int count, const Task& task, int max_threads = 0) {
   if (count <= 0) return;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  int threads = std::min(count, max_threads > 0 ? std::min(max_threads, cores) : cores);
-  if (inside_parallel_for()) threads = 1;  // nested: the cores are busy already
+  const int threads = std::min(count, max_threads > 0 ? std::min(max_threads, cores) : cores);
   std::atomic<int> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
   auto work = [&] {
-    const bool was_inside = inside_parallel_for();
-    inside_parallel_for() = threads > 1 || was_inside;
     for (int i = next++; i < count; i = next++) {
       try {
         task(i);
@@ -42,7 +32,6 @@ void parallel_for(int count, const Task& task, int max_threads = 0) {
         if (!error) error = std::current_exception();
       }
     }
-    inside_parallel_for() = was_inside;
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
