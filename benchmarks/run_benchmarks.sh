@@ -5,7 +5,7 @@
 #   --bench PATH  the bench_flow executable (default: build/bench_flow, relative to the
 #                 repository root)
 #   --iters N     flow steps per run (default 10)
-#   --large       also run 100 iterations (default line search, 2 BLAS threads) on a ~1.1M-face
+#   --large       also run 100 iterations (default line search, 1 BLAS thread) on a ~1.1M-face
 #                 mesh, bunny_watertight midpoint-subdivided twice (about 10 minutes)
 #   --out FILE    output (default benchmarks/results.json)
 # Run from anywhere: it changes to the repository root so that ../shared/meshes resolves.
@@ -55,8 +55,8 @@ runs+=("$("$bench" --iters "$iters" --step adaptive --multi normals:10 --energy 
   --subdivide-to 90000 \
   ../shared/meshes/spot.obj)")
 if [[ $large -eq 1 ]]; then
-  echo "two-region: bunny_watertight subdivided to >= 1M faces, 100 iterations, 2 threads" >&2
-  runs+=("$("$bench" --iters 100 --threads 2 --subdivide-to 1000000 \
+  echo "two-region: bunny_watertight subdivided to >= 1M faces, 100 iterations" >&2
+  runs+=("$("$bench" --iters 100 --subdivide-to 1000000 \
     ../shared/meshes/bunny_watertight.obj)")
 fi
 

@@ -26,6 +26,15 @@ void DirichletSolver::set_parent(const TriangleMesh& parent, const std::string& 
   parent_A_.setFromTriplets(t.begin(), t.end());
   parent_A_.makeCompressed();
   parent_n_ = n0;
+  // One fill-reducing order of the whole parent (CHOLMOD's choice, e.g. METIS on large meshes),
+  // computed once: a block is analyzed with its restriction, which needs no ordering of its own
+  // and fills no more than the whole order does on it.
+  PositiveDefiniteSolver whole;
+  whole.set_context(context);
+  whole.analyze(parent_A_);
+  const std::vector<int> order = whole.order();
+  parent_rank_.assign(order.size(), 0);
+  for (size_t k = 0; k < order.size(); ++k) parent_rank_[order[k]] = static_cast<int>(k);
   blocks_.clear();
   factored_ = false;
   use_parent_ = false;
@@ -202,9 +211,17 @@ void DirichletSolver::factor_blocks(const std::string& context) {
           }
           col[c + 1] = static_cast<SparseMatrix::StorageIndex>(row.size());
         }
+        const bool new_pattern = block.A.rows() != m;  // a reused block keeps its domain
         block.A = Eigen::Map<const SparseMatrix>(m, m, static_cast<Eigen::Index>(row.size()),
                                                  col.data(), row.data(), val.data());
-        block.solver.factorize(block.A);  // analyzes first only for a new domain
+        if (new_pattern && !parent_rank_.empty()) {
+          std::vector<int> local_order(static_cast<size_t>(m));
+          std::iota(local_order.begin(), local_order.end(), 0);
+          std::sort(local_order.begin(), local_order.end(),
+                    [&](int a, int b) { return parent_rank_[dom[a]] < parent_rank_[dom[b]]; });
+          block.solver.analyze(block.A, local_order);
+        }
+        block.solver.factorize(block.A);  // numeric only, unless the pattern is new
       },
       solver_threads() > 1 ? 1 : 0);
   blocks_ = std::move(blocks);

@@ -98,6 +98,33 @@ class CholmodLLT : public Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower
     m_factorizationIsOk = false;
     return true;
   }
+
+  // analyzePattern() with a caller's fill-reducing order instead of CHOLMOD's own choice (only
+  // the symbolic factorization is computed, no ordering).
+  bool analyze_with_order(const SparseMatrix& A, const std::vector<int>& order) {
+    if (m_cholmodFactor) cholmod_free_factor(&m_cholmodFactor, &cholmod());
+    cholmod_sparse view = Eigen::viewAsCholmod(A.selfadjointView<Eigen::Lower>());
+    cholmod_common& c = cholmod();
+    const int methods = c.nmethods, ordering = c.method[0].ordering;
+    c.nmethods = 1;
+    c.method[0].ordering = CHOLMOD_GIVEN;
+    std::vector<int> perm(order);  // CHOLMOD takes a non-const pointer
+    m_cholmodFactor = cholmod_analyze_p(&view, perm.data(), nullptr, 0, &c);
+    c.nmethods = methods;
+    c.method[0].ordering = ordering;
+    this->m_isInitialized = true;
+    m_analysisIsOk = m_cholmodFactor != nullptr;
+    m_info = m_analysisIsOk ? Eigen::Success : Eigen::NumericalIssue;
+    m_factorizationIsOk = false;
+    return m_analysisIsOk;
+  }
+
+  // The fill-reducing order of the current analysis (L->Perm), empty without one.
+  std::vector<int> order() const {
+    if (!m_cholmodFactor || !m_cholmodFactor->Perm) return {};
+    const int* p = static_cast<const int*>(m_cholmodFactor->Perm);
+    return std::vector<int>(p, p + m_cholmodFactor->n);
+  }
 };
 }  // namespace
 #endif
@@ -130,8 +157,10 @@ struct PositiveDefiniteSolver::Impl {
            std::equal(inner.begin(), inner.end(), A.innerIndexPtr());
   }
 
-  void analyze(const SparseMatrix& A_in) {
+  void analyze(const SparseMatrix& A_in, const std::vector<int>* order = nullptr) {
     CUTFLOW_CHECK(A_in.rows() == A_in.cols(), where() + ": matrix is not square" + size_text(A_in));
+    CUTFLOW_CHECK(!order || static_cast<Eigen::Index>(order->size()) == A_in.rows(),
+                  where() + ": order has the wrong size" + size_text(A_in));
     SparseMatrix A = A_in;
     A.makeCompressed();
     n = static_cast<int>(A.rows());
@@ -144,7 +173,8 @@ struct PositiveDefiniteSolver::Impl {
     if (backend == SolverBackend::Cholmod) {
       apply_blas_threads();
       cholmod.cholmod().print = 0;  // we report failures ourselves, with context
-      cholmod.analyzePattern(A);
+      if (order) cholmod.analyze_with_order(A, *order);
+      else cholmod.analyzePattern(A);
       if (cholmod.info() != Eigen::Success)
         throw SolverError(where() + ": symbolic analysis failed" + size_text(A));
       return;
@@ -235,6 +265,17 @@ PositiveDefiniteSolver& PositiveDefiniteSolver::operator=(PositiveDefiniteSolver
     default;
 
 void PositiveDefiniteSolver::analyze(const SparseMatrix& A) { impl_->analyze(A); }
+
+void PositiveDefiniteSolver::analyze(const SparseMatrix& A, const std::vector<int>& order) {
+  impl_->analyze(A, &order);
+}
+
+std::vector<int> PositiveDefiniteSolver::order() const {
+#ifdef CUTFLOW_HAS_CHOLMOD
+  if (impl_->backend == SolverBackend::Cholmod && impl_->n > 0) return impl_->cholmod.order();
+#endif
+  return {};
+}
 
 bool PositiveDefiniteSolver::adopt_analysis(const PositiveDefiniteSolver& analyzed) {
 #ifdef CUTFLOW_HAS_CHOLMOD

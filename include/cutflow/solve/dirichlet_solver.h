@@ -106,6 +106,7 @@ class DirichletSolver {
   SparseMatrix parent_A_;           // n₀×n₀ lower triangle, fixed pattern, values per factor()
   std::vector<char> coupled_;       // per entry of parent_A_: a free–free coupling of this cut
   std::vector<int> block_root_;     // union–find over free parent vertices (−1: fixed)
+  std::vector<int> parent_rank_;    // position of each parent vertex in the whole's fill order
   std::vector<Block> blocks_;       // the current factorization, largest block first
   int block_analyses_ = 0;
   bool use_parent_ = false;         // the current factorization is in parent mode

@@ -35,6 +35,13 @@ class PositiveDefiniteSolver {
 
   /// \brief Symbolic analysis (ordering, elimination tree) of the pattern of `A` (lower triangle read).
   void analyze(const SparseMatrix& A);
+  /// \brief analyze() with a given fill-reducing order (order[k] = the row eliminated k-th),
+  /// skipping the ordering step (CHOLMOD; the Eigen backend orders by itself).
+  /// \pre order is a permutation of [0, #rows).
+  void analyze(const SparseMatrix& A, const std::vector<int>& order);
+  /// \brief The fill-reducing order of the last CHOLMOD analysis (empty with the Eigen backend
+  /// or before an analysis).
+  std::vector<int> order() const;
   /// \brief Takes a copy of `analyzed`'s symbolic analysis (CHOLMOD only), so that factorize()
   /// of a matrix with that pattern is numeric only. `analyzed` should be analyzed but not
   /// factored (a factored one is copied with its numbers, which costs memory).
