@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -95,6 +96,37 @@ TEST_CASE("solver: analyze once, factorize twice on the same pattern") {
     CHECK((S * solver.solve(bs) - bs).norm() <= 1e-10 * bs.norm());
     CHECK(solver.rows() == S.rows());
   }
+}
+
+TEST_CASE("solver: analysis with a given fill-reducing order") {
+  const TriangleMesh s = test::icosphere(4);
+  const SparseMatrix A = laplacian_plus_mass(s, 1.0);
+  const int n = static_cast<int>(A.rows());
+  const Eigen::MatrixXd b = test_rhs(n, 2);
+  for (SolverBackend backend : available_backends()) {
+    CAPTURE(static_cast<int>(backend));
+    PositiveDefiniteSolver own(backend), given(backend);
+    own.compute(A);
+    const std::vector<int> order = own.order();
+    if (backend == SolverBackend::Cholmod) {
+      REQUIRE(static_cast<int>(order.size()) == n);
+      std::vector<int> sorted = order;
+      std::sort(sorted.begin(), sorted.end());
+      for (int i = 0; i < n; ++i) REQUIRE(sorted[i] == i);  // a permutation
+    } else {
+      CHECK(order.empty());
+    }
+    // The natural order (no fill reduction) still factors correctly, just with more fill.
+    std::vector<int> natural(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) natural[i] = i;
+    given.analyze(A, natural);
+    given.factorize(A);
+    const Eigen::MatrixXd x = given.solve(b);
+    CHECK((x - own.solve(b)).norm() <= 1e-10 * x.norm());
+    CHECK((A * x - b).norm() <= 1e-10 * b.norm());
+  }
+  PositiveDefiniteSolver bad;
+  CHECK_THROWS_AS(bad.analyze(A, std::vector<int>(3, 0)), InvalidInputError);
 }
 
 TEST_CASE("solver: failures throw SolverError") {
