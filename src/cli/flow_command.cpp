@@ -53,8 +53,8 @@ const std::vector<CliOption> kFlowOptions = {
                        "no move limit; two regions only)"},
     {"--band", "B", "redistance only within B mean edge lengths of the cut (default 8; 0 = "
                     "everywhere); fields.ply's phi is clamped to +-band beyond"},
-    {"--threads", "T", "BLAS threads in the factorizations (default 1: byte-identical results on "
-                       "every machine; more is faster on large meshes)"},
+    {"--threads", "T", "BLAS threads in the factorizations (default 1: the Yamabe blocks run on "
+                       "all cores instead, byte-identical results on every machine)"},
     {"--stop-tol", "R", "converged when E_total changes by < R per iteration over 10 (default 1e-4)"},
     {"--no-flatten", "", "skip flattening (no UVs, pattern.svg or distortion metrics)"},
     {"--svg-scale", "S", "millimetres per input unit in pattern.svg (default 1)"},
