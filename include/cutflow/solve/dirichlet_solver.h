@@ -13,11 +13,14 @@
 /// free vertices (each side of each cut loop, each region). The blocks are factored separately,
 /// on all cores: their factors together hold far fewer entries than a factor of the whole
 /// Laplacian (whose ordering must treat the cut couplings as present), so one factor() costs less
-/// than one factorization of the parent's Laplacian. A block keeps its symbolic analysis from one
-/// factor() to the next while its free vertices stay within the vertices it was analyzed on
-/// (a block the cut moves into loses vertices, which become identity rows). solve() solves each block only for the columns with a
-/// non-zero right-hand side in it. A mesh that does not fit (a free cut vertex, a coupling off the
-/// parent pattern) falls back to the general path, as does factor(L, …) of an assembled matrix.
+/// than one factorization of the parent's Laplacian. set_parent() computes one fill-reducing
+/// order of the whole parent; a new block is analyzed with its restriction (a symbolic
+/// factorization, no ordering). A block keeps its analysis from one factor() to the next while
+/// its free vertices stay within the vertices it was analyzed on (a block the cut moves into
+/// loses vertices, which become identity rows). solve() solves each block only for the columns
+/// with a non-zero right-hand side in it. A mesh that does not fit (a free cut vertex, a coupling
+/// off the parent pattern) falls back to the general path, as does factor(L, …) of an assembled
+/// matrix.
 
 #include "cutflow/geometry/operators.h"
 #include "cutflow/geometry/triangle_mesh.h"
@@ -31,8 +34,9 @@ namespace cutflow {
 class DirichletSolver {
  public:
   /// \brief Parent-pattern mode: records the lower triangle of the parent's vertex adjacency
-  /// (diagonal + edges of `parent`'s faces), used by every later factor() of a cut mesh of
-  /// `parent` whose vertices ≥ #V(parent) are all fixed.
+  /// (diagonal + edges of `parent`'s faces) and a fill-reducing order of it (one symbolic
+  /// analysis of the whole parent), used by every later factor() of a cut mesh of `parent`
+  /// whose vertices ≥ #V(parent) are all fixed.
   /// \param context used in error messages
   void set_parent(const TriangleMesh& parent, const std::string& context);
 
