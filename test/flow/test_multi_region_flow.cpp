@@ -23,20 +23,6 @@ using namespace cutflow;
 
 namespace {
 
-// Three sectors around an axis through (0.05, 0.03, ·): φ_k = −d_k·(x − c) for three directions
-// 120° apart, so region k is where d_k·(x − c) is largest; they meet near both poles. The offset
-// keeps the junction off the pole vertices (no exact ties).
-Eigen::MatrixXd three_sectors(const TriangleMesh& tm) {
-  Eigen::MatrixXd phi(tm.num_vertices(), 3);
-  for (int k = 0; k < 3; ++k) {
-    const double a = 2.0 * M_PI * k / 3.0 + 0.1;
-    const Eigen::Vector3d d(std::cos(a), std::sin(a), 0.0), c(0.05, 0.03, 0.0);
-    for (int v = 0; v < tm.num_vertices(); ++v)
-      phi(v, k) = -d.dot(tm.V.row(v).transpose() - c);
-  }
-  return phi;
-}
-
 int count_negative(const Eigen::MatrixXd& phi, int v) {
   return static_cast<int>((phi.row(v).array() < 0).count());
 }
@@ -117,7 +103,7 @@ TriangleMesh load_shared(const std::string& name) {
 
 TEST_CASE("multi level set: projection, labels and label-to-distance conversion") {
   const TriangleMesh tm = test::icosphere(3);
-  Eigen::MatrixXd phi = three_sectors(tm);
+  Eigen::MatrixXd phi = test::three_sectors(tm);
   const std::vector<int> before = region_labels(phi);
   project_level_set(phi);
   CHECK(region_labels(phi) == before);
@@ -160,7 +146,7 @@ TEST_CASE("multi cut: three regions on a sphere meet at triple points, valid sub
   for (int level : {2, 3, 4}) {
     CAPTURE(level);
     const TriangleMesh tm = test::icosphere(level);
-    const Eigen::MatrixXd phi = three_sectors(tm);
+    const Eigen::MatrixXd phi = test::three_sectors(tm);
     const MultiCutMesh cut = extract_multi_cut_mesh(tm, phi);
     CHECK(cut.num_triple_points() >= 2);  // the sectors meet near both poles
     check_multi_cut(tm, phi, cut);
@@ -173,7 +159,7 @@ TEST_CASE("multi cut: three regions on a sphere meet at triple points, valid sub
   }
   // A level set that is not generic: δ clamping keeps crossings strictly inside edges.
   const TriangleMesh tm = test::icosphere(2);
-  Eigen::MatrixXd phi = three_sectors(tm);
+  Eigen::MatrixXd phi = test::three_sectors(tm);
   phi = (phi.array() * 1e6).round() / 1e6;  // many near ties
   check_multi_cut(tm, phi, extract_multi_cut_mesh(tm, phi));
   CHECK_THROWS_AS(extract_multi_cut_mesh(tm, Eigen::MatrixXd::Zero(3, 3)), InvalidInputError);
@@ -248,7 +234,7 @@ TEST_CASE("multi flow: three regions on a sphere, one region per vertex after ev
   CutFlowOptions opt;
   opt.max_iterations = 15;
   opt.stop_window = 0;
-  MultiRegionFlow flow(tm, three_sectors(tm), opt);
+  MultiRegionFlow flow(tm, test::three_sectors(tm), opt);
   const double total_area = face_areas(tm).sum();
   flow.run([&](const MultiRegionRecord& r) {
     CAPTURE(r.iter);
@@ -373,7 +359,7 @@ TEST_CASE("multi cut: polylines chain between triple points, loops close") {
   for (int level : {3, 4}) {
     CAPTURE(level);
     const TriangleMesh tm = test::icosphere(level);
-    const MultiCutMesh cut = extract_multi_cut_mesh(tm, three_sectors(tm));
+    const MultiCutMesh cut = extract_multi_cut_mesh(tm, test::three_sectors(tm));
     REQUIRE(cut.num_triple_points() == 2);  // the three sectors meet once near each pole
     const auto lines = cut_polylines(cut);
     REQUIRE(lines.size() == 3);             // one chain per pair of regions

@@ -14,31 +14,18 @@ using namespace cutflow;
 
 namespace {
 
-// Regions by the largest of three directions 120° apart around the z axis (offset so that no
-// vertex ties): three sectors meeting near both poles.
-Eigen::MatrixXd three_sectors(const TriangleMesh& tm) {
-  Eigen::MatrixXd phi(tm.num_vertices(), 3);
-  for (int k = 0; k < 3; ++k) {
-    const double a = 2.0 * M_PI * k / 3.0 + 0.1;
-    const Eigen::Vector3d d(std::cos(a), std::sin(a), 0.0), c(0.05, 0.03, 0.0);
-    for (int v = 0; v < tm.num_vertices(); ++v)
-      phi(v, k) = -d.dot(tm.V.row(v).transpose() - c);
-  }
-  return phi;
-}
-
 std::vector<char> cut_vertices_fixed(const TriangleMesh& tm, int n0) {
   std::vector<char> fixed(static_cast<size_t>(tm.num_vertices()), 0);
   for (int v = n0; v < tm.num_vertices(); ++v) fixed[v] = 1;
   return fixed;
 }
 
-// A deterministic, non-trivial right-hand side.
-Eigen::MatrixXd wavy(int n, int k) {
-  Eigen::MatrixXd f(n, k);
-  for (int i = 0; i < n; ++i)
-    for (int c = 0; c < k; ++c) f(i, c) = std::sin(0.37 * i + 1.3 * c) + 0.1 * c;
-  return f;
+// The same Dirichlet problem on `tm` both ways: by blocks from the faces (parent-pattern mode,
+// set_parent() called on `blocks`) and as one assembled L_II (general path).
+void factor_both(DirichletSolver& blocks, DirichletSolver& general, const TriangleMesh& tm,
+                 const std::vector<char>& fixed) {
+  blocks.factor(tm, face_operators(tm), fixed, "test");
+  general.factor(cotan_laplacian(tm), fixed, "test");
 }
 
 }  // namespace
@@ -53,13 +40,13 @@ TEST_CASE("dirichlet solver: blocks of a cut mesh solve exactly like the assembl
     const std::vector<char> fixed = cut_vertices_fixed(cut.tm, n0);
     DirichletSolver blocks, general;
     blocks.set_parent(sphere, "test");
-    blocks.factor(cut.tm, face_operators(cut.tm), fixed, "test");
-    general.factor(cotan_laplacian(cut.tm), fixed, "test");
+    factor_both(blocks, general, cut.tm, fixed);
     REQUIRE(blocks.used_parent_pattern());
     CHECK(blocks.num_blocks() == 3);
     CHECK(blocks.num_block_analyses() == 3);
     const int n = cut.tm.num_vertices();
-    const Eigen::MatrixXd f = wavy(n, 3), g = wavy(n, 3).array() + 2.0;
+    const Eigen::MatrixXd f = test::wavy_columns(n, 3);
+    const Eigen::MatrixXd g = test::wavy_columns(n, 3).array() + 2.0;
     const Eigen::MatrixXd xb = blocks.solve(f, g), xg = general.solve(f, g);
     CHECK((xb - xg).cwiseAbs().maxCoeff() < 1e-10 * (1.0 + xg.cwiseAbs().maxCoeff()));
 
@@ -73,12 +60,10 @@ TEST_CASE("dirichlet solver: blocks of a cut mesh solve exactly like the assembl
     // its analysis (vertices it lost become identity rows); one that grows is analyzed anew.
     auto refactor = [&](double shift) {
       const CutMesh moved = extract_cut_mesh(sphere, Eigen::VectorXd(phi.array() - shift));
-      const std::vector<char> fixed2 = cut_vertices_fixed(moved.tm, n0);
-      blocks.factor(moved.tm, face_operators(moved.tm), fixed2, "test");
       DirichletSolver general2;
-      general2.factor(cotan_laplacian(moved.tm), fixed2, "test");
+      factor_both(blocks, general2, moved.tm, cut_vertices_fixed(moved.tm, n0));
       const int n2 = moved.tm.num_vertices();
-      const Eigen::MatrixXd f2 = wavy(n2, 2), g2 = wavy(n2, 2);
+      const Eigen::MatrixXd f2 = test::wavy_columns(n2, 2), g2 = test::wavy_columns(n2, 2);
       const Eigen::MatrixXd x2 = general2.solve(f2, g2);
       CHECK(blocks.num_blocks() == 3);
       CHECK((blocks.solve(f2, g2) - x2).cwiseAbs().maxCoeff() <
@@ -91,12 +76,11 @@ TEST_CASE("dirichlet solver: blocks of a cut mesh solve exactly like the assembl
     CHECK(refactor(-0.2) == 2);  // the caps grow beyond their first patterns; the band shrinks
   }
   SUBCASE("three regions: one block per sector; a source in one sector stays there") {
-    const MultiCutMesh cut = extract_multi_cut_mesh(sphere, three_sectors(sphere));
+    const MultiCutMesh cut = extract_multi_cut_mesh(sphere, test::three_sectors(sphere));
     const std::vector<char> fixed = cut_vertices_fixed(cut.tm, n0);
     DirichletSolver blocks, general;
     blocks.set_parent(sphere, "test");
-    blocks.factor(cut.tm, face_operators(cut.tm), fixed, "test");
-    general.factor(cotan_laplacian(cut.tm), fixed, "test");
+    factor_both(blocks, general, cut.tm, fixed);
     REQUIRE(blocks.used_parent_pattern());
     CHECK(blocks.num_blocks() == 3);
     const int n = cut.tm.num_vertices();
@@ -115,7 +99,8 @@ TEST_CASE("dirichlet solver: blocks of a cut mesh solve exactly like the assembl
 
     // solve_entries: each vertex's own region's column, with data on every cut vertex in
     // every column (as the velocity extension), equals those entries of the full solve.
-    const Eigen::MatrixXd f3 = wavy(n, 3), g3 = wavy(n, 3).array() + 1.0;
+    const Eigen::MatrixXd f3 = test::wavy_columns(n, 3);
+    const Eigen::MatrixXd g3 = test::wavy_columns(n, 3).array() + 1.0;
     std::vector<int> column(static_cast<size_t>(n), 2);
     for (int v = 0; v < n0; ++v) column[v] = cut.vertex_region[v];
     const Eigen::MatrixXd full = general.solve(f3, g3);
@@ -139,11 +124,10 @@ TEST_CASE("dirichlet solver: a free cut vertex falls back to the general path") 
   fixed[sphere.num_vertices()] = 0;  // one crossing becomes an unknown
   DirichletSolver blocks, general;
   blocks.set_parent(sphere, "test");
-  blocks.factor(cut.tm, face_operators(cut.tm), fixed, "test");
-  general.factor(cotan_laplacian(cut.tm), fixed, "test");
+  factor_both(blocks, general, cut.tm, fixed);
   CHECK_FALSE(blocks.used_parent_pattern());
   const int n = cut.tm.num_vertices();
-  const Eigen::MatrixXd f = wavy(n, 1), g = wavy(n, 1);
+  const Eigen::MatrixXd f = test::wavy_columns(n, 1), g = test::wavy_columns(n, 1);
   const Eigen::MatrixXd xg = general.solve(f, g);
   CHECK((blocks.solve(f, g) - xg).cwiseAbs().maxCoeff() < 1e-12 * (1.0 + xg.cwiseAbs().maxCoeff()));
 }

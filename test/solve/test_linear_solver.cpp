@@ -23,13 +23,6 @@ SparseMatrix laplacian_plus_mass(const TriangleMesh& tm, double c) {
   return SparseMatrix(cotan_laplacian(tm) + c * vertex_mass_matrix(tm));
 }
 
-Eigen::MatrixXd test_rhs(int n, int cols) {
-  Eigen::MatrixXd b(n, cols);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < cols; ++j) b(i, j) = std::sin(0.37 * i + 1.3 * j) + 0.1 * j;
-  return b;
-}
-
 std::vector<SolverBackend> available_backends() {
   std::vector<SolverBackend> b = {SolverBackend::EigenLDLT};
   if (PositiveDefiniteSolver::has_cholmod()) b.push_back(SolverBackend::Cholmod);
@@ -55,7 +48,7 @@ TEST_CASE("solver: CHOLMOD and Eigen LDLT agree on a Laplacian + mass system") {
   }
   const TriangleMesh s = test::icosphere(4);
   const SparseMatrix A = laplacian_plus_mass(s, 1.0);
-  const Eigen::MatrixXd b = test_rhs(A.rows(), 3);
+  const Eigen::MatrixXd b = test::wavy_columns(A.rows(), 3);
   PositiveDefiniteSolver chol(SolverBackend::Cholmod), ldlt(SolverBackend::EigenLDLT);
   chol.compute(A);
   ldlt.compute(A);
@@ -72,7 +65,7 @@ TEST_CASE("solver: analyze once, factorize twice on the same pattern") {
   const SparseMatrix A1 = laplacian_plus_mass(s, 1.0);
   const SparseMatrix A2 = laplacian_plus_mass(s, 7.5);  // same pattern, other values
   REQUIRE(A1.nonZeros() == A2.nonZeros());
-  const Eigen::VectorXd b = test_rhs(A1.rows(), 1).col(0);
+  const Eigen::VectorXd b = test::wavy_columns(A1.rows(), 1).col(0);
   for (SolverBackend backend : available_backends()) {
     CAPTURE(static_cast<int>(backend));
     PositiveDefiniteSolver solver(backend);
@@ -102,7 +95,7 @@ TEST_CASE("solver: analysis with a given fill-reducing order") {
   const TriangleMesh s = test::icosphere(4);
   const SparseMatrix A = laplacian_plus_mass(s, 1.0);
   const int n = static_cast<int>(A.rows());
-  const Eigen::MatrixXd b = test_rhs(n, 2);
+  const Eigen::MatrixXd b = test::wavy_columns(n, 2);
   for (SolverBackend backend : available_backends()) {
     CAPTURE(static_cast<int>(backend));
     PositiveDefiniteSolver own(backend), given(backend);

@@ -183,4 +183,22 @@ void write_off(const TriangleMesh& tm, const std::string& path) {
   if (!out) throw IoError("write_off: failed writing '" + path + "'");
 }
 
+Eigen::MatrixXd three_sectors(const TriangleMesh& tm) {
+  Eigen::MatrixXd phi(tm.num_vertices(), 3);
+  for (int k = 0; k < 3; ++k) {
+    const double a = 2.0 * kPi * k / 3.0 + 0.1;
+    const Eigen::Vector3d d(std::cos(a), std::sin(a), 0.0), c(0.05, 0.03, 0.0);
+    for (int v = 0; v < tm.num_vertices(); ++v)
+      phi(v, k) = -d.dot(tm.V.row(v).transpose() - c);
+  }
+  return phi;
+}
+
+Eigen::MatrixXd wavy_columns(int n, int cols) {
+  Eigen::MatrixXd b(n, cols);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < cols; ++j) b(i, j) = std::sin(0.37 * i + 1.3 * j) + 0.1 * j;
+  return b;
+}
+
 }  // namespace cutflow::test
