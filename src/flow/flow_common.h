@@ -50,7 +50,7 @@ inline void set_solver_parents(const TriangleMesh& tm, DirichletSolver& yamabe,
   yamabe.set_parent(tm, who + " yamabe");
   const std::vector<char> on_boundary = boundary_vertex_flags(tm);
   if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
-    extension.set_parent(tm, who + " velocity extension");
+    extension.set_parent(yamabe);  // the same parent: no second analysis of it
 }
 
 // Before a step of τ: widens `band` if the last redistancing's is too narrow for this τ (the

@@ -40,6 +40,17 @@ void DirichletSolver::set_parent(const TriangleMesh& parent, const std::string& 
   use_parent_ = false;
 }
 
+void DirichletSolver::set_parent(const DirichletSolver& other) {
+  CUTFLOW_CHECK(other.parent_n_ >= 0,
+                "DirichletSolver::set_parent: the other solver has no parent");
+  parent_A_ = other.parent_A_;
+  parent_n_ = other.parent_n_;
+  parent_rank_ = other.parent_rank_;
+  blocks_.clear();
+  factored_ = false;
+  use_parent_ = false;
+}
+
 namespace {
 int find_root(std::vector<int>& root, int v) {
   while (root[v] != v) v = root[v] = root[root[v]];  // path halving

@@ -2,6 +2,7 @@
 
 #include "support/mesh_generators.h"
 
+#include "cutflow/core/errors.h"
 #include "cutflow/cut/extract_cut_mesh.h"
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/geometry/operators.h"
@@ -49,6 +50,15 @@ TEST_CASE("dirichlet solver: blocks of a cut mesh solve exactly like the assembl
     const Eigen::MatrixXd g = test::wavy_columns(n, 3).array() + 2.0;
     const Eigen::MatrixXd xb = blocks.solve(f, g), xg = general.solve(f, g);
     CHECK((xb - xg).cwiseAbs().maxCoeff() < 1e-10 * (1.0 + xg.cwiseAbs().maxCoeff()));
+
+    // A second solver on the same parent, taken from the first, solves the same.
+    DirichletSolver twin;
+    twin.set_parent(blocks);
+    twin.factor(cut.tm, face_operators(cut.tm), fixed, "test");
+    REQUIRE(twin.used_parent_pattern());
+    CHECK(twin.num_blocks() == 3);
+    CHECK((twin.solve(f, g) - xb).cwiseAbs().maxCoeff() == 0.0);
+    CHECK_THROWS_AS(DirichletSolver().set_parent(general), InvalidInputError);
 
     // The same cut again: every block keeps its analysis.
     blocks.factor(cut.tm, face_operators(cut.tm), fixed, "test");

@@ -39,6 +39,10 @@ class DirichletSolver {
   /// whose vertices ≥ #V(parent) are all fixed.
   /// \param context used in error messages
   void set_parent(const TriangleMesh& parent, const std::string& context);
+  /// \brief set_parent() with the parent of `other` (its pattern and order copied, not
+  /// recomputed: a second solver on the same parent, e.g. the flows' velocity extension).
+  /// \throws InvalidInputError if set_parent() was never called on `other`.
+  void set_parent(const DirichletSolver& other);
 
   /// \brief Factors the interior block L_II of `L` for the vertices with fixed[i] == 0 (general
   /// path: analyzes L_II's own pattern).
