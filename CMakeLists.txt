@@ -106,8 +106,10 @@ target_compile_options(cutflow PRIVATE ${CUTFLOW_WARNING_FLAGS})
 
 if(CUTFLOW_BUILD_CLI)
   add_executable(cutflow_cli src/cli/main.cpp src/cli/info_command.cpp src/cli/flow_command.cpp
-                             src/cli/cli_args.cpp)
+                             src/cli/cli_args.cpp src/cli/batch_command.cpp
+                             src/cli/batch_summary.cpp src/cli/json_reader.cpp)
   set_target_properties(cutflow_cli PROPERTIES OUTPUT_NAME cutflow)
+  target_compile_definitions(cutflow_cli PRIVATE CUTFLOW_VERSION="${PROJECT_VERSION}")
   target_link_libraries(cutflow_cli PRIVATE cutflow)
   target_compile_options(cutflow_cli PRIVATE ${CUTFLOW_WARNING_FLAGS})
 endif()
@@ -132,6 +134,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_step_control.cpp
     test/cli/test_cli.cpp
     test/cli/test_cli_flow.cpp
+    test/cli/test_batch.cpp
     test/support/cli_runner.cpp
     test/cli/test_flow_all_meshes.cpp
     test/flatten/test_flatten.cpp

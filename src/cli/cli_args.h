@@ -32,5 +32,17 @@ std::string format_help(const std::string& usage, const std::string& description
 int run_info(const std::vector<std::string>& args);  // cutflow info
 int run_flow(const std::vector<std::string>& args);     // cutflow flow
 int run_flatten(const std::vector<std::string>& args);  // cutflow flatten
+int run_batch(const std::vector<std::string>& args);    // cutflow batch
+
+/// The options `cutflow flow` takes (cutflow batch accepts them all and passes them on).
+const std::vector<CliOption>& flow_option_spec();
+/// Checks the values of flow options as `cutflow flow` does, without a mesh. Throws ArgumentError.
+void validate_flow_options(const CliArgs& args);
+
+#ifndef CUTFLOW_VERSION
+#define CUTFLOW_VERSION "unknown"
+#endif
+/// report.json's layout version: raised when a field changes meaning or goes away.
+inline constexpr int kReportSchema = 1;
 
 }  // namespace cutflow::cli

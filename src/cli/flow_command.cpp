@@ -11,6 +11,7 @@
 #include "cutflow/flatten/write_pattern.h"
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
+#include "cutflow/flow/interrupt.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/flow/write_outputs.h"
 #include "cutflow/levelset/multi_level_set.h"
@@ -20,12 +21,14 @@
 #include "cutflow/mesh/remesh.h"
 #include "cutflow/solve/linear_solver.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 namespace cutflow::cli {
@@ -196,6 +199,7 @@ std::string report_json(const RunState& st, const std::string& status, const std
   j.begin_object();
   j.field("status", status);
   if (!error.empty()) j.field("error", error);
+  j.field("schema", kReportSchema).field("cutflow_version", CUTFLOW_VERSION);
   j.key("input").begin_object();
   j.field("path", st.mesh_path);
   if (st.loaded) {
@@ -337,14 +341,42 @@ void print_progress(int iter, int max_iter, double E, double cut_length, double 
                std::string(filled, '#').c_str(), iter, max_iter, E, cut_length, seconds);
 }
 
+// While alive, SIGINT and SIGTERM ask the flow to stop (flow_interrupt_requested); a second
+// signal then takes its default action.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    flow_interrupt_requested = false;
+    struct sigaction sa {};
+    sa.sa_handler = [](int) { flow_interrupt_requested.store(true); };
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~InterruptGuard() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
 int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outdir,
                  const std::string& init_arg, const CutFlowOptions& options,
                  const OutputOptions& out, const PreprocessOptions& pre, bool quiet) {
   const bool progress = !quiet && isatty(STDERR_FILENO);
   std::error_code ec;
   std::filesystem::create_directories(outdir, ec);
-  if (ec) throw IoError(outdir.string() + ": cannot create output directory: " + ec.message());
+  if (ec) throw OutputError(outdir.string() + ": cannot create output directory: " + ec.message());
   const std::string report_path = (outdir / "report.json").string();
+  if (!std::ofstream(report_path + ".tmp"))  // fail now, not after the flow
+    throw OutputError(outdir.string() + ": output directory is not writable");
+  std::remove((report_path + ".tmp").c_str());
+  bool writing = false;  // an IoError from here on is an output error
   const auto t_start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -382,6 +414,7 @@ int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outd
       st.sqrt_area = flow.scale();
       st.stop_reason = to_string(flow.run(on_record));
       if (progress) std::fprintf(stderr, "\n");
+      writing = true;
       const TriangleMesh positions = flow.cut_mesh_input_units();
       write_cut_segments_obj((outdir / "cut.obj").string(), flow.cut().num_parent_vertices,
                              flow.cut().segments, positions);
@@ -397,17 +430,19 @@ int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outd
       st.sqrt_area = flow.scale();
       st.stop_reason = to_string(flow.run(on_record));
       if (progress) std::fprintf(stderr, "\n");
+      writing = true;
       const TriangleMesh positions = flow.cut_mesh_input_units();
       write_cut_polylines_obj((outdir / "cut.obj").string(), flow.cut(), positions);
       write_fields_ply((outdir / "fields.ply").string(), tm,
                        {{"phi", flow.phi()}, {"u", flow.parent_u()}});
       write_mesh_outputs(outdir, flow.cut(), positions, out, st);
     }
-    write_file_atomically(report_path, report_json(st, "ok", "", elapsed()));
+    const bool interrupted = flow_interrupt_requested.load();
+    write_file_atomically(report_path, report_json(st, interrupted ? "interrupted" : "ok", "", elapsed()));
     if (!quiet)
       std::cerr << "cutflow: " << st.stop_reason << " after " << st.records.size() - 1
                 << " iterations; wrote " << outdir.string() << "\n";
-    return 0;
+    return interrupted ? static_cast<int>(ExitCode::Interrupted) : 0;
   } catch (const std::exception& e) {
     if (progress) std::fprintf(stderr, "\n");
     st.stop_reason = "error";
@@ -416,22 +451,27 @@ int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outd
     } catch (const std::exception&) {
       // The original error matters more than a failure to record it.
     }
+    if (writing && dynamic_cast<const IoError*>(&e) && !dynamic_cast<const OutputError*>(&e))
+      throw OutputError(e.what());
     throw;
   }
 }
 
 }  // namespace
 
-int run_flow(const std::vector<std::string>& argv) {
-  const CliArgs args = parse_cli_args(argv, kFlowOptions);
-  if (args.has("--help")) {
-    std::cout << format_help(kFlowUsage, kFlowDescription, kFlowOptions);
-    return 0;
-  }
-  if (args.positional.size() != 1) throw ArgumentError("flow: expected one MESH argument (see --help)");
-  if (!args.has("--output")) throw ArgumentError("flow: missing -o OUTDIR");
+namespace {
 
+struct FlowSettings {
   CutFlowOptions options;
+  PreprocessOptions pre;
+  OutputOptions out;
+  int threads = 1;
+};
+
+// Every flow option's value, checked before anything is loaded or created.
+FlowSettings parse_flow_settings(const CliArgs& args) {
+  FlowSettings settings;
+  CutFlowOptions& options = settings.options;
   options.energy = parse_distortion_energy(args.get("--energy", "dirichlet"));
   options.length_weight = args.get_double("--length", default_length_weight(options.energy));
   options.time_step = args.get_double("--tau", options.time_step);
@@ -444,23 +484,43 @@ int run_flow(const std::vector<std::string>& argv) {
   options.stop_tolerance = args.get_double("--stop-tol", options.stop_tolerance);
   options.redistance_band = args.get_double("--band", options.redistance_band);
   if (!(options.redistance_band >= 0)) throw ArgumentError("flow: --band must be >= 0");
-  const int threads = args.get_int("--threads", 1);
-  if (threads < 1) throw ArgumentError("flow: --threads must be >= 1");
-  set_solver_threads(threads);
+  settings.threads = args.get_int("--threads", 1);
+  if (settings.threads < 1) throw ArgumentError("flow: --threads must be >= 1");
   if (options.length_weight < 0) throw ArgumentError("flow: --length must be >= 0");
   if (!(options.time_step > 0)) throw ArgumentError("flow: --tau must be > 0");
   if (options.max_iterations < 0) throw ArgumentError("flow: --iters must be >= 0");
   if (!(options.max_move > 0)) throw ArgumentError("flow: --max-move must be > 0");
   if (!(options.stop_tolerance >= 0)) throw ArgumentError("flow: --stop-tol must be >= 0");
-  PreprocessOptions pre;
+  PreprocessOptions& pre = settings.pre;
   pre.remesh_target = args.get_double("--remesh", 0.0);
   pre.curvature_bound = args.get_double("--refine-curvature", 0.0);
   if (args.has("--remesh") && !(pre.remesh_target > 0 && std::isfinite(pre.remesh_target)))
     throw ArgumentError("flow: --remesh must be > 0 (1 = the mean edge length)");
   if (args.has("--refine-curvature") && !(pre.curvature_bound > 0))
     throw ArgumentError("flow: --refine-curvature must be > 0");
-  return run_cut_flow(args.positional[0], args.get("--output", ""), args.get("--init", ""), options,
-                      parse_output_options(args, "flow"), pre, args.has("--quiet"));
+  settings.out = parse_output_options(args, "flow");
+  return settings;
+}
+
+}  // namespace
+
+const std::vector<CliOption>& flow_option_spec() { return kFlowOptions; }
+
+void validate_flow_options(const CliArgs& args) { parse_flow_settings(args); }
+
+int run_flow(const std::vector<std::string>& argv) {
+  const CliArgs args = parse_cli_args(argv, kFlowOptions);
+  if (args.has("--help")) {
+    std::cout << format_help(kFlowUsage, kFlowDescription, kFlowOptions);
+    return 0;
+  }
+  if (args.positional.size() != 1) throw ArgumentError("flow: expected one MESH argument (see --help)");
+  if (!args.has("--output")) throw ArgumentError("flow: missing -o OUTDIR");
+  const FlowSettings settings = parse_flow_settings(args);
+  set_solver_threads(settings.threads);
+  const InterruptGuard interrupt_guard;  // SIGINT/SIGTERM: stop, write the best state, exit 130
+  return run_cut_flow(args.positional[0], args.get("--output", ""), args.get("--init", ""),
+                      settings.options, settings.out, settings.pre, args.has("--quiet"));
 }
 
 int run_flatten(const std::vector<std::string>& argv) {

@@ -26,6 +26,7 @@ std::string to_string(StopReason r) {
     case StopReason::MaxIterations: return "max_iterations";
     case StopReason::Converged: return "converged";
     case StopReason::CutVanished: return "cut_vanished";
+    case StopReason::Interrupted: return "interrupted";
   }
   return "unknown";
 }

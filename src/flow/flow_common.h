@@ -3,6 +3,7 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/interrupt.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/redistance/redistance.h"
@@ -104,6 +105,7 @@ StopReason run_iterations(const CutFlowOptions& options, const std::vector<Recor
     report(history.back());
   }
   for (int it = 0; it < options.max_iterations; ++it) {
+    if (flow_interrupt_requested.load(std::memory_order_relaxed)) return StopReason::Interrupted;
     if (history.back().crossings == 0) return StopReason::CutVanished;
     iterate();
     report(history.back());

@@ -14,6 +14,8 @@ enum class ExitCode : int {
   BadArguments = 2,
   InvalidInput = 3,
   NumericalFailure = 4,
+  OutputFailure = 5,   ///< an output cannot be written
+  Interrupted = 130,   ///< stopped by SIGINT/SIGTERM (128 + SIGINT, the shell convention)
 };
 
 /// Base of all cutflow errors.
@@ -28,10 +30,16 @@ class InvalidInputError : public Error {
   using Error::Error;
 };
 
-/// A file cannot be opened, read or written (exit code 3 for inputs, 1 for outputs).
+/// A file cannot be opened, read or written (exit code 3; OutputError for outputs).
 class IoError : public Error {
  public:
   using Error::Error;
+};
+
+/// An output file or folder cannot be created or written (exit code 5).
+class OutputError : public IoError {
+ public:
+  using IoError::IoError;
 };
 
 /// A mesh has a topology an algorithm cannot handle (exit code 1).

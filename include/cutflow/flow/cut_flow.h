@@ -97,7 +97,8 @@ struct IterationRecord {
 /// redistance_band is 0.
 double redistance_band_width(const CutFlowOptions& options, double mean_edge, double tau);
 
-enum class StopReason { MaxIterations, Converged, CutVanished };
+/// Interrupted: flow_interrupt_requested (flow/interrupt.h) was set.
+enum class StopReason { MaxIterations, Converged, CutVanished, Interrupted };
 std::string to_string(StopReason r);
 
 /// \brief A flow in progress: owns the normalized mesh, the level set and the factorizations
