@@ -150,7 +150,11 @@ bool is_mesh_file_name(const std::string& file) {
 
 class InputCollector {
  public:
-  explicit InputCollector(bool quiet) : quiet_(quiet) {}
+  // `out`: the batch's output folder, never searched (it may lie inside an input directory).
+  InputCollector(const fs::path& out, bool quiet) : quiet_(quiet) {
+    std::error_code ec;
+    out_ = fs::weakly_canonical(out, ec);
+  }
 
   // A path from the command line or a list; directories are searched only when `search_dirs`.
   void add(const std::string& path, bool search_dirs) {
@@ -170,6 +174,10 @@ class InputCollector {
       for (; it != end; it.increment(ec)) {
         if (ec) break;
         std::error_code fec;
+        if (it->is_directory(fec) && fs::weakly_canonical(it->path(), fec) == out_) {
+          it.disable_recursion_pending();
+          continue;
+        }
         if (it->is_regular_file(fec) && is_mesh_file_name(it->path().filename().string()))
           found.push_back(fs::relative(it->path(), path, fec).generic_string());
       }
@@ -215,6 +223,7 @@ class InputCollector {
   }
 
   bool quiet_;
+  fs::path out_;
   std::set<std::string> seen_;
   std::vector<Entry> entries_;
 };
@@ -556,7 +565,7 @@ int run_batch(const std::vector<std::string>& argv_in) {
   if (!args.has("--threads")) s.child_args.push_back("--threads=1");
   if (s.quiet) s.child_args.push_back("--quiet");
 
-  InputCollector collector(s.quiet);
+  InputCollector collector(s.out, s.quiet);
   for (const auto& p : args.positional) collector.add(p, true);
   if (args.has("--list")) collector.add_list(args.get("--list", ""));
   std::vector<Entry> all = std::move(collector.entries());

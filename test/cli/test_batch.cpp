@@ -274,3 +274,40 @@ TEST_CASE("flow: SIGINT writes the best state so far and exits 130; unwritable -
   CHECK(v.out.rfind("cutflow ", 0) == 0);
 }
 
+
+TEST_CASE("batch: OUT inside an input directory is never searched for inputs") {
+  const std::string dir = fresh("batch_out_inside");
+  write(dir + "/a.obj", slurp(spot()));
+  const std::string cmd = "batch " + shell_quote(dir) + " -o " + shell_quote(dir + "/out") +
+                          " --iters 0 --no-flatten --quiet";
+  CHECK(run_cli(cmd).status == 0);
+  CHECK(run_cli(cmd + " --force").status == 0);  // out/a.obj/cut_mesh.obj etc. are not inputs
+  CHECK(statuses(dir + "/out/summary.jsonl").size() == 1);
+}
+
+TEST_CASE("batch: after kill -9 a rerun runs only the unfinished inputs") {
+  const std::string dir = fresh("batch_kill9");
+  fs::create_directories(dir + "/in");
+  write(dir + "/in/a_garbage.obj", "not a mesh\n");   // finishes at once (refused)
+  write(dir + "/in/b_spot.obj", slurp(spot()));        // runs until killed
+  const std::string out = dir + "/out";
+  const std::vector<std::string> args = {"batch", dir + "/in", "-o", out, "-j", "1", "--iters",
+                                         "100000", "--stop-tol", "0", "--no-flatten"};
+  const pid_t pid = spawn_cli(args);
+  for (int k = 0; k < 200 && count_lines(slurp(out + "/summary.jsonl")) < 1; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // b_spot is running
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  REQUIRE(count_lines(slurp(out + "/summary.jsonl")) == 1);
+  // --timeout is a batch option: not part of the resume key.
+  std::string cmd = "batch " + shell_quote(dir + "/in") + " -o " + shell_quote(out) +
+                    " -j 1 --iters 100000 --stop-tol 0 --no-flatten --timeout 1";
+  const RunResult r = run_cli(cmd);
+  CAPTURE(r.err);
+  CHECK(contains(r.err, "a_garbage.obj  (done before)"));
+  CHECK(!contains(r.err, "b_spot.obj  (done before)"));
+  const auto st = statuses(out + "/summary.jsonl");
+  CHECK(st.size() == 2);
+  CHECK(st.at(dir + "/in/b_spot.obj") == "timeout");
+}
