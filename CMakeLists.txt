@@ -146,6 +146,12 @@ if(CUTFLOW_BUILD_TESTS)
     CUTFLOW_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data"
     CUTFLOW_CLI_PATH="$<TARGET_FILE:cutflow_cli>")
   add_dependencies(cutflow_tests cutflow_cli)
+  # The Slurm recipe on a real one-node Slurm (scripts/slurm; root only, skipped otherwise).
+  add_test(NAME slurm_array_batch
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm/test_slurm.sh $<TARGET_FILE:cutflow_cli>
+                   ${PROJECT_SOURCE_DIR}/../shared/meshes)
+  set_tests_properties(slurm_array_batch PROPERTIES LABELS "slurm;slow" SKIP_RETURN_CODE 77
+                       TIMEOUT 600)
   add_test(NAME cutflow_tests COMMAND cutflow_tests)
   set_tests_properties(cutflow_tests PROPERTIES TIMEOUT 1500)
 endif()
