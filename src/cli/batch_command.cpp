@@ -391,7 +391,11 @@ BatchRecord finished_record(const Entry& e, const fs::path& dir, const Job& job,
     } else {
       r.status = "crashed";
       r.reason = "killed by " + signal_name(sig);
-      if (s.memory_gb > 0) r.reason += " (memory limit " + std::to_string(s.memory_gb) + " GB)";
+      if (s.memory_gb > 0) {
+        char buf[80];
+        std::snprintf(buf, sizeof buf, " (under --memory-limit %g GB of address space)", s.memory_gb);
+        r.reason += buf;
+      }
     }
   }
   return r;
@@ -417,9 +421,13 @@ class Progress {
     bar();
   }
 
-  void bar() {
+  // Redraws the bar in place, at most 4 times a second unless `now`.
+  void bar(bool now = true) {
     if (quiet_ || !tty_ || done_ >= total_) return;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    const auto t = std::chrono::steady_clock::now();
+    if (!now && t - last_bar_ < std::chrono::milliseconds(250)) return;
+    last_bar_ = t;
+    const double elapsed = std::chrono::duration<double>(t - t0_).count();
     const size_t run = done_ - resumed_;
     const int width = 30;
     const int filled = total_ ? static_cast<int>(width * done_ / total_) : width;
@@ -430,7 +438,7 @@ class Progress {
       std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(left) / 60, static_cast<int>(left) % 60);
       eta = buf;
     }
-    std::fprintf(stderr, "[%-*s] %zu/%zu done, %zu not ok, ETA %s", width,
+    std::fprintf(stderr, "\r\033[K[%-*s] %zu/%zu done, %zu not ok, ETA %s", width,
                  std::string(static_cast<size_t>(filled), '#').c_str(), done_, total_, bad_, eta.c_str());
     std::fflush(stderr);
   }
@@ -442,7 +450,7 @@ class Progress {
  private:
   size_t total_, done_ = 0, bad_ = 0, resumed_ = 0;
   bool quiet_, tty_;
-  std::chrono::steady_clock::time_point t0_;
+  std::chrono::steady_clock::time_point t0_, last_bar_;
 };
 
 void sleep_ms(int ms) {
@@ -722,7 +730,7 @@ int run_batch(const std::vector<std::string>& argv_in) {
       ++k;
     }
     if (!reaped) {
-      progress.bar();
+      progress.bar(false);
       sleep_ms(20);
     }
   }

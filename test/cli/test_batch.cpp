@@ -137,7 +137,7 @@ TEST_CASE("batch: a list with a good mesh, garbage, a duplicate and a missing fi
   CHECK(fs::exists(folder + "/log.txt"));
 }
 
-TEST_CASE("batch: only good inputs exit 0; a bad flow option is refused once, before any input") {
+TEST_CASE("batch: only good inputs exit 0, a bad flow option is refused once, before any input") {
   const std::string dir = fresh("batch_good");
   const RunResult ok = run_cli("batch " + shell_quote(spot()) + " -o " + shell_quote(dir + "/out") +
                                " --iters 0 --no-flatten --quiet");
@@ -155,7 +155,7 @@ TEST_CASE("batch: only good inputs exit 0; a bad flow option is refused once, be
   CHECK(run_cli("batch " + shell_quote(spot()) + " -o " + shell_quote(dir + "/file/out")).status == 5);
 }
 
-TEST_CASE("batch: a rerun skips complete inputs; changed options and --retry-failed rerun") {
+TEST_CASE("batch: a rerun skips complete inputs, changed options and --retry-failed rerun") {
   const std::string dir = fresh("batch_resume");
   write(dir + "/garbage.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
   const std::string out = dir + "/out";
@@ -205,7 +205,7 @@ TEST_CASE("batch: a timeout kills the child and the batch goes on") {
   CHECK(contains(slurp(dir + "/out/summary.jsonl"), "timed out after 1 s"));
 }
 
-TEST_CASE("batch: two shards cover a directory exactly once and merge; colliding names differ") {
+TEST_CASE("batch: two shards cover a directory exactly once and merge, colliding names differ") {
   const std::string dir = fresh("batch_shards");
   const std::string in = dir + "/in";
   fs::create_directories(in + "/a");
@@ -248,7 +248,7 @@ TEST_CASE("batch: two shards cover a directory exactly once and merge; colliding
   CHECK(count_lines(slurp(dir + "/merged/summary.csv")) == 7);
 }
 
-TEST_CASE("flow: SIGINT writes the best state so far and exits 130; unwritable -o exits 5") {
+TEST_CASE("flow: SIGINT writes the best state so far and exits 130, unwritable -o exits 5") {
   const std::string dir = fresh("flow_sigint");
   const pid_t pid = spawn_cli({"flow", spot(), "-o", dir + "/out", "--iters", "100000", "--stop-tol",
                                "0", "--no-flatten", "--quiet"});
@@ -310,4 +310,18 @@ TEST_CASE("batch: after kill -9 a rerun runs only the unfinished inputs") {
   const auto st = statuses(out + "/summary.jsonl");
   CHECK(st.size() == 2);
   CHECK(st.at(dir + "/in/b_spot.obj") == "timeout");
+}
+
+TEST_CASE("batch: an input over --memory-limit is recorded and the batch goes on") {
+  const std::string dir = fresh("batch_memory");
+  write(dir + "/garbage.obj", "v 0 0 0\n");
+  // 0.05 GB of address space is far below what the flow maps (spot needs ~0.4 GB).
+  const RunResult r = run_cli("batch " + shell_quote(spot()) + " " + shell_quote(dir + "/garbage.obj") +
+                              " -o " + shell_quote(dir + "/out") + " --memory-limit 0.05 --iters 1");
+  CAPTURE(r.err);
+  CHECK(r.status == 1);
+  const auto st = statuses(dir + "/out/summary.jsonl");
+  REQUIRE(st.size() == 2);
+  CHECK((st.at(spot()) == "crashed" || st.at(spot()) == "failed"));
+  CHECK(!contains(slurp(dir + "/out/summary.jsonl"), "\"reason\":\"\""));  // every line says why
 }
