@@ -210,7 +210,10 @@ TEST_CASE("batch: two shards cover a directory exactly once and merge, colliding
   const std::string in = dir + "/in";
   fs::create_directories(in + "/a");
   fs::create_directories(in + "/b/c");
-  const std::string bytes = slurp(spot());
+  // An octahedron: the flow's smallest closed input, so that 18 runs stay fast.
+  const std::string bytes =
+      "v 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1\nf 1 3 5\nf 3 2 5\nf 2 4 5\n"
+      "f 4 1 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 1 4 6\n";
   for (const char* rel : {"one.obj", "a/two.obj", "a__two.obj", "b/c/three.obj", "b/four.obj", "five.obj"})
     write(in + "/" + rel, bytes);
   write(in + "/notes.txt", "not a mesh: skipped by the directory search\n");
