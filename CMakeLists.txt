@@ -136,14 +136,21 @@ if(CUTFLOW_BUILD_TESTS)
     test/cli/test_cli_flow.cpp
     test/cli/test_batch.cpp
     test/support/cli_runner.cpp
+    test/support/xml_check.cpp
     test/cli/test_flow_all_meshes.cpp
     test/flatten/test_flatten.cpp
   )
   target_include_directories(cutflow_tests PRIVATE test)
+  # Every test file (test_*.cpp) starts in the doctest suite `fast` (test/support/default_suite.h).
+  get_target_property(cutflow_test_sources cutflow_tests SOURCES)
+  list(FILTER cutflow_test_sources INCLUDE REGEX "/test_[^/]*\\.cpp$")
+  set_source_files_properties(${cutflow_test_sources} PROPERTIES
+    COMPILE_OPTIONS "-include;${PROJECT_SOURCE_DIR}/test/support/default_suite.h")
   target_link_libraries(cutflow_tests PRIVATE cutflow doctest::doctest)
   target_compile_definitions(cutflow_tests PRIVATE
     CUTFLOW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     CUTFLOW_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/test/data"
+    CUTFLOW_EXAMPLES_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/data"
     CUTFLOW_CLI_PATH="$<TARGET_FILE:cutflow_cli>")
   add_dependencies(cutflow_tests cutflow_cli)
   # The Slurm recipe on a real one-node Slurm (scripts/slurm; root only, skipped otherwise).
@@ -152,8 +159,22 @@ if(CUTFLOW_BUILD_TESTS)
                    ${PROJECT_SOURCE_DIR}/../shared/meshes)
   set_tests_properties(slurm_array_batch PROPERTIES LABELS "slurm;slow" SKIP_RETURN_CODE 77
                        TIMEOUT 600)
-  add_test(NAME cutflow_tests COMMAND cutflow_tests)
-  set_tests_properties(cutflow_tests PROPERTIES TIMEOUT 1500)
+  # One CTest test per doctest case, labelled by its doctest suite: `fast` or `slow`.
+  include(doctest)
+  doctest_discover_tests(cutflow_tests PROPERTIES TIMEOUT 1500)
+  set(cutflow_test_labels ${CMAKE_CURRENT_BINARY_DIR}/cutflow_tests_labels.cmake)
+  add_custom_command(TARGET cutflow_tests POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -DTESTS=$<TARGET_FILE:cutflow_tests> -DOUT=${cutflow_test_labels}
+            -P ${PROJECT_SOURCE_DIR}/cmake/label_doctest_cases.cmake VERBATIM)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cutflow_tests_labels_include.cmake
+       "if(EXISTS \"${cutflow_test_labels}\")\n  include(\"${cutflow_test_labels}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+               ${CMAKE_CURRENT_BINARY_DIR}/cutflow_tests_labels_include.cmake)
+  # Fails when a test has neither label (a case outside both suites, or a name CTest mangles).
+  add_test(NAME every_test_is_labelled_fast_or_slow
+           COMMAND ${CMAKE_CTEST_COMMAND} --test-dir ${CMAKE_BINARY_DIR} -N -LE "^(fast|slow)$")
+  set_tests_properties(every_test_is_labelled_fast_or_slow PROPERTIES LABELS fast
+                       FAIL_REGULAR_EXPRESSION "Test +#")
 endif()
 
 if(CUTFLOW_BUILD_EXAMPLES)

@@ -3,6 +3,8 @@
 
 #include <doctest/doctest.h>
 
+#include "support/test_paths.h"
+
 #include "support/cli_runner.h"
 
 #include <sys/wait.h>
@@ -30,7 +32,7 @@ std::string write_file(const std::string& name, const std::string& bytes) {
 }
 
 std::string shared(const std::string& name) {
-  return std::string(CUTFLOW_SHARED_DIR) + "/meshes/" + name;
+  return cutflow::test::shared_mesh(name);
 }
 
 /// Exit code 3 with exactly one stderr line that names the file.
@@ -47,10 +49,9 @@ void check_refused_by_cli(const std::string& path, const std::string& extra = ""
 
 }  // namespace
 
-TEST_SUITE_BEGIN("cli");
 
 TEST_CASE("cli info: spot.obj --json prints one JSON object and exits 0") {
-  const RunResult r = run_cli("info " + shell_quote(shared("spot.obj")) + " --json");
+  const RunResult r = run_cli("info " + shell_quote(cutflow::test::bundled_spot()) + " --json");
   CAPTURE(r.err);
   CHECK(r.status == 0);
   REQUIRE(!r.out.empty());
@@ -63,7 +64,7 @@ TEST_CASE("cli info: spot.obj --json prints one JSON object and exits 0") {
   CHECK(r.err.empty());
 }
 
-TEST_CASE("cli info: text report of a genus-4 mesh") {
+TEST_CASE("cli info: text report of a genus-4 mesh" * doctest::test_suite("slow")) {
   const RunResult r = run_cli("info " + shell_quote(shared("fertility.off")));
   CHECK(r.status == 0);
   CHECK(r.out.find("genus:           4") != std::string::npos);
@@ -78,13 +79,13 @@ TEST_CASE("cli info: --help, missing MESH and unknown options") {
   r = run_cli("info");
   CHECK(r.status == 2);
   CHECK(r.err.find("missing MESH") != std::string::npos);
-  r = run_cli("info " + shell_quote(shared("spot.obj")) + " --bogus");
+  r = run_cli("info " + shell_quote(cutflow::test::bundled_spot()) + " --bogus");
   CHECK(r.status == 2);
-  r = run_cli("info " + shell_quote(shared("spot.obj")) + " --min-component-faces abc");
+  r = run_cli("info " + shell_quote(cutflow::test::bundled_spot()) + " --min-component-faces abc");
   CHECK(r.status == 2);
 }
 
-TEST_CASE("cli info: malformed files exit 3 with one line naming the file") {
+TEST_CASE("cli info: malformed files exit 3 with one line naming the file" * doctest::test_suite("slow")) {
   const std::string v3 = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
   // Truncated binary STL: 80-byte header, count 5856, only 2 triangles of data.
   std::string stl(80, ' ');
@@ -124,7 +125,7 @@ TEST_CASE("cli info: a bowtie loads with repair and is refused with --no-repair"
   check_refused_by_cli(path, " --no-repair");
 }
 
-TEST_CASE("cli info: --no-repair accepts a clean mesh; --min-component-faces filters") {
+TEST_CASE("cli info: --no-repair accepts a clean mesh, --min-component-faces filters" * doctest::test_suite("slow")) {
   RunResult r = run_cli("info " + shell_quote(shared("blobby_3cc.off")) + " --no-repair --json");
   CHECK(r.status == 0);
   CHECK(r.out.find("\"components\":3") != std::string::npos);
@@ -136,4 +137,3 @@ TEST_CASE("cli info: --no-repair accepts a clean mesh; --min-component-faces fil
   CHECK(r.err.find("repair disabled") != std::string::npos);
 }
 
-TEST_SUITE_END();

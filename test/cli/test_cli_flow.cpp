@@ -4,6 +4,8 @@
 #include <doctest/doctest.h>
 
 #include "support/cli_runner.h"
+#include "support/test_paths.h"
+#include "support/xml_check.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -17,17 +19,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string spot() { return std::string(CUTFLOW_SHARED_DIR) + "/meshes/spot.obj"; }
+std::string spot() { return cutflow::test::bundled_spot(); }
 
 bool contains(const std::string& text, const std::string& what) {
   return text.find(what) != std::string::npos;
 }
 
-// Parses an XML file with Python's minidom: true when well-formed.
+// Well-formed XML, checked by a real parser (the message says where it is not).
 bool is_well_formed_xml(const std::string& path) {
-  const std::string cmd = "python3 -c 'import sys, xml.dom.minidom; xml.dom.minidom.parse(sys.argv[1])' " +
-                          shell_quote(path) + " >/dev/null 2>&1";
-  return std::system(cmd.c_str()) == 0;
+  const std::string error = xml_error(path);
+  CAPTURE(error);
+  return error.empty();
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Robustness of `cutflow flow` on the real meshes of /work/shared/meshes (issue 7): every mesh
+// Robustness of `cutflow flow` on the real meshes of ../shared/meshes (issue 7): every mesh
 // either runs to a valid report (exit 0) or is refused as invalid input (exit 3) with a reason
 // listed below. Also: determinism of the outputs (across runs and BLAS/OpenMP thread counts) and
 // malformed inputs through `flow`.
@@ -8,6 +8,8 @@
 //   cutflow_tests -tc='*benchmark-length*' --no-skip
 
 #include <doctest/doctest.h>
+
+#include "support/test_paths.h"
 
 #include "support/cli_runner.h"
 
@@ -45,7 +47,7 @@ fs::path scratch_root() {
 }
 
 std::string mesh_path(const std::string& name) {
-  return std::string(CUTFLOW_SHARED_DIR) + "/meshes/" + name;
+  return cutflow::test::shared_mesh(name);
 }
 
 /// Runs `[env] cutflow flow MESH --quiet -o OUTDIR <extra>` under `timeout`.
@@ -175,7 +177,7 @@ const std::set<std::string>& benchmark_length_meshes() {
 
 std::vector<std::string> shared_meshes() {
   std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(std::string(CUTFLOW_SHARED_DIR) + "/meshes"))
+  for (const auto& entry : fs::directory_iterator(cutflow::test::shared_mesh_dir()))
     if (entry.is_regular_file() && entry.path().filename() != "MANIFEST.md")
       names.push_back(entry.path().filename().string());
   std::sort(names.begin(), names.end());
@@ -257,9 +259,8 @@ std::string write_scratch(const std::string& name, const std::string& bytes) {
 
 }  // namespace
 
-TEST_SUITE_BEGIN("cli");
 
-TEST_CASE("cli flow: every shared mesh below ~150k faces runs 5 iterations or is refused") {
+TEST_CASE("cli flow: every shared mesh below ~150k faces runs 5 iterations or is refused" * doctest::test_suite("slow")) {
   const std::vector<std::string> names = shared_meshes();
   REQUIRE(names.size() >= 40);
   for (const std::string& name : names) {
@@ -270,7 +271,7 @@ TEST_CASE("cli flow: every shared mesh below ~150k faces runs 5 iterations or is
 }
 
 // The largest meshes (ultimaker 188k faces, motorbike 332k) take about a minute each on 2 cores.
-TEST_CASE("cli flow: the largest shared meshes (>150k faces) run 5 iterations") {
+TEST_CASE("cli flow: the largest shared meshes (>150k faces) run 5 iterations" * doctest::test_suite("slow")) {
   for (const std::string& name : benchmark_length_meshes()) {
     SUBCASE(name.c_str()) { check_mesh(name, 5); }
   }
@@ -294,7 +295,7 @@ void check_deterministic(const std::string& name, const std::string& opts,
   fs::remove_all(first);
 }
 
-TEST_CASE("cli flow: two runs with the same input and options give identical outputs") {
+TEST_CASE("cli flow: two runs with the same input and options give identical outputs" * doctest::test_suite("slow")) {
   // spot: clean; spider: repaired (merged vertices, removed faces, reoriented).
   for (const std::string name : {"spot.obj", "spider.obj"})
     check_deterministic(name, "--iters 5",
@@ -302,7 +303,7 @@ TEST_CASE("cli flow: two runs with the same input and options give identical out
                          "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1"});
 }
 
-TEST_CASE("cli flow: outputs do not depend on OpenMP thread counts") {
+TEST_CASE("cli flow: outputs do not depend on OpenMP thread counts" * doctest::test_suite("slow")) {
   for (const std::string name : {"spot.obj", "bunny_watertight.obj"})
     check_deterministic(name, "--iters 2",
                         {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1",
@@ -311,7 +312,7 @@ TEST_CASE("cli flow: outputs do not depend on OpenMP thread counts") {
 
 // On meshes large enough for CHOLMOD's supernodal path to call BLAS (bunny_watertight, 70k faces)
 // a multithreaded OpenBLAS changed the last digits; the solver now pins OpenBLAS to one thread.
-TEST_CASE("cli flow: outputs do not depend on OpenBLAS thread counts") {
+TEST_CASE("cli flow: outputs do not depend on OpenBLAS thread counts" * doctest::test_suite("slow")) {
   for (const std::string name : {"spot.obj", "bunny_watertight.obj"})
     check_deterministic(name, "--iters 2",
                         {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1",
@@ -354,4 +355,3 @@ TEST_CASE("cli flow: malformed inputs exit 3 and leave report.json with status e
   fs::remove_all(scratch_root());
 }
 
-TEST_SUITE_END();

@@ -1,6 +1,8 @@
 #include <doctest/doctest.h>
 
 #include "support/mesh_generators.h"
+#include "support/test_paths.h"
+#include "support/xml_check.h"
 
 #include "cutflow/core/errors.h"
 #include "cutflow/flatten/cut_to_disk.h"
@@ -277,9 +279,7 @@ TEST_CASE("flatten: OBJ and SVG outputs") {
   write_flatten_outputs(dir, fr, cut.tm, o);
   const std::string svg = read_text(dir + "/pattern.svg");
   // Well-formed XML, checked by a real parser.
-  const std::string cmd = "python3 -c \"import xml.dom.minidom,sys; xml.dom.minidom.parse(sys.argv[1])\" '" +
-                          dir + "/pattern.svg'";
-  CHECK(std::system(cmd.c_str()) == 0);
+  CHECK(cutflow::test::xml_error(dir + "/pattern.svg") == "");
   // One closed outline and one allowance per chart.
   CHECK(count_substr(svg, "class=\"outline\"") == static_cast<int>(fr.charts.size()));
   CHECK(count_substr(svg, "class=\"allowance\"") == static_cast<int>(fr.charts.size()));
@@ -369,8 +369,8 @@ std::map<std::pair<int, int>, SeamTotals> seam_totals(const FlattenResult& fr, c
 
 // Issue 6 on real meshes: the multi-region flow from normals:8, 30 iterations, then flatten_cut().
 // Runtime ≈ 12 s for all eight in a Release build on 2 cores (feline_half, 20k faces, ≈ 6 s).
-TEST_CASE("flatten: real meshes after the multi-region flow have no flips, disk charts, matching seams") {
-  const std::string dir = std::getenv("CUTFLOW_MESH_DIR") ? std::getenv("CUTFLOW_MESH_DIR") : "/work/shared/meshes";
+TEST_CASE("flatten: real meshes after the multi-region flow have no flips, disk charts, matching seams" * doctest::test_suite("slow")) {
+  const std::string dir = cutflow::test::shared_mesh_dir();
   const std::vector<std::pair<std::string, int>> meshes = {
       {"spot.obj", 30},          {"bob_torus.ply", 30},        {"fertility.off", 30}, {"hand.off", 30},
       {"sphere966.off", 30},     {"decimated_knight.off", 30}, {"trefoil.obj", 30},   {"feline_half.obj", 30}};

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "support/test_paths.h"
+
 #include "support/mesh_generators.h"
 
 #include "cutflow/flow/cut_flow.h"
@@ -123,7 +125,7 @@ TEST_CASE("cut flow: a perturbed equator leaves the plane and lowers its energy 
 }
 
 TEST_CASE("cut flow: spot from a plane cut lowers E_total over 50 iterations, cut stays closed") {
-  const LoadResult loaded = load_mesh(std::string(CUTFLOW_SHARED_DIR) + "/meshes/spot.obj");
+  const LoadResult loaded = load_mesh(cutflow::test::bundled_spot());
   const TriangleMesh tm = to_triangle_mesh(loaded.mesh);
   CutFlowOptions opt;
   opt.max_iterations = 50;

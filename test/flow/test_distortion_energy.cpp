@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "support/test_paths.h"
+
 #include "support/mesh_generators.h"
 
 #include "cutflow/flow/cut_flow.h"
@@ -23,7 +25,9 @@ TriangleMesh unit_area(TriangleMesh tm) {
 }
 
 TriangleMesh load_unit_area(const std::string& name) {
-  return unit_area(to_triangle_mesh(load_mesh(std::string(CUTFLOW_SHARED_DIR) + "/meshes/" + name).mesh));
+  const std::string path =
+      name == "spot.obj" ? cutflow::test::bundled_spot() : cutflow::test::shared_mesh(name);
+  return unit_area(to_triangle_mesh(load_mesh(path).mesh));
 }
 
 double distortion_of(const TriangleMesh& tm, const Eigen::VectorXd& phi, DistortionEnergy energy) {
@@ -130,9 +134,9 @@ TEST_CASE("distortion energies: rescaling weights are positive, finite and of me
   CHECK(a.maxCoeff() > 2 * a.minCoeff());  // spot's curvature varies: so does the rescaling
 }
 
-TEST_CASE("distortion energies: each energy decreases over 40 iterations (spot, face_bff)") {
+TEST_CASE("distortion energies: each energy decreases over 40 iterations (spot, face_bff)" * doctest::test_suite("slow")) {
   for (const char* name : {"spot.obj", "face_bff.obj"}) {
-    const TriangleMesh tm = to_triangle_mesh(load_mesh(std::string(CUTFLOW_SHARED_DIR) + "/meshes/" + name).mesh);
+    const TriangleMesh tm = to_triangle_mesh(load_mesh(cutflow::test::shared_mesh(name)).mesh);
     for (auto e : {DistortionEnergy::Dirichlet, DistortionEnergy::RescaledDirichlet, DistortionEnergy::Hencky}) {
       CAPTURE(name);
       CAPTURE(to_string(e));

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "support/test_paths.h"
+
 #include "support/mesh_generators.h"
 
 #include "cutflow/core/errors.h"
@@ -96,7 +98,7 @@ void check_multi_cut(const TriangleMesh& parent, const Eigen::MatrixXd& phi,
 }
 
 TriangleMesh load_shared(const std::string& name) {
-  return to_triangle_mesh(load_mesh(std::string(CUTFLOW_SHARED_DIR) + "/meshes/" + name).mesh);
+  return to_triangle_mesh(load_mesh(cutflow::test::shared_mesh(name)).mesh);
 }
 
 }  // namespace
@@ -313,7 +315,7 @@ TEST_CASE("multi init: specs, determinism and errors") {
   CHECK_THROWS_AS(initial_multi_level_set(tm, "labels:/nonexistent/file.txt"), IoError);
 }
 
-TEST_CASE("multi flow: normals:8 on spot and fertility lowers E_total over 40 iterations") {
+TEST_CASE("multi flow: normals:8 on spot and fertility lowers E_total over 40 iterations" * doctest::test_suite("slow")) {
   for (const std::string name : {"spot.obj", "fertility.off"}) {
     CAPTURE(name);
     const TriangleMesh tm = load_shared(name);
@@ -400,7 +402,7 @@ TEST_CASE("multi cut: polylines chain between triple points, loops close") {
 }
 
 TEST_CASE("multi flow: spot normals:8 decreases E_total nearly monotonically, few topology events") {
-  const TriangleMesh tm = load_shared("spot.obj");
+  const TriangleMesh tm = to_triangle_mesh(load_mesh(cutflow::test::bundled_spot()).mesh);
   CutFlowOptions opt;
   opt.max_iterations = 30;
   opt.stop_window = 0;

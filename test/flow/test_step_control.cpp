@@ -3,6 +3,8 @@
 
 #include <doctest/doctest.h>
 
+#include "support/test_paths.h"
+
 #include "support/cli_runner.h"
 #include "support/mesh_generators.h"
 
@@ -22,7 +24,7 @@ namespace {
 
 const TriangleMesh& spot_mesh() {
   static const TriangleMesh tm =
-      to_triangle_mesh(load_mesh(std::string(CUTFLOW_SHARED_DIR) + "/meshes/spot.obj").mesh);
+      to_triangle_mesh(load_mesh(cutflow::test::bundled_spot()).mesh);
   return tm;
 }
 
@@ -50,7 +52,7 @@ bool contains(const std::string& text, const std::string& what) {
 
 }  // namespace
 
-TEST_CASE("step control: names round-trip; an unknown name is an argument error") {
+TEST_CASE("step control: names round-trip, an unknown name is an argument error") {
   for (StepControl c : {StepControl::Fixed, StepControl::Adaptive, StepControl::LineSearch})
     CHECK(parse_step_control(to_string(c)) == c);
   CHECK(parse_step_control("line_search") == StepControl::LineSearch);
@@ -135,9 +137,9 @@ TEST_CASE("line search: lower E_total than the adaptive step after 40 iterations
   CHECK(line_search < 0.9 * adaptive);
 }
 
-TEST_CASE("cli flow: --step selects the step control; a bad value exits 2") {
+TEST_CASE("cli flow: --step selects the step control, a bad value exits 2") {
   using namespace cutflow::test;
-  const std::string spot = std::string(CUTFLOW_SHARED_DIR) + "/meshes/spot.obj";
+  const std::string spot = cutflow::test::bundled_spot();
   for (const std::string& args :
        std::vector<std::string>{"flow x.obj -o d --step armijo", "flow x.obj -o d --step",
                                 "flow x.obj -o d --step fixed --init normals:6"}) {

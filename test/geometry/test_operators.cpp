@@ -9,6 +9,8 @@
 
 #include <doctest/doctest.h>
 
+#include "support/test_paths.h"
+
 #include <Eigen/Dense>  // eigenvalues, cross products
 #include <Eigen/SparseCholesky>
 
@@ -381,8 +383,8 @@ TEST_CASE("curvature: Gauss–Bonnet on generated meshes") {
   CHECK(face_gaussian_curvature(flat_disk(5)).cwiseAbs().maxCoeff() < 1e-12);
 }
 
-TEST_CASE("curvature: Gauss–Bonnet on the clean shared meshes") {
-  // χ as listed in /work/shared/meshes/MANIFEST.md (independent checker), so a loader that
+TEST_CASE("curvature: Gauss–Bonnet on the clean shared meshes" * doctest::test_suite("slow")) {
+  // χ as listed in ../shared/meshes/MANIFEST.md (independent checker), so a loader that
   // changed the topology would fail here too.
   const std::vector<std::pair<std::string, int>> meshes = {
       {"spot.obj", 2},           {"bob_torus.ply", 0},         {"fertility.off", -6},
@@ -393,7 +395,7 @@ TEST_CASE("curvature: Gauss–Bonnet on the clean shared meshes") {
   for (const auto& [file, chi] : meshes) {
     CAPTURE(file);
     const TriangleMesh tm =
-        to_triangle_mesh(load_mesh(std::string(CUTFLOW_SHARED_DIR) + "/meshes/" + file).mesh);
+        to_triangle_mesh(load_mesh(cutflow::test::shared_mesh(file)).mesh);
     CHECK(euler_characteristic(tm) == chi);
     check_gauss_bonnet(tm, file);
     const SparseMatrix L = cotan_laplacian(tm);

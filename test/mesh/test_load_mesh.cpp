@@ -4,6 +4,8 @@
 
 #include <doctest/doctest.h>
 
+#include "support/test_paths.h"
+
 #include "cutflow/core/errors.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
@@ -27,7 +29,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string shared_mesh(const std::string& name) {
-  return std::string(CUTFLOW_SHARED_DIR) + "/meshes/" + name;
+  return cutflow::test::shared_mesh(name);
 }
 
 /// A per-process scratch directory for written test files.
@@ -189,7 +191,6 @@ void check_refused(const std::string& path, const std::string& what,
 
 }  // namespace
 
-TEST_SUITE_BEGIN("mesh");
 
 // === the shared mesh collection ===========================================================
 
@@ -203,7 +204,7 @@ struct Expected {
   const char* repair;  // a repair that must be reported (nullptr: none at all)
 };
 
-// From /work/shared/meshes/MANIFEST.md. Clean meshes keep their counts exactly.
+// From ../shared/meshes/MANIFEST.md. Clean meshes keep their counts exactly.
 const Expected kExpected[] = {
     {"spot.obj", 2930, 5856, 0, 0, nullptr},
     {"bob_torus.ply", 250, 500, 1, 0, nullptr},
@@ -273,7 +274,7 @@ void check_shared_mesh(const Expected& e) {
 
 }  // namespace
 
-TEST_CASE("load_mesh: every shared mesh up to 5 MB loads with its repairs reported") {
+TEST_CASE("load_mesh: every shared mesh up to 5 MB loads with its repairs reported" * doctest::test_suite("slow")) {
   for (const Expected& e : kExpected) {
     const std::string path = shared_mesh(e.file);
     REQUIRE_MESSAGE(fs::exists(path), path);
@@ -283,17 +284,17 @@ TEST_CASE("load_mesh: every shared mesh up to 5 MB loads with its repairs report
 }
 
 // About 10 s on a loaded 2-core machine, so it runs by default (no doctest::skip()).
-TEST_CASE("load_mesh: large shared meshes (> 5 MB) load") {
+TEST_CASE("load_mesh: large shared meshes (> 5 MB) load" * doctest::test_suite("slow")) {
   for (const Expected& e : kExpected) {
     const std::string path = shared_mesh(e.file);
     if (fs::exists(path) && fs::file_size(path) > 5'000'000) check_shared_mesh(e);
   }
 }
 
-TEST_CASE("load_mesh: the shared collection is complete") {
+TEST_CASE("load_mesh: the shared collection is complete" * doctest::test_suite("slow")) {
   // Every mesh listed in the folder is covered by the table above (or is moebius.obj).
   long files = 0;
-  for (const auto& entry : fs::directory_iterator(std::string(CUTFLOW_SHARED_DIR) + "/meshes")) {
+  for (const auto& entry : fs::directory_iterator(cutflow::test::shared_mesh_dir())) {
     const std::string name = entry.path().filename().string();
     if (name == "MANIFEST.md") continue;
     ++files;
@@ -305,10 +306,10 @@ TEST_CASE("load_mesh: the shared collection is complete") {
 }
 
 TEST_CASE("load_mesh: moebius.obj is refused as non-orientable") {
-  check_refused(shared_mesh("moebius.obj"), "non-orientable");
+  check_refused(cutflow::test::bundled_mesh("moebius.obj"), "non-orientable");
 }
 
-TEST_CASE("load_mesh: stanford bunny scan reports its unreferenced vertices") {
+TEST_CASE("load_mesh: stanford bunny scan reports its unreferenced vertices" * doctest::test_suite("slow")) {
   const LoadResult r = load_mesh(shared_mesh("stanford_bunny_scan.obj"));
   CHECK(r.report.repairs.at("removed_unreferenced_vertices") == 1113);
   CHECK(r.report.input_vertices == 35947);
@@ -376,7 +377,7 @@ TEST_CASE("load_mesh: a non-convex polygon is ear-clipped, not fanned") {
 
 // === repairs ================================================================================
 
-TEST_CASE("load_mesh: a bowtie is split at its pinch vertex; refused without repair") {
+TEST_CASE("load_mesh: a bowtie is split at its pinch vertex, refused without repair") {
   const std::string bowtie = "OFF\n5 2 0\n0 0 0\n1 0 0\n0 1 0\n-1 0 0\n0 -1 0\n3 0 1 2\n3 0 3 4\n";
   const std::string path = write_bytes("bowtie.off", bowtie);
   const LoadResult r = load_mesh(path);
@@ -522,7 +523,7 @@ TEST_CASE("load_mesh: lying headers are refused before allocating") {
   check_refused(write_bytes("lying_list.ply", list), "");
 }
 
-TEST_CASE("load_mesh: truncated gzip is refused") {
+TEST_CASE("load_mesh: truncated gzip is refused" * doctest::test_suite("slow")) {
   const std::string gz = read_bytes(shared_mesh("ship_DTC.stl.gz"));
   REQUIRE(gz.size() > 100000);
   check_refused(write_bytes("truncated.stl.gz", gz.substr(0, 50000)), "truncated gzip");
@@ -556,7 +557,7 @@ TEST_CASE("mesh_report: JSON escapes strings and is one object") {
 }
 
 TEST_CASE("mesh_conversion: to_triangle_mesh and to_surface_mesh round-trip") {
-  const LoadResult r = load_mesh(shared_mesh("bob_torus.ply"));
+  const LoadResult r = load_mesh(cutflow::test::bundled_mesh("bob_torus.ply"));
   const TriangleMesh tm = to_triangle_mesh(r.mesh);
   CHECK(tm.num_vertices() == 250);
   CHECK(tm.num_faces() == 500);
@@ -577,9 +578,7 @@ TEST_CASE("mesh_conversion: to_triangle_mesh and to_surface_mesh round-trip") {
   CHECK_THROWS_AS(to_surface_mesh(fin), InvalidInputError);
 }
 
-TEST_SUITE_END();
 
-TEST_SUITE_BEGIN("mesh");
 
 TEST_CASE("load_mesh: the malformed files in test/data are refused") {
   const std::string dir = CUTFLOW_TEST_DATA_DIR;
@@ -595,4 +594,3 @@ TEST_CASE("load_mesh: the malformed files in test/data are refused") {
   CHECK(r.report.repairs.at("split_nonmanifold_vertices") == 1);
 }
 
-TEST_SUITE_END();

@@ -3,6 +3,8 @@
 
 #include <doctest/doctest.h>
 
+#include "support/test_paths.h"
+
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/geometry/curvature.h"
@@ -42,10 +44,9 @@ TriangleMesh disjoint_union(const TriangleMesh& a, const TriangleMesh& b,
 
 }  // namespace
 
-TEST_SUITE_BEGIN("mesh");
 
 TEST_CASE("remesh: spot at target 1.0 keeps area and genus, makes edge lengths more uniform") {
-  const LoadResult loaded = load_mesh(std::string(CUTFLOW_SHARED_DIR) + "/meshes/spot.obj");
+  const LoadResult loaded = load_mesh(cutflow::test::bundled_spot());
   const TriangleMesh before = to_triangle_mesh(loaded.mesh);
   const RemeshResult r = remesh_isotropic(loaded.mesh, RemeshOptions{});
   const TriangleMesh after = to_triangle_mesh(r.mesh);
@@ -201,4 +202,3 @@ TEST_CASE("cli flow: --remesh and --refine-curvature run on the preprocessed sur
   CHECK(bad.status == 2);
 }
 
-TEST_SUITE_END();

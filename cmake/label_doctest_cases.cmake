@@ -1,0 +1,20 @@
+# Run after each build of the test executable: writes OUT, a CTest script that labels every
+# doctest case registered by doctest_discover_tests with its suite, `fast` or `slow`.
+# (doctest's own ADD_LABELS looks each case up by name, which breaks on names with commas.)
+set(script "")
+foreach(suite fast slow)
+  execute_process(COMMAND ${TESTS} --list-test-cases --test-suite=${suite} --no-version
+                  OUTPUT_VARIABLE out RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${TESTS} --list-test-cases failed (${rc})")
+  endif()
+  string(REPLACE ";" "\\;" out "${out}")
+  string(REPLACE "\n" ";" lines "${out}")
+  foreach(name IN LISTS lines)
+    if(name STREQUAL "" OR name MATCHES "^===" OR name MATCHES "^\\[doctest\\]")
+      continue()
+    endif()
+    string(APPEND script "set_tests_properties([==[${name}]==] PROPERTIES LABELS ${suite})\n")
+  endforeach()
+endforeach()
+file(WRITE "${OUT}" "${script}")
