@@ -11,6 +11,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/time.h>
@@ -586,6 +587,10 @@ int run_batch(const std::vector<std::string>& argv_in) {
       entries.push_back(std::move(e));
 
   make_output_folder(s.out);
+  // One batch per OUT at a time; the lock goes with the process (also on kill -9).
+  const int lock = open((s.out / ".batch.lock").c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  if (lock < 0 || flock(lock, LOCK_EX | LOCK_NB) != 0)
+    throw OutputError(s.out.string() + ": another cutflow batch is writing to this folder");
   const std::string exe = self_executable();
   const std::string options = options_text(args);
   const fs::path jsonl_path = s.out / "summary.jsonl";

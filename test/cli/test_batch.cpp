@@ -300,6 +300,10 @@ TEST_CASE("batch: after kill -9 a rerun runs only the unfinished inputs") {
   for (int k = 0; k < 200 && count_lines(slurp(out + "/summary.jsonl")) < 1; ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // b_spot is running
+  // A second batch on the same OUT is refused while the first runs.
+  const RunResult second = run_cli("batch " + shell_quote(dir + "/in") + " -o " + shell_quote(out));
+  CHECK(second.status == 5);
+  CHECK(contains(second.err, "another cutflow batch"));
   kill(pid, SIGKILL);
   waitpid(pid, nullptr, 0);
   REQUIRE(count_lines(slurp(out + "/summary.jsonl")) == 1);
