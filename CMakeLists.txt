@@ -213,4 +213,25 @@ install(DIRECTORY include/cutflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 if(CUTFLOW_BUILD_CLI)
   install(TARGETS cutflow_cli)
 endif()
-install(EXPORT cutflowTargets NAMESPACE cutflow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cutflow)
+# The CMake package: find_package(cutflow) in a consumer, with the dependencies it needs.
+include(CMakePackageConfigHelpers)
+set(CUTFLOW_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cutflow)
+install(EXPORT cutflowTargets NAMESPACE cutflow:: DESTINATION ${CUTFLOW_CMAKE_DIR})
+configure_package_config_file(cmake/cutflowConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/cutflowConfig.cmake INSTALL_DESTINATION ${CUTFLOW_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cutflowConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cutflowConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/cutflowConfigVersion.cmake
+              cmake/FindCHOLMOD.cmake
+        DESTINATION ${CUTFLOW_CMAKE_DIR})
+if(CUTFLOW_BUILD_TESTS)
+  # Installs into a temporary prefix and builds test/consumer against it (about a minute).
+  add_test(NAME installed_package_builds_a_consumer
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
+                   -DWORK=${CMAKE_BINARY_DIR}/consumer_check
+                   -DSOURCE=${PROJECT_SOURCE_DIR}/test/consumer
+                   -DMESH=${PROJECT_SOURCE_DIR}/examples/data/spot.obj
+                   -P ${PROJECT_SOURCE_DIR}/cmake/test_consumer.cmake)
+  set_tests_properties(installed_package_builds_a_consumer PROPERTIES LABELS slow TIMEOUT 900)
+endif()
