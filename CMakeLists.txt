@@ -86,6 +86,8 @@ add_library(cutflow
   src/flatten/distortion_metrics.cpp
   src/flatten/flatten_cut.cpp
   src/flatten/write_pattern.cpp
+  src/flatten/pattern_pages.cpp
+  src/flatten/place_labels.cpp
 )
 add_library(cutflow::cutflow ALIAS cutflow)
 target_compile_features(cutflow PUBLIC cxx_std_17)
@@ -139,6 +141,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/support/xml_check.cpp
     test/cli/test_flow_all_meshes.cpp
     test/flatten/test_flatten.cpp
+    test/flatten/test_pattern_svg.cpp
   )
   target_include_directories(cutflow_tests PRIVATE test)
   # Every test file (test_*.cpp) starts in the doctest suite `fast` (test/support/default_suite.h).

@@ -24,6 +24,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,7 +61,11 @@ const std::vector<CliOption> kFlowOptions = {
                        "all cores instead, byte-identical results on every machine)"},
     {"--stop-tol", "R", "converged when E_total changes by < R per iteration over 10 (default 1e-4)"},
     {"--no-flatten", "", "skip flattening (no UVs, pattern.svg or distortion metrics)"},
-    {"--svg-scale", "S", "millimetres per input unit in pattern.svg (default 1)"},
+    {"--units", "U", "the input's length unit, mm | cm | m | in: the pattern prints at true size "
+                     "(without it, scaled to fit one sheet)"},
+    {"--sheet", "SIZE", "paper for the pattern: A4 (default) | A3 | A2 | A1 | A0 | letter | WxHmm; "
+                        "pattern-1.svg ... when the panels need several sheets"},
+    {"--svg-scale", "S", "millimetres on paper per input unit (overrides --units and the fit)"},
     {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
     {"--quiet", "", "no progress output"},
     {"--help", "", "show this help"},
@@ -82,7 +87,11 @@ const char* kFlowDescription =
 const std::vector<CliOption> kFlattenOptions = {
     {"--output", "OUTDIR", "output directory (also -o); created if missing"},
     {"--labels", "FILE", "region id per vertex or per face, one integer a line"},
-    {"--svg-scale", "S", "millimetres per input unit in pattern.svg (default 1)"},
+    {"--units", "U", "the input's length unit, mm | cm | m | in: the pattern prints at true size "
+                     "(without it, scaled to fit one sheet)"},
+    {"--sheet", "SIZE", "paper for the pattern: A4 (default) | A3 | A2 | A1 | A0 | letter | WxHmm; "
+                        "pattern-1.svg ... when the panels need several sheets"},
+    {"--svg-scale", "S", "millimetres on paper per input unit (overrides --units and the fit)"},
     {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
     {"--quiet", "", "no progress output"},
     {"--help", "", "show this help"},
@@ -116,7 +125,7 @@ void write_options(JsonWriter& j, const CutFlowOptions& o, const std::string& in
   j.field("redistance", o.redistance).field("redistance_band", o.redistance_band);
   j.field("min_edge_fraction", o.cut.min_edge_fraction);
   j.field("normalization", "unit area");
-  j.end_object();
+  // The caller closes "options" after adding the output options.
 }
 
 void write_stages(JsonWriter& j, const std::map<std::string, double>& stages) {
@@ -191,12 +200,75 @@ struct RunState {
   std::unique_ptr<FlattenResult> flat;
   double sqrt_area = 1;
   std::string stop_reason = "none";
+  bool quiet = false;
+  // Every option that shapes the outputs, for report.json's "options".
+  bool flatten = true;
+  PatternSvgOptions svg;
+  bool svg_scale_given = false;
+  double remesh_target = 0, curvature_bound = 0;
+  std::unique_ptr<PatternSummary> pattern;     // what the pattern writer laid out
+  std::vector<std::string> output_warnings;    // degraded outputs: status "warning"
+  std::vector<std::string> output_notes;       // e.g. seam labels left out: listed, status unchanged
 };
+
+// The first object of report.json: what a person looks at first.
+void write_summary(JsonWriter& j, const RunState& st, const std::string& status, double total_seconds) {
+  j.key("summary").begin_object();
+  j.field("status", status);
+  j.key("warnings").begin_array();
+  for (const auto& w : st.warnings) j.value(w);
+  for (const auto& w : st.output_warnings) j.value(w);
+  for (const auto& w : st.output_notes) j.value(w);
+  j.end_array();
+  if (st.flat) {
+    const DistortionMetrics& m = st.flat->metrics;
+    j.field("charts", static_cast<long>(st.flat->charts.size()));
+    j.field("flatten_fallbacks", st.flat->fallbacks).field("flipped_triangles", m.flipped_triangles);
+    j.field("area_distortion_mean_abs_log", m.area_distortion_mean_abs_log);
+    j.field("quasi_conformal_mean", m.quasi_conformal_mean);
+    j.field("seam_length", m.seam_length).field("seam_length_over_sqrt_area", m.seam_length / st.sqrt_area);
+  } else {
+    j.key("charts").null();
+  }
+  j.field("stop_reason", st.stop_reason);
+  j.field("seconds", total_seconds);
+  if (st.svg.unit.empty()) j.key("units").null();
+  else j.field("units", st.svg.unit);
+  if (st.pattern) {
+    j.key("pattern").begin_object();
+    j.field("scale", st.pattern->scale_text).field("mm_per_unit", st.pattern->mm_per_unit);
+    j.field("sheets", st.pattern->pages).field("seams", st.pattern->seams);
+    j.field("labels_placed", st.pattern->labels_placed).field("labels_skipped", st.pattern->labels_skipped);
+    j.key("files").begin_array();
+    for (const auto& f : st.pattern->files) j.value(f);
+    j.end_array();
+    j.end_object();
+  }
+  j.end_object();
+}
+
+// The output options, appended to "options" (still open).
+void write_output_options(JsonWriter& j, const RunState& st) {
+  j.field("threads", solver_threads());
+  if (st.remesh_target > 0) j.field("remesh", st.remesh_target);
+  else j.key("remesh").null();
+  if (st.curvature_bound > 0) j.field("refine_curvature", st.curvature_bound);
+  else j.key("refine_curvature").null();
+  j.field("no_flatten", !st.flatten);
+  if (st.svg_scale_given) j.field("svg_scale", st.svg.mm_per_unit);
+  else j.key("svg_scale").null();
+  if (st.svg.unit.empty()) j.key("units").null();
+  else j.field("units", st.svg.unit);
+  j.field("sheet", st.svg.sheet.name);
+  j.key("sheet_mm").begin_array().value(st.svg.sheet.width).value(st.svg.sheet.height).end_array();
+  j.field("seam_allowance", st.svg.seam_allowance_units);
+}
 
 std::string report_json(const RunState& st, const std::string& status, const std::string& error,
                         double total_seconds) {
   JsonWriter j;
   j.begin_object();
+  write_summary(j, st, status, total_seconds);
   j.field("status", status);
   if (!error.empty()) j.field("error", error);
   j.field("schema", kReportSchema).field("cutflow_version", CUTFLOW_VERSION);
@@ -219,9 +291,8 @@ std::string report_json(const RunState& st, const std::string& status, const std
   if (!st.remeshed_json.empty()) j.key("remeshed").raw(st.remeshed_json);
   j.end_object();
   write_options(j, st.options, st.init, st.multi);
-  j.key("iterations").begin_array();
-  for (const auto& r : st.records) j.raw(r);
-  j.end_array();
+  write_output_options(j, st);
+  j.end_object();
   j.key("final");
   if (st.records.empty()) {
     j.null();
@@ -239,8 +310,13 @@ std::string report_json(const RunState& st, const std::string& status, const std
   }
   j.field("stop_reason", st.stop_reason);
   j.field("total_seconds", total_seconds);
+  j.key("iterations").begin_array();
+  for (const auto& r : st.records) j.raw(r);
+  j.end_array();
   j.end_object();
-  return j.str() + "\n";
+  // Top-level members and the members of summary, input and options one a line; deeper values,
+  // and `final` (an iteration record, like each entry of `iterations`), compact on one line.
+  return pretty_json(j.str(), 2, 2, {"final"}) + "\n";
 }
 
 // Preprocessing of the triangulation before the flow (paper Sec. 6.1); 0 = off.
@@ -306,16 +382,27 @@ TriangleMesh preprocess(const Mesh& mesh, const PreprocessOptions& pre, RunState
 struct OutputOptions {
   bool flatten = true;
   PatternSvgOptions svg;
+  bool svg_scale_given = false;
 };
 
 OutputOptions parse_output_options(const CliArgs& args, const std::string& command) {
   OutputOptions out;
   out.flatten = !args.has("--no-flatten");
-  out.svg.mm_per_unit = args.get_double("--svg-scale", 1.0);
-  if (!(out.svg.mm_per_unit > 0)) throw ArgumentError(command + ": --svg-scale must be > 0");
+  out.svg.sheet = parse_sheet_size(args.get("--sheet", "A4"));
+  if (args.has("--units")) {
+    out.svg.unit_mm = parse_length_unit(args.get("--units", ""));
+    out.svg.unit = args.get("--units", "");
+    for (char& c : out.svg.unit) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  // --svg-scale, else true size for a declared unit, else (0) fitted to one sheet.
+  out.svg.mm_per_unit = args.get_double("--svg-scale", out.svg.unit_mm);
+  if (args.has("--svg-scale") && !(out.svg.mm_per_unit > 0 && std::isfinite(out.svg.mm_per_unit)))
+    throw ArgumentError(command + ": --svg-scale must be > 0");
   const double allowance = args.get_double("--seam-allowance", 0.0);
-  if (allowance < 0) throw ArgumentError(command + ": --seam-allowance must be >= 0");
-  out.svg.seam_allowance = allowance * out.svg.mm_per_unit;
+  if (!(allowance >= 0 && std::isfinite(allowance)))
+    throw ArgumentError(command + ": --seam-allowance must be >= 0");
+  out.svg.seam_allowance_units = allowance;
+  out.svg_scale_given = args.has("--svg-scale");
   return out;
 }
 
@@ -330,7 +417,11 @@ void write_mesh_outputs(const std::filesystem::path& outdir, CutMesh cut,
   }
   st.flat = std::make_unique<FlattenResult>(flatten_cut(cut));
   write_pattern_obj((outdir / "cut_mesh.obj").string(), *st.flat, positions);
-  write_pattern_svg((outdir / "pattern.svg").string(), *st.flat, out.svg);
+  st.pattern = std::make_unique<PatternSummary>(write_pattern_files(outdir.string(), *st.flat, out.svg));
+  for (const std::string& w : st.pattern->warnings) {
+    st.output_notes.push_back(w);
+    if (!st.quiet) std::cerr << "cutflow: warning: " << w << "\n";
+  }
 }
 
 // A progress line on a terminal: iteration, energy, cut length, elapsed time.
@@ -387,6 +478,12 @@ int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outd
   st.init = init_arg;
   st.multi = is_multi_region_init(init_arg);
   st.options = options;
+  st.quiet = quiet;
+  st.flatten = out.flatten;
+  st.svg = out.svg;
+  st.svg_scale_given = out.svg_scale_given;
+  st.remesh_target = pre.remesh_target;
+  st.curvature_bound = pre.curvature_bound;
   try {
     if (pre.any() && init_arg.rfind("labels:", 0) == 0)
       throw ArgumentError("flow: --remesh/--refine-curvature cannot be combined with labels:");
@@ -438,7 +535,7 @@ int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outd
       write_mesh_outputs(outdir, flow.cut(), positions, out, st);
     }
     const bool interrupted = flow_interrupt_requested.load();
-    write_file_atomically(report_path, report_json(st, interrupted ? "interrupted" : "ok", "", elapsed()));
+    write_file_atomically(report_path, report_json(st, interrupted ? "interrupted" : st.output_warnings.empty() ? "ok" : "warning", "", elapsed()));
     if (!quiet)
       std::cerr << "cutflow: " << st.stop_reason << " after " << st.records.size() - 1
                 << " iterations; wrote " << outdir.string() << "\n";

@@ -4,6 +4,8 @@
 #include "cutflow/core/json_writer.h"
 #include "cutflow/flow/write_outputs.h"
 
+#include "pattern_paper.h"
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -123,6 +125,8 @@ std::vector<SeamLabel> pattern_seams(const FlattenResult& result) {
       s.chart[1] = m.chart;
       anchor(c, edges[edges.size() / 2], s.position[0], s.inward[0]);
       anchor(m.chart, m.pos, s.position[1], s.inward[1]);
+      s.edges[0] = edges;
+      for (int j : edges) s.edges[1].push_back(mate[c][j].chart == m.chart ? mate[c][j].pos : m.pos);
       const Chart& ch = result.charts[c];
       const int nb = static_cast<int>(ch.boundary.size());
       for (int j : edges) s.length += (ch.disk.V.row(ch.boundary[j]) - ch.disk.V.row(ch.boundary[(j + 1) % nb])).norm();
@@ -201,50 +205,355 @@ void write_pattern_obj(const std::string& path, const FlattenResult& result, con
   write_file_atomically(path, os.str());
 }
 
-std::string pattern_svg(const FlattenResult& result, const PatternSvgOptions& o) {
-  const double s = o.mm_per_unit;
-  const double pad = o.margin + std::max(o.seam_allowance, 0.0);
-  const double width = result.sheet_size.x() * s + 2 * pad, height = result.sheet_size.y() * s + 2 * pad;
-  // Plane → sheet: millimetres, y pointing down (so a counter-clockwise panel stays so on screen).
-  auto X = [&](double x) { return pad + x * s; };
-  auto Y = [&](double y) { return height - pad - y * s; };
-  auto path_d = [&](const Eigen::MatrixX2d& poly) {
-    std::string d;
-    for (int i = 0; i < poly.rows(); ++i) d += (i ? " L " : "M ") + fmt(X(poly(i, 0))) + " " + fmt(Y(poly(i, 1)));
-    return d + " Z";
+namespace {
+
+using pattern::Paper;
+using pattern::PaperPanel;
+using pattern::PlacedText;
+
+std::string pt(const Eigen::Vector2d& p) { return fmt(p.x()) + " " + fmt(p.y()); }
+
+std::string loop_d(const std::vector<Eigen::Vector2d>& loop, const Eigen::Vector2d& off) {
+  std::string d;
+  for (size_t i = 0; i < loop.size(); ++i) d += (i ? " L " : "M ") + pt(loop[i] + off);
+  return d + " Z";
+}
+
+// Shortest decimal form of a length for people: 3 significant digits, no trailing zeros.
+std::string nice(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+void emit_text(std::ostringstream& os, const PlacedText& t, const Eigen::Vector2d& off) {
+  const Eigen::Vector2d c = t.box.center + off;
+  const double angle = std::atan2(t.box.axis.y(), t.box.axis.x()) * 180.0 / M_PI;
+  os << "<text class=\"" << t.css_class << "\" x=\"" << fmt(c.x()) << "\" y=\""
+     << fmt(c.y() + pattern::kBaselineBelowCenter * t.size) << "\" font-size=\"" << fmt(t.size)
+     << "\" textLength=\"" << fmt(2 * t.box.half_width) << "\" lengthAdjust=\"spacingAndGlyphs\" text-anchor=\"middle\"";
+  if (std::abs(angle) > 1e-6) os << " transform=\"rotate(" << fmt(angle) << " " << pt(c) << ")\"";
+  os << ">" << xml_escape(t.text) << "</text>\n";
+}
+
+// A horizontal text centred at (x, y_center), shrunk to at most `max_width` mm.
+PlacedText footer_text(const std::string& text, const std::string& css, double x, double y, double size,
+                       double max_width) {
+  PlacedText t;
+  t.text = text;
+  t.css_class = css;
+  t.size = std::min(size, max_width / (pattern::kGlyphAdvance * std::max<size_t>(text.size(), 1)));
+  t.box.center = Eigen::Vector2d(x, y);
+  t.box.half_width = 0.5 * pattern::kGlyphAdvance * text.size() * t.size;
+  t.box.half_height = 0.5 * t.size;
+  return t;
+}
+
+const char* kStyle =
+    "<style>\n"
+    "  .outline { fill: none; stroke: #000; stroke-width: 0.3; stroke-linejoin: round }\n"
+    "  .allowance { fill: none; stroke: #666; stroke-width: 0.2; stroke-dasharray: 2 1 }\n"
+    "  .notch { fill: none; stroke: #000; stroke-width: 0.3 }\n"
+    "  .sheet { fill: none; stroke: #bbb; stroke-width: 0.3; stroke-dasharray: 4 2 }\n"
+    "  .bar { fill: none; stroke: #000; stroke-width: 0.4 }\n"
+    "  text { font-family: 'DejaVu Sans Mono', 'Liberation Mono', monospace; fill: #000 }\n"
+    "  .seam-label { fill: #1f4e9c }\n"
+    "  .panel-id { fill: #a3161a; font-weight: bold }\n"
+    "  .footer, .scale-text, .page-label { fill: #333 }\n"
+    "</style>\n";
+
+struct ScaleBar {
+  double length_mm = 0;  // on paper
+  std::string text, scale;
+};
+
+ScaleBar scale_bar(const Paper& paper, const PatternSvgOptions& o, double max_length) {
+  ScaleBar b;
+  const double s = paper.mm_per_unit;
+  // A round real length whose bar is at most max_length on paper.
+  auto round_down = [](double x) {
+    const double base = std::pow(10.0, std::floor(std::log10(x)));
+    for (double m : {5.0, 2.0, 1.0})
+      if (m * base <= x * (1 + 1e-12)) return m * base;
+    return base;
   };
+  if (o.unit_mm > 0) {
+    const double ratio = o.unit_mm / s;  // real mm per paper mm
+    const double real_mm = round_down(max_length * ratio);
+    b.length_mm = real_mm / ratio;
+    if (std::abs(ratio - 1) < 1e-9) {
+      b.scale = "1:1";
+      b.text = "scale 1:1 (true size), bar " + nice(b.length_mm) + " mm";
+    } else {
+      b.scale = ratio > 1 ? "1:" + nice(ratio) : nice(1 / ratio) + ":1";
+      b.text = "scale " + b.scale + ", bar " + nice(b.length_mm) + " mm = " + nice(real_mm / o.unit_mm) + " " + o.unit;
+    }
+  } else {
+    const double units = round_down(max_length / s);
+    b.length_mm = units * s;
+    b.scale = "1 unit = " + nice(s) + " mm";
+    b.text = "bar " + nice(b.length_mm) + " mm = " + nice(units) + (units == 1 ? " unit" : " units") +
+             " (1 unit = " + nice(s) + " mm" + (paper.fitted ? ", fitted to the sheet)" : ")");
+  }
+  return b;
+}
+
+// The footer of a sheet whose top-left corner is `o` and width w: scale bar and a note.
+void emit_footer(std::ostringstream& os, const Paper& paper, const PatternSvgOptions& opt, const Eigen::Vector2d& o,
+                 double w, double y_top, const std::string& note) {
+  const double x0 = o.x() + paper.margin, avail = w - 2 * paper.margin;
+  const ScaleBar bar = scale_bar(paper, opt, std::min(100.0, 0.4 * avail));
+  const double yb = y_top + 2.5;
+  os << "<g id=\"scale-bar\" data-length-mm=\"" << fmt(bar.length_mm) << "\" data-mm-per-unit=\""
+     << nice(paper.mm_per_unit) << "\" data-scale=\"" << xml_escape(bar.scale) << "\">\n"
+     << "<path class=\"bar\" d=\"M " << pt({x0, yb}) << " L " << pt({x0 + bar.length_mm, yb}) << " M "
+     << pt({x0, yb - 1.2}) << " L " << pt({x0, yb + 1.2}) << " M " << pt({x0 + bar.length_mm, yb - 1.2}) << " L "
+     << pt({x0 + bar.length_mm, yb + 1.2}) << "\"/>\n";
+  const double tw = avail - bar.length_mm - 3;
+  PlacedText t = footer_text(bar.text, "scale-text", 0, yb, 2.8, tw);
+  t.box.center.x() = x0 + bar.length_mm + 3 + t.box.half_width;
+  emit_text(os, t, {0, 0});
+  os << "</g>\n";
+  emit_text(os, footer_text(note, "footer", x0 + 0.5 * avail, y_top + 6.8, 2.4, avail), {0, 0});
+}
+
+// `clip_lo`/`clip_hi`: only the texts centred in this rectangle (one tile of a large panel).
+void emit_panel(std::ostringstream& os, const PaperPanel& p, const Eigen::Vector2d& off,
+                const Eigen::Vector2d& clip_lo = Eigen::Vector2d(-1e300, -1e300),
+                const Eigen::Vector2d& clip_hi = Eigen::Vector2d(1e300, 1e300)) {
+  os << "<g id=\"panel_" << p.chart << "\" class=\"panel\">\n"
+     << "<path class=\"outline\" fill=\"none\" stroke=\"#000\" d=\"" << loop_d(p.outline, off) << "\"/>\n";
+  if (!p.allowance.empty())
+    os << "<path class=\"allowance\" fill=\"none\" stroke=\"#666\" d=\"" << loop_d(p.allowance, off) << "\"/>\n";
+  if (!p.notches.empty()) {
+    os << "<path class=\"notch\" fill=\"none\" stroke=\"#000\" d=\"";
+    for (size_t i = 0; i < p.notches.size(); ++i)
+      os << (i ? " " : "") << "M " << pt(p.notches[i][0] + off) << " L " << pt(p.notches[i][1] + off);
+    os << "\"/>\n";
+  }
+  for (const PlacedText& t : p.texts) {
+    const Eigen::Vector2d c = t.box.center + off;
+    if (c.x() >= clip_lo.x() && c.y() >= clip_lo.y() && c.x() < clip_hi.x() && c.y() < clip_hi.y()) emit_text(os, t, off);
+  }
+  os << "</g>\n";
+}
+
+std::string svg_open(double x, double y, double w, double h) {
   std::ostringstream os;
   os << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-     << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt(width) << "mm\" height=\"" << fmt(height)
-     << "mm\" viewBox=\"0 0 " << fmt(width) << " " << fmt(height) << "\">\n"
-     << "<!-- cutflow sewing pattern: " << result.charts.size() << " panels at true scale, " << fmt(s)
-     << " mm per unit -->\n";
-  for (size_t c = 0; c < result.charts.size(); ++c) {
-    const Chart& ch = result.charts[c];
-    Eigen::MatrixX2d poly(static_cast<Eigen::Index>(ch.boundary.size()), 2);
-    for (size_t i = 0; i < ch.boundary.size(); ++i) poly.row(static_cast<Eigen::Index>(i)) = ch.uv.row(ch.boundary[i]);
-    os << "<g id=\"panel_" << c << "\">\n"
-       << "<path class=\"outline\" d=\"" << path_d(poly) << "\" fill=\"none\" stroke=\"black\" stroke-width=\"0.3\"/>\n";
-    if (o.seam_allowance > 0)
-      os << "<path class=\"allowance\" d=\"" << path_d(offset_polygon(poly, o.seam_allowance / s))
-         << "\" fill=\"none\" stroke=\"gray\" stroke-width=\"0.2\" stroke-dasharray=\"2,1\"/>\n";
-    os << "</g>\n";
-  }
-  if (o.seam_labels)
-    for (const SeamLabel& l : pattern_seams(result))
-      for (int side = 0; side < 2; ++side) {
-        // Just inside the panel, so the two labels of a seam do not sit on top of the outline.
-        const Eigen::Vector2d p = l.position[side] + l.inward[side] * (o.label_size / s);
-        os << "<text class=\"seam-label\" x=\"" << fmt(X(p.x())) << "\" y=\"" << fmt(Y(p.y()))
-           << "\" font-size=\"" << fmt(o.label_size) << "\" text-anchor=\"middle\">"
-           << xml_escape(l.label) << "</text>\n";
+     << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt(w) << "mm\" height=\"" << fmt(h)
+     << "mm\" viewBox=\"" << fmt(x) << " " << fmt(y) << " " << fmt(w) << " " << fmt(h) << "\">\n"
+     << kStyle << "<rect x=\"" << fmt(x) << "\" y=\"" << fmt(y) << "\" width=\"" << fmt(w) << "\" height=\""
+     << fmt(h) << "\" fill=\"#fff\"/>\n";
+  return os.str();
+}
+
+std::string comment(const Paper& paper, const PatternSvgOptions& o) {
+  return "<!-- cutflow sewing pattern: " + std::to_string(paper.panels.size()) + " panels, " +
+         nice(paper.mm_per_unit) + " mm per input unit" + (o.unit.empty() ? "" : " (input in " + o.unit + ")") +
+         ", sheet " + o.sheet.name + " " + nice(paper.sheet_w) + " x " + nice(paper.sheet_h) + " mm, " +
+         std::to_string(paper.pages.size()) + " sheet(s). Seam labels match across panels; notches on both "
+         "partners of a seam are at the same arc lengths. -->\n";
+}
+
+std::string note_text(const Paper& paper, const PatternSvgOptions& o, const std::string& where) {
+  return "cutflow pattern" + where + ", " + std::to_string(paper.panels.size()) + " panels, sheet " + o.sheet.name +
+         ". Sew equal labels together, notches aligned.";
+}
+
+// One sheet as its own document.
+std::string page_svg(const Paper& paper, const PatternSvgOptions& o, int k) {
+  const pattern::Page& pg = paper.pages[k];
+  const double w = paper.sheet_w, h = paper.sheet_h;
+  std::ostringstream os;
+  os << svg_open(pg.origin.x(), pg.origin.y(), w, h) << comment(paper, o);
+  const int n = static_cast<int>(paper.pages.size());
+  std::string where = n > 1 ? ", sheet " + std::to_string(k + 1) + " of " + std::to_string(n) : "";
+  if (pg.panel_tile >= 0) {
+    // One tile of a panel larger than a sheet: the panel clipped to the printable area.
+    const Eigen::Vector2d lo = pg.origin + Eigen::Vector2d(paper.margin, paper.margin);
+    const double pw = w - 2 * paper.margin, ph = h - 2 * paper.margin - paper.footer;
+    os << "<defs><clipPath id=\"printable\"><rect x=\"" << fmt(lo.x()) << "\" y=\"" << fmt(lo.y())
+       << "\" width=\"" << fmt(pw) << "\" height=\"" << fmt(ph) << "\"/></clipPath></defs>\n"
+       << "<rect class=\"sheet\" x=\"" << fmt(lo.x()) << "\" y=\"" << fmt(lo.y()) << "\" width=\"" << fmt(pw)
+       << "\" height=\"" << fmt(ph) << "\"/>\n<g clip-path=\"url(#printable)\">\n";
+    for (const PaperPanel& p : paper.panels)
+      if (p.chart == pg.panel_tile) {
+        emit_panel(os, p, p.offset, lo, lo + Eigen::Vector2d(pw, ph));
+        where += ", panel P" + std::to_string(p.chart) + " tile " + std::to_string(pg.tile_x + 1) + "," +
+                 std::to_string(pg.tile_y + 1) + " of " + std::to_string(p.tiles_x) + "x" + std::to_string(p.tiles_y) +
+                 " (tape edge to edge)";
       }
+    os << "</g>\n";
+  } else {
+    for (const PaperPanel& p : paper.panels)
+      if (p.page == k) emit_panel(os, p, p.offset);
+  }
+  emit_footer(os, paper, o, pg.origin, w, pg.origin.y() + h - paper.margin - paper.footer, note_text(paper, o, where));
   os << "</svg>\n";
   return os.str();
 }
 
+// Every sheet side by side, the sheets outlined, one footer below.
+std::string board_svg(const Paper& paper, const PatternSvgOptions& o) {
+  if (paper.pages.size() <= 1) {
+    if (!paper.pages.empty()) return page_svg(paper, o, 0);
+  }
+  const double w = paper.board.x(), h = paper.board.y() + paper.margin + paper.footer;
+  std::ostringstream os;
+  os << svg_open(0, 0, w, h) << comment(paper, o);
+  for (size_t k = 0; k < paper.pages.size(); ++k) {
+    const pattern::Page& pg = paper.pages[k];
+    const double pw = paper.sheet_w - 2 * paper.margin, ph = paper.sheet_h - 2 * paper.margin - paper.footer;
+    if (pg.panel_tile < 0) {
+      os << "<rect class=\"sheet\" x=\"" << fmt(pg.origin.x()) << "\" y=\"" << fmt(pg.origin.y()) << "\" width=\""
+         << fmt(paper.sheet_w) << "\" height=\"" << fmt(paper.sheet_h) << "\"/>\n";
+      emit_text(os, footer_text("sheet " + std::to_string(k + 1), "page-label",
+                                pg.origin.x() + 0.5 * paper.sheet_w, pg.origin.y() + 0.5 * paper.margin, 3, pw),
+                {0, 0});
+    } else {
+      os << "<rect class=\"sheet\" x=\"" << fmt(pg.origin.x() + paper.margin) << "\" y=\""
+         << fmt(pg.origin.y() + paper.margin) << "\" width=\"" << fmt(pw) << "\" height=\"" << fmt(ph) << "\"/>\n";
+      if (pg.tile_y == 0)
+        emit_text(os, footer_text("sheet " + std::to_string(k + 1), "page-label",
+                                  pg.origin.x() + paper.margin + 0.5 * pw, pg.origin.y() + 0.5 * paper.margin, 3, pw),
+                  {0, 0});
+    }
+  }
+  for (const PaperPanel& p : paper.panels) emit_panel(os, p, p.offset);
+  emit_footer(os, paper, o, {0, 0}, std::max(w, 120.0), paper.board.y() + paper.margin * 0.5,
+              note_text(paper, o, ", all " + std::to_string(paper.pages.size()) + " sheets (pattern-N.svg to print)"));
+  os << "</svg>\n";
+  return os.str();
+}
+
+struct Laid {
+  Paper paper;
+  std::vector<SeamLabel> seams;
+  int skipped = 0;
+};
+
+Laid lay_out(const FlattenResult& result, const PatternSvgOptions& o) {
+  Laid l;
+  l.paper = pattern::lay_out_paper(result, o);
+  l.seams = pattern_seams(result);
+  l.skipped = pattern::place_labels(result, l.seams, o, l.paper);
+  return l;
+}
+
+// seams.json: every seam with both sides' boundary ranges, for cutting and sewing software.
+std::string seams_json(const FlattenResult& result, const Laid& l, const PatternSvgOptions& o) {
+  JsonWriter j;
+  j.begin_object();
+  j.field("units_note", "lengths *_mm are on paper (as printed); length_3d is in input units");
+  if (o.unit.empty()) j.key("input_unit").null();
+  else j.field("input_unit", o.unit);
+  j.field("mm_per_unit", l.paper.mm_per_unit);
+  j.field("sheet", o.sheet.name).field("sheets", static_cast<long>(l.paper.pages.size()));
+  std::vector<int> panel_of_chart(result.charts.size(), -1);
+  std::vector<std::vector<double>> cum(result.charts.size());
+  j.key("panels").begin_array();
+  for (size_t i = 0; i < l.paper.panels.size(); ++i) {
+    const PaperPanel& p = l.paper.panels[i];
+    panel_of_chart[p.chart] = static_cast<int>(i);
+    std::vector<double>& c = cum[p.chart];
+    c.assign(1, 0.0);
+    for (size_t v = 0; v < p.outline.size(); ++v)
+      c.push_back(c.back() + (p.outline[(v + 1) % p.outline.size()] - p.outline[v]).norm());
+    double area = 0;
+    for (size_t v = 0; v < p.outline.size(); ++v) {
+      const Eigen::Vector2d &a = p.outline[v], &b = p.outline[(v + 1) % p.outline.size()];
+      area += 0.5 * (a.x() * b.y() - a.y() * b.x());
+    }
+    j.begin_object().field("panel", p.chart).field("id", "panel_" + std::to_string(p.chart));
+    j.field("sheet", p.page + 1).field("boundary_points", static_cast<long>(p.outline.size()));
+    j.field("perimeter_mm", c.back()).field("area_mm2", std::abs(area));
+    j.field("flatten_method", to_string(result.charts[p.chart].method));
+    j.end_object();
+  }
+  j.end_array();
+  j.key("seams").begin_array();
+  for (const SeamLabel& s : l.seams) {
+    j.begin_object().field("label", s.label).field("length_3d", s.length);
+    const std::vector<double> marks = pattern::seam_marks(s, 0, o);
+    (void)marks;
+    j.key("sides").begin_array();
+    for (int side = 0; side < 2; ++side) {
+      const Chart& ch = result.charts[s.chart[side]];
+      const int nb = static_cast<int>(ch.boundary.size());
+      const std::vector<int>& e = s.edges[side];
+      if (e.empty() || panel_of_chart[s.chart[side]] < 0) continue;
+      // The seam as a range of the panel's own boundary order (side 1 runs against side 0).
+      const int first = side == 0 ? e.front() : e.back();
+      const int last = side == 0 ? e.back() : e.front();
+      const std::vector<double>& c = cum[s.chart[side]];
+      double len = 0;
+      for (int k : e) len += c[k + 1] - c[k];
+      j.begin_object().field("panel", s.chart[side]);
+      j.field("boundary_start", first).field("boundary_end", (last + 1) % nb).field("edges", static_cast<long>(e.size()));
+      j.field("arc_start_mm", c[first]).field("arc_end_mm", c[(last + 1) % nb]).field("length_mm", len);
+      j.end_object();
+    }
+    j.end_array();
+    j.end_object();
+  }
+  j.end_array();
+  j.field("labels_skipped", l.skipped);
+  j.end_object();
+  return pretty_json(j.str()) + "\n";
+}
+
+}  // namespace
+
+std::string pattern_svg(const FlattenResult& result, const PatternSvgOptions& o) {
+  const Laid l = lay_out(result, o);
+  return board_svg(l.paper, o);
+}
+
 void write_pattern_svg(const std::string& path, const FlattenResult& result, const PatternSvgOptions& options) {
   write_file_atomically(path, pattern_svg(result, options));
+}
+
+PatternSummary write_pattern_files(const std::string& outdir, const FlattenResult& result,
+                                   const PatternSvgOptions& o) {
+  const Laid l = lay_out(result, o);
+  PatternSummary sum;
+  sum.mm_per_unit = l.paper.mm_per_unit;
+  sum.scale_text = scale_bar(l.paper, o, 100).scale;
+  sum.pages = static_cast<int>(l.paper.pages.size());
+  sum.panels = static_cast<int>(l.paper.panels.size());
+  sum.seams = static_cast<int>(l.seams.size());
+  for (const PaperPanel& p : l.paper.panels) {
+    sum.notches += static_cast<int>(p.notches.size());
+    for (const PlacedText& t : p.texts) sum.labels_placed += t.css_class == "seam-label";
+  }
+  sum.labels_skipped = l.skipped;
+  if (l.skipped > 0)
+    sum.warnings.push_back("pattern: " + std::to_string(l.skipped) + " of " +
+                           std::to_string(l.skipped + sum.labels_placed) +
+                           " seam labels found no room inside or beside their panels at " + nice(o.min_label_size) +
+                           " mm and were left out (their notches are drawn; seams.json lists every seam)");
+  write_file_atomically(outdir + "/pattern.svg", board_svg(l.paper, o));
+  sum.files.push_back("pattern.svg");
+  if (sum.pages > 1)
+    for (int k = 0; k < sum.pages; ++k) {
+      const std::string name = "pattern-" + std::to_string(k + 1) + ".svg";
+      write_file_atomically(outdir + "/" + name, page_svg(l.paper, o, k));
+      sum.files.push_back(name);
+    }
+  // Sheets of an earlier run into the same directory would be mistaken for this one's.
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(outdir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("pattern-", 0) != 0 || name.size() < 13 || name.substr(name.size() - 4) != ".svg") continue;
+    const std::string num = name.substr(8, name.size() - 12);
+    if (num.find_first_not_of("0123456789") != std::string::npos) continue;
+    const int k = std::atoi(num.c_str());
+    if (sum.pages <= 1 || k > sum.pages) std::filesystem::remove(entry.path(), ec);
+  }
+  write_file_atomically(outdir + "/seams.json", seams_json(result, l, o));
+  sum.files.push_back("seams.json");
+  return sum;
 }
 
 void write_flatten_outputs(const std::string& outdir, const FlattenResult& result,
@@ -253,7 +562,7 @@ void write_flatten_outputs(const std::string& outdir, const FlattenResult& resul
   std::filesystem::create_directories(outdir, ec);
   if (ec) throw IoError(outdir + ": cannot create directory (" + ec.message() + ")");
   write_pattern_obj(outdir + "/pattern.obj", result, positions);
-  write_pattern_svg(outdir + "/pattern.svg", result, options);
+  write_pattern_files(outdir, result, options);
   const DistortionMetrics& m = result.metrics;
   JsonWriter j;
   j.begin_object()

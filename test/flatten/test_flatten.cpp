@@ -288,7 +288,7 @@ TEST_CASE("flatten: OBJ and SVG outputs") {
   // cut per annulus give at least 4 seams.
   const std::vector<SeamLabel> seams = pattern_seams(fr);
   CHECK(seams.size() >= 4);
-  for (const SeamLabel& s : seams) CHECK(count_substr(svg, ">" + s.label + "<") == 2);
+  for (const SeamLabel& s : seams) CHECK(count_substr(svg, ">" + s.label + "<") >= 2);  // repeated on long seams
   // Seam lengths add up to the cut plus the extra cuts (each seam counted once).
   double total = 0;
   for (const SeamLabel& s : seams) total += s.length;

@@ -39,4 +39,12 @@ class JsonWriter {
   bool after_key_ = false;
 };
 
+/// \brief Re-indents JSON for people: one object member a line (`"key":value`, no space, so
+/// `"key":value` substrings stay searchable; `indent` spaces per level); an array of objects or
+/// arrays gets one compact element a line, any other array stays on one line. Containers
+/// nested `max_depth` deep or more, and the values of `compact_keys`, stay compact on one line.
+/// Values and member order are unchanged.
+std::string pretty_json(const std::string& json, int indent = 2, int max_depth = 1000,
+                        const std::vector<std::string>& compact_keys = {});
+
 }  // namespace cutflow
