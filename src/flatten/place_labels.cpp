@@ -336,16 +336,27 @@ int place_labels(const FlattenResult& result, const std::vector<SeamLabel>& seam
       Eigen::Vector2d best(0, 0);
       double r = -1;
       const int n = 32;
+      std::vector<std::pair<Eigen::Vector2d, double>> samples;
+      Eigen::Vector2d centroid(0, 0);
       for (int iy = 0; iy < n; ++iy)
         for (int ix = 0; ix < n; ++ix) {
           const Eigen::Vector2d p((ix + 0.5) / n * panel.size.x(), (iy + 0.5) / n * panel.size.y());
           if (!grid.inside(p)) continue;
-          const double d = grid.distance(p);
-          if (d > r) {
-            r = d;
-            best = p;
-          }
+          samples.emplace_back(p, grid.distance(p));
+          centroid += p;
+          r = std::max(r, samples.back().second);
         }
+      // Of the roomiest points (within 80% of the most room), the one nearest the middle.
+      if (!samples.empty()) {
+        centroid /= static_cast<double>(samples.size());
+        double best_d = 1e300, best_r = r;
+        for (const auto& [p, d] : samples)
+          if (d >= 0.8 * best_r && (p - centroid).norm() < best_d) {
+            best_d = (p - centroid).norm();
+            best = p;
+            r = d;
+          }
+      }
       if (r < 0) {  // no sample inside (a sliver): the centroid of the outline's vertices
         best.setZero();
         for (const auto& p : panel.outline) best += p;
