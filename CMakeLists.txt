@@ -88,6 +88,7 @@ add_library(cutflow
   src/flatten/write_pattern.cpp
   src/flatten/pattern_pages.cpp
   src/flatten/place_labels.cpp
+  src/flatten/write_preview.cpp
 )
 add_library(cutflow::cutflow ALIAS cutflow)
 target_compile_features(cutflow PUBLIC cxx_std_17)

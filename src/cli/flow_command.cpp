@@ -9,6 +9,7 @@
 #include "cutflow/core/json_writer.h"
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/write_pattern.h"
+#include "cutflow/flatten/write_preview.h"
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/interrupt.h"
@@ -418,6 +419,8 @@ void write_mesh_outputs(const std::filesystem::path& outdir, CutMesh cut,
   st.flat = std::make_unique<FlattenResult>(flatten_cut(cut));
   write_pattern_obj((outdir / "cut_mesh.obj").string(), *st.flat, positions);
   st.pattern = std::make_unique<PatternSummary>(write_pattern_files(outdir.string(), *st.flat, out.svg));
+  write_preview_png((outdir / "preview.png").string(), *st.flat);
+  st.pattern->files.push_back("preview.png");
   for (const std::string& w : st.pattern->warnings) {
     st.output_notes.push_back(w);
     if (!st.quiet) std::cerr << "cutflow: warning: " << w << "\n";

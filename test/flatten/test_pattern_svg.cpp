@@ -11,6 +11,7 @@
 #include "cutflow/core/json_writer.h"
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/write_pattern.h"
+#include "cutflow/flatten/write_preview.h"
 
 #include <boost/property_tree/ptree.hpp>
 #include <boost/property_tree/xml_parser.hpp>
@@ -393,4 +394,38 @@ TEST_CASE("cli pattern: spot, eight regions: readable pattern, seams.json, repor
   for (const char* key : {"\"svg_scale\":", "\"seam_allowance\":", "\"remesh\":", "\"threads\":", "\"no_flatten\":",
                           "\"units\":", "\"sheet\":\"A4\""})
     CHECK_MESSAGE(report.find(key) != std::string::npos, key);
+}
+
+TEST_CASE("preview: the mesh on the left and the pattern on the right, as a PNG") {
+  const FlattenResult fr = torus_pattern(1);
+  const RgbImage img = render_preview(fr, 1024, 512);
+  REQUIRE(img.rgb.size() == 1024u * 512u * 3u);
+  // Each half is drawn (not blank) and has several colours: pixel variance well above zero.
+  for (int half = 0; half < 2; ++half) {
+    double sum = 0, sum2 = 0, n = 0;
+    int ink = 0;
+    for (int y = 0; y < 512; ++y)
+      for (int x = half * 512; x < half * 512 + 512; ++x)
+        for (int k = 0; k < 3; ++k) {
+          const double v = img.rgb[3 * (static_cast<size_t>(y) * 1024 + x) + k];
+          sum += v;
+          sum2 += v * v;
+          n += 1;
+          ink += k == 0 && v < 250;
+        }
+    const double var = sum2 / n - (sum / n) * (sum / n);
+    CHECK(var > 500);
+    CHECK(ink > 512 * 512 / 20);
+  }
+  const std::string dir = scratch("png");
+  write_png(dir + "/p.png", img);
+  const std::string png = read(dir + "/p.png");
+  REQUIRE(png.size() > 33);
+  CHECK(png.substr(0, 8) == std::string("\x89PNG\r\n\x1a\n", 8));
+  CHECK(png.substr(12, 4) == "IHDR");
+  const auto u8 = [&](size_t i) { return static_cast<unsigned>(static_cast<unsigned char>(png[i])); };
+  CHECK(((u8(16) << 24) | (u8(17) << 16) | (u8(18) << 8) | u8(19)) == 1024u);
+  CHECK(((u8(20) << 24) | (u8(21) << 16) | (u8(22) << 8) | u8(23)) == 512u);
+  CHECK(png.substr(png.size() - 8, 4) == "IEND");
+  fs::remove_all(dir);
 }
