@@ -427,6 +427,70 @@ std::string board_svg(const Paper& paper, const PatternSvgOptions& o) {
   return os.str();
 }
 
+// pattern.dxf: the whole layout in mm (DXF R12, y up): outlines and allowances as closed
+// POLYLINEs, notches as LINEs, panel ids and seam labels as TEXT, on layers OUTLINE,
+// ALLOWANCE, NOTCH and LABEL.
+std::string pattern_dxf(const Paper& paper) {
+  std::ostringstream os;
+  auto g = [&](int code, const std::string& v) { os << code << "\n" << v << "\n"; };
+  auto num = [&](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4f", x);
+    return std::string(buf);
+  };
+  const double H = paper.board.y();
+  auto point = [&](int code, const Eigen::Vector2d& p) {
+    g(code, num(p.x()));
+    g(code + 10, num(H - p.y()));
+  };
+  g(0, "SECTION");
+  g(2, "HEADER");
+  g(9, "$ACADVER");
+  g(1, "AC1009");
+  g(9, "$INSUNITS");
+  g(70, "4");  // millimetres
+  g(0, "ENDSEC");
+  g(0, "SECTION");
+  g(2, "ENTITIES");
+  auto polyline = [&](const std::vector<Eigen::Vector2d>& loop, const Eigen::Vector2d& off, const char* layer) {
+    g(0, "POLYLINE");
+    g(8, layer);
+    g(66, "1");
+    g(70, "1");  // closed
+    for (const auto& p : loop) {
+      g(0, "VERTEX");
+      g(8, layer);
+      point(10, p + off);
+    }
+    g(0, "SEQEND");
+    g(8, layer);
+  };
+  for (const PaperPanel& p : paper.panels) {
+    polyline(p.outline, p.offset, "OUTLINE");
+    if (!p.allowance.empty()) polyline(p.allowance, p.offset, "ALLOWANCE");
+    for (const auto& n : p.notches) {
+      g(0, "LINE");
+      g(8, "NOTCH");
+      point(10, n[0] + p.offset);
+      point(11, n[1] + p.offset);
+    }
+    for (const PlacedText& t : p.texts) {
+      // Start of the baseline, in the y-down frame, then flipped.
+      const Eigen::Vector2d u = t.box.axis, v(-u.y(), u.x());
+      const Eigen::Vector2d start = t.box.center + p.offset - u * t.box.half_width + v * (pattern::kBaselineBelowCenter * t.size);
+      g(0, "TEXT");
+      g(8, "LABEL");
+      point(10, start);
+      g(40, num(0.72 * t.size));  // cap height of the font size
+      g(1, t.text);
+      g(50, num(std::atan2(-u.y(), u.x()) * 180.0 / M_PI));
+    }
+  }
+  g(0, "ENDSEC");
+  g(0, "EOF");
+  return os.str();
+}
+
 struct Laid {
   Paper paper;
   std::vector<SeamLabel> seams;
@@ -551,6 +615,8 @@ PatternSummary write_pattern_files(const std::string& outdir, const FlattenResul
     const int k = std::atoi(num.c_str());
     if (sum.pages <= 1 || k > sum.pages) std::filesystem::remove(entry.path(), ec);
   }
+  write_file_atomically(outdir + "/pattern.dxf", pattern_dxf(l.paper));
+  sum.files.push_back("pattern.dxf");
   write_file_atomically(outdir + "/seams.json", seams_json(result, l, o));
   sum.files.push_back("seams.json");
   return sum;

@@ -298,6 +298,15 @@ TEST_CASE("pattern: true size in mm: areas on the page, ids in every panel, no o
   CHECK(count(js, "\"label\":") == static_cast<int>(seams.size()));
   CHECK(count(js, "\"boundary_start\":") == 2 * static_cast<int>(seams.size()));
   CHECK(js.find("\"input_unit\":\"mm\"") != std::string::npos);
+  // pattern.dxf: the same outlines, notches and texts, in mm.
+  const std::string dxf = read(dir + "/pattern.dxf");
+  CHECK(dxf.find("AC1009") != std::string::npos);
+  CHECK(count(dxf, "POLYLINE\n8\nOUTLINE\n") == static_cast<int>(fr.charts.size()));
+  CHECK(count(dxf, "POLYLINE\n8\nALLOWANCE\n") == static_cast<int>(fr.charts.size()));
+  CHECK(count(dxf, "\nLINE\n8\nNOTCH\n") == sum.notches);
+  CHECK(count(dxf, "\nTEXT\n8\nLABEL\n") == sum.labels_placed + static_cast<int>(fr.charts.size()));
+  REQUIRE(dxf.size() >= 6);
+  CHECK(dxf.compare(dxf.size() - 6, 6, "0\nEOF\n") == 0);
   fs::remove_all(dir);
 }
 

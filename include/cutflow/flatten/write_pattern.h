@@ -94,8 +94,9 @@ void write_pattern_svg(const std::string& path, const FlattenResult& result,
                        const PatternSvgOptions& options = {});
 
 /// \brief Writes `pattern.svg` (the whole layout), `pattern-1.svg` … (one per sheet, only when
-/// there are several) and `seams.json` (every seam: label, the two panels, their boundary ranges
-/// and lengths) into `outdir`.
+/// there are several), `pattern.dxf` (the whole layout in mm, DXF R12: outlines and allowances as
+/// closed POLYLINEs, notches as LINEs, ids and labels as TEXT) and `seams.json` (every seam:
+/// label, the two panels, their boundary ranges and lengths) into `outdir`.
 PatternSummary write_pattern_files(const std::string& outdir, const FlattenResult& result,
                                    const PatternSvgOptions& options = {});
 
