@@ -235,7 +235,16 @@ Paper lay_out_paper(const FlattenResult& result, const PatternSvgOptions& o) {
         best_h = sh;
       }
     }
-    s = best > 0 ? best : 1.0;
+    if (best <= 0) {
+      // Too many panels for one sheet at any scale (the gaps between them are fixed in mm):
+      // the scale at which the panels' boxes cover about half a sheet, on as many as needed.
+      double box_area = 0;
+      for (const Chart& ch : result.charts)
+        if (ch.uv.rows() > 0) box_area += (ch.uv.colwise().maxCoeff() - ch.uv.colwise().minCoeff()).prod();
+      const Eigen::Vector2d P = printable(w, h);
+      best = box_area > 0 ? round_scale_down(std::sqrt(0.5 * P.x() * P.y() / box_area)) : 1.0;
+    }
+    s = best;
     w = best_w;
     h = best_h;
   }

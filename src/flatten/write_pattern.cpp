@@ -293,7 +293,7 @@ ScaleBar scale_bar(const Paper& paper, const PatternSvgOptions& o, double max_le
     b.length_mm = units * s;
     b.scale = "1 unit = " + nice(s) + " mm";
     b.text = "bar " + nice(b.length_mm) + " mm = " + nice(units) + (units == 1 ? " unit" : " units") +
-             " (1 unit = " + nice(s) + " mm" + (paper.fitted ? ", fitted to the sheet)" : ")");
+             " (1 unit = " + nice(s) + " mm" + (paper.fitted ? (paper.pages.size() <= 1 ? ", fitted to the sheet)" : ", too many panels for one sheet)") : ")");
   }
   return b;
 }
