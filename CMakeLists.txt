@@ -85,6 +85,8 @@ add_library(cutflow
   src/flatten/layout_charts.cpp
   src/flatten/distortion_metrics.cpp
   src/flatten/flatten_cut.cpp
+  src/flatten/split_chart.cpp
+  src/flatten/chart_report.cpp
   src/flatten/write_pattern.cpp
   src/flatten/pattern_pages.cpp
   src/flatten/place_labels.cpp
@@ -142,6 +144,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/support/xml_check.cpp
     test/cli/test_flow_all_meshes.cpp
     test/flatten/test_flatten.cpp
+    test/flatten/test_flatten_split.cpp
     test/flatten/test_pattern_svg.cpp
   )
   target_include_directories(cutflow_tests PRIVATE test)

@@ -7,6 +7,7 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/core/json_writer.h"
+#include "cutflow/flatten/chart_report.h"
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/write_pattern.h"
 #include "cutflow/flatten/write_preview.h"
@@ -181,6 +182,8 @@ void write_flatten_metrics(JsonWriter& j, const FlattenResult& f, double sqrt_ar
   j.field("symmetric_dirichlet_mean", m.symmetric_dirichlet_mean);
   j.field("seam_length", m.seam_length).field("seam_length_over_sqrt_area", m.seam_length / sqrt_area);
   j.field("extra_cut_length", f.extra_cut_length).field("flatten_fallbacks", f.fallbacks);
+  j.field("split_patches", f.split_patches).field("split_length", f.split_length);
+  j.field("flatten_seconds", f.seconds);
   j.field("skipped_patches", f.skipped_patches);
   j.key("flatten_notes").begin_array();
   for (const auto& line : f.report) j.value(line);
@@ -311,6 +314,7 @@ std::string report_json(const RunState& st, const std::string& status, const std
   }
   j.field("stop_reason", st.stop_reason);
   j.field("total_seconds", total_seconds);
+  if (st.flat) j.key("per_chart").raw(per_chart_json(*st.flat));
   j.key("iterations").begin_array();
   for (const auto& r : st.records) j.raw(r);
   j.end_array();
@@ -410,13 +414,19 @@ OutputOptions parse_output_options(const CliArgs& args, const std::string& comma
 // Flattens a cut in input units (so UVs, the SVG and the metrics are at true scale) and writes
 // cut_mesh.obj with UVs and pattern.svg; without flattening, cut_mesh.obj is grouped by region.
 void write_mesh_outputs(const std::filesystem::path& outdir, CutMesh cut,
-                        const TriangleMesh& positions, const OutputOptions& out, RunState& st) {
+                        const TriangleMesh& positions, const Eigen::VectorXd& flow_u,
+                        const OutputOptions& out, RunState& st) {
   cut.tm = positions;
   if (!out.flatten) {
     write_cut_mesh_obj((outdir / "cut_mesh.obj").string(), cut, positions);
     return;
   }
-  st.flat = std::make_unique<FlattenResult>(flatten_cut(cut));
+  st.flat = std::make_unique<FlattenResult>(flatten_cut(cut, FlattenOptions{}, flow_u));
+  // A chart off its prediction (a fallback, a flip, an overlap) makes the run a warning.
+  if (const std::string w = flatten_warning(*st.flat); !w.empty()) {
+    st.output_warnings.push_back(w);
+    if (!st.quiet) std::cerr << "cutflow: warning: " << w << "\n";
+  }
   write_pattern_obj((outdir / "cut_mesh.obj").string(), *st.flat, positions);
   st.pattern = std::make_unique<PatternSummary>(write_pattern_files(outdir.string(), *st.flat, out.svg));
   write_preview_png((outdir / "preview.png").string(), *st.flat);
@@ -523,7 +533,7 @@ int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outd
       for (int i = 0; i < tm.num_vertices(); ++i) region[i] = labels[i];
       write_fields_ply((outdir / "fields.ply").string(), tm,
                        {{"region", region}, {"u", flow.yamabe().u.head(tm.num_vertices())}});
-      write_mesh_outputs(outdir, as_cut_mesh(flow.cut()), positions, out, st);
+      write_mesh_outputs(outdir, as_cut_mesh(flow.cut()), positions, flow.yamabe().u, out, st);
     } else {
       st.init = effective_init_spec(tm, st.init);
       CutFlow flow(tm, initial_level_set(tm, st.init), options);
@@ -535,7 +545,7 @@ int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outd
       write_cut_polylines_obj((outdir / "cut.obj").string(), flow.cut(), positions);
       write_fields_ply((outdir / "fields.ply").string(), tm,
                        {{"phi", flow.phi()}, {"u", flow.parent_u()}});
-      write_mesh_outputs(outdir, flow.cut(), positions, out, st);
+      write_mesh_outputs(outdir, flow.cut(), positions, flow.yamabe().u, out, st);
     }
     const bool interrupted = flow_interrupt_requested.load();
     write_file_atomically(report_path, report_json(st, interrupted ? "interrupted" : st.output_warnings.empty() ? "ok" : "warning", "", elapsed()));

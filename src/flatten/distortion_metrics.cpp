@@ -2,6 +2,7 @@
 
 #include "cutflow/core/errors.h"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -43,9 +44,16 @@ FaceMap face_map(const TriangleMesh& tm, const Eigen::MatrixXd& uv, int f) {
 
 bool face_is_flipped(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
                      const Eigen::Vector2d& u0, const Eigen::Vector2d& u1, const Eigen::Vector2d& u2) {
+  // Kept only if the corners are counter-clockwise exactly (CGAL's filtered predicate) AND the
+  // signed area computed in doubles is positive too, as any UV reader computes it: a face that
+  // passes only one of the two tests is flipped for someone.
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   const Eigen::Vector2d a = u1 - u0, b = u2 - u0;
   const double area2 = 0.5 * (a.x() * b.y() - a.y() * b.x());
-  if (area2 > 0) return false;
+  if (area2 > 0 &&
+      CGAL::orientation(K::Point_2(u0.x(), u0.y()), K::Point_2(u1.x(), u1.y()), K::Point_2(u2.x(), u2.y())) ==
+          CGAL::COUNTERCLOCKWISE)
+    return false;
   // Relative thresholds: 1e-12 of the squared longest edge is far below any real triangle's
   // area-to-edge² ratio (≈ 0.43 equilateral) but far above rounding of a degenerate one.
   const double l3 = std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});

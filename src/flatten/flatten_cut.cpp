@@ -2,12 +2,23 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/flatten/split_patches.h"
+#include "cutflow/geometry/operators.h"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <sstream>
+#include <unordered_set>
 
 namespace cutflow {
 
 namespace {
+
+std::uint64_t edge_key(int a, int b) {
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+}
 
 // #F·3×2 corner UVs of a mesh from per-vertex UVs.
 Eigen::MatrixXd corners_of(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
@@ -19,8 +30,47 @@ Eigen::MatrixXd corners_of(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
 
 }  // namespace
 
-FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options) {
+std::string Chart::method_name() const {
+  switch (method) {
+    case FlattenMethod::Tutte: return "tutte";
+    case FlattenMethod::TutteCircle: return "tutte_circle";
+    default: return split_depth > 0 ? "split" : "conformal";
+  }
+}
+
+bool Chart::as_predicted() const {
+  if (flipped_triangles > 0 || !boundary_simple) return false;
+  return !(predicted_mean_abs_log_area == predicted_mean_abs_log_area) ||  // NaN: no prediction
+         metrics.area_distortion_mean_abs_log <= 1.1 * predicted_mean_abs_log_area + 0.005;
+}
+
+std::string flatten_warning(const FlattenResult& result) {
+  std::ostringstream os;
+  int bad = 0;
+  for (size_t c = 0; c < result.charts.size(); ++c) {
+    const Chart& ch = result.charts[c];
+    if (ch.as_predicted()) continue;
+    os << (bad++ ? "; " : "") << "chart " << c << " (" << ch.method_name() << ", " << ch.disk.num_faces()
+       << " faces";
+    if (ch.flipped_triangles > 0) os << ", " << ch.flipped_triangles << " flipped";
+    if (!ch.boundary_simple) os << ", boundary overlaps";
+    char buf[96];
+    std::snprintf(buf, sizeof buf, ", mean |log area| %.3g vs predicted %.3g)", ch.metrics.area_distortion_mean_abs_log,
+                  ch.predicted_mean_abs_log_area);
+    os << buf;
+  }
+  if (bad == 0) return "";
+  return std::to_string(bad) + " of " + std::to_string(result.charts.size()) +
+         " charts not flattened as the flow predicted: " + os.str();
+}
+
+FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, const Eigen::VectorXd& flow_u) {
+  CUTFLOW_CHECK(flow_u.size() == 0 || flow_u.size() == cut.tm.num_vertices(),
+                "flatten_cut: flow_u has " + std::to_string(flow_u.size()) + " entries for " +
+                    std::to_string(cut.tm.num_vertices()) + " cut-mesh vertices");
+  const auto t0 = std::chrono::steady_clock::now();
   FlattenResult res;
+  std::unordered_set<std::uint64_t> extra_edges;  // cut_to_disk() and split edges (cut-mesh vertices)
   const int nf = cut.tm.num_faces();
   res.face_chart.assign(nf, -1);
   res.corner_uv = Eigen::MatrixXd::Zero(3 * nf, 2);
@@ -39,7 +89,7 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options) {
     // A patch that cannot be cut to a disk or flattened (a degenerate sliver component) is
     // skipped and reported, so one bad patch never costs the user the rest of the pattern.
     try {
-      Chart chart;
+      Chart chart;  // the whole patch's disk; its parts become the charts
       chart.side = patch.side;
       // Stage 2: disk topology (reads the patch; writes the disk and its vertex map).
       chart.topology = cut_to_disk(patch.tm, options.disk);
@@ -53,27 +103,87 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options) {
            << " edges, length " << chart.topology.extra_cut_length;
         res.report.push_back(os.str());
       }
-      chart.vertex_to_cut.resize(chart.topology.vertex_to_patch.size());
-      for (size_t i = 0; i < chart.vertex_to_cut.size(); ++i)
-        chart.vertex_to_cut[i] = patch.vertex_to_cut[chart.topology.vertex_to_patch[i]];
-      chart.face_to_cut = patch.face_to_cut;  // cut_to_disk keeps face indices
-      // Stage 3: flattening (reads the disk; writes UVs, boundary loop, flips, fallback).
-      FlattenDiskResult flat = flatten_disk(chart.disk, options.flatten);
-      chart.uv = std::move(flat.uv);
-      chart.boundary = std::move(flat.boundary);
-      chart.method = flat.method;
-      chart.flipped_triangles = flat.flipped_triangles;
-      chart.closure_error = flat.closure_error;
-      chart.harmonic_flipped_triangles = flat.harmonic_flipped_triangles;
-      chart.harmonic_boundary_simple = flat.harmonic_boundary_simple;
-      res.harmonic_flipped_triangles += flat.harmonic_flipped_triangles;
-      res.self_overlapping_boundaries += !flat.harmonic_boundary_simple;
-      if (flat.method != FlattenMethod::Harmonic) ++res.fallbacks;
-      for (const std::string& w : flat.warnings)
-        res.report.push_back("chart " + std::to_string(res.charts.size()) + ": " + w);
-      chart.metrics = distortion_metrics(chart.disk, corners_of(chart.disk, chart.uv));
-      res.extra_cut_length += chart.topology.extra_cut_length;
-      res.charts.push_back(std::move(chart));
+      // Stage 3: flattening (reads the disk; writes one chart per part: UVs, boundary loop,
+      // flips, method). A disk whose conformal map overlaps itself is split into parts.
+      SplitFlattenResult parts;
+      if (options.split_charts) {
+        SplitFlattenOptions so;
+        so.flatten = options.flatten;
+        so.max_depth = options.max_split_depth;
+        parts = flatten_disk_split(chart.disk, so);
+      } else {
+        FlatPiece whole;
+        whole.flat = flatten_disk(chart.disk, options.flatten);
+        whole.disk = chart.disk;
+        whole.vertex_to_input.resize(chart.disk.num_vertices());
+        for (int i = 0; i < chart.disk.num_vertices(); ++i) whole.vertex_to_input[i] = i;
+        whole.face_to_input.resize(chart.disk.num_faces());
+        for (int f = 0; f < chart.disk.num_faces(); ++f) whole.face_to_input[f] = f;
+        for (const std::string& w : whole.flat.warnings) parts.notes.push_back(w);
+        parts.pieces.push_back(std::move(whole));
+      }
+      const int first = static_cast<int>(res.charts.size());
+      for (const std::string& w : parts.notes)
+        res.report.push_back("patch " + std::to_string(p) + " (chart " + std::to_string(first) +
+                             (parts.pieces.size() > 1 ? "–" + std::to_string(first + parts.pieces.size() - 1) : "") +
+                             "): " + w);
+      // Extra cut edges of this patch, as cut-mesh vertex pairs.
+      for (const auto& e : chart.topology.cut_edges)
+        extra_edges.insert(edge_key(patch.vertex_to_cut[e[0]], patch.vertex_to_cut[e[1]]));
+      for (const auto& e : parts.split_edges) {
+        const int a = patch.vertex_to_cut[chart.topology.vertex_to_patch[e[0]]];
+        const int b = patch.vertex_to_cut[chart.topology.vertex_to_patch[e[1]]];
+        extra_edges.insert(edge_key(a, b));
+      }
+      if (parts.pieces.size() > 1) ++res.split_patches;
+      res.split_length += parts.split_length;
+      res.extra_cut_length += chart.topology.extra_cut_length + parts.split_length;
+      for (FlatPiece& piece : parts.pieces) {
+        Chart c;
+        c.side = patch.side;
+        c.patch = static_cast<int>(p);
+        c.topology = chart.topology;
+        c.disk = std::move(piece.disk);
+        c.vertex_to_cut.resize(piece.vertex_to_input.size());
+        for (size_t i = 0; i < c.vertex_to_cut.size(); ++i)
+          c.vertex_to_cut[i] = patch.vertex_to_cut[chart.topology.vertex_to_patch[piece.vertex_to_input[i]]];
+        c.face_to_cut.resize(piece.face_to_input.size());
+        for (size_t f = 0; f < c.face_to_cut.size(); ++f)
+          c.face_to_cut[f] = patch.face_to_cut[piece.face_to_input[f]];  // cut_to_disk keeps face indices
+        FlattenDiskResult& flat = piece.flat;
+        c.uv = std::move(flat.uv);
+        c.boundary = std::move(flat.boundary);
+        c.method = flat.method;
+        c.split_depth = piece.depth;
+        c.boundary_simple = flat.boundary_simple;
+        c.flipped_triangles = flat.flipped_triangles;
+        c.closure_error = flat.closure_error;
+        c.harmonic_flipped_triangles = flat.harmonic_flipped_triangles;
+        c.harmonic_boundary_simple = flat.harmonic_boundary_simple;
+        res.harmonic_flipped_triangles += flat.harmonic_flipped_triangles;
+        res.self_overlapping_boundaries += !flat.harmonic_boundary_simple;
+        if (flat.method != FlattenMethod::Harmonic) ++res.fallbacks;
+        c.metrics = distortion_metrics(c.disk, corners_of(c.disk, c.uv));
+        const size_t nb = c.boundary.size();
+        for (size_t i = 0; i < nb; ++i) {
+          const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
+          const double l = (c.disk.V.row(u) - c.disk.V.row(w)).norm();
+          c.boundary_length += l;
+          if (extra_edges.count(edge_key(c.vertex_to_cut[u], c.vertex_to_cut[w]))) c.extra_cut_length += 0.5 * l;
+        }
+        if (flow_u.size() == cut.tm.num_vertices()) {
+          const Eigen::VectorXd A = face_areas(c.disk);
+          double num = 0, den = 0;
+          for (int f = 0; f < c.disk.num_faces(); ++f) {
+            double m = 0;
+            for (int k = 0; k < 3; ++k) m += std::abs(2 * flow_u[c.vertex_to_cut[c.disk.F(f, k)]]) / 3;
+            num += A[f] * m;
+            den += A[f];
+          }
+          c.predicted_mean_abs_log_area = den > 0 ? num / den : 0.0;
+        }
+        res.charts.push_back(std::move(c));
+      }
     } catch (const Error& e) {
       ++res.skipped_patches;
       res.report.push_back("patch " + std::to_string(p) + " (side " + std::to_string(patch.side) +
@@ -109,6 +219,9 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options) {
   }
   res.metrics = distortion_metrics(flat_faces, uv);
   res.metrics.seam_length = res.cut_length + res.extra_cut_length;
+  if (res.split_patches > 0)
+    res.report.push_back(std::to_string(res.split_patches) + " patches split into several charts (split paths " +
+                         std::to_string(res.split_length) + " long) where their conformal map overlapped itself");
   if (res.fallbacks > 0)
     res.report.push_back(std::to_string(res.fallbacks) + " of " + std::to_string(res.charts.size()) +
                          " charts replaced by a Tutte fallback (harmonic maps flipped " +
@@ -117,6 +230,7 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options) {
   if (res.metrics.flipped_triangles > 0)
     res.report.push_back(std::to_string(res.metrics.flipped_triangles) + " flipped triangles in the pattern");
   if (!res.corner_uv.allFinite()) throw SolverError("flatten_cut: non-finite UV");
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }
 

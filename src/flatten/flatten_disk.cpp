@@ -7,6 +7,7 @@
 #include "cutflow/geometry/operators.h"
 #include "cutflow/solve/dirichlet_solver.h"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -45,25 +46,8 @@ int count_flips(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
 
 double cross2(const Eigen::RowVector2d& a, const Eigen::RowVector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-// Orientation of c relative to the line a→b: +1 left, −1 right, 0 collinear.
-int orient(const Eigen::RowVector2d& a, const Eigen::RowVector2d& b, const Eigen::RowVector2d& c) {
-  const double d = cross2(b - a, c - a);
-  return (d > 0) - (d < 0);
-}
-
-// Closed segments [a,b] and [c,d] share a point (touching counts).
-bool segments_meet(const Eigen::RowVector2d& a, const Eigen::RowVector2d& b, const Eigen::RowVector2d& c,
-                   const Eigen::RowVector2d& d) {
-  const int o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
-  if (o1 * o2 < 0 && o3 * o4 < 0) return true;
-  // On-segment tests for the collinear / touching cases.
-  auto on = [](const Eigen::RowVector2d& p, const Eigen::RowVector2d& q, const Eigen::RowVector2d& r) {
-    return std::min(p.x(), q.x()) <= r.x() && r.x() <= std::max(p.x(), q.x()) && std::min(p.y(), q.y()) <= r.y() &&
-           r.y() <= std::max(p.y(), q.y());
-  };
-  return (o1 == 0 && on(a, b, c)) || (o2 == 0 && on(a, b, d)) || (o3 == 0 && on(c, d, a)) ||
-         (o4 == 0 && on(c, d, b));
-}
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+Kernel::Point_2 pt(const Eigen::MatrixX2d& P, int i) { return {P(i, 0), P(i, 1)}; }
 
 // Weighted graph Laplacian (PSD) of the mesh edges, weight w(cot) per face side: a convex-
 // combination operator whenever every edge's summed weight is positive.
@@ -85,17 +69,84 @@ SparseMatrix edge_laplacian(const TriangleMesh& tm, Weight weight) {
   return L;
 }
 
+// (6) The interior moved towards the conformal metric e^{2u} g: local–global minimization of
+// Σ_f Σ_{edges ij of f} ½cot_k |(x_i − x_j) − e^{u_f} R_f (p_i − p_j)|² (ARAP with the target
+// scale e^{u_f}, u_f the corner mean of u; p the face in its own 2D frame), boundary fixed. The
+// global step is L x = b with the same cotan Laplacian, so `solver` (already factored) is reused.
+// An iterate is kept only if it has no more flips than the best so far; returns the iterations run.
+int refine_towards_metric(const TriangleMesh& disk, const Eigen::VectorXd& u, const DirichletSolver& solver,
+                          const Eigen::MatrixXd& g, int iterations, Eigen::MatrixX2d& uv, int& flips) {
+  const int nf = disk.num_faces();
+  std::vector<Eigen::Matrix<double, 3, 2>> P(nf);
+  std::vector<Eigen::Vector3d> W(nf);  // ½cot at corner k: weight of the edge opposite it
+  Eigen::VectorXd scale(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d p0 = disk.V.row(disk.F(f, 0)), p1 = disk.V.row(disk.F(f, 1)), p2 = disk.V.row(disk.F(f, 2));
+    const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
+    const double l1 = e1.norm();
+    const Eigen::Vector3d x = l1 > 0 ? Eigen::Vector3d(e1 / l1) : Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d yv = e2 - e2.dot(x) * x;
+    const Eigen::Vector3d y = yv.norm() > 0 ? Eigen::Vector3d(yv.normalized()) : Eigen::Vector3d::UnitY();
+    P[f] << 0, 0, l1, 0, e2.dot(x), e2.dot(y);
+    const Eigen::Vector3d q[3] = {p0, p1, p2};
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = q[(k + 1) % 3] - q[k], b = q[(k + 2) % 3] - q[k];
+      W[f][k] = 0.5 * a.dot(b) / std::max(a.cross(b).norm(), 1e-300);
+    }
+    scale[f] = std::exp((u[disk.F(f, 0)] + u[disk.F(f, 1)] + u[disk.F(f, 2)]) / 3);
+  }
+  const int n = disk.num_vertices();
+  Eigen::MatrixX2d x = uv;
+  int done = 0;
+  for (int it = 0; it < iterations; ++it) {
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, 2);
+    for (int f = 0; f < nf; ++f) {
+      Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+      for (int k = 0; k < 3; ++k) {
+        const int i = (k + 1) % 3, j = (k + 2) % 3;
+        S += W[f][k] * (x.row(disk.F(f, i)) - x.row(disk.F(f, j))).transpose() * (P[f].row(i) - P[f].row(j));
+      }
+      const double theta = std::atan2(S(1, 0) - S(0, 1), S(0, 0) + S(1, 1));
+      Eigen::Matrix2d R;
+      R << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
+      R *= scale[f];
+      for (int k = 0; k < 3; ++k) {
+        const int i = (k + 1) % 3, j = (k + 2) % 3;
+        const Eigen::RowVector2d d = W[f][k] * (R * (P[f].row(i) - P[f].row(j)).transpose()).transpose();
+        rhs.row(disk.F(f, i)) += d;
+        rhs.row(disk.F(f, j)) -= d;
+      }
+    }
+    x = solver.solve(rhs, g);
+    if (!x.allFinite()) break;
+    ++done;
+    const int fl = count_flips(disk, x);
+    if (fl <= flips) {
+      const double change = (x - uv).cwiseAbs().maxCoeff();
+      uv = x;
+      flips = fl;
+      const double size = (uv.colwise().maxCoeff() - uv.colwise().minCoeff()).maxCoeff();
+      if (change <= 1e-6 * size) break;
+    }
+  }
+  return done;
+}
+
 }  // namespace
 
-bool polygon_is_simple(const Eigen::MatrixX2d& P) {
+std::vector<std::array<int, 2>> polygon_self_intersections(const Eigen::MatrixX2d& P, int max_pairs) {
   const int n = static_cast<int>(P.rows());
-  if (n < 3) return false;
-  // Adjacent edges only meet at their shared vertex unless they fold back (turn of π) or a
-  // vertex repeats; a zero-length edge is a repeated vertex.
-  for (int i = 0; i < n; ++i) {
-    const Eigen::RowVector2d e0 = P.row(i) - P.row((i + n - 1) % n), e1 = P.row((i + 1) % n) - P.row(i);
-    if (e1.squaredNorm() == 0) return false;
-    if (cross2(e0, e1) == 0 && e0.dot(e1) < 0) return false;
+  std::vector<std::array<int, 2>> out;
+  if (n < 3 || max_pairs <= 0) return out;
+  auto full = [&] { return static_cast<int>(out.size()) >= max_pairs; };
+  // Adjacent edges only meet at their shared vertex unless one has length zero or they fold
+  // back (the three points collinear, the turn a zero angle). Exact predicates throughout.
+  for (int i = 0; i < n && !full(); ++i) {
+    const int prev = (i + n - 1) % n, next = (i + 1) % n;
+    if (pt(P, i) == pt(P, next)) out.push_back({i, i});
+    else if (CGAL::collinear(pt(P, prev), pt(P, i), pt(P, next)) &&
+             CGAL::angle(pt(P, prev), pt(P, i), pt(P, next)) == CGAL::ACUTE)
+      out.push_back({prev, i});
   }
   // Sweep: edges by increasing min x; an edge leaves the active set once its max x is passed.
   std::vector<int> order(n);
@@ -105,17 +156,26 @@ bool polygon_is_simple(const Eigen::MatrixX2d& P) {
   std::sort(order.begin(), order.end(), [&](int a, int b) { return xmin(a) < xmin(b); });
   std::vector<int> active;
   for (int i : order) {
+    if (full()) break;
     const double x0 = xmin(i);
     active.erase(std::remove_if(active.begin(), active.end(), [&](int j) { return xmax(j) < x0; }), active.end());
     const double y0 = std::min(P(i, 1), P((i + 1) % n, 1)), y1 = std::max(P(i, 1), P((i + 1) % n, 1));
+    const Kernel::Segment_2 si(pt(P, i), pt(P, (i + 1) % n));
     for (int j : active) {
       if (j == (i + 1) % n || i == (j + 1) % n) continue;  // adjacent: checked above
       if (std::max(P(j, 1), P((j + 1) % n, 1)) < y0 || std::min(P(j, 1), P((j + 1) % n, 1)) > y1) continue;
-      if (segments_meet(P.row(i), P.row((i + 1) % n), P.row(j), P.row((j + 1) % n))) return false;
+      if (CGAL::do_intersect(si, Kernel::Segment_2(pt(P, j), pt(P, (j + 1) % n)))) {
+        out.push_back({std::min(i, j), std::max(i, j)});
+        if (full()) break;
+      }
     }
     active.push_back(i);
   }
-  return true;
+  return out;
+}
+
+bool polygon_is_simple(const Eigen::MatrixX2d& P) {
+  return P.rows() >= 3 && polygon_self_intersections(P, 1).empty();
 }
 
 FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOptions& options) {
@@ -229,6 +289,9 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
   for (int i = 0; i < nb; ++i) polygon.row(i) = g.row(b[i]);
   r.harmonic_flipped_triangles = r.flipped_triangles = count_flips(disk, r.uv);
   r.harmonic_boundary_simple = r.boundary_simple = polygon_is_simple(polygon);
+  if (options.metric_iterations > 0 && r.boundary_simple)
+    r.metric_iterations = refine_towards_metric(disk, r.u, solver, g, options.metric_iterations, r.uv,
+                                                r.flipped_triangles);
   if ((r.flipped_triangles == 0 && r.boundary_simple) || !options.tutte_fallback) {
     if (r.flipped_triangles > 0 || !r.boundary_simple)
       r.warnings.push_back("harmonic map flips " + std::to_string(r.flipped_triangles) + " triangles" +

@@ -6,8 +6,9 @@
 /// with singular values σ1 ≥ σ2 (σ2 < 0 is not used: a flipped face is counted and its σ are
 /// those of |det|). Area distortion is log(A2/A3) = log(σ1σ2).
 ///
-/// Flipped: a face is flipped when its signed UV area is ≤ 0 (collapsed counts: it has lost its
-/// orientation), except a face that is already degenerate in 3D (A3 ≤ 1e-12·ℓ_max²) and whose UV
+/// Flipped: a face is flipped unless its UV corners are strictly counter-clockwise, decided
+/// exactly (CGAL's orientation predicate) AND by its signed area in doubles, as UV readers
+/// compute it (collapsed counts: it has lost its orientation), except a face that is already degenerate in 3D (A3 ≤ 1e-12·ℓ_max²) and whose UV
 /// image is degenerate too (|A2| ≤ 1e-12·ℓ_max,uv²): such a face had no orientation to lose, and
 /// no map can give it one honestly. A degenerate 3D face with A2 < 0 still counts.
 

@@ -1,14 +1,17 @@
 #pragma once
 /// \file flatten_cut.h
 /// \brief From a cut to flat patterns: split the cut mesh into patches, cut each into a disk,
-/// flatten it conformally at true scale, pack the charts and measure the distortion.
+/// flatten it conformally at true scale (splitting it further where that map would overlap
+/// itself, see split_chart.h), pack the charts and measure the distortion.
 
 #include "cutflow/cut/extract_cut_mesh.h"
 #include "cutflow/flatten/cut_to_disk.h"
 #include "cutflow/flatten/distortion_metrics.h"
 #include "cutflow/flatten/flatten_disk.h"
 #include "cutflow/flatten/layout_charts.h"
+#include "cutflow/flatten/split_chart.h"
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -21,11 +24,16 @@ struct FlattenOptions {
   LayoutOptions layout;       ///< layout_charts()
   /// Patches with fewer faces than this are skipped (reported), e.g. slivers at the mesh boundary.
   int min_patch_faces = 1;
+  /// Split a disk whose conformal map flips or overlaps itself (flatten_disk_split()); off: one
+  /// chart per patch, flatten_disk()'s Tutte fallback directly.
+  bool split_charts = true;
+  int max_split_depth = 8;   ///< SplitFlattenOptions::max_depth
 };
 
 /// \brief One flattened chart (a patch, or a piece of it).
 struct Chart {
-  int side = 0;                      ///< side of the cut its faces are on
+  int side = 0;                      ///< side of the cut its faces are on (region id for N regions)
+  int patch = -1;                    ///< the patch it belongs to (split_patches() order)
   TriangleMesh disk;                 ///< the disk in 3D (input units)
   std::vector<int> vertex_to_cut;    ///< #V_disk: disk vertex → cut-mesh vertex
   std::vector<int> face_to_cut;      ///< #F_disk: disk face → cut-mesh face
@@ -38,6 +46,21 @@ struct Chart {
   bool harmonic_boundary_simple = true;  ///< the conformal boundary polygon did not self-intersect
   double closure_error = 0;          ///< boundary polygon closure error before closing
   DistortionMetrics metrics;         ///< of this chart alone
+  int split_depth = 0;               ///< splits of its patch above it (0: the patch's whole disk)
+  bool boundary_simple = true;       ///< the returned map's boundary polygon does not cross itself
+  double boundary_length = 0;        ///< 3D length of its boundary loop
+  /// Its share of the extra cuts: half the 3D length of its boundary on cut_to_disk() or split
+  /// paths (both sides of such a cut are boundary), so the charts' shares sum to
+  /// FlattenResult::extra_cut_length.
+  double extra_cut_length = 0;
+  /// Area-weighted mean of |2u| over its faces, u the flow's scale factor (flatten_cut()'s
+  /// flow_u, corner average weighted by A/3); NaN without flow_u.
+  double predicted_mean_abs_log_area = std::numeric_limits<double>::quiet_NaN();
+  /// "conformal" (the patch's conformal map), "split" (a conformal part of a split patch),
+  /// "tutte" (convex-combination map onto the convex conformal polygon) or "tutte_circle".
+  std::string method_name() const;
+  /// Flip-free, overlap-free and, with a prediction, mean |log area| ≤ 1.1 × it + 0.005.
+  bool as_predicted() const;
 };
 
 /// \brief The flat pattern of a cut.
@@ -47,19 +70,29 @@ struct FlattenResult {
   std::vector<int> face_chart;       ///< #F_cut: chart of each face, −1 if skipped
   DistortionMetrics metrics;         ///< over all charts; seam_length = cut + extra cuts
   double cut_length = 0;             ///< Σ cut segment lengths (input cut)
-  double extra_cut_length = 0;       ///< added by cut_to_disk()
+  double extra_cut_length = 0;       ///< added by cut_to_disk() and by splitting
+  double split_length = 0;           ///< of that, the split paths
+  int split_patches = 0;             ///< patches flattened in more than one part
   int fallbacks = 0;                 ///< charts flattened by a Tutte fallback (method ≠ Harmonic)
   int harmonic_flipped_triangles = 0;  ///< Σ flips of the harmonic maps before the fallbacks
   int self_overlapping_boundaries = 0; ///< charts whose conformal polygon self-intersected
   int skipped_patches = 0;
   Eigen::Vector2d sheet_size{0, 0};  ///< of the layout
   std::vector<std::string> report;   ///< one line per notable action (extra cuts, fallbacks)
+  double seconds = 0;                ///< wall time of flatten_cut()
 };
 
 /// \brief Flattens every patch of `cut`.
 /// \param cut the cut mesh in the units the pattern should have (e.g. CutFlow::cut_mesh_input_units()
 ///        positions with CutFlow::cut() topology).
+/// \param flow_u optional, per cut-mesh vertex: the flow's scale factor u (e.g.
+///        CutFlow::yamabe().u) for Chart::predicted_mean_abs_log_area; empty: no predictions.
 /// \throws TopologyError if a patch cannot be cut into a disk; SolverError on a failed solve.
-FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options = {});
+FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options = {},
+                          const Eigen::VectorXd& flow_u = Eigen::VectorXd());
+
+/// \brief One line naming the charts that are not Chart::as_predicted() and what was done with
+/// them (methods, flips, overlap, distortion against prediction); empty if every chart is.
+std::string flatten_warning(const FlattenResult& result);
 
 }  // namespace cutflow

@@ -11,7 +11,10 @@
 /// by the smallest turn of the edge directions Σ ℓ δφ² that keeps every length (default), or by
 /// the smallest length change Σ (ℓ̃ − ℓ)²/ℓ (BFF's closure; see BoundaryClosure); (5) the interior as the cotan-
 /// harmonic extension of both coordinates, which with a fixed boundary is also the LSCM
-/// minimiser (the signed area depends on the boundary only).
+/// minimiser (the signed area depends on the boundary only); (6) the interior moved towards the
+/// target metric e^{2u} g by local–global iterations (per face the closest similarity of scale
+/// e^{u_f}): on a coarse mesh the harmonic map's face areas scatter around e^{2u}, since every
+/// interior vertex's angle defect has to be absorbed by the angles of its triangles.
 ///
 /// No flipped triangle and no self-overlap may leave this function (issue 6). The harmonic map is
 /// kept only if no face is flipped (face_is_flipped()) and the boundary polygon is simple: a
@@ -29,6 +32,7 @@
 
 #include "cutflow/geometry/triangle_mesh.h"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -50,6 +54,10 @@ struct FlattenDiskOptions {
   /// Replace a flipped or self-overlapping harmonic map by a Tutte map (see the file comment).
   /// Off: the harmonic map is returned as is, flips and all (for diagnostics only).
   bool tutte_fallback = true;
+  /// (6) Local–global iterations moving the interior towards the conformal metric e^{2u} g
+  /// (ARAP with target scale e^{u}, boundary fixed), from the harmonic map; an iterate with
+  /// more flips than the best so far is not taken. 0: the harmonic extension as it is.
+  int metric_iterations = 30;
 };
 
 /// \brief How the interior was placed.
@@ -71,7 +79,8 @@ struct FlattenDiskResult {
   double max_angle_change = 0;     ///< max |δφ| of the edge directions (radians; 0 when closed by lengths)
   int flipped_triangles = 0;       ///< faces with face_is_flipped() in the returned map
   FlattenMethod method = FlattenMethod::Harmonic;
-  int harmonic_flipped_triangles = 0;  ///< flips of the harmonic map (before any fallback)
+  int harmonic_flipped_triangles = 0;  ///< flips of the harmonic map (before step (6) and any fallback)
+  int metric_iterations = 0;       ///< iterations of step (6) run
   bool harmonic_boundary_simple = true;  ///< the conformal boundary polygon does not self-intersect
   bool boundary_simple = true;     ///< the returned map's boundary polygon does not self-intersect
   std::string weights;             ///< fallback weights used: "cotan+" (clamped cotan) or "uniform"; empty for Harmonic
@@ -85,9 +94,16 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
 
 /// \brief True if the closed polygon (rows in order, last joined to first) does not touch
 /// itself: no two non-adjacent edges meet and no two adjacent edges fold back onto each other.
-/// Sweep over edges sorted by x, O(n log n + k) with k the edge pairs whose x-ranges overlap.
-/// Polygons with fewer than 3 vertices are not simple.
+/// Sweep over edges sorted by x, O(n log n + k) with k the edge pairs whose x-ranges overlap;
+/// exact predicates (CGAL's filtered orientation and segment intersection), so the answer is
+/// that of the polygon as stored, not of its rounding. Fewer than 3 vertices: not simple.
 bool polygon_is_simple(const Eigen::MatrixX2d& polygon);
+
+/// \brief Up to `max_pairs` pairs (i, j), i ≤ j, of edges that touch though they should not
+/// (edge i runs from row i to row i+1): a zero-length edge gives (i, i), two adjacent edges
+/// folding back onto each other (i−1, i), any other two edges that meet (i, j). Empty exactly
+/// when polygon_is_simple() (for ≥ 3 vertices).
+std::vector<std::array<int, 2>> polygon_self_intersections(const Eigen::MatrixX2d& polygon, int max_pairs);
 
 /// \brief #F signed areas of the faces of `tm` mapped to `uv` (positive = counter-clockwise).
 Eigen::VectorXd signed_uv_areas(const TriangleMesh& tm, const Eigen::MatrixX2d& uv);

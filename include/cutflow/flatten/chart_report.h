@@ -1,0 +1,18 @@
+#pragma once
+/// \file chart_report.h
+/// \brief What happened to every chart of a flat pattern, as JSON (report.json's `per_chart`).
+
+#include "cutflow/flatten/flatten_cut.h"
+
+#include <string>
+
+namespace cutflow {
+
+/// \brief A JSON array, one object per chart in chart order: id, region, patch, faces,
+/// area_3d, area_2d, mean_abs_log_area, predicted_mean_abs_log_area (null without a
+/// prediction), symmetric_dirichlet, boundary_length, extra_cut_length, flipped_triangles,
+/// boundary_overlaps, as_predicted and method (Chart::method_name()). Lengths and areas in the
+/// units of the cut mesh given to flatten_cut().
+std::string per_chart_json(const FlattenResult& result);
+
+}  // namespace cutflow

@@ -1,0 +1,61 @@
+#pragma once
+/// \file split_chart.h
+/// \brief Injective true-scale flattening of a disk by splitting it where the conformal map fails.
+///
+/// flatten_disk()'s conformal map (u = 0 on the boundary) keeps every boundary length, but its
+/// boundary polygon can cross itself (a strip that winds more than once around, an arm that
+/// curls back onto the body) or the interior can flip. Then the disk is cut in two along a short
+/// interior edge path through the trouble and each part is flattened again, recursively:
+///  - boundary crossing between boundary edges i and j: the path joins the two boundary points
+///    where the 3D (edge-graph) distances to edge i and to edge j are equal, one on each boundary
+///    arc between i and j, so it separates the two overlapping parts about half-way between them
+///    (for a strip: straight across it);
+///  - flips only: the path runs from a vertex of a flipped triangle to the boundary in two
+///    directions (the second leg avoiding the first and ending at least as far along the
+///    boundary as the path is long, so neither part is a sliver).
+/// Each part is a disk whose whole boundary, the new cut included, keeps u = 0 and its 3D
+/// lengths, so both sides of a split sew back edge for edge. Only a part that still fails at the
+/// depth limit, or for which no path is found, gets flatten_disk()'s Tutte fallback.
+
+#include "cutflow/flatten/flatten_disk.h"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace cutflow {
+
+/// \brief Parameters of flatten_disk_split().
+struct SplitFlattenOptions {
+  FlattenDiskOptions flatten;  ///< per part; its tutte_fallback applies to the leaves only
+  int max_depth = 8;           ///< splits along one branch of the recursion
+  int max_pieces = 64;         ///< total parts of one disk
+};
+
+/// \brief One part of the split disk and its flattening.
+struct FlatPiece {
+  TriangleMesh disk;                  ///< the part (its own vertex numbering)
+  std::vector<int> vertex_to_input;   ///< #V_part: part vertex → input disk vertex
+  std::vector<int> face_to_input;     ///< #F_part: part face → input disk face
+  FlattenDiskResult flat;             ///< flatten_disk() of the part
+  int depth = 0;                      ///< splits above it (0: the input was not split)
+};
+
+/// \brief The parts of a disk and the paths it was split along.
+struct SplitFlattenResult {
+  std::vector<FlatPiece> pieces;
+  std::vector<std::array<int, 2>> split_edges;  ///< edges of the split paths (input disk vertices)
+  double split_length = 0;                      ///< their total 3D length
+  std::vector<std::string> notes;               ///< one line per split and per fallback
+};
+
+/// \brief Flattens a disk injectively at true scale, splitting it where needed (file comment).
+/// \throws TopologyError if `disk` is not a disk; SolverError as flatten_disk().
+SplitFlattenResult flatten_disk_split(const TriangleMesh& disk, const SplitFlattenOptions& options = {});
+
+/// \brief The split path for a failed conformal map `failed` of `disk` (see the file comment):
+/// a simple edge path between two distinct boundary vertices through the interior (its inner
+/// vertices are interior vertices, no edge is a boundary edge). Empty if none is found.
+std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& failed);
+
+}  // namespace cutflow

@@ -1,0 +1,28 @@
+#include "cutflow/flatten/chart_report.h"
+
+#include "cutflow/core/json_writer.h"
+
+namespace cutflow {
+
+std::string per_chart_json(const FlattenResult& result) {
+  JsonWriter j;
+  j.begin_array();
+  for (size_t c = 0; c < result.charts.size(); ++c) {
+    const Chart& ch = result.charts[c];
+    const DistortionMetrics& m = ch.metrics;
+    j.begin_object();
+    j.field("id", static_cast<long>(c)).field("region", ch.side).field("patch", ch.patch);
+    j.field("faces", ch.disk.num_faces()).field("area_3d", m.area_3d).field("area_2d", m.area_2d);
+    j.field("mean_abs_log_area", m.area_distortion_mean_abs_log);
+    j.field("predicted_mean_abs_log_area", ch.predicted_mean_abs_log_area);  // NaN → null
+    j.field("symmetric_dirichlet", m.symmetric_dirichlet_mean);
+    j.field("boundary_length", ch.boundary_length).field("extra_cut_length", ch.extra_cut_length);
+    j.field("flipped_triangles", ch.flipped_triangles).field("boundary_overlaps", !ch.boundary_simple);
+    j.field("as_predicted", ch.as_predicted()).field("method", ch.method_name());
+    j.end_object();
+  }
+  j.end_array();
+  return j.str();
+}
+
+}  // namespace cutflow

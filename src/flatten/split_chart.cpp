@@ -1,0 +1,348 @@
+#include "cutflow/flatten/split_chart.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/flatten/cut_to_disk.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <sstream>
+#include <unordered_map>
+
+namespace cutflow {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::uint64_t edge_key(int a, int b) {
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+}
+
+// Vertex adjacency with 3D edge lengths, and which edges are on the boundary.
+struct Graph {
+  std::vector<std::vector<std::pair<int, double>>> adj;
+  std::unordered_map<std::uint64_t, std::vector<int>> edge_faces;  // edge → its faces
+  std::vector<char> on_boundary;                                   // per vertex
+  bool boundary_edge(int a, int b) const {
+    const auto it = edge_faces.find(edge_key(a, b));
+    return it != edge_faces.end() && it->second.size() == 1;
+  }
+};
+
+Graph build_graph(const TriangleMesh& tm, const std::vector<int>& boundary) {
+  Graph g;
+  g.adj.resize(tm.num_vertices());
+  g.on_boundary.assign(tm.num_vertices(), 0);
+  for (int v : boundary) g.on_boundary[v] = 1;
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = tm.F(f, k), b = tm.F(f, (k + 1) % 3);
+      auto& faces = g.edge_faces[edge_key(a, b)];
+      if (faces.empty()) {
+        const double l = (tm.V.row(a) - tm.V.row(b)).norm();
+        g.adj[a].push_back({b, l});
+        g.adj[b].push_back({a, l});
+      }
+      faces.push_back(f);
+    }
+  return g;
+}
+
+// Dijkstra from `sources` on 3D edge lengths. interior_only: boundary vertices that are not
+// sources are reached but never expanded, boundary edges are never used and `blocked` vertices
+// are never entered, so every path found runs through the interior.
+void dijkstra(const Graph& g, const std::vector<int>& sources, bool interior_only, const std::vector<char>& blocked,
+              std::vector<double>& dist, std::vector<int>& parent) {
+  const int n = static_cast<int>(g.adj.size());
+  dist.assign(n, kInf);
+  parent.assign(n, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (int s : sources) {
+    dist[s] = 0;
+    queue.push({0.0, s});
+  }
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > dist[v]) continue;
+    if (interior_only && g.on_boundary[v] && parent[v] >= 0) continue;  // a reached boundary vertex
+    for (const auto& [w, l] : g.adj[v]) {
+      if (interior_only && ((!blocked.empty() && blocked[w]) || g.boundary_edge(v, w))) continue;
+      if (d + l < dist[w]) {
+        dist[w] = d + l;
+        parent[w] = v;
+        queue.push({dist[w], w});
+      }
+    }
+  }
+}
+
+std::vector<int> trace(const std::vector<int>& parent, int v) {
+  std::vector<int> p{v};
+  while (parent[p.back()] >= 0) p.push_back(parent[p.back()]);
+  return p;
+}
+
+// Split path for a boundary crossing between boundary edges i and j (positions in the loop).
+std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std::vector<int>& b, int i, int j) {
+  const int nb = static_cast<int>(b.size());
+  std::vector<double> di, dj;
+  std::vector<int> parent;
+  dijkstra(g, {b[i], b[(i + 1) % nb]}, false, {}, di, parent);
+  dijkstra(g, {b[j], b[(j + 1) % nb]}, false, {}, dj, parent);
+  // Sign changes of s = d_i − d_j along each arc: arc 1 runs from b[i+1] (s < 0) to b[j]
+  // (s > 0), arc 2 from b[j+1] (s > 0) to b[i] (s < 0).
+  auto crossings = [&](int from, int to) {
+    std::vector<std::pair<double, int>> c;  // (|s|, vertex)
+    for (int k = from; k != to; k = (k + 1) % nb) {
+      const int v = b[k], w = b[(k + 1) % nb];
+      const double sv = di[v] - dj[v], sw = di[w] - dj[w];
+      if ((sv < 0) != (sw < 0)) c.push_back(std::abs(sv) <= std::abs(sw) ? std::make_pair(std::abs(sv), v)
+                                                                           : std::make_pair(std::abs(sw), w));
+    }
+    std::sort(c.begin(), c.end());
+    if (c.size() > 4) c.resize(4);
+    return c;
+  };
+  const auto c1 = crossings((i + 1) % nb, j), c2 = crossings((j + 1) % nb, i);
+  std::vector<int> best;
+  double best_len = kInf;
+  std::vector<double> dist;
+  for (const auto& [s1, a] : c1) {
+    dijkstra(g, {a}, true, {}, dist, parent);
+    for (const auto& [s2, e] : c2)
+      if (e != a && dist[e] < best_len) {
+        best_len = dist[e];
+        best = trace(parent, e);
+      }
+  }
+  (void)tm;
+  return best;
+}
+
+// Split path through vertex v (a vertex of a flipped face): two legs to the boundary.
+std::vector<int> two_leg_path(const Graph& g, const std::vector<int>& b, const std::vector<double>& arc, int v) {
+  const int n = static_cast<int>(g.adj.size()), nb = static_cast<int>(b.size());
+  std::vector<int> pos(n, -1);
+  for (int k = 0; k < nb; ++k) pos[b[k]] = k;
+  const double perimeter = arc[nb];
+  auto arc_distance = [&](int p, int q) {
+    const double d = std::abs(arc[pos[p]] - arc[pos[q]]);
+    return std::min(d, perimeter - d);
+  };
+  std::vector<double> d1, d2;
+  std::vector<int> p1, p2;
+  std::vector<int> leg1;
+  if (g.on_boundary[v]) {
+    leg1 = {v};
+  } else {
+    dijkstra(g, {v}, true, {}, d1, p1);
+    int a = -1;
+    for (int w : b)
+      if (d1[w] < kInf && (a < 0 || d1[w] < d1[a])) a = w;
+    if (a < 0) return {};
+    leg1 = trace(p1, a);  // a … v
+  }
+  const int a = leg1.front();
+  const double len1 = g.on_boundary[v] ? 0.0 : d1[a];
+  std::vector<char> blocked(n, 0);
+  for (int w : leg1)
+    if (w != v) blocked[w] = 1;
+  dijkstra(g, {v}, true, blocked, d2, p2);
+  int best = -1, fallback = -1;
+  for (int w : b) {
+    if (w == a || w == v || d2[w] == kInf) continue;
+    if (arc_distance(a, w) >= len1 + d2[w] && (best < 0 || d2[w] < d2[best])) best = w;
+    if (fallback < 0 || arc_distance(a, w) > arc_distance(a, fallback)) fallback = w;
+  }
+  if (best < 0) best = fallback;
+  if (best < 0) return {};
+  std::vector<int> leg2 = trace(p2, best);  // best … v
+  std::reverse(leg2.begin(), leg2.end());    // v … best
+  std::vector<int> path = leg1;               // a … v
+  path.insert(path.end(), leg2.begin() + 1, leg2.end());
+  return path;
+}
+
+// Faces on either side of `path`: flood fill across edges that are not on the path.
+std::vector<int> face_sides(const TriangleMesh& tm, const Graph& g, const std::vector<int>& path, int& parts) {
+  std::unordered_map<std::uint64_t, char> on_path;
+  for (size_t k = 0; k + 1 < path.size(); ++k) on_path[edge_key(path[k], path[k + 1])] = 1;
+  std::vector<int> side(tm.num_faces(), -1);
+  parts = 0;
+  for (int f0 = 0; f0 < tm.num_faces(); ++f0) {
+    if (side[f0] >= 0) continue;
+    std::vector<int> stack{f0};
+    side[f0] = parts;
+    while (!stack.empty()) {
+      const int f = stack.back();
+      stack.pop_back();
+      for (int k = 0; k < 3; ++k) {
+        const int a = tm.F(f, k), c = tm.F(f, (k + 1) % 3);
+        if (on_path.count(edge_key(a, c))) continue;
+        for (int h : g.edge_faces.at(edge_key(a, c)))
+          if (side[h] < 0) {
+            side[h] = parts;
+            stack.push_back(h);
+          }
+      }
+    }
+    ++parts;
+  }
+  return side;
+}
+
+// The faces of `tm` with side[f] == s as a mesh of their own.
+TriangleMesh sub_mesh(const TriangleMesh& tm, const std::vector<int>& side, int s, std::vector<int>& vmap,
+                      std::vector<int>& fmap) {
+  std::vector<int> local(tm.num_vertices(), -1);
+  vmap.clear();
+  fmap.clear();
+  for (int f = 0; f < tm.num_faces(); ++f)
+    if (side[f] == s) fmap.push_back(f);
+  TriangleMesh out;
+  out.F.resize(static_cast<Eigen::Index>(fmap.size()), 3);
+  for (size_t i = 0; i < fmap.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int v = tm.F(fmap[i], k);
+      if (local[v] < 0) {
+        local[v] = static_cast<int>(vmap.size());
+        vmap.push_back(v);
+      }
+      out.F(static_cast<Eigen::Index>(i), k) = local[v];
+    }
+  out.V.resize(static_cast<Eigen::Index>(vmap.size()), 3);
+  for (size_t i = 0; i < vmap.size(); ++i) out.V.row(static_cast<Eigen::Index>(i)) = tm.V.row(vmap[i]);
+  return out;
+}
+
+bool is_disk(const TriangleMesh& tm) {
+  try {
+    return euler_characteristic(tm) == 1 && boundary_loops(tm).size() == 1;
+  } catch (const TopologyError&) {
+    return false;  // pinched boundary
+  }
+}
+
+struct Splitter {
+  const SplitFlattenOptions& options;
+  SplitFlattenResult& out;
+
+  void run(const TriangleMesh& m, const std::vector<int>& v2in, const std::vector<int>& f2in, int depth) {
+    FlattenDiskOptions plain = options.flatten;
+    plain.tutte_fallback = false;
+    FlattenDiskResult r = flatten_disk(m, plain);
+    const bool ok = r.flipped_triangles == 0 && r.boundary_simple;
+    const int pieces_if_split = static_cast<int>(out.pieces.size()) + 2;
+    if (!ok && depth < options.max_depth && pieces_if_split <= options.max_pieces) {
+      const std::vector<int> path = split_path(m, r);
+      if (path.size() >= 2) {
+        const Graph g = build_graph(m, r.boundary);
+        int parts = 0;
+        const std::vector<int> side = face_sides(m, g, path, parts);
+        if (parts == 2) {
+          std::vector<int> vm[2], fm[2];
+          TriangleMesh sub[2] = {sub_mesh(m, side, 0, vm[0], fm[0]), sub_mesh(m, side, 1, vm[1], fm[1])};
+          if (is_disk(sub[0]) && is_disk(sub[1])) {
+            double len = 0;
+            for (size_t k = 0; k + 1 < path.size(); ++k) {
+              out.split_edges.push_back({v2in[path[k]], v2in[path[k + 1]]});
+              len += (m.V.row(path[k]) - m.V.row(path[k + 1])).norm();
+            }
+            out.split_length += len;
+            std::ostringstream os;
+            os << "split (" << (r.boundary_simple ? "" : "boundary crosses itself") 
+               << (r.boundary_simple || r.flipped_triangles == 0 ? "" : ", ")
+               << (r.flipped_triangles > 0 ? std::to_string(r.flipped_triangles) + " flipped triangles" : "")
+               << ") along " << path.size() - 1 << " edges, length " << len << ", into " << sub[0].num_faces()
+               << " + " << sub[1].num_faces() << " faces";
+            out.notes.push_back(os.str());
+            for (int s = 0; s < 2; ++s) {
+              std::vector<int> v2(vm[s].size()), f2(fm[s].size());
+              for (size_t i = 0; i < vm[s].size(); ++i) v2[i] = v2in[vm[s][i]];
+              for (size_t i = 0; i < fm[s].size(); ++i) f2[i] = f2in[fm[s][i]];
+              run(sub[s], v2, f2, depth + 1);
+            }
+            return;
+          }
+        }
+      }
+    }
+    if (!ok && options.flatten.tutte_fallback) {
+      r = flatten_disk(m, options.flatten);
+      for (const std::string& w : r.warnings) out.notes.push_back(w);
+    }
+    FlatPiece p;
+    p.disk = m;
+    p.vertex_to_input = v2in;
+    p.face_to_input = f2in;
+    p.flat = std::move(r);
+    p.depth = depth;
+    out.pieces.push_back(std::move(p));
+  }
+};
+
+}  // namespace
+
+std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& failed) {
+  const std::vector<int>& b = failed.boundary;
+  const int nb = static_cast<int>(b.size());
+  if (nb < 3) return {};
+  const Graph g = build_graph(disk, b);
+  std::vector<double> arc(nb + 1, 0.0);  // 3D arc length along the loop up to position k
+  for (int k = 0; k < nb; ++k) arc[k + 1] = arc[k] + (disk.V.row(b[k]) - disk.V.row(b[(k + 1) % nb])).norm();
+  if (!failed.boundary_simple) {
+    Eigen::MatrixX2d P(nb, 2);
+    for (int k = 0; k < nb; ++k) P.row(k) = failed.uv.row(b[k]);
+    // The crossing pair farthest apart along the boundary: the split then falls between two
+    // large overlapping parts rather than next to a local kink.
+    int bi = -1, bj = -1;
+    double best = 0;
+    for (const auto& [i, j] : polygon_self_intersections(P, 256)) {
+      if (j - i < 2 || (i == 0 && j == nb - 1)) continue;  // zero-length or folding adjacent edges
+      const double d = std::abs(arc[j] - arc[i + 1]);
+      const double sep = std::min(d, arc[nb] - d);
+      if (sep > best) best = sep, bi = i, bj = j;
+    }
+    if (bi >= 0) {
+      std::vector<int> path = bisector_path(disk, g, b, bi, bj);
+      if (!path.empty()) return path;
+    }
+  }
+  // Flips (or only local folds of the boundary): through the flipped face with the largest
+  // area, from its vertex farthest from the boundary polygon's graph (interior preferred).
+  const Eigen::VectorXd area = signed_uv_areas(disk, failed.uv);
+  int worst = -1;
+  for (int f = 0; f < disk.num_faces(); ++f)
+    if (area[f] <= 0 && (worst < 0 || area[f] < area[worst])) worst = f;
+  int v = -1;
+  if (worst >= 0) {
+    for (int k = 0; k < 3; ++k)
+      if (!g.on_boundary[disk.F(worst, k)]) v = disk.F(worst, k);
+    if (v < 0) v = disk.F(worst, 0);
+  } else {
+    // A fold of adjacent boundary edges without flips: split from the fold vertex.
+    Eigen::MatrixX2d P(nb, 2);
+    for (int k = 0; k < nb; ++k) P.row(k) = failed.uv.row(b[k]);
+    const auto pairs = polygon_self_intersections(P, 1);
+    if (pairs.empty()) return {};
+    v = b[pairs[0][1]];
+  }
+  return two_leg_path(g, b, arc, v);
+}
+
+SplitFlattenResult flatten_disk_split(const TriangleMesh& disk, const SplitFlattenOptions& options) {
+  SplitFlattenResult out;
+  std::vector<int> v2in(disk.num_vertices()), f2in(disk.num_faces());
+  for (int i = 0; i < disk.num_vertices(); ++i) v2in[i] = i;
+  for (int f = 0; f < disk.num_faces(); ++f) f2in[f] = f;
+  Splitter{options, out}.run(disk, v2in, f2in, 0);
+  return out;
+}
+
+}  // namespace cutflow
