@@ -169,6 +169,7 @@ std::vector<PaperPanel> panels_at_scale(const FlattenResult& result, double s, c
     const Chart& ch = result.charts[c];
     PaperPanel p;
     p.chart = static_cast<int>(c);
+    if (ch.method != FlattenMethod::Harmonic || ch.flipped_triangles > 0 || !ch.boundary_simple) p.fallback = ch.method_name();
     p.A << s, 0, 0, -s;  // y down
     Eigen::MatrixX2d poly(static_cast<Eigen::Index>(ch.boundary.size()), 2);
     for (size_t i = 0; i < ch.boundary.size(); ++i) poly.row(static_cast<Eigen::Index>(i)) = ch.uv.row(ch.boundary[i]);

@@ -38,6 +38,7 @@ struct PlacedText {
 /// allowance and notches.
 struct PaperPanel {
   int chart = -1;
+  std::string fallback;                   ///< method of a chart that needed a fallback (or flips/overlaps), else empty
   Eigen::Matrix2d A = Eigen::Matrix2d::Identity();
   Eigen::Vector2d b{0, 0};
   Eigen::Vector2d size{0, 0};

@@ -252,6 +252,7 @@ PlacedText footer_text(const std::string& text, const std::string& css, double x
 const char* kStyle =
     "<style>\n"
     "  .outline { fill: none; stroke: #000; stroke-width: 0.3; stroke-linejoin: round }\n"
+    "  .fallback .outline { stroke: #c00; stroke-dasharray: 3 1.5 }\n"
     "  .allowance { fill: none; stroke: #666; stroke-width: 0.2; stroke-dasharray: 2 1 }\n"
     "  .notch { fill: none; stroke: #000; stroke-width: 0.3 }\n"
     "  .sheet { fill: none; stroke: #bbb; stroke-width: 0.3; stroke-dasharray: 4 2 }\n"
@@ -321,7 +322,10 @@ void emit_footer(std::ostringstream& os, const Paper& paper, const PatternSvgOpt
 void emit_panel(std::ostringstream& os, const PaperPanel& p, const Eigen::Vector2d& off,
                 const Eigen::Vector2d& clip_lo = Eigen::Vector2d(-1e300, -1e300),
                 const Eigen::Vector2d& clip_hi = Eigen::Vector2d(1e300, 1e300)) {
-  os << "<g id=\"panel_" << p.chart << "\" class=\"panel\">\n"
+  // A chart that needed a fallback (not its conformal map) is marked: class and data-method on
+  // its group, a red dashed outline.
+  os << "<g id=\"panel_" << p.chart << "\" class=\"panel" << (p.fallback.empty() ? "" : " fallback")
+     << (p.fallback.empty() ? "" : "\" data-method=\"" + p.fallback) << "\">\n"
      << "<path class=\"outline\" fill=\"none\" stroke=\"#000\" d=\"" << loop_d(p.outline, off) << "\"/>\n";
   if (!p.allowance.empty())
     os << "<path class=\"allowance\" fill=\"none\" stroke=\"#666\" d=\"" << loop_d(p.allowance, off) << "\"/>\n";

@@ -6,6 +6,7 @@
 #include "cutflow/flatten/chart_report.h"
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/split_chart.h"
+#include "cutflow/flatten/write_pattern.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
@@ -114,6 +115,10 @@ TEST_CASE("flatten split: a helical ramp of 1.5 turns comes out overlap-free at 
     CHECK(fr.metrics.area_distortion_mean_abs_log > 1.0);
     CHECK_FALSE(fr.charts[0].as_predicted());
     CHECK(flatten_warning(fr).find("tutte_circle") != std::string::npos);
+    // pattern.svg marks the fallback panel (class, method, red dashed outline).
+    const std::string svg = pattern_svg(fr);
+    CHECK(svg.find("class=\"panel fallback\" data-method=\"tutte_circle\"") != std::string::npos);
+    CHECK(svg.find(".fallback .outline") != std::string::npos);
   }
 
   SUBCASE("split across the strip") {
@@ -137,6 +142,7 @@ TEST_CASE("flatten split: a helical ramp of 1.5 turns comes out overlap-free at 
     for (const Chart& c : fr.charts) shares += c.extra_cut_length;
     CHECK(shares == doctest::Approx(fr.extra_cut_length).epsilon(1e-12));
     CHECK(flatten_warning(fr).empty());
+    CHECK(pattern_svg(fr).find("panel fallback") == std::string::npos);
     // Seams of the split match edge for edge: every boundary edge keeps its 3D length (u = 0
     // there and the polygon closed by turning angles).
     double worst = 0;
