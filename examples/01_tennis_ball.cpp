@@ -2,6 +2,8 @@
 // flowed at three length weights; weaker length penalties give longer seams and lower distortion.
 // usage: 01_tennis_ball [OUTDIR]   (writes OUTDIR/tennis_alpha_<w>/cut.obj and cut_mesh.obj)
 
+#include "example_args.h"
+
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/write_outputs.h"
 
@@ -14,6 +16,7 @@ using namespace cutflow;
 TriangleMesh icosphere(int levels);  // examples/icosphere.cpp
 
 int main(int argc, char** argv) {
+  check_example_args(argc, argv, 1, "01_tennis_ball [OUTDIR]   (default tennis_ball_out)");
   const std::filesystem::path out = argc > 1 ? argv[1] : "tennis_ball_out";
   const TriangleMesh sphere = icosphere(5);
   // The equator, tilted by a small saddle so the symmetric critical point is left.

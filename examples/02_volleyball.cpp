@@ -3,6 +3,8 @@
 // regions meeting at triple points, to a design with lower distortion and shorter seams.
 // usage: 02_volleyball [OUTDIR]   (writes OUTDIR/initial and OUTDIR/final: cut.obj, pattern.svg)
 
+#include "example_args.h"
+
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/write_pattern.h"
@@ -45,6 +47,7 @@ static void write_state(const std::filesystem::path& dir, const MultiRegionFlow&
 }
 
 int main(int argc, char** argv) {
+  check_example_args(argc, argv, 1, "02_volleyball [OUTDIR]   (default volleyball_out)");
   const std::filesystem::path out = argc > 1 ? argv[1] : "volleyball_out";
   const TriangleMesh sphere = icosphere(5);
   std::vector<int> labels(sphere.num_vertices());

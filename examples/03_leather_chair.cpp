@@ -1,7 +1,9 @@
 // Example 03: leather chair panels in the style of Fig. 2, with the Hencky energy, which models
 // the strain of a slightly extensible material. The furniture mesh is cut and flattened into
 // true-scale panels with seam labels, ready to cut from a hide.
-// usage: 03_leather_chair [MESH [OUTDIR]]   (default ../shared/meshes/oak_chair.obj, chair_out)
+// usage: 03_leather_chair MESH [OUTDIR]   (for example ../shared/meshes/oak_chair.obj; default OUTDIR chair_out)
+
+#include "example_args.h"
 
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/write_pattern.h"
@@ -16,7 +18,13 @@
 using namespace cutflow;
 
 int main(int argc, char** argv) {
-  const std::string path = argc > 1 ? argv[1] : "../shared/meshes/oak_chair.obj";
+  const char* usage = "03_leather_chair MESH [OUTDIR]   (e.g. ../shared/meshes/oak_chair.obj; default OUTDIR chair_out)";
+  check_example_args(argc, argv, 2, usage);
+  if (argc < 2) {
+    std::fprintf(stderr, "03_leather_chair: missing MESH\nusage: %s\n", usage);
+    return 2;
+  }
+  const std::string path = argv[1];
   const std::filesystem::path out = argc > 2 ? argv[2] : "chair_out";
   try {
     const LoadResult loaded = load_mesh(path);  // repairs are listed in loaded.report
