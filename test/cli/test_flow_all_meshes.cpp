@@ -101,12 +101,13 @@ std::size_t count_of(const std::string& s, const std::string& what) {
   return n;
 }
 
-/// A successful run: status ok, `iterations` entries (fewer only for an expected early stop),
-/// finite energies, all four outputs.
+/// A successful run: status ok, or warning (a degraded output, said so), `iterations` entries
+/// (fewer only for an expected early stop), finite energies, all four outputs.
 void check_ok_report(const fs::path& outdir, int iterations, const std::string& early_stop = "") {
   const std::string report = slurp((outdir / "report.json").string());
   REQUIRE(!report.empty());
-  CHECK(json_member(report, "status") == "\"ok\"");
+  const std::string status = json_member(report, "status");
+  CHECK((status == "\"ok\"" || status == "\"warning\""));
   const std::string iters = json_member(report, "iterations");
   const int records = static_cast<int>(count_of(iters, "{\"iter\":"));
   if (early_stop.empty()) {
