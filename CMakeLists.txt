@@ -137,6 +137,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_multi_region_flow.cpp
     test/flow/test_distortion_energy.cpp
     test/flow/test_step_control.cpp
+    test/flow/test_step_progress.cpp
     test/cli/test_cli.cpp
     test/cli/test_cli_flow.cpp
     test/cli/test_batch.cpp

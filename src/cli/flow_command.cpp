@@ -50,7 +50,7 @@ const std::vector<CliOption> kFlowOptions = {
                                     "|K_f| < BOUND (face count capped); outputs on that surface"},
     {"--energy", "NAME", "distortion energy: dirichlet (default), rescaled, hencky"},
     {"--length", "W", "length weight alpha_L on cut length / sqrt(area) (default 1; hencky 0.05)"},
-    {"--tau", "T", "largest time step, unit-area units (default 0.001; halved as needed)"},
+    {"--tau", "T", "largest time step, unit-area units (default 0.0625; halved as needed)"},
     {"--iters", "N", "maximum number of iterations (default 100; 0 writes the initial cut)"},
     {"--max-move", "H", "largest explicit move of the cut, in mean edge lengths (default 0.5)"},
     {"--step", "MODE", "step control: line-search (default: backtracking on E_total; two "
@@ -61,7 +61,10 @@ const std::vector<CliOption> kFlowOptions = {
                     "everywhere); fields.ply's phi is clamped to +-band beyond"},
     {"--threads", "T", "BLAS threads in the factorizations (default 1: the Yamabe blocks run on "
                        "all cores instead, byte-identical results on every machine)"},
-    {"--stop-tol", "R", "converged when E_total changes by < R per iteration over 10 (default 1e-4)"},
+    {"--smooth-velocity", "S", "smooth the cut's velocity along the cut over S mean edge lengths "
+                               "(default: 2 with N regions and --length <= 0.1, else 0 = the paper's raw velocity)"},
+    {"--stop-tol", "R", "converged when the lowest E_total fell by < R per iteration over the last "
+                        "30, with at most 1 in 4 of them backtracking (default 1e-5)"},
     {"--no-flatten", "", "skip flattening (no UVs, pattern.svg or distortion metrics)"},
     {"--units", "U", "the input's length unit, mm | cm | m | in: the pattern prints at true size "
                      "(without it, scaled to fit one sheet)"},
@@ -124,6 +127,9 @@ void write_options(JsonWriter& j, const CutFlowOptions& o, const std::string& in
   }
   j.field("max_move", o.max_move).field("stop_window", o.stop_window);
   j.field("stop_tolerance", o.stop_tolerance).field("sliver_aspect", o.sliver_aspect);
+  j.field("velocity_smoothing", o.velocity_smoothing >= 0 ? o.velocity_smoothing
+                                : multi && o.length_weight <= 0.1 ? 2.0 : 0.0);
+  j.field("nonmonotone_window", o.line_search.nonmonotone_window);
   j.field("redistance", o.redistance).field("redistance_band", o.redistance_band);
   j.field("min_edge_fraction", o.cut.min_edge_fraction);
   j.field("normalization", "unit area");
@@ -592,6 +598,9 @@ FlowSettings parse_flow_settings(const CliArgs& args) {
     throw ArgumentError("flow: --step fixed applies to the two-region flow only (the N-region "
                         "flow takes adaptive or line-search)");
   options.stop_tolerance = args.get_double("--stop-tol", options.stop_tolerance);
+  options.velocity_smoothing = args.get_double("--smooth-velocity", options.velocity_smoothing);
+  if (args.has("--smooth-velocity") && !(options.velocity_smoothing >= 0))
+    throw ArgumentError("flow: --smooth-velocity must be >= 0");
   options.redistance_band = args.get_double("--band", options.redistance_band);
   if (!(options.redistance_band >= 0)) throw ArgumentError("flow: --band must be >= 0");
   settings.threads = args.get_int("--threads", 1);

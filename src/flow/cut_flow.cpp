@@ -27,6 +27,7 @@ std::string to_string(StopReason r) {
     case StopReason::Converged: return "converged";
     case StopReason::CutVanished: return "cut_vanished";
     case StopReason::Interrupted: return "interrupted";
+    case StopReason::Stalled: return "stalled";
   }
   return "unknown";
 }
@@ -137,6 +138,11 @@ void CutFlow::step() {
   sigma_ = smooth_sliver_values(
       cut_, distortion_shape_gradient(options_.energy, cut_, yamabe_, dirichlet_, a_cut),
       options_.sliver_aspect);
+  if (options_.velocity_smoothing > 0)
+    sigma_ = sobolev_smooth_along_cut(
+        cut_.tm, n0, cut_.segments, sigma_,
+        Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>::Ones(sigma_.size(), 1),
+        options_.velocity_smoothing * mean_edge_);
   // Adaptive step: τ is halved until the cut moves at most max_move mean edge lengths at the
   // 95th percentile of |σ| (outliers beyond are clipped, which keeps a descent direction). The
   // step is quantized to τ·2^−k so the length step's factorizations are few and cached.
@@ -148,7 +154,8 @@ void CutFlow::step() {
   if (control != StepControl::Fixed) {
     const bool ls = control == StepControl::LineSearch;
     const double move = (ls ? options_.line_search.max_move : options_.max_move) * mean_edge_;
-    const double tau_max = ls && ls_tau_ > 0 ? ls_tau_ : options_.time_step;
+    const double cap = internal::length_step_cap(options_, mean_edge_);
+    const double tau_max = std::min(ls && ls_tau_ > 0 ? ls_tau_ : options_.time_step, cap);
     const Eigen::VectorXd speed = sigma_.cwiseAbs();
     tau = adaptive_time_step(std::vector<double>(speed.data(), speed.data() + speed.size()),
                              tau_max, move);
@@ -244,13 +251,35 @@ void CutFlow::line_search() {
         advance(t, ls_velocity_);
         evaluate();  // overwrites the cut, the Yamabe result and its factorization
       });
+  bool restored = false;
+  if (!line_search_accepts(k)) {
+    // Exhausted: the smallest trial is accepted only if E_total rose by at most 1% over the
+    // reference; a larger jump (measured: +28% on face_bff, Hencky, a cut piece lost to the
+    // boundary) is undone, φ restored and re-evaluated (one more evaluation).
+    const double E_origin = history_[k - 1].E_total;
+    restored = !(history_[k].E_total <= E_origin + 0.01 * std::abs(E_origin));
+    if (restored) {
+      const IterationRecord tried = history_[k];
+      history_.pop_back();
+      phi_ = ls_phi_before_;
+      pending_stages_ = {};
+      last_tau_ = tau;
+      evaluate();
+      IterationRecord& back = history_[k];
+      back.rejected_steps = tried.rejected_steps + 1;
+      back.stages["rejected_trials"] = tried.seconds;
+      back.seconds += tried.seconds;
+    }
+  }
   IterationRecord& r = history_[k];
   r.line_search_exhausted = !line_search_accepts(k);
   // Grow after a first-try acceptance, keep τ after a backtrack (so that a step which needed
   // τ/2 does not alternate between rejected and accepted), all capped by time_step. After an
   // exhausted search restart from time_step (the max_move bound then decides): otherwise τ only
   // ratchets down where the discrete energy is noisy.
-  if (r.line_search_exhausted) ls_tau_ = options_.time_step;
+  // After a restore φ is unchanged, so is the direction: continue down the ladder instead.
+  if (restored) ls_tau_ = std::max(tau / 2, options_.time_step * std::ldexp(1.0, -30));
+  else if (r.line_search_exhausted) ls_tau_ = options_.time_step;
   else ls_tau_ = r.rejected_steps == 0 ? std::min(2 * tau, options_.time_step) : tau;
 }
 

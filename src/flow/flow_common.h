@@ -54,6 +54,17 @@ inline void set_solver_parents(const TriangleMesh& tm, DirichletSolver& yamabe,
     extension.set_parent(yamabe);  // the same parent: no second analysis of it
 }
 
+// Trust region on the implicit length step: the largest τ = time_step·2^−k whose diffusion
+// length √(τα) is at most 1.5 mean edge lengths. At α 0.01 on spot this is time_step itself;
+// at α 1 (Dirichlet's default) the length step alone would otherwise shrink the seams by a
+// quarter of the surface's size per step.
+inline double length_step_cap(const CutFlowOptions& options, double mean_edge) {
+  double tau = options.time_step;
+  const double bound = (1.5 * mean_edge) * (1.5 * mean_edge);
+  for (int k = 0; k < 30 && tau * options.length_weight > bound; ++k) tau *= 0.5;
+  return tau;
+}
+
 // Before a step of τ: widens `band` if the last redistancing's is too narrow for this τ (the
 // length step diffuses φ over √(τα)) and returns true; the caller then redistances φ again.
 // Values inside the old band are unchanged (fast marching accepts vertices in the same order),
@@ -109,10 +120,18 @@ StopReason run_iterations(const CutFlowOptions& options, const std::vector<Recor
     if (history.back().crossings == 0) return StopReason::CutVanished;
     iterate();
     report(history.back());
-    const int w = options.stop_window, k = static_cast<int>(history.size()) - 1;
-    if (k >= w && window_converged(history[k - w].E_total, history[k].E_total, w,
-                                   options.stop_tolerance))
-      return StopReason::Converged;
+    if (options.stop_window > 0 && static_cast<int>(history.size()) > options.stop_window) {
+      std::vector<double> E(history.size());
+      std::vector<int> rejected(history.size());
+      for (size_t i = 0; i < history.size(); ++i)
+        E[i] = history[i].E_total, rejected[i] = history[i].rejected_steps;
+      if (stop_test_converged(E, rejected, options.stop_window, options.stop_tolerance))
+        return StopReason::Converged;
+      // Backtracking often, but over three windows the best E_total did not fall either: the
+      // steps are at the discrete energy's noise floor (cut crossings jumping between edges).
+      if (stop_test_converged(E, rejected, 3 * options.stop_window, options.stop_tolerance, 1.0))
+        return StopReason::Stalled;
+    }
   }
   return history.back().crossings == 0 ? StopReason::CutVanished : StopReason::MaxIterations;
 }

@@ -82,4 +82,20 @@ bool window_converged(double E_before, double E_now, int window, double toleranc
   return window > 0 && std::abs(E_before - E_now) <= tolerance * window * std::abs(E_now);
 }
 
+bool stop_test_converged(const std::vector<double>& E, const std::vector<int>& rejected,
+                         int window, double tolerance, double max_backtracked) {
+  const int k = static_cast<int>(E.size()) - 1;
+  if (window <= 0 || k < window || rejected.size() != E.size()) return false;
+  double best_before = E[0];
+  for (int i = 1; i <= k - window; ++i) best_before = std::min(best_before, E[i]);
+  double best_now = best_before;
+  int backtracked = 0;
+  for (int i = k - window + 1; i <= k; ++i) {
+    best_now = std::min(best_now, E[i]);
+    backtracked += rejected[i] > 0;
+  }
+  if (!(best_before - best_now <= tolerance * window * std::abs(best_now))) return false;
+  return backtracked <= max_backtracked * window;  // healthy: τ not cut down by backtracking
+}
+
 }  // namespace cutflow

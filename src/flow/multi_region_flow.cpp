@@ -289,11 +289,23 @@ void MultiRegionFlow::step() {
                                     : Eigen::VectorXd();
   const Eigen::MatrixXd density = gradient_density(options_.energy, cut_, yamabe_, dirichlet_, a_cut);
   sigma_ = smooth_multi_slivers(cut_, multi_shape_gradient(cut_, density), options_.sliver_aspect);
+  const double smoothing = options_.velocity_smoothing >= 0 ? options_.velocity_smoothing
+                           : options_.length_weight <= 0.1 ? 2.0
+                                                           : 0.0;
+  if (smoothing > 0) {
+    Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic> active =
+        Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>::Zero(sigma_.rows(), N);
+    for (Eigen::Index c = 0; c < sigma_.rows(); ++c)
+      for (int k : cut_.cut_vertex_regions(static_cast<int>(c))) active(c, k) = 1;
+    sigma_ = sobolev_smooth_along_cut(cut_.tm, n0, cut_.segments, sigma_, active,
+                                      smoothing * mean_edge_);
+  }
   // One speed per cut vertex: on a crossing both regions' rates have the same magnitude, so
   // this matches CutFlow's per-crossing |σ| for two regions.
   std::vector<double> speeds(static_cast<size_t>(sigma_.rows()));
   for (Eigen::Index c = 0; c < sigma_.rows(); ++c) speeds[c] = sigma_.row(c).cwiseAbs().maxCoeff();
-  const double tau = adaptive_time_step(speeds, options_.time_step, options_.max_move * mean_edge_);
+  const double tau = adaptive_time_step(speeds, internal::length_step_cap(options_, mean_edge_),
+                                        options_.max_move * mean_edge_);
   const double limit = options_.max_move * mean_edge_ / tau;  // clip outliers, as CutFlow
   const Eigen::MatrixXd sigma_step = sigma_.cwiseMax(-limit).cwiseMin(limit);
   pending_stages_["gradient"] = seconds_since(t0);
@@ -372,7 +384,15 @@ void MultiRegionFlow::advance(double tau) {
 }
 
 void MultiRegionFlow::guard_step() {
-  const double E_before = history_[history_.size() - 2].E_total;  // the step's origin
+  // Nonmonotone (Grippo–Lampariello–Lucidi) reference: the largest E_total of the step's origin
+  // and the M records before it (M = line_search.nonmonotone_window; 0: the origin's).
+  double E_before = history_[history_.size() - 2].E_total;
+  {
+    const size_t origin = history_.size() - 2;
+    const size_t M = static_cast<size_t>(std::max(0, options_.line_search.nonmonotone_window));
+    for (size_t i = origin > M ? origin - M : 0; i < origin; ++i)
+      E_before = std::max(E_before, history_[i].E_total);
+  }
   internal::backtrack(
       history_, history_.back().tau, options_.line_search.max_retries, 0.0,
       [&](const MultiRegionRecord& r) {

@@ -2,6 +2,10 @@
 
 #include "cutflow/geometry/operators.h"
 
+#include <Eigen/SparseCholesky>
+
+#include <array>
+
 namespace cutflow {
 
 std::vector<char> sliver_cut_vertices(const TriangleMesh& tm, int num_parent_vertices, int count,
@@ -36,6 +40,51 @@ Eigen::VectorXd smooth_sliver_values(const CutMesh& cut, const Eigen::VectorXd& 
     for (int j : nbr[k])
       if (j >= 0) sum += sigma[j], ++count;
     if (count > 0) out[k] = sum / count;
+  }
+  return out;
+}
+
+}  // namespace cutflow
+
+namespace cutflow {
+
+Eigen::MatrixXd sobolev_smooth_along_cut(const TriangleMesh& tm, int num_parent_vertices,
+                                         const std::vector<std::array<int, 2>>& segments,
+                                         const Eigen::MatrixXd& values,
+                                         const Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>& active,
+                                         double s) {
+  const int m = static_cast<int>(values.rows()), n0 = num_parent_vertices;
+  if (!(s > 0) || m == 0) return values;
+  Eigen::MatrixXd out = values;
+  for (Eigen::Index k = 0; k < values.cols(); ++k) {
+    std::vector<Eigen::Triplet<double>> t;
+    Eigen::VectorXd mass = Eigen::VectorXd::Zero(m);
+    for (const auto& seg : segments) {
+      const int a = seg[0] - n0, b = seg[1] - n0;
+      if (a < 0 || b < 0 || a >= m || b >= m || a == b || !active(a, k) || !active(b, k)) continue;
+      const double len = (tm.V.row(seg[0]) - tm.V.row(seg[1])).norm();
+      mass[a] += 0.5 * len, mass[b] += 0.5 * len;
+      if (!(len > 0)) continue;
+      const double w = s * s / len;
+      t.emplace_back(a, a, w), t.emplace_back(b, b, w);
+      t.emplace_back(a, b, -w), t.emplace_back(b, a, -w);
+    }
+    // A cut vertex without a segment (or with zero-length ones only) keeps its value: unit mass
+    // and no coupling.
+    for (int c = 0; c < m; ++c) {
+      if (!(mass[c] > 0)) mass[c] = 0;
+      t.emplace_back(c, c, mass[c] > 0 ? mass[c] : 1.0);
+    }
+    SparseMatrix A(m, m);
+    A.setFromTriplets(t.begin(), t.end());
+    Eigen::VectorXd rhs(m);
+    for (int c = 0; c < m; ++c) rhs[c] = (mass[c] > 0 ? mass[c] : 1.0) * values(c, k);
+    Eigen::SimplicialLDLT<SparseMatrix> ldlt(A);
+    if (ldlt.info() != Eigen::Success) continue;  // keep the raw values (never observed)
+    const Eigen::VectorXd x = ldlt.solve(rhs);
+    if (!x.allFinite()) continue;
+    for (int c = 0; c < m; ++c)
+      if (active(c, k)) out(c, k) = x[c];
   }
   return out;
 }

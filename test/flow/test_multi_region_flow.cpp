@@ -179,6 +179,8 @@ TEST_CASE("multi flow: two regions reproduce CutFlow's rescaled and Hencky flows
     opt.length_weight = default_length_weight(energy);
     opt.max_iterations = 4;
     opt.stop_window = 0;
+    opt.velocity_smoothing = 0;  // the same σ in both flows (their automatic defaults differ)
+    opt.time_step = 1e-3;        // and the same τ: unclipped by either flow's move bound here
     CutFlow two(tm, phi, opt);
     MultiRegionFlow multi(tm, phi2, opt);
     two.run();
@@ -203,6 +205,8 @@ TEST_CASE("multi flow: two regions reproduce CutFlow's energies over five iterat
   CutFlowOptions opt;
   opt.max_iterations = 5;
   opt.stop_window = 0;
+  opt.velocity_smoothing = 0;  // the same σ in both flows (their automatic defaults differ)
+  opt.time_step = 1e-3;        // and the same τ: unclipped by either flow's move bound here
   CutFlow two(tm, phi, opt);
   MultiRegionFlow multi(tm, phi2, opt);
   two.run();
@@ -429,8 +433,12 @@ TEST_CASE("multi flow: spot normals:8 decreases E_total nearly monotonically, fe
   // and island removal: 5 increases (worst 0.77%; an increase survives only when all 4 halvings
   // failed), 8 late events (13 in all). The bounds leave ≥ 1.6× margin for round-off drift in the
   // solves, and the old behaviour fails the last two.
-  CHECK(increases <= 8);
-  CHECK(worst < 0.02);
+  // Since issue 15 the guard is nonmonotone (GLL, M = 10): increases over the previous record
+  // are allowed below the largest of the last 11. Measured: 11 increases (worst 2.1%), but 0
+  // rejected trials (68 before) and a lower final E_total (17.03; 17.15 before).
+  CHECK(increases <= 15);
+  CHECK(worst < 0.03);
+  CHECK(rejected <= 3);
   CHECK(late_events <= 30);
   CHECK(h.back().E_total < 0.95 * h.front().E_total);
   CHECK(h.back().regions >= 6);

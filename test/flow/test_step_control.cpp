@@ -29,9 +29,10 @@ const TriangleMesh& spot_mesh() {
 }
 
 // The flow on spot from the default plane cut, `iters` iterations, no stopping test.
-std::vector<IterationRecord> spot_history(StepControl control, int iters) {
+std::vector<IterationRecord> spot_history(StepControl control, int iters, int nonmonotone = -1) {
   const TriangleMesh& tm = spot_mesh();
   CutFlowOptions opt;
+  if (nonmonotone >= 0) opt.line_search.nonmonotone_window = nonmonotone;
   opt.step_control = control;
   opt.max_iterations = iters;
   opt.stop_window = 0;
@@ -69,6 +70,8 @@ TEST_CASE("step control: adaptive is unchanged on spot") {
   CutFlowOptions opt;
   opt.step_control = StepControl::Adaptive;
   opt.max_iterations = 4;
+  opt.time_step = 1e-3;           // the defaults of the time of the pin
+  opt.velocity_smoothing = 0;
   CutFlow flow(tm, initial_level_set(tm, ""), opt);
   flow.run();
   const auto& h = flow.history();
@@ -101,11 +104,14 @@ TEST_CASE("step control: fixed takes tau = time_step every step") {
   CHECK(h.back().E_total < h.front().E_total);
 }
 
-TEST_CASE("line search: no accepted increase of E_total unless the retries ran out") {
-  const int iters = 70;  // long enough to backtrack (measured: ~30 rejected trials)
-  const std::vector<IterationRecord> h = spot_history(StepControl::LineSearch, iters);
+TEST_CASE("line search: no accepted increase of E_total over the nonmonotone reference unless the retries ran out") {
+  const int iters = 70;  // long enough to backtrack with the monotone test
+  for (const int M : {0, CutFlowOptions{}.line_search.nonmonotone_window}) {
+  CAPTURE(M);
+  const std::vector<IterationRecord> h = spot_history(StepControl::LineSearch, iters, M);
   REQUIRE(h.size() == static_cast<size_t>(iters) + 1);  // rejected trials leave no record
-  const CutFlowOptions defaults;
+  CutFlowOptions defaults;
+  defaults.line_search.nonmonotone_window = M;
   int rejected = 0;
   for (size_t k = 1; k < h.size(); ++k) {
     CAPTURE(k);
@@ -114,8 +120,11 @@ TEST_CASE("line search: no accepted increase of E_total unless the retries ran o
     rejected += h[k].rejected_steps;
     if (h[k].line_search_exhausted) {
       CHECK(h[k].rejected_steps == defaults.line_search.max_retries);
-    } else {
-      CHECK(h[k].E_total <= h[k - 1].E_total + 1e-12 * std::abs(h[k - 1].E_total));
+    } else {  // nonmonotone (GLL): against the largest E_total of the last M + 1 records
+      double reference = h[k - 1].E_total;
+      const size_t M = static_cast<size_t>(defaults.line_search.nonmonotone_window);
+      for (size_t i = k - 1 > M ? k - 1 - M : 0; i < k; ++i) reference = std::max(reference, h[i].E_total);
+      CHECK(h[k].E_total <= reference + 1e-12 * std::abs(reference));
       CHECK(h[k].rejected_steps <= defaults.line_search.max_retries);
     }
     if (h[k].rejected_steps > 0) {  // the rejected trials' time is in the iteration's seconds
@@ -123,7 +132,12 @@ TEST_CASE("line search: no accepted increase of E_total unless the retries ran o
       CHECK(h[k].seconds >= h[k].stages.at("rejected_trials"));
     }
   }
-  CHECK(rejected > 0);  // the backtracking was exercised
+  // Monotone: the backtracking is exercised (measured: 15 rejected trials). Nonmonotone (the
+  // default since issue 15): at most 10% of the iterations (measured: none; 30 before, monotone
+  // with τ ≤ 1e-3).
+  if (M == 0) CHECK(rejected > 0);
+  else CHECK(rejected <= iters / 10);
+  }
 }
 
 TEST_CASE("line search: lower E_total than the adaptive step after 40 iterations on spot") {

@@ -32,7 +32,10 @@ struct CutFlowOptions {
   DistortionEnergy energy = DistortionEnergy::Dirichlet;  ///< the distortion term E_distortion
   FeatureSizeOptions feature_size;  ///< rescaling a = r³ of the rescaled Dirichlet energy
   double length_weight = 1.0;   ///< α_L, weight of ℓ/√A against E_distortion (dimensionless)
-  double time_step = 1e-3;      ///< largest τ, in unit-area units (the τ of StepControl::Fixed)
+  /// Largest τ, in unit-area units (the τ of StepControl::Fixed). 1/16: at the former 1e-3 the
+  /// length step diffused φ by √(τα) ≈ 1/6 edge per step (Hencky, α 0.01, spot), so short seams
+  /// took thousands of steps; the line search then reports "converged" while E_total still falls.
+  double time_step = 0.0625;
   int max_iterations = 100;     ///< iterations (steps) at most
   /// How τ is chosen. Line search is the default: it reaches a given energy in fewer iterations
   /// and less time than the adaptive step (benchmarks/bench_convergence.cpp) and never accepts
@@ -54,11 +57,25 @@ struct CutFlowOptions {
     int max_retries = 4;        ///< halvings of τ per step; then the smallest trial is accepted
     /// M > 0: nonmonotone test (Grippo–Lampariello–Lucidi), against the largest E_total of the
     /// last M + 1 iterations instead of the previous one. 0: monotone.
-    int nonmonotone_window = 0;
+    /// Default 10: the cut's discrete length is rough along a step (crossings jump between
+    /// edges), so a monotone test rejected 50–70% of the trials on real meshes; with M = 10 ≤ 10%.
+    int nonmonotone_window = 10;
   } line_search;
-  int stop_window = 10;           ///< converged when E changed by less than
-  double stop_tolerance = 1e-4;   ///< stop_tolerance·stop_window relative over stop_window steps
+  /// Converged when the lowest E_total so far fell by at most stop_tolerance·stop_window
+  /// (relative) over the last stop_window iterations AND at most a quarter of them backtracked
+  /// (a healthy step: a stall from rejected trials is not convergence); stop_test_converged. 0: off.
+  int stop_window = 30;
+  double stop_tolerance = 1e-5;   ///< per iteration, relative (see stop_window)
   double sliver_aspect = 5.0;     ///< ρ₀ of Sec. 6.2: smooth σ at vertices of such sub-triangles
+  /// Sobolev smoothing of σ along the cut over this many mean edge lengths (0: off), before the
+  /// extension (sobolev_smooth_along_cut). The raw σ oscillates from cut vertex to cut vertex;
+  /// moved by it the cut zigzags, which lengthened it at first order 4x faster than the move
+  /// lowered the distortion (measured on spot, Hencky, 10 regions, α 0.01): the flow stalled where
+  /// the implicit length step just undid that zigzag, and most trials were rejected.
+  /// Negative (default): automatic, 2 for MultiRegionFlow with α_L ≤ 0.1, else 0 (measured on
+  /// spot: the two-region flow, and the N-region flow at Dirichlet's α 1, reach a lower E_total
+  /// with the raw σ, whose zigzag the stronger length step removes).
+  double velocity_smoothing = -1;
   bool redistance = true;         ///< redistance after each step (Sec. 6.4)
   /// Narrow band of the redistancing, in mean edge lengths (0: everywhere). Beyond it φ is
   /// clamped to ±band: only the zero set matters, and a step moves it by at most max_move.
@@ -97,8 +114,10 @@ struct IterationRecord {
 /// redistance_band is 0.
 double redistance_band_width(const CutFlowOptions& options, double mean_edge, double tau);
 
-/// Interrupted: flow_interrupt_requested (flow/interrupt.h) was set.
-enum class StopReason { MaxIterations, Converged, CutVanished, Interrupted };
+/// Interrupted: flow_interrupt_requested (flow/interrupt.h) was set. Converged: the stopping test
+/// (CutFlowOptions::stop_window) at a healthy step; Stalled: trials backtracked often, and over
+/// three stop windows the lowest E_total fell by less than the same tolerance.
+enum class StopReason { MaxIterations, Converged, CutVanished, Interrupted, Stalled };
 std::string to_string(StopReason r);
 
 /// \brief A flow in progress: owns the normalized mesh, the level set and the factorizations

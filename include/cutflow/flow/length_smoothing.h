@@ -79,4 +79,11 @@ double adaptive_time_step(std::vector<double> speeds, double tau_max, double max
 /// \brief The stopping test: E changed by at most tolerance·window relative over `window` steps.
 bool window_converged(double E_before, double E_now, int window, double tolerance);
 
+/// \brief The flows' stopping test (CutFlowOptions::stop_window): over the last `window` records
+/// (E[0] the initial cut's E_total, rejected[i] the trials record i rejected), the lowest E_total
+/// so far fell by at most tolerance·window relative, and at most the fraction `max_backtracked`
+/// of those iterations backtracked (a healthy step: a run stalled by rejections has not converged).
+bool stop_test_converged(const std::vector<double>& E, const std::vector<int>& rejected,
+                         int window, double tolerance, double max_backtracked = 0.25);
+
 }  // namespace cutflow

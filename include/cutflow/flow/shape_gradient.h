@@ -4,6 +4,7 @@
 
 #include "cutflow/solve/yamabe.h"
 
+#include <array>
 #include <vector>
 
 namespace cutflow {
@@ -17,5 +18,25 @@ std::vector<char> sliver_cut_vertices(const TriangleMesh& tm, int num_parent_ver
 /// aspect ratio exceeds `max_aspect`, σ is replaced by the mean of its neighbours on the cut.
 Eigen::VectorXd smooth_sliver_values(const CutMesh& cut, const Eigen::VectorXd& sigma,
                                      double max_aspect);
+
+}  // namespace cutflow
+
+namespace cutflow {
+
+/// \brief Sobolev (H¹) smoothing of per-cut-vertex values along the cut curves: x solves
+///   (M + s² K) x = M b
+/// per column, with M the cut vertices' dual lengths and K the cut polylines' stiffness
+/// (1/|segment| per segment). `tm` holds the cut vertices at rows num_parent_vertices + c;
+/// `segments` are pairs of such rows; `active(c, k)` says whether cut vertex c takes part in
+/// column k (a segment joins column k only if both its ends are active; inactive entries are
+/// returned unchanged). The result is an H¹-preconditioned gradient: ⟨b, x⟩_M ≥ 0, so a descent
+/// direction stays one, while oscillations shorter than `s` are damped (they lengthen the cut
+/// at first order far more than they lower the distortion; see CutFlowOptions::velocity_smoothing).
+/// s ≤ 0 returns `values`.
+Eigen::MatrixXd sobolev_smooth_along_cut(const TriangleMesh& tm, int num_parent_vertices,
+                                         const std::vector<std::array<int, 2>>& segments,
+                                         const Eigen::MatrixXd& values,
+                                         const Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>& active,
+                                         double s);
 
 }  // namespace cutflow

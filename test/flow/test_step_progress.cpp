@@ -1,0 +1,105 @@
+// Issue 15: the flow keeps descending. The stopping test (no "converged" while E_total still
+// falls, none while backtracking stalls the step), the Sobolev smoothing of the velocity along the
+// cut, and the rejected-trial fraction of the N-region flow's energy guard.
+
+#include <doctest/doctest.h>
+
+#include "support/mesh_generators.h"
+#include "support/test_paths.h"
+
+#include "cutflow/mesh/load_mesh.h"
+#include "cutflow/mesh/mesh_conversion.h"
+
+#include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/initialize.h"
+#include "cutflow/flow/multi_region_flow.h"
+#include "cutflow/flow/shape_gradient.h"
+#include "cutflow/levelset/multi_level_set.h"
+
+#include <cmath>
+#include <vector>
+
+using namespace cutflow;
+
+TEST_CASE("stop test: not converged while E_total still falls; not at a stalled step") {
+  const int w = 30;
+  const double tol = 1e-5;
+  std::vector<double> E;
+  std::vector<int> rejected;
+  // Falling by 3e-5 relative per iteration (300 more iterations: ~1%): never converged.
+  for (int k = 0; k <= 200; ++k) E.push_back(std::pow(1 - 3e-5, k)), rejected.push_back(0);
+  for (size_t n = w + 1; n <= E.size(); ++n) {
+    const std::vector<double> e(E.begin(), E.begin() + n);
+    const std::vector<int> r(rejected.begin(), rejected.begin() + n);
+    CHECK_FALSE(stop_test_converged(e, r, w, tol));
+  }
+  // Flat for a window with healthy steps: converged.
+  std::vector<double> flat(E.begin(), E.begin() + 51);
+  std::vector<int> ok(51, 0);
+  for (int k = 0; k < w; ++k) flat.push_back(flat.back() * (1 - 1e-7)), ok.push_back(0);
+  CHECK(stop_test_converged(flat, ok, w, tol));
+  // The same energies, but half of the window's iterations backtracked: not converged ...
+  std::vector<int> stalled = ok;
+  for (size_t k = stalled.size() - w; k < stalled.size(); k += 2) stalled[k] = 2;
+  CHECK_FALSE(stop_test_converged(flat, stalled, w, tol));
+  // ... unless the caller accepts any backtracking (the flows' three-window "stalled" test).
+  CHECK(stop_test_converged(flat, stalled, w, tol, 1.0));
+  // Nonmonotone histories: the lowest E_total counts, not the last one (an accepted increase at
+  // the end is no decrease, a fall hidden under a bump is one).
+  std::vector<double> bump = flat;
+  bump.back() *= 1.01;
+  CHECK(stop_test_converged(bump, ok, w, tol));
+  std::vector<double> fall = flat;
+  fall[fall.size() - 5] *= 0.99;
+  CHECK_FALSE(stop_test_converged(fall, ok, w, tol));
+  CHECK_FALSE(stop_test_converged(flat, ok, 0, tol));  // window 0: off
+}
+
+TEST_CASE("sobolev smoothing along the cut: damps zigzag, keeps the mean, stays a descent direction") {
+  // A closed chain of 40 cut vertices on a circle (rows 1..40; row 0 a parent vertex).
+  const int m = 40, n0 = 1;
+  TriangleMesh tm;
+  tm.V.resize(n0 + m, 3);
+  tm.V.row(0) << 0, 0, 0;
+  for (int c = 0; c < m; ++c)
+    tm.V.row(n0 + c) << std::cos(2 * M_PI * c / m), std::sin(2 * M_PI * c / m), 0;
+  std::vector<std::array<int, 2>> seg;
+  for (int c = 0; c < m; ++c) seg.push_back({n0 + c, n0 + (c + 1) % m});
+  const double h = 2 * std::sin(M_PI / m);  // segment length
+  Eigen::MatrixXd b(m, 2);
+  for (int c = 0; c < m; ++c) {
+    b(c, 0) = 1.0 + (c % 2 ? 1.0 : -1.0);           // constant + zigzag
+    b(c, 1) = std::sin(2 * M_PI * c / m);           // one smooth wave
+  }
+  Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic> active =
+      Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>::Ones(m, 2);
+  active(3, 1) = 0;  // an inactive entry is returned unchanged
+  const Eigen::MatrixXd x = sobolev_smooth_along_cut(tm, n0, seg, b, active, 2 * h);
+  // The zigzag's symbol: 1 / (1 + (s/h)² · 4) = 1/17 of its amplitude survives.
+  for (int c = 0; c < m; ++c) CHECK(x(c, 0) == doctest::Approx(1.0 + (c % 2 ? 1.0 : -1.0) / 17.0).epsilon(1e-9));
+  CHECK(x(3, 1) == b(3, 1));
+  // Column 1 (chain broken at vertex 3): ⟨b, x⟩ > 0 and the smooth wave mostly survives.
+  CHECK(b.col(1).dot(x.col(1)) > 0.8 * b.col(1).squaredNorm());
+  // s = 0: unchanged.
+  CHECK((sobolev_smooth_along_cut(tm, n0, seg, b, active, 0.0) - b).norm() == 0);
+}
+
+TEST_CASE("multi flow: few rejected trials and a falling energy on spot, Hencky, 10 regions") {
+  // Issue 15's configuration. Before (τ ≤ 1e-3, raw σ, monotone guard): 33 rejected trials in
+  // these 60 iterations and E_total 0.168 -> 0.143; measured after: 0 rejected, 0.168 -> 0.083.
+  const TriangleMesh tm = to_triangle_mesh(load_mesh(test::bundled_spot()).mesh);
+  CutFlowOptions opt;
+  opt.energy = DistortionEnergy::Hencky;
+  opt.length_weight = 0.01;
+  opt.max_iterations = 60;
+  opt.stop_window = 0;
+  MultiRegionFlow flow(tm, initial_multi_level_set(tm, "normals:10"), opt);
+  flow.run();
+  const auto& h = flow.history();
+  int rejected = 0;
+  for (const auto& r : h) rejected += r.rejected_steps;
+  CAPTURE(rejected);
+  CAPTURE(h.back().E_total);
+  CHECK(rejected <= 0.1 * (h.size() - 1));
+  CHECK(h.back().E_total < 0.7 * h.front().E_total);
+}
