@@ -13,6 +13,11 @@ if [ "$(id -u)" -ne 0 ]; then
   echo "test_slurm: skipped: needs root to start slurmd" >&2
   exit 77
 fi
+if [ ! -d /sys/devices/system/cpu ]; then
+  # slurmd reads the CPU topology from sysfs (hwloc); a bare chroot has no /sys.
+  echo "test_slurm: skipped: /sys is not mounted, slurmd cannot read the CPU topology" >&2
+  exit 77
+fi
 work=$(mktemp -d /tmp/cutflow_slurm_test.XXXXXX)
 chmod 0755 "$work"  # munged runs as munge and keeps its socket and log below
 cleanup() {
