@@ -555,7 +555,9 @@ int run_cut_flow(const std::string& mesh_path, const std::filesystem::path& outd
     }
     const bool interrupted = flow_interrupt_requested.load();
     write_file_atomically(report_path, report_json(st, interrupted ? "interrupted" : st.output_warnings.empty() ? "ok" : "warning", "", elapsed()));
-    if (!quiet)
+    if (!quiet && options.max_iterations == 0)
+      std::cerr << "cutflow: wrote " << outdir.string() << " (no flow step taken)\n";
+    else if (!quiet)
       std::cerr << "cutflow: " << st.stop_reason << " after " << st.records.size() - 1
                 << " iterations; wrote " << outdir.string() << "\n";
     return interrupted ? static_cast<int>(ExitCode::Interrupted) : 0;
@@ -598,6 +600,7 @@ FlowSettings parse_flow_settings(const CliArgs& args) {
     throw ArgumentError("flow: --step fixed applies to the two-region flow only (the N-region "
                         "flow takes adaptive or line-search)");
   options.stop_tolerance = args.get_double("--stop-tol", options.stop_tolerance);
+  check_init_kind(args.get("--init", ""));
   options.velocity_smoothing = args.get_double("--smooth-velocity", options.velocity_smoothing);
   if (args.has("--smooth-velocity") && !(options.velocity_smoothing >= 0))
     throw ArgumentError("flow: --smooth-velocity must be >= 0");

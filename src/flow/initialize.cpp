@@ -82,6 +82,20 @@ std::string effective_init_spec(const TriangleMesh& tm, const std::string& spec)
   return os.str();
 }
 
+namespace {
+const char* const kInitForms =
+    "plane:NX,NY,NZ,D, plane-per-component, normals:K, random:K[,SEED], meancurv:K, "
+    "patch:X,Y,Z,R, labels:FILE";
+}  // namespace
+
+void check_init_kind(const std::string& spec) {
+  if (spec.empty() || spec == kPerComponent) return;
+  const std::string kind = spec.substr(0, spec.find(':'));
+  for (const char* known : {"plane", "normals", "random", "meancurv", "patch", "labels"})
+    if (kind == known && spec.size() > kind.size()) return;
+  throw ArgumentError("--init " + spec + ": unknown initialization (supported: " + kInitForms + ")");
+}
+
 Eigen::VectorXd initial_level_set(const TriangleMesh& tm, const std::string& spec_in) {
   const std::string spec = effective_init_spec(tm, spec_in);
   const auto colon = spec.find(':');
@@ -91,10 +105,14 @@ Eigen::VectorXd initial_level_set(const TriangleMesh& tm, const std::string& spe
   if (kind == "plane") {
     const auto x = parse_numbers(body, spec);
     if (x.size() != 4) throw ArgumentError("--init " + spec + ": expected plane:NX,NY,NZ,D");
-    return plane_level_set(tm, Eigen::Vector3d(x[0], x[1], x[2]), x[3]);
+    Eigen::VectorXd phi = plane_level_set(tm, Eigen::Vector3d(x[0], x[1], x[2]), x[3]);
+    if (tm.num_vertices() > 0 && !(phi.minCoeff() < 0 && phi.maxCoeff() > 0))
+      throw ArgumentError("--init " + spec + ": the plane misses the mesh (every vertex is on one "
+                          "side), so there is nothing to cut");
+    return phi;
   }
-  throw ArgumentError("--init " + spec + ": unknown initialization '" + kind +
-                      "' (supported: plane:NX,NY,NZ,D, plane-per-component)");
+  throw ArgumentError("--init " + spec + ": unknown initialization (supported: " +
+                      std::string(kInitForms) + ")");
 }
 
 }  // namespace cutflow

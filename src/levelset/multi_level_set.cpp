@@ -182,8 +182,15 @@ int IslandRemover::remove(Eigen::MatrixXd& phi, double min_area) const {
 
 namespace {
 
+// How an error names the spec: a labels file by its path (it comes from `flow --init labels:FILE`
+// or from `flatten --labels FILE`), any other spec as the --init option.
+std::string spec_name(const std::string& spec) {
+  if (spec.rfind("labels:", 0) == 0) return "labels file " + spec.substr(7);
+  return "--init " + spec;
+}
+
 [[noreturn]] void bad_spec(const std::string& spec, const std::string& why) {
-  throw ArgumentError("--init " + spec + ": " + why);
+  throw ArgumentError(spec_name(spec) + ": " + why);
 }
 
 std::vector<std::string> split_commas(const std::string& body) {
@@ -346,7 +353,7 @@ std::vector<int> patch_labels(const TriangleMesh& tm, const Eigen::Vector3d& x, 
 std::vector<int> file_labels(const TriangleMesh& tm, const std::string& path,
                              const std::string& spec, int* num_regions) {
   std::ifstream in(path);
-  if (!in) throw IoError("--init " + spec + ": cannot open '" + path + "'");
+  if (!in) throw IoError(spec_name(spec) + ": cannot open it");
   std::vector<int> values;
   std::string line;
   int lineno = 0;

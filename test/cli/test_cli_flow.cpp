@@ -74,13 +74,25 @@ TEST_CASE("cli flow: bad arguments exit 2 with one line") {
   CHECK(contains(run_cli("flow --help").out, "--init SPEC"));
 }
 
-TEST_CASE("cli flow: an unknown init is reported in report.json with status error") {
+TEST_CASE("cli flow: an unknown init exits 2 before anything is loaded or created") {
   const std::string out = cli_scratch("flow_bad_init");
   const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) + " --init sphere:1 --quiet");
   CHECK(r.status == 2);
+  CAPTURE(r.err);
+  CHECK(contains(r.err, "sphere:1"));
+  for (const char* form : {"plane:", "plane-per-component", "normals:", "random:", "meancurv:", "patch:", "labels:"})
+    CHECK(contains(r.err, form));  // every supported form is listed
+  CHECK(!fs::exists(out));         // nothing was created
+}
+
+TEST_CASE("cli flow: a plane that misses the mesh exits 2 and says why") {
+  const std::string out = cli_scratch("flow_plane_miss");
+  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) + " --init plane:0,0,1,100 --quiet");
+  CHECK(r.status == 2);
+  CAPTURE(r.err);
+  CHECK(contains(r.err, "misses the mesh"));
   const std::string report = slurp(out + "/report.json");
   CHECK(contains(report, "\"status\":\"error\""));
-  CHECK(contains(report, "sphere"));
 }
 
 TEST_CASE("cli flow: each energy runs and reports its distortion") {

@@ -21,7 +21,7 @@
 
 using namespace cutflow;
 
-TEST_CASE("stop test: not converged while E_total still falls; not at a stalled step") {
+TEST_CASE("stop test: not converged while E_total still falls, not at a stalled step") {
   const int w = 30;
   const double tol = 1e-5;
   std::vector<double> E;

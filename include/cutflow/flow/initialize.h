@@ -30,4 +30,9 @@ Eigen::VectorXd initial_level_set(const TriangleMesh& tm, const std::string& spe
 /// "plane:..." for a connected mesh, "plane-per-component" for several components.
 std::string effective_init_spec(const TriangleMesh& tm, const std::string& spec);
 
+/// \brief Checks, before any mesh is loaded, that `spec` names a known initialization (empty is
+/// the default). Only the kind is checked here; its arguments are checked when it is evaluated.
+/// \throws ArgumentError listing every supported form.
+void check_init_kind(const std::string& spec);
+
 }  // namespace cutflow
