@@ -40,6 +40,9 @@ std::string Chart::method_name() const {
 
 bool Chart::as_predicted() const {
   if (flipped_triangles > 0 || !boundary_simple) return false;
+  // A fallback map is never as the flow predicted, even when its numbers happen to be close:
+  // it threw the true-scale boundary away, so it is always named in the warning.
+  if (method == FlattenMethod::Tutte || method == FlattenMethod::TutteCircle) return false;
   return !(predicted_mean_abs_log_area == predicted_mean_abs_log_area) ||  // NaN: no prediction
          metrics.area_distortion_mean_abs_log <= 1.1 * predicted_mean_abs_log_area + 0.005;
 }

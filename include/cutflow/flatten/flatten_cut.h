@@ -59,7 +59,8 @@ struct Chart {
   /// "conformal" (the patch's conformal map), "split" (a conformal part of a split patch),
   /// "tutte" (convex-combination map onto the convex conformal polygon) or "tutte_circle".
   std::string method_name() const;
-  /// Flip-free, overlap-free and, with a prediction, mean |log area| ≤ 1.1 × it + 0.005.
+  /// Not a fallback (tutte, tutte_circle), flip-free, overlap-free and, with a prediction,
+  /// mean |log area| ≤ 1.1 × it + 0.005.
   bool as_predicted() const;
 };
 
