@@ -43,6 +43,7 @@ bool Chart::as_predicted() const {
   // A fallback map is never as the flow predicted, even when its numbers happen to be close:
   // it threw the true-scale boundary away, so it is always named in the warning.
   if (method == FlattenMethod::Tutte || method == FlattenMethod::TutteCircle) return false;
+  if (boundary_length_error > 0.02) return false;  // its seams would not match their partners
   return !(predicted_mean_abs_log_area == predicted_mean_abs_log_area) ||  // NaN: no prediction
          metrics.area_distortion_mean_abs_log <= 1.1 * predicted_mean_abs_log_area + 0.005;
 }
@@ -58,6 +59,10 @@ std::string flatten_warning(const FlattenResult& result) {
     if (ch.flipped_triangles > 0) os << ", " << ch.flipped_triangles << " flipped";
     if (!ch.boundary_simple) os << ", boundary overlaps";
     char buf[96];
+    if (ch.boundary_length_error > 0.02) {
+      std::snprintf(buf, sizeof buf, ", a seam edge %.0f%% off its 3D length", 100 * ch.boundary_length_error);
+      os << buf;
+    }
     std::snprintf(buf, sizeof buf, ", mean |log area| %.3g vs predicted %.3g)", ch.metrics.area_distortion_mean_abs_log,
                   ch.predicted_mean_abs_log_area);
     os << buf;
@@ -172,6 +177,8 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
           const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
           const double l = (c.disk.V.row(u) - c.disk.V.row(w)).norm();
           c.boundary_length += l;
+          const double l2 = (c.uv.row(u) - c.uv.row(w)).norm();
+          if (l > 0) c.boundary_length_error = std::max(c.boundary_length_error, std::abs(l2 - l) / l);
           if (extra_edges.count(edge_key(c.vertex_to_cut[u], c.vertex_to_cut[w]))) c.extra_cut_length += 0.5 * l;
         }
         if (flow_u.size() == cut.tm.num_vertices()) {

@@ -49,6 +49,9 @@ struct Chart {
   int split_depth = 0;               ///< splits of its patch above it (0: the patch's whole disk)
   bool boundary_simple = true;       ///< the returned map's boundary polygon does not cross itself
   double boundary_length = 0;        ///< 3D length of its boundary loop
+  /// Largest relative change of a boundary edge's length in the plane (the closure of the
+  /// boundary polygon may change lengths; seams then no longer match their partners).
+  double boundary_length_error = 0;
   /// Its share of the extra cuts: half the 3D length of its boundary on cut_to_disk() or split
   /// paths (both sides of such a cut are boundary), so the charts' shares sum to
   /// FlattenResult::extra_cut_length.
@@ -59,8 +62,8 @@ struct Chart {
   /// "conformal" (the patch's conformal map), "split" (a conformal part of a split patch),
   /// "tutte" (convex-combination map onto the convex conformal polygon) or "tutte_circle".
   std::string method_name() const;
-  /// Not a fallback (tutte, tutte_circle), flip-free, overlap-free and, with a prediction,
-  /// mean |log area| ≤ 1.1 × it + 0.005.
+  /// Not a fallback (tutte, tutte_circle), flip-free, overlap-free, boundary edge lengths kept
+  /// within 2%, and, with a prediction, mean |log area| ≤ 1.1 × it + 0.005.
   bool as_predicted() const;
 };
 
