@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake git pkg-config ccache
           libcgal-dev libeigen3-dev libboost-dev libboost-iostreams-dev libgmp-dev libmpfr-dev
           libsuitesparse-dev libopenblas-dev libmetis-dev doctest-dev zlib1g-dev
-          slurm-wlm munge)  # slurm-wlm, munge: the slurm test (scripts/slurm)
+          slurm-wlm munge  # slurm-wlm, munge: the slurm test (scripts/slurm)
+          chromium)  # chromium: the report.html tests (headless, SwiftShader WebGL)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
