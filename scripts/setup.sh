@@ -9,6 +9,9 @@ packages=(build-essential cmake git pkg-config ccache
           libsuitesparse-dev libopenblas-dev libmetis-dev doctest-dev zlib1g-dev
           slurm-wlm munge  # slurm-wlm, munge: the slurm test (scripts/slurm)
           chromium)  # chromium: the report.html tests (headless, SwiftShader WebGL)
+# npm fetches the pinned three.js for report.html at configure time (cmake/three_js.lock). Checked by
+# command, not by package: a machine may carry another nodejs build that ships its own npm.
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
