@@ -51,6 +51,7 @@ if(CUTFLOW_WITH_CHOLMOD)
   endif()
 endif()
 
+include(vendor_three_js)  # report.html's assets: CUTFLOW_REPORT_ASSETS_CPP
 add_library(cutflow
   src/core/errors.cpp
   src/core/json_writer.cpp
@@ -91,8 +92,11 @@ add_library(cutflow
   src/flatten/pattern_pages.cpp
   src/flatten/place_labels.cpp
   src/flatten/write_preview.cpp
+  src/report/write_report_html.cpp
+  ${CUTFLOW_REPORT_ASSETS_CPP}
 )
 add_library(cutflow::cutflow ALIAS cutflow)
+target_include_directories(cutflow PRIVATE ${PROJECT_SOURCE_DIR}/src/report)  # report_assets.h
 target_compile_features(cutflow PUBLIC cxx_std_17)
 target_include_directories(cutflow PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
@@ -147,6 +151,9 @@ if(CUTFLOW_BUILD_TESTS)
     test/flatten/test_flatten.cpp
     test/flatten/test_flatten_split.cpp
     test/flatten/test_pattern_svg.cpp
+    test/report/test_report_html.cpp
+    test/report/test_report_browser.cpp
+    test/support/png_read.cpp
   )
   target_include_directories(cutflow_tests PRIVATE test)
   # Every test file (test_*.cpp) starts in the doctest suite `fast` (test/support/default_suite.h).

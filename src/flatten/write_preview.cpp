@@ -84,6 +84,8 @@ struct Canvas {
 
 }  // namespace
 
+std::array<double, 3> chart_color_rgb(int i) { return chart_color(i); }
+
 RgbImage render_preview(const FlattenResult& result, int width, int height) {
   Canvas cv;
   cv.img.width = std::max(width, 2);

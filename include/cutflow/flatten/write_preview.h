@@ -6,6 +6,7 @@
 
 #include "cutflow/flatten/flatten_cut.h"
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,6 +18,10 @@ struct RgbImage {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgb;
 };
+
+/// \brief The colour of chart \p i in preview.png, pattern fills and report.html (RGB in [0, 1]):
+/// well-separated hues in golden-ratio steps.
+std::array<double, 3> chart_color_rgb(int i);
 
 /// \brief Renders the preview (white background). \p width ≥ 2, \p height ≥ 1.
 RgbImage render_preview(const FlattenResult& result, int width = 1024, int height = 512);
