@@ -94,6 +94,8 @@ add_library(cutflow
   src/flatten/write_preview.cpp
   src/report/write_report_html.cpp
   ${CUTFLOW_REPORT_ASSETS_CPP}
+  src/api/run.cpp
+  src/api/outputs.cpp
 )
 add_library(cutflow::cutflow ALIAS cutflow)
 target_include_directories(cutflow PRIVATE ${PROJECT_SOURCE_DIR}/src/report)  # report_assets.h
@@ -112,6 +114,7 @@ if(CUTFLOW_WARNINGS_AS_ERRORS)
   list(APPEND CUTFLOW_WARNING_FLAGS -Werror)
 endif()
 target_compile_options(cutflow PRIVATE ${CUTFLOW_WARNING_FLAGS})
+target_compile_definitions(cutflow PRIVATE CUTFLOW_VERSION="${PROJECT_VERSION}")
 
 if(CUTFLOW_BUILD_CLI)
   add_executable(cutflow_cli src/cli/main.cpp src/cli/info_command.cpp src/cli/flow_command.cpp
@@ -151,6 +154,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flatten/test_flatten.cpp
     test/flatten/test_flatten_split.cpp
     test/flatten/test_pattern_svg.cpp
+    test/api/test_api.cpp
     test/report/test_report_html.cpp
     test/report/test_report_browser.cpp
     test/support/png_read.cpp
@@ -199,6 +203,13 @@ if(CUTFLOW_BUILD_EXAMPLES)
   endforeach()
   add_executable(03_leather_chair examples/03_leather_chair.cpp)
   target_link_libraries(03_leather_chair PRIVATE cutflow)
+  add_executable(00_one_call examples/00_one_call.cpp)
+  target_link_libraries(00_one_call PRIVATE cutflow)
+  if(CUTFLOW_BUILD_TESTS)
+    add_test(NAME example_00_one_call COMMAND 00_one_call ${PROJECT_SOURCE_DIR}/examples/data/spot.obj
+             ${CMAKE_BINARY_DIR}/example_00_out)
+    set_tests_properties(example_00_one_call PROPERTIES LABELS fast TIMEOUT 300)
+  endif()
 endif()
 
 if(CUTFLOW_BUILD_BENCHMARKS)

@@ -12,4 +12,7 @@ step(${CMAKE_COMMAND} --install "${BUILD}" --prefix "${WORK}/prefix")
 step(${CMAKE_COMMAND} -S "${SOURCE}" -B "${WORK}/build" -DCMAKE_BUILD_TYPE=Release
      -DCMAKE_PREFIX_PATH=${WORK}/prefix)
 step(${CMAKE_COMMAND} --build "${WORK}/build")
-step("${WORK}/build/consumer" "${MESH}")
+step("${WORK}/build/consumer" "${MESH}" "${WORK}/out")
+if(NOT EXISTS "${WORK}/out/report.json" OR NOT EXISTS "${WORK}/out/pattern.svg")
+  message(FATAL_ERROR "the consumer wrote no report.json or pattern.svg")
+endif()

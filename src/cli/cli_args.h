@@ -42,7 +42,5 @@ void validate_flow_options(const CliArgs& args);
 #ifndef CUTFLOW_VERSION
 #define CUTFLOW_VERSION "unknown"
 #endif
-/// report.json's layout version: raised when a field changes meaning or goes away.
-inline constexpr int kReportSchema = 1;
 
 }  // namespace cutflow::cli

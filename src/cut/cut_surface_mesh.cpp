@@ -14,7 +14,7 @@ Mesh cut_surface_mesh(const CutMesh& cut) {
   mesh.reserve(nv, 3 * nf / 2 + nv, nf);
   for (int i = 0; i < nv; ++i)
     mesh.add_vertex(Point3(cut.tm.V(i, 0), cut.tm.V(i, 1), cut.tm.V(i, 2)));
-  auto side = mesh.add_property_map<FaceIndex, int>("f:side", 0).first;
+  auto side = mesh.add_property_map<FaceIndex, int>("f:region", 0).first;
   auto parent = mesh.add_property_map<FaceIndex, int>("f:parent", -1).first;
   auto is_cut = mesh.add_property_map<VertexIndex, bool>("v:is_cut", false).first;
   for (int i = cut.num_parent_vertices; i < nv; ++i) is_cut[VertexIndex(i)] = true;

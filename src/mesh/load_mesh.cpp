@@ -49,15 +49,11 @@ class RepairLog {
   const std::string& name_;
 };
 
-}  // namespace
-
-LoadResult load_mesh(const std::string& path, const LoadOptions& options) {
+// Steps 2-7 on a soup as read (`path` names it in messages).
+LoadResult load_soup(internal::PolygonSoup soup, const std::string& path, const LoadOptions& options) {
   LoadResult result;
   MeshReport& report = result.report;
   report.path = path;
-
-  // 1. Read: the soup as stored (reads bytes, gunzips, parses; throws on malformed input).
-  internal::PolygonSoup soup = internal::read_polygon_soup(path);
   report.format = soup.format;
   report.input_vertices = static_cast<long>(soup.points.size());
   report.input_faces = static_cast<long>(soup.polygons.size());
@@ -160,6 +156,29 @@ LoadResult load_mesh(const std::string& path, const LoadOptions& options) {
 
   fill_mesh_report(mesh, report);
   return result;
+}
+
+}  // namespace
+
+LoadResult load_mesh(const std::string& path, const LoadOptions& options) {
+  // 1. Read: the soup as stored (reads bytes, gunzips, parses; throws on malformed input).
+  return load_soup(internal::read_polygon_soup(path), path, options);
+}
+
+LoadResult load_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::string& name,
+                     const LoadOptions& options) {
+  CUTFLOW_CHECK(V.cols() == 3 && F.cols() == 3, name + ": expected #V x 3 positions and #F x 3 indices");
+  CUTFLOW_CHECK(V.allFinite(), name + ": non-finite vertex coordinates");
+  CUTFLOW_CHECK(F.size() == 0 || (F.minCoeff() >= 0 && F.maxCoeff() < V.rows()),
+                name + ": face index out of range [0, " + std::to_string(V.rows()) + ")");
+  internal::PolygonSoup soup;
+  soup.format = "arrays";
+  for (Eigen::Index i = 0; i < V.rows(); ++i) soup.points.emplace_back(V(i, 0), V(i, 1), V(i, 2));
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    soup.polygons.push_back({static_cast<std::size_t>(F(f, 0)), static_cast<std::size_t>(F(f, 1)),
+                             static_cast<std::size_t>(F(f, 2))});
+  if (soup.polygons.empty()) throw InvalidInputError(name + ": no faces");
+  return load_soup(std::move(soup), name, options);
 }
 
 }  // namespace cutflow

@@ -1,32 +1,16 @@
-// Loads a mesh, runs a few steps of the default two-region flow, and prints what it found, through
-// the installed headers and library only.
-#include <cutflow/flow/cut_flow.h>
-#include <cutflow/flow/initialize.h>
-#include <cutflow/mesh/load_mesh.h>
-#include <cutflow/mesh/mesh_conversion.h>
-
+// A project outside cutflow's tree: cuts, flattens and writes a real mesh through the installed
+// package's one-call API (find_package(cutflow), <cutflow/cutflow.h>).
+#include <cutflow/cutflow.h>
 #include <cstdio>
-#include <exception>
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: consumer MESH\n");
-    return 2;
-  }
-  try {
-    const cutflow::TriangleMesh tm = cutflow::to_triangle_mesh(cutflow::load_mesh(argv[1]).mesh);
-    cutflow::CutFlowOptions options;
-    options.max_iterations = 3;
-    cutflow::CutFlow flow(tm, cutflow::initial_level_set(tm, ""), options);
-    int records = 0;
-    double first = 0, last = 0;
-    flow.run([&](const cutflow::IterationRecord& r) {
-      (records++ == 0 ? first : last) = r.E_total;
-    });
-    std::printf("faces %d records %d E_total %.6g -> %.6g\n", tm.num_faces(), records, first, last);
-    return records >= 2 && last <= first ? 0 : 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "consumer: %s\n", e.what());
-    return 1;
-  }
+  if (argc != 3) return std::fprintf(stderr, "usage: consumer MESH OUTDIR\n"), 2;
+  cutflow::Options opt;
+  opt.max_iterations = 3;
+  cutflow::Result r = cutflow::cut_file(argv[1], opt);
+  cutflow::write_outputs(r, argv[2]);
+  const cutflow::Mesh cut = cutflow::to_surface_mesh(r);  // CGAL, with v:phi, f:chart, h:uv, ...
+  std::printf("%s: %zu charts, %zu faces, report %zu bytes\n", r.status.c_str(),
+              r.flattening->charts.size(), cut.number_of_faces(), cutflow::report_json(r).size());
+  return r.status == "ok" || r.status == "warning" ? 0 : 1;
 }

@@ -491,7 +491,7 @@ TEST_CASE("cut_surface_mesh: conforming, closed, with side and parent maps") {
       cut_surface_mesh(extract_cut_mesh(sphere, Eigen::VectorXd::Ones(sphere.num_vertices())));
   CHECK(CGAL::Polygon_mesh_processing::is_outward_oriented(mesh) ==
         CGAL::Polygon_mesh_processing::is_outward_oriented(uncut));
-  const auto [side, has_side] = mesh.property_map<FaceIndex, int>("f:side");
+  const auto [side, has_side] = mesh.property_map<FaceIndex, int>("f:region");
   const auto [parent, has_parent] = mesh.property_map<FaceIndex, int>("f:parent");
   const auto [is_cut, has_is_cut] = mesh.property_map<VertexIndex, bool>("v:is_cut");
   REQUIRE(has_side);

@@ -400,7 +400,7 @@ TEST_CASE("cli pattern: spot, eight regions: readable pattern, seams.json, repor
   const std::string report = test::slurp(out + "/report.json");
   CHECK(report.rfind("{\n  \"summary\":{\n    \"status\":\"", 0) == 0);
   CHECK(report.find("\n  \"iterations\":[{\"iter\":0,") != std::string::npos);  // last, one record a line
-  for (const char* key : {"\"svg_scale\":", "\"seam_allowance\":", "\"remesh\":", "\"threads\":", "\"no_flatten\":",
+  for (const char* key : {"\"svg_scale\":", "\"seam_allowance\":", "\"remesh\":", "\"threads\":", "\"flatten\":",
                           "\"units\":", "\"sheet\":\"A4\""})
     CHECK_MESSAGE(report.find(key) != std::string::npos, key);
 }

@@ -64,6 +64,13 @@ struct LoadResult {
 ///         surfaces, and meshes still invalid after repair.
 LoadResult load_mesh(const std::string& path, const LoadOptions& options = {});
 
+/// \brief The same repairs and checks on arrays (#V×3 positions, #F×3 indices); `name` stands
+/// for the path in the report and in messages.
+/// \throws InvalidInputError for non-finite positions, indices out of range, no faces, or any
+///         defect load_mesh() refuses.
+LoadResult load_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+                     const std::string& name = "mesh arrays", const LoadOptions& options = {});
+
 /// \brief Computes the topological and geometric fields of a report for an already valid mesh.
 void fill_mesh_report(const Mesh& mesh, MeshReport& report);
 

@@ -1,0 +1,130 @@
+#pragma once
+/// \file cutflow.h
+/// \brief The one-call API: load (with repairs) → preprocess → cut flow → flatten, and the files
+/// `cutflow flow` writes. The CLI is argument parsing plus these calls.
+///
+///     cutflow::Options opt;
+///     opt.init = "normals:8";
+///     opt.energy = "hencky";
+///     opt.max_iterations = 50;
+///     cutflow::Result r = cutflow::cut_file("spot.obj", opt);
+///     cutflow::write_outputs(r, "out");   // r.status is "ok" or "warning"
+
+#include "cutflow/core/types.h"
+#include "cutflow/cut/extract_cut_mesh.h"
+#include "cutflow/flatten/write_pattern.h"
+#include "cutflow/mesh/load_mesh.h"
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cutflow {
+
+/// \brief Everything a run takes; the defaults are the CLI's. Field names are report.json's
+/// `options`; README.md maps each CLI flag to its field.
+struct Options {
+  /// Initial cut: "" (a plane per component), plane:NX,NY,NZ,D | plane-per-component
+  /// (two regions) | normals:K | random:K[,SEED] | meancurv:K | patch:X,Y,Z,R | labels:FILE (N).
+  std::string init;
+  std::string energy = "dirichlet";      ///< dirichlet | rescaled | hencky
+  std::optional<double> length_weight;   ///< α_L on length/√area; unset: 1 (hencky 0.05)
+  int max_iterations = 100;              ///< 0: the initial cut only
+  double time_step = 0.0625;             ///< largest τ, unit-area units
+  double max_move = 0.5;                 ///< mean edge lengths per step (adaptive)
+  std::string step_control = "line-search";  ///< line-search | adaptive | fixed (two regions)
+  double stop_tolerance = 1e-5;          ///< relative decrease per iteration (stop test)
+  /// Sobolev smoothing of the velocity along the cut, mean edge lengths; unset: 2 with N regions
+  /// and length_weight <= 0.1, else 0
+  std::optional<double> velocity_smoothing;
+  double redistance_band = 8;            ///< mean edge lengths; 0: everywhere
+  int threads = 1;                       ///< BLAS threads (1: byte-identical everywhere)
+  struct Preprocessing {
+    std::optional<double> remesh;            ///< isotropic remeshing to this × mean edge length
+    std::optional<double> refine_curvature;  ///< split edges until every |K_f| < this
+  } preprocessing;
+  bool flatten = true;  ///< cut into disks, flatten, pattern; false: the cut only
+  struct Pattern {
+    std::string units;                 ///< mm | cm | m | in: true size; "": fit one sheet
+    std::string sheet = "A4";          ///< A4..A0 | letter | WxHmm
+    std::optional<double> svg_scale;   ///< mm on paper per input unit (overrides units and fit)
+    double seam_allowance = 0;         ///< input units; 0: none
+  } pattern;
+  bool verbose = false;  ///< progress and warning lines on stderr (the CLI without --quiet)
+};
+
+/// \brief Checks every value (before anything is loaded). \throws ArgumentError naming the
+/// field and its CLI flag, e.g. "max_iterations (--iters) must be >= 0".
+void validate(const Options& options);
+
+/// \brief One iteration of the flow, as passed to the callback and kept in Result::iterations.
+struct Iteration {
+  int iter = 0;
+  double E_total = 0, E_distortion = 0, cut_length = 0;  ///< cut_length in input units
+  int regions = 0, cut_vertices = 0;
+  double tau = 0, seconds = 0;
+  std::string json;  ///< the whole record, as in report.json "iterations"
+};
+
+/// Called after every evaluation; return false to stop (stop reason "interrupted").
+using IterationCallback = std::function<bool(const Iteration&)>;
+
+/// \brief What a run produced. Lengths and positions are in input units, on the preprocessed
+/// surface when Options::preprocessing asks for it.
+struct Result {
+  std::string status = "ok";  ///< ok | warning (a degraded output) | interrupted | error
+  std::string error;          ///< the message, when status is "error"
+  Options options;            ///< effective: init spelled out, length_weight filled in
+  bool multi_region = false;  ///< the N-region flow ran (regions_mode "multi")
+  std::string input_path;
+  std::optional<MeshReport> input;     ///< what the loader found and repaired
+  std::string quality_json;            ///< assess_mesh_quality of the input
+  std::vector<std::string> input_warnings;  ///< mesh quality, preprocessing (status unchanged)
+  std::string preprocessing_json;      ///< what remeshing/refinement did ("" when off)
+  std::vector<std::string> warnings;   ///< degraded outputs: status "warning"
+  std::vector<std::string> notes;      ///< listed in the summary, status unchanged
+  std::vector<Iteration> iterations;
+  std::string stop_reason = "none";    ///< converged | max_iterations | stalled | interrupted | ...
+  double sqrt_area = 1;                ///< √(surface area)
+  TriangleMesh surface;                ///< the surface the flow ran on
+  std::vector<std::pair<std::string, Eigen::VectorXd>> fields;  ///< per surface vertex: phi or region, u
+  CutMesh cut;                         ///< the split surface (input units), side = region
+  std::vector<Eigen::MatrixX3d> cut_polylines;  ///< a closed loop repeats its first point
+  std::optional<FlattenResult> flattening;      ///< charts with UVs and metrics (Options::flatten)
+  std::optional<PatternSummary> pattern;  ///< what write_outputs() laid out
+  double seconds = 0;                  ///< wall time so far (write_outputs adds its own)
+};
+
+/// \brief Runs the pipeline on a triangle mesh (#V×3 positions, #F×3 indices), repaired as a
+/// file would be. \throws ArgumentError (options), InvalidInputError (mesh), SolverError, ...
+Result cut(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Options& options = {},
+           const IterationCallback& on_iteration = {});
+/// \brief Loads `path` with repairs (recorded in Result::input), then as cut().
+Result cut_file(const std::string& path, const Options& options = {},
+                const IterationCallback& on_iteration = {});
+/// \brief cut_file() filling `result` as it goes: after an exception it holds what was done
+/// (for report.json with the error, write_report()).
+void cut_file(Result& result, const std::string& path, const Options& options,
+              const IterationCallback& on_iteration = {});
+
+/// \brief report.json's text.
+std::string report_json(const Result& result);
+/// \brief Writes report.json only (e.g. after a failure, with status "error").
+void write_report(const Result& result, const std::string& dir);
+/// \brief Creates `dir` and checks that it is writable. \throws OutputError.
+void prepare_output_dir(const std::string& dir);
+/// \brief Writes what `cutflow flow` writes: cut.obj, fields.ply, cut_mesh.obj and, flattened,
+/// pattern.svg (pattern-N.svg), pattern.dxf, seams.json, preview.png; then report.json. Records
+/// the pattern's summary and notes in `result`. \throws OutputError.
+void write_outputs(Result& result, const std::string& dir);
+
+/// \brief The cut mesh as a CGAL Surface_mesh (vertex/face i = those of Result::cut.tm) with
+/// property maps "v:phi" (double; two regions) or "v:region" (int; N regions) at the parent's
+/// vertices, "v:parent" (int, parent vertex, −1 on the cut), "v:is_cut", "f:region", "f:parent"
+/// (parent face), "f:chart" (int, −1 unflattened) and "h:uv" (Eigen::Vector2d, the UV of the
+/// halfedge's target in its face; flattened only).
+Mesh to_surface_mesh(const Result& result);
+
+}  // namespace cutflow

@@ -1,0 +1,322 @@
+// The pipeline behind cutflow::cut and cut_file: validate the options, load with repairs,
+// preprocess, run the two-region or N-region flow, re-splice the cut into input units, flatten.
+// The Result is filled as the run goes, so after a failure it still holds what was done.
+
+#include "cutflow/cutflow.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/core/json_writer.h"
+#include "cutflow/cut/extract_multi_cut_mesh.h"
+#include "cutflow/flatten/write_pattern.h"
+#include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/initialize.h"
+#include "cutflow/flow/multi_region_flow.h"
+#include "cutflow/levelset/multi_level_set.h"
+#include "cutflow/mesh/mesh_conversion.h"
+#include "cutflow/mesh/mesh_quality.h"
+#include "cutflow/mesh/remesh.h"
+#include "cutflow/solve/linear_solver.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+namespace cutflow {
+
+namespace {
+
+struct Cancelled {};  // thrown out of the flow when the callback returns false
+
+bool is_multi_region_init(const std::string& spec) {
+  const std::string kind = spec.substr(0, spec.find(':'));
+  return kind == "normals" || kind == "random" || kind == "meancurv" || kind == "patch" ||
+         kind == "labels";
+}
+
+void say(const Options& o, const std::string& line) {
+  if (o.verbose) std::cerr << "cutflow: " << line << "\n";
+}
+
+void check(bool ok, const char* field, const char* flag, const char* rule) {
+  if (!ok) throw ArgumentError(std::string(field) + " (" + flag + ") " + rule);
+}
+
+CutFlowOptions flow_options(const Options& o) {
+  CutFlowOptions f;
+  f.energy = parse_distortion_energy(o.energy);
+  f.length_weight = o.length_weight.value_or(default_length_weight(f.energy));
+  f.time_step = o.time_step;
+  f.max_iterations = o.max_iterations;
+  f.max_move = o.max_move;
+  f.step_control = parse_step_control(o.step_control);
+  f.stop_tolerance = o.stop_tolerance;
+  f.velocity_smoothing = o.velocity_smoothing.value_or(-1);
+  f.redistance_band = o.redistance_band;
+  return f;
+}
+
+// One entry of "iterations" (fields shared by both flows first, so scripts can rely on them).
+template <class Record>
+void write_common(JsonWriter& j, const Record& r) {
+  j.begin_object();
+  j.field("iter", r.iter).field("E_dirichlet", r.E_dirichlet).field("E_hencky", r.E_hencky);
+  j.field("E_distortion", r.E_distortion);
+  j.field("cut_length", r.cut_length).field("cut_length_over_sqrt_area", r.cut_length_normalized);
+  j.field("E_total", r.E_total).field("regions", r.regions).field("cut_vertices", r.crossings);
+}
+
+void write_stages(JsonWriter& j, const std::map<std::string, double>& stages) {
+  j.key("stages").begin_object();
+  for (const auto& [name, sec] : stages) j.field(name, sec);
+  j.end_object();
+  j.end_object();
+}
+
+std::string record_json(const IterationRecord& r) {
+  JsonWriter j;
+  write_common(j, r);
+  j.field("cut_loops", r.cut_loops).field("cut_open_chains", r.cut_open_chains);
+  j.field("tau", r.tau).field("rejected_steps", r.rejected_steps);
+  j.field("line_search_exhausted", r.line_search_exhausted).field("seconds", r.seconds);
+  write_stages(j, r.stages);
+  return j.str();
+}
+
+std::string record_json(const MultiRegionRecord& r) {
+  JsonWriter j;
+  write_common(j, r);
+  j.field("patches", r.patches).field("triple_points", r.triple_points);
+  j.field("topology_events", r.topology_events);
+  j.field("total_topology_events", r.total_topology_events);
+  j.key("region_patches").begin_array();
+  for (int p : r.region_patches) j.value(p);
+  j.end_array();
+  j.field("islands_removed", r.islands_removed);
+  j.field("tau", r.tau).field("rejected_steps", r.rejected_steps).field("seconds", r.seconds);
+  write_stages(j, r.stages);
+  return j.str();
+}
+
+template <class Record>
+Iteration iteration_of(const Record& r) {
+  return {r.iter, r.E_total, r.E_distortion, r.cut_length, r.regions, r.crossings,
+          r.tau,  r.seconds, record_json(r)};
+}
+
+// Preprocessing of the triangulation before the flow (paper Sec. 6.1); the flow and every
+// output then use the returned surface.
+TriangleMesh preprocess(const Mesh& mesh, Result& result) {
+  const Options::Preprocessing& pre = result.options.preprocessing;
+  TriangleMesh tm = to_triangle_mesh(mesh);
+  if (!pre.remesh && !pre.refine_curvature) return tm;
+  JsonWriter j;
+  j.begin_object();
+  j.field("vertices_before", static_cast<long>(tm.num_vertices()));
+  j.field("faces_before", static_cast<long>(tm.num_faces()));
+  if (pre.remesh) {
+    RemeshOptions ro;
+    ro.target_factor = *pre.remesh;
+    const RemeshResult r = remesh_isotropic(mesh, ro);
+    tm = to_triangle_mesh(r.mesh);
+    j.key("isotropic").begin_object();
+    j.field("target_factor", *pre.remesh).field("target_edge_length", r.target_edge_length);
+    j.field("iterations", ro.iterations).field("protect_boundary", ro.protect_boundary);
+    j.field("vertices", r.vertices_after).field("faces", r.faces_after);
+    j.field("mean_edge_before", r.mean_edge_before).field("mean_edge_after", r.mean_edge_after);
+    j.end_object();
+    say(result.options, "remeshed to " + std::to_string(r.vertices_after) + " vertices, " +
+                            std::to_string(r.faces_after) + " faces (target edge " +
+                            std::to_string(r.target_edge_length) + ")");
+  }
+  if (pre.refine_curvature) {
+    CurvatureRefineOptions co;
+    co.bound = *pre.refine_curvature;
+    CurvatureRefineResult r = refine_curvature(tm, co);
+    tm = std::move(r.mesh);
+    j.key("refine_curvature").begin_object();
+    j.field("bound", co.bound).field("faces_before", r.faces_before).field("faces", r.faces_after);
+    j.field("max_abs_K_before", r.max_abs_curvature_before);
+    j.field("max_abs_K_after", r.max_abs_curvature_after);
+    j.field("rounds", r.rounds).field("splits", r.splits).field("converged", r.converged);
+    j.field("cap_hit", r.cap_hit);
+    j.end_object();
+    if (r.cap_hit) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "--refine-curvature: face cap reached at %ld faces; max |K_f| = %.3g is "
+                    "still above the bound %g", r.faces_after, r.max_abs_curvature_after, co.bound);
+      result.input_warnings.push_back(buf);
+      say(result.options, std::string("warning: ") + buf);
+    }
+  }
+  const MeshQualityReport q = assess_mesh_quality(tm);
+  j.field("vertices", static_cast<long>(tm.num_vertices()));
+  j.field("faces", static_cast<long>(tm.num_faces()));
+  j.key("quality").raw(q.to_json());
+  j.end_object();
+  result.preprocessing_json = j.str();
+  return tm;
+}
+
+// Runs `flow` to its stop, the callback seeing every record; a false from it stops the flow.
+template <class Flow, class Record>
+void run_flow(Flow& flow, Result& result, const IterationCallback& on_iteration) {
+  result.sqrt_area = flow.scale();
+  try {
+    result.stop_reason = to_string(flow.run([&](const Record& r) {
+      result.iterations.push_back(iteration_of(r));
+      if (on_iteration && !on_iteration(result.iterations.back())) throw Cancelled{};
+    }));
+  } catch (const Cancelled&) {
+    result.stop_reason = to_string(StopReason::Interrupted);
+  }
+}
+
+// The cut in input units, its polylines, and (with Options::flatten) its flat pattern.
+void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::VectorXd& flow_u,
+            const std::vector<std::vector<int>>& lines) {
+  for (const auto& line : lines) {
+    Eigen::MatrixX3d p(line.size(), 3);
+    for (size_t k = 0; k < line.size(); ++k) p.row(k) = positions.V.row(line[k]);
+    result.cut_polylines.push_back(std::move(p));
+  }
+  cut.tm = std::move(positions);
+  result.cut = std::move(cut);
+  if (!result.options.flatten) return;
+  result.flattening = flatten_cut(result.cut, FlattenOptions{}, flow_u);
+  // A chart off its prediction (a fallback, a flip, an overlap) makes the run a warning.
+  if (const std::string w = flatten_warning(*result.flattening); !w.empty()) {
+    result.warnings.push_back(w);
+    say(result.options, "warning: " + w);
+  }
+}
+
+void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_iteration) {
+  Options& options = result.options;
+  {
+    const TriangleMesh input = to_triangle_mesh(mesh);
+    say(options, (result.input_path.empty() ? std::string("arrays") : result.input_path) + ": " +
+                     std::to_string(input.num_vertices()) + " vertices, " +
+                     std::to_string(input.num_faces()) + " faces");
+    const MeshQualityReport quality = assess_mesh_quality(input);
+    result.quality_json = quality.to_json();
+    result.input_warnings = quality.warnings;
+    for (const auto& w : quality.warnings) say(options, "warning: " + w);
+  }
+  const TriangleMesh tm = preprocess(mesh, result);
+  CutFlowOptions flow_opt = flow_options(options);
+  if (flow_opt.velocity_smoothing < 0)
+    flow_opt.velocity_smoothing = result.multi_region && flow_opt.length_weight <= 0.1 ? 2.0 : 0.0;
+  options.length_weight = flow_opt.length_weight;
+  options.velocity_smoothing = flow_opt.velocity_smoothing;
+  set_solver_threads(options.threads);
+  const int n = tm.num_vertices();
+  if (result.multi_region) {
+    MultiRegionFlow flow(tm, initial_multi_level_set(tm, options.init), flow_opt);
+    run_flow<MultiRegionFlow, MultiRegionRecord>(flow, result, on_iteration);
+    Eigen::VectorXd region(n);
+    const std::vector<int> labels = flow.vertex_regions();
+    for (int i = 0; i < n; ++i) region[i] = labels[i];
+    result.fields = {{"region", region}, {"u", flow.yamabe().u.head(n)}};
+    result.surface = tm;
+    finish(result, as_cut_mesh(flow.cut()), flow.cut_mesh_input_units(), flow.yamabe().u,
+           cut_polylines(flow.cut()));
+  } else {
+    options.init = effective_init_spec(tm, options.init);
+    CutFlow flow(tm, initial_level_set(tm, options.init), flow_opt);
+    run_flow<CutFlow, IterationRecord>(flow, result, on_iteration);
+    result.fields = {{"phi", flow.phi()}, {"u", flow.parent_u()}};
+    result.surface = tm;
+    finish(result, flow.cut(), flow.cut_mesh_input_units(), flow.yamabe().u,
+           cut_polylines(flow.cut()));
+  }
+  if (result.stop_reason == "interrupted") result.status = "interrupted";
+  else result.status = result.warnings.empty() ? "ok" : "warning";
+}
+
+// Runs `body` with `result` started; on an exception, records it (status "error") and rethrows.
+template <class Body>
+void run_recorded(Result& result, const Options& options, Body body) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  result.options = options;
+  try {
+    validate(options);
+    result.multi_region = is_multi_region_init(options.init);
+    body();
+    result.seconds = elapsed();
+  } catch (const std::exception& e) {
+    result.status = "error";
+    result.stop_reason = "error";
+    result.error = e.what();
+    result.seconds = elapsed();
+    throw;
+  }
+}
+
+}  // namespace
+
+void validate(const Options& o) {
+  parse_distortion_energy(o.energy);
+  const StepControl step = parse_step_control(o.step_control);
+  check(!(step == StepControl::Fixed && is_multi_region_init(o.init)), "step_control", "--step",
+        "fixed applies to the two-region flow only (the N-region flow takes adaptive or "
+        "line-search)");
+  check_init_kind(o.init);
+  check(!o.velocity_smoothing || *o.velocity_smoothing >= 0, "velocity_smoothing",
+        "--smooth-velocity", "must be >= 0");
+  check(o.redistance_band >= 0, "redistance_band", "--band", "must be >= 0");
+  check(o.threads >= 1, "threads", "--threads", "must be >= 1");
+  check(!o.length_weight || *o.length_weight >= 0, "length_weight", "--length", "must be >= 0");
+  check(o.time_step > 0 && std::isfinite(o.time_step), "time_step", "--tau", "must be > 0");
+  check(o.max_iterations >= 0, "max_iterations", "--iters", "must be >= 0");
+  check(o.max_move > 0 && std::isfinite(o.max_move), "max_move", "--max-move", "must be > 0");
+  check(o.stop_tolerance >= 0, "stop_tolerance", "--stop-tol", "must be >= 0");
+  const auto& pre = o.preprocessing;
+  check(!pre.remesh || (*pre.remesh > 0 && std::isfinite(*pre.remesh)), "preprocessing.remesh",
+        "--remesh", "must be > 0 (1 = the mean edge length)");
+  check(!pre.refine_curvature || *pre.refine_curvature > 0, "preprocessing.refine_curvature",
+        "--refine-curvature", "must be > 0");
+  check(!((pre.remesh || pre.refine_curvature) && o.init.rfind("labels:", 0) == 0),
+        "preprocessing", "--remesh/--refine-curvature", "cannot be combined with labels:");
+  parse_sheet_size(o.pattern.sheet);
+  if (!o.pattern.units.empty()) parse_length_unit(o.pattern.units);
+  const auto& scale = o.pattern.svg_scale;
+  check(!scale || (*scale > 0 && std::isfinite(*scale)), "pattern.svg_scale", "--svg-scale",
+        "must be > 0");
+  check(o.pattern.seam_allowance >= 0 && std::isfinite(o.pattern.seam_allowance),
+        "pattern.seam_allowance", "--seam-allowance", "must be >= 0");
+}
+
+void cut_file(Result& result, const std::string& path, const Options& options,
+              const IterationCallback& on_iteration) {
+  result.input_path = path;
+  run_recorded(result, options, [&] {
+    const LoadResult loaded = load_mesh(path);
+    result.input = loaded.report;
+    run_loaded(result, loaded.mesh, on_iteration);
+  });
+}
+
+Result cut_file(const std::string& path, const Options& options,
+                const IterationCallback& on_iteration) {
+  Result result;
+  cut_file(result, path, options, on_iteration);
+  return result;
+}
+
+Result cut(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Options& options,
+           const IterationCallback& on_iteration) {
+  Result result;
+  run_recorded(result, options, [&] {
+    const LoadResult loaded = load_mesh(V, F, "mesh arrays");
+    result.input = loaded.report;
+    run_loaded(result, loaded.mesh, on_iteration);
+  });
+  return result;
+}
+
+}  // namespace cutflow
