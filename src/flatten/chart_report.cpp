@@ -15,6 +15,8 @@ std::string per_chart_json(const FlattenResult& result) {
     j.field("faces", ch.disk.num_faces()).field("area_3d", m.area_3d).field("area_2d", m.area_2d);
     j.field("mean_abs_log_area", m.area_distortion_mean_abs_log);
     j.field("predicted_mean_abs_log_area", ch.predicted_mean_abs_log_area);  // NaN → null
+    j.field("boundary_log_area", ch.boundary_log_area);
+    j.field("expected_mean_abs_log_area", ch.expected_mean_abs_log_area());  // NaN → null
     j.field("symmetric_dirichlet", m.symmetric_dirichlet_mean);
     j.field("boundary_length", ch.boundary_length).field("extra_cut_length", ch.extra_cut_length);
     j.field("flipped_triangles", ch.flipped_triangles).field("boundary_overlaps", !ch.boundary_simple);

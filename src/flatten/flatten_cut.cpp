@@ -44,8 +44,14 @@ bool Chart::as_predicted() const {
   // it threw the true-scale boundary away, so it is always named in the warning.
   if (method == FlattenMethod::Tutte || method == FlattenMethod::TutteCircle) return false;
   if (boundary_length_error > 0.02) return false;  // its seams would not match their partners
-  return !(predicted_mean_abs_log_area == predicted_mean_abs_log_area) ||  // NaN: no prediction
-         metrics.area_distortion_mean_abs_log <= 1.1 * predicted_mean_abs_log_area + 0.005;
+  const double expected = expected_mean_abs_log_area();
+  return !(expected == expected) ||  // NaN: no prediction
+         metrics.area_distortion_mean_abs_log <= 1.1 * expected + 0.005;
+}
+
+double Chart::expected_mean_abs_log_area() const {
+  if (max_angle_change > 0.05) return predicted_mean_abs_log_area;
+  return std::max(predicted_mean_abs_log_area, std::abs(boundary_log_area));  // NaN stays NaN
 }
 
 std::string flatten_warning(const FlattenResult& result) {
@@ -63,8 +69,8 @@ std::string flatten_warning(const FlattenResult& result) {
       std::snprintf(buf, sizeof buf, ", a seam edge %.0f%% off its 3D length", 100 * ch.boundary_length_error);
       os << buf;
     }
-    std::snprintf(buf, sizeof buf, ", mean |log area| %.3g vs predicted %.3g)", ch.metrics.area_distortion_mean_abs_log,
-                  ch.predicted_mean_abs_log_area);
+    std::snprintf(buf, sizeof buf, ", mean |log area| %.3g vs expected %.3g)", ch.metrics.area_distortion_mean_abs_log,
+                  ch.expected_mean_abs_log_area());
     os << buf;
   }
   if (bad == 0) return "";
@@ -172,7 +178,14 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
         res.self_overlapping_boundaries += !flat.harmonic_boundary_simple;
         if (flat.method != FlattenMethod::Harmonic) ++res.fallbacks;
         c.metrics = distortion_metrics(c.disk, corners_of(c.disk, c.uv));
+        c.max_angle_change = flat.max_angle_change;
         const size_t nb = c.boundary.size();
+        double enclosed = 0;  // shoelace over the flat boundary loop
+        for (size_t i = 0; i < nb; ++i) {
+          const Eigen::RowVector2d a = c.uv.row(c.boundary[i]), b = c.uv.row(c.boundary[(i + 1) % nb]);
+          enclosed += 0.5 * (a.x() * b.y() - a.y() * b.x());
+        }
+        if (enclosed > 0 && c.metrics.area_3d > 0) c.boundary_log_area = std::log(enclosed / c.metrics.area_3d);
         for (size_t i = 0; i < nb; ++i) {
           const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
           const double l = (c.disk.V.row(u) - c.disk.V.row(w)).norm();

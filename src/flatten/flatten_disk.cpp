@@ -247,10 +247,14 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
       phis += Tp * mu;
       for (int i = 0; i < nb; ++i) Tn.row(i) << std::cos(phis[i]), std::sin(phis[i]);
     }
-    // Large turns mean the conformal angles were far from closing; then BFF's length change is
-    // the smaller evil (its polygon stays closer to the conformal shape).
+    // Large turns mean the conformal angles were far from closing (small, coarse charts: a
+    // 27-face part of feline_half needed 0.31 rad for a gap of 12% of its perimeter). The turns
+    // are still taken: BFF's length change instead (29% on that edge) would break the seams,
+    // while turned angles only cost distortion, which Chart::as_predicted() measures, and a
+    // polygon they make cross itself is split further (split_chart.h). Only a closure that does
+    // not converge, or needs turns beyond π/2 (no longer a perturbation), changes lengths.
     const double max_turn = (phis - phis0).cwiseAbs().maxCoeff();
-    if (closed && max_turn < 0.25) {
+    if (closed && max_turn < 0.5 * M_PI) {
       T = Tn;
       r.max_angle_change = max_turn;
     } else {

@@ -95,18 +95,21 @@ std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std
   std::vector<int> parent;
   dijkstra(g, {b[i], b[(i + 1) % nb]}, false, {}, di, parent);
   dijkstra(g, {b[j], b[(j + 1) % nb]}, false, {}, dj, parent);
-  // Sign changes of s = d_i − d_j along each arc: arc 1 runs from b[i+1] (s < 0) to b[j]
-  // (s > 0), arc 2 from b[j+1] (s > 0) to b[i] (s < 0).
+  // Arc 1 runs from b[i+1] (s = d_i − d_j < 0) to b[j] (s > 0), arc 2 from b[j+1] (s > 0) to
+  // b[i] (s < 0); the bisector meets each arc where s changes sign. Candidate ends: the arc's
+  // vertices with the smallest |s| that have an interior edge (a vertex whose edges are all
+  // boundary edges, the tip of a single triangle, cannot start an interior path).
   auto crossings = [&](int from, int to) {
     std::vector<std::pair<double, int>> c;  // (|s|, vertex)
-    for (int k = from; k != to; k = (k + 1) % nb) {
-      const int v = b[k], w = b[(k + 1) % nb];
-      const double sv = di[v] - dj[v], sw = di[w] - dj[w];
-      if ((sv < 0) != (sw < 0)) c.push_back(std::abs(sv) <= std::abs(sw) ? std::make_pair(std::abs(sv), v)
-                                                                           : std::make_pair(std::abs(sw), w));
+    for (int k = from;; k = (k + 1) % nb) {
+      const int v = b[k];
+      bool interior_edge = false;
+      for (const auto& [w, l] : g.adj[v]) interior_edge = interior_edge || !g.boundary_edge(v, w);
+      if (interior_edge) c.push_back({std::abs(di[v] - dj[v]), v});
+      if (k == to) break;
     }
     std::sort(c.begin(), c.end());
-    if (c.size() > 4) c.resize(4);
+    if (c.size() > 6) c.resize(6);
     return c;
   };
   const auto c1 = crossings((i + 1) % nb, j), c2 = crossings((j + 1) % nb, i);
@@ -299,18 +302,18 @@ std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& f
   if (!failed.boundary_simple) {
     Eigen::MatrixX2d P(nb, 2);
     for (int k = 0; k < nb; ++k) P.row(k) = failed.uv.row(b[k]);
-    // The crossing pair farthest apart along the boundary: the split then falls between two
-    // large overlapping parts rather than next to a local kink.
-    int bi = -1, bj = -1;
-    double best = 0;
+    // Crossing pairs farthest apart along the boundary first: the split then falls between two
+    // large overlapping parts rather than next to a local kink. The next pair is tried when no
+    // interior path separates one.
+    std::vector<std::pair<double, std::array<int, 2>>> pairs;
     for (const auto& [i, j] : polygon_self_intersections(P, 256)) {
       if (j - i < 2 || (i == 0 && j == nb - 1)) continue;  // zero-length or folding adjacent edges
       const double d = std::abs(arc[j] - arc[i + 1]);
-      const double sep = std::min(d, arc[nb] - d);
-      if (sep > best) best = sep, bi = i, bj = j;
+      pairs.push_back({std::min(d, arc[nb] - d), {i, j}});
     }
-    if (bi >= 0) {
-      std::vector<int> path = bisector_path(disk, g, b, bi, bj);
+    std::sort(pairs.begin(), pairs.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    for (const auto& [sep, ij] : pairs) {
+      std::vector<int> path = bisector_path(disk, g, b, ij[0], ij[1]);
       if (!path.empty()) return path;
     }
   }

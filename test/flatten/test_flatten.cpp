@@ -382,12 +382,10 @@ TEST_CASE("flatten: real meshes after the multi-region flow have no flips, disk 
     const TriangleMesh tm = to_triangle_mesh(load_mesh(path).mesh);
     CutFlowOptions o;
     o.max_iterations = iters;
-    // The step settings these cuts were measured with (before issue 15's defaults). With the new
-    // defaults feline_half's cut gives a chart whose boundary closure changes a seam by 27%: a
-    // known flattening defect (issue 14), which the run reports (Chart::boundary_length_error).
-    o.time_step = 1e-3;
-    o.velocity_smoothing = 0;
-    o.line_search.nonmonotone_window = 0;
+    // The flow's default step settings. With them feline_half's cut has a 27-face split part
+    // whose conformal boundary angles leave a gap of 12% of its perimeter; its closure used to
+    // change a seam edge's length by 29% (BFF's length closure above a 0.25 rad turn) and now
+    // turns the angles instead (flatten_disk.h, BoundaryClosure::Angles).
     MultiRegionFlow flow(tm, initial_multi_level_set(tm, "normals:8"), o);
     flow.run();
     CutMesh cut = as_cut_mesh(flow.cut());

@@ -7,6 +7,8 @@
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/split_chart.h"
 #include "cutflow/flatten/write_pattern.h"
+#include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
@@ -14,6 +16,7 @@
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/solve/yamabe.h"
+#include "support/test_paths.h"
 
 #include <cmath>
 #include <map>
@@ -255,4 +258,30 @@ TEST_CASE("flatten split: real meshes at many-patch settings flatten injectively
     if (name == "male_body_f10000.obj") CHECK(fr.metrics.area_distortion_mean_abs_log <= 1.1 * pred + 0.005);
     CHECK(flatten_warning(fr).empty() == (off == 0));
   }
+}
+
+// Spot after the two-region flow from the default plane (100 iterations; the CLI's defaults
+// gave the same failure): before
+// issue 14's second part a crossing whose equidistant boundary point was the tip of a single
+// triangle (a vertex with only boundary edges) found no interior split path; the splitter then
+// made slivers (1644 → 1640 + 4 faces) until a 1497-face part fell back to a Tutte circle.
+TEST_CASE("flatten split: spot after the default two-region flow has no fallback") {
+  const TriangleMesh tm = to_triangle_mesh(load_mesh(cutflow::test::bundled_spot()).mesh);
+  CutFlow flow(tm, initial_level_set(tm, ""), CutFlowOptions{});
+  flow.run();
+  const CutMesh& cut_topology = flow.cut();
+  CutMesh cut = cut_topology;
+  cut.tm = flow.cut_mesh_input_units();
+  const FlattenResult fr = flatten_cut(cut, FlattenOptions{}, flow.yamabe().u);
+  check_injective(fr);
+  CHECK(fr.fallbacks == 0);
+  int off = 0;
+  for (const Chart& c : fr.charts) {
+    CAPTURE(c.disk.num_faces());
+    CHECK(c.method_name() != "tutte_circle");
+    CHECK(c.boundary_length_error < 0.02);
+    off += !c.as_predicted();
+  }
+  MESSAGE("spot defaults: " << fr.charts.size() << " charts, " << off << " off their expectation, "
+                            << flatten_warning(fr));
 }

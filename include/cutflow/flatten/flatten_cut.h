@@ -59,11 +59,22 @@ struct Chart {
   /// Area-weighted mean of |2u| over its faces, u the flow's scale factor (flatten_cut()'s
   /// flow_u, corner average weighted by A/3); NaN without flow_u.
   double predicted_mean_abs_log_area = std::numeric_limits<double>::quiet_NaN();
+  /// log(area enclosed by its flat boundary polygon / its 3D area): the total area change the
+  /// true-scale conformal map predicts from the boundary alone (edge lengths kept, turning angles
+  /// from u's normal derivative), which no placement of the interior can change. The
+  /// piecewise-linear quadrature ∫e^{2u} behind predicted_mean_abs_log_area underestimates it on
+  /// small charts along a cut, whose vertices are nearly all boundary vertices (u = 0 there).
+  double boundary_log_area = 0;
+  double max_angle_change = 0;       ///< turn of the boundary closure (radians; FlattenDiskResult)
+  /// The distortion this chart is held to: predicted_mean_abs_log_area, or |boundary_log_area|
+  /// when that is larger and the closure turned the boundary by at most 0.05 rad (so the
+  /// polygon is the conformal one, not a closure artefact). NaN without a prediction.
+  double expected_mean_abs_log_area() const;
   /// "conformal" (the patch's conformal map), "split" (a conformal part of a split patch),
   /// "tutte" (convex-combination map onto the convex conformal polygon) or "tutte_circle".
   std::string method_name() const;
   /// Not a fallback (tutte, tutte_circle), flip-free, overlap-free, boundary edge lengths kept
-  /// within 2%, and, with a prediction, mean |log area| ≤ 1.1 × it + 0.005.
+  /// within 2%, and, with a prediction, mean |log area| ≤ 1.1 × expected_mean_abs_log_area() + 0.005.
   bool as_predicted() const;
 };
 

@@ -42,7 +42,7 @@ namespace cutflow {
 enum class BoundaryClosure {
   /// Keep every edge length, turn the edge directions by the least Σ ℓ δφ² (Gauss–Newton).
   /// Seams then have the same length on both panels, edge for edge. Falls back to Lengths if it
-  /// does not converge or needs turns above 0.25 rad.
+  /// does not converge or needs turns above π/2 rad.
   Angles,
   /// BFF's closure: keep the angles, change lengths by the least Σ (ℓ̃ − ℓ)²/ℓ.
   Lengths,
