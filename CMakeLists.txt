@@ -82,6 +82,7 @@ add_library(cutflow
   src/flow/write_outputs.cpp
   src/flatten/split_patches.cpp
   src/flatten/cut_to_disk.cpp
+  src/flatten/edge_paths.cpp
   src/flatten/flatten_disk.cpp
   src/flatten/layout_charts.cpp
   src/flatten/distortion_metrics.cpp

@@ -1,6 +1,7 @@
 #include "cutflow/flatten/cut_to_disk.h"
 
 #include "cutflow/core/errors.h"
+#include "edge_paths.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -14,35 +15,6 @@
 namespace cutflow {
 
 namespace {
-
-// Undirected edges of a face list, with the face sides (f, k) that use them; local edge k of f
-// runs from corner k to corner k+1.
-struct EdgeTable {
-  std::vector<std::array<int, 2>> ends;            // per edge: (min, max) vertex
-  std::vector<std::vector<std::array<int, 2>>> sides;  // per edge: (face, local edge)
-  std::vector<int> face_edge;                       // 3f+k → edge
-};
-
-EdgeTable build_edges(const TriangleMesh& tm) {
-  EdgeTable t;
-  t.face_edge.resize(static_cast<size_t>(tm.num_faces()) * 3);
-  std::unordered_map<std::uint64_t, int> id;
-  id.reserve(t.face_edge.size());
-  for (int f = 0; f < tm.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = tm.F(f, k), b = tm.F(f, (k + 1) % 3);
-      const std::uint64_t key =
-          (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
-      auto [it, inserted] = id.emplace(key, static_cast<int>(t.ends.size()));
-      if (inserted) {
-        t.ends.push_back({std::min(a, b), std::max(a, b)});
-        t.sides.emplace_back();
-      }
-      t.sides[it->second].push_back({f, k});
-      t.face_edge[3 * f + k] = it->second;
-    }
-  return t;
-}
 
 struct Dsu {
   std::vector<int> p;
@@ -60,33 +32,6 @@ struct Dsu {
   }
 };
 
-// Multi-source Dijkstra on edge lengths. `terminal` vertices are reached but never expanded, so
-// no path runs through them. Writes dist and the edge to the parent (−1 at sources/unreached).
-void dijkstra(const std::vector<std::vector<std::array<int, 2>>>& adj, const std::vector<double>& len,
-              const std::vector<int>& sources, const std::vector<char>& terminal,
-              std::vector<double>& dist, std::vector<int>& parent_edge) {
-  const int n = static_cast<int>(adj.size());
-  dist.assign(n, std::numeric_limits<double>::infinity());
-  parent_edge.assign(n, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (int s : sources) {
-    dist[s] = 0;
-    queue.push({0.0, s});
-  }
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (d > dist[v] || (!terminal.empty() && terminal[v])) continue;
-    for (const auto& [w, e] : adj[v])
-      if (d + len[e] < dist[w]) {
-        dist[w] = d + len[e];
-        parent_edge[w] = e;
-        queue.push({dist[w], w});
-      }
-  }
-}
-
 }  // namespace
 
 int euler_characteristic(const TriangleMesh& tm) {
@@ -94,11 +39,11 @@ int euler_characteristic(const TriangleMesh& tm) {
   for (int f = 0; f < tm.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) used[tm.F(f, k)] = 1;
   const int nv = static_cast<int>(std::count(used.begin(), used.end(), 1));
-  return nv - static_cast<int>(build_edges(tm).ends.size()) + tm.num_faces();
+  return nv - static_cast<int>(build_edge_graph(tm).ends.size()) + tm.num_faces();
 }
 
 std::vector<std::vector<int>> boundary_loops(const TriangleMesh& tm) {
-  const EdgeTable t = build_edges(tm);
+  const EdgeGraph t = build_edge_graph(tm);
   // Boundary halfedges a→b in face orientation: the face lies to their left.
   std::vector<int> next(static_cast<size_t>(tm.num_vertices()), -1);
   std::vector<int> starts;
@@ -148,19 +93,12 @@ DiskCutResult cut_to_disk(const TriangleMesh& patch, const DiskCutOptions& optio
     return result;
   }
 
-  const EdgeTable t = build_edges(patch);
+  const EdgeGraph t = build_edge_graph(patch);
   const int ne = static_cast<int>(t.ends.size());
-  std::vector<double> len(ne);
-  std::vector<std::vector<std::array<int, 2>>> adj(nv);
-  for (int e = 0; e < ne; ++e) {
-    const auto [a, b] = t.ends[e];
-    len[e] = (patch.V.row(a) - patch.V.row(b)).norm();
-    adj[a].push_back({b, e});
-    adj[b].push_back({a, e});
-  }
+  const std::vector<double>& len = t.length;
   std::vector<char> is_cut(ne, 0);       // extra cut edges
   std::vector<char> on_cut(nv, 0);       // vertex on the boundary or an extra cut
-  auto other_end = [&](int e, int v) { return t.ends[e][0] == v ? t.ends[e][1] : t.ends[e][0]; };
+  auto other_end = [&](int e, int v) { return t.other_end(e, v); };
   // Marks the tree path from v back to a source as cut.
   auto cut_path_to_source = [&](int v, const std::vector<int>& parent_edge) {
     on_cut[v] = 1;
@@ -191,7 +129,7 @@ DiskCutResult cut_to_disk(const TriangleMesh& patch, const DiskCutOptions& optio
         if (on_cut[v]) sources.push_back(v);
         else if (loop_of[v] >= 0 && !joined[loop_of[v]]) terminal[v] = 1;
       }
-      dijkstra(adj, len, sources, terminal, dist, parent_edge);
+      shortest_edge_paths(t, sources, [&](int v) { return !terminal[v]; }, {}, dist, parent_edge);
       int best = -1;
       for (int v = 0; v < nv; ++v)
         if (terminal[v] && dist[v] < std::numeric_limits<double>::infinity() &&
@@ -213,7 +151,7 @@ DiskCutResult cut_to_disk(const TriangleMesh& patch, const DiskCutOptions& optio
     if (on_cut[v]) sources.push_back(v);
   const bool closed = sources.empty();
   if (closed) sources.push_back(patch.F(0, 0));
-  dijkstra(adj, len, sources, {}, dist, parent_edge);
+  shortest_edge_paths(t, sources, {}, {}, dist, parent_edge);
   std::vector<char> in_tree(ne, 0);
   for (int v = 0; v < nv; ++v)
     if (parent_edge[v] >= 0) in_tree[parent_edge[v]] = 1;

@@ -2,15 +2,14 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/flatten/cut_to_disk.h"
+#include "edge_paths.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <limits>
-#include <queue>
 #include <sstream>
-#include <unordered_map>
 
 namespace cutflow {
 
@@ -18,68 +17,35 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::uint64_t edge_key(int a, int b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
-}
-
-// Vertex adjacency with 3D edge lengths, and which edges are on the boundary.
+// The edge graph (3D lengths) and which vertices are on the boundary.
 struct Graph {
-  std::vector<std::vector<std::pair<int, double>>> adj;
-  std::unordered_map<std::uint64_t, std::vector<int>> edge_faces;  // edge → its faces
-  std::vector<char> on_boundary;                                   // per vertex
-  bool boundary_edge(int a, int b) const {
-    const auto it = edge_faces.find(edge_key(a, b));
-    return it != edge_faces.end() && it->second.size() == 1;
-  }
+  EdgeGraph edges;
+  std::vector<char> on_boundary;  // per vertex
 };
 
 Graph build_graph(const TriangleMesh& tm, const std::vector<int>& boundary) {
-  Graph g;
-  g.adj.resize(tm.num_vertices());
-  g.on_boundary.assign(tm.num_vertices(), 0);
+  Graph g{build_edge_graph(tm), std::vector<char>(tm.num_vertices(), 0)};
   for (int v : boundary) g.on_boundary[v] = 1;
-  for (int f = 0; f < tm.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = tm.F(f, k), b = tm.F(f, (k + 1) % 3);
-      auto& faces = g.edge_faces[edge_key(a, b)];
-      if (faces.empty()) {
-        const double l = (tm.V.row(a) - tm.V.row(b)).norm();
-        g.adj[a].push_back({b, l});
-        g.adj[b].push_back({a, l});
-      }
-      faces.push_back(f);
-    }
   return g;
 }
 
-// Dijkstra from `sources` on 3D edge lengths. interior_only: boundary vertices that are not
-// sources are reached but never expanded, boundary edges are never used and `blocked` vertices
-// are never entered, so every path found runs through the interior.
+// Dijkstra from `sources` on 3D edge lengths (shortest_edge_paths), with parent vertices.
+// interior_only: boundary vertices that are not sources are reached but never expanded,
+// boundary edges are never used and `blocked` vertices are never entered, so every path found
+// runs through the interior.
 void dijkstra(const Graph& g, const std::vector<int>& sources, bool interior_only, const std::vector<char>& blocked,
               std::vector<double>& dist, std::vector<int>& parent) {
-  const int n = static_cast<int>(g.adj.size());
-  dist.assign(n, kInf);
-  parent.assign(n, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (int s : sources) {
-    dist[s] = 0;
-    queue.push({0.0, s});
-  }
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (d > dist[v]) continue;
-    if (interior_only && g.on_boundary[v] && parent[v] >= 0) continue;  // a reached boundary vertex
-    for (const auto& [w, l] : g.adj[v]) {
-      if (interior_only && ((!blocked.empty() && blocked[w]) || g.boundary_edge(v, w))) continue;
-      if (d + l < dist[w]) {
-        dist[w] = d + l;
-        parent[w] = v;
-        queue.push({dist[w], w});
-      }
-    }
-  }
+  std::vector<int> parent_edge;
+  if (interior_only)
+    shortest_edge_paths(
+        g.edges, sources, [&](int v) { return !g.on_boundary[v]; },
+        [&](int, int w, int e) { return !(!blocked.empty() && blocked[w]) && !g.edges.boundary_edge(e); }, dist,
+        parent_edge);
+  else
+    shortest_edge_paths(g.edges, sources, {}, {}, dist, parent_edge);
+  parent.assign(parent_edge.size(), -1);
+  for (size_t v = 0; v < parent_edge.size(); ++v)
+    if (parent_edge[v] >= 0) parent[v] = g.edges.other_end(parent_edge[v], static_cast<int>(v));
 }
 
 std::vector<int> trace(const std::vector<int>& parent, int v) {
@@ -104,7 +70,7 @@ std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std
     for (int k = from;; k = (k + 1) % nb) {
       const int v = b[k];
       bool interior_edge = false;
-      for (const auto& [w, l] : g.adj[v]) interior_edge = interior_edge || !g.boundary_edge(v, w);
+      for (const auto& [w, e] : g.edges.adj[v]) interior_edge = interior_edge || !g.edges.boundary_edge(e);
       if (interior_edge) c.push_back({std::abs(di[v] - dj[v]), v});
       if (k == to) break;
     }
@@ -130,7 +96,7 @@ std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std
 
 // Split path through vertex v (a vertex of a flipped face): two legs to the boundary.
 std::vector<int> two_leg_path(const Graph& g, const std::vector<int>& b, const std::vector<double>& arc, int v) {
-  const int n = static_cast<int>(g.adj.size()), nb = static_cast<int>(b.size());
+  const int n = static_cast<int>(g.on_boundary.size()), nb = static_cast<int>(b.size());
   std::vector<int> pos(n, -1);
   for (int k = 0; k < nb; ++k) pos[b[k]] = k;
   const double perimeter = arc[nb];
@@ -174,8 +140,10 @@ std::vector<int> two_leg_path(const Graph& g, const std::vector<int>& b, const s
 
 // Faces on either side of `path`: flood fill across edges that are not on the path.
 std::vector<int> face_sides(const TriangleMesh& tm, const Graph& g, const std::vector<int>& path, int& parts) {
-  std::unordered_map<std::uint64_t, char> on_path;
-  for (size_t k = 0; k + 1 < path.size(); ++k) on_path[edge_key(path[k], path[k + 1])] = 1;
+  std::vector<char> on_path(g.edges.ends.size(), 0);
+  for (size_t k = 0; k + 1 < path.size(); ++k)
+    for (const auto& [w, e] : g.edges.adj[path[k]])
+      if (w == path[k + 1]) on_path[e] = 1;
   std::vector<int> side(tm.num_faces(), -1);
   parts = 0;
   for (int f0 = 0; f0 < tm.num_faces(); ++f0) {
@@ -186,9 +154,9 @@ std::vector<int> face_sides(const TriangleMesh& tm, const Graph& g, const std::v
       const int f = stack.back();
       stack.pop_back();
       for (int k = 0; k < 3; ++k) {
-        const int a = tm.F(f, k), c = tm.F(f, (k + 1) % 3);
-        if (on_path.count(edge_key(a, c))) continue;
-        for (int h : g.edge_faces.at(edge_key(a, c)))
+        const int e = g.edges.face_edge[3 * f + k];
+        if (on_path[e]) continue;
+        for (const auto& [h, kh] : g.edges.sides[e])
           if (side[h] < 0) {
             side[h] = parts;
             stack.push_back(h);
