@@ -79,6 +79,7 @@ add_library(cutflow
   src/levelset/multi_level_set.cpp
   src/cut/extract_multi_cut_mesh.cpp
   src/flow/multi_region_flow.cpp
+  src/flow/distortion_target.cpp
   src/flow/write_outputs.cpp
   src/flatten/split_patches.cpp
   src/flatten/cut_to_disk.cpp
@@ -146,6 +147,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_distortion_energy.cpp
     test/flow/test_step_control.cpp
     test/flow/test_step_progress.cpp
+    test/flow/test_distortion_target.cpp
     test/cli/test_cli.cpp
     test/cli/test_cli_flow.cpp
     test/cli/test_batch.cpp

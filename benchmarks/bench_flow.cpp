@@ -1,22 +1,33 @@
 // Benchmark of the cut flow: per-stage seconds, the per-iteration median, and — the yardstick —
 // one numeric Cholesky factorization of the same mesh's cotan Laplacian in the same run.
 //
-// usage: bench_flow [--iters N] [--multi SPEC] [--energy E] [--step S] [--subdivide-to F]
+// usage: bench_flow [--iters N] [--multi SPEC] [--energy E] [--step S[,S...]] [--subdivide-to F]
 //                   [--threads T] [MESH ...]
 //   --iters N         flow iterations (steps) per mesh, default 10
 //   --multi SPEC      run the N-region flow (MultiRegionFlow) from initial_multi_level_set(SPEC),
 //                     e.g. "normals:10", instead of the two-region flow
 //   --energy E        dirichlet (default), rescaled or hencky, with its default length weight
-//   --step S          line-search (default, as the CLI), adaptive or fixed (two regions). With
-//                     the line search an iteration may evaluate rejected trials: the JSON also
-//                     gives the per-evaluation median (seconds / (1 + rejected_steps))
+//   --step S,...      step controls to run, each from the same initial cut, in this order
+//                     (default "line-search,adaptive": the CLI's default mode first). With the
+//                     line search an iteration may evaluate rejected trials; their time is part
+//                     of the iteration's
 //   --subdivide-to F  midpoint-subdivide each mesh (1 → 4 faces) until it has at least F faces
 //                     before running (e.g. 1000000; slow, so off by default)
 //   --threads T       BLAS threads of the factorizations (set_solver_threads; default 1), used
 //                     by the yardstick and the flow alike
 //   MESH              default: a ladder of meshes from ../shared/meshes (run from the repo root)
-// Prints one JSON object per mesh on its own line. peak_rss_mb is the process's peak so far, so
-// run one mesh per process to attribute it (benchmarks/run_benchmarks.sh does).
+// Prints one JSON object per mesh on its own line: the mesh, the yardstick
+// (factorization_seconds: the median of 3 numeric factorizations before and 3 after the runs;
+// factorization_cpu_seconds: the same in thread CPU time) and "runs", one object per step control:
+//   factorization_equivalents_per_iteration  median over iterations of the iteration's wall
+//                       seconds (rejected trials included) / factorization_seconds
+//   cpu_factorization_equivalents_per_iteration  the same in process CPU seconds (all threads)
+//                       over factorization_cpu_seconds: steadier on a loaded machine
+//   time_to_quality_seconds  cumulative run seconds until E_total ≤ E_best + 1% |E_best|, with
+//                       E_best the lowest E_total any run reached on this mesh (null: never)
+// The first run's fields are also repeated at the top level (the default mode, as before).
+// peak_rss_mb is the process's peak so far, so run one mesh per process to attribute it
+// (benchmarks/run_benchmarks.sh does).
 
 #include "cutflow/core/json_writer.h"
 #include "cutflow/flow/cut_flow.h"
@@ -29,11 +40,13 @@
 #include "cutflow/solve/linear_solver.h"
 
 #include <sys/resource.h>
+#include <ctime>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <unordered_map>
 
@@ -48,6 +61,12 @@ static double peak_rss_mb() {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   return static_cast<double>(ru.ru_maxrss) / 1024.0;
+}
+
+static double cpu_seconds(clockid_t clock) {
+  timespec t{};
+  clock_gettime(clock, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 static double median(std::vector<double> x) {
@@ -107,7 +126,7 @@ static void write_solver_counts(JsonWriter& j, const SolverStatistics& a,
 #endif
 
 template <class Record>
-static void write_timings(JsonWriter& j, const std::vector<Record>& history, double factor) {
+static void write_timings(JsonWriter& j, const std::vector<Record>& history) {
   std::vector<double> per_iter, per_evaluation;
   std::map<std::string, std::vector<double>> stages;
   int rejected = 0;
@@ -121,10 +140,8 @@ static void write_timings(JsonWriter& j, const std::vector<Record>& history, dou
   const double med = median(per_iter);
   j.field("steps", static_cast<int>(per_iter.size()));
   j.field("iteration_median_seconds", med);
-  j.field("ratio_iteration_over_factorization", med / factor);
   j.field("rejected_steps", rejected);
   j.field("evaluation_median_seconds", median(per_evaluation));
-  j.field("ratio_evaluation_over_factorization", median(per_evaluation) / factor);
   j.key("stage_median_seconds").begin_object();
   for (const auto& [name, v] : stages) j.field(name, median(v));
   j.end_object();
@@ -137,7 +154,7 @@ int main(int argc, char** argv) {
   long subdivide_to = 0;
   std::string multi;
   DistortionEnergy energy = DistortionEnergy::Dirichlet;
-  StepControl step = CutFlowOptions{}.step_control;
+  std::vector<StepControl> steps = {StepControl::LineSearch, StepControl::Adaptive};
   std::vector<std::string> meshes;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -145,7 +162,15 @@ int main(int argc, char** argv) {
     else if (a == "--multi" && i + 1 < argc) multi = argv[++i];
     else if (a == "--subdivide-to" && i + 1 < argc) subdivide_to = std::stol(argv[++i]);
     else if (a == "--energy" && i + 1 < argc) energy = parse_distortion_energy(argv[++i]);
-    else if (a == "--step" && i + 1 < argc) step = parse_step_control(argv[++i]);
+    else if (a == "--step" && i + 1 < argc) {
+      steps.clear();
+      std::string list = argv[++i];
+      for (size_t at = 0; at <= list.size();) {
+        const size_t comma = std::min(list.find(',', at), list.size());
+        steps.push_back(parse_step_control(list.substr(at, comma - at)));
+        at = comma + 1;
+      }
+    }
     else if (a == "--threads" && i + 1 < argc) set_solver_threads(std::stoi(argv[++i]));
     else meshes.push_back(a);
   }
@@ -181,56 +206,123 @@ int main(int argc, char** argv) {
       yardstick.analyze(A);
       j.field("backend", yardstick.backend() == SolverBackend::Cholmod ? "cholmod" : "eigen_ldlt");
       j.field("analyze_seconds", since(t_analyze));
-      std::vector<double> samples;
+      std::vector<double> samples, cpu_samples;
       auto sample_factorizations = [&] {
         for (int rep = 0; rep < 3; ++rep) {
           const auto t0 = Clock::now();
+          const double c0 = cpu_seconds(CLOCK_THREAD_CPUTIME_ID);
           yardstick.factorize(A);
+          cpu_samples.push_back(cpu_seconds(CLOCK_THREAD_CPUTIME_ID) - c0);
           samples.push_back(since(t0));
         }
-        return median(samples);
       };
-      double factor = sample_factorizations();
+      sample_factorizations();
 
       CutFlowOptions opt;
       opt.energy = energy;
       opt.length_weight = default_length_weight(energy);
       j.field("energy", to_string(energy));
-      opt.step_control = step;
-      j.field("step_control", to_string(step));
       opt.max_iterations = iters;
       opt.stop_window = 0;
-      // Runs a constructed flow and writes its solver counts and timings (both flows alike).
-      auto run_flow = [&](auto& flow) {
-#ifndef CUTFLOW_BENCH_NO_STATS
-        const SolverStatistics s0 = PositiveDefiniteSolver::statistics();
-#endif
-        const auto t0 = Clock::now();
-        flow.run();
-        j.field("run_seconds", since(t0));
-#ifndef CUTFLOW_BENCH_NO_STATS
-        write_solver_counts(j, s0, PositiveDefiniteSolver::statistics(),
-                            static_cast<int>(flow.history().size()));
-#endif
-        factor = sample_factorizations();
-        j.field("factorization_seconds", factor);
-        write_timings(j, flow.history(), factor);
+      // One run per step control from the same initial cut; each run's JSON is written after
+      // all of them (time to quality needs the best E_total of every run).
+      struct RunResult {
+        std::string json;  // the run's fields, without braces
+        std::vector<double> E, t;  // E_total and cumulative run seconds per record
+        std::vector<double> cpu;   // process CPU seconds per iteration
+        double median_seconds = 0;  // wall seconds per iteration, rejected trials included
+        int rejected = 0;
       };
-      if (multi.empty()) {
-        j.field("flow", "two_region");
-        const auto t0 = Clock::now();
-        CutFlow flow(tm, initial_level_set(tm, ""), opt);
-        j.field("setup_seconds", since(t0));
-        run_flow(flow);
-      } else {
-        j.field("flow", "multi_region").field("init", multi);
-        const auto t0 = Clock::now();
-        MultiRegionFlow flow(tm, initial_multi_level_set(tm, multi), opt);
-        j.field("regions", flow.num_regions());
-        j.field("setup_seconds", since(t0));
-        run_flow(flow);
-        j.field("regions_left", flow.history().back().regions);
+      std::vector<RunResult> results;
+      double E_best = std::numeric_limits<double>::infinity();
+      for (const StepControl step : steps) {
+        opt.step_control = step;
+        JsonWriter r;
+        r.begin_object().field("step_control", to_string(step));
+        RunResult res;
+        auto run_flow = [&](auto& flow) {
+#ifndef CUTFLOW_BENCH_NO_STATS
+          const SolverStatistics s0 = PositiveDefiniteSolver::statistics();
+#endif
+          double cpu_mark = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID);
+          const auto t0 = Clock::now();
+          flow.run([&](const auto& rec) {
+            const double now = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID);
+            if (rec.iter > 0) res.cpu.push_back(now - cpu_mark);
+            cpu_mark = now;
+          });
+          r.field("run_seconds", since(t0));
+#ifndef CUTFLOW_BENCH_NO_STATS
+          write_solver_counts(r, s0, PositiveDefiniteSolver::statistics(),
+                              static_cast<int>(flow.history().size()));
+#endif
+          double t = 0;
+          std::vector<double> per_iter;
+          for (const auto& rec : flow.history()) {
+            if (rec.iter > 0) t += rec.seconds, per_iter.push_back(rec.seconds);
+            res.rejected += rec.rejected_steps;
+            res.E.push_back(rec.E_total);
+            res.t.push_back(t);
+            E_best = std::min(E_best, rec.E_total);
+          }
+          res.median_seconds = median(per_iter);
+          write_timings(r, flow.history());
+          r.field("regions_left", flow.history().back().regions);
+        };
+        if (multi.empty()) {
+          r.field("flow", "two_region");
+          const auto t0 = Clock::now();
+          CutFlow flow(tm, initial_level_set(tm, ""), opt);
+          r.field("setup_seconds", since(t0));
+          run_flow(flow);
+        } else {
+          r.field("flow", "multi_region").field("init", multi);
+          const auto t0 = Clock::now();
+          MultiRegionFlow flow(tm, initial_multi_level_set(tm, multi), opt);
+          r.field("regions", flow.num_regions());
+          r.field("setup_seconds", since(t0));
+          run_flow(flow);
+        }
+        r.end_object();
+        res.json = r.str();
+        results.push_back(std::move(res));
       }
+      sample_factorizations();
+      const double factor = median(samples), factor_cpu = median(cpu_samples);
+      j.field("factorization_seconds", factor);
+      j.field("factorization_cpu_seconds", factor_cpu);
+      j.field("E_total_best_any_mode", E_best);
+      // Each run's object gets its time to quality and CPU ratio appended (before its brace).
+      std::vector<std::string> runs;
+      for (const auto& res : results) {
+        double ttq = -1;
+        for (size_t i = 0; i < res.E.size(); ++i)
+          if (res.E[i] <= E_best + 0.01 * std::abs(E_best)) {
+            ttq = res.t[i];
+            break;
+          }
+        JsonWriter extra;
+        extra.begin_object();
+        if (ttq >= 0) extra.field("time_to_quality_seconds", ttq);
+        else extra.key("time_to_quality_seconds").null();
+        extra.field("factorization_equivalents_per_iteration", res.median_seconds / factor);
+        extra.field("cpu_iteration_median_seconds", median(res.cpu));
+        extra.field("cpu_factorization_equivalents_per_iteration", median(res.cpu) / factor_cpu);
+        extra.end_object();
+        const std::string e = extra.str();
+        runs.push_back(res.json.substr(0, res.json.size() - 1) + "," + e.substr(1));
+      }
+      // The default mode's (the first run's) figures at the top level too.
+      const RunResult& first = results.front();
+      j.field("default_step_control", to_string(steps.front()));
+      j.field("default_iteration_median_seconds", first.median_seconds);
+      j.field("default_factorization_equivalents_per_iteration", first.median_seconds / factor);
+      j.field("default_cpu_factorization_equivalents_per_iteration",
+              median(first.cpu) / factor_cpu);
+      j.field("default_rejected_steps", first.rejected);
+      j.key("runs").begin_array();
+      for (const auto& run : runs) j.raw(run);
+      j.end_array();
     } catch (const std::exception& e) {
       j.field("error", e.what());
     }

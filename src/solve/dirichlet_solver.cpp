@@ -52,6 +52,11 @@ void DirichletSolver::set_parent(const DirichletSolver& other) {
 }
 
 namespace {
+// Blocks smaller than this are factored simplicially (PositiveDefiniteSolver::set_simplicial:
+// a cut into 10 regions leaves blocks of 10²–10⁴ vertices, where the supernodal factorization
+// costs 1.3–7× more; the crossover was measured between 8000 and 12000 rows).
+constexpr int kSimplicialBelow = 10000;
+
 int find_root(std::vector<int>& root, int v) {
   while (root[v] != v) v = root[v] = root[root[v]];  // path halving
   return v;
@@ -225,6 +230,7 @@ void DirichletSolver::factor_blocks(const std::string& context) {
         const bool new_pattern = block.A.rows() != m;  // a reused block keeps its domain
         block.A = Eigen::Map<const SparseMatrix>(m, m, static_cast<Eigen::Index>(row.size()),
                                                  col.data(), row.data(), val.data());
+        if (new_pattern) block.solver.set_simplicial(m < kSimplicialBelow);
         if (new_pattern && !parent_rank_.empty()) {
           std::vector<int> local_order(static_cast<size_t>(m));
           std::iota(local_order.begin(), local_order.end(), 0);

@@ -133,6 +133,7 @@ struct PositiveDefiniteSolver::Impl {
   SolverBackend backend = SolverBackend::EigenLDLT;
   std::string context;
   int n = -1;  // size of the analyzed matrix, −1 before analyze()
+  bool simplicial = false;  // set_simplicial(): CHOLMOD's simplicial LDLᵀ at the next analysis
   bool is_factored = false;
   // Pattern of the analyzed matrix, kept to detect a factorize() call with another pattern.
   std::vector<SparseMatrix::StorageIndex> outer, inner;
@@ -173,6 +174,7 @@ struct PositiveDefiniteSolver::Impl {
     if (backend == SolverBackend::Cholmod) {
       apply_blas_threads();
       cholmod.cholmod().print = 0;  // we report failures ourselves, with context
+      cholmod.cholmod().supernodal = simplicial ? CHOLMOD_SIMPLICIAL : CHOLMOD_SUPERNODAL;
       if (order) cholmod.analyze_with_order(A, *order);
       else cholmod.analyzePattern(A);
       if (cholmod.info() != Eigen::Success)
@@ -328,6 +330,7 @@ SolverStatistics PositiveDefiniteSolver::statistics() {
 }
 
 void PositiveDefiniteSolver::set_context(std::string context) { impl_->context = std::move(context); }
+void PositiveDefiniteSolver::set_simplicial(bool simplicial) { impl_->simplicial = simplicial; }
 
 // === principal_submatrix ======================================================================
 

@@ -68,6 +68,13 @@ class PositiveDefiniteSolver {
   static SolverStatistics statistics();
   /// \brief Set a context string ("yamabe", "length step", …) used in error messages.
   void set_context(std::string context);
+  /// \brief With CHOLMOD, the next analyze() chooses a simplicial (LDLᵀ, column by column)
+  /// instead of a supernodal factorization. Supernodal LLᵀ spends its time in one BLAS call per
+  /// supernode, and on a mesh Laplacian of a few thousand rows those calls' overhead dominates:
+  /// measured on kitten blocks (thread CPU, one thread) simplicial is 7× faster at 500 rows, 3×
+  /// at 2000, 1.3× at 8000, even at 12000 and 1.8× slower at 53000. The Eigen backend is
+  /// simplicial anyway.
+  void set_simplicial(bool simplicial);
 
  private:
   struct Impl;

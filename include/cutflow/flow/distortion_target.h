@@ -1,0 +1,89 @@
+#pragma once
+/// \file distortion_target.h
+/// \brief A distortion target instead of a length weight: the flow anneals α_L to find the
+/// shortest seams whose distortion stays within a bound D (issue 15, `--max-distortion`).
+///
+/// The measure is the mean |log area ratio| of a flattening, Σ A|log(A₂/A₃)| / Σ A. During the
+/// search it is predicted cheaply from the flow's own Yamabe solution: a conformal flattening
+/// with scale factor u has log area ratio 2u, so the prediction is the area-weighted mean of |2u|
+/// over the cut mesh (what tools/fieldcheck.py reads from fields.ply). The caller flattens the
+/// final cut and checks the real value; when the flattening loses more than predicted it calls
+/// again with a lower `predicted_target` (see retarget()).
+///
+/// Controller (continuation on α from long seams to short): stage 0 runs the flow at
+/// alpha_start for options.max_iterations (with the flow's own stopping test). Every later stage
+/// starts from the previous stage's level set and runs at most stage_iterations:
+/// - while no stage has exceeded the target, α grows by `growth` (shorter seams);
+/// - once one has, α is the geometric mean of the largest α that met the target and the
+///   smallest α that did not (bisection in log α), or α/growth while none has met it yet;
+/// - the search ends when that bracket is narrower than `bracket_ratio`, or after max_stages.
+/// The result is the stage that met the target with the shortest seams; when none did, the
+/// stage with the lowest predicted distortion, and `reached` is false.
+
+#include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/multi_region_flow.h"
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cutflow {
+
+struct DistortionTargetOptions {
+  double max_distortion = 0.1;  ///< D, mean |log area ratio| of the final flattening (> 0)
+  /// The bound the prediction is held to (0: max_distortion). retarget() lowers it.
+  double predicted_target = 0;
+  double alpha_start = 0;       ///< first α (0: the energy's default length weight)
+  int stage_iterations = 40;    ///< iteration budget of every stage after the first
+  int max_stages = 7;           ///< stages at most, the first included
+  double growth = 4.0;          ///< α factor while the bracket is open (> 1)
+  double bracket_ratio = 1.5;   ///< stop when α_fail / α_meet < this (> 1)
+};
+
+/// \brief One stage of the α search.
+struct AlphaStage {
+  double alpha = 0;                  ///< α_L of the stage
+  int iterations = 0;                ///< flow steps of the stage
+  std::string stop_reason;           ///< the stage's StopReason
+  double predicted_distortion = 0;   ///< area-weighted mean |2u| at the stage's end
+  double cut_length_normalized = 0;  ///< ℓ/√A at the stage's end
+  double E_total = 0;                ///< at the stage's end, with the stage's α
+  bool meets = false;                ///< predicted_distortion ≤ the predicted target
+};
+
+struct DistortionTargetResult {
+  std::vector<AlphaStage> path;  ///< every stage, in order
+  int chosen = -1;               ///< index in path of the returned state
+  double final_alpha = 0;        ///< path[chosen].alpha
+  bool reached = false;          ///< whether the chosen stage meets the predicted target
+  StopReason last_stop = StopReason::MaxIterations;  ///< Interrupted ends the search at once
+};
+
+/// \brief The flow's predicted distortion: Σ_f A_f·(|2u_a|+|2u_b|+|2u_c|)/3 / Σ_f A_f over the
+/// cut mesh's faces (u of the last evaluation).
+double predicted_mean_abs_log_area(const Eigen::VectorXd& u, const TriangleMesh& cut_mesh,
+                                   const FaceOperators& faces);
+
+/// \brief Runs the α search from `phi` (input units) with `options` (its length_weight is
+/// replaced per stage). `flow` receives the chosen stage's flow, evaluated, ready for the
+/// outputs. `on_iteration` sees every record of every stage, `on_stage` every finished stage.
+/// \throws InvalidInputError on bad target options.
+DistortionTargetResult cut_to_distortion_target(
+    const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFlowOptions& options,
+    const DistortionTargetOptions& target, std::unique_ptr<CutFlow>& flow,
+    const std::function<void(const IterationRecord&)>& on_iteration = {},
+    const std::function<void(const AlphaStage&)>& on_stage = {});
+/// \brief The same for the N-region flow.
+DistortionTargetResult cut_to_distortion_target(
+    const TriangleMesh& tm, const Eigen::MatrixXd& phi, const CutFlowOptions& options,
+    const DistortionTargetOptions& target, std::unique_ptr<MultiRegionFlow>& flow,
+    const std::function<void(const MultiRegionRecord&)>& on_iteration = {},
+    const std::function<void(const AlphaStage&)>& on_stage = {});
+
+/// \brief The predicted target for a second search when the flattening of the first result
+/// measured `flattened` against its prediction `predicted`: the old target scaled by
+/// predicted / flattened (the flattening's loss assumed proportional), times 0.95.
+double retarget(double predicted_target, double predicted, double flattened);
+
+}  // namespace cutflow

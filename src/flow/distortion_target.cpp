@@ -1,0 +1,145 @@
+#include "cutflow/flow/distortion_target.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/flow/distortion_energy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cutflow {
+
+double predicted_mean_abs_log_area(const Eigen::VectorXd& u, const TriangleMesh& cut_mesh,
+                                   const FaceOperators& faces) {
+  CUTFLOW_CHECK(u.size() == cut_mesh.num_vertices() && faces.area.size() == cut_mesh.num_faces(),
+                "predicted distortion: scale factor or face areas do not match the cut mesh");
+  double weighted = 0, area = 0;
+  for (int f = 0; f < cut_mesh.num_faces(); ++f) {
+    const double a = faces.area[f];
+    if (!(a > 0)) continue;
+    double s = 0;
+    for (int c = 0; c < 3; ++c) s += std::abs(2.0 * u[cut_mesh.F(f, c)]);
+    weighted += a * s / 3.0;
+    area += a;
+  }
+  return area > 0 ? weighted / area : 0.0;
+}
+
+double retarget(double predicted_target, double predicted, double flattened) {
+  CUTFLOW_CHECK(predicted_target > 0, "distortion target: the predicted target must be positive");
+  if (!(flattened > 0) || !(predicted > 0)) return predicted_target;
+  return 0.95 * predicted_target * std::min(1.0, predicted / flattened);
+}
+
+namespace {
+
+const TriangleMesh& cut_mesh_of(const CutFlow& f) { return f.cut().tm; }
+const TriangleMesh& cut_mesh_of(const MultiRegionFlow& f) { return f.cut().tm; }
+
+template <class Flow, class Phi, class Record>
+DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0, const CutFlowOptions& options,
+                              const DistortionTargetOptions& target, std::unique_ptr<Flow>& out,
+                              const std::function<void(const Record&)>& on_iteration,
+                              const std::function<void(const AlphaStage&)>& on_stage) {
+  CUTFLOW_CHECK(target.max_distortion > 0 && std::isfinite(target.max_distortion),
+                "--max-distortion must be a positive number");
+  CUTFLOW_CHECK(target.predicted_target >= 0 && target.alpha_start >= 0 &&
+                    target.stage_iterations > 0 && target.max_stages > 0 && target.growth > 1 &&
+                    target.bracket_ratio > 1,
+                "distortion target: bad search settings");
+  const double goal = target.predicted_target > 0 ? target.predicted_target : target.max_distortion;
+  double alpha = target.alpha_start > 0 ? target.alpha_start : default_length_weight(options.energy);
+  CUTFLOW_CHECK(alpha > 0, "distortion target: the first length weight must be positive");
+
+  DistortionTargetResult result;
+  std::vector<Phi> ends;  // each stage's final level set (input units)
+  double alpha_meet = 0, alpha_fail = std::numeric_limits<double>::infinity();
+  Phi start = phi0;
+  for (int stage = 0; stage < target.max_stages; ++stage) {
+    CutFlowOptions o = options;
+    o.length_weight = alpha;
+    if (stage > 0) o.max_iterations = std::min(options.max_iterations, target.stage_iterations);
+    out = std::make_unique<Flow>(tm, start, o);
+    const StopReason why = out->run(on_iteration);
+    result.last_stop = why;
+    const Record& last = out->history().back();
+    AlphaStage s;
+    s.alpha = alpha;
+    s.iterations = static_cast<int>(out->history().size()) - 1;
+    s.stop_reason = to_string(why);
+    s.predicted_distortion =
+        predicted_mean_abs_log_area(out->yamabe().u, cut_mesh_of(*out), out->yamabe().faces);
+    s.cut_length_normalized = last.cut_length_normalized;
+    s.E_total = last.E_total;
+    // A vanished cut leaves a closed surface unflattenable: never a solution.
+    s.meets = why != StopReason::CutVanished && last.crossings > 0 && s.predicted_distortion <= goal;
+    result.path.push_back(s);
+    ends.push_back(out->phi());
+    if (on_stage) on_stage(s);
+    if (why == StopReason::Interrupted) break;
+
+    if (s.meets) alpha_meet = std::max(alpha_meet, alpha);
+    else alpha_fail = std::min(alpha_fail, alpha);
+    // The next stage starts from the longest-seamed state that met the target at the largest α
+    // (shortening seams is the flow's natural direction), else from the least distorted one.
+    int from = -1;
+    for (int k = 0; k < static_cast<int>(result.path.size()); ++k) {
+      const AlphaStage& p = result.path[k];
+      if (from < 0) { from = k; continue; }
+      const AlphaStage& q = result.path[from];
+      const bool better = alpha_meet > 0 ? (p.meets && (!q.meets || p.alpha > q.alpha))
+                                         : p.predicted_distortion < q.predicted_distortion;
+      if (better) from = k;
+    }
+    start = ends[from];
+    if (!std::isfinite(alpha_fail)) alpha *= target.growth;
+    else if (alpha_meet == 0) alpha /= target.growth;
+    else if (alpha_fail / alpha_meet < target.bracket_ratio) break;
+    else alpha = std::sqrt(alpha_meet * alpha_fail);
+  }
+
+  // The shortest seams that meet the target, else the least distortion.
+  int chosen = 0;
+  for (int k = 1; k < static_cast<int>(result.path.size()); ++k) {
+    const AlphaStage& p = result.path[k];
+    const AlphaStage& q = result.path[chosen];
+    const bool better = p.meets != q.meets ? p.meets
+                        : p.meets          ? p.cut_length_normalized < q.cut_length_normalized
+                                           : p.predicted_distortion < q.predicted_distortion;
+    if (better) chosen = k;
+  }
+  result.chosen = chosen;
+  result.final_alpha = result.path[chosen].alpha;
+  result.reached = result.path[chosen].meets;
+  if (chosen != static_cast<int>(result.path.size()) - 1) {
+    // Rebuild the chosen stage's state: its level set is a redistanced distance function, so
+    // the constructor's redistancing keeps its zero set.
+    CutFlowOptions o = options;
+    o.length_weight = result.final_alpha;
+    out = std::make_unique<Flow>(tm, ends[chosen], o);
+    out->evaluate();
+  }
+  return result;
+}
+
+}  // namespace
+
+DistortionTargetResult cut_to_distortion_target(
+    const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFlowOptions& options,
+    const DistortionTargetOptions& target, std::unique_ptr<CutFlow>& flow,
+    const std::function<void(const IterationRecord&)>& on_iteration,
+    const std::function<void(const AlphaStage&)>& on_stage) {
+  return search<CutFlow, Eigen::VectorXd, IterationRecord>(tm, phi, options, target, flow,
+                                                           on_iteration, on_stage);
+}
+
+DistortionTargetResult cut_to_distortion_target(
+    const TriangleMesh& tm, const Eigen::MatrixXd& phi, const CutFlowOptions& options,
+    const DistortionTargetOptions& target, std::unique_ptr<MultiRegionFlow>& flow,
+    const std::function<void(const MultiRegionRecord&)>& on_iteration,
+    const std::function<void(const AlphaStage&)>& on_stage) {
+  return search<MultiRegionFlow, Eigen::MatrixXd, MultiRegionRecord>(tm, phi, options, target,
+                                                                     flow, on_iteration, on_stage);
+}
+
+}  // namespace cutflow

@@ -1,0 +1,123 @@
+// Issue 15: a distortion target instead of a length weight (cut_to_distortion_target).
+
+#include <doctest/doctest.h>
+
+#include "support/test_paths.h"
+
+#include "cutflow/mesh/load_mesh.h"
+#include "cutflow/mesh/mesh_conversion.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/flow/distortion_target.h"
+#include "cutflow/flow/initialize.h"
+#include "cutflow/geometry/operators.h"
+#include "cutflow/levelset/multi_level_set.h"
+
+#include <cmath>
+
+using namespace cutflow;
+
+TEST_CASE("predicted distortion: the area-weighted mean of |2u|") {
+  TriangleMesh tm;
+  tm.V.resize(4, 3);
+  tm.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 2, 0;  // two triangles of areas 0.5 and 1
+  tm.F.resize(2, 3);
+  tm.F << 0, 1, 2, 0, 2, 3;
+  const FaceOperators faces = face_operators(tm);
+  Eigen::VectorXd u(4);
+  u << 0.1, 0.1, 0.1, 0.1;
+  CHECK(predicted_mean_abs_log_area(u, tm, faces) == doctest::Approx(0.2));
+  u << 0.3, -0.3, 0.0, 0.6;  // face 0: (0.6+0.6+0)/3 = 0.4; face 1: (0.6+0+1.2)/3 = 0.6
+  CHECK(predicted_mean_abs_log_area(u, tm, faces) == doctest::Approx((0.5 * 0.4 + 1 * 0.6) / 1.5));
+}
+
+TEST_CASE("retarget: lowers the predicted bound by the flattening's loss") {
+  CHECK(retarget(0.1, 0.08, 0.12) == doctest::Approx(0.95 * 0.1 * 0.08 / 0.12));
+  CHECK(retarget(0.1, 0.08, 0.06) == doctest::Approx(0.095));  // never raised
+  CHECK_THROWS(retarget(0, 0.1, 0.1));
+}
+
+namespace {
+// The N-region flow on spot (Hencky, normals:6), small budgets.
+struct SpotSearch {
+  TriangleMesh tm = to_triangle_mesh(load_mesh(test::bundled_spot()).mesh);
+  CutFlowOptions options;
+  DistortionTargetOptions target;
+  SpotSearch() {
+    options.energy = DistortionEnergy::Hencky;
+    options.max_iterations = 25;
+    target.stage_iterations = 10;
+    target.max_stages = 5;
+  }
+  DistortionTargetResult run(std::unique_ptr<MultiRegionFlow>& flow) {
+    return cut_to_distortion_target(tm, initial_multi_level_set(tm, "normals:6"), options, target,
+                                    flow);
+  }
+};
+}  // namespace
+
+TEST_CASE("distortion target: the shortest seams of the stages that meet D, and a bracket") {
+  SpotSearch s;
+  // Between the stages' predictions, so that the search has to bracket α.
+  s.target.max_distortion = 0.12;
+  std::unique_ptr<MultiRegionFlow> flow;
+  const DistortionTargetResult r = s.run(flow);
+  REQUIRE(flow);
+  REQUIRE(!r.path.empty());
+  REQUIRE(r.chosen >= 0);
+  CHECK(r.path[0].alpha == doctest::Approx(default_length_weight(DistortionEnergy::Hencky)));
+  CHECK(r.final_alpha == r.path[r.chosen].alpha);
+  CHECK(flow->options().length_weight == r.final_alpha);
+  // The returned flow is the chosen state: its own prediction and seam length.
+  const double predicted =
+      predicted_mean_abs_log_area(flow->yamabe().u, flow->cut().tm, flow->yamabe().faces);
+  CHECK(predicted == doctest::Approx(r.path[r.chosen].predicted_distortion).epsilon(0.02));
+  CHECK(flow->history().back().cut_length_normalized ==
+        doctest::Approx(r.path[r.chosen].cut_length_normalized).epsilon(0.02));
+  bool any_meets = false, any_fails = false;
+  for (const AlphaStage& st : r.path) {
+    CHECK(st.meets == (st.predicted_distortion <= 0.12));
+    any_meets |= st.meets;
+    any_fails |= !st.meets;
+  }
+  CHECK(r.reached == any_meets);
+  if (any_meets) {
+    CHECK(r.path[r.chosen].meets);
+    for (const AlphaStage& st : r.path)
+      if (st.meets) CHECK(r.path[r.chosen].cut_length_normalized <= st.cut_length_normalized);
+  }
+  // Larger α, shorter seams: among the stages, the largest α that met D is below the smallest
+  // that did not (the search brackets the target from both sides).
+  if (any_meets && any_fails) {
+    double meet = 0, fail = 1e300;
+    for (const AlphaStage& st : r.path)
+      if (st.meets) meet = std::max(meet, st.alpha);
+      else fail = std::min(fail, st.alpha);
+    CHECK(meet < fail);
+  }
+}
+
+TEST_CASE("distortion target: an unreachable D returns the least distorted stage, not reached") {
+  SpotSearch s;
+  s.target.max_distortion = 1e-6;
+  s.target.max_stages = 3;
+  std::unique_ptr<MultiRegionFlow> flow;
+  const DistortionTargetResult r = s.run(flow);
+  CHECK_FALSE(r.reached);
+  REQUIRE(r.path.size() == 3);
+  // Never met: α only falls (longer seams, less distortion).
+  CHECK(r.path[1].alpha < r.path[0].alpha);
+  CHECK(r.path[2].alpha < r.path[1].alpha);
+  for (const AlphaStage& st : r.path)
+    CHECK(r.path[r.chosen].predicted_distortion <= st.predicted_distortion);
+}
+
+TEST_CASE("distortion target: bad settings are refused") {
+  SpotSearch s;
+  std::unique_ptr<MultiRegionFlow> flow;
+  s.target.max_distortion = 0;
+  CHECK_THROWS_AS(s.run(flow), InvalidInputError);
+  s.target.max_distortion = 0.1;
+  s.target.growth = 1.0;
+  CHECK_THROWS_AS(s.run(flow), InvalidInputError);
+}
