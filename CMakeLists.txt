@@ -94,6 +94,7 @@ add_library(cutflow
   src/flatten/pattern_pages.cpp
   src/flatten/place_labels.cpp
   src/flatten/write_preview.cpp
+  src/flatten/pack_atlas.cpp
   src/report/write_report_html.cpp
   ${CUTFLOW_REPORT_ASSETS_CPP}
   src/api/run.cpp
@@ -159,6 +160,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flatten/test_pattern_svg.cpp
     test/api/test_api.cpp
     test/report/test_report_html.cpp
+    test/flatten/test_pack_atlas.cpp
     test/report/test_report_browser.cpp
     test/support/png_read.cpp
   )

@@ -96,7 +96,7 @@ std::string index_html(const fs::path& out, const std::vector<BatchRecord>& reco
         "<style>body{font-family:sans-serif}table{border-collapse:collapse}"
         "td,th{border:1px solid #ccc;padding:2px 6px;font-size:13px}th{cursor:pointer;"
         "background:#eee}tr.bad td{background:#fdd}tr.warn td{background:#ffd}"
-        "img{max-width:120px;max-height:90px}</style></head><body>\n"
+        "img{max-width:180px;max-height:90px}</style></head><body>\n"
      << "<h1>cutflow batch: " << records.size() << " inputs</h1>\n"
      << "<p>Click a column header to sort.</p>\n<table id=\"t\"><thead><tr><th>preview</th>";
   for (const char* c : kColumns) os << "<th>" << c << "</th>";
@@ -109,9 +109,12 @@ std::string index_html(const fs::path& out, const std::vector<BatchRecord>& reco
     if (!r.output.empty()) {
       const fs::path dir = fs::absolute(r.output, ec);
       const std::string rel = fs::relative(dir, out_abs, ec).generic_string();
-      if (!ec && fs::exists(dir / "pattern.svg", ec))
-        os << "<a href=\"" << html_escape(rel) << "/pattern.svg\"><img src=\"" << html_escape(rel)
-           << "/pattern.svg\" alt=\"pattern\"></a>";
+      // The thumbnail (preview.png, else the pattern) links to the run's report.html if any.
+      const std::string page = !ec && fs::exists(dir / "report.html", ec) ? "report.html" : "pattern.svg";
+      const std::string thumb = !ec && fs::exists(dir / "preview.png", ec) ? "preview.png" : "pattern.svg";
+      if (!ec && fs::exists(dir / thumb, ec))
+        os << "<a href=\"" << html_escape(rel) << "/" << page << "\"><img src=\"" << html_escape(rel)
+           << "/" << thumb << "\" alt=\"preview\"></a>";
     }
     os << "</td>";
     for (const auto& c : cells(r)) os << "<td>" << html_escape(c) << "</td>";

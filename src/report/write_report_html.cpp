@@ -457,6 +457,19 @@ std::string inline_svg(const std::string& svg) {
 
 bool report_viewer_built_in() { return !report_assets::three_js().empty(); }
 
+std::vector<std::string> report_html_warnings(const FlattenResult* flat, const ReportHtmlOptions& options) {
+  std::vector<std::string> out;
+  if (!flat || flat->charts.empty()) return out;
+  if (!report_viewer_built_in())
+    out.push_back("report.html: built without three.js (see cmake/three_js.lock): no 3D view");
+  long faces = 0;
+  for (const Chart& ch : flat->charts) faces += ch.disk.num_faces();
+  if (faces > options.max_display_faces)
+    out.push_back("report.html: the 3D view is decimated for display (" + std::to_string(faces) +
+                  " faces, at most " + std::to_string(options.max_display_faces) + " shown)");
+  return out;
+}
+
 std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& options, ReportHtmlSummary* out) {
   ReportHtmlSummary s;
   const Json report = JsonParser(in.report_json).document();
@@ -471,11 +484,7 @@ std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& opti
 
   std::string mesh_json;
   if (in.flat && !in.flat->charts.empty()) mesh_json = mesh_data_json(*in.flat, options, s);
-  if (in.flat && !s.viewer_built_in)
-    s.warnings.push_back("report.html: built without three.js (see cmake/three_js.lock): no 3D view");
-  if (s.decimated)
-    s.warnings.push_back("report.html: the 3D view shows " + std::to_string(s.faces_shown) + " of " +
-                         std::to_string(s.faces) + " faces (decimated for display)");
+  s.warnings = report_html_warnings(in.flat, options);
 
   std::ostringstream os;
   os << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
@@ -539,7 +548,8 @@ std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& opti
   std::vector<std::string> all_warnings;
   if (warnings)
     for (const Json& w : warnings->items) all_warnings.push_back(scalar_text(w));
-  for (const std::string& w : s.warnings) all_warnings.push_back(w);
+  for (const std::string& w : s.warnings)
+    if (std::find(all_warnings.begin(), all_warnings.end(), w) == all_warnings.end()) all_warnings.push_back(w);
   if (const Json* err = report.find("error")) all_warnings.insert(all_warnings.begin(), "error: " + scalar_text(*err));
   os << "<ul id=\"warnings\" class=\"cf-warnings\" data-count=\"" << all_warnings.size() << "\">\n";
   for (const std::string& w : all_warnings) os << "<li class=\"cf-warning\">" << esc(w) << "</li>\n";

@@ -8,12 +8,7 @@
 #include "support/cli_runner.h"
 #include "support/png_read.h"
 
-#include "cutflow/cut/extract_cut_mesh.h"
-#include "cutflow/flatten/flatten_cut.h"
-#include "cutflow/flatten/write_pattern.h"
-#include "cutflow/mesh/load_mesh.h"
-#include "cutflow/mesh/mesh_conversion.h"
-#include "cutflow/report/write_report_html.h"
+#include <algorithm>
 
 #include <cstdio>
 #include <cstdlib>
@@ -86,22 +81,13 @@ BrowserRun load_in_chromium(const fs::path& html, const fs::path& dir, const std
   return run;
 }
 
-// Spot cut by a plane and flattened, with its pattern, as the page the flow writes.
+// Spot through the whole pipeline, as a user runs it: `cutflow flow spot.obj --init normals:8`.
 fs::path spot_page(const fs::path& dir) {
-  const LoadResult loaded = load_mesh(std::string(CUTFLOW_EXAMPLES_DATA_DIR) + "/spot.obj");
-  const TriangleMesh tm = to_triangle_mesh(loaded.mesh);
-  const Eigen::VectorXd phi = tm.V.col(1).array() - tm.V.col(1).mean();
-  const FlattenResult fr = flatten_cut(extract_cut_mesh(tm, phi));
-  PatternSvgOptions svg;
-  svg.mm_per_unit = 0;  // fitted to one sheet, as the CLI does without --units
-  write_pattern_files(dir.string(), fr, svg);
-  ReportHtmlInput in;
-  in.title = "spot.obj";
-  in.flat = &fr;
-  in.pattern_svg = test::slurp((dir / "pattern.svg").string());
-  in.report_json = R"({"summary":{"status":"ok","warnings":[],"charts":)" + std::to_string(fr.charts.size()) +
-                   R"(},"options":{"init":"plane"},"iterations":[{"iter":0,"E_total":1,"E_distortion":0.5,"cut_length":2}]})";
-  write_report_html((dir / "report.html").string(), in);
+  const std::string mesh = std::string(CUTFLOW_EXAMPLES_DATA_DIR) + "/spot.obj";
+  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(dir.string()) +
+                                          " --init normals:8 --iters 5 --quiet");
+  REQUIRE_MESSAGE(r.status == 0, r.err);
+  REQUIRE(fs::exists(dir / "report.html"));
   return dir / "report.html";
 }
 

@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include "support/cli_runner.h"
 #include "support/mesh_generators.h"
 
 #include "cutflow/core/errors.h"
@@ -247,4 +248,38 @@ TEST_CASE("report.html: without charts the page still has the summary; bad JSON 
   CHECK_THROWS_AS(report_html(in), InvalidInputError);
   in.report_json = "{\"summary\":{\"status\":\"ok\"}} trailing";
   CHECK_THROWS_AS(report_html(in), InvalidInputError);
+}
+
+TEST_CASE("cli report.html: written beside report.json and listed among its files") {
+  const std::string mesh = std::string(CUTFLOW_EXAMPLES_DATA_DIR) + "/spot.obj";
+  const std::string out = test::cli_scratch("report_html_spot");
+  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+                                          " --init normals:4 --iters 2 --quiet");
+  REQUIRE_MESSAGE(r.status == 0, r.err);
+  const std::string html = test::slurp(out + "/report.html");
+  const std::string report = test::slurp(out + "/report.json");
+  CHECK(report.find("\"report.html\"]") != std::string::npos);
+  CHECK(html.find("<title>cutflow report: spot.obj</title>") != std::string::npos);
+  CHECK(html.find("id=\"mesh-data\"") != std::string::npos);
+  CHECK(html.find("<g id=\"panel_0\"") != std::string::npos);
+  CHECK(html.find("data-points=\"3\"") != std::string::npos);  // iterations 0, 1, 2
+  // The status in the page is report.json's.
+  const size_t at = report.find("\"status\":\"");
+  REQUIRE(at != std::string::npos);
+  const std::string status = report.substr(at + 10, report.find('"', at + 10) - at - 10);
+  CHECK(html.find("data-report-status=\"" + status + "\"") != std::string::npos);
+}
+
+TEST_CASE("cli report.html: a 100k-face mesh (kitten) stays under 5 MB" * doctest::test_suite("slow")) {
+  const std::string mesh = std::string(CUTFLOW_SHARED_DIR) + "/meshes/kitten.obj";
+  const std::string out = test::cli_scratch("report_html_kitten");
+  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+                                          " --iters 0 --quiet");
+  REQUIRE_MESSAGE(r.status == 0, r.err);
+  const auto bytes = fs::file_size(out + "/report.html");
+  MESSAGE("kitten report.html: ", bytes, " bytes");
+  CHECK(bytes < 5u * 1000 * 1000);
+  const std::string html = test::slurp(out + "/report.html");
+  CHECK(html.find("data-faces=\"10") != std::string::npos);  // about 106k faces, all shown
+  CHECK(html.find("data-decimated=\"false\"") != std::string::npos);
 }

@@ -48,6 +48,10 @@ struct ReportHtmlSummary {
 /// \brief True when this build carries three.js (cmake/vendor_three_js.cmake found it).
 bool report_viewer_built_in();
 
+/// \brief What the page for \p flat will say it lacks (report_html() lists the same lines in
+/// ReportHtmlSummary::warnings): no viewer built in, a view decimated for display.
+std::vector<std::string> report_html_warnings(const FlattenResult* flat, const ReportHtmlOptions& options = {});
+
 /// \brief The page. \throws InvalidInputError if report_json is not valid JSON.
 std::string report_html(const ReportHtmlInput& input, const ReportHtmlOptions& options = {},
                         ReportHtmlSummary* summary = nullptr);
