@@ -130,6 +130,9 @@ TEST_CASE("batch: a list with a good mesh, garbage, a duplicate and a missing fi
   CHECK(contains(slurp(out + "/index.html"), "<table"));
   // Named after the path as given, separators mapped.
   const std::string folder = column(out + "/summary.jsonl", "output").at(spot());
+  // The index shows each run's preview.png, linking to its report.html.
+  const std::string rel = fs::path(folder).filename().string();
+  CHECK(contains(slurp(out + "/index.html"), "<a href=\"" + rel + "/report.html\"><img src=\"" + rel + "/preview.png\""));
   CHECK(fs::path(folder).parent_path() == fs::path(out));
   CHECK(contains(folder, "examples__data__spot.obj"));
   CHECK(fs::exists(folder + "/report.json"));
