@@ -224,6 +224,8 @@ if(CUTFLOW_BUILD_BENCHMARKS)
   target_link_libraries(bench_flow PRIVATE cutflow)
   add_executable(bench_convergence benchmarks/bench_convergence.cpp)
   target_link_libraries(bench_convergence PRIVATE cutflow)
+  add_executable(bench_flatten benchmarks/bench_flatten.cpp)
+  target_link_libraries(bench_flatten PRIVATE cutflow)
 endif()
 
 if(CUTFLOW_BUILD_FUZZERS)

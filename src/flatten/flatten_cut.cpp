@@ -106,7 +106,10 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
       Chart chart;  // the whole patch's disk; its parts become the charts
       chart.side = patch.side;
       // Stage 2: disk topology (reads the patch; writes the disk and its vertex map).
+      const auto t_disk = std::chrono::steady_clock::now();
       chart.topology = cut_to_disk(patch.tm, options.disk);
+      const auto t_chart = std::chrono::steady_clock::now();
+      res.disk_seconds += std::chrono::duration<double>(t_chart - t_disk).count();
       chart.disk = std::move(chart.topology.disk);
       chart.topology.disk = TriangleMesh{};  // the chart keeps the one copy
       if (!chart.topology.was_disk) {
@@ -136,6 +139,7 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
         for (const std::string& w : whole.flat.warnings) parts.notes.push_back(w);
         parts.pieces.push_back(std::move(whole));
       }
+      res.chart_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_chart).count();
       const int first = static_cast<int>(res.charts.size());
       for (const std::string& w : parts.notes)
         res.report.push_back("patch " + std::to_string(p) + " (chart " + std::to_string(first) +

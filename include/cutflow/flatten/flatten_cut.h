@@ -95,6 +95,8 @@ struct FlattenResult {
   Eigen::Vector2d sheet_size{0, 0};  ///< of the layout
   std::vector<std::string> report;   ///< one line per notable action (extra cuts, fallbacks)
   double seconds = 0;                ///< wall time of flatten_cut()
+  double disk_seconds = 0;           ///< of that, cut_to_disk() over all patches
+  double chart_seconds = 0;          ///< of that, flattening the disks (splits included)
 };
 
 /// \brief Flattens every patch of `cut`.
