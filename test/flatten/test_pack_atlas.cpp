@@ -97,7 +97,7 @@ TEST_CASE("atlas: resolution and padding out of range are argument errors naming
   CHECK_THROWS_WITH_AS(pack_atlas(fr, opt), doctest::Contains("--padding"), ArgumentError);
 }
 
-TEST_CASE("cli atlas: --uv atlas writes cut_mesh.obj's vt in [0,1]² and reports the utilization") {
+TEST_CASE("cli atlas: --uv atlas writes cut_mesh.obj's vt in the unit square and reports the utilization") {
   const std::string mesh = std::string(CUTFLOW_EXAMPLES_DATA_DIR) + "/spot.obj";
   const std::string out = test::cli_scratch("atlas_spot");
   const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +

@@ -236,7 +236,7 @@ TEST_CASE("report.html: a large mesh is decimated for display, and the page says
   CHECK(html.size() < full.size());
 }
 
-TEST_CASE("report.html: without charts the page still has the summary; bad JSON is an error") {
+TEST_CASE("report.html: without charts the page still has the summary, and bad JSON is an error") {
   ReportHtmlInput in;
   in.report_json = kReport;
   const std::string html = report_html(in);
