@@ -12,7 +12,6 @@
 
 #include "cutflow/core/types.h"
 #include "cutflow/cut/extract_cut_mesh.h"
-#include "cutflow/flatten/pack_atlas.h"
 #include "cutflow/flatten/write_pattern.h"
 #include "cutflow/mesh/load_mesh.h"
 
@@ -32,6 +31,10 @@ struct Options {
   std::string init;
   std::string energy = "dirichlet";      ///< dirichlet | rescaled | hencky
   std::optional<double> length_weight;   ///< α_L on length/√area; unset: 1 (hencky 0.05)
+  /// A distortion target instead of a length weight: the mean |log area ratio| of the final
+  /// flattening the seams may cost at most; α_L is searched (distortion_target.h). Exclusive
+  /// with length_weight.
+  std::optional<double> max_distortion;
   int max_iterations = 100;              ///< 0: the initial cut only
   double time_step = 0.0625;             ///< largest τ, unit-area units
   double max_move = 0.5;                 ///< mean edge lengths per step (adaptive)
@@ -53,11 +56,6 @@ struct Options {
     std::optional<double> svg_scale;   ///< mm on paper per input unit (overrides units and fit)
     double seam_allowance = 0;         ///< input units; 0: none
   } pattern;
-  /// cut_mesh.obj's texture coordinates: "layout" (the true-scale layout of the pattern) or
-  /// "atlas" (the charts packed into [0,1]² for texturing, see pack_atlas.h)
-  std::string uv = "layout";
-  std::optional<int> atlas_resolution;  ///< uv "atlas": texels per side; unset: 1024
-  std::optional<int> atlas_padding;     ///< uv "atlas": texels between charts; unset: 4
   bool verbose = false;  ///< progress and warning lines on stderr (the CLI without --quiet)
 };
 
@@ -93,13 +91,14 @@ struct Result {
   std::vector<std::string> notes;      ///< listed in the summary, status unchanged
   std::vector<Iteration> iterations;
   std::string stop_reason = "none";    ///< converged | max_iterations | stalled | interrupted | ...
+  /// Options::max_distortion: the α search (report.json "distortion_target"); "" without one
+  std::string distortion_target_json;
   double sqrt_area = 1;                ///< √(surface area)
   TriangleMesh surface;                ///< the surface the flow ran on
   std::vector<std::pair<std::string, Eigen::VectorXd>> fields;  ///< per surface vertex: phi or region, u
   CutMesh cut;                         ///< the split surface (input units), side = region
   std::vector<Eigen::MatrixX3d> cut_polylines;  ///< a closed loop repeats its first point
   std::optional<FlattenResult> flattening;      ///< charts with UVs and metrics (Options::flatten)
-  std::optional<Atlas> atlas;                   ///< Options::uv "atlas": the packed charts
   std::optional<PatternSummary> pattern;  ///< what write_outputs() laid out
   double seconds = 0;                  ///< wall time so far (write_outputs adds its own)
 };

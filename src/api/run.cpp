@@ -9,6 +9,7 @@
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/flatten/write_pattern.h"
 #include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/distortion_target.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/levelset/multi_level_set.h"
@@ -21,6 +22,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
+#include <memory>
 
 namespace cutflow {
 
@@ -190,16 +193,90 @@ void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::Ve
     result.warnings.push_back(w);
     say(result.options, "warning: " + w);
   }
-  if (result.options.uv == "atlas") {
-    AtlasOptions ao;
-    ao.resolution = result.options.atlas_resolution.value_or(ao.resolution);
-    ao.padding = result.options.atlas_padding.value_or(ao.padding);
-    result.atlas = pack_atlas(*result.flattening, ao);
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "atlas: %zu charts in %d x %d texels, padding %d, utilization %.1f%%",
-                  result.flattening->charts.size(), ao.resolution, ao.resolution, ao.padding,
-                  100 * result.atlas->utilization);
-    say(result.options, buf);
+}
+
+// Options::max_distortion: the α search, then the flattening's check. When the flattened
+// distortion exceeds D the search runs once more from the chosen state with the prediction's
+// bound lowered by the flattening's loss (retarget()); if D is still missed, the closest result
+// is kept with a warning.
+template <class Flow, class Record, class Phi>
+void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
+                   const CutFlowOptions& flow_opt, const IterationCallback& on_iteration,
+                   const std::function<void(Flow&)>& finish_flow) {
+  Options& options = result.options;
+  const double D = *options.max_distortion;
+  DistortionTargetOptions target;
+  target.max_distortion = D;
+  JsonWriter path;
+  path.begin_object().field("max_distortion", D).key("searches").begin_array();
+  std::unique_ptr<Flow> flow;
+  DistortionTargetResult found;
+  auto on_record = [&](const Record& r) {
+    result.iterations.push_back(iteration_of(r));
+    if (on_iteration && !on_iteration(result.iterations.back())) throw Cancelled{};
+  };
+  auto on_stage = [&](const AlphaStage& s) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "alpha %.4g: predicted mean |log area| %.4f, seam/sqrt(area) %.3f%s",
+                  s.alpha, s.predicted_distortion, s.cut_length_normalized,
+                  s.meets ? "" : " (above the target)");
+    say(options, buf);
+  };
+  auto search = [&](const Phi& start) {
+    try {
+      found = cut_to_distortion_target(tm, start, flow_opt, target, flow, on_record, on_stage);
+      result.stop_reason = to_string(found.last_stop);
+    } catch (const Cancelled&) {
+      result.stop_reason = to_string(StopReason::Interrupted);
+      return false;
+    }
+    path.begin_object().field("predicted_target", target.predicted_target > 0 ? target.predicted_target : D);
+    path.key("stages").begin_array();
+    for (const AlphaStage& s : found.path) {
+      path.begin_object().field("alpha", s.alpha).field("iterations", s.iterations);
+      path.field("stop_reason", s.stop_reason).field("predicted_distortion", s.predicted_distortion);
+      path.field("cut_length_over_sqrt_area", s.cut_length_normalized);
+      path.field("E_total", s.E_total).field("meets", s.meets).end_object();
+    }
+    path.end_array().field("chosen", found.chosen).field("final_alpha", found.final_alpha);
+    path.end_object();
+    return found.last_stop != StopReason::Interrupted;
+  };
+  bool go_on = search(phi0);
+  result.sqrt_area = flow->scale();
+  finish_flow(*flow);
+  double flattened = result.flattening ? result.flattening->metrics.area_distortion_mean_abs_log
+                                       : std::numeric_limits<double>::quiet_NaN();
+  double predicted = found.path.empty() ? 0.0 : found.path[found.chosen].predicted_distortion;
+  if (go_on && result.flattening && flattened > D) {
+    say(options, "flattened mean |log area| " + std::to_string(flattened) + " > " +
+                     std::to_string(D) + ": searching again with a lower predicted bound");
+    target.predicted_target = retarget(target.predicted_target > 0 ? target.predicted_target : D,
+                                       predicted, flattened);
+    target.alpha_start = found.final_alpha;
+    const Phi start = flow->phi();
+    const Options kept = options;
+    if (search(start)) {
+      result.flattening.reset();
+      result.cut_polylines.clear();
+      finish_flow(*flow);
+      flattened = result.flattening->metrics.area_distortion_mean_abs_log;
+    }
+    options = kept;
+  }
+  options.length_weight = found.final_alpha;
+  path.end_array().field("final_alpha", found.final_alpha);
+  path.field("flattened_mean_abs_log_area", flattened);
+  const bool reached = !(flattened > D);
+  path.field("reached", reached).end_object();
+  result.distortion_target_json = path.str();
+  if (!reached) {
+    char buf[240];
+    std::snprintf(buf, sizeof buf,
+                  "max_distortion %g not reached: the closest result has mean |log area| %.4f "
+                  "(length weight %.4g)", D, flattened, found.final_alpha);
+    result.warnings.push_back(buf);
+    say(options, std::string("warning: ") + buf);
   }
 }
 
@@ -223,6 +300,35 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   options.velocity_smoothing = flow_opt.velocity_smoothing;
   set_solver_threads(options.threads);
   const int n = tm.num_vertices();
+  if (options.max_distortion) {  // the α search instead of one flow (validate(): no --length)
+    options.length_weight.reset();
+    if (result.multi_region) {
+      run_to_target<MultiRegionFlow, MultiRegionRecord, Eigen::MatrixXd>(
+          result, tm, initial_multi_level_set(tm, options.init), flow_opt, on_iteration,
+          [&](MultiRegionFlow& flow) {
+            Eigen::VectorXd region(n);
+            const std::vector<int> labels = flow.vertex_regions();
+            for (int i = 0; i < n; ++i) region[i] = labels[i];
+            result.fields = {{"region", region}, {"u", flow.yamabe().u.head(n)}};
+            result.surface = tm;
+            finish(result, as_cut_mesh(flow.cut()), flow.cut_mesh_input_units(),
+                   flow.yamabe().u, cut_polylines(flow.cut()));
+          });
+    } else {
+      options.init = effective_init_spec(tm, options.init);
+      run_to_target<CutFlow, IterationRecord, Eigen::VectorXd>(
+          result, tm, initial_level_set(tm, options.init), flow_opt, on_iteration,
+          [&](CutFlow& flow) {
+            result.fields = {{"phi", flow.phi()}, {"u", flow.parent_u()}};
+            result.surface = tm;
+            finish(result, flow.cut(), flow.cut_mesh_input_units(), flow.yamabe().u,
+                   cut_polylines(flow.cut()));
+          });
+    }
+    if (result.stop_reason == "interrupted") result.status = "interrupted";
+    else result.status = result.warnings.empty() ? "ok" : "warning";
+    return;
+  }
   if (result.multi_region) {
     MultiRegionFlow flow(tm, initial_multi_level_set(tm, options.init), flow_opt);
     run_flow<MultiRegionFlow, MultiRegionRecord>(flow, result, on_iteration);
@@ -282,6 +388,10 @@ void validate(const Options& o) {
   check(o.redistance_band >= 0, "redistance_band", "--band", "must be >= 0");
   check(o.threads >= 1, "threads", "--threads", "must be >= 1");
   check(!o.length_weight || *o.length_weight >= 0, "length_weight", "--length", "must be >= 0");
+  check(!o.max_distortion || (*o.max_distortion > 0 && std::isfinite(*o.max_distortion)),
+        "max_distortion", "--max-distortion", "must be > 0");
+  check(!(o.max_distortion && o.length_weight), "max_distortion", "--max-distortion",
+        "cannot be combined with a length weight (--length): it chooses the weight");
   check(o.time_step > 0 && std::isfinite(o.time_step), "time_step", "--tau", "must be > 0");
   check(o.max_iterations >= 0, "max_iterations", "--iters", "must be >= 0");
   check(o.max_move > 0 && std::isfinite(o.max_move), "max_move", "--max-move", "must be > 0");
@@ -300,15 +410,6 @@ void validate(const Options& o) {
         "must be > 0");
   check(o.pattern.seam_allowance >= 0 && std::isfinite(o.pattern.seam_allowance),
         "pattern.seam_allowance", "--seam-allowance", "must be >= 0");
-  check(o.uv == "layout" || o.uv == "atlas", "uv", "--uv", "must be layout or atlas");
-  check(o.uv == "atlas" || !o.atlas_resolution, "atlas_resolution", "--atlas-resolution",
-        "applies to --uv atlas only");
-  check(o.uv == "atlas" || !o.atlas_padding, "atlas_padding", "--padding", "applies to --uv atlas only");
-  check(o.flatten || o.uv != "atlas", "uv", "--uv", "atlas needs flattening (not --no-flatten)");
-  const int res = o.atlas_resolution.value_or(AtlasOptions{}.resolution);
-  check(res >= 16 && res <= 65536, "atlas_resolution", "--atlas-resolution", "must be 16 ... 65536 texels");
-  check(o.atlas_padding.value_or(0) >= 0 && o.atlas_padding.value_or(0) <= res / 8, "atlas_padding",
-        "--padding", "must be 0 ... atlas_resolution / 8 texels");
 }
 
 void cut_file(Result& result, const std::string& path, const Options& options,

@@ -31,6 +31,8 @@ const std::vector<CliOption> kFlowOptions = {
                                     "|K_f| < BOUND (face count capped); outputs on that surface"},
     {"--energy", "NAME", "distortion energy: dirichlet (default), rescaled, hencky"},
     {"--length", "W", "length weight alpha_L on cut length / sqrt(area) (default 1; hencky 0.05)"},
+    {"--max-distortion", "D", "instead of --length: the shortest seams whose flattening keeps the "
+                              "mean |log area ratio| <= D (searches alpha_L; not with --length)"},
     {"--tau", "T", "largest time step, unit-area units (default 0.0625; halved as needed)"},
     {"--iters", "N", "maximum number of iterations (default 100; 0 writes the initial cut)"},
     {"--max-move", "H", "largest explicit move of the cut, in mean edge lengths (default 0.5)"},
@@ -53,10 +55,6 @@ const std::vector<CliOption> kFlowOptions = {
                         "pattern-1.svg ... when the panels need several sheets"},
     {"--svg-scale", "S", "millimetres on paper per input unit (overrides --units and the fit)"},
     {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
-    {"--uv", "KIND", "cut_mesh.obj's texture coordinates: layout (default: the true-scale pattern "
-                     "layout) | atlas (charts packed into [0,1]^2 for texturing)"},
-    {"--atlas-resolution", "R", "--uv atlas: texels per side of the square atlas (default 1024)"},
-    {"--padding", "P", "--uv atlas: texels kept free between charts (default 4)"},
     {"--quiet", "", "no progress output"},
     {"--help", "", "show this help"},
 };
@@ -68,8 +66,7 @@ const char* kFlowDescription =
     "start from N regions meeting at triple points. Writes OUTDIR/report.json,\n"
     "cut.obj (the cut as polylines or segments), cut_mesh.obj (the split mesh, one group per\n"
     "patch, a vt per corner unless --no-flatten), pattern.svg (true-scale panels with seam\n"
-    "labels), preview.png, report.html (open it in a browser: 3D view, pattern, plots, summary;\n"
-    "offline) and fields.ply (per-vertex phi or region, and u). Weights are dimensionless: the\n"
+    "labels) and fields.ply (per-vertex phi or region, and u). Weights are dimensionless: the\n"
     "surface is scaled to unit area internally; lengths in the report are in input units.\n"
     "With --remesh and/or --refine-curvature the flow runs on the preprocessed surface and ALL\n"
     "outputs (fields.ply, cut.obj, cut_mesh.obj, pattern.svg) are on that surface, not the\n"
@@ -84,10 +81,6 @@ const std::vector<CliOption> kFlattenOptions = {
                         "pattern-1.svg ... when the panels need several sheets"},
     {"--svg-scale", "S", "millimetres on paper per input unit (overrides --units and the fit)"},
     {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
-    {"--uv", "KIND", "cut_mesh.obj's texture coordinates: layout (default: the true-scale pattern "
-                     "layout) | atlas (charts packed into [0,1]^2 for texturing)"},
-    {"--atlas-resolution", "R", "--uv atlas: texels per side of the square atlas (default 1024)"},
-    {"--padding", "P", "--uv atlas: texels kept free between charts (default 4)"},
     {"--quiet", "", "no progress output"},
     {"--help", "", "show this help"},
 };
@@ -105,9 +98,6 @@ void parse_pattern_options(const CliArgs& args, Options& o) {
   o.pattern.units = args.get("--units", "");
   if (args.has("--svg-scale")) o.pattern.svg_scale = args.get_double("--svg-scale", 0);
   o.pattern.seam_allowance = args.get_double("--seam-allowance", 0.0);
-  o.uv = args.get("--uv", o.uv);
-  if (args.has("--atlas-resolution")) o.atlas_resolution = args.get_int("--atlas-resolution", 0);
-  if (args.has("--padding")) o.atlas_padding = args.get_int("--padding", 0);
 }
 
 Options parse_flow_options(const CliArgs& args) {
@@ -115,6 +105,7 @@ Options parse_flow_options(const CliArgs& args) {
   o.init = args.get("--init", "");
   o.energy = args.get("--energy", o.energy);
   if (args.has("--length")) o.length_weight = args.get_double("--length", 0);
+  if (args.has("--max-distortion")) o.max_distortion = args.get_double("--max-distortion", 0);
   o.time_step = args.get_double("--tau", o.time_step);
   o.max_iterations = args.get_int("--iters", o.max_iterations);
   o.max_move = args.get_double("--max-move", o.max_move);

@@ -8,6 +8,7 @@
 #include "cutflow/mesh/mesh_conversion.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/cutflow.h"
 #include "cutflow/flow/distortion_target.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/geometry/operators.h"
@@ -120,4 +121,34 @@ TEST_CASE("distortion target: bad settings are refused") {
   s.target.max_distortion = 0.1;
   s.target.growth = 1.0;
   CHECK_THROWS_AS(s.run(flow), InvalidInputError);
+}
+
+TEST_CASE("api: max_distortion searches the weight, checks the flattening, excludes --length") {
+  Options o;
+  o.max_distortion = 0.1;
+  o.length_weight = 0.01;
+  CHECK_THROWS_AS(validate(o), ArgumentError);
+  o.length_weight.reset();
+  o.max_distortion = 0.0;
+  CHECK_THROWS_AS(validate(o), ArgumentError);
+
+  const TriangleMesh tm = to_triangle_mesh(load_mesh(test::bundled_spot()).mesh);
+  o.max_distortion = 0.2;
+  o.init = "normals:6";
+  o.energy = "hencky";
+  o.max_iterations = 15;
+  const Result r = cut(tm.V, tm.F, o);
+  REQUIRE(r.flattening);
+  REQUIRE(r.options.length_weight);  // the weight found
+  CHECK(*r.options.length_weight > 0);
+  CHECK(!r.distortion_target_json.empty());
+  const std::string report = report_json(r);
+  CHECK(report.find("\"distortion_target\"") != std::string::npos);
+  CHECK(report.find("\"final_alpha\"") != std::string::npos);
+  const double flattened = r.flattening->metrics.area_distortion_mean_abs_log;
+  // Reached, or the closest result with a warning saying so.
+  bool warned = false;
+  for (const auto& w : r.warnings) warned |= w.find("max_distortion") != std::string::npos;
+  CHECK(warned == (flattened > 0.2));
+  CHECK((r.status == "warning") == !r.warnings.empty());
 }
