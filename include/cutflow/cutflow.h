@@ -12,6 +12,7 @@
 
 #include "cutflow/core/types.h"
 #include "cutflow/cut/extract_cut_mesh.h"
+#include "cutflow/flatten/pack_atlas.h"
 #include "cutflow/flatten/write_pattern.h"
 #include "cutflow/mesh/load_mesh.h"
 
@@ -56,6 +57,11 @@ struct Options {
     std::optional<double> svg_scale;   ///< mm on paper per input unit (overrides units and fit)
     double seam_allowance = 0;         ///< input units; 0: none
   } pattern;
+  /// cut_mesh.obj's texture coordinates: "layout" (the true-scale layout of the pattern) or
+  /// "atlas" (the charts packed into [0,1]² for texturing, see pack_atlas.h)
+  std::string uv = "layout";
+  std::optional<int> atlas_resolution;  ///< uv "atlas": texels per side; unset: 1024
+  std::optional<int> atlas_padding;     ///< uv "atlas": texels between charts; unset: 4
   bool verbose = false;  ///< progress and warning lines on stderr (the CLI without --quiet)
 };
 
@@ -99,6 +105,7 @@ struct Result {
   CutMesh cut;                         ///< the split surface (input units), side = region
   std::vector<Eigen::MatrixX3d> cut_polylines;  ///< a closed loop repeats its first point
   std::optional<FlattenResult> flattening;      ///< charts with UVs and metrics (Options::flatten)
+  std::optional<Atlas> atlas;                   ///< Options::uv "atlas": the packed charts
   std::optional<PatternSummary> pattern;  ///< what write_outputs() laid out
   double seconds = 0;                  ///< wall time so far (write_outputs adds its own)
 };

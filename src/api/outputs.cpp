@@ -9,11 +9,13 @@
 #include "cutflow/flatten/write_preview.h"
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/write_outputs.h"
+#include "cutflow/report/write_report_html.h"
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #ifndef CUTFLOW_VERSION
 #define CUTFLOW_VERSION "unknown"
@@ -72,6 +74,9 @@ void write_options(JsonWriter& j, const Result& r) {
   optional_field(j, "svg_scale", o.pattern.svg_scale);
   j.field("seam_allowance", o.pattern.seam_allowance);
   j.end_object();
+  j.field("uv", o.uv);
+  optional_field(j, "atlas_resolution", o.atlas_resolution);
+  optional_field(j, "atlas_padding", o.atlas_padding);
   j.end_object();
 }
 
@@ -113,6 +118,14 @@ void write_summary(JsonWriter& j, const Result& r) {
   }
   j.field("stop_reason", r.stop_reason);
   j.field("seconds", r.seconds);
+  if (r.atlas) {
+    j.key("atlas").begin_object();
+    j.field("resolution", r.atlas->resolution).field("padding", r.atlas->padding);
+    j.field("utilization", r.atlas->utilization).field("texels_per_unit", r.atlas->texels_per_unit);
+    j.end_object();
+  } else {
+    j.key("atlas").null();
+  }
   if (r.options.pattern.units.empty()) j.key("units").null();
   else j.field("units", r.options.pattern.units);
   if (r.pattern) {
@@ -225,7 +238,9 @@ void write_outputs(Result& r, const std::string& dir) {
     if (!r.flattening) {
       write_cut_mesh_obj((out / "cut_mesh.obj").string(), r.cut, positions);
     } else {
-      write_pattern_obj((out / "cut_mesh.obj").string(), *r.flattening, positions);
+      // cut_mesh.obj's vt: the atlas when asked for, else the true-scale layout.
+      write_pattern_obj((out / "cut_mesh.obj").string(),
+                        r.atlas ? with_atlas_uv(*r.flattening, *r.atlas) : *r.flattening, positions);
       r.pattern = write_pattern_files(dir, *r.flattening, svg_options(r.options.pattern));
       write_preview_png((out / "preview.png").string(), *r.flattening);
       r.pattern->files.push_back("preview.png");
@@ -234,8 +249,31 @@ void write_outputs(Result& r, const std::string& dir) {
         if (r.options.verbose) std::fprintf(stderr, "cutflow: warning: %s\n", w.c_str());
       }
     }
+    // report.html shows report.json's text, so both come last; the page's own shortfalls first.
+    const ReportHtmlOptions html_options;
+    const FlattenResult* flat = r.flattening ? &*r.flattening : nullptr;
+    for (const std::string& w : report_html_warnings(flat, html_options)) {
+      const bool degraded = !report_viewer_built_in();  // no 3D view: a warning; decimated: a note
+      (degraded ? r.warnings : r.notes).push_back(w);
+      if (degraded && r.status == "ok") r.status = "warning";
+      if (r.options.verbose) std::fprintf(stderr, "cutflow: %s%s\n", degraded ? "warning: " : "", w.c_str());
+    }
+    if (r.pattern) r.pattern->files.push_back("report.html");
     r.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    write_report(r, dir);
+    const std::string json = report_json(r);
+    ReportHtmlInput page;
+    page.title = std::filesystem::path(r.input_path).filename().string();
+    if (page.title.empty()) page.title = "mesh";
+    page.report_json = json;
+    page.flat = flat;
+    if (r.pattern) {
+      std::ifstream svg(out / "pattern.svg");
+      std::stringstream text;
+      text << svg.rdbuf();
+      page.pattern_svg = text.str();
+    }
+    write_report_html((out / "report.html").string(), page, html_options);
+    write_file_atomically((out / "report.json").string(), json);
   } catch (const OutputError&) {
     throw;
   } catch (const IoError& e) {

@@ -193,6 +193,17 @@ void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::Ve
     result.warnings.push_back(w);
     say(result.options, "warning: " + w);
   }
+  if (result.options.uv == "atlas") {
+    AtlasOptions ao;
+    ao.resolution = result.options.atlas_resolution.value_or(ao.resolution);
+    ao.padding = result.options.atlas_padding.value_or(ao.padding);
+    result.atlas = pack_atlas(*result.flattening, ao);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "atlas: %zu charts in %d x %d texels, padding %d, utilization %.1f%%",
+                  result.flattening->charts.size(), ao.resolution, ao.resolution, ao.padding,
+                  100 * result.atlas->utilization);
+    say(result.options, buf);
+  }
 }
 
 // Options::max_distortion: the α search, then the flattening's check. When the flattened
@@ -410,6 +421,15 @@ void validate(const Options& o) {
         "must be > 0");
   check(o.pattern.seam_allowance >= 0 && std::isfinite(o.pattern.seam_allowance),
         "pattern.seam_allowance", "--seam-allowance", "must be >= 0");
+  check(o.uv == "layout" || o.uv == "atlas", "uv", "--uv", "must be layout or atlas");
+  check(o.uv == "atlas" || !o.atlas_resolution, "atlas_resolution", "--atlas-resolution",
+        "applies to --uv atlas only");
+  check(o.uv == "atlas" || !o.atlas_padding, "atlas_padding", "--padding", "applies to --uv atlas only");
+  check(o.flatten || o.uv != "atlas", "uv", "--uv", "atlas needs flattening (not --no-flatten)");
+  const int res = o.atlas_resolution.value_or(AtlasOptions{}.resolution);
+  check(res >= 16 && res <= 65536, "atlas_resolution", "--atlas-resolution", "must be 16 ... 65536 texels");
+  check(o.atlas_padding.value_or(0) >= 0 && o.atlas_padding.value_or(0) <= res / 8, "atlas_padding",
+        "--padding", "must be 0 ... atlas_resolution / 8 texels");
 }
 
 void cut_file(Result& result, const std::string& path, const Options& options,

@@ -55,6 +55,10 @@ const std::vector<CliOption> kFlowOptions = {
                         "pattern-1.svg ... when the panels need several sheets"},
     {"--svg-scale", "S", "millimetres on paper per input unit (overrides --units and the fit)"},
     {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
+    {"--uv", "KIND", "cut_mesh.obj's texture coordinates: layout (default: the true-scale pattern "
+                     "layout) | atlas (charts packed into [0,1]^2 for texturing)"},
+    {"--atlas-resolution", "R", "--uv atlas: texels per side of the square atlas (default 1024)"},
+    {"--padding", "P", "--uv atlas: texels kept free between charts (default 4)"},
     {"--quiet", "", "no progress output"},
     {"--help", "", "show this help"},
 };
@@ -66,7 +70,8 @@ const char* kFlowDescription =
     "start from N regions meeting at triple points. Writes OUTDIR/report.json,\n"
     "cut.obj (the cut as polylines or segments), cut_mesh.obj (the split mesh, one group per\n"
     "patch, a vt per corner unless --no-flatten), pattern.svg (true-scale panels with seam\n"
-    "labels) and fields.ply (per-vertex phi or region, and u). Weights are dimensionless: the\n"
+    "labels), preview.png, report.html (open it in a browser: 3D view, pattern, plots, summary;\n"
+    "offline) and fields.ply (per-vertex phi or region, and u). Weights are dimensionless: the\n"
     "surface is scaled to unit area internally; lengths in the report are in input units.\n"
     "With --remesh and/or --refine-curvature the flow runs on the preprocessed surface and ALL\n"
     "outputs (fields.ply, cut.obj, cut_mesh.obj, pattern.svg) are on that surface, not the\n"
@@ -81,6 +86,10 @@ const std::vector<CliOption> kFlattenOptions = {
                         "pattern-1.svg ... when the panels need several sheets"},
     {"--svg-scale", "S", "millimetres on paper per input unit (overrides --units and the fit)"},
     {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
+    {"--uv", "KIND", "cut_mesh.obj's texture coordinates: layout (default: the true-scale pattern "
+                     "layout) | atlas (charts packed into [0,1]^2 for texturing)"},
+    {"--atlas-resolution", "R", "--uv atlas: texels per side of the square atlas (default 1024)"},
+    {"--padding", "P", "--uv atlas: texels kept free between charts (default 4)"},
     {"--quiet", "", "no progress output"},
     {"--help", "", "show this help"},
 };
@@ -98,6 +107,9 @@ void parse_pattern_options(const CliArgs& args, Options& o) {
   o.pattern.units = args.get("--units", "");
   if (args.has("--svg-scale")) o.pattern.svg_scale = args.get_double("--svg-scale", 0);
   o.pattern.seam_allowance = args.get_double("--seam-allowance", 0.0);
+  o.uv = args.get("--uv", o.uv);
+  if (args.has("--atlas-resolution")) o.atlas_resolution = args.get_int("--atlas-resolution", 0);
+  if (args.has("--padding")) o.atlas_padding = args.get_int("--padding", 0);
 }
 
 Options parse_flow_options(const CliArgs& args) {
