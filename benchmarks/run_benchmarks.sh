@@ -28,35 +28,34 @@ while [[ $# -gt 0 ]]; do
 done
 [[ -x "$bench" ]] || { echo "run_benchmarks.sh: $bench is not executable (build bench_flow)" >&2; exit 1; }
 
-# The ratio rows use the adaptive step, where every iteration is exactly one evaluation (one
-# numeric factorization); the default line search is shown per evaluation on two rows, and
-# bench_convergence compares the step controls by time to a given energy.
-meshes=(spot.obj bunny_watertight.obj armadillo.obj kitten.obj)
+# Every row runs the default mode (line search) first, then the adaptive step, from the same
+# initial cut: bench_flow reports factorization-equivalents per iteration (wall and CPU) and the
+# time to quality of each. The issue-15 target rows first: >= 50k vertices with 10 regions.
 runs=()
-for m in "${meshes[@]}"; do
-  echo "two-region: $m" >&2
-  runs+=("$("$bench" --iters "$iters" --step adaptive "../shared/meshes/$m")")
+for m in kitten.obj; do
+  for e in dirichlet hencky; do
+    echo "10-region (normals:10, $e): $m" >&2
+    runs+=("$("$bench" --iters "$iters" --multi normals:10 --energy "$e" "../shared/meshes/$m")")
+  done
 done
-echo "two-region, line search: kitten.obj" >&2
-runs+=("$("$bench" --iters "$iters" --step line-search ../shared/meshes/kitten.obj)")
-# An open mesh: the extension frees the boundary, so two numeric factorizations per iteration.
-echo "two-region (open mesh): face_bff.obj" >&2
-runs+=("$("$bench" --iters "$iters" --step adaptive ../shared/meshes/face_bff.obj)")
-for m in bunny_watertight.obj kitten.obj; do
-  echo "10-region (normals:10): $m" >&2
-  runs+=("$("$bench" --iters "$iters" --step adaptive --multi normals:10 "../shared/meshes/$m")")
-done
-echo "10-region, line search: kitten.obj" >&2
-runs+=("$("$bench" --iters "$iters" --step line-search --multi normals:10 ../shared/meshes/kitten.obj)")
 # The authors' reference configuration (issue 8): spot subdivided to 47k vertices, Hencky, 10
 # regions.
 echo "10-region Hencky: spot subdivided to 47k vertices" >&2
-runs+=("$("$bench" --iters "$iters" --step adaptive --multi normals:10 --energy hencky \
-  --subdivide-to 90000 \
+runs+=("$("$bench" --iters "$iters" --multi normals:10 --energy hencky --subdivide-to 90000 \
   ../shared/meshes/spot.obj)")
+echo "10-region (normals:10): bunny_watertight.obj" >&2
+runs+=("$("$bench" --iters "$iters" --multi normals:10 ../shared/meshes/bunny_watertight.obj)")
+meshes=(spot.obj bunny_watertight.obj armadillo.obj kitten.obj)
+for m in "${meshes[@]}"; do
+  echo "two-region: $m" >&2
+  runs+=("$("$bench" --iters "$iters" "../shared/meshes/$m")")
+done
+# An open mesh: the extension frees the boundary, so two numeric factorizations per iteration.
+echo "two-region (open mesh): face_bff.obj" >&2
+runs+=("$("$bench" --iters "$iters" ../shared/meshes/face_bff.obj)")
 if [[ $large -eq 1 ]]; then
   echo "two-region: bunny_watertight subdivided to >= 1M faces, 100 iterations" >&2
-  runs+=("$("$bench" --iters 100 --subdivide-to 1000000 \
+  runs+=("$("$bench" --iters 100 --step line-search --subdivide-to 1000000 \
     ../shared/meshes/bunny_watertight.obj)")
 fi
 
