@@ -52,6 +52,14 @@ if(CUTFLOW_WITH_CHOLMOD)
 endif()
 
 include(vendor_three_js)  # report.html's assets: CUTFLOW_REPORT_ASSETS_CPP
+# pattern.pdf: librsvg renders the pattern's SVG pages onto a cairo PDF surface (optional).
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(CUTFLOW_RSVG IMPORTED_TARGET librsvg-2.0 cairo-pdf)
+endif()
+if(NOT CUTFLOW_RSVG_FOUND)
+  message(WARNING "cutflow: librsvg-2.0/cairo-pdf not found (scripts/setup.sh installs librsvg2-dev): no pattern.pdf")
+endif()
 add_library(cutflow
   src/core/errors.cpp
   src/core/json_writer.cpp
@@ -95,6 +103,7 @@ add_library(cutflow
   src/flatten/place_labels.cpp
   src/flatten/write_preview.cpp
   src/flatten/pack_atlas.cpp
+  src/flatten/write_pattern_pdf.cpp
   src/report/write_report_html.cpp
   ${CUTFLOW_REPORT_ASSETS_CPP}
   src/api/run.cpp
@@ -102,6 +111,10 @@ add_library(cutflow
 )
 add_library(cutflow::cutflow ALIAS cutflow)
 target_include_directories(cutflow PRIVATE ${PROJECT_SOURCE_DIR}/src/report)  # report_assets.h
+if(CUTFLOW_RSVG_FOUND)
+  target_link_libraries(cutflow PRIVATE PkgConfig::CUTFLOW_RSVG)
+  target_compile_definitions(cutflow PRIVATE CUTFLOW_HAS_RSVG)
+endif()
 target_compile_features(cutflow PUBLIC cxx_std_17)
 target_include_directories(cutflow PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

@@ -6,6 +6,7 @@
 #include "cutflow/core/json_writer.h"
 #include "cutflow/cut/cut_surface_mesh.h"
 #include "cutflow/flatten/chart_report.h"
+#include "cutflow/flatten/write_pattern_pdf.h"
 #include "cutflow/flatten/write_preview.h"
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/write_outputs.h"
@@ -242,6 +243,15 @@ void write_outputs(Result& r, const std::string& dir) {
       write_pattern_obj((out / "cut_mesh.obj").string(),
                         r.atlas ? with_atlas_uv(*r.flattening, *r.atlas) : *r.flattening, positions);
       r.pattern = write_pattern_files(dir, *r.flattening, svg_options(r.options.pattern));
+      if (pattern_pdf_available()) {  // pattern.pdf: a page per sheet (pattern-N.svg, or pattern.svg)
+        std::vector<std::string> pages;
+        for (const std::string& f : r.pattern->files)
+          if (f.rfind("pattern-", 0) == 0 && f.size() > 4 && f.compare(f.size() - 4, 4, ".svg") == 0)
+            pages.push_back((out / f).string());
+        if (pages.empty()) pages.push_back((out / "pattern.svg").string());
+        write_pattern_pdf((out / "pattern.pdf").string(), pages);
+        r.pattern->files.push_back("pattern.pdf");
+      }
       write_preview_png((out / "preview.png").string(), *r.flattening);
       r.pattern->files.push_back("preview.png");
       for (const std::string& w : r.pattern->warnings) {

@@ -10,6 +10,7 @@
 #include "cutflow/cut/extract_cut_mesh.h"
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/write_pattern.h"
+#include "cutflow/flatten/write_pattern_pdf.h"
 #include "cutflow/report/write_report_html.h"
 
 #include <boost/property_tree/json_parser.hpp>
@@ -18,6 +19,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <regex>
 #include <sstream>
 
 using namespace cutflow;
@@ -268,6 +271,17 @@ TEST_CASE("cli report.html: written beside report.json and listed among its file
   REQUIRE(at != std::string::npos);
   const std::string status = report.substr(at + 10, report.find('"', at + 10) - at - 10);
   CHECK(html.find("data-report-status=\"" + status + "\"") != std::string::npos);
+  // pattern.pdf: a page per sheet, A4 in points.
+  REQUIRE(pattern_pdf_available());
+  const std::string pdf = test::slurp(out + "/pattern.pdf");
+  CHECK(pdf.rfind("%PDF-", 0) == 0);
+  CHECK(report.find("\"pattern.pdf\"") != std::string::npos);
+  const std::regex page(R"(/Type\s*/Page[^s])"), a4(R"(/MediaBox\s*\[\s*0\s+0\s+595\.2\d*\s+841\.8\d*\s*\])");
+  const auto pages = std::distance(std::sregex_iterator(pdf.begin(), pdf.end(), page), std::sregex_iterator());
+  const size_t sheets_at = report.find("\"sheets\":");
+  REQUIRE(sheets_at != std::string::npos);
+  CHECK(pages == std::stol(report.substr(sheets_at + 9)));
+  CHECK(std::regex_search(pdf, a4));
 }
 
 TEST_CASE("cli report.html: a 100k-face mesh (kitten) stays under 5 MB" * doctest::test_suite("slow")) {
