@@ -92,6 +92,13 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0, const Cut
       if (better) from = k;
     }
     start = ends[from];
+    // Lowering α no longer pays: the prediction fell by less than 2% over the last stage (the
+    // flow moves the cuts it has and adds none, so the seams stop growing).
+    const size_t m = result.path.size();
+    if (alpha_meet == 0 && m >= 2 && !result.path[m - 2].meets &&
+        result.path[m - 1].alpha < result.path[m - 2].alpha &&
+        result.path[m - 1].predicted_distortion > 0.98 * result.path[m - 2].predicted_distortion)
+      break;
     if (!std::isfinite(alpha_fail)) alpha *= target.growth;
     else if (alpha_meet == 0) alpha /= target.growth;
     else if (alpha_fail / alpha_meet < target.bracket_ratio) break;

@@ -105,10 +105,13 @@ TEST_CASE("distortion target: an unreachable D returns the least distorted stage
   std::unique_ptr<MultiRegionFlow> flow;
   const DistortionTargetResult r = s.run(flow);
   CHECK_FALSE(r.reached);
-  REQUIRE(r.path.size() == 3);
-  // Never met: α only falls (longer seams, less distortion).
-  CHECK(r.path[1].alpha < r.path[0].alpha);
-  CHECK(r.path[2].alpha < r.path[1].alpha);
+  REQUIRE(r.path.size() >= 2);
+  REQUIRE(r.path.size() <= 3);
+  // Never met: α only falls (longer seams, less distortion); the search ends early only when
+  // the last fall improved the prediction by less than 2%.
+  for (size_t k = 1; k < r.path.size(); ++k) CHECK(r.path[k].alpha < r.path[k - 1].alpha);
+  if (r.path.size() == 2)
+    CHECK(r.path[1].predicted_distortion > 0.98 * r.path[0].predicted_distortion);
   for (const AlphaStage& st : r.path)
     CHECK(r.path[r.chosen].predicted_distortion <= st.predicted_distortion);
 }

@@ -16,7 +16,10 @@
 /// - while no stage has exceeded the target, α grows by `growth` (shorter seams);
 /// - once one has, α is the geometric mean of the largest α that met the target and the
 ///   smallest α that did not (bisection in log α), or α/growth while none has met it yet;
-/// - the search ends when that bracket is narrower than `bracket_ratio`, or after max_stages.
+/// - the search ends when that bracket is narrower than `bracket_ratio`, after max_stages, or
+///   when no stage has met the target and lowering α improved the prediction by less than 2%
+///   (the flow only moves the cuts it has: measured on spot, normals:10, Hencky, α 1.2e-5 →
+///   3e-9 lowered it from 0.070 to 0.063 only).
 /// The result is the stage that met the target with the shortest seams; when none did, the
 /// stage with the lowest predicted distortion, and `reached` is false.
 
