@@ -1,5 +1,5 @@
 // --uv atlas: min-area rotation per chart (a hull edge direction), one common scale found by
-// bisection, shelf packing of the padded rectangles (tallest first).
+// bisection, skyline packing of the padded rectangles (tallest first).
 
 #include "cutflow/flatten/pack_atlas.h"
 
@@ -84,21 +84,45 @@ Oriented orient(const Chart& ch) {
   return o;
 }
 
-// Shelf packing of w×h rectangles (texels) into a side×side square; false if they do not fit.
-bool shelf_pack(const std::vector<double>& w, const std::vector<double>& h, const std::vector<size_t>& order,
-                double side, std::vector<Eigen::Vector2d>& at) {
-  double x = 0, y = 0, shelf = 0;
+// Skyline packing (bottom-left: each rectangle, tallest first, where its top is lowest) of w×h
+// rectangles (texels) into a side×side square; false if they do not fit.
+bool skyline_pack(const std::vector<double>& w, const std::vector<double>& h, const std::vector<size_t>& order,
+                  double side, std::vector<Eigen::Vector2d>& at) {
+  struct Segment {
+    double x, y, width;
+  };
+  std::vector<Segment> sky = {{0, 0, side}};
   for (size_t i : order) {
-    if (w[i] > side) return false;
-    if (x + w[i] > side) {
-      y += shelf;
-      x = 0;
-      shelf = 0;
+    double best_top = std::numeric_limits<double>::infinity(), best_x = 0, best_y = 0;
+    for (size_t k = 0; k < sky.size(); ++k) {
+      const double x = sky[k].x;
+      if (x + w[i] > side + 1e-9) break;
+      double y = 0;
+      for (size_t m = k; m < sky.size() && sky[m].x < x + w[i] - 1e-9; ++m) y = std::max(y, sky[m].y);
+      if (y + h[i] <= side + 1e-9 && y + h[i] < best_top - 1e-9) best_top = y + h[i], best_x = x, best_y = y;
     }
-    if (y + h[i] > side) return false;
-    at[i] = {x, y};
-    x += w[i];
-    shelf = std::max(shelf, h[i]);
+    if (!std::isfinite(best_top)) return false;
+    at[i] = {best_x, best_y};
+    // The new segment replaces what it covers; a partly covered segment keeps its right part.
+    std::vector<Segment> next;
+    const double x0 = best_x, x1 = best_x + w[i];
+    bool placed = false;
+    for (const Segment& sg : sky) {
+      const double s0 = sg.x, s1 = sg.x + sg.width;
+      if (s1 <= x0 + 1e-9 || s0 >= x1 - 1e-9) {
+        if (s0 >= x1 - 1e-9 && !placed) next.push_back({x0, best_top, w[i]}), placed = true;
+        next.push_back(sg);
+        continue;
+      }
+      if (s0 < x0) next.push_back({s0, sg.y, x0 - s0});
+      if (!placed) next.push_back({x0, best_top, w[i]}), placed = true;
+      if (s1 > x1) next.push_back({x1, sg.y, s1 - x1});
+    }
+    if (!placed) next.push_back({x0, best_top, w[i]});
+    sky.clear();
+    for (const Segment& sg : next)  // merge neighbours of equal height
+      if (!sky.empty() && std::abs(sky.back().y - sg.y) < 1e-9) sky.back().width += sg.width;
+      else sky.push_back(sg);
   }
   return true;
 }
@@ -130,7 +154,7 @@ Atlas pack_atlas(const FlattenResult& result, const AtlasOptions& options) {
   std::vector<Eigen::Vector2d> at(n), best_at(n);
   auto fits = [&](double s) {
     for (size_t c = 0; c < n; ++c) w[c] = std::ceil(o[c].width * s) + pad, h[c] = std::ceil(o[c].height * s) + pad;
-    return shelf_pack(w, h, order, side, at);
+    return skyline_pack(w, h, order, side, at);
   };
   // Bisection on the scale; the largest that fits (never more than the longest chart across).
   double lo = 0, hi = longest > 0 ? side / longest : 1;

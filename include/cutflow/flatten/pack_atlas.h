@@ -4,7 +4,7 @@
 /// bounding rectangle, scaled by one common factor (a uniform texel density, so relative sizes
 /// stay true) and packed into the unit square for a square texture of `resolution` texels,
 /// with at least `padding` texels between charts (half of it at the atlas border). The largest
-/// common scale that fits is found by bisection over a shelf packing of the rectangles.
+/// common scale that fits is found by bisection over a skyline packing of the rectangles.
 
 #include "cutflow/flatten/flatten_cut.h"
 
