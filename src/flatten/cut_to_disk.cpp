@@ -34,16 +34,19 @@ struct Dsu {
 
 }  // namespace
 
-int euler_characteristic(const TriangleMesh& tm) {
+int euler_characteristic(const TriangleMesh& tm) { return euler_characteristic(tm, build_edge_graph(tm)); }
+
+int euler_characteristic(const TriangleMesh& tm, const EdgeGraph& t) {
   std::vector<char> used(static_cast<size_t>(tm.num_vertices()), 0);
   for (int f = 0; f < tm.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) used[tm.F(f, k)] = 1;
   const int nv = static_cast<int>(std::count(used.begin(), used.end(), 1));
-  return nv - static_cast<int>(build_edge_graph(tm).ends.size()) + tm.num_faces();
+  return nv - static_cast<int>(t.ends.size()) + tm.num_faces();
 }
 
-std::vector<std::vector<int>> boundary_loops(const TriangleMesh& tm) {
-  const EdgeGraph t = build_edge_graph(tm);
+std::vector<std::vector<int>> boundary_loops(const TriangleMesh& tm) { return boundary_loops(tm, build_edge_graph(tm)); }
+
+std::vector<std::vector<int>> boundary_loops(const TriangleMesh& tm, const EdgeGraph& t) {
   // Boundary halfedges a→b in face orientation: the face lies to their left.
   std::vector<int> next(static_cast<size_t>(tm.num_vertices()), -1);
   std::vector<int> starts;

@@ -23,6 +23,11 @@ struct EdgeGraph {
 
 EdgeGraph build_edge_graph(const TriangleMesh& tm);
 
+/// \brief euler_characteristic() and boundary_loops() (cut_to_disk.h) on an edge graph already
+/// built for `tm`, so a caller needing both builds it once.
+int euler_characteristic(const TriangleMesh& tm, const EdgeGraph& g);
+std::vector<std::vector<int>> boundary_loops(const TriangleMesh& tm, const EdgeGraph& g);
+
 /// \brief Multi-source Dijkstra on the edge lengths. A reached vertex that is not a source is
 /// expanded only if `expand(v)` (empty: always); an edge e from v to w is relaxed only if
 /// `usable(v, w, e)` (empty: always). Writes dist (∞ if unreached) and the edge to the parent

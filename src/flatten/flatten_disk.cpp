@@ -3,6 +3,7 @@
 #include "cutflow/core/errors.h"
 #include "cutflow/flatten/cut_to_disk.h"
 #include "cutflow/flatten/distortion_metrics.h"
+#include "edge_paths.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/solve/dirichlet_solver.h"
@@ -180,8 +181,9 @@ bool polygon_is_simple(const Eigen::MatrixX2d& P) {
 
 FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOptions& options) {
   const int n = disk.num_vertices();
-  const std::vector<std::vector<int>> loops = boundary_loops(disk);
-  const int chi = euler_characteristic(disk);
+  const EdgeGraph edges = build_edge_graph(disk);
+  const std::vector<std::vector<int>> loops = boundary_loops(disk, edges);
+  const int chi = euler_characteristic(disk, edges);
   if (loops.size() != 1 || chi != 1)
     throw TopologyError("flatten_disk: not a disk (χ = " + std::to_string(chi) + ", " +
                         std::to_string(loops.size()) + " boundary loops, " +

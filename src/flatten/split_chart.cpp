@@ -79,17 +79,19 @@ std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std
     return c;
   };
   const auto c1 = crossings((i + 1) % nb, j), c2 = crossings((j + 1) % nb, i);
+  // The shortest interior path from any candidate on arc 1 to any on arc 2: one Dijkstra from
+  // all of arc 1's candidates at once (each vertex is reached from its nearest source).
+  std::vector<int> sources;
+  for (const auto& [s1, a] : c1) sources.push_back(a);
+  std::vector<double> dist;
+  dijkstra(g, sources, true, {}, dist, parent);
   std::vector<int> best;
   double best_len = kInf;
-  std::vector<double> dist;
-  for (const auto& [s1, a] : c1) {
-    dijkstra(g, {a}, true, {}, dist, parent);
-    for (const auto& [s2, e] : c2)
-      if (e != a && dist[e] < best_len) {
-        best_len = dist[e];
-        best = trace(parent, e);
-      }
-  }
+  for (const auto& [s2, e] : c2)
+    if (dist[e] > 0 && dist[e] < best_len) {
+      best_len = dist[e];
+      best = trace(parent, e);
+    }
   (void)tm;
   return best;
 }
@@ -194,11 +196,18 @@ TriangleMesh sub_mesh(const TriangleMesh& tm, const std::vector<int>& side, int 
 
 bool is_disk(const TriangleMesh& tm) {
   try {
-    return euler_characteristic(tm) == 1 && boundary_loops(tm).size() == 1;
+    const EdgeGraph g = build_edge_graph(tm);
+    return euler_characteristic(tm, g) == 1 && boundary_loops(tm, g).size() == 1;
   } catch (const TopologyError&) {
     return false;  // pinched boundary
   }
 }
+
+}  // namespace
+
+std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& failed, const Graph& g);
+
+namespace {
 
 struct Splitter {
   const SplitFlattenOptions& options;
@@ -211,9 +220,9 @@ struct Splitter {
     const bool ok = r.flipped_triangles == 0 && r.boundary_simple;
     const int pieces_if_split = static_cast<int>(out.pieces.size()) + 2;
     if (!ok && depth < options.max_depth && pieces_if_split <= options.max_pieces) {
-      const std::vector<int> path = split_path(m, r);
+      const Graph g = build_graph(m, r.boundary);
+      const std::vector<int> path = split_path(m, r, g);
       if (path.size() >= 2) {
-        const Graph g = build_graph(m, r.boundary);
         int parts = 0;
         const std::vector<int> side = face_sides(m, g, path, parts);
         if (parts == 2) {
@@ -261,10 +270,13 @@ struct Splitter {
 }  // namespace
 
 std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& failed) {
+  return split_path(disk, failed, build_graph(disk, failed.boundary));
+}
+
+std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& failed, const Graph& g) {
   const std::vector<int>& b = failed.boundary;
   const int nb = static_cast<int>(b.size());
   if (nb < 3) return {};
-  const Graph g = build_graph(disk, b);
   std::vector<double> arc(nb + 1, 0.0);  // 3D arc length along the loop up to position k
   for (int k = 0; k < nb; ++k) arc[k + 1] = arc[k] + (disk.V.row(b[k]) - disk.V.row(b[(k + 1) % nb])).norm();
   if (!failed.boundary_simple) {
