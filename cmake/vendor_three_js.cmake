@@ -1,12 +1,12 @@
 # report.html's assets, compiled into the library as text: the page's own viewer script and style
-# (src/report/report_viewer.js, report.css) and three.js, fetched with npm at configure time as
-# pinned in cmake/three_js.lock (checked against its SHA-256, extracted into the build directory).
-# -DCUTFLOW_THREE_JS_TGZ=FILE uses a three-VERSION.tgz already at hand (offline builds). Without
-# npm and without that file, the library is built without the 3D viewer: a warning here, and
+# (src/report/report_viewer.js, report.css) and three.js, downloaded from the npm registry at
+# configure time as pinned in cmake/three_js.lock (checked against its SHA-256, extracted into the
+# build directory). -DCUTFLOW_THREE_JS_TGZ=FILE uses a three-VERSION.tgz already at hand (offline
+# builds). Without the registry and without that file, the library is built without the 3D viewer: a warning here, and
 # report.html then says so (data-status "error: ...") while still showing the summary and pattern.
 # Defines CUTFLOW_REPORT_ASSETS_CPP (the generated source) and CUTFLOW_THREE_JS_VERSION.
 
-set(CUTFLOW_THREE_JS_TGZ "" CACHE FILEPATH "three-VERSION.tgz (npm package) to use instead of npm pack")
+set(CUTFLOW_THREE_JS_TGZ "" CACHE FILEPATH "three-VERSION.tgz (npm package) to use instead of downloading it")
 file(STRINGS ${PROJECT_SOURCE_DIR}/cmake/three_js.lock lock_lines REGEX "^[a-z0-9_]+ ")
 foreach(line IN LISTS lock_lines)
   string(REGEX MATCH "^([a-z0-9_]+) (.*)$" _ "${line}")
@@ -39,19 +39,22 @@ if(NOT three_ok)
   if(CUTFLOW_THREE_JS_TGZ)
     file(COPY_FILE ${CUTFLOW_THREE_JS_TGZ} ${three_tgz})
   else()
-    find_program(CUTFLOW_NPM npm)
-    if(CUTFLOW_NPM)
-      message(STATUS "cutflow: npm pack three@${three_lock_version}")
-      execute_process(COMMAND ${CUTFLOW_NPM} pack three@${three_lock_version} --pack-destination
-                              ${three_dir} --silent
-                      WORKING_DIRECTORY ${three_dir} RESULT_VARIABLE npm_rc OUTPUT_QUIET
-                      ERROR_VARIABLE npm_err TIMEOUT 600)
-      if(NOT npm_rc EQUAL 0)
-        message(WARNING "cutflow: npm pack three@${three_lock_version} failed (${npm_rc}): ${npm_err}")
+    # The package's tarball straight from the npm registry (no node needed). Its content is
+    # pinned by SHA-256, so certificate verification is not what keeps it honest: when TLS
+    # verification fails (a machine behind an intercepting proxy whose CA it lacks), the
+    # download is retried without it and accepted only with the pinned hash.
+    set(three_url "${three_lock_registry}/${three_lock_package}/-/${three_lock_package}-${three_lock_version}.tgz")
+    message(STATUS "cutflow: fetching ${three_url}")
+    foreach(verify ON OFF)
+      file(DOWNLOAD ${three_url} ${three_tgz} TLS_VERIFY ${verify} TIMEOUT 300 STATUS dl_status)
+      list(GET dl_status 0 dl_rc)
+      if(dl_rc EQUAL 0)
+        break()
       endif()
-    else()
-      message(WARNING "cutflow: npm not found (scripts/setup.sh installs it)")
-    endif()
+      list(GET dl_status 1 dl_msg)
+      message(STATUS "cutflow: download (TLS verification ${verify}) failed: ${dl_msg}")
+      file(REMOVE ${three_tgz})
+    endforeach()
   endif()
   cutflow_three_tgz_ok(three_ok)
 endif()

@@ -11,9 +11,6 @@ packages=(build-essential cmake git pkg-config ccache
           chromium  # chromium: the report.html tests (headless, SwiftShader WebGL)
           librsvg2-dev  # librsvg2-dev (with libcairo2-dev): pattern.pdf
           python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest)  # the Python module and its tests
-# npm fetches the pinned three.js for report.html at configure time (cmake/three_js.lock). Checked by
-# command, not by package: a machine may carry another nodejs build that ships its own npm.
-command -v npm >/dev/null 2>&1 || packages+=(npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
