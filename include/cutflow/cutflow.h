@@ -50,6 +50,8 @@ struct Options {
     std::optional<double> remesh;            ///< isotropic remeshing to this × mean edge length
     std::optional<double> refine_curvature;  ///< split edges until every |K_f| < this
   } preprocessing;
+  /// false: no flow; the initial cut (e.g. labels:FILE, one label included) is flattened as given
+  bool flow = true;
   bool flatten = true;  ///< cut into disks, flatten, pattern; false: the cut only
   struct Pattern {
     std::string units;                 ///< mm | cm | m | in: true size; "": fit one sheet

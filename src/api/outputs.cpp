@@ -65,7 +65,7 @@ void write_options(JsonWriter& j, const Result& r) {
   optional_field(j, "remesh", o.preprocessing.remesh);
   optional_field(j, "refine_curvature", o.preprocessing.refine_curvature);
   j.end_object();
-  j.field("flatten", o.flatten);
+  j.field("flow", o.flow).field("flatten", o.flatten);
   const SheetSize sheet = parse_sheet_size(o.pattern.sheet);
   j.key("pattern").begin_object();
   if (o.pattern.units.empty()) j.key("units").null();
@@ -184,17 +184,17 @@ std::string report_json(const Result& r) {
   j.end_object();
   write_options(j, r);
   j.key("final");
-  if (r.iterations.empty()) {
+  if (r.iterations.empty() && !r.flattening) {
     j.null();
   } else {
-    // The last record, extended with the flattening's metrics.
-    std::string text = r.iterations.back().json;
+    // The last record (none without a flow), extended with the flattening's metrics.
+    std::string text = r.iterations.empty() ? "{}" : r.iterations.back().json;
     if (r.flattening) {
       JsonWriter extra;
       extra.begin_object();
       write_flatten_metrics(extra, *r.flattening, r.sqrt_area);
       extra.end_object();
-      text = text.substr(0, text.size() - 1) + "," + extra.str().substr(1);
+      text = text.substr(0, text.size() - 1) + (text.size() > 2 ? "," : "") + extra.str().substr(1);
     }
     j.raw(text);
   }

@@ -12,6 +12,7 @@
 #include "cutflow/flow/distortion_target.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
+#include "cutflow/geometry/operators.h"
 #include "cutflow/levelset/multi_level_set.h"
 #include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/mesh/mesh_quality.h"
@@ -206,6 +207,27 @@ void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::Ve
   }
 }
 
+// Options::flow false: the initial regions cut and flattened as they are, with no flow step and no
+// Yamabe solve (so no predicted distortion). With one region every patch is cut to a disk as is.
+void flatten_as_given(Result& result, const TriangleMesh& tm) {
+  Options& options = result.options;
+  result.surface = tm;
+  result.sqrt_area = std::sqrt(face_areas(tm).sum());
+  if (result.multi_region) {
+    const Eigen::MatrixXd phi = initial_multi_level_set(tm, options.init);
+    const MultiCutMesh cut = extract_multi_cut_mesh(tm, phi);
+    const std::vector<int> labels = region_labels(phi);
+    result.fields = {{"region", Eigen::Map<const Eigen::VectorXi>(labels.data(), tm.num_vertices()).cast<double>()}};
+    finish(result, as_cut_mesh(cut), cut.tm, Eigen::VectorXd(), cut_polylines(cut));
+  } else {
+    options.init = effective_init_spec(tm, options.init);
+    const Eigen::VectorXd phi = initial_level_set(tm, options.init);
+    const CutMesh cut = extract_cut_mesh(tm, phi);
+    result.fields = {{"phi", phi}};
+    finish(result, cut, cut.tm, Eigen::VectorXd(), cut_polylines(cut));
+  }
+}
+
 // Options::max_distortion: the α search, then the flattening's check. When the flattened
 // distortion exceeds D the search runs once more from the chosen state with the prediction's
 // bound lowered by the flattening's loss (retarget()); if D is still missed, the closest result
@@ -340,7 +362,9 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     else result.status = result.warnings.empty() ? "ok" : "warning";
     return;
   }
-  if (result.multi_region) {
+  if (!options.flow) {
+    flatten_as_given(result, tm);
+  } else if (result.multi_region) {
     MultiRegionFlow flow(tm, initial_multi_level_set(tm, options.init), flow_opt);
     run_flow<MultiRegionFlow, MultiRegionRecord>(flow, result, on_iteration);
     Eigen::VectorXd region(n);

@@ -97,7 +97,8 @@ const std::vector<CliOption> kFlattenOptions = {
 const char* kFlattenUsage = "cutflow flatten MESH --labels FILE -o OUTDIR [options]";
 const char* kFlattenDescription =
     "Flattens a given cut without running the flow: the regions of FILE are cut to disks and\n"
-    "flattened at true scale, with the same outputs and metrics as `cutflow flow`.";
+    "flattened at true scale, with the same outputs and metrics as `cutflow flow` (no predicted\n"
+    "distortion: no Yamabe solve). A single label flattens the whole mesh, cut to disks.";
 
 // The CLI's flags mapped to Options fields (README: "CLI flag → Options field"), validated by
 // the library; its messages name the field and the flag, prefixed here with the command.
@@ -246,10 +247,11 @@ int run_flatten(const std::vector<std::string>& argv) {
     throw ArgumentError("flatten: expected one MESH argument (see --help)");
   if (!args.has("--output")) throw ArgumentError("flatten: missing -o OUTDIR");
   if (!args.has("--labels")) throw ArgumentError("flatten: missing --labels FILE");
-  // The given cut is the initial state of a multi-region flow run for zero iterations.
+  // The given regions, cut and flattened without a flow (one label: the whole mesh).
   Options options;
   options.init = "labels:" + args.get("--labels", "");
   options.max_iterations = 0;
+  options.flow = false;
   parse_pattern_options(args, options);
   validate_for("flatten", options);
   return run_pipeline(args.positional[0], args.get("--output", ""), options, args.has("--quiet"));

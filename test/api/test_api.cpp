@@ -150,3 +150,29 @@ TEST_CASE("api: N regions from cut_file report the regions field and triple poin
   CHECK(r.flattening->charts.size() >= 4);
   CHECK(report_json(r).find("\"regions_mode\":\"multi\"") != std::string::npos);
 }
+
+TEST_CASE("api: flow off flattens given labels directly, a single label included") {
+  const TriangleMesh s = test::icosphere(3);
+  const auto dir = std::filesystem::temp_directory_path() / "cutflow_api_labels";
+  std::filesystem::create_directories(dir);
+  for (int regions : {1, 2}) {
+    CAPTURE(regions);
+    const std::string file = (dir / ("labels" + std::to_string(regions) + ".txt")).string();
+    std::ofstream out(file);
+    for (int v = 0; v < s.num_vertices(); ++v) out << (regions == 2 && s.V(v, 2) > 0.2 ? 1 : 0) << "\n";
+    out.close();
+    Options o;
+    o.init = "labels:" + file;
+    o.flow = false;
+    const Result r = cut(s.V, s.F, o);
+    CHECK(r.iterations.empty());  // no flow, no Yamabe solve
+    REQUIRE(r.flattening);
+    CHECK(r.flattening->charts.size() >= static_cast<size_t>(regions));
+    CHECK(r.flattening->metrics.flipped_triangles == 0);
+    CHECK(r.cut_polylines.size() == static_cast<size_t>(regions - 1));
+    const std::string report = report_json(r);
+    CHECK(report.find("\"final\":{\"charts\":") != std::string::npos);
+    CHECK(report.find("\"flow\":false") != std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
+}
