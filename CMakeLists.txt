@@ -271,6 +271,52 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cutflowConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/cutflowConfigVersion.cmake
               cmake/FindCHOLMOD.cmake
         DESTINATION ${CUTFLOW_CMAKE_DIR})
+# The Python module `cutflow` (pybind11) in build/python: PYTHONPATH=build/python python3.
+option(CUTFLOW_BUILD_PYTHON "Build the Python module (needs pybind11)" ${CUTFLOW_TOPLEVEL})
+if(CUTFLOW_BUILD_PYTHON AND NOT DEFINED Python_EXECUTABLE)
+  # The first python3 on PATH that has numpy (a pyenv or conda python ahead of it may not).
+  string(REPLACE ":" ";" cutflow_path "$ENV{PATH}")
+  foreach(dir ${cutflow_path})
+    if(EXISTS "${dir}/python3" AND NOT DEFINED Python_EXECUTABLE)
+      execute_process(COMMAND "${dir}/python3" -c "import numpy" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+      if(rc EQUAL 0)
+        set(Python_EXECUTABLE "${dir}/python3")
+      endif()
+    endif()
+  endforeach()
+endif()
+if(CUTFLOW_BUILD_PYTHON)
+  find_package(Python COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG)
+endif()
+if(CUTFLOW_BUILD_PYTHON AND pybind11_FOUND AND Python_FOUND)
+  # A module needs position-independent code (CGAL's thread-locals): the library's sources again,
+  # compiled with -fPIC, so that the static library and its other users keep their flags.
+  get_target_property(cutflow_sources cutflow SOURCES)
+  add_library(cutflow_pic STATIC ${cutflow_sources})
+  foreach(prop INCLUDE_DIRECTORIES COMPILE_DEFINITIONS COMPILE_OPTIONS COMPILE_FEATURES LINK_LIBRARIES
+               INTERFACE_INCLUDE_DIRECTORIES INTERFACE_LINK_LIBRARIES INTERFACE_COMPILE_FEATURES)
+    get_target_property(value cutflow ${prop})
+    if(value)
+      set_target_properties(cutflow_pic PROPERTIES ${prop} "${value}")
+    endif()
+  endforeach()
+  set_target_properties(cutflow_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  pybind11_add_module(cutflow_python src/python/cutflow_module.cpp)
+  set_target_properties(cutflow_python PROPERTIES OUTPUT_NAME cutflow
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_link_libraries(cutflow_python PRIVATE cutflow_pic)
+  install(TARGETS cutflow_python DESTINATION
+          ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages)
+  if(CUTFLOW_BUILD_TESTS)
+    add_test(NAME python_module COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+             ${PROJECT_SOURCE_DIR}/test/python)
+    set_tests_properties(python_module PROPERTIES LABELS fast TIMEOUT 600
+                         ENVIRONMENT PYTHONPATH=${CMAKE_BINARY_DIR}/python)
+  endif()
+elseif(CUTFLOW_BUILD_PYTHON)
+  message(STATUS "cutflow: pybind11 or Python not found, no Python module")
+endif()
 if(CUTFLOW_BUILD_TESTS)
   # Installs into a temporary prefix and builds test/consumer against it (about a minute).
   add_test(NAME installed_package_builds_a_consumer
