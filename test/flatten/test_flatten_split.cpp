@@ -265,6 +265,8 @@ TEST_CASE("flatten split: real meshes at many-patch settings flatten injectively
 // issue 14's second part a crossing whose equidistant boundary point was the tip of a single
 // triangle (a vertex with only boundary edges) found no interior split path; the splitter then
 // made slivers (1644 → 1640 + 4 faces) until a 1497-face part fell back to a Tutte circle.
+// The flow has changed since (issue 15), and the cut it gives now no longer needs that fix (this
+// case passes with the old candidate rule too): it guards the default path against fallbacks.
 TEST_CASE("flatten split: spot after the default two-region flow has no fallback") {
   const TriangleMesh tm = to_triangle_mesh(load_mesh(cutflow::test::bundled_spot()).mesh);
   CutFlow flow(tm, initial_level_set(tm, ""), CutFlowOptions{});
