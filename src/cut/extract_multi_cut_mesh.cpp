@@ -3,7 +3,6 @@
 #include "cut_geometry.h"
 
 #include "cutflow/core/errors.h"
-#include "cutflow/levelset/multi_level_set.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
@@ -16,6 +15,17 @@
 #include <unordered_map>
 
 namespace cutflow {
+
+std::vector<int> region_labels(const Eigen::MatrixXd& phi) {
+  std::vector<int> labels(static_cast<size_t>(phi.rows()), 0);
+  for (Eigen::Index v = 0; v < phi.rows(); ++v) {
+    int best = 0;
+    for (int k = 1; k < phi.cols(); ++k)
+      if (phi(v, k) < phi(v, best)) best = k;  // strict: ties stay with the lower index
+    labels[static_cast<size_t>(v)] = best;
+  }
+  return labels;
+}
 namespace {
 
 using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;

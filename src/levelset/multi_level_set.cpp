@@ -17,17 +17,6 @@ namespace cutflow {
 
 // === representation ==============================================================================
 
-std::vector<int> region_labels(const Eigen::MatrixXd& phi) {
-  std::vector<int> labels(static_cast<size_t>(phi.rows()), 0);
-  for (Eigen::Index v = 0; v < phi.rows(); ++v) {
-    int best = 0;
-    for (int k = 1; k < phi.cols(); ++k)
-      if (phi(v, k) < phi(v, best)) best = k;  // strict: ties stay with the lower index
-    labels[static_cast<size_t>(v)] = best;
-  }
-  return labels;
-}
-
 void project_level_set(Eigen::MatrixXd& phi) {
   if (phi.cols() == 1) {
     phi = -phi.cwiseAbs();

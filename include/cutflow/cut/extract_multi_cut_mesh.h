@@ -28,6 +28,10 @@
 
 namespace cutflow {
 
+/// \brief Per vertex: argmin_k φ(v, k), ties broken towards the lowest k.
+/// \param phi #V×N level sets (N ≥ 1)
+std::vector<int> region_labels(const Eigen::MatrixXd& phi);
+
 /// \brief The split mesh of an N-region level set and its maps back to the parent.
 struct MultiCutMesh {
   /// Vertices: [0, n₀) the parent's, then the crossings, then the triple points. Faces of one

@@ -6,6 +6,7 @@
 /// A vertex belongs to the region of its smallest entry (ties go to the lowest index). After
 /// project_level_set() exactly one entry per row is negative, so "φ_k < 0" and "label = k" agree.
 
+#include "cutflow/cut/extract_multi_cut_mesh.h"  // region_labels
 #include "cutflow/geometry/triangle_mesh.h"
 #include "cutflow/redistance/redistance.h"
 
@@ -13,10 +14,6 @@
 #include <vector>
 
 namespace cutflow {
-
-/// \brief Per vertex: argmin_k φ(v, k), ties broken towards the lowest k.
-/// \param phi #V×N level sets (N ≥ 1)
-std::vector<int> region_labels(const Eigen::MatrixXd& phi);
 
 /// \brief Losasso projection (§3.1): from each row subtract the mean of its two smallest entries,
 /// so the smallest becomes negative and every other entry non-negative. An exact tie of the two
