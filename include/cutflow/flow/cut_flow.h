@@ -169,8 +169,6 @@ class CutFlow {
   TriangleMesh cut_mesh_input_units() const;
   /// \brief u at the parent's vertices.
   Eigen::VectorXd parent_u() const;
-  /// \brief Velocity σ on the cut vertices of the last step (for tests).
-  const Eigen::VectorXd& last_cut_velocity() const { return sigma_; }
 
  private:
   CutFlowOptions options_;

@@ -109,13 +109,10 @@ class MultiRegionFlow {
   Eigen::MatrixXd phi() const { return phi_ * scale_; }    ///< #V×N, input units
   std::vector<int> vertex_regions() const { return region_labels(phi_); }  ///< #V labels
   const MultiCutMesh& cut() const { return cut_; }       ///< normalized coordinates
-  const std::vector<int>& face_regions() const { return cut_.face_region; }  ///< per cut face
   TriangleMesh cut_mesh_input_units() const;
   const MultiYamabeResult& yamabe() const { return yamabe_; }
   double scale() const { return scale_; }                 ///< √A: input units per normalized unit
   const CutFlowOptions& options() const { return options_; }
-  /// \brief #cut-vertices × N velocities σ_{c,k} of the last step (0 where k does not meet c).
-  const Eigen::MatrixXd& last_cut_velocity() const { return sigma_; }
 
  private:
   CutFlowOptions options_;
