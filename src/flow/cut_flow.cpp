@@ -37,14 +37,8 @@ double redistance_band_width(const CutFlowOptions& options, double mean_edge, do
   return std::max(options.redistance_band * mean_edge, 4.0 * std::sqrt(tau * options.length_weight));
 }
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-}  // namespace
+using internal::Clock;
+using internal::seconds_since;
 
 CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFlowOptions& options)
     : options_(options), tm_(tm) {

@@ -10,11 +10,17 @@
 #include "cutflow/solve/dirichlet_solver.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
 
 namespace cutflow::internal {
+
+using Clock = std::chrono::steady_clock;
+inline double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 // Checks the options both flows read, then scales `tm` to unit area (every weight of the flow is
 // then dimensionless) and returns the factor √A it was divided by. `who` prefixes errors.

@@ -15,10 +15,8 @@ namespace {
 // Islands below this many mean vertex areas are removed after each step (advance()).
 constexpr double kIslandVertexAreas = 1.0;
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using internal::Clock;
+using internal::seconds_since;
 
 // Values at every cut-mesh vertex: linear along crossed edges; a triple point takes the mean of
 // its parent face's corners.
