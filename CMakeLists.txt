@@ -63,6 +63,7 @@ endif()
 add_library(cutflow
   src/core/errors.cpp
   src/core/json_writer.cpp
+  src/core/atomic_file.cpp
   src/mesh/load_mesh.cpp
   src/mesh/read_polygon_soup.cpp
   src/mesh/repair_soup.cpp

@@ -7,7 +7,7 @@
 #include "cli_args.h"
 
 #include "cutflow/core/errors.h"
-#include "cutflow/flow/write_outputs.h"
+#include "cutflow/core/atomic_file.h"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -4,7 +4,7 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/core/json_writer.h"
-#include "cutflow/flow/write_outputs.h"
+#include "cutflow/core/atomic_file.h"
 
 #include <cstdio>
 #include <fstream>

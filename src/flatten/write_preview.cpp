@@ -4,7 +4,7 @@
 #include "cutflow/flatten/write_preview.h"
 
 #include "cutflow/core/errors.h"
-#include "cutflow/flow/write_outputs.h"
+#include "cutflow/core/atomic_file.h"
 
 #include <zlib.h>
 

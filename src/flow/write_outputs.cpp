@@ -10,21 +10,6 @@
 
 namespace cutflow {
 
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw IoError(path + ": cannot open for writing");
-    out << text;
-    out.flush();
-    if (!out) throw IoError(path + ": write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw IoError(path + ": cannot rename temporary file into place");
-  }
-}
-
 namespace {
 
 void put_vertex(std::ostringstream& os, const Eigen::RowVector3d& p) {

@@ -9,7 +9,7 @@
 #include "cutflow/core/json_writer.h"
 #include "cutflow/flatten/distortion_metrics.h"
 #include "cutflow/flatten/write_preview.h"
-#include "cutflow/flow/write_outputs.h"
+#include "cutflow/core/atomic_file.h"
 
 #include <algorithm>
 #include <array>

@@ -4,6 +4,7 @@
 /// region, per-vertex fields. Every file is written to a temporary name and renamed when
 /// complete, so a crash never leaves a half-written output.
 
+#include "cutflow/core/atomic_file.h"
 #include "cutflow/cut/extract_cut_mesh.h"
 
 #include <string>
@@ -11,10 +12,6 @@
 #include <vector>
 
 namespace cutflow {
-
-/// \brief Writes `text` to `path` atomically (temporary file, then rename).
-/// \throws IoError if the file cannot be written.
-void write_file_atomically(const std::string& path, const std::string& text);
 
 /// \brief OBJ with `v` lines for the cut vertices and one `l` line per polyline.
 /// \param positions the cut mesh in output units (usually CutFlow::cut_mesh_input_units()).
