@@ -228,6 +228,14 @@ if(CUTFLOW_BUILD_EXAMPLES)
     add_test(NAME example_00_one_call COMMAND 00_one_call ${PROJECT_SOURCE_DIR}/examples/data/spot.obj
              ${CMAKE_BINARY_DIR}/example_00_out)
     set_tests_properties(example_00_one_call PROPERTIES LABELS fast TIMEOUT 300)
+    # The examples check themselves (exit 1 if the flow did not lower the energy); 01 takes ~20 s,
+    # 03 reads a shared mesh: both slow.
+    add_test(NAME example_01_tennis_ball COMMAND 01_tennis_ball ${CMAKE_BINARY_DIR}/example_01_out)
+    add_test(NAME example_02_volleyball COMMAND 02_volleyball ${CMAKE_BINARY_DIR}/example_02_out)
+    add_test(NAME example_03_leather_chair COMMAND 03_leather_chair
+             ${PROJECT_SOURCE_DIR}/../shared/meshes/oak_chair.obj ${CMAKE_BINARY_DIR}/example_03_out)
+    set_tests_properties(example_01_tennis_ball example_03_leather_chair PROPERTIES LABELS slow TIMEOUT 600)
+    set_tests_properties(example_02_volleyball PROPERTIES LABELS fast TIMEOUT 300)
   endif()
 endif()
 
