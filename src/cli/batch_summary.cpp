@@ -1,6 +1,7 @@
 #include "batch_summary.h"
 
-#include "json_reader.h"
+#include "cutflow/core/json_reader.h"
+#include "cutflow/core/markup_escape.h"
 
 #include "cutflow/core/errors.h"
 #include "cutflow/core/json_writer.h"
@@ -53,20 +54,6 @@ std::string number_cell(double x, bool integer) {
   return buf;
 }
 
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 // The columns of summary.csv and index.html, in order.
 const char* kColumns[] = {"input",   "output",     "status",      "exit_code", "reason",
                           "vertices", "faces",     "repairs",     "charts",    "distortion",
@@ -113,11 +100,11 @@ std::string index_html(const fs::path& out, const std::vector<BatchRecord>& reco
       const std::string page = !ec && fs::exists(dir / "report.html", ec) ? "report.html" : "pattern.svg";
       const std::string thumb = !ec && fs::exists(dir / "preview.png", ec) ? "preview.png" : "pattern.svg";
       if (!ec && fs::exists(dir / thumb, ec))
-        os << "<a href=\"" << html_escape(rel) << "/" << page << "\"><img src=\"" << html_escape(rel)
+        os << "<a href=\"" << markup_escape(rel) << "/" << page << "\"><img src=\"" << markup_escape(rel)
            << "/" << thumb << "\" alt=\"preview\"></a>";
     }
     os << "</td>";
-    for (const auto& c : cells(r)) os << "<td>" << html_escape(c) << "</td>";
+    for (const auto& c : cells(r)) os << "<td>" << markup_escape(c) << "</td>";
     os << "</tr>\n";
   }
   os << "</tbody></table>\n<script>\n"

@@ -1,10 +1,10 @@
 #include "cutflow/flatten/split_patches.h"
 
+#include "cutflow/core/disjoint_sets.h"
 #include "cutflow/core/errors.h"
 
 #include <algorithm>
 #include <cstdint>
-#include <numeric>
 #include <string>
 #include <unordered_map>
 
@@ -18,12 +18,7 @@ std::vector<Patch> split_patches(const CutMesh& cut) {
                     " entries for " + std::to_string(nf) + " faces");
 
   // Face adjacency through edges with both faces on the same side: union-find over faces.
-  std::vector<int> parent(nf);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  DisjointSets sets(nf);
   std::unordered_map<std::uint64_t, int> first_face;  // undirected edge → first face seen
   first_face.reserve(static_cast<size_t>(nf) * 2);
   for (int f = 0; f < nf; ++f)
@@ -33,14 +28,13 @@ std::vector<Patch> split_patches(const CutMesh& cut) {
       const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
       auto [it, inserted] = first_face.emplace(key, f);
       if (inserted || cut.face_side[it->second] != cut.face_side[f]) continue;
-      const int r1 = find(it->second), r2 = find(f);
-      if (r1 != r2) parent[std::max(r1, r2)] = std::min(r1, r2);  // root = lowest face
+      sets.unite(it->second, f);
     }
 
-  // Patches ordered by side, then by their lowest face (the root after the min-union above).
+  // Patches ordered by side, then by their lowest face (a set's root).
   std::vector<int> roots;
   for (int f = 0; f < nf; ++f)
-    if (find(f) == f) roots.push_back(f);
+    if (sets.find(f) == f) roots.push_back(f);
   std::stable_sort(roots.begin(), roots.end(),
                    [&](int a, int b) { return cut.face_side[a] < cut.face_side[b]; });
   std::unordered_map<int, int> patch_of_root;
@@ -51,7 +45,7 @@ std::vector<Patch> split_patches(const CutMesh& cut) {
   }
   std::vector<int> face_patch(nf);
   for (int f = 0; f < nf; ++f) {
-    face_patch[f] = patch_of_root[find(f)];
+    face_patch[f] = patch_of_root[sets.find(f)];
     patches[face_patch[f]].face_to_cut.push_back(f);
   }
 

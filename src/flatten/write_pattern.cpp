@@ -1,6 +1,7 @@
 #include "cutflow/flatten/write_pattern.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/markup_escape.h"
 #include "cutflow/core/json_writer.h"
 #include "cutflow/core/atomic_file.h"
 
@@ -26,22 +27,6 @@ std::string fmt(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f", x);
   return buf;
-}
-
-// Escapes the five XML special characters.
-std::string xml_escape(const std::string& in) {
-  std::string out;
-  for (char c : in) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 // A boundary edge occurrence: chart and position in its boundary loop.
@@ -233,7 +218,7 @@ void emit_text(std::ostringstream& os, const PlacedText& t, const Eigen::Vector2
      << fmt(c.y() + pattern::kBaselineBelowCenter * t.size) << "\" font-size=\"" << fmt(t.size)
      << "\" textLength=\"" << fmt(2 * t.box.half_width) << "\" lengthAdjust=\"spacingAndGlyphs\" text-anchor=\"middle\"";
   if (std::abs(angle) > 1e-6) os << " transform=\"rotate(" << fmt(angle) << " " << pt(c) << ")\"";
-  os << ">" << xml_escape(t.text) << "</text>\n";
+  os << ">" << markup_escape(t.text) << "</text>\n";
 }
 
 // A horizontal text centred at (x, y_center), shrunk to at most `max_width` mm.
@@ -306,7 +291,7 @@ void emit_footer(std::ostringstream& os, const Paper& paper, const PatternSvgOpt
   const ScaleBar bar = scale_bar(paper, opt, std::min(100.0, 0.4 * avail));
   const double yb = y_top + 2.5;
   os << "<g id=\"scale-bar\" data-length-mm=\"" << fmt(bar.length_mm) << "\" data-mm-per-unit=\""
-     << nice(paper.mm_per_unit) << "\" data-scale=\"" << xml_escape(bar.scale) << "\">\n"
+     << nice(paper.mm_per_unit) << "\" data-scale=\"" << markup_escape(bar.scale) << "\">\n"
      << "<path class=\"bar\" d=\"M " << pt({x0, yb}) << " L " << pt({x0 + bar.length_mm, yb}) << " M "
      << pt({x0, yb - 1.2}) << " L " << pt({x0, yb + 1.2}) << " M " << pt({x0 + bar.length_mm, yb - 1.2}) << " L "
      << pt({x0 + bar.length_mm, yb + 1.2}) << "\"/>\n";

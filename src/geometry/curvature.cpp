@@ -2,11 +2,9 @@
 
 #include "cutflow/geometry/operators.h"
 
-namespace cutflow {
+#include <cmath>
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
+namespace cutflow {
 
 Eigen::VectorXd vertex_angle_sums(const TriangleMesh& tm) {
   const Eigen::MatrixX3d theta = corner_angles(tm);  // validates the mesh
@@ -21,7 +19,7 @@ Eigen::VectorXd vertex_angle_defects(const TriangleMesh& tm) {
   const std::vector<char> boundary = boundary_vertex_flags(tm);
   Eigen::VectorXd defects(tm.num_vertices());
   for (int i = 0; i < tm.num_vertices(); ++i)
-    defects[i] = (boundary[i] ? kPi : 2.0 * kPi) - sums[i];
+    defects[i] = (boundary[i] ? M_PI : 2.0 * M_PI) - sums[i];
   return defects;
 }
 
@@ -47,11 +45,11 @@ Eigen::VectorXd face_gaussian_curvature(const TriangleMesh& tm) {
   // vanish (only degenerate faces) has nothing to distribute.
   Eigen::VectorXd curvature(tm.num_faces());
   for (int f = 0; f < tm.num_faces(); ++f) {
-    double total = -kPi;
+    double total = -M_PI;
     for (int k = 0; k < 3; ++k) {
       const int i = tm.F(f, k);
       const bool scale = !boundary[i] && sums[i] > 0;
-      total += scale ? 2.0 * kPi * theta(f, k) / sums[i] : theta(f, k);
+      total += scale ? 2.0 * M_PI * theta(f, k) / sums[i] : theta(f, k);
     }
     curvature[f] = total;
   }

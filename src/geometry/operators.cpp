@@ -15,8 +15,6 @@ namespace cutflow {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // A face is degenerate when twice its area is below this fraction of its longest edge squared,
 // i.e. its smallest altitude is ~1e-14 of its longest edge: that is the rounding noise of the
 // cross product of double coordinates, so no meaningful angle or cotangent exists.
@@ -69,7 +67,7 @@ FaceGeometry face_geometry(const TriangleMesh& tm, int f, bool with_angles = tru
     // flattening triangle, and it keeps every face's angle sum at π (Gauss–Bonnet).
     const int widest = static_cast<int>(
         std::max_element(g.length.begin(), g.length.end()) - g.length.begin());
-    g.angle[widest] = kPi;
+    g.angle[widest] = M_PI;
     return g;  // area and cotangents stay 0: the face contributes nothing
   }
   g.area = heron_area(g.length[0], g.length[1], g.length[2]);

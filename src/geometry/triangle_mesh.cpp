@@ -1,10 +1,10 @@
 #include "cutflow/geometry/triangle_mesh.h"
 
+#include "cutflow/core/disjoint_sets.h"
 #include "cutflow/core/errors.h"
 
 #include <algorithm>
 #include <cstdint>
-#include <numeric>
 #include <string>
 
 namespace cutflow {
@@ -22,24 +22,6 @@ void check_face_indices(const TriangleMesh& tm, const char* where) {
                                           " out of range [0, " + std::to_string(nv) + ")");
     }
 }
-
-// Union-find with path halving and union by size.
-struct DisjointSets {
-  std::vector<int> parent, size;
-  explicit DisjointSets(int n) : parent(n), size(n, 1) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (size[a] < size[b]) std::swap(a, b);
-    parent[b] = a;
-    size[a] += size[b];
-  }
-};
 
 }  // namespace
 

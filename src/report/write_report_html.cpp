@@ -6,7 +6,9 @@
 #include "report_assets.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/json_reader.h"
 #include "cutflow/core/json_writer.h"
+#include "cutflow/core/markup_escape.h"
 #include "cutflow/flatten/distortion_metrics.h"
 #include "cutflow/flatten/write_preview.h"
 #include "cutflow/core/atomic_file.h"
@@ -26,168 +28,7 @@ namespace cutflow {
 
 namespace {
 
-// ---- A small JSON reader (what report.json holds): objects keep their member order. ----------
-
-struct Json {
-  enum class Type { Null, Bool, Number, String, Array, Object } type = Type::Null;
-  bool boolean = false;
-  double number = 0;
-  std::string text;  // a string's value; a number's own spelling
-  std::vector<Json> items;
-  std::vector<std::pair<std::string, Json>> members;
-  const Json* find(const std::string& key) const {
-    for (const auto& [k, v] : members)
-      if (k == key) return &v;
-    return nullptr;
-  }
-  bool is_scalar() const { return type != Type::Array && type != Type::Object; }
-};
-
-class JsonParser {
- public:
-  explicit JsonParser(const std::string& s) : s_(s) {}
-  Json document() {
-    Json v = value(0);
-    skip();
-    if (i_ != s_.size()) fail("text after the document");
-    return v;
-  }
-
- private:
-  [[noreturn]] void fail(const std::string& what) const {
-    throw InvalidInputError("report.html: report JSON: " + what + " at byte " + std::to_string(i_));
-  }
-  void skip() {
-    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\r' || s_[i_] == '\t')) ++i_;
-  }
-  bool eat(const char* word) {
-    const size_t n = std::char_traits<char>::length(word);
-    if (s_.compare(i_, n, word) != 0) return false;
-    i_ += n;
-    return true;
-  }
-  std::string string_value() {
-    if (s_[i_] != '"') fail("expected a string");
-    ++i_;
-    std::string out;
-    while (true) {
-      if (i_ >= s_.size()) fail("unterminated string");
-      const char c = s_[i_++];
-      if (c == '"') return out;
-      if (c != '\\') {
-        out += c;
-        continue;
-      }
-      if (i_ >= s_.size()) fail("unterminated escape");
-      const char e = s_[i_++];
-      switch (e) {
-        case 'n': out += '\n'; break;
-        case 't': out += '\t'; break;
-        case 'r': out += '\r'; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
-        case 'u': {
-          if (i_ + 4 > s_.size()) fail("short \\u escape");
-          const unsigned cp = static_cast<unsigned>(std::stoul(s_.substr(i_, 4), nullptr, 16));
-          i_ += 4;
-          if (cp < 0x80) {
-            out += static_cast<char>(cp);
-          } else if (cp < 0x800) {
-            out += static_cast<char>(0xC0 | (cp >> 6));
-            out += static_cast<char>(0x80 | (cp & 0x3F));
-          } else {
-            out += static_cast<char>(0xE0 | (cp >> 12));
-            out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-            out += static_cast<char>(0x80 | (cp & 0x3F));
-          }
-          break;
-        }
-        default: out += e;
-      }
-    }
-  }
-  Json value(int depth) {
-    if (depth > 200) fail("nesting too deep");
-    skip();
-    if (i_ >= s_.size()) fail("unexpected end");
-    Json v;
-    const char c = s_[i_];
-    if (c == '{') {
-      v.type = Json::Type::Object;
-      ++i_;
-      skip();
-      if (i_ < s_.size() && s_[i_] == '}') {
-        ++i_;
-        return v;
-      }
-      while (true) {
-        skip();
-        if (i_ >= s_.size()) fail("unexpected end");
-        std::string key = string_value();
-        skip();
-        if (i_ >= s_.size() || s_[i_] != ':') fail("expected ':'");
-        ++i_;
-        v.members.emplace_back(std::move(key), value(depth + 1));
-        skip();
-        if (i_ < s_.size() && s_[i_] == ',') { ++i_; continue; }
-        if (i_ < s_.size() && s_[i_] == '}') { ++i_; return v; }
-        fail("expected ',' or '}'");
-      }
-    }
-    if (c == '[') {
-      v.type = Json::Type::Array;
-      ++i_;
-      skip();
-      if (i_ < s_.size() && s_[i_] == ']') {
-        ++i_;
-        return v;
-      }
-      while (true) {
-        v.items.push_back(value(depth + 1));
-        skip();
-        if (i_ < s_.size() && s_[i_] == ',') { ++i_; continue; }
-        if (i_ < s_.size() && s_[i_] == ']') { ++i_; return v; }
-        fail("expected ',' or ']'");
-      }
-    }
-    if (c == '"') {
-      v.type = Json::Type::String;
-      v.text = string_value();
-      return v;
-    }
-    if (eat("true")) { v.type = Json::Type::Bool; v.boolean = true; v.text = "true"; return v; }
-    if (eat("false")) { v.type = Json::Type::Bool; v.text = "false"; return v; }
-    if (eat("null")) { v.text = "null"; return v; }
-    const size_t start = i_;
-    while (i_ < s_.size() && std::string("+-0123456789.eE").find(s_[i_]) != std::string::npos) ++i_;
-    if (i_ == start) fail("unexpected character");
-    v.type = Json::Type::Number;
-    v.text = s_.substr(start, i_ - start);
-    char* end = nullptr;
-    v.number = std::strtod(v.text.c_str(), &end);
-    if (end != v.text.c_str() + v.text.size()) fail("bad number");
-    return v;
-  }
-  const std::string& s_;
-  size_t i_ = 0;
-};
-
 // ---- HTML helpers ---------------------------------------------------------------------------
-
-std::string esc(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string num(double x, int digits = 4) {
   if (!std::isfinite(x)) return "–";
@@ -196,12 +37,16 @@ std::string num(double x, int digits = 4) {
   return buf;
 }
 
-std::string scalar_text(const Json& v) {
+bool is_scalar(const JsonValue& v) {
+  return v.type != JsonValue::Type::Array && v.type != JsonValue::Type::Object;
+}
+
+std::string scalar_text(const JsonValue& v) {
   switch (v.type) {
-    case Json::Type::Null: return "–";
-    case Json::Type::Number: return num(v.number, 6);
-    case Json::Type::String:
-    case Json::Type::Bool: return v.text;
+    case JsonValue::Type::Null: return "–";
+    case JsonValue::Type::Number: return num(v.number, 6);
+    case JsonValue::Type::String: return v.string;
+    case JsonValue::Type::Bool: return v.boolean ? "true" : "false";
     default: return "";
   }
 }
@@ -227,22 +72,22 @@ std::string unit_of(const std::string& key, const std::string& length_unit) {
 }
 
 // Rows "key | value | unit" for the scalar members of an object, nested objects as "a.b".
-void table_rows(std::ostringstream& os, const Json& obj, const std::string& prefix,
+void table_rows(std::ostringstream& os, const JsonValue& obj, const std::string& prefix,
                 const std::string& length_unit, const std::vector<std::string>& skip = {}) {
-  for (const auto& [k, v] : obj.members) {
+  for (const auto& [k, v] : obj.object) {
     if (std::find(skip.begin(), skip.end(), k) != skip.end()) continue;
     const std::string name = prefix.empty() ? k : prefix + "." + k;
-    if (v.type == Json::Type::Object) {
+    if (v.type == JsonValue::Type::Object) {
       table_rows(os, v, name, length_unit);
-    } else if (v.type == Json::Type::Array) {
-      bool scalars = std::all_of(v.items.begin(), v.items.end(), [](const Json& x) { return x.is_scalar(); });
+    } else if (v.type == JsonValue::Type::Array) {
+      bool scalars = std::all_of(v.array.begin(), v.array.end(), [](const JsonValue& x) { return is_scalar(x); });
       if (!scalars) continue;
       std::string text;
-      for (size_t i = 0; i < v.items.size(); ++i) text += (i ? ", " : "") + scalar_text(v.items[i]);
-      os << "<tr><th>" << esc(name) << "</th><td>" << esc(text.empty() ? "(none)" : text) << "</td><td></td></tr>\n";
+      for (size_t i = 0; i < v.array.size(); ++i) text += (i ? ", " : "") + scalar_text(v.array[i]);
+      os << "<tr><th>" << markup_escape(name) << "</th><td>" << markup_escape(text.empty() ? "(none)" : text) << "</td><td></td></tr>\n";
     } else {
-      os << "<tr><th>" << esc(name) << "</th><td>" << esc(scalar_text(v)) << "</td><td>"
-         << esc(unit_of(k, length_unit)) << "</td></tr>\n";
+      os << "<tr><th>" << markup_escape(name) << "</th><td>" << markup_escape(scalar_text(v)) << "</td><td>"
+         << markup_escape(unit_of(k, length_unit)) << "</td></tr>\n";
     }
   }
 }
@@ -254,8 +99,8 @@ std::string plot_svg(const std::string& id, const std::string& title, const std:
   std::ostringstream os;
   os << "<figure class=\"cf-plot\"><svg id=\"plot-" << id << "\" data-points=\"" << y.size()
      << "\" viewBox=\"0 0 " << W << " " << H << "\" width=\"" << W << "\" height=\"" << H
-     << "\" role=\"img\" aria-label=\"" << esc(title) << " over iterations\">\n";
-  os << "<text x=\"" << L << "\" y=\"15\" class=\"cf-plot-title\">" << esc(title) << "</text>\n";
+     << "\" role=\"img\" aria-label=\"" << markup_escape(title) << " over iterations\">\n";
+  os << "<text x=\"" << L << "\" y=\"15\" class=\"cf-plot-title\">" << markup_escape(title) << "</text>\n";
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (size_t i = 0; i < y.size(); ++i) {
     if (!std::isfinite(y[i])) continue;
@@ -472,14 +317,14 @@ std::vector<std::string> report_html_warnings(const FlattenResult* flat, const R
 
 std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& options, ReportHtmlSummary* out) {
   ReportHtmlSummary s;
-  const Json report = JsonParser(in.report_json).document();
-  const Json none;
-  const Json* summary = report.find("summary");
+  const JsonValue report = parse_json(in.report_json, "report.html: report JSON");
+  const JsonValue none;
+  const JsonValue* summary = report.find("summary");
   if (!summary) summary = &none;
-  const Json* status_v = summary->find("status");
-  const std::string status = status_v && status_v->type == Json::Type::String ? status_v->text : "unknown";
-  const Json* units_v = summary->find("units");
-  const std::string length_unit = units_v && units_v->type == Json::Type::String ? units_v->text : "";
+  const JsonValue* status_v = summary->find("status");
+  const std::string status = status_v && status_v->type == JsonValue::Type::String ? status_v->string : "unknown";
+  const JsonValue* units_v = summary->find("units");
+  const std::string length_unit = units_v && units_v->type == JsonValue::Type::String ? units_v->string : "";
   s.viewer_built_in = report_viewer_built_in();
 
   std::string mesh_json;
@@ -489,7 +334,7 @@ std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& opti
   std::ostringstream os;
   os << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
      << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-     << "<title>cutflow report: " << esc(in.title) << "</title>\n"
+     << "<title>cutflow report: " << markup_escape(in.title) << "</title>\n"
      << "<style>\n" << report_assets::report_css() << "</style>\n";
   // First of all: count console errors and uncaught errors, for people and for the tests.
   os << "<script>\n(function () {\n  var count = 0;\n  function note(msg) {\n    count += 1;\n"
@@ -507,12 +352,12 @@ std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& opti
       os << "#panel_" << c << " .outline { fill: " << hex_color(static_cast<int>(c)) << "; fill-opacity: 0.35 }\n";
   os << "</style>\n</head>\n";
 
-  os << "<body data-status=\"loading\" data-console-errors=\"0\" data-report-status=\"" << esc(status)
+  os << "<body data-status=\"loading\" data-console-errors=\"0\" data-report-status=\"" << markup_escape(status)
      << "\" data-faces=\"" << s.faces << "\" data-faces-shown=\"" << s.faces_shown << "\" data-decimated=\""
      << (s.decimated ? "true" : "false") << "\" data-viewer=\""
      << (s.viewer_built_in ? "three.js " + report_assets::three_version() : std::string("none")) << "\">\n";
-  os << "<header class=\"cf-header\"><h1>cutflow report: " << esc(in.title) << "</h1>"
-     << "<span id=\"run-status\" class=\"cf-badge cf-badge-" << esc(status) << "\">" << esc(status) << "</span></header>\n";
+  os << "<header class=\"cf-header\"><h1>cutflow report: " << markup_escape(in.title) << "</h1>"
+     << "<span id=\"run-status\" class=\"cf-badge cf-badge-" << markup_escape(status) << "\">" << markup_escape(status) << "</span></header>\n";
   os << "<main class=\"cf-main\">\n";
 
   // The 3D view and the pattern, side by side.
@@ -544,32 +389,32 @@ std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& opti
 
   // Summary: warnings first, then the metrics.
   os << "<section class=\"cf-card\" id=\"summary\"><h2>Summary</h2>\n";
-  const Json* warnings = summary->find("warnings");
+  const JsonValue* warnings = summary->find("warnings");
   std::vector<std::string> all_warnings;
   if (warnings)
-    for (const Json& w : warnings->items) all_warnings.push_back(scalar_text(w));
+    for (const JsonValue& w : warnings->array) all_warnings.push_back(scalar_text(w));
   for (const std::string& w : s.warnings)
     if (std::find(all_warnings.begin(), all_warnings.end(), w) == all_warnings.end()) all_warnings.push_back(w);
-  if (const Json* err = report.find("error")) all_warnings.insert(all_warnings.begin(), "error: " + scalar_text(*err));
+  if (const JsonValue* err = report.find("error")) all_warnings.insert(all_warnings.begin(), "error: " + scalar_text(*err));
   os << "<ul id=\"warnings\" class=\"cf-warnings\" data-count=\"" << all_warnings.size() << "\">\n";
-  for (const std::string& w : all_warnings) os << "<li class=\"cf-warning\">" << esc(w) << "</li>\n";
+  for (const std::string& w : all_warnings) os << "<li class=\"cf-warning\">" << markup_escape(w) << "</li>\n";
   if (all_warnings.empty()) os << "<li class=\"cf-ok\">No warnings.</li>\n";
   os << "</ul>\n<table id=\"metrics\" class=\"cf-table\"><tbody>\n";
   table_rows(os, *summary, "", length_unit, {"warnings"});
-  if (const Json* input = report.find("input")) {
+  if (const JsonValue* input = report.find("input")) {
     for (const char* k : {"path", "vertices", "faces"})
-      if (const Json* v = input->find(k))
-        os << "<tr><th>input." << k << "</th><td>" << esc(scalar_text(*v)) << "</td><td></td></tr>\n";
+      if (const JsonValue* v = input->find(k))
+        os << "<tr><th>input." << k << "</th><td>" << markup_escape(scalar_text(*v)) << "</td><td></td></tr>\n";
   }
   os << "</tbody></table>\n</section>\n";
 
   // Plots over iterations.
   std::vector<double> it, e_total, e_dist, cut_len;
-  if (const Json* iters = report.find("iterations"))
-    for (const Json& r : iters->items) {
+  if (const JsonValue* iters = report.find("iterations"))
+    for (const JsonValue& r : iters->array) {
       auto get = [&](const char* k) {
-        const Json* v = r.find(k);
-        return v && v->type == Json::Type::Number ? v->number : std::nan("");
+        const JsonValue* v = r.find(k);
+        return v && v->type == JsonValue::Type::Number ? v->number : std::nan("");
       };
       it.push_back(get("iter"));
       e_total.push_back(get("E_total"));
@@ -585,26 +430,26 @@ std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& opti
   // Time per stage: the flow's stages summed over the iterations, then flattening and the total.
   os << "<section class=\"cf-card\" id=\"stages\"><h2>Time per stage</h2>\n<table class=\"cf-table\"><tbody>\n";
   std::vector<std::pair<std::string, double>> stages;
-  if (const Json* iters = report.find("iterations"))
-    for (const Json& r : iters->items)
-      if (const Json* st = r.find("stages"))
-        for (const auto& [k, v] : st->members) {
+  if (const JsonValue* iters = report.find("iterations"))
+    for (const JsonValue& r : iters->array)
+      if (const JsonValue* st = r.find("stages"))
+        for (const auto& [k, v] : st->object) {
           auto hit = std::find_if(stages.begin(), stages.end(), [&](const auto& p) { return p.first == k; });
           if (hit == stages.end()) stages.emplace_back(k, v.number);
           else hit->second += v.number;
         }
   for (const auto& [k, sec] : stages)
-    os << "<tr><th>flow: " << esc(k) << "</th><td>" << num(sec) << "</td><td>s</td></tr>\n";
-  if (const Json* fin = report.find("final"))
-    if (const Json* v = fin->find("flatten_seconds"))
-      os << "<tr><th>flattening</th><td>" << esc(scalar_text(*v)) << "</td><td>s</td></tr>\n";
-  if (const Json* v = report.find("total_seconds"))
-    os << "<tr><th>total</th><td>" << esc(scalar_text(*v)) << "</td><td>s</td></tr>\n";
+    os << "<tr><th>flow: " << markup_escape(k) << "</th><td>" << num(sec) << "</td><td>s</td></tr>\n";
+  if (const JsonValue* fin = report.find("final"))
+    if (const JsonValue* v = fin->find("flatten_seconds"))
+      os << "<tr><th>flattening</th><td>" << markup_escape(scalar_text(*v)) << "</td><td>s</td></tr>\n";
+  if (const JsonValue* v = report.find("total_seconds"))
+    os << "<tr><th>total</th><td>" << markup_escape(scalar_text(*v)) << "</td><td>s</td></tr>\n";
   os << "</tbody></table>\n</section>\n";
 
   // Options.
   os << "<section class=\"cf-card\" id=\"options\"><h2>Options</h2>\n<table class=\"cf-table\"><tbody>\n";
-  if (const Json* opts = report.find("options")) table_rows(os, *opts, "", "");
+  if (const JsonValue* opts = report.find("options")) table_rows(os, *opts, "", "");
   os << "</tbody></table>\n";
   if (s.viewer_built_in)
     os << "<p class=\"cf-note\">3D view: three.js " << report_assets::three_version()

@@ -13,7 +13,6 @@ using namespace cutflow;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 /// Equilateral-lattice strip: `rows` horizontal rows of `cols` unit-spaced vertices, odd rows
 /// shifted by 1/2 and closed by an extra vertex at x = 0 (and x = cols−1) so the left and right

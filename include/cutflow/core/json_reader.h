@@ -1,13 +1,13 @@
 #pragma once
 // A small strict JSON reader for what cutflow itself writes (report.json, batch records): the
-// batch command reads its children's reports with it. Numbers are doubles; objects keep their
-// key order.
+// batch command reads its children's reports with it, and report.html the run's own. Numbers are
+// doubles; objects keep their key order.
 
 #include <string>
 #include <utility>
 #include <vector>
 
-namespace cutflow::cli {
+namespace cutflow {
 
 struct JsonValue {
   enum class Type { Null, Bool, Number, String, Array, Object };
@@ -30,4 +30,4 @@ struct JsonValue {
 /// `what` and the byte offset of the defect.
 JsonValue parse_json(const std::string& text, const std::string& what);
 
-}  // namespace cutflow::cli
+}  // namespace cutflow

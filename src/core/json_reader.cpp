@@ -1,10 +1,10 @@
-#include "json_reader.h"
+#include "cutflow/core/json_reader.h"
 
 #include "cutflow/core/errors.h"
 
 #include <cstdlib>
 
-namespace cutflow::cli {
+namespace cutflow {
 
 const JsonValue* JsonValue::find(const std::string& key) const {
   if (type != Type::Object) return nullptr;
@@ -192,4 +192,4 @@ JsonValue parse_json(const std::string& text, const std::string& what) {
   return Parser(text, what).document();
 }
 
-}  // namespace cutflow::cli
+}  // namespace cutflow
