@@ -64,7 +64,6 @@ add_library(cutflow
   src/core/errors.cpp
   src/core/json_writer.cpp
   src/core/atomic_file.cpp
-  src/core/json_reader.cpp
   src/mesh/load_mesh.cpp
   src/mesh/read_polygon_soup.cpp
   src/mesh/repair_soup.cpp
@@ -112,9 +111,6 @@ add_library(cutflow
   src/api/outputs.cpp
 )
 add_library(cutflow::cutflow ALIAS cutflow)
-# Position-independent, so that the Python module can link the same static library (CGAL's
-# thread-locals need -fPIC in a shared object); one build of the sources serves every user.
-set_target_properties(cutflow PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cutflow PRIVATE ${PROJECT_SOURCE_DIR}/src/report)  # report_assets.h
 if(CUTFLOW_RSVG_FOUND)
   target_link_libraries(cutflow PRIVATE PkgConfig::CUTFLOW_RSVG)
@@ -140,7 +136,7 @@ target_compile_definitions(cutflow PRIVATE CUTFLOW_VERSION="${PROJECT_VERSION}")
 if(CUTFLOW_BUILD_CLI)
   add_executable(cutflow_cli src/cli/main.cpp src/cli/info_command.cpp src/cli/flow_command.cpp
                              src/cli/cli_args.cpp src/cli/batch_command.cpp
-                             src/cli/batch_summary.cpp)
+                             src/cli/batch_summary.cpp src/cli/json_reader.cpp)
   set_target_properties(cutflow_cli PROPERTIES OUTPUT_NAME cutflow)
   target_compile_definitions(cutflow_cli PRIVATE CUTFLOW_VERSION="${PROJECT_VERSION}")
   target_link_libraries(cutflow_cli PRIVATE cutflow)
@@ -168,6 +164,8 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_step_progress.cpp
     test/flow/test_distortion_target.cpp
     test/cli/test_cli.cpp
+    test/cli/test_cli_args.cpp
+    src/cli/cli_args.cpp
     test/cli/test_cli_flow.cpp
     test/cli/test_batch.cpp
     test/support/cli_runner.cpp
@@ -182,7 +180,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/report/test_report_browser.cpp
     test/support/png_read.cpp
   )
-  target_include_directories(cutflow_tests PRIVATE test)
+  target_include_directories(cutflow_tests PRIVATE test src/cli)  # src/cli: the option parser
   # Every test file (test_*.cpp) starts in the doctest suite `fast` (test/support/default_suite.h).
   get_target_property(cutflow_test_sources cutflow_tests SOURCES)
   list(FILTER cutflow_test_sources INCLUDE REGEX "/test_[^/]*\\.cpp$")
@@ -303,10 +301,22 @@ if(CUTFLOW_BUILD_PYTHON)
   find_package(pybind11 CONFIG)
 endif()
 if(CUTFLOW_BUILD_PYTHON AND pybind11_FOUND AND Python_FOUND)
+  # A module needs position-independent code (CGAL's thread-locals): the library's sources again,
+  # compiled with -fPIC, so that the static library and its other users keep their flags.
+  get_target_property(cutflow_sources cutflow SOURCES)
+  add_library(cutflow_pic STATIC ${cutflow_sources})
+  foreach(prop INCLUDE_DIRECTORIES COMPILE_DEFINITIONS COMPILE_OPTIONS COMPILE_FEATURES LINK_LIBRARIES
+               INTERFACE_INCLUDE_DIRECTORIES INTERFACE_LINK_LIBRARIES INTERFACE_COMPILE_FEATURES)
+    get_target_property(value cutflow ${prop})
+    if(value)
+      set_target_properties(cutflow_pic PROPERTIES ${prop} "${value}")
+    endif()
+  endforeach()
+  set_target_properties(cutflow_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
   pybind11_add_module(cutflow_python src/python/cutflow_module.cpp)
   set_target_properties(cutflow_python PROPERTIES OUTPUT_NAME cutflow
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-  target_link_libraries(cutflow_python PRIVATE cutflow)
+  target_link_libraries(cutflow_python PRIVATE cutflow_pic)
   install(TARGETS cutflow_python DESTINATION
           ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages)
   if(CUTFLOW_BUILD_TESTS)

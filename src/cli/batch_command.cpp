@@ -262,8 +262,9 @@ void assign_names(std::vector<Entry>& entries) {
 
 std::string options_text(const CliArgs& args) {
   std::string text;
-  for (const auto& [name, value] : args.values)  // std::map: sorted, so order-independent
-    if (!kBatchOnly.count(name) && !kNotInKey.count(name)) text += name + "=" + value + "\n";
+  for (const auto& [name, all] : args.all_values)  // std::map: sorted, so order-independent
+    if (!kBatchOnly.count(name) && !kNotInKey.count(name))
+      for (const auto& value : all) text += name + "=" + value + "\n";  // repeatable: each, in order
   return text;
 }
 
@@ -569,8 +570,9 @@ int run_batch(const std::vector<std::string>& argv_in) {
       if (o.name == name) return !o.value.empty();
     return false;
   };
-  for (const auto& [name, value] : args.values)
-    if (!kBatchOnly.count(name)) s.child_args.push_back(takes_value(name) ? name + "=" + value : name);
+  for (const auto& [name, all] : args.all_values)  // a repeatable option: every value
+    if (!kBatchOnly.count(name))
+      for (const auto& value : all) s.child_args.push_back(takes_value(name) ? name + "=" + value : name);
   if (!args.has("--threads")) s.child_args.push_back("--threads=1");
   if (s.quiet) s.child_args.push_back("--quiet");
 

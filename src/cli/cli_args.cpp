@@ -12,6 +12,11 @@ std::string CliArgs::get(const std::string& name, const std::string& fallback) c
   return it == values.end() ? fallback : it->second;
 }
 
+std::vector<std::string> CliArgs::get_all(const std::string& name) const {
+  auto it = all_values.find(name);
+  return it == all_values.end() ? std::vector<std::string>{} : it->second;
+}
+
 double CliArgs::get_double(const std::string& name, double fallback) const {
   auto it = values.find(name);
   if (it == values.end()) return fallback;
@@ -40,13 +45,19 @@ int CliArgs::get_int(const std::string& name, int fallback) const {
 
 CliArgs parse_cli_args(const std::vector<std::string>& args, const std::vector<CliOption>& spec) {
   CliArgs out;
+  auto record = [&](const std::string& name, const std::string& value, bool repeatable) {
+    if (out.values.count(name) && !repeatable)
+      throw ArgumentError(name + " given more than once (it takes one value)");
+    out.values[name] = value;
+    out.all_values[name].push_back(value);
+  };
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a.size() < 2 || a.compare(0, 2, "--") != 0 || a == "--") {
       if (a.size() > 1 && a[0] == '-' && a != "-o") throw ArgumentError("unknown option '" + a + "'");
       if (a == "-o") {  // the one short alias: -o for --output
         if (i + 1 >= args.size()) throw ArgumentError("-o expects a value");
-        out.values["--output"] = args[++i];
+        record("--output", args[++i], false);
         continue;
       }
       out.positional.push_back(a);
@@ -65,13 +76,13 @@ CliArgs parse_cli_args(const std::vector<std::string>& args, const std::vector<C
     if (!opt) throw ArgumentError("unknown option '" + name + "' (see --help)");
     if (opt->value.empty()) {
       if (inline_value) throw ArgumentError(name + " takes no value");
-      out.values[name] = "";
+      record(name, "", opt->repeatable);
     } else {
       if (!inline_value) {
         if (i + 1 >= args.size()) throw ArgumentError(name + " expects a value " + opt->value);
         value = args[++i];
       }
-      out.values[name] = value;
+      record(name, value, opt->repeatable);
     }
   }
   return out;

@@ -12,19 +12,24 @@ struct CliOption {
   std::string name;      // "--iters"
   std::string value;     // placeholder for the value ("N"); empty for a flag
   std::string help;      // one line
+  bool repeatable = false;  // may be given several times (every value kept, in order)
 };
 
 struct CliArgs {
   std::vector<std::string> positional;
-  std::map<std::string, std::string> values;  // option → value ("" for flags)
+  std::map<std::string, std::string> values;  // option → value ("" for flags); repeatable: the last
+  std::map<std::string, std::vector<std::string>> all_values;  // option → every value, in order
 
   bool has(const std::string& name) const { return values.count(name) > 0; }
+  /// Every value of `name` in command-line order (empty if absent).
+  std::vector<std::string> get_all(const std::string& name) const;
   std::string get(const std::string& name, const std::string& fallback) const;
   double get_double(const std::string& name, double fallback) const;
   int get_int(const std::string& name, int fallback) const;
 };
 
-// Accepts "--name value" and "--name=value". Throws ArgumentError.
+// Accepts "--name value" and "--name=value". Throws ArgumentError, also for an option given twice
+// that is not `repeatable` (instead of the last one silently winning).
 CliArgs parse_cli_args(const std::vector<std::string>& args, const std::vector<CliOption>& spec);
 std::string format_help(const std::string& usage, const std::string& description,
                         const std::vector<CliOption>& spec);
