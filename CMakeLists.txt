@@ -64,6 +64,7 @@ add_library(cutflow
   src/core/errors.cpp
   src/core/json_writer.cpp
   src/core/atomic_file.cpp
+  src/core/json_reader.cpp
   src/mesh/load_mesh.cpp
   src/mesh/read_polygon_soup.cpp
   src/mesh/repair_soup.cpp
@@ -111,6 +112,9 @@ add_library(cutflow
   src/api/outputs.cpp
 )
 add_library(cutflow::cutflow ALIAS cutflow)
+# Position-independent, so that the Python module can link the same static library (CGAL's
+# thread-locals need -fPIC in a shared object); one build of the sources serves every user.
+set_target_properties(cutflow PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cutflow PRIVATE ${PROJECT_SOURCE_DIR}/src/report)  # report_assets.h
 if(CUTFLOW_RSVG_FOUND)
   target_link_libraries(cutflow PRIVATE PkgConfig::CUTFLOW_RSVG)
@@ -136,7 +140,7 @@ target_compile_definitions(cutflow PRIVATE CUTFLOW_VERSION="${PROJECT_VERSION}")
 if(CUTFLOW_BUILD_CLI)
   add_executable(cutflow_cli src/cli/main.cpp src/cli/info_command.cpp src/cli/flow_command.cpp
                              src/cli/cli_args.cpp src/cli/batch_command.cpp
-                             src/cli/batch_summary.cpp src/cli/json_reader.cpp)
+                             src/cli/batch_summary.cpp)
   set_target_properties(cutflow_cli PROPERTIES OUTPUT_NAME cutflow)
   target_compile_definitions(cutflow_cli PRIVATE CUTFLOW_VERSION="${PROJECT_VERSION}")
   target_link_libraries(cutflow_cli PRIVATE cutflow)
@@ -301,22 +305,10 @@ if(CUTFLOW_BUILD_PYTHON)
   find_package(pybind11 CONFIG)
 endif()
 if(CUTFLOW_BUILD_PYTHON AND pybind11_FOUND AND Python_FOUND)
-  # A module needs position-independent code (CGAL's thread-locals): the library's sources again,
-  # compiled with -fPIC, so that the static library and its other users keep their flags.
-  get_target_property(cutflow_sources cutflow SOURCES)
-  add_library(cutflow_pic STATIC ${cutflow_sources})
-  foreach(prop INCLUDE_DIRECTORIES COMPILE_DEFINITIONS COMPILE_OPTIONS COMPILE_FEATURES LINK_LIBRARIES
-               INTERFACE_INCLUDE_DIRECTORIES INTERFACE_LINK_LIBRARIES INTERFACE_COMPILE_FEATURES)
-    get_target_property(value cutflow ${prop})
-    if(value)
-      set_target_properties(cutflow_pic PROPERTIES ${prop} "${value}")
-    endif()
-  endforeach()
-  set_target_properties(cutflow_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
   pybind11_add_module(cutflow_python src/python/cutflow_module.cpp)
   set_target_properties(cutflow_python PROPERTIES OUTPUT_NAME cutflow
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-  target_link_libraries(cutflow_python PRIVATE cutflow_pic)
+  target_link_libraries(cutflow_python PRIVATE cutflow)
   install(TARGETS cutflow_python DESTINATION
           ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages)
   if(CUTFLOW_BUILD_TESTS)
