@@ -98,6 +98,7 @@ add_library(cutflow
   src/flatten/layout_charts.cpp
   src/flatten/distortion_metrics.cpp
   src/flatten/flatten_cut.cpp
+  src/flatten/isometric_map.cpp
   src/flatten/split_chart.cpp
   src/flatten/chart_report.cpp
   src/flatten/write_pattern.cpp
@@ -177,6 +178,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/cli/test_flow_all_meshes.cpp
     test/flatten/test_flatten.cpp
     test/flatten/test_flatten_split.cpp
+    test/flatten/test_isometric_map.cpp
     test/flatten/test_pattern_svg.cpp
     test/api/test_api.cpp
     test/report/test_report_html.cpp

@@ -62,6 +62,10 @@ struct Options {
   /// cut_mesh.obj's texture coordinates: "layout" (the true-scale layout of the pattern) or
   /// "atlas" (the charts packed into [0,1]² for texturing, see pack_atlas.h)
   std::string uv = "layout";
+  /// Each chart's map: "conformal" (true scale, every seam edge at its 3D length) or "isometric"
+  /// (least symmetric Dirichlet energy from the conformal map, flip- and overlap-free; seam
+  /// lengths then differ between partner sides, see final.seam_mismatch_max)
+  std::string map = "conformal";
   std::optional<int> atlas_resolution;  ///< uv "atlas": texels per side; unset: 1024
   std::optional<int> atlas_padding;     ///< uv "atlas": texels between charts; unset: 4
   bool verbose = false;  ///< progress and warning lines on stderr (the CLI without --quiet)

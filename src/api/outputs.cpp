@@ -76,6 +76,7 @@ void write_options(JsonWriter& j, const Result& r) {
   j.field("seam_allowance", o.pattern.seam_allowance);
   j.end_object();
   j.field("uv", o.uv);
+  j.field("map", o.map);
   optional_field(j, "atlas_resolution", o.atlas_resolution);
   optional_field(j, "atlas_padding", o.atlas_padding);
   j.end_object();
@@ -91,6 +92,7 @@ void write_flatten_metrics(JsonWriter& j, const FlattenResult& f, double sqrt_ar
   j.field("symmetric_dirichlet_mean", m.symmetric_dirichlet_mean);
   j.field("seam_length", m.seam_length).field("seam_length_over_sqrt_area", m.seam_length / sqrt_area);
   j.field("extra_cut_length", f.extra_cut_length).field("flatten_fallbacks", f.fallbacks);
+  j.field("seam_mismatch_max", f.seam_mismatch_max).field("seam_mismatch_mean", f.seam_mismatch_mean);
   j.field("split_patches", f.split_patches).field("split_length", f.split_length);
   j.field("flatten_seconds", f.seconds);
   j.field("skipped_patches", f.skipped_patches);

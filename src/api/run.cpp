@@ -188,7 +188,9 @@ void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::Ve
   cut.tm = std::move(positions);
   result.cut = std::move(cut);
   if (!result.options.flatten) return;
-  result.flattening = flatten_cut(result.cut, FlattenOptions{}, flow_u);
+  FlattenOptions fo;
+  fo.map = result.options.map == "isometric" ? FlattenMap::Isometric : FlattenMap::Conformal;
+  result.flattening = flatten_cut(result.cut, fo, flow_u);
   // A chart off its prediction (a fallback, a flip, an overlap) makes the run a warning.
   if (const std::string w = flatten_warning(*result.flattening); !w.empty()) {
     result.warnings.push_back(w);
@@ -446,6 +448,7 @@ void validate(const Options& o) {
   check(o.pattern.seam_allowance >= 0 && std::isfinite(o.pattern.seam_allowance),
         "pattern.seam_allowance", "--seam-allowance", "must be >= 0");
   check(o.uv == "layout" || o.uv == "atlas", "uv", "--uv", "must be layout or atlas");
+  check(o.map == "conformal" || o.map == "isometric", "map", "--map", "must be conformal or isometric");
   check(o.uv == "atlas" || !o.atlas_resolution, "atlas_resolution", "--atlas-resolution",
         "applies to --uv atlas only");
   check(o.uv == "atlas" || !o.atlas_padding, "atlas_padding", "--padding", "applies to --uv atlas only");

@@ -58,6 +58,9 @@ const std::vector<CliOption> kFlowOptions = {
     {"--uv", "KIND", "cut_mesh.obj's texture coordinates: layout (default: the true-scale pattern "
                      "layout) | atlas (charts packed into [0,1]^2 for texturing)"},
     {"--atlas-resolution", "R", "--uv atlas: texels per side of the square atlas (default 1024)"},
+    {"--map", "KIND", "each chart's map: conformal (default: true scale, seams keep their 3D "
+                      "lengths) | isometric (least symmetric Dirichlet, flip- and overlap-free; "
+                      "seam lengths differ, see final.seam_mismatch_max)"},
     {"--padding", "P", "--uv atlas: texels kept free between charts (default 4)"},
     {"--quiet", "", "no progress output"},
     {"--help", "", "show this help"},
@@ -89,6 +92,9 @@ const std::vector<CliOption> kFlattenOptions = {
     {"--uv", "KIND", "cut_mesh.obj's texture coordinates: layout (default: the true-scale pattern "
                      "layout) | atlas (charts packed into [0,1]^2 for texturing)"},
     {"--atlas-resolution", "R", "--uv atlas: texels per side of the square atlas (default 1024)"},
+    {"--map", "KIND", "each chart's map: conformal (default: true scale, seams keep their 3D "
+                      "lengths) | isometric (least symmetric Dirichlet, flip- and overlap-free; "
+                      "seam lengths differ, see final.seam_mismatch_max)"},
     {"--padding", "P", "--uv atlas: texels kept free between charts (default 4)"},
     {"--quiet", "", "no progress output"},
     {"--help", "", "show this help"},
@@ -109,6 +115,7 @@ void parse_pattern_options(const CliArgs& args, Options& o) {
   if (args.has("--svg-scale")) o.pattern.svg_scale = args.get_double("--svg-scale", 0);
   o.pattern.seam_allowance = args.get_double("--seam-allowance", 0.0);
   o.uv = args.get("--uv", o.uv);
+  o.map = args.get("--map", o.map);
   if (args.has("--atlas-resolution")) o.atlas_resolution = args.get_int("--atlas-resolution", 0);
   if (args.has("--padding")) o.atlas_padding = args.get_int("--padding", 0);
 }

@@ -10,6 +10,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <sstream>
+#include <array>
+#include <map>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace cutflow {
@@ -31,6 +34,13 @@ Eigen::MatrixXd corners_of(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
 }  // namespace
 
 std::string Chart::method_name() const {
+  if (isometric) {
+    switch (method) {
+      case FlattenMethod::Tutte: return "isometric_from_tutte";
+      case FlattenMethod::TutteCircle: return "isometric_from_tutte_circle";
+      default: return "isometric";
+    }
+  }
   switch (method) {
     case FlattenMethod::Tutte: return "tutte";
     case FlattenMethod::TutteCircle: return "tutte_circle";
@@ -43,7 +53,8 @@ bool Chart::as_predicted() const {
   // A fallback map is never as the flow predicted, even when its numbers happen to be close:
   // it threw the true-scale boundary away, so it is always named in the warning.
   if (method == FlattenMethod::Tutte || method == FlattenMethod::TutteCircle) return false;
-  if (boundary_length_error > 0.02) return false;  // its seams would not match their partners
+  // Its seams would not match their partners (an isometric map trades them by design).
+  if (!isometric && boundary_length_error > 0.02) return false;
   const double expected = expected_mean_abs_log_area();
   return !(expected == expected) ||  // NaN: no prediction
          metrics.area_distortion_mean_abs_log <= 1.1 * expected + 0.005;
@@ -65,7 +76,7 @@ std::string flatten_warning(const FlattenResult& result) {
     if (ch.flipped_triangles > 0) os << ", " << ch.flipped_triangles << " flipped";
     if (!ch.boundary_simple) os << ", boundary overlaps";
     char buf[96];
-    if (ch.boundary_length_error > 0.02) {
+    if (!ch.isometric && ch.boundary_length_error > 0.02) {
       std::snprintf(buf, sizeof buf, ", a seam edge %.0f%% off its 3D length", 100 * ch.boundary_length_error);
       os << buf;
     }
@@ -198,6 +209,35 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
           if (l > 0) c.boundary_length_error = std::max(c.boundary_length_error, std::abs(l2 - l) / l);
           if (extra_edges.count(edge_key(c.vertex_to_cut[u], c.vertex_to_cut[w]))) c.extra_cut_length += 0.5 * l;
         }
+        c.conformal_metrics = c.metrics;
+        if (options.map == FlattenMap::Isometric) {
+          // Stage 3b: the isometric map from the injective one (reads the chart's disk, UVs and
+          // boundary loop; writes its UVs, metrics and flags).
+          const auto t_iso = std::chrono::steady_clock::now();
+          IsometricMapResult iso = isometric_map(c.disk, c.uv, c.boundary, options.isometric);
+          const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_iso).count();
+          res.isometric_seconds += dt;
+          res.chart_seconds += dt;
+          if (iso.started) {
+            c.isometric = true;
+            c.uv = std::move(iso.uv);
+            c.isometric_iterations = iso.iterations;
+            c.isometric_note = iso.note;
+            c.metrics = distortion_metrics(c.disk, corners_of(c.disk, c.uv));
+            c.flipped_triangles = c.metrics.flipped_triangles;
+            Eigen::MatrixX2d polygon(nb, 2);
+            for (size_t i = 0; i < nb; ++i) polygon.row(static_cast<Eigen::Index>(i)) = c.uv.row(c.boundary[i]);
+            c.boundary_simple = polygon_is_simple(polygon);
+            c.boundary_length_error = 0;
+            for (size_t i = 0; i < nb; ++i) {
+              const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
+              const double l = (c.disk.V.row(u) - c.disk.V.row(w)).norm();
+              if (l > 0) c.boundary_length_error = std::max(c.boundary_length_error, std::abs((c.uv.row(u) - c.uv.row(w)).norm() - l) / l);
+            }
+          }
+          if (!iso.note.empty())
+            res.report.push_back("chart " + std::to_string(res.charts.size()) + " isometric map: " + iso.note);
+        }
         if (flow_u.size() == cut.tm.num_vertices()) {
           const Eigen::VectorXd A = face_areas(c.disk);
           double num = 0, den = 0;
@@ -216,6 +256,45 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
       res.report.push_back("patch " + std::to_string(p) + " (side " + std::to_string(patch.side) +
                            ", " + std::to_string(patch.tm.num_faces()) + " faces) skipped: " + e.what());
     }
+  }
+
+  // Seams: a seam is the shared boundary of two charts (or of one chart with itself, along an
+  // extra cut); its sides are their flat boundary edges over the same cut-mesh edges. Reads
+  // chart UVs. Per seam |L₁ − L₂| / L₃D, L the summed lengths of its edges.
+  {
+    struct Side {
+      int chart;
+      double flat, length;  // flat and 3D length of the first side's edge
+    };
+    std::unordered_map<std::uint64_t, Side> first;
+    std::map<std::pair<int, int>, std::array<double, 3>> seams;  // (chart, chart) → L₁, L₂, L₃D
+    for (size_t ci = 0; ci < res.charts.size(); ++ci) {
+      const Chart& c = res.charts[ci];
+      const size_t nb = c.boundary.size();
+      for (size_t i = 0; i < nb; ++i) {
+        const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
+        const double l2 = (c.uv.row(u) - c.uv.row(w)).norm();
+        const double l3 = (c.disk.V.row(u) - c.disk.V.row(w)).norm();
+        const auto [it, fresh] =
+            first.emplace(edge_key(c.vertex_to_cut[u], c.vertex_to_cut[w]), Side{static_cast<int>(ci), l2, l3});
+        if (fresh || it->second.chart < 0) continue;
+        const int a = it->second.chart, b = static_cast<int>(ci);  // a ≤ b: charts are visited in order
+        std::array<double, 3>& s3 = seams[{a, b}];
+        s3[0] += it->second.flat;
+        s3[1] += l2;
+        s3[2] += it->second.length;
+        it->second.chart = -1;  // both sides seen
+      }
+    }
+    double weighted = 0, weights = 0;
+    for (const auto& [pair, s3] : seams) {
+      if (!(s3[2] > 0)) continue;
+      const double m = std::abs(s3[0] - s3[1]) / s3[2];
+      res.seam_mismatch_max = std::max(res.seam_mismatch_max, m);
+      weighted += s3[2] * m;
+      weights += s3[2];
+    }
+    res.seam_mismatch_mean = weights > 0 ? weighted / weights : 0.0;
   }
 
   // Stage 4: layout (reads chart UVs; writes laid-out chart UVs, rigid motions only).

@@ -8,6 +8,7 @@
 #include "cutflow/flatten/cut_to_disk.h"
 #include "cutflow/flatten/distortion_metrics.h"
 #include "cutflow/flatten/flatten_disk.h"
+#include "cutflow/flatten/isometric_map.h"
 #include "cutflow/flatten/layout_charts.h"
 #include "cutflow/flatten/split_chart.h"
 
@@ -17,8 +18,19 @@
 
 namespace cutflow {
 
+/// \brief The map of each chart (Options::map, `--map`).
+enum class FlattenMap {
+  /// The true-scale conformal map (u = 0 on the boundary): every seam edge keeps its 3D length.
+  Conformal,
+  /// isometric_map() started from the conformal map: least symmetric Dirichlet energy,
+  /// flip-free and overlap-free; seam lengths are traded for less distortion.
+  Isometric,
+};
+
 /// \brief Parameters of flatten_cut(), one block per stage.
 struct FlattenOptions {
+  FlattenMap map = FlattenMap::Conformal;  ///< see FlattenMap
+  IsometricMapOptions isometric;           ///< FlattenMap::Isometric: isometric_map()
   DiskCutOptions disk;        ///< cut_to_disk()
   FlattenDiskOptions flatten; ///< flatten_disk()
   LayoutOptions layout;       ///< layout_charts()
@@ -66,15 +78,24 @@ struct Chart {
   /// small charts along a cut, whose vertices are nearly all boundary vertices (u = 0 there).
   double boundary_log_area = 0;
   double max_angle_change = 0;       ///< turn of the boundary closure (radians; FlattenDiskResult)
+  /// FlattenMap::Isometric: isometric_map() replaced the conformal (or fallback) map; `metrics`
+  /// and the flags are those of the isometric map, conformal_metrics those of its start.
+  bool isometric = false;
+  DistortionMetrics conformal_metrics;  ///< the map before isometric_map() (= metrics otherwise)
+  int isometric_iterations = 0;         ///< Newton steps of isometric_map()
+  std::string isometric_note;           ///< isometric_map()'s note ("" when it ran to convergence)
   /// The distortion this chart is held to: predicted_mean_abs_log_area, or |boundary_log_area|
   /// when that is larger and the closure turned the boundary by at most 0.05 rad (so the
   /// polygon is the conformal one, not a closure artefact). NaN without a prediction.
   double expected_mean_abs_log_area() const;
   /// "conformal" (the patch's conformal map), "split" (a conformal part of a split patch),
-  /// "tutte" (convex-combination map onto the convex conformal polygon) or "tutte_circle".
+  /// "tutte" (convex-combination map onto the convex conformal polygon) or "tutte_circle";
+  /// with FlattenMap::Isometric "isometric" (started from conformal or split), or
+  /// "isometric_from_tutte", "isometric_from_tutte_circle".
   std::string method_name() const;
-  /// Not a fallback (tutte, tutte_circle), flip-free, overlap-free, boundary edge lengths kept
-  /// within 2%, and, with a prediction, mean |log area| ≤ 1.1 × expected_mean_abs_log_area() + 0.005.
+  /// Not a fallback (tutte, tutte_circle, also as an isometric start), flip-free, overlap-free,
+  /// boundary edge lengths kept within 2% (not asked of an isometric map, which trades them),
+  /// and, with a prediction, mean |log area| ≤ 1.1 × expected_mean_abs_log_area() + 0.005.
   bool as_predicted() const;
 };
 
@@ -92,6 +113,14 @@ struct FlattenResult {
   int harmonic_flipped_triangles = 0;  ///< Σ flips of the harmonic maps before the fallbacks
   int self_overlapping_boundaries = 0; ///< charts whose conformal polygon self-intersected
   int skipped_patches = 0;
+  /// Seams: a seam is the shared boundary of a pair of charts (or of one chart with itself,
+  /// along an extra cut), its two sides the flat boundary edges over the same cut-mesh edges.
+  /// Per seam the relative length mismatch |L₁ − L₂| / L₃D of its sides (summed edge lengths);
+  /// the max over seams and the mean weighted by L₃D (0 without seams). ≈ 1e-12 with the
+  /// conformal map, which keeps every edge length.
+  double seam_mismatch_max = 0;
+  double seam_mismatch_mean = 0;
+  double isometric_seconds = 0;      ///< of chart_seconds, isometric_map() over all charts
   Eigen::Vector2d sheet_size{0, 0};  ///< of the layout
   std::vector<std::string> report;   ///< one line per notable action (extra cuts, fallbacks)
   double seconds = 0;                ///< wall time of flatten_cut()
