@@ -328,6 +328,10 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     for (const auto& w : quality.warnings) say(options, "warning: " + w);
   }
   const TriangleMesh tm = preprocess(mesh, result);
+  // Neither a length weight nor a target: the default target (issue 15).
+  if (!options.max_distortion && options.flow && options.max_iterations > 0 &&
+      !options.length_weight)
+    options.max_distortion = kDefaultMaxDistortion;
   CutFlowOptions flow_opt = flow_options(options);
   if (flow_opt.velocity_smoothing < 0)
     flow_opt.velocity_smoothing = result.multi_region && flow_opt.length_weight <= 0.1 ? 2.0 : 0.0;
@@ -429,6 +433,8 @@ void validate(const Options& o) {
         "max_distortion", "--max-distortion", "must be > 0");
   check(!(o.max_distortion && o.length_weight), "max_distortion", "--max-distortion",
         "cannot be combined with a length weight (--length): it chooses the weight");
+  check(!(o.max_distortion && !o.flow), "max_distortion", "--max-distortion",
+        "needs the flow (not with flatten: the cut is given)");
   check(o.time_step > 0 && std::isfinite(o.time_step), "time_step", "--tau", "must be > 0");
   check(o.max_iterations >= 0, "max_iterations", "--iters", "must be >= 0");
   check(o.max_move > 0 && std::isfinite(o.max_move), "max_move", "--max-move", "must be > 0");

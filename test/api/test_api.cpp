@@ -28,6 +28,7 @@ Result sphere_result(int iterations, const IterationCallback& cb = {}) {
   const TriangleMesh s = test::icosphere(3);
   Options o;
   o.max_iterations = iterations;
+  o.length_weight = 1.0;  // a fixed weight (one flow, no distortion-target stages)
   return cut(s.V, s.F, o, cb);
 }
 

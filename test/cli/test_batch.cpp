@@ -108,7 +108,7 @@ TEST_CASE("batch: a list with a good mesh, garbage, a duplicate and a missing fi
                                dir + "/missing.obj\n" + dir + "\n");
   const std::string out = dir + "/out";
   const RunResult r = run_cli("batch --list " + shell_quote(dir + "/list.txt") + " -o " +
-                              shell_quote(out) + " -j 2 --iters 2");
+                              shell_quote(out) + " -j 2 --iters 2 --length 1");  // one flow
   CAPTURE(r.err);
   CHECK(r.status == 1);  // some inputs are not ok
   const auto st = statuses(out + "/summary.jsonl");

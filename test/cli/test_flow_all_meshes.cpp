@@ -188,7 +188,9 @@ std::vector<std::string> shared_meshes() {
 void check_mesh(const std::string& name, int iters) {
   CAPTURE(name);
   const fs::path outdir = scratch_root() / name;
-  const FlowRun r = run_flow(mesh_path(name), outdir, "--iters " + std::to_string(iters));
+  // The old default's fixed weight (Dirichlet, 1): this checks robustness over every mesh, not
+  // the distortion target's search (which runs several stages, issue 15).
+  const FlowRun r = run_flow(mesh_path(name), outdir, "--iters " + std::to_string(iters) + " --length 1");
   CAPTURE(r.status);
   CAPTURE(r.err);
   MESSAGE(name << ": exit " << r.status << ", " << r.seconds << " s");
@@ -299,14 +301,14 @@ void check_deterministic(const std::string& name, const std::string& opts,
 TEST_CASE("cli flow: two runs with the same input and options give identical outputs" * doctest::test_suite("slow")) {
   // spot: clean; spider: repaired (merged vertices, removed faces, reoriented).
   for (const std::string name : {"spot.obj", "spider.obj"})
-    check_deterministic(name, "--iters 5",
+    check_deterministic(name, "--iters 5 --length 1",
                         {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1",
                          "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1"});
 }
 
 TEST_CASE("cli flow: outputs do not depend on OpenMP thread counts" * doctest::test_suite("slow")) {
   for (const std::string name : {"spot.obj", "bunny_watertight.obj"})
-    check_deterministic(name, "--iters 2",
+    check_deterministic(name, "--iters 2 --length 1",
                         {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1",
                          "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=2"});
 }
@@ -315,7 +317,7 @@ TEST_CASE("cli flow: outputs do not depend on OpenMP thread counts" * doctest::t
 // a multithreaded OpenBLAS changed the last digits; the solver now pins OpenBLAS to one thread.
 TEST_CASE("cli flow: outputs do not depend on OpenBLAS thread counts" * doctest::test_suite("slow")) {
   for (const std::string name : {"spot.obj", "bunny_watertight.obj"})
-    check_deterministic(name, "--iters 2",
+    check_deterministic(name, "--iters 2 --length 1",
                         {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1",
                          "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=1",
                          "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=2"});
@@ -348,7 +350,7 @@ TEST_CASE("cli flow: malformed inputs exit 3 and leave report.json with status e
     CAPTURE(name);
     const std::string path = write_scratch(name, bytes);
     const fs::path outdir = scratch_root() / ("out_" + name);
-    const FlowRun r = run_flow(path, outdir, "--iters 2", "", 60);
+    const FlowRun r = run_flow(path, outdir, "--iters 2 --length 1", "", 60);
     check_refused_report(r, outdir);
     CHECK(r.err.find(path) != std::string::npos);
     CHECK(!fs::exists(outdir / "cut.obj"));

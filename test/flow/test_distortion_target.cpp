@@ -155,3 +155,37 @@ TEST_CASE("api: max_distortion searches the weight, checks the flattening, exclu
   CHECK(warned == (flattened > 0.2));
   CHECK((r.status == "warning") == !r.warnings.empty());
 }
+
+TEST_CASE("api: max_distortion needs the flow (not with flatten, Options::flow false)") {
+  Options o;
+  o.flow = false;
+  o.max_distortion = 0.1;
+  CHECK_THROWS_AS(validate(o), ArgumentError);
+  o.max_distortion.reset();
+  CHECK_NOTHROW(validate(o));  // no default target without the flow
+}
+
+TEST_CASE("api: the default run searches for mean |log area| <= kDefaultMaxDistortion, --length keeps a fixed weight" *
+          doctest::test_suite("slow")) {
+  const TriangleMesh tm = to_triangle_mesh(load_mesh(test::bundled_spot()).mesh);
+  Options o;
+  o.init = "normals:6";
+  o.energy = "hencky";
+  o.max_iterations = 5;
+  const Result r = cut(tm.V, tm.F, o);
+  REQUIRE(r.options.max_distortion);
+  CHECK(*r.options.max_distortion == kDefaultMaxDistortion);
+  CHECK(!r.distortion_target_json.empty());
+  CHECK(report_json(r).find("\"distortion_target\"") != std::string::npos);
+
+  o.length_weight = 0.05;  // a fixed weight: no target, one flow of max_iterations
+  const Result fixed = cut(tm.V, tm.F, o);
+  CHECK(!fixed.options.max_distortion);
+  CHECK(fixed.distortion_target_json.empty());
+  CHECK(fixed.iterations.size() <= 6u);
+  o.length_weight.reset();
+  o.max_iterations = 0;  // the initial cut only: nothing to search
+  const Result initial = cut(tm.V, tm.F, o);
+  CHECK(!initial.options.max_distortion);
+  CHECK(initial.distortion_target_json.empty());
+}

@@ -21,7 +21,7 @@ def test_load_mesh_gives_numpy_arrays_and_the_loader_report():
 def test_cut_on_arrays_gives_the_cut_mesh_uvs_and_report(tmp_path):
     V, F, _ = cutflow.load_mesh(SPOT)
     seen = []
-    r = cutflow.cut(V, F, iters=2, progress=lambda rec: seen.append(rec["iter"]))
+    r = cutflow.cut(V, F, iters=2, length=1, progress=lambda rec: seen.append(rec["iter"]))  # one flow
     assert r.status in ("ok", "warning")
     assert seen == [0, 1, 2]
     assert r.vertices.dtype == np.float64 and r.faces.dtype == np.int32

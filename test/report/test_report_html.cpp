@@ -257,7 +257,7 @@ TEST_CASE("cli report.html: written beside report.json and listed among its file
   const std::string mesh = std::string(CUTFLOW_EXAMPLES_DATA_DIR) + "/spot.obj";
   const std::string out = test::cli_scratch("report_html_spot");
   const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
-                                          " --init normals:4 --iters 2 --quiet");
+                                          " --init normals:4 --iters 2 --length 1 --quiet");  // one flow
   REQUIRE_MESSAGE(r.status == 0, r.err);
   const std::string html = test::slurp(out + "/report.html");
   const std::string report = test::slurp(out + "/report.json");
