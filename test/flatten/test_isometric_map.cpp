@@ -9,6 +9,8 @@
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/isometric_map.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/mesh/load_mesh.h"
+#include "cutflow/mesh/mesh_conversion.h"
 #include "support/cli_runner.h"
 #include "support/mesh_generators.h"
 #include "support/test_paths.h"
@@ -266,4 +268,37 @@ TEST_CASE("isometric map: Options::map is validated and reported; --map foo exit
   CHECK(bad.err.find("conformal") != std::string::npos);
   CHECK(bad.err.find("isometric") != std::string::npos);
   CHECK(test::run_cli("flow --help").out.find("--map KIND") != std::string::npos);
+}
+
+TEST_CASE("isometric map: spot cut by a plane, every chart injective and no worse than conformal") {
+  const TriangleMesh spot = to_triangle_mesh(load_mesh(test::bundled_spot()).mesh);
+  const Eigen::VectorXd phi = spot.V.col(1).array() - spot.V.col(1).mean();
+  const CutMesh cut = extract_cut_mesh(spot, phi);
+  FlattenOptions iso;
+  iso.map = FlattenMap::Isometric;
+  const FlattenResult fc = flatten_cut(cut, FlattenOptions{}), fi = flatten_cut(cut, iso);
+  MESSAGE("spot plane cut: " << fi.charts.size() << " charts, symmetric Dirichlet " << fc.metrics.symmetric_dirichlet_mean
+                             << " -> " << fi.metrics.symmetric_dirichlet_mean << ", mean |log area| "
+                             << fc.metrics.area_distortion_mean_abs_log << " -> "
+                             << fi.metrics.area_distortion_mean_abs_log << ", seam mismatch mean "
+                             << fi.seam_mismatch_mean << " max " << fi.seam_mismatch_max << ", isometric "
+                             << fi.isometric_seconds << " s");
+  REQUIRE(fi.charts.size() == fc.charts.size());
+  for (size_t c = 0; c < fi.charts.size(); ++c) {
+    CAPTURE(c);
+    const Chart& ch = fi.charts[c];
+    CHECK(ch.isometric);
+    CHECK(ch.flipped_triangles == 0);
+    CHECK_FALSE(boundary_overlaps_exactly(ch.uv, ch.boundary));
+    // The energy it minimizes (the barrier is zero at the start) never rises.
+    CHECK(ch.metrics.symmetric_dirichlet_mean <= fc.charts[c].metrics.symmetric_dirichlet_mean + 1e-9);
+  }
+  CHECK(fi.metrics.symmetric_dirichlet_mean < fc.metrics.symmetric_dirichlet_mean);
+  CHECK(fi.metrics.flipped_triangles == 0);
+  CHECK(fc.seam_mismatch_max < 1e-9);
+  // A poor cut (one chart of conformal mean |log area| 2.5) needs a very different boundary:
+  // the mismatch is large but finite, and the mean never above the max.
+  CHECK(std::isfinite(fi.seam_mismatch_max));
+  CHECK(fi.seam_mismatch_max > 0.01);
+  CHECK(fi.seam_mismatch_mean <= fi.seam_mismatch_max);
 }
