@@ -24,10 +24,6 @@
 
 namespace cutflow {
 
-/// \brief The distortion target of a run given neither a length weight nor a target: mean
-/// |log area ratio| 0.1 of the final flattening (Options::max_distortion).
-inline constexpr double kDefaultMaxDistortion = 0.1;
-
 /// \brief Everything a run takes; the defaults are the CLI's. Field names are report.json's
 /// `options`; README.md maps each CLI flag to its field.
 struct Options {
@@ -35,13 +31,11 @@ struct Options {
   /// (two regions) | normals:K | random:K[,SEED] | meancurv:K | patch:X,Y,Z,R | labels:FILE (N).
   std::string init;
   std::string energy = "dirichlet";      ///< dirichlet | rescaled | hencky
-  /// α_L on length/√area, fixed (no distortion target); unset: searched for max_distortion
-  /// (the flow's first stage starts at 1, hencky 0.05)
+  /// α_L on length/√area; unset: 1 (hencky 0.05), or searched when max_distortion is set
   std::optional<double> length_weight;
   /// A distortion target instead of a length weight: the mean |log area ratio| of the final
   /// flattening the seams may cost at most; α_L is searched (distortion_target.h). Exclusive
-  /// with length_weight; needs the flow. Unset: kDefaultMaxDistortion when the flow runs
-  /// (max_iterations > 0) without a length_weight.
+  /// with length_weight; needs the flow. Unset: no target (a fixed weight).
   std::optional<double> max_distortion;
   int max_iterations = 100;              ///< 0: the initial cut only
   double time_step = 0.0625;             ///< largest τ, unit-area units

@@ -328,10 +328,6 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     for (const auto& w : quality.warnings) say(options, "warning: " + w);
   }
   const TriangleMesh tm = preprocess(mesh, result);
-  // Neither a length weight nor a target: the default target (issue 15).
-  if (!options.max_distortion && options.flow && options.max_iterations > 0 &&
-      !options.length_weight)
-    options.max_distortion = kDefaultMaxDistortion;
   CutFlowOptions flow_opt = flow_options(options);
   if (flow_opt.velocity_smoothing < 0)
     flow_opt.velocity_smoothing = result.multi_region && flow_opt.length_weight <= 0.1 ? 2.0 : 0.0;

@@ -30,11 +30,9 @@ const std::vector<CliOption> kFlowOptions = {
     {"--refine-curvature", "BOUND", "then split edges until each face's integrated curvature "
                                     "|K_f| < BOUND (face count capped); outputs on that surface"},
     {"--energy", "NAME", "distortion energy: dirichlet (default), rescaled, hencky"},
-    {"--length", "W", "a fixed length weight alpha_L on cut length / sqrt(area), no distortion "
-                      "target (without it alpha_L is searched, from 1; hencky from 0.05)"},
+    {"--length", "W", "length weight alpha_L on cut length / sqrt(area) (default 1; hencky 0.05)"},
     {"--max-distortion", "D", "the shortest seams whose flattening keeps the mean |log area "
-                              "ratio| <= D (searches alpha_L; default 0.1 unless --length or "
-                              "--iters 0; not with --length)"},
+                              "ratio| <= D (searches alpha_L; not with --length)"},
     {"--tau", "T", "largest time step, unit-area units (default 0.0625; halved as needed)"},
     {"--iters", "N", "maximum number of iterations (default 100; 0 writes the initial cut)"},
     {"--max-move", "H", "largest explicit move of the cut, in mean edge lengths (default 0.5)"},

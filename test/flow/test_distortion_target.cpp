@@ -165,27 +165,19 @@ TEST_CASE("api: max_distortion needs the flow (not with flatten, Options::flow f
   CHECK_NOTHROW(validate(o));  // no default target without the flow
 }
 
-TEST_CASE("api: the default run searches for mean |log area| <= kDefaultMaxDistortion, --length keeps a fixed weight" *
+TEST_CASE("api: no distortion target unless asked: the default run is one flow at a fixed weight" *
           doctest::test_suite("slow")) {
   const TriangleMesh tm = to_triangle_mesh(load_mesh(test::bundled_spot()).mesh);
   Options o;
   o.init = "normals:6";
   o.energy = "hencky";
   o.max_iterations = 5;
-  const Result r = cut(tm.V, tm.F, o);
-  REQUIRE(r.options.max_distortion);
-  CHECK(*r.options.max_distortion == kDefaultMaxDistortion);
-  CHECK(!r.distortion_target_json.empty());
-  CHECK(report_json(r).find("\"distortion_target\"") != std::string::npos);
-
-  o.length_weight = 0.05;  // a fixed weight: no target, one flow of max_iterations
   const Result fixed = cut(tm.V, tm.F, o);
   CHECK(!fixed.options.max_distortion);
   CHECK(fixed.distortion_target_json.empty());
   CHECK(fixed.iterations.size() <= 6u);
-  o.length_weight.reset();
-  o.max_iterations = 0;  // the initial cut only: nothing to search
-  const Result initial = cut(tm.V, tm.F, o);
-  CHECK(!initial.options.max_distortion);
-  CHECK(initial.distortion_target_json.empty());
+  o.max_distortion = 0.1;  // asked for: α_L is searched and the path reported
+  const Result r = cut(tm.V, tm.F, o);
+  CHECK(!r.distortion_target_json.empty());
+  CHECK(report_json(r).find("\"distortion_target\"") != std::string::npos);
 }
