@@ -73,6 +73,7 @@ add_library(cutflow
   src/mesh/mesh_conversion.cpp
   src/mesh/mesh_quality.cpp
   src/mesh/remesh.cpp
+  src/mesh/adaptive_remesh.cpp
   src/geometry/operators.cpp
   src/geometry/curvature.cpp
   src/solve/linear_solver.cpp
@@ -156,6 +157,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/support/mesh_generators.cpp
     test/mesh/test_load_mesh.cpp
     test/mesh/test_remesh.cpp
+    test/mesh/test_adaptive_remesh.cpp
     test/geometry/test_operators.cpp
     test/solve/test_linear_solver.cpp
     test/solve/test_dirichlet_solver.cpp

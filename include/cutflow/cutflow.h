@@ -16,6 +16,7 @@
 #include "cutflow/flatten/write_pattern.h"
 #include "cutflow/mesh/load_mesh.h"
 
+#include <array>
 #include <functional>
 #include <optional>
 #include <string>
@@ -48,7 +49,13 @@ struct Options {
   double redistance_band = 8;            ///< mean edge lengths; 0: everywhere
   int threads = 1;                       ///< BLAS threads (1: byte-identical everywhere)
   struct Preprocessing {
-    std::optional<double> remesh;            ///< isotropic remeshing to this × mean edge length
+    /// "auto": adaptive remeshing only when more than 1% of the faces are slivers (aspect ratio
+    /// > 20) | "none" | "adaptive[:TOL]" (TOL: chord error / bbox diagonal, default 1e-3) | a
+    /// number: uniform isotropic remeshing to that × the mean edge length
+    std::string remesh = "auto";
+    /// adaptive: the edge-length range as fractions of the bbox diagonal; unset: 0.002, 0.03
+    std::optional<std::array<double, 2>> remesh_size;
+    double feature_angle = 60;  ///< adaptive: dihedral angle (degrees) above which an edge is kept
     std::optional<double> refine_curvature;  ///< split edges until every |K_f| < this
   } preprocessing;
   /// false: no flow; the initial cut (e.g. labels:FILE, one label included) is flattened as given
@@ -100,6 +107,7 @@ struct Result {
   std::string quality_json;            ///< assess_mesh_quality of the input
   std::vector<std::string> input_warnings;  ///< mesh quality, preprocessing (status unchanged)
   std::string preprocessing_json;      ///< what remeshing/refinement did ("" when off)
+  std::string remesh_decision_json;    ///< --remesh auto: whether and why it remeshed ("" otherwise)
   std::vector<std::string> warnings;   ///< degraded outputs: status "warning"
   std::vector<std::string> notes;      ///< listed in the summary, status unchanged
   std::vector<Iteration> iterations;

@@ -62,7 +62,12 @@ void write_options(JsonWriter& j, const Result& r) {
   j.field("normalization", "unit area");
   j.field("threads", o.threads);
   j.key("preprocessing").begin_object();
-  optional_field(j, "remesh", o.preprocessing.remesh);
+  j.field("remesh", o.preprocessing.remesh);
+  if (o.preprocessing.remesh_size)
+    j.key("remesh_size").begin_array().value((*o.preprocessing.remesh_size)[0]).value((*o.preprocessing.remesh_size)[1]).end_array();
+  else
+    j.key("remesh_size").null();
+  j.field("feature_angle", o.preprocessing.feature_angle);
   optional_field(j, "refine_curvature", o.preprocessing.refine_curvature);
   j.end_object();
   j.field("flow", o.flow).field("flatten", o.flatten);
@@ -182,6 +187,7 @@ std::string report_json(const Result& r) {
     for (const auto& w : r.input_warnings) j.value(w);
     j.end_array();
   }
+  if (!r.remesh_decision_json.empty()) j.key("remesh_decision").raw(r.remesh_decision_json);
   if (!r.preprocessing_json.empty()) j.key("remeshed").raw(r.preprocessing_json);
   j.end_object();
   write_options(j, r);

@@ -14,6 +14,7 @@
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/levelset/multi_level_set.h"
+#include "cutflow/mesh/adaptive_remesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/mesh/mesh_quality.h"
 #include "cutflow/mesh/remesh.h"
@@ -113,18 +114,84 @@ Iteration iteration_of(const Record& r) {
 TriangleMesh preprocess(const Mesh& mesh, Result& result) {
   const Options::Preprocessing& pre = result.options.preprocessing;
   TriangleMesh tm = to_triangle_mesh(mesh);
-  if (!pre.remesh && !pre.refine_curvature) return tm;
+  RemeshSpec spec = parse_remesh_spec(pre.remesh);
+  const bool automatic = spec.kind == RemeshSpec::Kind::Auto;
+  if (automatic) {  // adaptive only on a poor triangulation (issue 21)
+    constexpr double kAutoSliverFraction = 0.01;
+    const MeshQualityReport q = assess_mesh_quality(tm);
+    const double fraction = q.faces > 0 ? static_cast<double>(q.slivers) / q.faces : 0;
+    const bool labels = result.options.init.rfind("labels:", 0) == 0;
+    const bool remesh = !labels && fraction > kAutoSliverFraction;
+    char reason[240];
+    if (labels)
+      std::snprintf(reason, sizeof reason, "not remeshed: labels: name the input's vertices");
+    else
+      std::snprintf(reason, sizeof reason, "%s: %ld of %ld faces (%.2f%%) are slivers (aspect ratio > %g), %s 1%%",
+                    remesh ? "remeshed adaptively" : "not remeshed", q.slivers, q.faces, 100 * fraction,
+                    q.sliver_aspect, remesh ? "above" : "at most");
+    JsonWriter d;
+    d.begin_object().field("mode", "auto").field("remeshed", remesh).field("slivers", q.slivers);
+    d.field("faces", q.faces).field("sliver_fraction", fraction);
+    d.field("threshold", kAutoSliverFraction).field("reason", std::string(reason)).end_object();
+    result.remesh_decision_json = d.str();
+    if (remesh) {
+      say(result.options, std::string("--remesh auto: ") + reason);
+      result.notes.push_back(std::string("--remesh auto: ") + reason + " (--remesh none keeps the input)");
+    }
+    spec.kind = remesh ? RemeshSpec::Kind::Adaptive : RemeshSpec::Kind::None;
+    spec.value = AdaptiveRemeshOptions{}.tolerance;
+  }
+  if (spec.kind == RemeshSpec::Kind::None && !pre.refine_curvature) return tm;
   JsonWriter j;
   j.begin_object();
   j.field("vertices_before", static_cast<long>(tm.num_vertices()));
   j.field("faces_before", static_cast<long>(tm.num_faces()));
-  if (pre.remesh) {
+  if (spec.kind == RemeshSpec::Kind::Adaptive) {
+    AdaptiveRemeshOptions ao;
+    ao.tolerance = spec.value;
+    if (pre.remesh_size) ao.size_min = (*pre.remesh_size)[0], ao.size_max = (*pre.remesh_size)[1];
+    ao.feature_angle = pre.feature_angle;
+    const AdaptiveRemeshResult r = remesh_adaptive(mesh, ao);
+    tm = to_triangle_mesh(r.mesh);
+    j.key("adaptive").begin_object();
+    j.field("mode", automatic ? "auto" : "adaptive").field("tolerance", ao.tolerance);
+    j.field("chord_error", r.chord_error).field("diagonal", r.diagonal);
+    j.key("size").begin_array().value(ao.size_min).value(ao.size_max).end_array();
+    j.field("size_min", r.size_min).field("size_max", r.size_max);
+    j.field("sizing_min", r.sizing_min).field("sizing_max", r.sizing_max);
+    j.field("feature_angle", ao.feature_angle);
+    j.field("feature_edges_before", r.feature_edges_before);
+    j.field("feature_edges_kept", r.feature_edges_after);
+    j.field("boundary_edges_before", r.boundary_edges_before);
+    j.field("boundary_edges_after", r.boundary_edges_after);
+    j.field("faces_before", r.faces_before).field("faces", r.faces_after);
+    j.field("vertices", r.vertices_after);
+    j.field("slivers_before", r.slivers_before).field("slivers", r.slivers_after);
+    j.field("max_aspect_before", r.max_aspect_before).field("max_aspect", r.max_aspect_after);
+    j.field("faces_above_aspect_10", r.faces_above_max_aspect);
+    j.field("seconds", r.seconds);
+    j.end_object();
+    char buf[300];
+    std::snprintf(buf, sizeof buf, "adaptive remesh: %ld -> %ld faces, slivers %ld -> %ld, max aspect ratio %.3g -> %.3g, "
+                  "edge sizes %.3g..%.3g, feature edges %ld -> %ld, %.2f s",
+                  r.faces_before, r.faces_after, r.slivers_before, r.slivers_after, r.max_aspect_before,
+                  r.max_aspect_after, r.sizing_min, r.sizing_max, r.feature_edges_before,
+                  r.feature_edges_after, r.seconds);
+    say(result.options, buf);
+    if (r.faces_above_max_aspect > 0) {
+      std::snprintf(buf, sizeof buf, "adaptive remesh: %ld faces keep an aspect ratio above %g (max %.3g): "
+                    "they lie between feature lines or boundaries closer than the minimum size (--remesh-size)",
+                    r.faces_above_max_aspect, ao.max_aspect, r.max_aspect_after);
+      result.input_warnings.push_back(buf);
+      say(result.options, std::string("warning: ") + buf);
+    }
+  } else if (spec.kind == RemeshSpec::Kind::Uniform) {
     RemeshOptions ro;
-    ro.target_factor = *pre.remesh;
+    ro.target_factor = spec.value;
     const RemeshResult r = remesh_isotropic(mesh, ro);
     tm = to_triangle_mesh(r.mesh);
     j.key("isotropic").begin_object();
-    j.field("target_factor", *pre.remesh).field("target_edge_length", r.target_edge_length);
+    j.field("target_factor", spec.value).field("target_edge_length", r.target_edge_length);
     j.field("iterations", ro.iterations).field("protect_boundary", ro.protect_boundary);
     j.field("vertices", r.vertices_after).field("faces", r.faces_after);
     j.field("mean_edge_before", r.mean_edge_before).field("mean_edge_after", r.mean_edge_after);
@@ -436,11 +503,19 @@ void validate(const Options& o) {
   check(o.max_move > 0 && std::isfinite(o.max_move), "max_move", "--max-move", "must be > 0");
   check(o.stop_tolerance >= 0, "stop_tolerance", "--stop-tol", "must be >= 0");
   const auto& pre = o.preprocessing;
-  check(!pre.remesh || (*pre.remesh > 0 && std::isfinite(*pre.remesh)), "preprocessing.remesh",
-        "--remesh", "must be > 0 (1 = the mean edge length)");
+  const RemeshSpec remesh = parse_remesh_spec(pre.remesh);
+  check(remesh.error.empty(), "preprocessing.remesh", "--remesh", remesh.error.c_str());
+  const auto& size = pre.remesh_size;
+  check(!size || ((*size)[0] > 0 && (*size)[0] <= (*size)[1] && (*size)[1] <= 1), "preprocessing.remesh_size",
+        "--remesh-size", "must be MIN:MAX with 0 < MIN <= MAX <= 1 (fractions of the bounding-box diagonal)");
+  const bool adaptive = remesh.kind == RemeshSpec::Kind::Auto || remesh.kind == RemeshSpec::Kind::Adaptive;
+  check(!size || adaptive, "preprocessing.remesh_size", "--remesh-size", "applies to --remesh adaptive or auto only");
+  check(pre.feature_angle > 0 && pre.feature_angle <= 180, "preprocessing.feature_angle", "--feature-angle",
+        "must be > 0 and <= 180 degrees (the dihedral angle above which an edge is kept)");
   check(!pre.refine_curvature || *pre.refine_curvature > 0, "preprocessing.refine_curvature",
         "--refine-curvature", "must be > 0");
-  check(!((pre.remesh || pre.refine_curvature) && o.init.rfind("labels:", 0) == 0),
+  const bool remeshing = remesh.kind == RemeshSpec::Kind::Adaptive || remesh.kind == RemeshSpec::Kind::Uniform;
+  check(!((remeshing || pre.refine_curvature) && o.init.rfind("labels:", 0) == 0),
         "preprocessing", "--remesh/--refine-curvature", "cannot be combined with labels:");
   parse_sheet_size(o.pattern.sheet);
   if (!o.pattern.units.empty()) parse_length_unit(o.pattern.units);

@@ -12,7 +12,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 namespace cutflow::cli {
@@ -25,8 +27,15 @@ const std::vector<CliOption> kFlowOptions = {
                        "axis, one per connected component): plane:NX,NY,NZ,D | "
                        "plane-per-component | normals:K | random:K[,SEED] | meancurv:K | "
                        "patch:X,Y,Z,R | labels:FILE"},
-    {"--remesh", "TARGET", "isotropic remeshing first, to TARGET x the mean edge length (use 1 "
-                           "for the mean); every output is on the remeshed surface"},
+    {"--remesh", "MODE", "auto (default: adaptive remeshing when over 1% of the faces are slivers, "
+                         "aspect ratio > 20) | none | adaptive[:TOL] (edge length from the curvature, "
+                         "chord error TOL x the bbox diagonal, default 1e-3; sharp edges and the "
+                         "boundary kept) | a number T (uniform, T x the mean edge length); every "
+                         "output is on the remeshed surface"},
+    {"--remesh-size", "MIN:MAX", "adaptive: the edge-length range, fractions of the bbox diagonal "
+                                 "(default 0.002:0.03)"},
+    {"--feature-angle", "DEG", "adaptive: edges whose dihedral angle exceeds DEG degrees are kept "
+                               "(default 60)"},
     {"--refine-curvature", "BOUND", "then split edges until each face's integrated curvature "
                                     "|K_f| < BOUND (face count capped); outputs on that surface"},
     {"--energy", "NAME", "distortion energy: dirichlet (default), rescaled, hencky"},
@@ -76,7 +85,8 @@ const char* kFlowDescription =
     "labels), preview.png, report.html (open it in a browser: 3D view, pattern, plots, summary;\n"
     "offline) and fields.ply (per-vertex phi or region, and u). Weights are dimensionless: the\n"
     "surface is scaled to unit area internally; lengths in the report are in input units.\n"
-    "With --remesh and/or --refine-curvature the flow runs on the preprocessed surface and ALL\n"
+    "When remeshed (--remesh auto does so only on a poor triangulation; report.json\n"
+    "input.remesh_decision says why) or with --refine-curvature, the flow runs on the preprocessed surface and ALL\n"
     "outputs (fields.ply, cut.obj, cut_mesh.obj, pattern.svg) are on that surface, not the\n"
     "input's; report.json input.remeshed gives the counts before and after.";
 
@@ -134,7 +144,20 @@ Options parse_flow_options(const CliArgs& args) {
   if (args.has("--smooth-velocity")) o.velocity_smoothing = args.get_double("--smooth-velocity", 0);
   o.redistance_band = args.get_double("--band", o.redistance_band);
   o.threads = args.get_int("--threads", o.threads);
-  if (args.has("--remesh")) o.preprocessing.remesh = args.get_double("--remesh", 0);
+  o.preprocessing.remesh = args.get("--remesh", o.preprocessing.remesh);
+  if (args.has("--remesh-size")) {  // MIN:MAX; anything else becomes NaN for validate()
+    const std::string s = args.get("--remesh-size", "");
+    const size_t colon = s.find(':');
+    auto number = [](const std::string& t) {
+      char* end = nullptr;
+      const double x = std::strtod(t.c_str(), &end);
+      return !t.empty() && end == t.c_str() + t.size() ? x : std::nan("");
+    };
+    o.preprocessing.remesh_size = std::array<double, 2>{
+        colon == std::string::npos ? std::nan("") : number(s.substr(0, colon)),
+        colon == std::string::npos ? std::nan("") : number(s.substr(colon + 1))};
+  }
+  o.preprocessing.feature_angle = args.get_double("--feature-angle", o.preprocessing.feature_angle);
   if (args.has("--refine-curvature"))
     o.preprocessing.refine_curvature = args.get_double("--refine-curvature", 0);
   parse_pattern_options(args, o);

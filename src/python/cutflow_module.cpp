@@ -45,7 +45,13 @@ const std::map<std::string, Setter>& setters() {
        [](Options& o, const py::handle& v) { o.velocity_smoothing = as_double(v, "smooth_velocity"); }},
       {"band", [](Options& o, const py::handle& v) { o.redistance_band = as_double(v, "band"); }},
       {"threads", [](Options& o, const py::handle& v) { o.threads = v.cast<int>(); }},
-      {"remesh", [](Options& o, const py::handle& v) { o.preprocessing.remesh = as_double(v, "remesh"); }},
+      {"remesh",  // "auto" | "none" | "adaptive[:TOL]" | a number (uniform)
+       [](Options& o, const py::handle& v) {
+         o.preprocessing.remesh = py::isinstance<py::str>(v) ? v.cast<std::string>()
+                                                             : py::str(py::float_(as_double(v, "remesh"))).cast<std::string>();
+       }},
+      {"feature_angle",
+       [](Options& o, const py::handle& v) { o.preprocessing.feature_angle = as_double(v, "feature_angle"); }},
       {"refine_curvature",
        [](Options& o, const py::handle& v) {
          o.preprocessing.refine_curvature = as_double(v, "refine_curvature");

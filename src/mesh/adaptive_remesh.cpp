@@ -1,0 +1,602 @@
+// Curvature-adaptive remeshing (issue 21): the sizing field from a per-edge curvature estimate
+// and the chord-error formula, then either our own split/collapse/flip/relax loop under that
+// field, or CGAL's uniform isotropic remeshing per size class (see adaptive_remesh.h).
+
+#include "cutflow/mesh/adaptive_remesh.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/geometry/operators.h"
+#include "cutflow/mesh/mesh_conversion.h"
+#include "cutflow/mesh/mesh_quality.h"
+
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/Polygon_mesh_processing/detect_features.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/boost/graph/Euler_operations.h>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <queue>
+#include <utility>
+#include <vector>
+
+namespace cutflow {
+
+namespace {
+
+namespace PMP = CGAL::Polygon_mesh_processing;
+using Vec = Eigen::Vector3d;
+using Primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+
+constexpr double kSliverAspect = 20;
+
+Vec vec(const Point3& p) { return {p.x(), p.y(), p.z()}; }
+Point3 point(const Vec& v) { return {v.x(), v.y(), v.z()}; }
+
+// Longest edge / shortest altitude, as face_aspect_ratio computes it (capped for degenerate).
+double aspect(const Vec& a, const Vec& b, const Vec& c) {
+  const double l2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+  const double twice_area = (b - a).cross(c - a).norm();
+  return twice_area > 0 ? std::min(l2 / twice_area, 1e8) : 1e8;
+}
+
+struct Quality {
+  long slivers = 0;
+  double max_aspect = 0;
+};
+
+Quality quality_of(const Mesh& m) {
+  Quality q;
+  for (FaceIndex f : m.faces()) {
+    const HalfedgeIndex h = m.halfedge(f);
+    const double r = aspect(vec(m.point(m.source(h))), vec(m.point(m.target(h))),
+                            vec(m.point(m.target(m.next(h)))));
+    q.max_aspect = std::max(q.max_aspect, r);
+    if (r > kSliverAspect) ++q.slivers;
+  }
+  return q;
+}
+
+double bbox_diagonal(const Mesh& m) {
+  if (m.number_of_vertices() == 0) return 0;
+  Vec lo = Vec::Constant(HUGE_VAL), hi = Vec::Constant(-HUGE_VAL);
+  for (VertexIndex v : m.vertices()) {
+    lo = lo.cwiseMin(vec(m.point(v)));
+    hi = hi.cwiseMax(vec(m.point(v)));
+  }
+  return (hi - lo).norm();
+}
+
+// Sizing on the input's vertices: per non-feature edge, kappa_e = dihedral angle / distance
+// between the two faces across it ((h1 + h2) / 3, h the altitudes onto the edge: the centroid
+// distance of a regular triangulation); kappa at a vertex the largest of its edges'. Then the
+// chord-error length, clamped, and limited to gradation x distance from smaller sizes (Dijkstra).
+std::vector<double> sizing_field(const Mesh& m, const Mesh::Property_map<EdgeIndex, bool>& fixed,
+                                 double eps, double hmin, double hmax, double gradation) {
+  std::vector<double> kappa(m.num_vertices(), 0.0);
+  for (EdgeIndex e : m.edges()) {
+    if (fixed[e] || m.is_border(e)) continue;
+    const HalfedgeIndex h = m.halfedge(e), o = m.opposite(h);
+    const Vec a = vec(m.point(m.source(h))), b = vec(m.point(m.target(h)));
+    const Vec c = vec(m.point(m.target(m.next(h)))), d = vec(m.point(m.target(m.next(o))));
+    const Vec n1 = (b - a).cross(c - a), n2 = (a - b).cross(d - b);
+    const double len = (b - a).norm();
+    const double A1 = n1.norm(), A2 = n2.norm();
+    if (!(len > 0) || !(A1 > 1e-14 * len * len) || !(A2 > 1e-14 * len * len)) continue;
+    const double cosang = std::clamp(n1.dot(n2) / (A1 * A2), -1.0, 1.0);
+    const double angle = std::acos(cosang);
+    const double dist = (A1 / len + A2 / len) / 3;
+    const double k = angle / dist;
+    for (VertexIndex v : {m.source(h), m.target(h)}) kappa[v.idx()] = std::max(kappa[v.idx()], k);
+  }
+  std::vector<double> h(m.num_vertices(), hmax);
+  for (VertexIndex v : m.vertices()) {
+    const double k = kappa[v.idx()];
+    double len = hmax;
+    if (k > 0) {
+      const double s = 6 * eps / k - 3 * eps * eps;
+      len = s > 0 ? std::sqrt(s) : hmin;
+    }
+    h[v.idx()] = std::clamp(len, hmin, hmax);
+  }
+  // Gradation: h(v) <= h(u) + gradation |uv|, smallest first.
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (VertexIndex v : m.vertices()) queue.emplace(h[v.idx()], static_cast<int>(v.idx()));
+  while (!queue.empty()) {
+    const auto [hv, vi] = queue.top();
+    queue.pop();
+    if (hv > h[vi]) continue;
+    const VertexIndex v(vi);
+    for (HalfedgeIndex hh : CGAL::halfedges_around_target(v, m)) {
+      const VertexIndex u = m.source(hh);
+      const double bound = hv + gradation * (vec(m.point(u)) - vec(m.point(v))).norm();
+      if (bound < h[u.idx()]) {
+        h[u.idx()] = bound;
+        queue.emplace(bound, static_cast<int>(u.idx()));
+      }
+    }
+  }
+  return h;
+}
+
+// Sharp edges (CGAL) or'ed with the boundary: the edges the remeshing keeps.
+long mark_constraints(const Mesh& m, double feature_angle, Mesh::Property_map<EdgeIndex, bool>& fixed) {
+  PMP::detect_sharp_edges(m, feature_angle, fixed);
+  long features = 0;
+  for (EdgeIndex e : m.edges()) {
+    if (m.is_border(e)) fixed[e] = true;
+    else if (fixed[e]) ++features;
+  }
+  return features;
+}
+
+// The split / collapse / flip / relax loop under a sizing field.
+class SizingRemesher {
+ public:
+  SizingRemesher(Mesh& m, const Tree& tree, double eps, double hmin)
+      : m_(m), tree_(tree), eps_(eps), hmin_(hmin) {
+    m_.set_recycle_garbage(false);
+    h_ = m_.property_map<VertexIndex, double>("v:cutflow_h").first;
+    fixed_ = m_.property_map<EdgeIndex, bool>("e:cutflow_fixed").first;
+    kind_ = m_.add_property_map<VertexIndex, int>("v:cutflow_kind", 0).first;
+    for (VertexIndex v : m_.vertices()) kind_[v] = classify(v);
+  }
+
+  void run(int iterations, double max_aspect) {
+    for (int it = 0; it < iterations; ++it) {
+      split_long_edges();
+      collapse_short_edges();
+      flip_for_valence();
+      relax();
+    }
+    // Repair rounds: faces still above max_aspect whose corners are all constrained cannot be
+    // fixed by moving vertices (a narrow face between two feature lines): the sizing there drops
+    // to the face's width, and the loop runs again.
+    for (int round = 0; round < 4; ++round) {
+      flip_for_quality();
+      long bad = 0;
+      for (FaceIndex f : m_.faces()) {
+        const HalfedgeIndex h = m_.halfedge(f);
+        const VertexIndex a = m_.source(h), b = m_.target(h), c = m_.target(m_.next(h));
+        const Vec pa = vec(m_.point(a)), pb = vec(m_.point(b)), pc = vec(m_.point(c));
+        if (aspect(pa, pb, pc) <= max_aspect) continue;
+        ++bad;
+        const double lmax = std::max({(pb - pa).norm(), (pc - pb).norm(), (pa - pc).norm()});
+        const double width = (pb - pa).cross(pc - pa).norm() / lmax;
+        for (VertexIndex v : {a, b, c}) h_[v] = std::max(hmin_, std::min(h_[v], 2.5 * width));
+      }
+      if (bad == 0) break;
+      split_long_edges();
+      collapse_short_edges();
+      flip_for_quality();
+      relax();
+      flip_for_quality();
+    }
+  }
+
+ private:
+  Vec p(VertexIndex v) const { return vec(m_.point(v)); }
+  double target(VertexIndex a, VertexIndex b) const { return 0.5 * (h_[a] + h_[b]); }
+  double length(EdgeIndex e) const {
+    return (p(m_.vertex(e, 0)) - p(m_.vertex(e, 1))).norm();
+  }
+  Vec normal(FaceIndex f) const {
+    const HalfedgeIndex h = m_.halfedge(f);
+    const Vec a = p(m_.source(h)), b = p(m_.target(h)), c = p(m_.target(m_.next(h)));
+    return (b - a).cross(c - a);
+  }
+
+  // 0 free, 1 on a feature line or the boundary (exactly two constrained edges, nearly straight),
+  // 2 a corner (never moves).
+  int classify(VertexIndex v) const {
+    std::vector<VertexIndex> ends;
+    for (HalfedgeIndex h : CGAL::halfedges_around_target(v, m_))
+      if (fixed_[m_.edge(h)]) ends.push_back(m_.source(h));
+    if (ends.empty()) return 0;
+    if (ends.size() != 2) return 2;
+    const Vec d1 = (p(ends[0]) - p(v)).normalized(), d2 = (p(ends[1]) - p(v)).normalized();
+    return d1.dot(d2) < -std::cos(M_PI / 6) ? 1 : 2;
+  }
+
+  int valence(VertexIndex v) const { return static_cast<int>(m_.degree(v)); }
+  bool on_border(VertexIndex v) const { return m_.is_border(v, /*check_all_incident=*/true); }
+
+  void split(HalfedgeIndex h) {
+    const VertexIndex a = m_.source(h), b = m_.target(h);
+    const bool was_fixed = fixed_[m_.edge(h)];
+    const Vec mid = 0.5 * (p(a) + p(b));
+    const double hm = 0.5 * (h_[a] + h_[b]);
+    const HalfedgeIndex hnew = CGAL::Euler::split_edge(h, m_);  // hnew: a -> m, h: m -> b
+    const VertexIndex mv = m_.target(hnew);
+    m_.point(mv) = point(mid);
+    h_[mv] = hm;
+    kind_[mv] = was_fixed ? 1 : 0;
+    fixed_[m_.edge(hnew)] = was_fixed;
+    if (!m_.is_border(hnew)) {
+      const HalfedgeIndex d = CGAL::Euler::split_face(hnew, m_.next(h), m_);
+      fixed_[m_.edge(d)] = false;
+    }
+    const HalfedgeIndex oh = m_.opposite(h);
+    if (!m_.is_border(oh)) {
+      const HalfedgeIndex d = CGAL::Euler::split_face(oh, m_.next(m_.opposite(hnew)), m_);
+      fixed_[m_.edge(d)] = false;
+    }
+  }
+
+  void split_long_edges() {
+    for (int pass = 0; pass < 12; ++pass) {
+      std::vector<HalfedgeIndex> todo;
+      for (EdgeIndex e : m_.edges()) {
+        const HalfedgeIndex h = m_.halfedge(e);
+        if (length(e) > 4.0 / 3.0 * target(m_.source(h), m_.target(h))) todo.push_back(h);
+      }
+      if (todo.empty()) return;
+      for (HalfedgeIndex h : todo) split(h);
+    }
+  }
+
+  // Collapse v0 into v1 along halfedge h (v0 -> v1), if allowed; returns whether done.
+  bool try_collapse(HalfedgeIndex h) {
+    const VertexIndex v0 = m_.source(h), v1 = m_.target(h);
+    const EdgeIndex e = m_.edge(h);
+    const int k0 = kind_[v0];
+    if (k0 == 2) return false;
+    const Vec p0 = p(v0), p1 = p(v1);
+    // A line vertex slides along its line, or joins another line closer than the chord error
+    // (two nearly coincident creases, as in doubled CAD surfaces).
+    const bool across = k0 == 1 && !fixed_[e] && (p1 - p0).norm() < eps_;
+    if (fixed_[e] != (k0 == 1) && !across) return false;
+    // The side edges (v0, top) and (v0, bottom) disappear: they must not be constrained.
+    VertexIndex top, bottom;
+    bool has_top = !m_.is_border(h), has_bottom = !m_.is_border(m_.opposite(h));
+    if (has_top) top = m_.target(m_.next(h));
+    if (has_bottom) bottom = m_.target(m_.next(m_.opposite(h)));
+    if (has_top && fixed_[m_.edge(m_.prev(h))]) return false;
+    if (has_bottom && fixed_[m_.edge(m_.next(m_.opposite(h)))]) return false;
+    if (m_.number_of_faces() <= 4) return false;
+    if (!CGAL::Euler::does_satisfy_link_condition(e, m_)) return false;
+    // A line vertex: its other line neighbour w; the new line segment v1-w must stay within the
+    // chord error of v0.
+    if (k0 == 1) {
+      for (HalfedgeIndex hh : CGAL::halfedges_around_target(v0, m_)) {
+        const VertexIndex w = m_.source(hh);
+        if (w == v1 || !fixed_[m_.edge(hh)]) continue;
+        const Vec pw = p(w), s = pw - p1;
+        const double t = std::clamp((p0 - p1).dot(s) / std::max(s.squaredNorm(), 1e-300), 0.0, 1.0);
+        if ((p1 + t * s - p0).norm() > eps_) return false;
+      }
+    }
+    // No new edge too long, no face turned over or made degenerate.
+    for (HalfedgeIndex hh : CGAL::halfedges_around_target(v0, m_)) {
+      const VertexIndex n = m_.source(hh);
+      if (n == v1) continue;
+      if ((p(n) - p1).norm() > 4.0 / 3.0 * target(n, v1)) return false;
+      if (m_.is_border(hh)) continue;
+      const FaceIndex f = m_.face(hh);
+      const HalfedgeIndex g = m_.halfedge(f);
+      Vec q[3];
+      bool touches_v1 = false;
+      HalfedgeIndex c = g;
+      for (int i = 0; i < 3; ++i, c = m_.next(c)) {
+        const VertexIndex t = m_.target(c);
+        if (t == v1) touches_v1 = true;
+        q[i] = t == v0 ? p1 : p(t);
+      }
+      if (touches_v1) continue;  // one of the two faces that disappear
+      const Vec n_old = normal(f), n_new = (q[1] - q[0]).cross(q[2] - q[0]);
+      if (!(n_new.norm() > 1e-12 * n_old.norm()) || n_new.dot(n_old) < 0.5 * n_new.norm() * n_old.norm())
+        return false;
+    }
+    const bool top_fixed = has_top && (fixed_[m_.edge(m_.next(h))]);
+    const bool bottom_fixed = has_bottom && fixed_[m_.edge(m_.prev(m_.opposite(h)))];
+    const double h1 = h_[v1];
+    const int k1 = kind_[v1];
+    const VertexIndex kept = CGAL::Euler::collapse_edge(e, m_);
+    m_.point(kept) = point(p1);
+    h_[kept] = h1;
+    kind_[kept] = k1;
+    if (has_top) {
+      const auto [th, found] = CGAL::halfedge(top, kept, m_);
+      if (found) fixed_[m_.edge(th)] = top_fixed;
+    }
+    if (has_bottom) {
+      const auto [bh, found] = CGAL::halfedge(bottom, kept, m_);
+      if (found) fixed_[m_.edge(bh)] = bottom_fixed;
+    }
+    if (across) kind_[kept] = classify(kept);
+    return true;
+  }
+
+  void collapse_short_edges() {
+    std::vector<EdgeIndex> todo;
+    for (EdgeIndex e : m_.edges()) {
+      const HalfedgeIndex h = m_.halfedge(e);
+      if (length(e) < 0.8 * target(m_.source(h), m_.target(h))) todo.push_back(e);
+    }
+    std::sort(todo.begin(), todo.end(), [&](EdgeIndex a, EdgeIndex b) { return length(a) < length(b); });
+    for (EdgeIndex e : todo) {
+      if (m_.is_removed(e)) continue;
+      const HalfedgeIndex h = m_.halfedge(e);
+      if (!(length(e) < 0.8 * target(m_.source(h), m_.target(h)))) continue;
+      // Remove the less constrained end first.
+      const HalfedgeIndex first = kind_[m_.source(h)] <= kind_[m_.target(h)] ? h : m_.opposite(h);
+      if (!try_collapse(first)) try_collapse(m_.opposite(first));
+    }
+  }
+
+  // Flip h's edge if allowed: interior, free, no existing c-d edge, the new faces not folded.
+  bool flip_allowed(HalfedgeIndex h, const Vec& n1, const Vec& n2, Vec* m1, Vec* m2) const {
+    const EdgeIndex e = m_.edge(h);
+    if (fixed_[e] || m_.is_border(e)) return false;
+    const VertexIndex a = m_.source(h), b = m_.target(h);
+    const VertexIndex c = m_.target(m_.next(h)), d = m_.target(m_.next(m_.opposite(h)));
+    if (c == d || valence(a) <= 3 || valence(b) <= 3) return false;
+    if (CGAL::halfedge(c, d, m_).second) return false;
+    const Vec pa = p(a), pb = p(b), pc = p(c), pd = p(d);
+    *m1 = (pa - pc).cross(pd - pc);  // face (c, a, d)
+    *m2 = (pb - pd).cross(pc - pd);  // face (d, b, c)
+    const double l1 = m1->norm(), l2 = m2->norm();
+    const double scale = (pc - pd).squaredNorm();
+    if (!(l1 > 1e-10 * scale) || !(l2 > 1e-10 * scale)) return false;
+    const double cos_old = n1.dot(n2) / (n1.norm() * n2.norm());
+    const double cos_new = m1->dot(*m2) / (l1 * l2);
+    const Vec navg = (n1.normalized() + n2.normalized()).normalized();
+    if (m1->dot(navg) <= 0 || m2->dot(navg) <= 0) return false;
+    return cos_new > 0.5 && cos_new > cos_old - 0.15;
+  }
+
+  void flip_for_valence() {
+    for (EdgeIndex e : m_.edges()) {
+      if (fixed_[e] || m_.is_border(e)) continue;
+      const HalfedgeIndex h = m_.halfedge(e);
+      const VertexIndex a = m_.source(h), b = m_.target(h);
+      const VertexIndex c = m_.target(m_.next(h)), d = m_.target(m_.next(m_.opposite(h)));
+      auto goal = [&](VertexIndex v) { return on_border(v) ? 4 : 6; };
+      auto dev = [&](VertexIndex v, int delta) {
+        const int x = valence(v) + delta - goal(v);
+        return x * x;
+      };
+      const int before = dev(a, 0) + dev(b, 0) + dev(c, 0) + dev(d, 0);
+      const int after = dev(a, -1) + dev(b, -1) + dev(c, 1) + dev(d, 1);
+      if (after >= before) continue;
+      Vec m1, m2;
+      const Vec n1 = normal(m_.face(h)), n2 = normal(m_.face(m_.opposite(h)));
+      if (!flip_allowed(h, n1, n2, &m1, &m2)) continue;
+      // Not at the price of a much worse triangle.
+      const Vec pa = p(a), pb = p(b), pc = p(c), pd = p(d);
+      const double worst_before = std::max(aspect(pa, pb, pc), aspect(pb, pa, pd));
+      const double worst_after = std::max(aspect(pc, pa, pd), aspect(pd, pb, pc));
+      if (worst_after > std::max(2 * worst_before, 4.0)) continue;
+      CGAL::Euler::flip_edge(h, m_);
+    }
+  }
+
+  void flip_for_quality() {
+    for (int pass = 0; pass < 5; ++pass) {
+      long flips = 0;
+      for (EdgeIndex e : m_.edges()) {
+        if (fixed_[e] || m_.is_border(e)) continue;
+        const HalfedgeIndex h = m_.halfedge(e);
+        const VertexIndex a = m_.source(h), b = m_.target(h);
+        const VertexIndex c = m_.target(m_.next(h)), d = m_.target(m_.next(m_.opposite(h)));
+        const Vec pa = p(a), pb = p(b), pc = p(c), pd = p(d);
+        const double worst_before = std::max(aspect(pa, pb, pc), aspect(pb, pa, pd));
+        const double worst_after = std::max(aspect(pc, pa, pd), aspect(pd, pb, pc));
+        if (!(worst_after < 0.9 * worst_before)) continue;
+        Vec m1, m2;
+        const Vec n1 = normal(m_.face(h)), n2 = normal(m_.face(m_.opposite(h)));
+        if (!flip_allowed(h, n1, n2, &m1, &m2)) continue;
+        CGAL::Euler::flip_edge(h, m_);
+        ++flips;
+      }
+      if (flips == 0) return;
+    }
+  }
+
+  // Tangential relaxation of the free vertices towards the area-weighted centroid of their faces,
+  // projected back onto the input; a move that would turn a face over is skipped.
+  void relax() {
+    for (VertexIndex v : m_.vertices()) {
+      if (kind_[v] != 0) continue;
+      const Vec pv = p(v);
+      Vec n = Vec::Zero(), c = Vec::Zero();
+      double area = 0;
+      for (FaceIndex f : CGAL::faces_around_target(m_.halfedge(v), m_)) {
+        if (f == Mesh::null_face()) continue;
+        const Vec nf = normal(f);
+        const HalfedgeIndex g = m_.halfedge(f);
+        const Vec centroid = (p(m_.source(g)) + p(m_.target(g)) + p(m_.target(m_.next(g)))) / 3;
+        const double a = nf.norm();
+        n += nf;
+        c += a * centroid;
+        area += a;
+      }
+      if (!(area > 0) || !(n.norm() > 0)) continue;
+      c /= area;
+      n.normalize();
+      Vec q = pv + (c - pv) - n * n.dot(c - pv);
+      q = vec(tree_.closest_point(point(q)));
+      bool ok = true;
+      for (FaceIndex f : CGAL::faces_around_target(m_.halfedge(v), m_)) {
+        if (f == Mesh::null_face()) continue;
+        const HalfedgeIndex g = m_.halfedge(f);
+        Vec t[3];
+        HalfedgeIndex x = g;
+        for (int i = 0; i < 3; ++i, x = m_.next(x)) t[i] = m_.target(x) == v ? q : p(m_.target(x));
+        const Vec n_old = normal(f), n_new = (t[1] - t[0]).cross(t[2] - t[0]);
+        if (n_new.dot(n_old) <= 0.2 * n_old.norm() * n_new.norm()) {
+          ok = false;
+          break;
+        }
+      }
+      if (ok) m_.point(v) = point(q);
+    }
+  }
+
+  Mesh& m_;
+  const Tree& tree_;
+  double eps_, hmin_;
+  Mesh::Property_map<VertexIndex, double> h_;
+  Mesh::Property_map<EdgeIndex, bool> fixed_;
+  Mesh::Property_map<VertexIndex, int> kind_;
+};
+
+// The faces binned by target (powers of two from hmin), CGAL's isotropic remeshing per class,
+// finest first, with the features and the class borders constrained.
+void remesh_by_classes(Mesh& m, double hmin, int iterations) {
+  auto h = m.property_map<VertexIndex, double>("v:cutflow_h").first;
+  auto fixed = m.property_map<EdgeIndex, bool>("e:cutflow_fixed").first;
+  auto cls = m.add_property_map<FaceIndex, int>("f:cutflow_class", 0).first;
+  int classes = 1;
+  for (FaceIndex f : m.faces()) {
+    double hf = HUGE_VAL;
+    for (VertexIndex v : CGAL::vertices_around_face(m.halfedge(f), m)) hf = std::min(hf, h[v]);
+    cls[f] = std::max(0, static_cast<int>(std::floor(std::log2(hf / hmin) + 1e-9)));
+    classes = std::max(classes, cls[f] + 1);
+  }
+  for (int k = 0; k < classes; ++k) {
+    std::vector<FaceIndex> range;
+    for (FaceIndex f : m.faces())
+      if (cls[f] == k) range.push_back(f);
+    if (range.empty()) continue;
+    // Class borders: constrained (CGAL keeps the border of the face range as it is anyway).
+    auto border = m.add_property_map<EdgeIndex, bool>("e:cutflow_class_border", false).first;
+    for (EdgeIndex e : m.edges()) {
+      border[e] = fixed[e];
+      if (m.is_border(e)) continue;
+      const int c0 = cls[m.face(m.halfedge(e, 0))], c1 = cls[m.face(m.halfedge(e, 1))];
+      if (c0 != c1) border[e] = true;
+    }
+    const double target = hmin * std::pow(2.0, k) * 1.41421356;
+    PMP::isotropic_remeshing(range, target, m,
+                             PMP::parameters::number_of_iterations(iterations)
+                                 .edge_is_constrained_map(border)
+                                 .face_patch_map(cls)
+                                 .protect_constraints(false));
+    // New edges on constrained ones were marked by CGAL in `border`; carry features over.
+    for (EdgeIndex e : m.edges())
+      if (border[e] && !fixed[e]) {
+        const bool between = !m.is_border(e) &&
+                             cls[m.face(m.halfedge(e, 0))] != cls[m.face(m.halfedge(e, 1))];
+        if (!between) fixed[e] = true;
+      }
+    m.remove_property_map(border);
+  }
+  m.remove_property_map(cls);
+}
+
+}  // namespace
+
+RemeshSpec parse_remesh_spec(const std::string& text) {
+  RemeshSpec spec;
+  auto number = [](const std::string& s, double* x) {
+    char* end = nullptr;
+    *x = std::strtod(s.c_str(), &end);
+    return !s.empty() && end == s.c_str() + s.size();
+  };
+  if (text == "auto") return spec;
+  if (text == "none") {
+    spec.kind = RemeshSpec::Kind::None;
+    return spec;
+  }
+  if (text == "adaptive" || text.rfind("adaptive:", 0) == 0) {
+    spec.kind = RemeshSpec::Kind::Adaptive;
+    spec.value = AdaptiveRemeshOptions{}.tolerance;
+    if (text.size() > 9 && (!number(text.substr(9), &spec.value) || !(spec.value > 0) ||
+                            !(spec.value < 1)))
+      spec.error = "'" + text + "': the chord tolerance TOL must be a number > 0 and < 1 (a "
+                   "fraction of the bounding-box diagonal)";
+    else if (text.size() == 9)
+      spec.error = "'adaptive:' needs a tolerance after the colon";
+    return spec;
+  }
+  spec.kind = RemeshSpec::Kind::Uniform;
+  if (!number(text, &spec.value) || !(spec.value > 0) || !std::isfinite(spec.value))
+    spec.error = "'" + text + "' must be auto, none, adaptive[:TOL] or a number > 0 (uniform: x "
+                 "the mean edge length)";
+  return spec;
+}
+
+AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOptions& o) {
+  if (!(o.tolerance > 0) || !(o.tolerance < 1))
+    throw ArgumentError("adaptive remesh: the tolerance must be in (0, 1)");
+  if (!(o.size_min > 0) || !(o.size_max >= o.size_min) || !(o.size_max <= 1))
+    throw ArgumentError("adaptive remesh: the sizes must satisfy 0 < min <= max <= 1");
+  if (!(o.feature_angle > 0) || !(o.feature_angle <= 180))
+    throw ArgumentError("adaptive remesh: the feature angle must be in (0, 180] degrees");
+  const auto t0 = std::chrono::steady_clock::now();
+  AdaptiveRemeshResult out;
+  out.mesh = input;
+  out.mesh.collect_garbage();
+  Mesh& m = out.mesh;
+  out.vertices_before = m.number_of_vertices();
+  out.faces_before = m.number_of_faces();
+  {
+    const Quality q = quality_of(m);
+    out.slivers_before = q.slivers;
+    out.max_aspect_before = q.max_aspect;
+  }
+  for (EdgeIndex e : m.edges()) out.boundary_edges_before += m.is_border(e) ? 1 : 0;
+  if (out.faces_before == 0) return out;
+  out.diagonal = bbox_diagonal(m);
+  const double eps = o.tolerance * out.diagonal;
+  const double hmin = o.size_min * out.diagonal, hmax = o.size_max * out.diagonal;
+  out.chord_error = eps;
+  out.size_min = hmin;
+  out.size_max = hmax;
+
+  auto fixed = m.add_property_map<EdgeIndex, bool>("e:cutflow_fixed", false).first;
+  out.feature_edges_before = mark_constraints(m, o.feature_angle, fixed);
+  const std::vector<double> h = sizing_field(m, fixed, eps, hmin, hmax, o.gradation);
+  auto hv = m.add_property_map<VertexIndex, double>("v:cutflow_h", hmax).first;
+  out.sizing_min = HUGE_VAL;
+  out.sizing_max = 0;
+  for (VertexIndex v : m.vertices()) {
+    hv[v] = h[v.idx()];
+    out.sizing_min = std::min(out.sizing_min, hv[v]);
+    out.sizing_max = std::max(out.sizing_max, hv[v]);
+  }
+
+  if (o.method == AdaptiveRemeshOptions::Method::SizingField) {
+    const Mesh reference = input;  // projection target
+    Tree tree(faces(reference).first, faces(reference).second, reference);
+    tree.accelerate_distance_queries();
+    SizingRemesher remesher(m, tree, eps, hmin);
+    remesher.run(o.iterations, o.max_aspect);
+  } else {
+    remesh_by_classes(m, hmin, std::max(1, o.iterations / 2));
+  }
+  for (EdgeIndex e : m.edges()) {
+    if (m.is_border(e)) ++out.boundary_edges_after;
+    else if (fixed[e]) ++out.feature_edges_after;
+  }
+  m.remove_property_map(fixed);
+  m.remove_property_map(hv);
+  if (auto kind = m.property_map<VertexIndex, int>("v:cutflow_kind"); kind.second)
+    m.remove_property_map(kind.first);
+  m.collect_garbage();
+  m.set_recycle_garbage(true);
+  out.vertices_after = m.number_of_vertices();
+  out.faces_after = m.number_of_faces();
+  const Quality q = quality_of(m);
+  for (FaceIndex f : m.faces()) {
+    const HalfedgeIndex h = m.halfedge(f);
+    if (aspect(vec(m.point(m.source(h))), vec(m.point(m.target(h))),
+               vec(m.point(m.target(m.next(h))))) > o.max_aspect)
+      ++out.faces_above_max_aspect;
+  }
+  out.slivers_after = q.slivers;
+  out.max_aspect_after = q.max_aspect;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace cutflow

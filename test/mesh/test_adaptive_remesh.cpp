@@ -1,0 +1,239 @@
+// Tests of the curvature-adaptive remeshing (issue 21): sizes follow curvature, sharp features
+// and boundaries survive, slivers go, and the two ways of building the sizing are compared.
+
+#include <doctest/doctest.h>
+
+#include "support/cli_runner.h"
+#include "support/mesh_generators.h"
+#include "support/test_paths.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/geometry/operators.h"
+#include "cutflow/mesh/adaptive_remesh.h"
+#include "cutflow/mesh/load_mesh.h"
+#include "cutflow/mesh/mesh_conversion.h"
+#include "cutflow/mesh/mesh_quality.h"
+
+#include <cmath>
+#include <cstdio>
+
+using namespace cutflow;
+
+namespace {
+
+// A CAD-style closed cylinder (radius 1, height 2, n segments): each side strip two long
+// triangles, each cap a fan from one rim vertex, so nearly every face is a sliver; the rims are
+// 90-degree creases.
+TriangleMesh cad_cylinder(int n) {
+  TriangleMesh tm;
+  tm.V.resize(2 * n, 3);
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * M_PI * i / n;
+    tm.V.row(i) << std::cos(t), std::sin(t), -1;
+    tm.V.row(n + i) << std::cos(t), std::sin(t), 1;
+  }
+  std::vector<Eigen::RowVector3i> F;
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    F.emplace_back(i, j, n + j);
+    F.emplace_back(i, n + j, n + i);
+  }
+  for (int i = 1; i + 1 < n; ++i) {
+    F.emplace_back(0, i + 1, i);              // bottom, facing -z
+    F.emplace_back(n, n + i, n + i + 1);      // top, facing +z
+  }
+  tm.F.resize(static_cast<Eigen::Index>(F.size()), 3);
+  for (size_t f = 0; f < F.size(); ++f) tm.F.row(static_cast<Eigen::Index>(f)) = F[f];
+  return tm;
+}
+
+long euler(const TriangleMesh& tm) {
+  return tm.num_vertices() - assess_mesh_quality(tm).edges + tm.num_faces();
+}
+
+}  // namespace
+
+TEST_CASE("adaptive remesh: a CAD cylinder of slivers becomes good triangles, rims kept") {
+  const TriangleMesh in = cad_cylinder(64);
+  const MeshQualityReport q0 = assess_mesh_quality(in);
+  REQUIRE(q0.slivers > in.num_faces() / 2);
+  for (auto method : {AdaptiveRemeshOptions::Method::SizingField,
+                      AdaptiveRemeshOptions::Method::SizeClasses}) {
+    AdaptiveRemeshOptions o;
+    o.method = method;
+    const AdaptiveRemeshResult r = remesh_adaptive(to_surface_mesh(in), o);
+    const TriangleMesh out = to_triangle_mesh(r.mesh);
+    const MeshQualityReport q1 = assess_mesh_quality(out);
+    const bool field = method == AdaptiveRemeshOptions::Method::SizingField;
+    CAPTURE(field);
+    CAPTURE(out.num_faces());
+    CAPTURE(q1.max_aspect_ratio);
+    CAPTURE(q1.slivers);
+    MESSAGE((field ? "sizing field: " : "size classes: ") << out.num_faces() << " faces, max aspect "
+            << q1.max_aspect_ratio << ", median " << q1.median_aspect_ratio << ", slivers "
+            << q1.slivers << ", " << r.seconds << " s");
+    CHECK(r.feature_edges_before == 128);  // the two rims
+    CHECK(r.faces_after == out.num_faces());
+    CHECK(euler(out) == 2);
+    CHECK(boundary_vertex_flags(out) == std::vector<char>(out.num_vertices(), 0));
+    // Every vertex on the surface: on the side (r = 1 within the chord error) or on a cap.
+    const double eps = r.chord_error;
+    for (int v = 0; v < out.num_vertices(); ++v) {
+      const double x = out.V(v, 0), y = out.V(v, 1), z = out.V(v, 2);
+      const double rad = std::hypot(x, y);
+      const bool on_cap = std::abs(std::abs(z) - 1) < 1e-9 && rad <= 1 + 1e-9;
+      const bool on_side = std::abs(z) <= 1 + 1e-9 && rad > 1 - 2 * eps && rad <= 1 + 1e-9;
+      if (!(on_cap || on_side)) {
+        CAPTURE(v);
+        CAPTURE(rad);
+        CAPTURE(z);
+        CHECK(false);
+        break;
+      }
+    }
+    // The rims survive as constrained edges: their vertices lie on the two circles.
+    CHECK(r.feature_edges_after >= 128);
+    if (field) {
+      CHECK(q1.slivers == 0);
+      CHECK(q1.max_aspect_ratio <= 10);
+      CHECK(face_areas(out).sum() == doctest::Approx(face_areas(in).sum()).epsilon(0.01));
+    }
+  }
+}
+
+TEST_CASE("adaptive remesh: the size follows curvature (small sphere finer than the big one)") {
+  // Two spheres of radius 1 and 4 in one mesh: the chord-error length grows with sqrt(radius).
+  TriangleMesh a = test::icosphere(3), b = test::icosphere(3);
+  b.V *= 4;
+  b.V.col(0).array() += 12;
+  TriangleMesh both;
+  both.V.resize(a.V.rows() + b.V.rows(), 3);
+  both.V << a.V, b.V;
+  both.F.resize(a.F.rows() + b.F.rows(), 3);
+  both.F << a.F, b.F.array() + static_cast<int>(a.V.rows());
+  AdaptiveRemeshOptions o;
+  o.size_max = 0.2;
+  const AdaptiveRemeshResult r = remesh_adaptive(to_surface_mesh(both), o);
+  const TriangleMesh out = to_triangle_mesh(r.mesh);
+  double len_small = 0, len_big = 0;
+  int n_small = 0, n_big = 0;
+  for (int f = 0; f < out.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const double l = (out.V.row(out.F(f, k)) - out.V.row(out.F(f, (k + 1) % 3))).norm();
+      if (out.V(out.F(f, k), 0) < 6) len_small += l, ++n_small;
+      else len_big += l, ++n_big;
+    }
+  len_small /= n_small;
+  len_big /= n_big;
+  CAPTURE(len_small);
+  CAPTURE(len_big);
+  // Expected: sqrt(6 eps R) for each, ratio sqrt(4) = 2.
+  CHECK(len_big / len_small == doctest::Approx(2.0).epsilon(0.25));
+  CHECK(len_small == doctest::Approx(std::sqrt(6 * r.chord_error * 1.0)).epsilon(0.35));
+  CHECK(assess_mesh_quality(out).max_aspect_ratio <= 10);
+}
+
+TEST_CASE("adaptive remesh: bad options throw") {
+  const Mesh m = to_surface_mesh(test::icosphere(1));
+  AdaptiveRemeshOptions o;
+  o.tolerance = -1;
+  CHECK_THROWS_AS(remesh_adaptive(m, o), ArgumentError);
+  o = {};
+  o.tolerance = std::nan("");
+  CHECK_THROWS_AS(remesh_adaptive(m, o), ArgumentError);
+  o = {};
+  o.feature_angle = 400;
+  CHECK_THROWS_AS(remesh_adaptive(m, o), ArgumentError);
+  o = {};
+  o.size_min = 0.1;
+  o.size_max = 0.01;
+  CHECK_THROWS_AS(remesh_adaptive(m, o), ArgumentError);
+}
+
+TEST_CASE("cli flow: --remesh auto remeshes a CAD mesh of slivers and says why; none keeps it") {
+  const std::string mesh = test::cli_scratch("cad_cylinder.off");
+  test::write_off(cad_cylinder(48), mesh);  // 188 faces, nearly all slivers
+  const std::string out = test::cli_scratch("flow_remesh_auto");
+  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
+                                          test::shell_quote(out) + " --iters 2 --no-flatten");
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(r.err.find("--remesh auto: remeshed adaptively") != std::string::npos);
+  const std::string report = test::slurp(out + "/report.json");
+  CHECK(report.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":true") != std::string::npos);
+  CHECK(report.find("\"adaptive\":{\"mode\":\"auto\",\"tolerance\":0.001") != std::string::npos);
+  CHECK(report.find("\"feature_edges_before\":96") != std::string::npos);
+  CHECK(report.find("\"slivers\":0,") != std::string::npos);
+  CHECK(report.find("\"remesh\":\"auto\"") != std::string::npos);  // options.preprocessing
+  CHECK(test::slurp(out + "/fields.ply").find("element vertex 96\n") == std::string::npos);
+
+  const std::string kept = test::cli_scratch("flow_remesh_none");
+  const test::RunResult n = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
+                                          test::shell_quote(kept) + " --remesh none --iters 1 --no-flatten --quiet");
+  REQUIRE(n.status == 0);
+  CHECK(test::slurp(kept + "/fields.ply").find("element vertex 96\n") != std::string::npos);
+  CHECK(test::slurp(kept + "/report.json").find("\"remeshed\":") == std::string::npos);
+
+  // A clean mesh under auto: untouched, and the report says so.
+  const std::string ico = test::cli_scratch("ico_clean.off");
+  test::write_off(test::icosphere(2), ico);
+  const std::string clean = test::cli_scratch("flow_remesh_clean");
+  const test::RunResult c = test::run_cli("flow " + test::shell_quote(ico) + " -o " +
+                                          test::shell_quote(clean) + " --iters 1 --no-flatten --quiet");
+  REQUIRE(c.status == 0);
+  const std::string cr = test::slurp(clean + "/report.json");
+  CHECK(cr.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":false,\"slivers\":0") != std::string::npos);
+  CHECK(cr.find("\"remeshed\":{") == std::string::npos);
+  CHECK(test::slurp(clean + "/fields.ply").find("element vertex 162\n") != std::string::npos);
+}
+
+TEST_CASE("cli flow: bad --remesh, --remesh-size and --feature-angle exit 2 saying why") {
+  const std::string mesh = test::cli_scratch("ico_bad_remesh.off");
+  test::write_off(test::icosphere(1), mesh);
+  const std::string out = test::cli_scratch("flow_remesh_bad");
+  const std::pair<const char*, const char*> cases[] = {
+      {"--remesh adaptive:-1", "chord tolerance"},
+      {"--remesh adaptive:nan", "chord tolerance"},
+      {"--remesh sideways", "must be auto, none, adaptive"},
+      {"--feature-angle 400", "feature_angle (--feature-angle) must be > 0 and <= 180"},
+      {"--remesh-size 0.1:0.01", "MIN:MAX"},
+      {"--remesh-size 0.01", "MIN:MAX"},
+      {"--remesh 2 --remesh-size 0.01:0.1", "applies to --remesh adaptive or auto"},
+  };
+  for (const auto& [flags, why] : cases) {
+    const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
+                                            test::shell_quote(out) + " " + flags + " --quiet");
+    CAPTURE(flags);
+    CAPTURE(r.err);
+    CHECK(r.status == 2);
+    CHECK(r.err.find(why) != std::string::npos);
+  }
+}
+
+TEST_CASE("remesh auto: spot, bunny and armadillo of the shared set are left as they are" *
+          doctest::test_suite("slow")) {
+  for (const char* name : {"spot.obj", "bunny_watertight.obj", "armadillo.obj"}) {
+    const std::string out = test::cli_scratch(std::string("flow_auto_") + name);
+    const test::RunResult r = test::run_cli("flow " + test::shell_quote(test::shared_mesh(name)) + " -o " +
+                                            test::shell_quote(out) + " --iters 0 --no-flatten --quiet");
+    CAPTURE(name);
+    CAPTURE(r.err);
+    REQUIRE(r.status == 0);
+    const std::string report = test::slurp(out + "/report.json");
+    CHECK(report.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":false") != std::string::npos);
+    CHECK(report.find("\"remeshed\":{") == std::string::npos);
+  }
+}
+
+TEST_CASE("adaptive remesh: oak_chair (17% slivers) ends with every face at aspect ratio <= 10" *
+          doctest::test_suite("slow")) {
+  const LoadResult loaded = load_mesh(test::shared_mesh("oak_chair.obj"));
+  const AdaptiveRemeshResult r = remesh_adaptive(loaded.mesh);
+  CAPTURE(r.faces_after);
+  CAPTURE(r.max_aspect_after);
+  CHECK(r.slivers_before > r.faces_before / 10);
+  CHECK(r.slivers_after == 0);
+  CHECK(r.max_aspect_after <= 10);
+  CHECK(r.faces_above_max_aspect == 0);
+  CHECK(r.feature_edges_after > 0);
+}
