@@ -64,6 +64,7 @@ add_library(cutflow
   src/core/errors.cpp
   src/core/json_writer.cpp
   src/core/atomic_file.cpp
+  src/core/vertex_values_file.cpp
   src/core/json_reader.cpp
   src/mesh/load_mesh.cpp
   src/mesh/read_polygon_soup.cpp
@@ -86,6 +87,8 @@ add_library(cutflow
   src/flow/shape_gradient.cpp
   src/flow/distortion_energy.cpp
   src/flow/length_smoothing.cpp
+  src/flow/density.cpp
+  src/flow/one_sided_patch.cpp
   src/flow/cut_flow.cpp
   src/levelset/multi_level_set.cpp
   src/cut/extract_multi_cut_mesh.cpp
@@ -170,6 +173,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_step_control.cpp
     test/flow/test_step_progress.cpp
     test/flow/test_distortion_target.cpp
+    test/flow/test_density.cpp
     test/cli/test_cli.cpp
     test/cli/test_cli_args.cpp
     src/cli/cli_args.cpp

@@ -47,6 +47,25 @@ struct Options {
   /// and length_weight <= 0.1, else 0
   std::optional<double> velocity_smoothing;
   double redistance_band = 8;            ///< mean edge lengths; 0: everywhere
+  /// The Yamabe source (space-filling curves, Sec. 7.4): "curvature" (K, the paper's flow),
+  /// "uniform" (a constant of total 4π) or a file path: one weight >= 0 per vertex, scaled to
+  /// the same total (a painted density). Not with preprocessing for a file.
+  std::string density = "curvature";
+  /// "FROM:TO" (two regions): α_L lowered geometrically from FROM to TO over the first half of
+  /// max_iterations, then TO; the stop test only looks at the second half. Not with
+  /// length_weight or max_distortion. "": off.
+  std::string length_schedule;
+  /// Two regions: a step moves the cut by at most this fraction of the smallest edge length;
+  /// unset: 0.5 with a density other than curvature or a length schedule, else no such bound.
+  std::optional<double> min_edge_move;
+  /// One-sided patch (Fig. 14, bandages; needs init patch:X,Y,Z,R): the distortion is measured
+  /// inside the patch only, the outside is free; cut_mesh.obj, the pattern and the metrics hold
+  /// only the patch. The line search rejects a step that makes it other than one disk.
+  bool one_sided = false;
+  /// one_sided: the patch's target area (input units²); the area term W·(A/A_t − 1)², A and A_t
+  /// as fractions of the surface area, grows or shrinks it. Unset: no area term.
+  std::optional<double> target_area;
+  std::optional<double> area_weight;  ///< one_sided: W of the area term; unset: 10
   int threads = 1;                       ///< BLAS threads (1: byte-identical everywhere)
   struct Preprocessing {
     /// "auto": adaptive remeshing only when more than 1% of the faces are slivers (aspect ratio
@@ -122,6 +141,10 @@ struct Result {
   std::optional<FlattenResult> flattening;      ///< charts with UVs and metrics (Options::flatten)
   std::optional<Atlas> atlas;                   ///< Options::uv "atlas": the packed charts
   std::optional<PatternSummary> pattern;  ///< what write_outputs() laid out
+  /// Options::one_sided: per vertex of `cut` below cut.num_parent_vertices, its surface vertex
+  /// (the cut holds only the patch); empty otherwise (the identity)
+  std::vector<int> cut_parent_vertex;
+  std::string patch_json;              ///< Options::one_sided: report.json "patch"
   double seconds = 0;                  ///< wall time so far (write_outputs adds its own)
 };
 

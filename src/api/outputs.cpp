@@ -58,6 +58,11 @@ void write_options(JsonWriter& j, const Result& r) {
   optional_field(j, "velocity_smoothing", o.velocity_smoothing);
   j.field("nonmonotone_window", internals.line_search.nonmonotone_window);
   j.field("redistance", internals.redistance).field("redistance_band", o.redistance_band);
+  j.field("density", o.density).field("length_schedule", o.length_schedule);
+  optional_field(j, "min_edge_move", o.min_edge_move);
+  j.field("one_sided", o.one_sided);
+  optional_field(j, "target_area", o.target_area);
+  optional_field(j, "area_weight", o.area_weight);
   j.field("min_edge_fraction", internals.cut.min_edge_fraction);
   j.field("normalization", "unit area");
   j.field("threads", o.threads);
@@ -208,6 +213,14 @@ std::string report_json(const Result& r) {
   }
   j.field("stop_reason", r.stop_reason);
   if (!r.distortion_target_json.empty()) j.key("distortion_target").raw(r.distortion_target_json);
+  if (!r.patch_json.empty()) j.key("patch").raw(r.patch_json);
+  if (r.options.density != "curvature" || !r.options.length_schedule.empty()) {
+    // Space-filling curves: how evenly the cut fills the surface (density.h).
+    const CurveSpacing s = curve_spacing(r.surface, r.cut_polylines);
+    j.key("curve_spacing").begin_object().field("mean_distance", s.mean_distance);
+    j.field("std_distance", s.std_distance).field("cv", s.cv).field("max_distance", s.max_distance);
+    j.field("curve_length", s.curve_length).end_object();
+  }
   j.field("total_seconds", r.seconds);
   if (r.flattening) j.key("per_chart").raw(per_chart_json(*r.flattening));
   j.key("iterations").begin_array();
@@ -302,15 +315,17 @@ void write_outputs(Result& r, const std::string& dir) {
 Mesh to_surface_mesh(const Result& r) {
   Mesh mesh = cut_surface_mesh(r.cut);
   const int n0 = r.cut.num_parent_vertices;
+  // One-sided: the cut holds the patch only, its vertex i is surface vertex cut_parent_vertex[i].
+  auto of = [&](int i) { return r.cut_parent_vertex.empty() ? i : r.cut_parent_vertex[i]; };
   auto parent = mesh.add_property_map<VertexIndex, int>("v:parent", -1).first;
-  for (int i = 0; i < n0; ++i) parent[VertexIndex(i)] = i;
+  for (int i = 0; i < n0; ++i) parent[VertexIndex(i)] = of(i);
   for (const auto& [name, values] : r.fields) {
     if (name == "phi") {
       auto phi = mesh.add_property_map<VertexIndex, double>("v:phi", 0.0).first;
-      for (int i = 0; i < n0; ++i) phi[VertexIndex(i)] = values[i];
+      for (int i = 0; i < n0; ++i) phi[VertexIndex(i)] = values[of(i)];
     } else if (name == "region") {
       auto region = mesh.add_property_map<VertexIndex, int>("v:region", -1).first;
-      for (int i = 0; i < n0; ++i) region[VertexIndex(i)] = static_cast<int>(values[i]);
+      for (int i = 0; i < n0; ++i) region[VertexIndex(i)] = static_cast<int>(values[of(i)]);
     }
   }
   auto chart = mesh.add_property_map<FaceIndex, int>("f:chart", -1).first;

@@ -6,12 +6,14 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/core/json_writer.h"
+#include "cutflow/core/vertex_values_file.h"
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/flatten/write_pattern.h"
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/distortion_target.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
+#include "cutflow/flow/one_sided_patch.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/levelset/multi_level_set.h"
 #include "cutflow/mesh/adaptive_remesh.h"
@@ -47,6 +49,21 @@ void check(bool ok, const char* field, const char* flag, const char* rule) {
   if (!ok) throw ArgumentError(std::string(field) + " (" + flag + ") " + rule);
 }
 
+// Options::length_schedule "FROM:TO" → {FROM, TO}; false if malformed.
+bool parse_length_schedule(const std::string& spec, double& from, double& to) {
+  const auto colon = spec.find(':');
+  if (colon == std::string::npos) return false;
+  const std::string a = spec.substr(0, colon), b = spec.substr(colon + 1);
+  char* end = nullptr;
+  from = std::strtod(a.c_str(), &end);
+  if (a.empty() || end != a.c_str() + a.size()) return false;
+  to = std::strtod(b.c_str(), &end);
+  if (b.empty() || end != b.c_str() + b.size()) return false;
+  return std::isfinite(from) && std::isfinite(to) && from > 0 && to > 0;
+}
+
+bool uses_density_file(const Options& o) { return o.density != "curvature" && o.density != "uniform"; }
+
 CutFlowOptions flow_options(const Options& o) {
   CutFlowOptions f;
   f.energy = parse_distortion_energy(o.energy);
@@ -58,6 +75,16 @@ CutFlowOptions flow_options(const Options& o) {
   f.stop_tolerance = o.stop_tolerance;
   f.velocity_smoothing = o.velocity_smoothing.value_or(-1);
   f.redistance_band = o.redistance_band;
+  if (o.density == "uniform") f.density.kind = DensityOptions::Kind::Uniform;
+  else if (uses_density_file(o)) f.density.kind = DensityOptions::Kind::Painted;  // read later
+  double from = 0, to = 0;
+  if (!o.length_schedule.empty() && parse_length_schedule(o.length_schedule, from, to)) {
+    f.length_weight = to;
+    f.length_weight_start = from;
+    f.length_schedule_span = o.max_iterations / 2;
+  }
+  const bool spacing = f.density.kind != DensityOptions::Kind::Curvature || f.length_weight_start > 0;
+  f.min_edge_move = o.min_edge_move.value_or(spacing ? 0.5 : 0.0);
   return f;
 }
 
@@ -82,7 +109,9 @@ std::string record_json(const IterationRecord& r) {
   JsonWriter j;
   write_common(j, r);
   j.field("cut_loops", r.cut_loops).field("cut_open_chains", r.cut_open_chains);
-  j.field("tau", r.tau).field("rejected_steps", r.rejected_steps);
+  j.field("tau", r.tau).field("length_weight", r.length_weight).field("rejected_steps", r.rejected_steps);
+  if (r.patch_area > 0)
+    j.field("patch_area", r.patch_area).field("E_area", r.E_area).field("patch_is_disk", r.patch_is_disk);
   j.field("line_search_exhausted", r.line_search_exhausted).field("seconds", r.seconds);
   write_stages(j, r.stages);
   return j.str();
@@ -120,11 +149,12 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
     constexpr double kAutoSliverFraction = 0.01;
     const MeshQualityReport q = assess_mesh_quality(tm);
     const double fraction = q.faces > 0 ? static_cast<double>(q.slivers) / q.faces : 0;
-    const bool labels = result.options.init.rfind("labels:", 0) == 0;
+    const bool labels = result.options.init.rfind("labels:", 0) == 0 ||
+                        uses_density_file(result.options);  // a density file names them too
     const bool remesh = !labels && fraction > kAutoSliverFraction;
     char reason[240];
     if (labels)
-      std::snprintf(reason, sizeof reason, "not remeshed: labels: name the input's vertices");
+      std::snprintf(reason, sizeof reason, "not remeshed: labels: or --density FILE name the input's vertices");
     else
       std::snprintf(reason, sizeof reason, "%s: %ld of %ld faces (%.2f%%) are slivers (aspect ratio > %g), %s 1%%",
                     remesh ? "remeshed adaptively" : "not remeshed", q.slivers, q.faces, 100 * fraction,
@@ -276,6 +306,49 @@ void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::Ve
   }
 }
 
+// Options::one_sided: only the patch (side 0) is kept, flattened and written; it must be one
+// disk (the line search keeps it one; otherwise a warning says what it became).
+void finish_one_sided(Result& result, const CutFlow& flow) {
+  std::vector<int> old;
+  CutMesh patch = restrict_to_side(flow.cut(), 0, &old);
+  const TriangleMesh full = flow.cut_mesh_input_units();
+  TriangleMesh positions = patch.tm;
+  Eigen::VectorXd u(static_cast<Eigen::Index>(old.size()));
+  for (size_t i = 0; i < old.size(); ++i) {
+    positions.V.row(static_cast<Eigen::Index>(i)) = full.V.row(old[i]);
+    u[static_cast<Eigen::Index>(i)] = flow.yamabe().u[old[i]];
+  }
+  result.cut_parent_vertex.assign(old.begin(), old.begin() + patch.num_parent_vertices);
+  const PatchTopology topo = side_topology(flow.cut(), 0);
+  const double area = face_areas(positions).sum();
+  const Options& o = result.options;
+  JsonWriter j;
+  j.begin_object().field("area", area);
+  if (o.target_area) j.field("target_area", *o.target_area);
+  else j.key("target_area").null();
+  j.field("area_weight", o.area_weight.value_or(0)).field("faces", topo.faces);
+  j.field("components", topo.components).field("euler_characteristic", topo.euler_characteristic);
+  j.field("is_disk", topo.is_disk());
+  const auto& h = flow.history();
+  if (!h.empty()) j.field("initial_area", h.front().patch_area).field("E_area", h.back().E_area);
+  j.end_object();
+  result.patch_json = j.str();
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "one-sided patch: area %.6g%s, %d faces", area,
+                o.target_area ? (" (target " + std::to_string(*o.target_area) + ")").c_str() : "",
+                topo.faces);
+  say(o, buf);
+  if (!topo.is_disk()) {
+    std::snprintf(buf, sizeof buf,
+                  "one-sided patch is not a disk: %d component(s), Euler characteristic %d",
+                  topo.components, topo.euler_characteristic);
+    result.warnings.push_back(buf);
+    say(o, std::string("warning: ") + buf);
+  }
+  const std::vector<std::vector<int>> lines = cut_polylines(patch);
+  finish(result, std::move(patch), std::move(positions), u, lines);
+}
+
 // Options::flow false: the initial regions cut and flattened as they are, with no flow step and no
 // Yamabe solve (so no predicted distortion). With one region every patch is cut to a disk as is.
 void flatten_as_given(Result& result, const TriangleMesh& tm) {
@@ -396,6 +469,10 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   }
   const TriangleMesh tm = preprocess(mesh, result);
   CutFlowOptions flow_opt = flow_options(options);
+  if (flow_opt.density.kind == DensityOptions::Kind::Painted)  // exit 3 naming the line
+    flow_opt.density.vertex_weights =
+        read_vertex_values(options.density, tm.num_vertices(), "density file");
+  if (flow_opt.min_edge_move > 0 && !result.multi_region) options.min_edge_move = flow_opt.min_edge_move;
   if (flow_opt.velocity_smoothing < 0)
     flow_opt.velocity_smoothing = result.multi_region && flow_opt.length_weight <= 0.1 ? 2.0 : 0.0;
   options.length_weight = flow_opt.length_weight;
@@ -443,6 +520,18 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     result.surface = tm;
     finish(result, as_cut_mesh(flow.cut()), flow.cut_mesh_input_units(), flow.yamabe().u,
            cut_polylines(flow.cut()));
+  } else if (options.one_sided) {
+    // The patch's level set: negative inside the geodesic disk of patch:X,Y,Z,R (region 0).
+    const Eigen::VectorXd phi0 = initial_multi_level_set(tm, options.init).col(0);
+    flow_opt.one_sided.enabled = true;
+    flow_opt.one_sided.area_weight = options.area_weight.value_or(flow_opt.one_sided.area_weight);
+    if (options.target_area) flow_opt.one_sided.target_area = *options.target_area / face_areas(tm).sum();
+    options.area_weight = flow_opt.one_sided.area_weight;
+    CutFlow flow(tm, phi0, flow_opt);
+    run_flow<CutFlow, IterationRecord>(flow, result, on_iteration);
+    result.fields = {{"phi", flow.phi()}, {"u", flow.parent_u()}};
+    result.surface = tm;
+    finish_one_sided(result, flow);
   } else {
     options.init = effective_init_spec(tm, options.init);
     CutFlow flow(tm, initial_level_set(tm, options.init), flow_opt);
@@ -466,7 +555,7 @@ void run_recorded(Result& result, const Options& options, Body body) {
   result.options = options;
   try {
     validate(options);
-    result.multi_region = is_multi_region_init(options.init);
+    result.multi_region = is_multi_region_init(options.init) && !options.one_sided;
     body();
     result.seconds = elapsed();
   } catch (const std::exception& e) {
@@ -483,7 +572,8 @@ void run_recorded(Result& result, const Options& options, Body body) {
 void validate(const Options& o) {
   parse_distortion_energy(o.energy);
   const StepControl step = parse_step_control(o.step_control);
-  check(!(step == StepControl::Fixed && is_multi_region_init(o.init)), "step_control", "--step",
+  const bool n_regions = is_multi_region_init(o.init) && !o.one_sided;
+  check(!(step == StepControl::Fixed && n_regions), "step_control", "--step",
         "fixed applies to the two-region flow only (the N-region flow takes adaptive or "
         "line-search)");
   check_init_kind(o.init);
@@ -499,6 +589,29 @@ void validate(const Options& o) {
   check(!(o.max_distortion && !o.flow), "max_distortion", "--max-distortion",
         "needs the flow (not with flatten: the cut is given)");
   check(o.time_step > 0 && std::isfinite(o.time_step), "time_step", "--tau", "must be > 0");
+  check(!o.density.empty(), "density", "--density", "must be curvature, uniform or a file");
+  double from = 0, to = 0;
+  check(o.length_schedule.empty() || parse_length_schedule(o.length_schedule, from, to),
+        "length_schedule", "--length-schedule", "must be FROM:TO with two numbers > 0");
+  check(o.length_schedule.empty() || !(o.length_weight || o.max_distortion), "length_schedule",
+        "--length-schedule", "cannot be combined with --length or --max-distortion (TO is the "
+        "final length weight)");
+  check(o.length_schedule.empty() || !n_regions, "length_schedule",
+        "--length-schedule", "applies to the two-region flow (a plane: init or --one-sided) only");
+  check(!o.min_edge_move || (*o.min_edge_move > 0 && std::isfinite(*o.min_edge_move)),
+        "min_edge_move", "--min-edge-move", "must be > 0");
+  check(!o.min_edge_move || !n_regions, "min_edge_move", "--min-edge-move",
+        "applies to the two-region flow (a plane: init or --one-sided) only");
+  check(!o.one_sided || o.init.rfind("patch:", 0) == 0, "one_sided", "--one-sided",
+        "needs a patch init (--init patch:X,Y,Z,R)");
+  check(!o.one_sided || (o.flow && !o.max_distortion), "one_sided", "--one-sided",
+        "cannot be combined with --max-distortion (or without a flow)");
+  check(!o.target_area || (*o.target_area > 0 && std::isfinite(*o.target_area)), "target_area",
+        "--target-area", "must be > 0");
+  check(!o.target_area || o.one_sided, "target_area", "--target-area", "applies to --one-sided only");
+  check(!o.area_weight || (*o.area_weight >= 0 && std::isfinite(*o.area_weight)), "area_weight",
+        "--area-weight", "must be >= 0");
+  check(!o.area_weight || o.one_sided, "area_weight", "--area-weight", "applies to --one-sided only");
   check(o.max_iterations >= 0, "max_iterations", "--iters", "must be >= 0");
   check(o.max_move > 0 && std::isfinite(o.max_move), "max_move", "--max-move", "must be > 0");
   check(o.stop_tolerance >= 0, "stop_tolerance", "--stop-tol", "must be >= 0");
@@ -517,6 +630,8 @@ void validate(const Options& o) {
   const bool remeshing = remesh.kind == RemeshSpec::Kind::Adaptive || remesh.kind == RemeshSpec::Kind::Uniform;
   check(!((remeshing || pre.refine_curvature) && o.init.rfind("labels:", 0) == 0),
         "preprocessing", "--remesh/--refine-curvature", "cannot be combined with labels:");
+  check(!(uses_density_file(o) && (remeshing || pre.refine_curvature)), "density", "--density",
+        "file (one weight per input vertex) cannot be combined with --remesh/--refine-curvature");
   parse_sheet_size(o.pattern.sheet);
   if (!o.pattern.units.empty()) parse_length_unit(o.pattern.units);
   const auto& scale = o.pattern.svg_scale;

@@ -49,6 +49,18 @@ const std::vector<CliOption> kFlowOptions = {
                        "regions: tau doubled after an accepted step, moves <= 2 edges), adaptive "
                        "(tau halved until the cut moves <= --max-move), fixed (--tau every step, "
                        "no move limit; two regions only)"},
+    {"--density", "KIND", "the Yamabe source (space-filling curves): curvature (default: K) | "
+                          "uniform (a constant: evenly spaced cuts) | FILE (one weight >= 0 per "
+                          "vertex, one a line: cuts denser where heavier); total 4*pi"},
+    {"--length-schedule", "FROM:TO", "two regions: lower the length weight geometrically from "
+                                     "FROM to TO over the first half of --iters (not with --length)"},
+    {"--min-edge-move", "F", "two regions: a step moves the cut by at most F x the smallest edge "
+                             "(default 0.5 with --density uniform/FILE or --length-schedule, "
+                             "else off)"},
+    {"--one-sided", "", "with --init patch:X,Y,Z,R: a bandage-like patch; distortion measured "
+                        "inside it only, outputs hold only the patch (one panel), kept a disk"},
+    {"--target-area", "A", "--one-sided: grow or shrink the patch towards area A (input units^2)"},
+    {"--area-weight", "W", "--one-sided: weight W of the area term W (A/A_t - 1)^2 (default 10)"},
     {"--band", "B", "redistance only within B mean edge lengths of the cut (default 8; 0 = "
                     "everywhere); fields.ply's phi is clamped to +-band beyond"},
     {"--threads", "T", "BLAS threads in the factorizations (default 1: the Yamabe blocks run on "
@@ -143,6 +155,12 @@ Options parse_flow_options(const CliArgs& args) {
   o.stop_tolerance = args.get_double("--stop-tol", o.stop_tolerance);
   if (args.has("--smooth-velocity")) o.velocity_smoothing = args.get_double("--smooth-velocity", 0);
   o.redistance_band = args.get_double("--band", o.redistance_band);
+  o.density = args.get("--density", o.density);
+  o.length_schedule = args.get("--length-schedule", "");
+  if (args.has("--min-edge-move")) o.min_edge_move = args.get_double("--min-edge-move", 0);
+  o.one_sided = args.has("--one-sided");
+  if (args.has("--target-area")) o.target_area = args.get_double("--target-area", 0);
+  if (args.has("--area-weight")) o.area_weight = args.get_double("--area-weight", 0);
   o.threads = args.get_int("--threads", o.threads);
   o.preprocessing.remesh = args.get("--remesh", o.preprocessing.remesh);
   if (args.has("--remesh-size")) {  // MIN:MAX; anything else becomes NaN for validate()

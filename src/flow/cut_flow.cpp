@@ -49,7 +49,19 @@ CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFl
   scale_ = internal::scale_to_unit_area(tm_, options_, "cut flow");
   phi_ = phi / scale_;
   mean_edge_ = mean_edge_length(tm_);
-  face_curvature_ = internal::pointwise_face_curvature(tm_);
+  final_length_weight_ = options_.length_weight;
+  if (options_.length_weight_start > 0 && options_.length_schedule_span > 0) {
+    options_.length_weight = scheduled_length_weight(
+        options_.length_weight_start, final_length_weight_, options_.length_schedule_span, 0);
+    length_smoothers_.set_alpha(options_.length_weight);
+  }
+  if (options_.min_edge_move > 0) {
+    const Eigen::MatrixX3d lengths = face_edge_lengths(tm_);
+    min_edge_ = std::numeric_limits<double>::infinity();
+    for (Eigen::Index i = 0; i < lengths.size(); ++i)
+      if (lengths.data()[i] > 0) min_edge_ = std::min(min_edge_, lengths.data()[i]);
+  }
+  face_curvature_ = yamabe_face_source(tm_, options_.density);  // K, or the density (Sec. 7.4)
   if (options_.energy == DistortionEnergy::RescaledDirichlet)
     rescaling_ = feature_size_weights(tm_, options_.feature_size);
   parent_ = std::make_unique<YamabeParent>(tm_);  // after scaling: its areas are normalized
@@ -101,7 +113,22 @@ const IterationRecord& CutFlow::evaluate() {
       break;
     }
   }
-  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized;
+  if (options_.one_sided.enabled) {  // side 0 only, plus the area term (one_sided_patch.h)
+    switch (options_.energy) {
+      case DistortionEnergy::Dirichlet: rec.E_distortion = yamabe_.dirichlet_energy[0]; break;
+      case DistortionEnergy::Hencky: rec.E_distortion = yamabe_.hencky_energy[0]; break;
+      case DistortionEnergy::RescaledDirichlet:
+        rec.E_distortion = weighted_dirichlet_energy(cut_, yamabe_.faces.cotan, yamabe_.u,
+                                                     interpolate_to_cut(cut_, rescaling_))[0];
+        break;
+    }
+    const double A = side_area(cut_, yamabe_.faces.area, 0);
+    rec.patch_area = A * scale_ * scale_;
+    rec.E_area = area_energy(options_.one_sided, A);
+    rec.patch_is_disk = side_topology(cut_, 0).is_disk();
+  }
+  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized + rec.E_area;
+  rec.length_weight = options_.length_weight;
   bool side_used[2] = {false, false};
   for (int s : cut_.face_side) side_used[s] = true;
   rec.regions = side_used[0] + side_used[1];
@@ -129,9 +156,14 @@ void CutFlow::step() {
   const Eigen::VectorXd a_cut = options_.energy == DistortionEnergy::RescaledDirichlet
                                     ? interpolate_to_cut(cut_, rescaling_)
                                     : Eigen::VectorXd();
+  const bool one_sided = options_.one_sided.enabled;
   sigma_ = smooth_sliver_values(
-      cut_, distortion_shape_gradient(options_.energy, cut_, yamabe_, dirichlet_, a_cut),
+      cut_,
+      distortion_shape_gradient(options_.energy, cut_, yamabe_, dirichlet_, a_cut,
+                                {1.0, one_sided ? 0.0 : 1.0}),
       options_.sliver_aspect);
+  if (one_sided)  // dE_area/dA along the whole rim (one_sided_patch.h)
+    sigma_.array() += area_gradient(options_.one_sided, side_area(cut_, yamabe_.faces.area, 0));
   if (options_.velocity_smoothing > 0)
     sigma_ = sobolev_smooth_along_cut(
         cut_.tm, n0, cut_.segments, sigma_,
@@ -155,6 +187,17 @@ void CutFlow::step() {
                              tau_max, move);
     const double limit = move / tau;
     sigma_step = sigma_.cwiseMax(-limit).cwiseMin(limit);
+  }
+  // Sec. 7.4: no cut vertex moves more than min_edge_move smallest edges. As for max_move, τ
+  // (still time_step·2^−k) lets the 95th percentile of |σ| move that far and the faster
+  // outliers are clipped to it, so the bound holds at every cut vertex.
+  if (options_.min_edge_move > 0 && sigma_step.size() > 0) {
+    const double bound = options_.min_edge_move * min_edge_;
+    const Eigen::VectorXd speed = sigma_step.cwiseAbs();
+    tau = adaptive_time_step(std::vector<double>(speed.data(), speed.data() + speed.size()), tau,
+                             bound);
+    const double limit = bound / tau;
+    sigma_step = sigma_step.cwiseMax(-limit).cwiseMin(limit);
   }
   pending_stages_["gradient"] = seconds_since(t0);
   widen_band(tau);
@@ -221,13 +264,15 @@ bool CutFlow::line_search_accepts(size_t k) const {
   // Armijo on E_total with the distortion part's first-order prediction; the slack only absorbs
   // round-off (equal energies), not discretization noise. A vanished cut is never accepted.
   // Nonmonotone (M > 0): the reference is the largest E_total of the last M + 1 records.
+  // Under a length schedule the earlier records are compared at the current α_L.
   const IterationRecord& after = history_[k];
-  double reference = history_[k - 1].E_total;
+  double reference = total_at_current_weight(history_[k - 1]);
   const size_t M = static_cast<size_t>(std::max(0, options_.line_search.nonmonotone_window));
   for (size_t i = k - 1 > M ? k - 1 - M : 0; i + 1 < k; ++i)
-    reference = std::max(reference, history_[i].E_total);
+    reference = std::max(reference, total_at_current_weight(history_[i]));
   const double bound = reference - options_.line_search.armijo * after.tau * ls_rate_ +
                        1e-12 * std::abs(reference);
+  if (options_.one_sided.enabled && !after.patch_is_disk) return false;  // the patch stays a disk
   return std::isfinite(after.E_total) && after.crossings > 0 && after.E_total <= bound;
 }
 
@@ -250,8 +295,10 @@ void CutFlow::line_search() {
     // Exhausted: the smallest trial is accepted only if E_total rose by at most 1% over the
     // reference; a larger jump (measured: +28% on face_bff, Hencky, a cut piece lost to the
     // boundary) is undone, φ restored and re-evaluated (one more evaluation).
-    const double E_origin = history_[k - 1].E_total;
-    restored = !(history_[k].E_total <= E_origin + 0.01 * std::abs(E_origin));
+    const double E_origin = total_at_current_weight(history_[k - 1]);
+    restored = !(history_[k].E_total <= E_origin + 0.01 * std::abs(E_origin)) ||
+               (options_.one_sided.enabled && !history_[k].patch_is_disk &&
+                history_[k - 1].patch_is_disk);
     if (restored) {
       const IterationRecord tried = history_[k];
       history_.pop_back();
@@ -277,17 +324,34 @@ void CutFlow::line_search() {
   else ls_tau_ = r.rejected_steps == 0 ? std::min(2 * tau, options_.time_step) : tau;
 }
 
+double CutFlow::total_at_current_weight(const IterationRecord& r) const {
+  return r.E_total + (options_.length_weight - r.length_weight) * r.cut_length_normalized;
+}
+
+void CutFlow::schedule_length_weight() {
+  if (!(options_.length_weight_start > 0) || options_.length_schedule_span <= 0) return;
+  const double alpha =
+      scheduled_length_weight(options_.length_weight_start, final_length_weight_,
+                              options_.length_schedule_span, static_cast<int>(history_.size()));
+  if (alpha == options_.length_weight) return;
+  options_.length_weight = alpha;
+  length_smoothers_.set_alpha(alpha);
+}
+
 StopReason CutFlow::run(const std::function<void(const IterationRecord&)>& on_iteration) {
+  const int first_stop_record = options_.length_weight_start > 0 ? options_.length_schedule_span : 0;
   return internal::run_iterations(
       options_, history_, [&] { evaluate(); },
       [&] {
+        schedule_length_weight();
         step();
         evaluate();
         if (options_.step_control == StepControl::LineSearch) line_search();
       },
       [&](const IterationRecord& r) {
         if (on_iteration) on_iteration(r);
-      });
+      },
+      first_stop_record);
 }
 
 }  // namespace cutflow

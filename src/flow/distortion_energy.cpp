@@ -95,7 +95,8 @@ Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::Matri
 
 Eigen::VectorXd distortion_shape_gradient(DistortionEnergy energy, const CutMesh& cut,
                                           const YamabeResult& yamabe, const DirichletSolver& solver,
-                                          const Eigen::VectorXd& a_cut) {
+                                          const Eigen::VectorXd& a_cut,
+                                          const std::array<double, 2>& side_weight) {
   const int m = cut.num_crossings(), n0 = cut.num_parent_vertices, n = cut.tm.num_vertices();
   const Eigen::VectorXd ell = cut_vertex_dual_lengths(cut);
   const Eigen::VectorXd& u = yamabe.u;
@@ -134,7 +135,7 @@ Eigen::VectorXd distortion_shape_gradient(DistortionEnergy energy, const CutMesh
         case DistortionEnergy::Hencky: G[s] = -du * q[s][k] / ell[k]; break;
       }
     }
-    sigma[k] = G[0] - G[1];
+    sigma[k] = side_weight[0] * G[0] - side_weight[1] * G[1];
   }
   if (!sigma.allFinite()) throw SolverError("shape gradient: non-finite values on the cut");
   return sigma;

@@ -113,10 +113,13 @@ double backtrack(std::vector<Record>& history, double tau, int max_retries, doub
 
 // Evaluates the initial cut if nothing is evaluated yet, then iterates (a step, its evaluation
 // and any backtracking, all in `iterate`) until the iteration budget, a vanished cut or the
-// stopping test over options.stop_window records. `report` sees every new record.
+// stopping test over options.stop_window records. `report` sees every new record. The stopping
+// test reads the records from `first_stop_record` on (the end of a length schedule: before it
+// E_total changes with α_L).
 template <class Record, class Evaluate, class Iterate, class Report>
 StopReason run_iterations(const CutFlowOptions& options, const std::vector<Record>& history,
-                          Evaluate evaluate, Iterate iterate, Report report) {
+                          Evaluate evaluate, Iterate iterate, Report report,
+                          int first_stop_record = 0) {
   if (history.empty()) {
     evaluate();
     report(history.back());
@@ -126,11 +129,13 @@ StopReason run_iterations(const CutFlowOptions& options, const std::vector<Recor
     if (history.back().crossings == 0) return StopReason::CutVanished;
     iterate();
     report(history.back());
-    if (options.stop_window > 0 && static_cast<int>(history.size()) > options.stop_window) {
-      std::vector<double> E(history.size());
-      std::vector<int> rejected(history.size());
-      for (size_t i = 0; i < history.size(); ++i)
-        E[i] = history[i].E_total, rejected[i] = history[i].rejected_steps;
+    const size_t first = static_cast<size_t>(std::max(0, first_stop_record));
+    if (options.stop_window > 0 && history.size() > first &&
+        static_cast<int>(history.size() - first) > options.stop_window) {
+      std::vector<double> E(history.size() - first);
+      std::vector<int> rejected(history.size() - first);
+      for (size_t i = first; i < history.size(); ++i)
+        E[i - first] = history[i].E_total, rejected[i - first] = history[i].rejected_steps;
       if (stop_test_converged(E, rejected, options.stop_window, options.stop_tolerance))
         return StopReason::Converged;
       // Backtracking often, but over three windows the best E_total did not fall either: the

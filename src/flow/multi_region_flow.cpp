@@ -210,7 +210,7 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
   scale_ = internal::scale_to_unit_area(tm_, options_, "multi-region flow");
   phi_ = phi / scale_;
   mean_edge_ = mean_edge_length(tm_);
-  face_curvature_ = internal::pointwise_face_curvature(tm_);
+  face_curvature_ = yamabe_face_source(tm_, options_.density);  // K, or the density (Sec. 7.4)
 
   band_.max_distance = redistance_band_width(options_, mean_edge_, 0.0);
   redistancer_ = std::make_unique<Redistancer>(tm_);

@@ -15,8 +15,10 @@
 /// (W_V + τα_L L)φ = W_V φ̃ (Eq. 29); (7) redistancing.
 
 #include "cutflow/cut/extract_cut_mesh.h"
+#include "cutflow/flow/density.h"
 #include "cutflow/flow/distortion_energy.h"
 #include "cutflow/flow/length_smoothing.h"
+#include "cutflow/flow/one_sided_patch.h"
 #include "cutflow/redistance/redistance.h"
 #include "cutflow/solve/yamabe.h"
 
@@ -81,6 +83,21 @@ struct CutFlowOptions {
   /// clamped to ±band: only the zero set matters, and a step moves it by at most max_move.
   double redistance_band = 8.0;
   CutMeshOptions cut;             ///< cut extraction
+  /// The Yamabe source: Gaussian curvature (default), or a uniform or painted density with the
+  /// same total 4π (space-filling curves, Sec. 7.4; density.h).
+  DensityOptions density;
+  /// Length schedule (Sec. 7.4): > 0 starts α_L here and lowers it to length_weight over the
+  /// first length_schedule_span iterations (scheduled_length_weight); the stopping test only
+  /// looks at the iterations after it. 0: off.
+  double length_weight_start = 0;
+  int length_schedule_span = 0;
+  /// > 0: the explicit step also moves the cut by at most this fraction of the smallest edge
+  /// length (τ from the 95th percentile of |σ|, faster cut vertices clipped to the bound), so
+  /// the cut cannot jump over a vertex and merge spuriously (Sec. 7.4). 0: off.
+  double min_edge_move = 0;
+  /// One-sided patch (Fig. 14; one_sided_patch.h): E_distortion of side 0 only plus the area
+  /// term; with the line search a trial that makes the patch other than a disk is rejected.
+  OneSidedOptions one_sided;
 };
 
 /// \brief What one evaluation of the current cut gives (an entry of report.json "iterations").
@@ -97,6 +114,10 @@ struct IterationRecord {
   int cut_loops = 0;            ///< closed cut polylines
   int cut_open_chains = 0;      ///< open cut polylines (ending on the mesh boundary)
   double tau = 0;               ///< step size of the step that led here (0 for the initial cut)
+  double length_weight = 0;     ///< α_L of E_total (varies under a length schedule)
+  double patch_area = 0;        ///< one-sided: area of side 0, input units²
+  double E_area = 0;            ///< one-sided: the area term (in E_total)
+  bool patch_is_disk = true;    ///< one-sided: side 0 is one disk
   /// Line search: trial steps rejected before this one (each cost an extra evaluation).
   int rejected_steps = 0;
   /// Line search: this step did not pass the decrease test, but the retries were exhausted and
@@ -175,6 +196,10 @@ class CutFlow {
   TriangleMesh tm_;                 // scaled to unit area
   double scale_ = 1;                // √A of the input
   double mean_edge_ = 0;            // normalized units
+  double min_edge_ = 0;             // smallest positive edge length (min_edge_move), normalized
+  double final_length_weight_ = 0;  // the length schedule's end (options.length_weight)
+  void schedule_length_weight();    // before a step: α_L of the length schedule
+  double total_at_current_weight(const IterationRecord& r) const;  // r's E_total at today's α_L
   FastMarchingOptions band_;        // the redistancing band (normalized units)
   std::unique_ptr<const Redistancer> redistancer_;  // adjacency of tm_, built once
   void widen_band(double tau);      // before a step: the band this τ's length step needs

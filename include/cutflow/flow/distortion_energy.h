@@ -52,8 +52,10 @@ Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::Matri
 /// \param yamabe the Yamabe solve of this cut (its u, v and the cut mesh's face operators)
 /// \param solver the factorization of the Yamabe solve of this cut (reused for the adjoint)
 /// \param a_cut rescaling at cut-mesh vertices (only read for RescaledDirichlet)
+/// \param side_weight σ = w₀G⁰ − w₁G¹: {1, 0} measures side 0 only (one-sided patches)
 Eigen::VectorXd distortion_shape_gradient(DistortionEnergy energy, const CutMesh& cut,
                                           const YamabeResult& yamabe, const DirichletSolver& solver,
-                                          const Eigen::VectorXd& a_cut);
+                                          const Eigen::VectorXd& a_cut,
+                                          const std::array<double, 2>& side_weight = {1.0, 1.0});
 
 }  // namespace cutflow

@@ -45,6 +45,13 @@ class LengthSmootherCache {
   /// \param alpha the length weight α_L
   LengthSmootherCache(const TriangleMesh& tm, double alpha) : tm_(tm), alpha_(alpha) {}
   const LengthSmoother& at(double tau);
+  /// \brief A new α_L (a length schedule): the factorizations of the old one are dropped; W_V, L
+  /// and the pattern's analysis are kept.
+  void set_alpha(double alpha) {
+    if (alpha != alpha_) smoothers_.clear();
+    alpha_ = alpha;
+  }
+  double alpha() const { return alpha_; }
   int size() const { return static_cast<int>(smoothers_.size()); }
 
  private:
