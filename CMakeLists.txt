@@ -87,6 +87,10 @@ add_library(cutflow
   src/flow/shape_gradient.cpp
   src/flow/distortion_energy.cpp
   src/flow/length_smoothing.cpp
+  src/flow/vertex_penalty.cpp
+  src/flow/visibility.cpp
+  src/flow/symmetry.cpp
+  src/geometry/closest_point.cpp
   src/flow/density.cpp
   src/flow/one_sided_patch.cpp
   src/flow/cut_flow.cpp
@@ -168,6 +172,8 @@ if(CUTFLOW_BUILD_TESTS)
     test/solve/test_yamabe.cpp
     test/redistance/test_redistance.cpp
     test/flow/test_cut_flow.cpp
+    test/flow/test_vertex_penalty.cpp
+    test/flow/test_seam_control.cpp
     test/flow/test_multi_region_flow.cpp
     test/flow/test_distortion_energy.cpp
     test/flow/test_step_control.cpp
@@ -238,6 +244,10 @@ if(CUTFLOW_BUILD_EXAMPLES)
   target_link_libraries(03_leather_chair PRIVATE cutflow)
   add_executable(00_one_call examples/00_one_call.cpp)
   target_link_libraries(00_one_call PRIVATE cutflow)
+  foreach(example 04_hidden_seams 05_symmetric_panels 06_painted)  # seam control (issue 19)
+    add_executable(${example} examples/${example}.cpp)
+    target_link_libraries(${example} PRIVATE cutflow)
+  endforeach()
   if(CUTFLOW_BUILD_TESTS)
     add_test(NAME example_00_one_call COMMAND 00_one_call ${PROJECT_SOURCE_DIR}/examples/data/spot.obj
              ${CMAKE_BINARY_DIR}/example_00_out)
@@ -250,6 +260,16 @@ if(CUTFLOW_BUILD_EXAMPLES)
              ${PROJECT_SOURCE_DIR}/../shared/meshes/oak_chair.obj ${CMAKE_BINARY_DIR}/example_03_out)
     set_tests_properties(example_01_tennis_ball example_03_leather_chair PROPERTIES LABELS slow TIMEOUT 600)
     set_tests_properties(example_02_volleyball PROPERTIES LABELS fast TIMEOUT 300)
+    # Seam control: each runs the flow twice (with and without the control) and checks the
+    # issue's target on the outputs; all slow.
+    add_test(NAME example_04_hidden_seams COMMAND 04_hidden_seams
+             ${PROJECT_SOURCE_DIR}/examples/data/spot.obj ${CMAKE_BINARY_DIR}/example_04_out)
+    add_test(NAME example_05_symmetric_panels COMMAND 05_symmetric_panels
+             ${PROJECT_SOURCE_DIR}/../shared/meshes/oak_chair.obj ${CMAKE_BINARY_DIR}/example_05_out)
+    add_test(NAME example_06_painted COMMAND 06_painted
+             ${PROJECT_SOURCE_DIR}/examples/data/spot.obj ${CMAKE_BINARY_DIR}/example_06_out)
+    set_tests_properties(example_04_hidden_seams example_05_symmetric_panels example_06_painted
+                         PROPERTIES LABELS slow TIMEOUT 900)
   endif()
 endif()
 

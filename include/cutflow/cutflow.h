@@ -66,6 +66,24 @@ struct Options {
   /// as fractions of the surface area, grows or shrinks it. Unset: no area term.
   std::optional<double> target_area;
   std::optional<double> area_weight;  ///< one_sided: W of the area term; unset: 10
+  /// Seam control (Sec. 7.1): a file of one penalty η >= 0 per input vertex (the file's vertex
+  /// order, carried through the loader's repairs: merged vertices take the maximum), added to
+  /// α_L in the cut's length term: E_total gains ∫_γ η ds/√A. "": none. Not with preprocessing.
+  std::string penalty;
+  /// How the penalty enters the length step (length_smoothing.h, PenaltyForm): "divergence"
+  /// (−∇·(w∇φ), the whole shape derivative ηκ + ∂η/∂n) or "diagonal" (the paper's Eq. 29 with
+  /// D_ii = α_L + η_i: ηκ only).
+  std::string penalty_form = "divergence";
+  /// Seam control (Sec. 7.1, Fig. 11): cameras to hide the seams from, each "X,Y,Z" (input
+  /// units) or "views:K" (K cameras around the object); η_i = hide_weight · v_i n_i·E_i (the
+  /// largest over the cameras, visibility.h) is added to `penalty`. Empty: none.
+  std::vector<std::string> hide_from;
+  double hide_weight = 10;  ///< the visibility penalty's scale (η ≤ hide_weight)
+  /// Symmetric cuts (symmetry.h): "" none, "auto" (the best mirror plane, refused above
+  /// symmetry_tolerance), "plane:NX,NY,NZ,D" (n·x = D) or "rotation:AX,AY,AZ,K" (K-fold about
+  /// an axis through the area centroid). report.json final.symmetry records it.
+  std::string symmetry;
+  double symmetry_tolerance = 1;  ///< auto: largest mirror residual accepted, mean edge lengths
   int threads = 1;                       ///< BLAS threads (1: byte-identical everywhere)
   struct Preprocessing {
     /// "auto": adaptive remeshing only when more than 1% of the faces are slivers (aspect ratio
@@ -133,6 +151,8 @@ struct Result {
   std::string stop_reason = "none";    ///< converged | max_iterations | stalled | interrupted | ...
   /// Options::max_distortion: the α search (report.json "distortion_target"); "" without one
   std::string distortion_target_json;
+  /// Options::symmetry: report.json final.symmetry (plane or axis, residual, cut_residual); ""
+  std::string symmetry_json;
   double sqrt_area = 1;                ///< √(surface area)
   TriangleMesh surface;                ///< the surface the flow ran on
   std::vector<std::pair<std::string, Eigen::VectorXd>> fields;  ///< per surface vertex: phi or region, u

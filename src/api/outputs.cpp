@@ -63,6 +63,12 @@ void write_options(JsonWriter& j, const Result& r) {
   j.field("one_sided", o.one_sided);
   optional_field(j, "target_area", o.target_area);
   optional_field(j, "area_weight", o.area_weight);
+  j.field("penalty", o.penalty).field("penalty_form", o.penalty_form);
+  j.key("hide_from").begin_array();
+  for (const auto& c : o.hide_from) j.value(c);
+  j.end_array();
+  j.field("hide_weight", o.hide_weight);
+  j.field("symmetry", o.symmetry).field("symmetry_tolerance", o.symmetry_tolerance);
   j.field("min_edge_fraction", internals.cut.min_edge_fraction);
   j.field("normalization", "unit area");
   j.field("threads", o.threads);
@@ -209,6 +215,9 @@ std::string report_json(const Result& r) {
       extra.end_object();
       text = text.substr(0, text.size() - 1) + (text.size() > 2 ? "," : "") + extra.str().substr(1);
     }
+    if (!r.symmetry_json.empty())
+      text = text.substr(0, text.size() - 1) + (text.size() > 2 ? "," : "") + "\"symmetry\":" +
+             r.symmetry_json + "}";
     j.raw(text);
   }
   j.field("stop_reason", r.stop_reason);

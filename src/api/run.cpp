@@ -14,6 +14,9 @@
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/flow/one_sided_patch.h"
+#include "cutflow/flow/symmetry.h"
+#include "cutflow/flow/vertex_penalty.h"
+#include "cutflow/flow/visibility.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/levelset/multi_level_set.h"
 #include "cutflow/mesh/adaptive_remesh.h"
@@ -95,7 +98,8 @@ void write_common(JsonWriter& j, const Record& r) {
   j.field("iter", r.iter).field("E_dirichlet", r.E_dirichlet).field("E_hencky", r.E_hencky);
   j.field("E_distortion", r.E_distortion);
   j.field("cut_length", r.cut_length).field("cut_length_over_sqrt_area", r.cut_length_normalized);
-  j.field("E_total", r.E_total).field("regions", r.regions).field("cut_vertices", r.crossings);
+  j.field("E_total", r.E_total).field("E_penalty", r.E_penalty);
+  j.field("regions", r.regions).field("cut_vertices", r.crossings);
 }
 
 void write_stages(JsonWriter& j, const std::map<std::string, double>& stages) {
@@ -455,7 +459,71 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   }
 }
 
-void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_iteration) {
+// Options::penalty: one η per input vertex (the file's, or `input_V`'s, order), carried through
+// the loader's repairs onto `tm` (validate(): no preprocessing with it). Exit 3 naming the line.
+Eigen::VectorXd seam_penalty(const Result& result, const Eigen::MatrixXd* input_V,
+                             const TriangleMesh& tm) {
+  const Options& options = result.options;
+  if (options.penalty.empty()) return {};
+  if (!result.preprocessing_json.empty())
+    throw InvalidInputError("penalty (--penalty) " + options.penalty + ": one value per input vertex, "
+                            "but the surface was remeshed or refined (input.remeshed); run without that");
+  Eigen::VectorXd eta = input_V ? load_vertex_penalty(options.penalty, *input_V, tm)
+                                : load_vertex_penalty(options.penalty, result.input_path, tm);
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "penalty %s: eta in [%.4g, %.4g], > 0 at %ld of %d vertices",
+                options.penalty.c_str(), eta.minCoeff(), eta.maxCoeff(),
+                static_cast<long>((eta.array() > 0).count()), tm.num_vertices());
+  say(options, buf);
+  return eta;
+}
+
+// final.symmetry: the plane or axis, its mirror residual and the final cut's (symmetry.h).
+void record_symmetry(Result& result, const TriangleMesh& tm, const SymmetryTransform& t) {
+  const double cut = cut_residual(result.cut_polylines, t, mean_edge_length(tm));
+  JsonWriter j;
+  j.begin_object();
+  auto vec = [&](const char* key, const Eigen::Vector3d& v) {
+    j.key(key).begin_array().value(v.x()).value(v.y()).value(v.z()).end_array();
+  };
+  if (t.reflection) {
+    vec("normal", t.normal);
+    j.field("offset", t.offset);
+  } else {
+    vec("axis", t.axis);
+    vec("point", t.point);
+    j.field("k", t.k);
+  }
+  j.field("residual", t.residual).field("cut_residual", cut).end_object();
+  result.symmetry_json = j.str();
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "symmetry: the cut's mirror residual is %.3g mean edge lengths "
+                "(95th percentile)", cut);
+  say(result.options, buf);
+}
+
+// Options::hide_from: the visibility penalty on the flow's surface `tm`, added to `eta` (the
+// painted one, or empty). A camera inside the mesh is a warning; no visible vertex exit 3.
+void add_visibility_penalty(Result& result, const TriangleMesh& tm, Eigen::VectorXd& eta) {
+  const Options& options = result.options;
+  if (options.hide_from.empty()) return;
+  const std::vector<Eigen::Vector3d> cams = camera_positions(options.hide_from, tm);
+  const VisibilityPenalty vis = visibility_penalty(tm, cams, options.hide_weight);
+  for (const auto& w : vis.warnings) {
+    result.warnings.push_back("hide_from: " + w);
+    say(options, "warning: hide_from: " + w);
+  }
+  if (eta.size() == 0) eta = Eigen::VectorXd::Zero(tm.num_vertices());
+  eta += vis.eta;
+  long seen = 0;
+  for (int v : vis.visible_vertices) seen = std::max<long>(seen, v);
+  say(options, "hide_from: " + std::to_string(cams.size()) + " camera(s), up to " +
+                   std::to_string(seen) + " of " + std::to_string(tm.num_vertices()) +
+                   " vertices visible from one");
+}
+
+void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_iteration,
+                const Eigen::MatrixXd* input_V = nullptr) {
   Options& options = result.options;
   {
     const TriangleMesh input = to_triangle_mesh(mesh);
@@ -469,6 +537,26 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   }
   const TriangleMesh tm = preprocess(mesh, result);
   CutFlowOptions flow_opt = flow_options(options);
+  flow_opt.length_penalty = seam_penalty(result, input_V, tm);
+  flow_opt.penalty_form = options.penalty_form == "diagonal" ? PenaltyForm::Diagonal : PenaltyForm::Divergence;
+  add_visibility_penalty(result, tm, flow_opt.length_penalty);
+  // Options::symmetry: the transform, and φ symmetrized from the start (symmetry.h).
+  std::optional<SymmetryTransform> symmetry;
+  std::shared_ptr<LevelSetSymmetrizer> symmetrizer;
+  if (!options.symmetry.empty()) {
+    symmetry = symmetry_transform(options.symmetry, tm, options.symmetry_tolerance);
+    say(options, "symmetry: " + symmetry->spec() + ", mirror residual " +
+                     std::to_string(symmetry->residual) + " mean edge lengths");
+    symmetrizer = std::make_shared<LevelSetSymmetrizer>(tm, *symmetry);
+    flow_opt.symmetry = symmetrizer;
+  }
+  auto symmetric_start = [&](auto phi) {
+    if (symmetrizer) {
+      symmetrizer->choose_permutations(phi);
+      symmetrizer->apply(phi);
+    }
+    return phi;
+  };
   if (flow_opt.density.kind == DensityOptions::Kind::Painted)  // exit 3 naming the line
     flow_opt.density.vertex_weights =
         read_vertex_values(options.density, tm.num_vertices(), "density file");
@@ -483,7 +571,7 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     options.length_weight.reset();
     if (result.multi_region) {
       run_to_target<MultiRegionFlow, MultiRegionRecord, Eigen::MatrixXd>(
-          result, tm, initial_multi_level_set(tm, options.init), flow_opt, on_iteration,
+          result, tm, symmetric_start(initial_multi_level_set(tm, options.init)), flow_opt, on_iteration,
           [&](MultiRegionFlow& flow) {
             Eigen::VectorXd region(n);
             const std::vector<int> labels = flow.vertex_regions();
@@ -496,7 +584,7 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     } else {
       options.init = effective_init_spec(tm, options.init);
       run_to_target<CutFlow, IterationRecord, Eigen::VectorXd>(
-          result, tm, initial_level_set(tm, options.init), flow_opt, on_iteration,
+          result, tm, symmetric_start(initial_level_set(tm, options.init)), flow_opt, on_iteration,
           [&](CutFlow& flow) {
             result.fields = {{"phi", flow.phi()}, {"u", flow.parent_u()}};
             result.surface = tm;
@@ -504,6 +592,7 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
                    cut_polylines(flow.cut()));
           });
     }
+    if (symmetry) record_symmetry(result, tm, *symmetry);
     if (result.stop_reason == "interrupted") result.status = "interrupted";
     else result.status = result.warnings.empty() ? "ok" : "warning";
     return;
@@ -511,7 +600,7 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   if (!options.flow) {
     flatten_as_given(result, tm);
   } else if (result.multi_region) {
-    MultiRegionFlow flow(tm, initial_multi_level_set(tm, options.init), flow_opt);
+    MultiRegionFlow flow(tm, symmetric_start(initial_multi_level_set(tm, options.init)), flow_opt);
     run_flow<MultiRegionFlow, MultiRegionRecord>(flow, result, on_iteration);
     Eigen::VectorXd region(n);
     const std::vector<int> labels = flow.vertex_regions();
@@ -534,13 +623,14 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     finish_one_sided(result, flow);
   } else {
     options.init = effective_init_spec(tm, options.init);
-    CutFlow flow(tm, initial_level_set(tm, options.init), flow_opt);
+    CutFlow flow(tm, symmetric_start(initial_level_set(tm, options.init)), flow_opt);
     run_flow<CutFlow, IterationRecord>(flow, result, on_iteration);
     result.fields = {{"phi", flow.phi()}, {"u", flow.parent_u()}};
     result.surface = tm;
     finish(result, flow.cut(), flow.cut_mesh_input_units(), flow.yamabe().u,
            cut_polylines(flow.cut()));
   }
+  if (symmetry) record_symmetry(result, tm, *symmetry);
   if (result.stop_reason == "interrupted") result.status = "interrupted";
   else result.status = result.warnings.empty() ? "ok" : "warning";
 }
@@ -590,6 +680,13 @@ void validate(const Options& o) {
         "needs the flow (not with flatten: the cut is given)");
   check(o.time_step > 0 && std::isfinite(o.time_step), "time_step", "--tau", "must be > 0");
   check(!o.density.empty(), "density", "--density", "must be curvature, uniform or a file");
+  check(o.penalty_form == "divergence" || o.penalty_form == "diagonal", "penalty_form",
+        "--penalty-form", "must be divergence or diagonal");
+  check_camera_specs(o.hide_from);
+  check_symmetry_spec(o.symmetry);
+  check(o.symmetry_tolerance > 0 && std::isfinite(o.symmetry_tolerance), "symmetry_tolerance",
+        "--symmetry-tolerance", "must be > 0 (mean edge lengths)");
+  check(o.hide_weight >= 0 && std::isfinite(o.hide_weight), "hide_weight", "--hide-weight", "must be >= 0");
   double from = 0, to = 0;
   check(o.length_schedule.empty() || parse_length_schedule(o.length_schedule, from, to),
         "length_schedule", "--length-schedule", "must be FROM:TO with two numbers > 0");
@@ -632,6 +729,8 @@ void validate(const Options& o) {
         "preprocessing", "--remesh/--refine-curvature", "cannot be combined with labels:");
   check(!(uses_density_file(o) && (remeshing || pre.refine_curvature)), "density", "--density",
         "file (one weight per input vertex) cannot be combined with --remesh/--refine-curvature");
+  check(o.penalty.empty() || !(remeshing || pre.refine_curvature), "penalty", "--penalty",
+        "(one value per input vertex) cannot be combined with --remesh/--refine-curvature");
   parse_sheet_size(o.pattern.sheet);
   if (!o.pattern.units.empty()) parse_length_unit(o.pattern.units);
   const auto& scale = o.pattern.svg_scale;
@@ -674,7 +773,7 @@ Result cut(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Options& op
   run_recorded(result, options, [&] {
     const LoadResult loaded = load_mesh(V, F, "mesh arrays");
     result.input = loaded.report;
-    run_loaded(result, loaded.mesh, on_iteration);
+    run_loaded(result, loaded.mesh, on_iteration, &V);
   });
   return result;
 }

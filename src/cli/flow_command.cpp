@@ -57,10 +57,26 @@ const std::vector<CliOption> kFlowOptions = {
     {"--min-edge-move", "F", "two regions: a step moves the cut by at most F x the smallest edge "
                              "(default 0.5 with --density uniform/FILE or --length-schedule, "
                              "else off)"},
+    {"--penalty", "FILE", "seam control: one penalty >= 0 per input vertex, a number a line in "
+                          "the mesh file's vertex order, added to --length where the cut runs "
+                          "(seams avoid high values; not with --remesh)"},
+    {"--penalty-form", "F", "how the penalty enters the length step: divergence (default: "
+                            "seams also pushed down its gradient) | diagonal (the paper's Eq. 29 "
+                            "with alpha_L + eta on the diagonal)"},
+    {"--hide-from", "X,Y,Z", "seam control: hide the seams from a camera at X,Y,Z (input units; "
+                             "repeat for more) or views:K (K cameras around the object): a "
+                             "visibility penalty, added to --penalty", true},
+    {"--hide-weight", "W", "the --hide-from penalty's scale: W x visibility x cos(view angle) "
+                           "(default 10)"},
     {"--one-sided", "", "with --init patch:X,Y,Z,R: a bandage-like patch; distortion measured "
                         "inside it only, outputs hold only the patch (one panel), kept a disk"},
     {"--target-area", "A", "--one-sided: grow or shrink the patch towards area A (input units^2)"},
     {"--area-weight", "W", "--one-sided: weight W of the area term W (A/A_t - 1)^2 (default 10)"},
+    {"--symmetry", "SPEC", "symmetric seams: plane:NX,NY,NZ,D (mirror n.x = D) | auto (detect "
+                           "the mirror plane; exit 3 if none fits) | rotation:AX,AY,AZ,K (K-fold "
+                           "about an axis through the centroid)"},
+    {"--symmetry-tolerance", "T", "--symmetry auto: largest mirror residual accepted, in mean "
+                                  "edge lengths (default 1)"},
     {"--band", "B", "redistance only within B mean edge lengths of the cut (default 8; 0 = "
                     "everywhere); fields.ply's phi is clamped to +-band beyond"},
     {"--threads", "T", "BLAS threads in the factorizations (default 1: the Yamabe blocks run on "
@@ -155,6 +171,12 @@ Options parse_flow_options(const CliArgs& args) {
   o.stop_tolerance = args.get_double("--stop-tol", o.stop_tolerance);
   if (args.has("--smooth-velocity")) o.velocity_smoothing = args.get_double("--smooth-velocity", 0);
   o.redistance_band = args.get_double("--band", o.redistance_band);
+  o.penalty = args.get("--penalty", "");
+  o.penalty_form = args.get("--penalty-form", o.penalty_form);
+  o.hide_from = args.get_all("--hide-from");
+  o.hide_weight = args.get_double("--hide-weight", o.hide_weight);
+  o.symmetry = args.get("--symmetry", "");
+  o.symmetry_tolerance = args.get_double("--symmetry-tolerance", o.symmetry_tolerance);
   o.density = args.get("--density", o.density);
   o.length_schedule = args.get("--length-schedule", "");
   if (args.has("--min-edge-move")) o.min_edge_move = args.get_double("--min-edge-move", 0);

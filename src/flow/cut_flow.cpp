@@ -2,6 +2,8 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/flow/shape_gradient.h"
+#include "cutflow/flow/symmetry.h"
+#include "cutflow/flow/vertex_penalty.h"
 #include "cutflow/geometry/operators.h"
 #include "flow_common.h"
 
@@ -34,7 +36,7 @@ std::string to_string(StopReason r) {
 
 double redistance_band_width(const CutFlowOptions& options, double mean_edge, double tau) {
   if (!(options.redistance_band > 0)) return std::numeric_limits<double>::infinity();
-  return std::max(options.redistance_band * mean_edge, 4.0 * std::sqrt(tau * options.length_weight));
+  return std::max(options.redistance_band * mean_edge, 4.0 * std::sqrt(tau * internal::max_length_weight(options)));
 }
 
 using internal::Clock;
@@ -70,6 +72,7 @@ CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFl
   band_.max_distance = redistance_band_width(options_, mean_edge_, 0.0);
   redistancer_ = std::make_unique<Redistancer>(tm_);
   if (options_.redistance) phi_ = redistancer_->redistance(phi_, band_);
+  if (options_.symmetry) options_.symmetry->apply(phi_);
 }
 
 CutFlow::~CutFlow() = default;
@@ -113,6 +116,8 @@ const IterationRecord& CutFlow::evaluate() {
       break;
     }
   }
+  if (options_.length_penalty.size() > 0)
+    rec.E_penalty = penalized_cut_length(tm_, cut_, options_.length_penalty);
   if (options_.one_sided.enabled) {  // side 0 only, plus the area term (one_sided_patch.h)
     switch (options_.energy) {
       case DistortionEnergy::Dirichlet: rec.E_distortion = yamabe_.dirichlet_energy[0]; break;
@@ -127,7 +132,8 @@ const IterationRecord& CutFlow::evaluate() {
     rec.E_area = area_energy(options_.one_sided, A);
     rec.patch_is_disk = side_topology(cut_, 0).is_disk();
   }
-  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized + rec.E_area;
+  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized + rec.E_penalty +
+                rec.E_area;
   rec.length_weight = options_.length_weight;
   bool side_used[2] = {false, false};
   for (int s : cut_.face_side) side_used[s] = true;
@@ -238,7 +244,7 @@ void CutFlow::step() {
 void CutFlow::advance(double tau, const Eigen::VectorXd& velocity) {
   auto t0 = Clock::now();
   Eigen::VectorXd phi_tilde = phi_ + tau * velocity;
-  phi_ = options_.length_weight > 0 ? length_smoothers_.at(tau).apply(phi_tilde) : phi_tilde;
+  phi_ = internal::has_length_step(options_) ? length_smoothers_.at(tau).apply(phi_tilde) : phi_tilde;
   pending_stages_["advect"] = seconds_since(t0);
   last_tau_ = tau;
 
@@ -248,6 +254,11 @@ void CutFlow::advance(double tau, const Eigen::VectorXd& velocity) {
       redistance_band_width(options_, mean_edge_, std::min(2 * tau, options_.time_step));
   if (options_.redistance) phi_ = redistancer_->redistance(phi_, band_);
   pending_stages_["redistance"] = seconds_since(t0);
+  if (options_.symmetry) {  // after the redistancing: the zero set is what must be symmetric
+    t0 = Clock::now();
+    options_.symmetry->apply(phi_);
+    pending_stages_["symmetrize"] = seconds_since(t0);
+  }
   if (!phi_.allFinite()) throw SolverError("cut flow: level set became non-finite");
 }
 

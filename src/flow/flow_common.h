@@ -30,6 +30,10 @@ inline double scale_to_unit_area(TriangleMesh& tm, const CutFlowOptions& options
                 who + ": time step must be positive");
   CUTFLOW_CHECK(options.length_weight >= 0 && std::isfinite(options.length_weight),
                 who + ": length weight must be non-negative");
+  const Eigen::VectorXd& eta = options.length_penalty;
+  CUTFLOW_CHECK(eta.size() == 0 || (eta.size() == tm.num_vertices() && eta.allFinite() &&
+                                    eta.minCoeff() >= 0),
+                who + ": the length penalty needs one finite value >= 0 per vertex");
   const double area = face_areas(tm).sum();
   CUTFLOW_CHECK(area > 0 && std::isfinite(area), who + ": mesh has zero area");
   const double scale = std::sqrt(area);
@@ -59,6 +63,14 @@ inline void set_solver_parents(const TriangleMesh& tm, DirichletSolver& yamabe,
   if (std::find(on_boundary.begin(), on_boundary.end(), char(1)) != on_boundary.end())
     extension.set_parent(yamabe);  // the same parent: no second analysis of it
 }
+
+// The largest weight of the length step, max_i (α_L + η_i) (α_L without a penalty), and
+// whether there is a length step at all.
+inline double max_length_weight(const CutFlowOptions& options) {
+  const auto& eta = options.length_penalty;
+  return options.length_weight + (eta.size() > 0 ? std::max(0.0, eta.maxCoeff()) : 0.0);
+}
+inline bool has_length_step(const CutFlowOptions& options) { return max_length_weight(options) > 0; }
 
 // Trust region on the implicit length step: the largest τ = time_step·2^−k whose diffusion
 // length √(τα) is at most 1.5 mean edge lengths. At α 0.01 on spot this is time_step itself;

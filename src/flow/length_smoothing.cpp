@@ -47,7 +47,29 @@ const LengthSmoother& LengthSmootherCache::at(double tau) {
       if (e->second.last_use < oldest->second.last_use) oldest = e;
     smoothers_.erase(oldest);
   }
-  Entry entry{std::make_unique<LengthSmoother>(mass_, laplacian_, tau * alpha_, &analyzed_), clock_};
+  if (penalty_.size() > 0 && form_ == PenaltyForm::Diagonal && weighted_for_ != alpha_) {
+    // D_ii = α_L + η_i (Sec. 7.1): W_V D⁻¹ + τL, both sides scaled by max D.
+    CUTFLOW_CHECK(penalty_.size() == tm_.num_vertices(), "length step: penalty size mismatch");
+    const Eigen::ArrayXd d = alpha_ + penalty_.array();
+    weight_ = d.maxCoeff();
+    const Eigen::VectorXd s = (weight_ / d.max(1e-9 * weight_)).matrix();
+    weighted_mass_ = SparseMatrix(s.asDiagonal() * mass_);
+    weighted_for_ = alpha_;
+  }
+  const bool weighted = penalty_.size() > 0;
+  if (weighted && form_ == PenaltyForm::Divergence) {
+    // W_V + τ L_w, L_w the cotan Laplacian of −∇·(w∇) with w = α_L + η (edge weights the mean
+    // of their ends); its pattern is L's, so the analysis is shared.
+    if (divergence_for_ != alpha_) {
+      divergence_laplacian_ = cotan_laplacian(tm_, Eigen::VectorXd((alpha_ + penalty_.array()).matrix()));
+      divergence_for_ = alpha_;
+    }
+    Entry e{std::make_unique<LengthSmoother>(mass_, divergence_laplacian_, tau, &analyzed_), clock_};
+    return *smoothers_.emplace(tau, std::move(e)).first->second.smoother;
+  }
+  Entry entry{std::make_unique<LengthSmoother>(weighted ? weighted_mass_ : mass_, laplacian_,
+                                               tau * (weighted ? weight_ : alpha_), &analyzed_),
+              clock_};
   return *smoothers_.emplace(tau, std::move(entry)).first->second.smoother;
 }
 

@@ -2,6 +2,8 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/flow/shape_gradient.h"
+#include "cutflow/flow/symmetry.h"
+#include "cutflow/flow/vertex_penalty.h"
 #include "cutflow/geometry/operators.h"
 #include "flow_common.h"
 
@@ -217,6 +219,7 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
   islands_ = std::make_unique<IslandRemover>(tm_);
   if (options_.redistance) phi_ = redistance_multi(*redistancer_, phi_, band_);
   else project_level_set(phi_);
+  if (options_.symmetry) options_.symmetry->apply(phi_);
   parent_ = std::make_unique<YamabeParent>(tm_);  // after scaling: its areas are normalized
   if (options_.energy == DistortionEnergy::RescaledDirichlet)
     rescaling_ = feature_size_weights(tm_, options_.feature_size);
@@ -260,7 +263,9 @@ const MultiRegionRecord& MultiRegionFlow::evaluate() {
       break;
     }
   }
-  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized;
+  if (options_.length_penalty.size() > 0)
+    rec.E_penalty = penalized_cut_length(tm_, cut_, options_.length_penalty);
+  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized + rec.E_penalty;
   rec.region_patches = region_patch_counts(cut_);
   for (int p : rec.region_patches) rec.regions += p > 0, rec.patches += p;
   rec.triple_points = cut_.num_triple_points();
@@ -352,7 +357,7 @@ void MultiRegionFlow::advance(double tau) {
   auto t0 = Clock::now();
   const Eigen::MatrixXd& phi_old = step_origin_;
   const Eigen::MatrixXd phi_tilde = phi_old + tau * step_velocity_;
-  if (options_.length_weight > 0) {
+  if (internal::has_length_step(options_)) {
     // One factorization, one N-column solve (frozen columns are restored below).
     phi_ = length_smoothers_.at(tau).apply(phi_tilde);
   } else {
@@ -378,6 +383,11 @@ void MultiRegionFlow::advance(double tau) {
   if (pending_islands_ > 0 && options_.redistance)
     phi_ = redistance_multi(*redistancer_, phi_, band_);
   pending_stages_["redistance"] = seconds_since(t0);
+  if (options_.symmetry) {  // after the redistancing: the zero set is what must be symmetric
+    t0 = Clock::now();
+    options_.symmetry->apply(phi_);
+    pending_stages_["symmetrize"] = seconds_since(t0);
+  }
   if (!phi_.allFinite()) throw SolverError("multi-region flow: level set became non-finite");
 }
 

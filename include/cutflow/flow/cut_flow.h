@@ -30,6 +30,8 @@
 
 namespace cutflow {
 
+class LevelSetSymmetrizer;
+
 struct CutFlowOptions {
   DistortionEnergy energy = DistortionEnergy::Dirichlet;  ///< the distortion term E_distortion
   FeatureSizeOptions feature_size;  ///< rescaling a = r³ of the rescaled Dirichlet energy
@@ -83,6 +85,13 @@ struct CutFlowOptions {
   /// clamped to ±band: only the zero set matters, and a step moves it by at most max_move.
   double redistance_band = 8.0;
   CutMeshOptions cut;             ///< cut extraction
+  /// η ≥ 0 per vertex (Sec. 7.1; empty: none): E_total gains E_η = ∫_γ η ds (normalized units,
+  /// like α_L ℓ/√A) and the implicit length step's weight becomes α_L + η_i (vertex_penalty.h).
+  Eigen::VectorXd length_penalty;
+  PenaltyForm penalty_form = PenaltyForm::Divergence;  ///< how η enters the length step
+  /// Symmetry (symmetry.h; null: none): φ is replaced by the mean of φ and its mapped images
+  /// after every step (and once at the start), so the cut stays symmetric.
+  std::shared_ptr<const LevelSetSymmetrizer> symmetry;
   /// The Yamabe source: Gaussian curvature (default), or a uniform or painted density with the
   /// same total 4π (space-filling curves, Sec. 7.4; density.h).
   DensityOptions density;
@@ -108,7 +117,8 @@ struct IterationRecord {
   double cut_length = 0;        ///< in input units
   double cut_length_normalized = 0;  ///< ℓ/√A
   double E_distortion = 0;      ///< the chosen energy (rescaled: ∫a|∇u|², a of mean 1)
-  double E_total = 0;           ///< E_distortion + α_L ℓ/√A
+  double E_total = 0;           ///< E_distortion + α_L ℓ/√A + E_penalty
+  double E_penalty = 0;         ///< ∫_γ η ds of CutFlowOptions::length_penalty (0 without one)
   int regions = 0;              ///< non-empty sides
   int crossings = 0;            ///< cut vertices
   int cut_loops = 0;            ///< closed cut polylines
@@ -207,7 +217,8 @@ class CutFlow {
   Eigen::VectorXd face_curvature_;  // pointwise K_f per parent face
   Eigen::VectorXd rescaling_;       // a per parent vertex (rescaled energy only)
   std::unique_ptr<const YamabeParent> parent_;  // cached parent geometry/topology for the solves
-  LengthSmootherCache length_smoothers_{tm_, options_.length_weight};  // W_V + τα_L L per τ
+  LengthSmootherCache length_smoothers_{tm_, options_.length_weight, options_.length_penalty,
+                                        options_.penalty_form};  // W_V + τ D L per τ
   double last_tau_ = 0;
   CutMesh cut_;
   YamabeResult yamabe_;

@@ -34,6 +34,21 @@ class LengthSmoother {
   PositiveDefiniteSolver solver_;
 };
 
+/// \brief How a per-vertex length penalty η (Sec. 7.1, E_η = ∫_γ η ds) enters the implicit length
+/// step, with the weight w = α_L + η:
+/// - Diagonal: the paper's Eq. 29 with α_L replaced by the diagonal D_ii = w_i,
+///   (W_V + τ D L) φ⁺ = W_V φ̃, solved as the symmetric (W_V D⁻¹ + τ L) φ⁺ = W_V D⁻¹ φ̃ (both
+///   sides scaled by max D). Its velocity is wκ: the paper's "shape derivative ηκ", exact only
+///   where η is constant across the cut.
+/// - Divergence (default): (W_V + τ L_w) φ⁺ = W_V φ̃, L_w discretizing −∇·(w∇φ) (cotans scaled
+///   by the mean w of the edge's ends). For a distance function ∇·(w∇φ) = wΔφ + ∂w/∂n, so the
+///   velocity is wκ + ∂η/∂n, the whole shape derivative of ∫_γ w ds: the cut is also pushed
+///   down the penalty's gradient, not only straightened where it is high (test_vertex_penalty
+///   checks both derivatives by finite differences; on spot with η = 50 on x > 0 the cut's
+///   share of length there fell from 0.42 to 0.083 with it, to 0.19 with Diagonal).
+/// Both equal the plain step when η is constant.
+enum class PenaltyForm { Divergence, Diagonal };
+
 /// \brief Length smoothers by step size: the steps are τ·2^−k, so few distinct values occur.
 /// W_V, L and the symbolic analysis of their pattern are computed once per run; each τ costs one
 /// numeric factorization, and the most recently used kMaxCached are kept (a bound on memory:
@@ -43,7 +58,10 @@ class LengthSmootherCache {
   static constexpr int kMaxCached = 4;
   /// \param tm the mesh (kept by reference; must outlive the cache)
   /// \param alpha the length weight α_L
-  LengthSmootherCache(const TriangleMesh& tm, double alpha) : tm_(tm), alpha_(alpha) {}
+  /// \param penalty η ≥ 0 per vertex (Sec. 7.1; empty: none), weight w = α_L + η, see PenaltyForm
+  LengthSmootherCache(const TriangleMesh& tm, double alpha, Eigen::VectorXd penalty = {},
+                      PenaltyForm form = PenaltyForm::Divergence)
+      : tm_(tm), alpha_(alpha), penalty_(std::move(penalty)), form_(form) {}
   const LengthSmoother& at(double tau);
   /// \brief A new α_L (a length schedule): the factorizations of the old one are dropped; W_V, L
   /// and the pattern's analysis are kept.
@@ -57,7 +75,14 @@ class LengthSmootherCache {
  private:
   const TriangleMesh& tm_;
   double alpha_;
+  Eigen::VectorXd penalty_;          // η per vertex, or empty
   SparseMatrix mass_, laplacian_;    // built on the first at()
+  // With a penalty: W_V · max(D) D⁻¹ and max(D) = max_i (α_L + η_i) for the α_L `weighted_for_`.
+  SparseMatrix weighted_mass_;
+  double weight_ = 0, weighted_for_ = -1;
+  PenaltyForm form_;
+  SparseMatrix divergence_laplacian_;  // PenaltyForm::Divergence: L_w for α_L `divergence_for_`
+  double divergence_for_ = -1;
   PositiveDefiniteSolver analyzed_;  // the pattern's analysis, never factored
   long clock_ = 0;                   // use counter for the least-recently-used eviction
   struct Entry {

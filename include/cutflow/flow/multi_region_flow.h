@@ -69,7 +69,8 @@ struct MultiRegionRecord {
   double cut_length = 0;              ///< input units
   double cut_length_normalized = 0;   ///< ℓ/√A
   double E_distortion = 0;            ///< the chosen energy (options.energy)
-  double E_total = 0;                 ///< E_distortion + α_L ℓ/√A
+  double E_total = 0;                 ///< E_distortion + α_L ℓ/√A + E_penalty
+  double E_penalty = 0;               ///< ∫_γ η ds (CutFlowOptions::length_penalty)
   int regions = 0;                    ///< non-empty regions
   int patches = 0;                    ///< patches over all regions
   std::vector<int> region_patches;    ///< N: patches per region (0 = empty)
@@ -126,7 +127,8 @@ class MultiRegionFlow {
   std::unique_ptr<const Redistancer> redistancer_;  // adjacency of tm_, built once
   std::unique_ptr<const IslandRemover> islands_;     // adjacency and areas of tm_
   std::unique_ptr<const YamabeParent> parent_;  // cached parent geometry/topology
-  LengthSmootherCache length_smoothers_{tm_, options_.length_weight};  // W_V + τα_L L per τ
+  LengthSmootherCache length_smoothers_{tm_, options_.length_weight, options_.length_penalty,
+                                        options_.penalty_form};  // W_V + τ D L per τ
   double last_tau_ = 0;
   MultiCutMesh cut_;
   MultiYamabeResult yamabe_;

@@ -1,0 +1,58 @@
+// Example 05: bilaterally symmetric panels for a chair (paper Fig. 2), Hencky energy. The mirror
+// plane is detected (`symmetry = "auto"`: principal planes refined by ICP on the AABB tree) and φ
+// is kept symmetric through "mirror, closest point, interpolate" every step. The same run without
+// the constraint is the reference. Prints the plane, the surface's mirror residual and each cut's
+// (95th percentile distance of the mirrored cut to the cut, in mean edge lengths) and checks the
+// issue's target: within 1 mean edge length with the constraint.
+// usage: 05_symmetric_panels MESH [OUTDIR]   (e.g. ../shared/meshes/oak_chair.obj; default OUTDIR panels_out)
+
+#include "example_args.h"
+
+#include <cutflow/cutflow.h>
+#include <cutflow/flow/symmetry.h>
+#include <cutflow/geometry/operators.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+int main(int argc, char** argv) {
+  const char* usage = "05_symmetric_panels MESH [OUTDIR]   (e.g. ../shared/meshes/oak_chair.obj; default OUTDIR panels_out)";
+  check_example_args(argc, argv, 2, usage);
+  if (argc < 2) {
+    std::fprintf(stderr, "05_symmetric_panels: missing MESH\nusage: %s\n", usage);
+    return 2;
+  }
+  const std::string mesh = argv[1];
+  const std::filesystem::path out = argc > 2 ? argv[2] : "panels_out";
+  try {
+    cutflow::Options opt;
+    opt.energy = "hencky";
+    opt.length_weight = 0.05;
+    opt.max_iterations = 60;
+    cutflow::Result plain = cutflow::cut_file(mesh, opt);
+    cutflow::write_outputs(plain, (out / "plain").string());
+    opt.symmetry = "auto";
+    cutflow::Result sym = cutflow::cut_file(mesh, opt);
+    cutflow::write_outputs(sym, (out / "symmetric").string());
+    // The plane the run used, and both cuts measured against it.
+    const cutflow::SymmetryTransform t = cutflow::detect_reflection_plane(sym.surface);
+    const double h = cutflow::mean_edge_length(sym.surface);
+    const double r0 = cutflow::cut_residual(plain.cut_polylines, t, h);
+    const double r1 = cutflow::cut_residual(sym.cut_polylines, t, h);
+    std::printf("mirror plane %s, surface residual %.3f mean edge lengths\n", t.spec().c_str(), t.residual);
+    std::printf("without symmetry: cut %.4f, cut mirror residual %.2f edges, mean |log area| %.4f\n",
+                plain.iterations.back().cut_length, r0,
+                plain.flattening->metrics.area_distortion_mean_abs_log);
+    std::printf("with symmetry:    cut %.4f, cut mirror residual %.2f edges, mean |log area| %.4f\n",
+                sym.iterations.back().cut_length, r1,
+                sym.flattening->metrics.area_distortion_mean_abs_log);
+    std::printf("report.json final.symmetry: %s\n", sym.symmetry_json.c_str());
+    const bool ok = r1 <= 1.0;
+    std::printf("target cut mirror residual <= 1 edge: %s\n", ok ? "met" : "MISSED");
+    return ok ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,80 @@
+// Example 06: a painted seam penalty (paper Sec. 7.1). Half of the surface (x > 0) is painted
+// with η = 50, written as a penalty file in the mesh's vertex order; the flow then keeps the
+// seams out of it. The same run without the penalty is the reference. Prints the share of the
+// cut's length in the painted half, both runs, and checks the target: the share falls
+// to at most 30% of the reference's.
+// usage: 06_painted [MESH.obj [OUTDIR]]   (default examples/data/spot.obj, OUTDIR painted_out)
+
+#include "example_args.h"
+
+#include <cutflow/cutflow.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+namespace {
+
+// Length of the polylines on the side x > 0, and in all (segments split at the plane).
+void share_in_half(const std::vector<Eigen::MatrixX3d>& lines, double& inside, double& total) {
+  inside = total = 0;
+  for (const auto& p : lines)
+    for (Eigen::Index k = 0; k + 1 < p.rows(); ++k) {
+      const double len = (p.row(k + 1) - p.row(k)).norm(), a = p(k, 0), b = p(k + 1, 0);
+      total += len;
+      if (a > 0 && b > 0) inside += len;
+      else if (a > 0 || b > 0) inside += len * (a > 0 ? a / (a - b) : b / (b - a));
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const char* usage = "06_painted [MESH [OUTDIR]]   (default examples/data/spot.obj, OUTDIR painted_out)";
+  check_example_args(argc, argv, 2, usage);
+  const std::string mesh = argc > 1 ? argv[1] : "examples/data/spot.obj";
+  const std::filesystem::path out = argc > 2 ? argv[2] : "painted_out";
+  try {
+    std::filesystem::create_directories(out);
+    // The penalty file: one value per vertex of the OBJ file as stored (the loader's repairs
+    // carry it over), 50 where x > 0.
+    const std::string penalty = (out / "penalty.txt").string();
+    {
+      std::ifstream in(mesh);
+      if (!in) throw std::runtime_error(mesh + ": cannot open");
+      std::ofstream pf(penalty);
+      for (std::string line; std::getline(in, line);)
+        if (line.rfind("v ", 0) == 0) {
+          double x = 0;
+          std::sscanf(line.c_str() + 2, "%lf", &x);
+          pf << (x > 0 ? 50 : 0) << "\n";
+        }
+    }
+    cutflow::Options opt;
+    opt.energy = "dirichlet";
+    opt.length_weight = 1;
+    opt.max_iterations = 100;
+    cutflow::Result plain = cutflow::cut_file(mesh, opt);
+    cutflow::write_outputs(plain, (out / "plain").string());
+    opt.penalty = penalty;
+    cutflow::Result painted = cutflow::cut_file(mesh, opt);
+    cutflow::write_outputs(painted, (out / "painted").string());
+    double in0 = 0, all0 = 0, in1 = 0, all1 = 0;
+    share_in_half(plain.cut_polylines, in0, all0);
+    share_in_half(painted.cut_polylines, in1, all1);
+    const double s0 = in0 / all0, s1 = in1 / all1;
+    std::printf("without penalty: cut %.4f, share in x > 0 %.3f, mean |log area| %.4f\n", all0, s0,
+                plain.flattening->metrics.area_distortion_mean_abs_log);
+    std::printf("with eta = 50 on x > 0: cut %.4f, share in x > 0 %.3f (%.0f%% of the reference), "
+                "mean |log area| %.4f\n", all1, s1, 100 * s1 / s0,
+                painted.flattening->metrics.area_distortion_mean_abs_log);
+    const bool ok = s1 <= 0.3 * s0;
+    std::printf("target share <= 30%% of the reference's: %s\n", ok ? "met" : "MISSED");
+    return ok ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,257 @@
+// Seam control by visibility and by symmetry (paper Sec. 7.1, Figs. 2, 11, 12): the ray-cast
+// visibility penalty, plane detection, the symmetrizing map and the cut's mirror residual.
+
+#include <doctest/doctest.h>
+
+#include "support/mesh_generators.h"
+
+#include "cutflow/core/errors.h"
+#include "cutflow/cut/extract_cut_mesh.h"
+#include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/symmetry.h"
+#include "cutflow/flow/visibility.h"
+#include "cutflow/geometry/operators.h"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <string>
+
+using namespace cutflow;
+
+namespace {
+
+TriangleMesh two_spheres() {  // unit spheres at the origin and at (0, 0, 3)
+  const TriangleMesh a = test::icosphere(3);
+  TriangleMesh m;
+  m.V.resize(2 * a.num_vertices(), 3);
+  m.F.resize(2 * a.num_faces(), 3);
+  m.V << a.V, a.V.rowwise() + Eigen::RowVector3d(0, 0, 3);
+  m.F << a.F, a.F.array() + a.num_vertices();
+  return m;
+}
+
+// A latitude circle z = z0 of the unit sphere as one closed polyline, shifted along x.
+Eigen::MatrixX3d circle(double z0, double shift, int n = 200) {
+  Eigen::MatrixX3d p(n + 1, 3);
+  const double r = std::sqrt(1 - z0 * z0);
+  for (int k = 0; k <= n; ++k)
+    p.row(k) << shift + r * std::cos(2 * M_PI * k / n), r * std::sin(2 * M_PI * k / n), z0;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("visibility: a sphere seen from (0,0,5) shows exactly its cap z > 1/5") {
+  const TriangleMesh tm = test::icosphere(4);
+  const Eigen::VectorXd v = vertex_visibility(tm, Eigen::Vector3d(0, 0, 5));
+  int wrong = 0;
+  for (int i = 0; i < tm.num_vertices(); ++i) {
+    const double z = tm.V(i, 2);
+    if (std::abs(z - 0.2) < 0.05) continue;  // the silhouette: a vertex normal is not the sphere's
+    wrong += (v[i] > 0) != (z > 0.2);
+  }
+  CHECK(wrong == 0);
+  CHECK(v.sum() > 0.3 * tm.num_vertices());
+}
+
+TEST_CASE("visibility: a sphere in front of another hides the facing cap of the one behind") {
+  const TriangleMesh tm = two_spheres();
+  const int n = tm.num_vertices() / 2;
+  const Eigen::Vector3d cam(0, 0, 10);
+  const Eigen::VectorXd v = vertex_visibility(tm, cam);
+  int hidden_top = 0, top = 0, front_seen = 0, front = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = tm.V.row(i);
+    // The shadow of the front sphere (radius 1 at distance 7 from the camera) on the back one.
+    if (p.z() > 0.5 && std::hypot(p.x(), p.y()) < 0.5) ++top, hidden_top += v[i] == 0;
+  }
+  for (int i = n; i < 2 * n; ++i)
+    if (tm.V(i, 2) > 3.5) ++front, front_seen += v[i] > 0;
+  CHECK(top > 5);
+  CHECK(hidden_top == top);
+  CHECK(front_seen == front);
+  // The penalty: visible and facing the camera costs up to the weight, hidden costs nothing.
+  const VisibilityPenalty p = visibility_penalty(tm, {cam}, 10.0);
+  CHECK(p.eta.maxCoeff() <= 10.0 + 1e-12);
+  CHECK(p.eta.minCoeff() >= 0);
+  double top_max = 0;
+  for (int i = 0; i < n; ++i)
+    if (tm.V(i, 2) > 0.9) top_max = std::max(top_max, p.eta[i]);
+  CHECK(top_max < 1.0);  // in the shadow (up to the smoothing's spill)
+  CHECK(p.eta.segment(n, n).maxCoeff() > 9.0);
+  CHECK(p.warnings.empty());
+  // The cut visible from the camera: the front sphere's upper circle, not the lower one's.
+  const double upper = visible_length(tm, {circle(0.5, 0).rowwise() + Eigen::RowVector3d(0, 0, 3)}, cam);
+  const double lower = visible_length(tm, {circle(-0.5, 0).rowwise() + Eigen::RowVector3d(0, 0, 3)}, cam);
+  CHECK(upper > 0.95 * 2 * M_PI * std::sqrt(0.75));
+  CHECK(lower < 0.05 * upper);
+}
+
+TEST_CASE("visibility: a camera inside the mesh warns, and seeing nothing is an error") {
+  const TriangleMesh tm = test::icosphere(3);
+  std::string message;
+  try {
+    visibility_penalty(tm, {Eigen::Vector3d(0.1, 0.05, 0)}, 1.0);
+  } catch (const InvalidInputError& e) {
+    message = e.what();
+  }
+  CHECK(message.find("no vertex is visible") != std::string::npos);
+  CHECK(message.find("inside the mesh") != std::string::npos);
+  // With a second camera outside: a warning only.
+  const VisibilityPenalty p = visibility_penalty(tm, {Eigen::Vector3d(0.1, 0.05, 0), Eigen::Vector3d(0, 0, 4)}, 1.0);
+  REQUIRE(p.warnings.size() == 2);  // inside, and sees no vertex
+  CHECK(p.warnings[0].find("inside the mesh") != std::string::npos);
+  CHECK(p.visible_vertices[1] > 0);
+}
+
+TEST_CASE("visibility: camera specs") {
+  const TriangleMesh tm = test::icosphere(2);
+  const auto cams = camera_positions({"1,2,3", "views:6"}, tm);
+  REQUIRE(cams.size() == 7);
+  CHECK(cams[0] == Eigen::Vector3d(1, 2, 3));
+  for (size_t k = 1; k < cams.size(); ++k) CHECK(cams[k].norm() == doctest::Approx(3.0).epsilon(1e-6));
+  for (const char* bad : {"1,2", "1,2,3,4", "a,b,c", "views:0", "views:x", "1,2,nan", "1,2,3,"})
+    CHECK_THROWS_AS(check_camera_specs({bad}), ArgumentError);
+}
+
+TEST_CASE("symmetry: specs, maps and residuals") {
+  for (const char* bad : {"plane:1,0,0", "plane:0,0,0,1", "rotation:0,0,1,1", "rotation:0,0,1,2.5",
+                          "mirror", "plane:a,0,0,0"})
+    CHECK_THROWS_AS(check_symmetry_spec(bad), ArgumentError);
+  CHECK_NOTHROW(check_symmetry_spec("auto"));
+  const TriangleMesh tm = test::icosphere(3);
+  const SymmetryTransform plane = symmetry_transform("plane:2,0,0,1", tm, 1.0);
+  CHECK(plane.normal.isApprox(Eigen::Vector3d(1, 0, 0)));
+  CHECK(plane.offset == doctest::Approx(0.5));
+  const auto g = plane.maps().front();
+  CHECK((g.leftCols<3>() * Eigen::Vector3d(0.5, 1, 2) + g.col(3)).isApprox(Eigen::Vector3d(0.5, 1, 2)));
+  CHECK((g.leftCols<3>() * Eigen::Vector3d(0, 1, 2) + g.col(3)).isApprox(Eigen::Vector3d(1, 1, 2)));
+  // The sphere is symmetric about x = 0 (residual ≈ 0), not about x = 0.5.
+  CHECK(symmetry_transform("plane:1,0,0,0", tm, 1.0).residual < 0.05);
+  CHECK(plane.residual > 1.0);
+  const SymmetryTransform rot = symmetry_transform("rotation:0,0,1,5", tm, 1.0);
+  CHECK(rot.maps().size() == 4);
+  // A latitude circle is symmetric under both; shifted off the axis it is not.
+  const double h = mean_edge_length(tm);
+  CHECK(cut_residual({circle(0.3, 0)}, symmetry_transform("plane:1,0,0,0", tm, 1), h) < 0.05);
+  CHECK(cut_residual({circle(0.3, 0)}, rot, h) < 0.05);
+  CHECK(cut_residual({circle(0.3, 0.3)}, symmetry_transform("plane:1,0,0,0", tm, 1), h) > 2);
+}
+
+TEST_CASE("symmetry auto: finds the mirror plane of a rotated ellipsoid, refuses an asymmetric shape") {
+  TriangleMesh tm = test::icosphere(4);
+  tm.V = tm.V * Eigen::Vector3d(1.6, 1.0, 0.7).asDiagonal();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  tm.V = (tm.V * R.transpose()).rowwise() + Eigen::RowVector3d(0.3, -0.2, 0.1);
+  const SymmetryTransform t = symmetry_transform("auto", tm, 1.0);
+  CAPTURE(t.spec());
+  CHECK(t.residual < 0.1);
+  double best = 0;  // the normal is one of the ellipsoid's axes
+  for (int a = 0; a < 3; ++a) best = std::max(best, std::abs(t.normal.dot(R.col(a))));
+  CHECK(best > 0.999);
+  CHECK(std::abs(t.offset - t.normal.dot(Eigen::Vector3d(0.3, -0.2, 0.1))) < 1e-3);
+  // A surface deformed everywhere by a generic smooth function: no plane maps it to itself (a
+  // few local bumps would not do: the mean residual over the vertices stays small).
+  TriangleMesh bumpy = test::icosphere(4);
+  for (int i = 0; i < bumpy.num_vertices(); ++i) {
+    const Eigen::Vector3d p = bumpy.V.row(i);
+    bumpy.V.row(i) *= 1 + 0.3 * (std::sin(2 * p.x() + 0.7) + std::cos(3 * p.y() - 0.4) * std::sin(p.z() + 1.1));
+  }
+  // The residual (mean distance from a mirrored vertex to the surface) forgives a smooth blob:
+  // its mirror image stays near the surface (0.5 mean edge lengths here), so it is refused at a
+  // tolerance of 0.2, which the ellipsoid above (< 0.1) passes.
+  const double best_residual = detect_reflection_plane(bumpy).residual;
+  CAPTURE(best_residual);
+  CHECK(best_residual > 0.3);
+  std::string message;
+  try {
+    symmetry_transform("auto", bumpy, 0.2);
+  } catch (const InvalidInputError& e) {
+    message = e.what();
+  }
+  CAPTURE(message);
+  CHECK(message.find("residual") != std::string::npos);
+  CHECK_NOTHROW(symmetry_transform("auto", bumpy, 1e6));  // --symmetry-tolerance
+}
+
+TEST_CASE("symmetry: the symmetrizer averages phi with its image, swapping sides or relabelling regions") {
+  const TriangleMesh tm = test::icosphere(4);
+  const int n = tm.num_vertices();
+  const SymmetryTransform t = symmetry_transform("plane:1,0,0,0", tm, 1.0);
+  LevelSetSymmetrizer sym(tm, t);
+  // Keeps the sides: the odd part in x goes.
+  Eigen::VectorXd phi = tm.V.col(2).array() - 0.3 + 0.2 * tm.V.col(0).array();
+  sym.choose_permutations(phi);
+  CHECK(sym.permutations()[0] == std::vector<int>{0});
+  sym.apply(phi);
+  CHECK((phi - (tm.V.col(2).array() - 0.3).matrix()).cwiseAbs().maxCoeff() < 0.01);
+  // Swaps them: the even part goes.
+  Eigen::VectorXd psi = tm.V.col(0).array() + 0.1 * tm.V.col(2).array().square();
+  sym.choose_permutations(psi);
+  CHECK(sym.permutations()[0] == std::vector<int>{1});
+  sym.apply(psi);
+  CHECK((psi - tm.V.col(0)).cwiseAbs().maxCoeff() < 0.01);
+  // Three regions: a cap, and its complement split by x = 0: the mirror swaps regions 1 and 2.
+  Eigen::MatrixXd multi(n, 3);
+  for (int i = 0; i < n; ++i) {
+    const double x = tm.V(i, 0) + 0.05, z = tm.V(i, 2);
+    multi.row(i) << 0.3 - z, std::max(z - 0.3, -x), std::max(z - 0.3, x);  // 1: x > −0.05
+  }
+  sym.choose_permutations(multi);
+  CHECK(sym.permutations()[0] == std::vector<int>{0, 2, 1});
+  sym.apply(multi);
+  // The labels are now mirror images: the cap above z = 0.3, region 1 at x > 0, 2 at x < 0
+  // (the start's split at x = −0.05 is gone).
+  int wrong = 0;
+  for (int i = 0; i < n; ++i) {
+    Eigen::Index a = 0;
+    multi.row(i).minCoeff(&a);
+    if (std::abs(tm.V(i, 0)) < 0.03 || std::abs(tm.V(i, 2) - 0.3) < 0.05) continue;
+    const int expected = tm.V(i, 2) > 0.3 ? 0 : tm.V(i, 0) > 0 ? 1 : 2;
+    wrong += a != expected;
+  }
+  CHECK(wrong == 0);
+}
+
+TEST_CASE("symmetry: a two-region flow from an off-centre plane keeps a mirror-symmetric cut") {
+  const TriangleMesh tm = test::icosphere(4);
+  const SymmetryTransform t = symmetry_transform("plane:1,0,0,0", tm, 1.0);
+  auto sym = std::make_shared<LevelSetSymmetrizer>(tm, t);
+  Eigen::VectorXd phi = tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array() +
+                        0.05 * (tm.V.col(0).array() * 5).sin();
+  sym->choose_permutations(phi);
+  sym->apply(phi);
+  CutFlowOptions opt;
+  opt.length_weight = 0.5;
+  opt.max_iterations = 15;
+  opt.symmetry = sym;
+  CutFlow flow(tm, phi, opt);
+  flow.run();
+  std::vector<Eigen::MatrixX3d> lines;
+  const TriangleMesh pos = flow.cut_mesh_input_units();
+  for (const auto& l : cut_polylines(flow.cut())) {
+    Eigen::MatrixX3d p(l.size(), 3);
+    for (size_t k = 0; k < l.size(); ++k) p.row(k) = pos.V.row(l[k]);
+    lines.push_back(p);
+  }
+  REQUIRE(!lines.empty());
+  const double res = cut_residual(lines, t, mean_edge_length(tm));
+  CAPTURE(res);
+  CHECK(res < 0.5);
+  // Without the constraint the same start stays lopsided.
+  CutFlowOptions free_opt = opt;
+  free_opt.symmetry = nullptr;
+  const Eigen::VectorXd raw = tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array() +
+                              0.05 * (tm.V.col(0).array() * 5).sin();
+  CutFlow free_flow(tm, raw, free_opt);
+  free_flow.run();
+  std::vector<Eigen::MatrixX3d> free_lines;
+  const TriangleMesh fpos = free_flow.cut_mesh_input_units();
+  for (const auto& l : cut_polylines(free_flow.cut())) {
+    Eigen::MatrixX3d p(l.size(), 3);
+    for (size_t k = 0; k < l.size(); ++k) p.row(k) = fpos.V.row(l[k]);
+    free_lines.push_back(p);
+  }
+  CHECK(cut_residual(free_lines, t, mean_edge_length(tm)) > 2 * res + 1);
+}
