@@ -260,3 +260,42 @@ TEST_CASE("uniform density spaces the curve evenly: distance CV <= 0.7x the curv
   CHECK(cv[0] > 0.8);  // the curvature-driven curve leaves the flat sides sparse
   CHECK(cv[1] <= 0.7 * cv[0]);
 }
+
+TEST_CASE("one-sided patch: the area term's derivative matches the finite difference; a sphere patch grows towards its target") {
+  // E_area = W (A/A_t − 1)²: moving the rim outward by δ changes A by ℓ δ, so dE/dδ = ℓ·dE/dA.
+  OneSidedOptions o;
+  o.enabled = true;
+  o.target_area = 0.2;
+  o.area_weight = 3;
+  const double A = 0.15, h = 1e-6;
+  CHECK(area_gradient(o, A) ==
+        doctest::Approx((area_energy(o, A + h) - area_energy(o, A - h)) / (2 * h)).epsilon(1e-6));
+  CHECK(area_gradient(o, 0.2) == 0);
+  CHECK(area_gradient(o, 0.1) < 0);  // too small: σ < 0 grows side 0
+  // The API on a unit sphere: a cap of radius 0.5 around the north pole, target 1.5 (≈ 12% of
+  // the sphere), Dirichlet on the inside only. The patch stays one disk and grows to the target.
+  const TriangleMesh tm = test::icosphere(3);
+  cutflow::Options opt;
+  opt.init = "patch:0,0,1,0.5";
+  opt.one_sided = true;
+  opt.target_area = 1.5;
+  opt.length_weight = 0.01;
+  opt.max_iterations = 40;
+  const cutflow::Result r = cutflow::cut(tm.V, tm.F, opt);
+  REQUIRE(r.flattening);
+  CHECK(r.flattening->charts.size() == 1);
+  CHECK(r.flattening->metrics.flipped_triangles == 0);
+  const double area = face_areas(r.cut.tm).sum();
+  CAPTURE(area);
+  // The cap starts at 2π(1 − cos 0.5) ≈ 0.77 (49% below); measured after 40 steps: 1.385
+  // (7.7% below; the inside's Dirichlet pressure balances the area term short of A_t).
+  CHECK(std::abs(area / 1.5 - 1) < 0.1);
+  CHECK(r.patch_json.find("\"is_disk\":true") != std::string::npos);
+  CHECK(r.cut_parent_vertex.size() < static_cast<size_t>(tm.num_vertices()));  // only the patch
+  cutflow::Options bad = opt;
+  bad.init = "plane:0,0,1,0";
+  CHECK_THROWS_AS(cutflow::validate(bad), ArgumentError);  // --one-sided needs a patch init
+  bad = opt;
+  bad.target_area = -1;
+  CHECK_THROWS_AS(cutflow::validate(bad), ArgumentError);
+}
