@@ -202,7 +202,7 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
     j.field("vertices", r.vertices_after);
     j.field("slivers_before", r.slivers_before).field("slivers", r.slivers_after);
     j.field("max_aspect_before", r.max_aspect_before).field("max_aspect", r.max_aspect_after);
-    j.field("faces_above_aspect_10", r.faces_above_max_aspect);
+    j.field("faces_above_aspect_10", r.faces_above_max_aspect).field("size_scale", r.size_scale);
     j.field("seconds", r.seconds);
     j.end_object();
     char buf[300];

@@ -555,7 +555,24 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
 
   auto fixed = m.add_property_map<EdgeIndex, bool>("e:cutflow_fixed", false).first;
   out.feature_edges_before = mark_constraints(m, o.feature_angle, fixed);
-  const std::vector<double> h = sizing_field(m, fixed, eps, hmin, hmax, o.gradation);
+  std::vector<double> h = sizing_field(m, fixed, eps, hmin, hmax, o.gradation);
+  // Face budget: the sizes scaled up so that the expected face count (area / (sqrt(3)/4 h^2))
+  // stays under max(2 x the input's faces, 50000); reported as size_scale.
+  {
+    double expected = 0;
+    for (FaceIndex f : m.faces()) {
+      const HalfedgeIndex g = m.halfedge(f);
+      const VertexIndex a = m.source(g), b = m.target(g), c = m.target(m.next(g));
+      const double area = 0.5 * (vec(m.point(b)) - vec(m.point(a))).cross(vec(m.point(c)) - vec(m.point(a))).norm();
+      const double hf = (h[a.idx()] + h[b.idx()] + h[c.idx()]) / 3;
+      expected += area / (0.4330127 * hf * hf);
+    }
+    const double cap = std::max(2.0 * out.faces_before, 50000.0);
+    if (expected > cap) {
+      out.size_scale = std::sqrt(expected / cap);
+      for (double& x : h) x *= out.size_scale;
+    }
+  }
   auto hv = m.add_property_map<VertexIndex, double>("v:cutflow_h", hmax).first;
   out.sizing_min = HUGE_VAL;
   out.sizing_max = 0;

@@ -44,6 +44,7 @@ struct AdaptiveRemeshResult {
   long feature_edges_before = 0;  ///< sharp (non-boundary) edges detected on the input
   long feature_edges_after = 0;   ///< constrained non-boundary edges of the output
   long boundary_edges_before = 0, boundary_edges_after = 0;
+  double size_scale = 1;  ///< > 1: the sizes were scaled up to keep the face count under budget
   long faces_above_max_aspect = 0;  ///< output faces above options.max_aspect (narrow strips)
   double seconds = 0;
 };
