@@ -36,7 +36,7 @@ struct Options {
   std::optional<double> length_weight;
   /// A distortion target instead of a length weight: the mean |log area ratio| of the final
   /// flattening the seams may cost at most; α_L is searched (distortion_target.h). Exclusive
-  /// with length_weight; needs the flow. Unset: no target (a fixed weight).
+  /// with length_weight and length_schedule; needs the flow. Unset: no target (a fixed weight).
   std::optional<double> max_distortion;
   int max_iterations = 100;              ///< 0: the initial cut only
   double time_step = 0.0625;             ///< largest τ, unit-area units
@@ -86,10 +86,10 @@ struct Options {
   double symmetry_tolerance = 1;  ///< auto: largest mirror residual accepted, mean edge lengths
   int threads = 1;                       ///< BLAS threads (1: byte-identical everywhere)
   struct Preprocessing {
-    /// "auto": adaptive remeshing only when more than 1% of the faces are slivers (aspect ratio
-    /// > 20) | "none" | "adaptive[:TOL]" (TOL: chord error / bbox diagonal, default 1e-3) | a
+    /// "none" (the default) | "auto": adaptive remeshing only when more than 1% of the faces are
+    /// slivers (aspect ratio > 20) | "adaptive[:TOL]" (TOL: chord error / bbox diagonal, default 1e-3) | a
     /// number: uniform isotropic remeshing to that × the mean edge length
-    std::string remesh = "auto";
+    std::string remesh = "none";
     /// adaptive: the edge-length range as fractions of the bbox diagonal; unset: 0.002, 0.03
     std::optional<std::array<double, 2>> remesh_size;
     double feature_angle = 60;  ///< adaptive: dihedral angle (degrees) above which an edge is kept

@@ -27,8 +27,8 @@ const std::vector<CliOption> kFlowOptions = {
                        "axis, one per connected component): plane:NX,NY,NZ,D | "
                        "plane-per-component | normals:K | random:K[,SEED] | meancurv:K | "
                        "patch:X,Y,Z,R | labels:FILE"},
-    {"--remesh", "MODE", "auto (default: adaptive remeshing when over 1% of the faces are slivers, "
-                         "aspect ratio > 20) | none | adaptive[:TOL] (edge length from the curvature, "
+    {"--remesh", "MODE", "none (default) | auto (adaptive remeshing when over 1% of the faces are "
+                         "slivers, aspect ratio > 20) | adaptive[:TOL] (edge length from the curvature, "
                          "chord error TOL x the bbox diagonal, default 1e-3; sharp edges and the "
                          "boundary kept) | a number T (uniform, T x the mean edge length); every "
                          "output is on the remeshed surface"},

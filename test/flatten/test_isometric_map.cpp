@@ -247,7 +247,7 @@ TEST_CASE("isometric map: a two-region sphere has seam-length mismatch, conforma
   for (const Chart& c : fi.charts) CHECK_FALSE(boundary_overlaps_exactly(c.uv, c.boundary));
 }
 
-TEST_CASE("isometric map: Options::map is validated and reported; --map foo exits 2 listing the choices") {
+TEST_CASE("isometric map: Options::map is validated and reported - --map foo exits 2 listing the choices") {
   Options o;
   o.map = "foo";
   CHECK_THROWS_WITH_AS(validate(o), "map (--map) must be conformal or isometric", ArgumentError);

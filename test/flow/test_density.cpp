@@ -209,7 +209,7 @@ TEST_CASE("cut flow: min_edge_move bounds every step's move of the cut by a frac
   CHECK(largest <= 1.25 * bound);  // and no farther than the bound (crossing interpolation slack)
 }
 
-TEST_CASE("density file: one weight a line; wrong count, negative or NaN names the line") {
+TEST_CASE("density file: one weight a line - wrong count, negative or NaN names the line") {
   const std::string good = write_temp("good", "# weights\n1\n\n2.5\n0\n");
   const Eigen::VectorXd w = read_vertex_values(good, 3, "density file");
   CHECK(w.size() == 3);
@@ -261,7 +261,7 @@ TEST_CASE("uniform density spaces the curve evenly: distance CV <= 0.7x the curv
   CHECK(cv[1] <= 0.7 * cv[0]);
 }
 
-TEST_CASE("one-sided patch: the area term's derivative matches the finite difference; a sphere patch grows towards its target") {
+TEST_CASE("one-sided patch: the area term's derivative matches the finite difference - a sphere patch grows towards its target") {
   // E_area = W (A/A_t − 1)²: moving the rim outward by δ changes A by ℓ δ, so dE/dδ = ℓ·dE/dA.
   OneSidedOptions o;
   o.enabled = true;

@@ -50,7 +50,7 @@ double penalized_length_of(const TriangleMesh& tm, const Eigen::VectorXd& phi, c
 
 }  // namespace
 
-TEST_CASE("penalty file: numbers per line, comments and blanks skipped; defects name file and line") {
+TEST_CASE("penalty file: numbers per line, comments and blanks skipped - defects name file and line") {
   const std::string good = scratch_file("good.txt", "# painted\n0\n  2.5 \n\n1e1\n+3\n");
   CHECK(read_vertex_penalty(good, 4) == std::vector<double>{0, 2.5, 10, 3});
   struct Bad {

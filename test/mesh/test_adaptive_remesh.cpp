@@ -150,12 +150,12 @@ TEST_CASE("adaptive remesh: bad options throw") {
   CHECK_THROWS_AS(remesh_adaptive(m, o), ArgumentError);
 }
 
-TEST_CASE("cli flow: --remesh auto remeshes a CAD mesh of slivers and says why; none keeps it") {
+TEST_CASE("cli flow: --remesh auto remeshes a CAD mesh of slivers and says why - none keeps it") {
   const std::string mesh = test::cli_scratch("cad_cylinder.off");
   test::write_off(cad_cylinder(48), mesh);  // 188 faces, nearly all slivers
   const std::string out = test::cli_scratch("flow_remesh_auto");
   const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
-                                          test::shell_quote(out) + " --iters 2 --no-flatten");
+                                          test::shell_quote(out) + " --remesh auto --iters 2 --no-flatten");
   CAPTURE(r.err);
   REQUIRE(r.status == 0);
   CHECK(r.err.find("--remesh auto: remeshed adaptively") != std::string::npos);
@@ -179,7 +179,7 @@ TEST_CASE("cli flow: --remesh auto remeshes a CAD mesh of slivers and says why; 
   test::write_off(test::icosphere(2), ico);
   const std::string clean = test::cli_scratch("flow_remesh_clean");
   const test::RunResult c = test::run_cli("flow " + test::shell_quote(ico) + " -o " +
-                                          test::shell_quote(clean) + " --iters 1 --no-flatten --quiet");
+                                          test::shell_quote(clean) + " --remesh auto --iters 1 --no-flatten --quiet");
   REQUIRE(c.status == 0);
   const std::string cr = test::slurp(clean + "/report.json");
   CHECK(cr.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":false,\"slivers\":0") != std::string::npos);
@@ -215,7 +215,7 @@ TEST_CASE("remesh auto: spot, bunny and armadillo of the shared set are left as 
   for (const char* name : {"spot.obj", "bunny_watertight.obj", "armadillo.obj"}) {
     const std::string out = test::cli_scratch(std::string("flow_auto_") + name);
     const test::RunResult r = test::run_cli("flow " + test::shell_quote(test::shared_mesh(name)) + " -o " +
-                                            test::shell_quote(out) + " --iters 0 --no-flatten --quiet");
+                                            test::shell_quote(out) + " --remesh auto --iters 0 --no-flatten --quiet");
     CAPTURE(name);
     CAPTURE(r.err);
     REQUIRE(r.status == 0);
