@@ -63,6 +63,15 @@ bool face_is_flipped(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const
   return !(degenerate_3d && degenerate_uv);
 }
 
+int count_flipped_faces(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
+  int n = 0;
+  for (int f = 0; f < tm.num_faces(); ++f)
+    n += face_is_flipped(tm.V.row(tm.F(f, 0)).transpose(), tm.V.row(tm.F(f, 1)).transpose(),
+                         tm.V.row(tm.F(f, 2)).transpose(), uv.row(tm.F(f, 0)).transpose(),
+                         uv.row(tm.F(f, 1)).transpose(), uv.row(tm.F(f, 2)).transpose());
+  return n;
+}
+
 Eigen::MatrixX2d face_singular_values(const TriangleMesh& tm, const Eigen::MatrixXd& corner_uv) {
   CUTFLOW_CHECK(corner_uv.rows() == 3 * tm.num_faces() && corner_uv.cols() == 2,
                 "face_singular_values: corner_uv must be #F·3×2");

@@ -36,15 +36,6 @@ Eigen::VectorXd signed_uv_areas(const TriangleMesh& tm, const Eigen::MatrixX2d& 
 
 namespace {
 
-int count_flips(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
-  int n = 0;
-  for (int f = 0; f < tm.num_faces(); ++f)
-    n += face_is_flipped(tm.V.row(tm.F(f, 0)).transpose(), tm.V.row(tm.F(f, 1)).transpose(),
-                         tm.V.row(tm.F(f, 2)).transpose(), uv.row(tm.F(f, 0)).transpose(),
-                         uv.row(tm.F(f, 1)).transpose(), uv.row(tm.F(f, 2)).transpose());
-  return n;
-}
-
 double cross2(const Eigen::RowVector2d& a, const Eigen::RowVector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -121,7 +112,7 @@ int refine_towards_metric(const TriangleMesh& disk, const Eigen::VectorXd& u, co
     x = solver.solve(rhs, g);
     if (!x.allFinite()) break;
     ++done;
-    const int fl = count_flips(disk, x);
+    const int fl = count_flipped_faces(disk, x);
     if (fl <= flips) {
       const double change = (x - uv).cwiseAbs().maxCoeff();
       uv = x;
@@ -293,7 +284,7 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
   r.uv = solver.solve(Eigen::MatrixXd::Zero(n, 2), g);
   Eigen::MatrixX2d polygon(nb, 2);
   for (int i = 0; i < nb; ++i) polygon.row(i) = g.row(b[i]);
-  r.harmonic_flipped_triangles = r.flipped_triangles = count_flips(disk, r.uv);
+  r.harmonic_flipped_triangles = r.flipped_triangles = count_flipped_faces(disk, r.uv);
   r.harmonic_boundary_simple = r.boundary_simple = polygon_is_simple(polygon);
   if (options.metric_iterations > 0 && r.boundary_simple)
     r.metric_iterations = refine_towards_metric(disk, r.u, solver, g, options.metric_iterations, r.uv,
@@ -360,7 +351,7 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
       DirichletSolver tutte;
       tutte.factor(W, fixed, "flatten_disk (Tutte fallback)");
       const Eigen::MatrixX2d uv_t = tutte.solve(Eigen::MatrixXd::Zero(n, 2), gb);
-      const int flips = uv_t.allFinite() ? count_flips(disk, uv_t) : disk.num_faces();
+      const int flips = uv_t.allFinite() ? count_flipped_faces(disk, uv_t) : disk.num_faces();
       tried += std::string(tried.empty() ? "" : ", ") + to_string(method) + "/" + name + ": " +
                std::to_string(flips) + " flips";
       if (best < 0 || flips < best) {

@@ -170,15 +170,6 @@ double first_collapse(const TriangleMesh& tm, const Eigen::MatrixX2d& x, const E
   return best;
 }
 
-int count_flips(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
-  int n = 0;
-  for (int f = 0; f < tm.num_faces(); ++f)
-    n += face_is_flipped(tm.V.row(tm.F(f, 0)).transpose(), tm.V.row(tm.F(f, 1)).transpose(),
-                         tm.V.row(tm.F(f, 2)).transpose(), uv.row(tm.F(f, 0)).transpose(),
-                         uv.row(tm.F(f, 1)).transpose(), uv.row(tm.F(f, 2)).transpose());
-  return n;
-}
-
 bool boundary_is_simple(const Eigen::MatrixX2d& uv, const std::vector<int>& loop) {
   Eigen::MatrixX2d P(loop.size(), 2);
   for (size_t i = 0; i < loop.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = uv.row(loop[i]);
@@ -236,7 +227,7 @@ IsometricMapResult isometric_map(const TriangleMesh& disk, const Eigen::MatrixX2
   pb.barrier.eps = nb > 0 ? options.barrier_distance * lb / nb : 0;
   pb.barrier.weight = options.barrier_weight * pb.barrier.eps * pb.barrier.eps / area;
 
-  if (count_flips(disk, start) > 0 || !boundary_is_simple(start, boundary)) {
+  if (count_flipped_faces(disk, start) > 0 || !boundary_is_simple(start, boundary)) {
     r.note = "the start map is not injective; kept as it is";
     pb.energy(start, &r.energy_start);
     r.energy = r.energy_start;
@@ -325,7 +316,7 @@ IsometricMapResult isometric_map(const TriangleMesh& disk, const Eigen::MatrixX2
       trial = x + alpha * p;
       E_trial = pb.energy(trial, &sd_trial);
       if (!(E_trial <= E + 1e-4 * alpha * slope)) continue;
-      if (count_flips(disk, trial) > 0 || !boundary_is_simple(trial, boundary)) continue;
+      if (count_flipped_faces(disk, trial) > 0 || !boundary_is_simple(trial, boundary)) continue;
       accepted = true;
       break;
     }

@@ -88,15 +88,6 @@ bool boundary_overlaps_exactly(const Eigen::MatrixX2d& uv, const std::vector<int
   return false;
 }
 
-int flips(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
-  int n = 0;
-  for (int f = 0; f < tm.num_faces(); ++f)
-    n += face_is_flipped(tm.V.row(tm.F(f, 0)).transpose(), tm.V.row(tm.F(f, 1)).transpose(),
-                         tm.V.row(tm.F(f, 2)).transpose(), uv.row(tm.F(f, 0)).transpose(),
-                         uv.row(tm.F(f, 1)).transpose(), uv.row(tm.F(f, 2)).transpose());
-  return n;
-}
-
 CutMesh uncut(const TriangleMesh& tm) {
   return extract_cut_mesh(tm, Eigen::VectorXd::Constant(tm.num_vertices(), -1.0));
 }
@@ -125,7 +116,7 @@ TEST_CASE("isometric map: a rolled-up developable sheet reaches symmetric Dirich
         const double t = i / 90.0, z = 1.5 * j / 8.0;
         start.row(i * 9 + j) << 0.6 * 20 * t, z * (1 + 0.5 * t);
       }
-    REQUIRE(flips(sheet, start) == 0);
+    REQUIRE(count_flipped_faces(sheet, start) == 0);
     REQUIRE_FALSE(boundary_overlaps_exactly(start, loop));
     const IsometricMapResult r = isometric_map(sheet, start, loop);
     MESSAGE("rolled sheet: symmetric Dirichlet " << r.energy_start << " -> " << r.energy << " in " << r.iterations
@@ -135,7 +126,7 @@ TEST_CASE("isometric map: a rolled-up developable sheet reaches symmetric Dirich
     CHECK(r.energy < 4.001);
     CHECK(r.energy >= 4.0 - 1e-12);  // the analytic minimum
     CHECK(mean_symmetric_dirichlet(sheet, r.uv) == doctest::Approx(r.energy).epsilon(1e-9));
-    CHECK(flips(sheet, r.uv) == 0);
+    CHECK(count_flipped_faces(sheet, r.uv) == 0);
     CHECK_FALSE(boundary_overlaps_exactly(r.uv, loop));
   }
   SUBCASE("through flatten_cut with FlattenMap::Isometric") {
@@ -198,8 +189,8 @@ TEST_CASE("isometric map: the boundary barrier and the exact check keep a strip 
     }
   // The grid runs (θ, r) with θ first: (t, z) counter-clockwise means (θ, r) is, and the map
   // (θ, r) → plane is orientation-reversing, so mirror the start.
-  if (flips(strip, start) > 0) start.col(1) *= -1;
-  REQUIRE(flips(strip, start) == 0);
+  if (count_flipped_faces(strip, start) > 0) start.col(1) *= -1;
+  REQUIRE(count_flipped_faces(strip, start) == 0);
   REQUIRE_FALSE(boundary_overlaps_exactly(start, loop));
   for (double eps : {0.25, 0.0}) {
     CAPTURE(eps);
@@ -210,7 +201,7 @@ TEST_CASE("isometric map: the boundary barrier and the exact check keep a strip 
                               << r.iterations << " iterations, " << r.barrier_pairs << " barrier pairs " << r.note);
     CHECK(r.started);
     CHECK(r.energy < r.energy_start - 0.05);
-    CHECK(flips(strip, r.uv) == 0);
+    CHECK(count_flipped_faces(strip, r.uv) == 0);
     CHECK_FALSE(boundary_overlaps_exactly(r.uv, loop));
   }
 }

@@ -34,6 +34,9 @@ struct DistortionMetrics {
 bool face_is_flipped(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
                      const Eigen::Vector2d& u0, const Eigen::Vector2d& u1, const Eigen::Vector2d& u2);
 
+/// \brief The number of faces of `tm` that face_is_flipped() with per-vertex UVs `uv` (#V×2).
+int count_flipped_faces(const TriangleMesh& tm, const Eigen::MatrixX2d& uv);
+
 /// \brief Per face singular values.
 /// \param tm the 3D mesh (#F faces)
 /// \param corner_uv #F·3×2, row 3f+k the UV of corner k of face f
