@@ -118,6 +118,7 @@ add_library(cutflow
   src/report/write_report_html.cpp
   ${CUTFLOW_REPORT_ASSETS_CPP}
   src/api/run.cpp
+  src/api/preprocess.cpp
   src/api/outputs.cpp
 )
 add_library(cutflow::cutflow ALIAS cutflow)

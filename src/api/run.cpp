@@ -1,8 +1,10 @@
-// The pipeline behind cutflow::cut and cut_file: validate the options, load with repairs,
-// preprocess, run the two-region or N-region flow, re-splice the cut into input units, flatten.
+// The pipeline behind cutflow::cut and cut_file: validate the options, load with repairs and
+// preprocess (preprocess.cpp), run the two-region or N-region flow, re-splice the cut into input
+// units, flatten.
 // The Result is filled as the run goes, so after a failure it still holds what was done.
 
 #include "cutflow/cutflow.h"
+#include "preprocess.h"
 
 #include "cutflow/core/errors.h"
 #include "cutflow/core/json_writer.h"
@@ -19,10 +21,7 @@
 #include "cutflow/flow/visibility.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/levelset/multi_level_set.h"
-#include "cutflow/mesh/adaptive_remesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
-#include "cutflow/mesh/mesh_quality.h"
-#include "cutflow/mesh/remesh.h"
 #include "cutflow/solve/linear_solver.h"
 
 #include <chrono>
@@ -34,6 +33,14 @@
 
 namespace cutflow {
 
+using api::check;
+using api::load_input;
+using api::preprocess;
+using api::record_input_quality;
+using api::say;
+using api::uses_density_file;
+using api::validate_preprocessing;
+
 namespace {
 
 struct Cancelled {};  // thrown out of the flow when the callback returns false
@@ -42,14 +49,6 @@ bool is_multi_region_init(const std::string& spec) {
   const std::string kind = spec.substr(0, spec.find(':'));
   return kind == "normals" || kind == "random" || kind == "meancurv" || kind == "patch" ||
          kind == "labels";
-}
-
-void say(const Options& o, const std::string& line) {
-  if (o.verbose) std::cerr << "cutflow: " << line << "\n";
-}
-
-void check(bool ok, const char* field, const char* flag, const char* rule) {
-  if (!ok) throw ArgumentError(std::string(field) + " (" + flag + ") " + rule);
 }
 
 // Options::length_schedule "FROM:TO" → {FROM, TO}; false if malformed.
@@ -64,8 +63,6 @@ bool parse_length_schedule(const std::string& spec, double& from, double& to) {
   if (b.empty() || end != b.c_str() + b.size()) return false;
   return std::isfinite(from) && std::isfinite(to) && from > 0 && to > 0;
 }
-
-bool uses_density_file(const Options& o) { return o.density != "curvature" && o.density != "uniform"; }
 
 CutFlowOptions flow_options(const Options& o) {
   CutFlowOptions f;
@@ -140,128 +137,6 @@ template <class Record>
 Iteration iteration_of(const Record& r) {
   return {r.iter, r.E_total, r.E_distortion, r.cut_length, r.regions, r.crossings,
           r.tau,  r.seconds, record_json(r)};
-}
-
-// Preprocessing of the triangulation before the flow (paper Sec. 6.1); the flow and every
-// output then use the returned surface.
-TriangleMesh preprocess(const Mesh& mesh, Result& result) {
-  const Options::Preprocessing& pre = result.options.preprocessing;
-  TriangleMesh tm = to_triangle_mesh(mesh);
-  RemeshSpec spec = parse_remesh_spec(pre.remesh);
-  const bool automatic = spec.kind == RemeshSpec::Kind::Auto;
-  if (automatic) {  // adaptive only on a poor triangulation (issue 21)
-    constexpr double kAutoSliverFraction = 0.01;
-    const MeshQualityReport q = assess_mesh_quality(tm);
-    const double fraction = q.faces > 0 ? static_cast<double>(q.slivers) / q.faces : 0;
-    const bool labels = result.options.init.rfind("labels:", 0) == 0 ||
-                        uses_density_file(result.options);  // a density file names them too
-    const bool remesh = !labels && fraction > kAutoSliverFraction;
-    char reason[240];
-    if (labels)
-      std::snprintf(reason, sizeof reason, "not remeshed: labels: or --density FILE name the input's vertices");
-    else
-      std::snprintf(reason, sizeof reason, "%s: %ld of %ld faces (%.2f%%) are slivers (aspect ratio > %g), %s 1%%",
-                    remesh ? "remeshed adaptively" : "not remeshed", q.slivers, q.faces, 100 * fraction,
-                    q.sliver_aspect, remesh ? "above" : "at most");
-    JsonWriter d;
-    d.begin_object().field("mode", "auto").field("remeshed", remesh).field("slivers", q.slivers);
-    d.field("faces", q.faces).field("sliver_fraction", fraction);
-    d.field("threshold", kAutoSliverFraction).field("reason", std::string(reason)).end_object();
-    result.remesh_decision_json = d.str();
-    if (remesh) {
-      say(result.options, std::string("--remesh auto: ") + reason);
-      result.notes.push_back(std::string("--remesh auto: ") + reason + " (--remesh none keeps the input)");
-    }
-    spec.kind = remesh ? RemeshSpec::Kind::Adaptive : RemeshSpec::Kind::None;
-    spec.value = AdaptiveRemeshOptions{}.tolerance;
-  }
-  if (spec.kind == RemeshSpec::Kind::None && !pre.refine_curvature) return tm;
-  JsonWriter j;
-  j.begin_object();
-  j.field("vertices_before", static_cast<long>(tm.num_vertices()));
-  j.field("faces_before", static_cast<long>(tm.num_faces()));
-  if (spec.kind == RemeshSpec::Kind::Adaptive) {
-    AdaptiveRemeshOptions ao;
-    ao.tolerance = spec.value;
-    if (pre.remesh_size) ao.size_min = (*pre.remesh_size)[0], ao.size_max = (*pre.remesh_size)[1];
-    ao.feature_angle = pre.feature_angle;
-    const AdaptiveRemeshResult r = remesh_adaptive(mesh, ao);
-    tm = to_triangle_mesh(r.mesh);
-    j.key("adaptive").begin_object();
-    j.field("mode", automatic ? "auto" : "adaptive").field("tolerance", ao.tolerance);
-    j.field("chord_error", r.chord_error).field("diagonal", r.diagonal);
-    j.key("size").begin_array().value(ao.size_min).value(ao.size_max).end_array();
-    j.field("size_min", r.size_min).field("size_max", r.size_max);
-    j.field("sizing_min", r.sizing_min).field("sizing_max", r.sizing_max);
-    j.field("feature_angle", ao.feature_angle);
-    j.field("feature_edges_before", r.feature_edges_before);
-    j.field("feature_edges_kept", r.feature_edges_after);
-    j.field("boundary_edges_before", r.boundary_edges_before);
-    j.field("boundary_edges_after", r.boundary_edges_after);
-    j.field("faces_before", r.faces_before).field("faces", r.faces_after);
-    j.field("vertices", r.vertices_after);
-    j.field("slivers_before", r.slivers_before).field("slivers", r.slivers_after);
-    j.field("max_aspect_before", r.max_aspect_before).field("max_aspect", r.max_aspect_after);
-    j.field("faces_above_aspect_10", r.faces_above_max_aspect).field("size_scale", r.size_scale);
-    j.field("seconds", r.seconds);
-    j.end_object();
-    char buf[300];
-    std::snprintf(buf, sizeof buf, "adaptive remesh: %ld -> %ld faces, slivers %ld -> %ld, max aspect ratio %.3g -> %.3g, "
-                  "edge sizes %.3g..%.3g, feature edges %ld -> %ld, %.2f s",
-                  r.faces_before, r.faces_after, r.slivers_before, r.slivers_after, r.max_aspect_before,
-                  r.max_aspect_after, r.sizing_min, r.sizing_max, r.feature_edges_before,
-                  r.feature_edges_after, r.seconds);
-    say(result.options, buf);
-    if (r.faces_above_max_aspect > 0) {
-      std::snprintf(buf, sizeof buf, "adaptive remesh: %ld faces keep an aspect ratio above %g (max %.3g): "
-                    "they lie between feature lines or boundaries closer than the minimum size (--remesh-size)",
-                    r.faces_above_max_aspect, ao.max_aspect, r.max_aspect_after);
-      result.input_warnings.push_back(buf);
-      say(result.options, std::string("warning: ") + buf);
-    }
-  } else if (spec.kind == RemeshSpec::Kind::Uniform) {
-    RemeshOptions ro;
-    ro.target_factor = spec.value;
-    const RemeshResult r = remesh_isotropic(mesh, ro);
-    tm = to_triangle_mesh(r.mesh);
-    j.key("isotropic").begin_object();
-    j.field("target_factor", spec.value).field("target_edge_length", r.target_edge_length);
-    j.field("iterations", ro.iterations).field("protect_boundary", ro.protect_boundary);
-    j.field("vertices", r.vertices_after).field("faces", r.faces_after);
-    j.field("mean_edge_before", r.mean_edge_before).field("mean_edge_after", r.mean_edge_after);
-    j.end_object();
-    say(result.options, "remeshed to " + std::to_string(r.vertices_after) + " vertices, " +
-                            std::to_string(r.faces_after) + " faces (target edge " +
-                            std::to_string(r.target_edge_length) + ")");
-  }
-  if (pre.refine_curvature) {
-    CurvatureRefineOptions co;
-    co.bound = *pre.refine_curvature;
-    CurvatureRefineResult r = refine_curvature(tm, co);
-    tm = std::move(r.mesh);
-    j.key("refine_curvature").begin_object();
-    j.field("bound", co.bound).field("faces_before", r.faces_before).field("faces", r.faces_after);
-    j.field("max_abs_K_before", r.max_abs_curvature_before);
-    j.field("max_abs_K_after", r.max_abs_curvature_after);
-    j.field("rounds", r.rounds).field("splits", r.splits).field("converged", r.converged);
-    j.field("cap_hit", r.cap_hit);
-    j.end_object();
-    if (r.cap_hit) {
-      char buf[200];
-      std::snprintf(buf, sizeof buf,
-                    "--refine-curvature: face cap reached at %ld faces; max |K_f| = %.3g is "
-                    "still above the bound %g", r.faces_after, r.max_abs_curvature_after, co.bound);
-      result.input_warnings.push_back(buf);
-      say(result.options, std::string("warning: ") + buf);
-    }
-  }
-  const MeshQualityReport q = assess_mesh_quality(tm);
-  j.field("vertices", static_cast<long>(tm.num_vertices()));
-  j.field("faces", static_cast<long>(tm.num_faces()));
-  j.key("quality").raw(q.to_json());
-  j.end_object();
-  result.preprocessing_json = j.str();
-  return tm;
 }
 
 // Runs `flow` to its stop, the callback seeing every record; a false from it stops the flow.
@@ -525,16 +400,7 @@ void add_visibility_penalty(Result& result, const TriangleMesh& tm, Eigen::Vecto
 void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_iteration,
                 const Eigen::MatrixXd* input_V = nullptr) {
   Options& options = result.options;
-  {
-    const TriangleMesh input = to_triangle_mesh(mesh);
-    say(options, (result.input_path.empty() ? std::string("arrays") : result.input_path) + ": " +
-                     std::to_string(input.num_vertices()) + " vertices, " +
-                     std::to_string(input.num_faces()) + " faces");
-    const MeshQualityReport quality = assess_mesh_quality(input);
-    result.quality_json = quality.to_json();
-    result.input_warnings = quality.warnings;
-    for (const auto& w : quality.warnings) say(options, "warning: " + w);
-  }
+  record_input_quality(mesh, result);
   const TriangleMesh tm = preprocess(mesh, result);
   CutFlowOptions flow_opt = flow_options(options);
   flow_opt.length_penalty = seam_penalty(result, input_V, tm);
@@ -712,25 +578,7 @@ void validate(const Options& o) {
   check(o.max_iterations >= 0, "max_iterations", "--iters", "must be >= 0");
   check(o.max_move > 0 && std::isfinite(o.max_move), "max_move", "--max-move", "must be > 0");
   check(o.stop_tolerance >= 0, "stop_tolerance", "--stop-tol", "must be >= 0");
-  const auto& pre = o.preprocessing;
-  const RemeshSpec remesh = parse_remesh_spec(pre.remesh);
-  check(remesh.error.empty(), "preprocessing.remesh", "--remesh", remesh.error.c_str());
-  const auto& size = pre.remesh_size;
-  check(!size || ((*size)[0] > 0 && (*size)[0] <= (*size)[1] && (*size)[1] <= 1), "preprocessing.remesh_size",
-        "--remesh-size", "must be MIN:MAX with 0 < MIN <= MAX <= 1 (fractions of the bounding-box diagonal)");
-  const bool adaptive = remesh.kind == RemeshSpec::Kind::Auto || remesh.kind == RemeshSpec::Kind::Adaptive;
-  check(!size || adaptive, "preprocessing.remesh_size", "--remesh-size", "applies to --remesh adaptive or auto only");
-  check(pre.feature_angle > 0 && pre.feature_angle <= 180, "preprocessing.feature_angle", "--feature-angle",
-        "must be > 0 and <= 180 degrees (the dihedral angle above which an edge is kept)");
-  check(!pre.refine_curvature || *pre.refine_curvature > 0, "preprocessing.refine_curvature",
-        "--refine-curvature", "must be > 0");
-  const bool remeshing = remesh.kind == RemeshSpec::Kind::Adaptive || remesh.kind == RemeshSpec::Kind::Uniform;
-  check(!((remeshing || pre.refine_curvature) && o.init.rfind("labels:", 0) == 0),
-        "preprocessing", "--remesh/--refine-curvature", "cannot be combined with labels:");
-  check(!(uses_density_file(o) && (remeshing || pre.refine_curvature)), "density", "--density",
-        "file (one weight per input vertex) cannot be combined with --remesh/--refine-curvature");
-  check(o.penalty.empty() || !(remeshing || pre.refine_curvature), "penalty", "--penalty",
-        "(one value per input vertex) cannot be combined with --remesh/--refine-curvature");
+  validate_preprocessing(o);
   parse_sheet_size(o.pattern.sheet);
   if (!o.pattern.units.empty()) parse_length_unit(o.pattern.units);
   const auto& scale = o.pattern.svg_scale;
@@ -754,9 +602,7 @@ void cut_file(Result& result, const std::string& path, const Options& options,
               const IterationCallback& on_iteration) {
   result.input_path = path;
   run_recorded(result, options, [&] {
-    const LoadResult loaded = load_mesh(path);
-    result.input = loaded.report;
-    run_loaded(result, loaded.mesh, on_iteration);
+    run_loaded(result, load_input(result, path), on_iteration);
   });
 }
 
@@ -771,9 +617,7 @@ Result cut(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Options& op
            const IterationCallback& on_iteration) {
   Result result;
   run_recorded(result, options, [&] {
-    const LoadResult loaded = load_mesh(V, F, "mesh arrays");
-    result.input = loaded.report;
-    run_loaded(result, loaded.mesh, on_iteration, &V);
+    run_loaded(result, load_input(result, V, F), on_iteration, &V);
   });
   return result;
 }
