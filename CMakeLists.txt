@@ -94,6 +94,7 @@ add_library(cutflow
   src/flow/density.cpp
   src/flow/one_sided_patch.cpp
   src/flow/cut_flow.cpp
+  src/levelset/init_spec.cpp
   src/levelset/multi_level_set.cpp
   src/cut/extract_multi_cut_mesh.cpp
   src/flow/multi_region_flow.cpp
@@ -181,6 +182,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_step_progress.cpp
     test/flow/test_distortion_target.cpp
     test/flow/test_density.cpp
+    test/levelset/test_init_spec.cpp
     test/cli/test_cli.cpp
     test/cli/test_cli_args.cpp
     src/cli/cli_args.cpp
@@ -344,7 +346,7 @@ if(CUTFLOW_BUILD_PYTHON AND pybind11_FOUND AND Python_FOUND)
     add_test(NAME python_module COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
              ${PROJECT_SOURCE_DIR}/test/python)
     set_tests_properties(python_module PROPERTIES LABELS fast TIMEOUT 600
-                         ENVIRONMENT PYTHONPATH=${CMAKE_BINARY_DIR}/python)
+                         ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CUTFLOW_CLI=$<TARGET_FILE:cutflow_cli>")
   endif()
 elseif(CUTFLOW_BUILD_PYTHON)
   message(STATUS "cutflow: pybind11 or Python not found, no Python module")

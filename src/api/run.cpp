@@ -20,6 +20,7 @@
 #include "cutflow/flow/vertex_penalty.h"
 #include "cutflow/flow/visibility.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/levelset/init_spec.h"
 #include "cutflow/levelset/multi_level_set.h"
 #include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/solve/linear_solver.h"
@@ -44,12 +45,6 @@ using api::validate_preprocessing;
 namespace {
 
 struct Cancelled {};  // thrown out of the flow when the callback returns false
-
-bool is_multi_region_init(const std::string& spec) {
-  const std::string kind = spec.substr(0, spec.find(':'));
-  return kind == "normals" || kind == "random" || kind == "meancurv" || kind == "patch" ||
-         kind == "labels";
-}
 
 // Options::length_schedule "FROM:TO" → {FROM, TO}; false if malformed.
 bool parse_length_schedule(const std::string& spec, double& from, double& to) {
@@ -511,7 +506,7 @@ void run_recorded(Result& result, const Options& options, Body body) {
   result.options = options;
   try {
     validate(options);
-    result.multi_region = is_multi_region_init(options.init) && !options.one_sided;
+    result.multi_region = parse_init_spec(options.init).multi_region() && !options.one_sided;
     body();
     result.seconds = elapsed();
   } catch (const std::exception& e) {
@@ -528,11 +523,10 @@ void run_recorded(Result& result, const Options& options, Body body) {
 void validate(const Options& o) {
   parse_distortion_energy(o.energy);
   const StepControl step = parse_step_control(o.step_control);
-  const bool n_regions = is_multi_region_init(o.init) && !o.one_sided;
+  const bool n_regions = parse_init_spec(o.init).multi_region() && !o.one_sided;
   check(!(step == StepControl::Fixed && n_regions), "step_control", "--step",
         "fixed applies to the two-region flow only (the N-region flow takes adaptive or "
         "line-search)");
-  check_init_kind(o.init);
   check(!o.velocity_smoothing || *o.velocity_smoothing >= 0, "velocity_smoothing",
         "--smooth-velocity", "must be >= 0");
   check(o.redistance_band >= 0, "redistance_band", "--band", "must be >= 0");

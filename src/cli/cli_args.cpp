@@ -1,6 +1,7 @@
 #include "cli_args.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parse_number.h"
 
 #include <cmath>
 #include <sstream>
@@ -20,27 +21,18 @@ std::vector<std::string> CliArgs::get_all(const std::string& name) const {
 double CliArgs::get_double(const std::string& name, double fallback) const {
   auto it = values.find(name);
   if (it == values.end()) return fallback;
-  try {
-    size_t used = 0;
-    double x = std::stod(it->second, &used);
-    if (used != it->second.size() || !std::isfinite(x)) throw std::invalid_argument("");
-    return x;
-  } catch (const std::exception&) {
-    throw ArgumentError(name + " expects a number, got '" + it->second + "'");
-  }
+  const auto x = parse_double(it->second);
+  if (!x || !std::isfinite(*x)) throw ArgumentError(name + " expects a number, got '" + it->second + "'");
+  return *x;
 }
 
 int CliArgs::get_int(const std::string& name, int fallback) const {
   auto it = values.find(name);
   if (it == values.end()) return fallback;
-  try {
-    size_t used = 0;
-    long x = std::stol(it->second, &used);
-    if (used != it->second.size() || x < -(1L << 30) || x > (1L << 30)) throw std::invalid_argument("");
-    return static_cast<int>(x);
-  } catch (const std::exception&) {
+  const auto x = parse_integer(it->second);
+  if (!x || *x < -(1LL << 30) || *x > (1LL << 30))
     throw ArgumentError(name + " expects an integer, got '" + it->second + "'");
-  }
+  return static_cast<int>(*x);
 }
 
 CliArgs parse_cli_args(const std::vector<std::string>& args, const std::vector<CliOption>& spec) {

@@ -5,6 +5,7 @@
 #include "pattern_paper.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parse_number.h"
 
 #include <algorithm>
 #include <cctype>
@@ -38,11 +39,9 @@ SheetSize parse_sheet_size(const std::string& text) {
   const size_t x = body.find('x');
   if (x == std::string::npos) throw ArgumentError(err);
   const std::string ws = body.substr(0, x), hs = body.substr(x + 1);
-  char* end = nullptr;
-  const double w = std::strtod(ws.c_str(), &end);
-  if (ws.empty() || *end) throw ArgumentError(err);
-  const double h = std::strtod(hs.c_str(), &end);
-  if (hs.empty() || *end) throw ArgumentError(err);
+  const auto wo = parse_double(ws), ho = parse_double(hs);
+  if (!wo || !ho) throw ArgumentError(err);
+  const double w = *wo, h = *ho;
   // A sheet must leave room inside its margins for a panel and the footer.
   if (!(w > 40 && h > 40 && std::isfinite(w) && std::isfinite(h) && w < 1e6 && h < 1e6))
     throw ArgumentError(err + "; each side must be between 40 mm and 1 km");

@@ -1,6 +1,7 @@
 #include "cutflow/flow/initialize.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/levelset/init_spec.h"
 
 #include <cmath>
 #include <iomanip>
@@ -17,22 +18,6 @@ Eigen::VectorXd plane_level_set(const TriangleMesh& tm, const Eigen::Vector3d& n
 }
 
 namespace {
-
-std::vector<double> parse_numbers(const std::string& body, const std::string& spec) {
-  std::vector<double> out;
-  std::stringstream ss(body);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      size_t used = 0;
-      out.push_back(std::stod(item, &used));
-      if (used != item.size() || !std::isfinite(out.back())) throw std::invalid_argument("");
-    } catch (const std::exception&) {
-      throw ArgumentError("--init " + spec + ": '" + item + "' is not a number");
-    }
-  }
-  return out;
-}
 
 // The default plane of a vertex set: through its centroid, normal to the longest bounding-box
 // axis, which cuts most shapes into two comparable halves.
@@ -82,37 +67,17 @@ std::string effective_init_spec(const TriangleMesh& tm, const std::string& spec)
   return os.str();
 }
 
-namespace {
-const char* const kInitForms =
-    "plane:NX,NY,NZ,D, plane-per-component, normals:K, random:K[,SEED], meancurv:K, "
-    "patch:X,Y,Z,R, labels:FILE";
-}  // namespace
-
-void check_init_kind(const std::string& spec) {
-  if (spec.empty() || spec == kPerComponent) return;
-  const std::string kind = spec.substr(0, spec.find(':'));
-  for (const char* known : {"plane", "normals", "random", "meancurv", "patch", "labels"})
-    if (kind == known && spec.size() > kind.size()) return;
-  throw ArgumentError("--init " + spec + ": unknown initialization (supported: " + kInitForms + ")");
-}
-
 Eigen::VectorXd initial_level_set(const TriangleMesh& tm, const std::string& spec_in) {
-  const std::string spec = effective_init_spec(tm, spec_in);
-  const auto colon = spec.find(':');
-  const std::string kind = spec.substr(0, colon);
-  const std::string body = colon == std::string::npos ? "" : spec.substr(colon + 1);
-  if (spec == kPerComponent) return plane_per_component_level_set(tm);
-  if (kind == "plane") {
-    const auto x = parse_numbers(body, spec);
-    if (x.size() != 4) throw ArgumentError("--init " + spec + ": expected plane:NX,NY,NZ,D");
-    Eigen::VectorXd phi = plane_level_set(tm, Eigen::Vector3d(x[0], x[1], x[2]), x[3]);
-    if (tm.num_vertices() > 0 && !(phi.minCoeff() < 0 && phi.maxCoeff() > 0))
-      throw ArgumentError("--init " + spec + ": the plane misses the mesh (every vertex is on one "
-                          "side), so there is nothing to cut");
-    return phi;
-  }
-  throw ArgumentError("--init " + spec + ": unknown initialization (supported: " +
-                      std::string(kInitForms) + ")");
+  const InitSpec spec = parse_init_spec(effective_init_spec(tm, spec_in));
+  if (spec.kind == InitSpec::Kind::PlanePerComponent) return plane_per_component_level_set(tm);
+  if (spec.kind != InitSpec::Kind::Plane)
+    throw ArgumentError(spec.name() + ": starts the N-region flow, not a two-region level set");
+  const auto& x = spec.numbers;
+  Eigen::VectorXd phi = plane_level_set(tm, Eigen::Vector3d(x[0], x[1], x[2]), x[3]);
+  if (tm.num_vertices() > 0 && !(phi.minCoeff() < 0 && phi.maxCoeff() > 0))
+    throw ArgumentError(spec.name() + ": the plane misses the mesh (every vertex is on one "
+                        "side), so there is nothing to cut");
+  return phi;
 }
 
 }  // namespace cutflow

@@ -1,6 +1,8 @@
 #include "cutflow/levelset/multi_level_set.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parse_number.h"
+#include "cutflow/levelset/init_spec.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/solve/linear_solver.h"
 
@@ -171,51 +173,8 @@ int IslandRemover::remove(Eigen::MatrixXd& phi, double min_area) const {
 
 namespace {
 
-// How an error names the spec: a labels file by its path (it comes from `flow --init labels:FILE`
-// or from `flatten --labels FILE`), any other spec as the --init option.
-std::string spec_name(const std::string& spec) {
-  if (spec.rfind("labels:", 0) == 0) return "labels file " + spec.substr(7);
-  return "--init " + spec;
-}
-
-[[noreturn]] void bad_spec(const std::string& spec, const std::string& why) {
-  throw ArgumentError(spec_name(spec) + ": " + why);
-}
-
-std::vector<std::string> split_commas(const std::string& body) {
-  std::vector<std::string> out;
-  std::stringstream ss(body);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(item);
-  return out;
-}
-
-double parse_double(const std::string& s, const std::string& spec) {
-  try {
-    size_t used = 0;
-    const double x = std::stod(s, &used);
-    if (used == s.size() && std::isfinite(x)) return x;
-  } catch (const std::exception&) {
-  }
-  bad_spec(spec, "'" + s + "' is not a number");
-}
-
-long long parse_integer(const std::string& s, const std::string& spec) {
-  try {
-    size_t used = 0;
-    const long long x = std::stoll(s, &used);
-    if (used == s.size()) return x;
-  } catch (const std::exception&) {
-  }
-  bad_spec(spec, "'" + s + "' is not an integer");
-}
-
-int parse_region_count(const std::string& s, const TriangleMesh& tm, const std::string& spec) {
-  const long long k = parse_integer(s, spec);
-  const long long hi = std::min<long long>(tm.num_vertices(), 256);
-  if (k < 2 || k > hi)
-    bad_spec(spec, "the region count must be in [2, " + std::to_string(hi) + "], got " + s);
-  return static_cast<int>(k);
+[[noreturn]] void bad_spec(const InitSpec& spec, const std::string& why) {
+  throw ArgumentError(spec.name() + ": " + why);
 }
 
 // Area-weighted vertex normals (unnormalized face cross products summed, then normalized).
@@ -339,10 +298,9 @@ std::vector<int> patch_labels(const TriangleMesh& tm, const Eigen::Vector3d& x, 
   return labels;
 }
 
-std::vector<int> file_labels(const TriangleMesh& tm, const std::string& path,
-                             const std::string& spec, int* num_regions) {
-  std::ifstream in(path);
-  if (!in) throw IoError(spec_name(spec) + ": cannot open it");
+std::vector<int> file_labels(const TriangleMesh& tm, const InitSpec& spec, int* num_regions) {
+  std::ifstream in(spec.file);
+  if (!in) throw IoError(spec.name() + ": cannot open it");
   std::vector<int> values;
   std::string line;
   int lineno = 0;
@@ -352,11 +310,12 @@ std::vector<int> file_labels(const TriangleMesh& tm, const std::string& path,
     if (b == std::string::npos) continue;  // blank lines are ignored
     const auto e = line.find_last_not_of(" \t\r");
     const std::string item = line.substr(b, e - b + 1);
-    const long long x = parse_integer(item, spec + " (line " + std::to_string(lineno) + ")");
-    if (x < 0 || x > 255)
+    const auto x = parse_integer(item);
+    if (!x) bad_spec(spec, "line " + std::to_string(lineno) + ": '" + item + "' is not an integer");
+    if (*x < 0 || *x > 255)
       bad_spec(spec, "label " + item + " on line " + std::to_string(lineno) +
                          " outside [0, 255]");
-    values.push_back(static_cast<int>(x));
+    values.push_back(static_cast<int>(*x));
   }
   const int nv = tm.num_vertices(), nf = tm.num_faces();
   std::vector<int> labels;
@@ -382,39 +341,27 @@ std::vector<int> file_labels(const TriangleMesh& tm, const std::string& path,
 
 }  // namespace
 
-Eigen::MatrixXd initial_multi_level_set(const TriangleMesh& tm, const std::string& spec) {
+Eigen::MatrixXd initial_multi_level_set(const TriangleMesh& tm, const std::string& text) {
+  const InitSpec spec = parse_init_spec(text);
   if (tm.num_vertices() < 2 || tm.num_faces() < 1) bad_spec(spec, "the mesh is empty");
-  const auto colon = spec.find(':');
-  if (colon == std::string::npos) bad_spec(spec, "expected KIND:ARGS");
-  const std::string kind = spec.substr(0, colon), body = spec.substr(colon + 1);
-  const std::vector<std::string> args = split_commas(body);
+  if (!spec.multi_region()) bad_spec(spec, "starts the two-region flow, not region labels");
+  if (spec.regions > tm.num_vertices())
+    bad_spec(spec, "the region count must be at most the mesh's " +
+                       std::to_string(tm.num_vertices()) + " vertices");
+  const int K = spec.regions;
   std::vector<int> labels;
-  int N = 0;
-  if (kind == "normals" || kind == "meancurv") {
-    if (args.size() != 1) bad_spec(spec, "expected " + kind + ":K");
-    N = parse_region_count(args[0], tm, spec);
-    labels = kind == "normals" ? normal_cluster_labels(tm, N) : mean_curvature_labels(tm, N);
-  } else if (kind == "random") {
-    if (args.size() != 1 && args.size() != 2) bad_spec(spec, "expected random:K[,SEED]");
-    N = parse_region_count(args[0], tm, spec);
-    long long seed = 0;
-    if (args.size() == 2) seed = parse_integer(args[1], spec);
-    if (seed < 0 || seed > 0xffffffffLL) bad_spec(spec, "the seed must be in [0, 2^32)");
-    labels = random_voronoi_labels(tm, N, static_cast<unsigned>(seed));
-  } else if (kind == "patch") {
-    if (args.size() != 4) bad_spec(spec, "expected patch:X,Y,Z,R");
-    const Eigen::Vector3d x(parse_double(args[0], spec), parse_double(args[1], spec),
-                            parse_double(args[2], spec));
-    const double R = parse_double(args[3], spec);
-    if (!(R > 0)) bad_spec(spec, "the radius must be positive");
-    N = 2;
-    labels = patch_labels(tm, x, R);
-  } else if (kind == "labels") {
-    if (body.empty()) bad_spec(spec, "expected labels:FILE");
-    labels = file_labels(tm, body, spec, &N);
-  } else {
-    bad_spec(spec, "unknown multi-region initialization '" + kind +
-                       "' (expected normals, random, meancurv, patch or labels)");
+  int N = K;
+  switch (spec.kind) {
+    case InitSpec::Kind::Normals: labels = normal_cluster_labels(tm, K); break;
+    case InitSpec::Kind::MeanCurvature: labels = mean_curvature_labels(tm, K); break;
+    case InitSpec::Kind::Random: labels = random_voronoi_labels(tm, K, spec.seed); break;
+    case InitSpec::Kind::Patch: {
+      const auto& x = spec.numbers;
+      N = 2;
+      labels = patch_labels(tm, Eigen::Vector3d(x[0], x[1], x[2]), x[3]);
+      break;
+    }
+    default: labels = file_labels(tm, spec, &N); break;  // Labels
   }
   return level_set_from_labels(tm, labels, N);
 }

@@ -6,12 +6,12 @@
 #include "polygon_soup.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parse_number.h"
 
 #include <zlib.h>
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cerrno>
@@ -39,18 +39,17 @@ std::string lowercase(std::string s) {
 bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 bool is_space(char c) { return is_blank(c) || c == '\n'; }
 
+// Whole-token numbers, as everywhere (core/parse_number.h).
 bool parse_double(std::string_view t, double& x) {
-  if (!t.empty() && t[0] == '+') t.remove_prefix(1);
-  if (t.empty()) return false;
-  auto r = std::from_chars(t.data(), t.data() + t.size(), x);
-  return r.ec == std::errc() && r.ptr == t.data() + t.size();
+  const auto v = cutflow::parse_double(t);
+  if (v) x = *v;
+  return v.has_value();
 }
 
 bool parse_long(std::string_view t, long long& x) {
-  if (!t.empty() && t[0] == '+') t.remove_prefix(1);
-  if (t.empty()) return false;
-  auto r = std::from_chars(t.data(), t.data() + t.size(), x);
-  return r.ec == std::errc() && r.ptr == t.data() + t.size();
+  const auto v = cutflow::parse_integer(t);
+  if (v) x = *v;
+  return v.has_value();
 }
 
 std::string quoted(std::string_view t) {

@@ -12,7 +12,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <functional>
 #include <map>
+#include <type_traits>
 
 namespace py = pybind11;
 using namespace cutflow;
@@ -29,27 +31,65 @@ double as_double(const py::handle& v, const std::string& name) {
   }
 }
 
-// CLI name (dashes as underscores) → Options field.
-using Setter = void (*)(Options&, const py::handle&);
+// CLI name (dashes as underscores) → Options field. Every flag of `cutflow flow` but -o, --quiet
+// and --help has an entry; test_cutflow.py compares this table with `cutflow flow --help`.
+using Setter = std::function<void(Options&, const py::handle&)>;
+
+template <class T>
+Setter field(T Options::*member, const char* name) {
+  return [member, name](Options& o, const py::handle& v) {
+    if constexpr (std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>>)
+      o.*member = as_double(v, name);
+    else if constexpr (std::is_same_v<T, std::vector<std::string>>)  // one value or a list
+      o.*member = py::isinstance<py::str>(v) ? T{v.cast<std::string>()} : v.cast<T>();
+    else  // std::optional<int> is set from an int
+      o.*member = v.cast<std::conditional_t<std::is_same_v<T, std::optional<int>>, int, T>>();
+  };
+}
+
+template <class T>
+Setter pattern(T Options::Pattern::*member, const char* name) {
+  return [member, name](Options& o, const py::handle& v) {
+    if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::optional<double>>)
+      o.pattern.*member = as_double(v, name);
+    else
+      o.pattern.*member = v.cast<T>();
+  };
+}
+
 const std::map<std::string, Setter>& setters() {
   static const std::map<std::string, Setter> table = {
-      {"init", [](Options& o, const py::handle& v) { o.init = v.cast<std::string>(); }},
-      {"energy", [](Options& o, const py::handle& v) { o.energy = v.cast<std::string>(); }},
-      {"length", [](Options& o, const py::handle& v) { o.length_weight = as_double(v, "length"); }},
-      {"tau", [](Options& o, const py::handle& v) { o.time_step = as_double(v, "tau"); }},
-      {"iters", [](Options& o, const py::handle& v) { o.max_iterations = v.cast<int>(); }},
-      {"max_move", [](Options& o, const py::handle& v) { o.max_move = as_double(v, "max_move"); }},
-      {"step", [](Options& o, const py::handle& v) { o.step_control = v.cast<std::string>(); }},
-      {"stop_tol", [](Options& o, const py::handle& v) { o.stop_tolerance = as_double(v, "stop_tol"); }},
-      {"smooth_velocity",
-       [](Options& o, const py::handle& v) { o.velocity_smoothing = as_double(v, "smooth_velocity"); }},
-      {"band", [](Options& o, const py::handle& v) { o.redistance_band = as_double(v, "band"); }},
-      {"threads", [](Options& o, const py::handle& v) { o.threads = v.cast<int>(); }},
+      {"init", field(&Options::init, "init")},
+      {"energy", field(&Options::energy, "energy")},
+      {"length", field(&Options::length_weight, "length")},
+      {"max_distortion", field(&Options::max_distortion, "max_distortion")},
+      {"tau", field(&Options::time_step, "tau")},
+      {"iters", field(&Options::max_iterations, "iters")},
+      {"max_move", field(&Options::max_move, "max_move")},
+      {"step", field(&Options::step_control, "step")},
+      {"stop_tol", field(&Options::stop_tolerance, "stop_tol")},
+      {"smooth_velocity", field(&Options::velocity_smoothing, "smooth_velocity")},
+      {"band", field(&Options::redistance_band, "band")},
+      {"density", field(&Options::density, "density")},
+      {"length_schedule", field(&Options::length_schedule, "length_schedule")},
+      {"min_edge_move", field(&Options::min_edge_move, "min_edge_move")},
+      {"one_sided", field(&Options::one_sided, "one_sided")},
+      {"target_area", field(&Options::target_area, "target_area")},
+      {"area_weight", field(&Options::area_weight, "area_weight")},
+      {"penalty", field(&Options::penalty, "penalty")},
+      {"penalty_form", field(&Options::penalty_form, "penalty_form")},
+      {"hide_from", field(&Options::hide_from, "hide_from")},  // "X,Y,Z", "views:K" or a list
+      {"hide_weight", field(&Options::hide_weight, "hide_weight")},
+      {"symmetry", field(&Options::symmetry, "symmetry")},
+      {"symmetry_tolerance", field(&Options::symmetry_tolerance, "symmetry_tolerance")},
+      {"threads", field(&Options::threads, "threads")},
       {"remesh",  // "auto" | "none" | "adaptive[:TOL]" | a number (uniform)
        [](Options& o, const py::handle& v) {
          o.preprocessing.remesh = py::isinstance<py::str>(v) ? v.cast<std::string>()
                                                              : py::str(py::float_(as_double(v, "remesh"))).cast<std::string>();
        }},
+      {"remesh_size",  // (MIN, MAX)
+       [](Options& o, const py::handle& v) { o.preprocessing.remesh_size = v.cast<std::array<double, 2>>(); }},
       {"feature_angle",
        [](Options& o, const py::handle& v) { o.preprocessing.feature_angle = as_double(v, "feature_angle"); }},
       {"refine_curvature",
@@ -57,11 +97,14 @@ const std::map<std::string, Setter>& setters() {
          o.preprocessing.refine_curvature = as_double(v, "refine_curvature");
        }},
       {"no_flatten", [](Options& o, const py::handle& v) { o.flatten = !v.cast<bool>(); }},
-      {"units", [](Options& o, const py::handle& v) { o.pattern.units = v.cast<std::string>(); }},
-      {"sheet", [](Options& o, const py::handle& v) { o.pattern.sheet = v.cast<std::string>(); }},
-      {"svg_scale", [](Options& o, const py::handle& v) { o.pattern.svg_scale = as_double(v, "svg_scale"); }},
-      {"seam_allowance",
-       [](Options& o, const py::handle& v) { o.pattern.seam_allowance = as_double(v, "seam_allowance"); }},
+      {"units", pattern(&Options::Pattern::units, "units")},
+      {"sheet", pattern(&Options::Pattern::sheet, "sheet")},
+      {"svg_scale", pattern(&Options::Pattern::svg_scale, "svg_scale")},
+      {"seam_allowance", pattern(&Options::Pattern::seam_allowance, "seam_allowance")},
+      {"uv", field(&Options::uv, "uv")},
+      {"atlas_resolution", field(&Options::atlas_resolution, "atlas_resolution")},
+      {"padding", field(&Options::atlas_padding, "padding")},
+      {"map", field(&Options::map, "map")},
   };
   return table;
 }
@@ -131,6 +174,15 @@ PYBIND11_MODULE(cutflow, m) {
       PyErr_SetString(base.ptr(), e.what());
     }
   });
+
+  m.def(
+      "option_names",
+      [] {
+        std::vector<std::string> names;
+        for (const auto& entry : setters()) names.push_back(entry.first);
+        return names;
+      },
+      "The option names cut() and cut_file() accept (the CLI's flags, dashes as underscores).");
 
   py::class_<Result>(m, "Result", "What a run produced (lengths and positions in input units).")
       .def_readonly("status", &Result::status, "ok | warning | interrupted")

@@ -70,3 +70,30 @@ def test_an_exception_in_progress_is_raised_after_the_flow():
         raise KeyError("stop here")
     with pytest.raises(KeyError, match="stop here"):
         cutflow.cut_file(SPOT, iters=5, progress=boom)
+
+
+def test_every_flow_flag_of_the_cli_is_an_option_here():
+    cli = os.environ.get("CUTFLOW_CLI")
+    if not cli:
+        pytest.skip("CUTFLOW_CLI is not set (CTest sets it)")
+    import re
+    import subprocess
+    help_text = subprocess.run([cli, "flow", "--help"], capture_output=True, text=True, check=True).stdout
+    flags = set(re.findall(r"^\s+(--[a-z][a-z-]*)", help_text, re.M)) - {"--output", "--quiet", "--help"}
+    assert len(flags) > 30
+    missing = sorted(f for f in flags if f[2:].replace("-", "_") not in cutflow.option_names())
+    assert not missing, f"flags without a Python option: {missing}"
+
+
+def test_new_options_reach_the_library():
+    r = cutflow.cut_file(SPOT, iters=1, length=1, map="isometric", uv="atlas", penalty_form="diagonal",
+                         hide_from=["1,0,0"], hide_weight=2.0, padding=3, remesh="auto",
+                         remesh_size=(0.01, 0.05))
+    o = r.report["options"]
+    assert o["map"] == "isometric" and o["penalty_form"] == "diagonal" and o["hide_weight"] == 2.0
+    assert o["hide_from"] == ["1,0,0"] and o["atlas_padding"] == 3
+    assert o["preprocessing"]["remesh_size"] == [0.01, 0.05]
+    with pytest.raises(ValueError, match=r"map \(--map\)"):
+        cutflow.cut_file(SPOT, map="conformal-ish")
+    with pytest.raises(ValueError, match="max_distortion"):
+        cutflow.cut_file(SPOT, max_distortion=0.1, length=1)

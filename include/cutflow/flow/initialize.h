@@ -18,21 +18,16 @@ Eigen::VectorXd plane_level_set(const TriangleMesh& tm, const Eigen::Vector3d& n
 ///       plane (which would leave them uncut, or cut away in one step).
 Eigen::VectorXd plane_per_component_level_set(const TriangleMesh& tm);
 
-/// \brief Parses an initialization spec and evaluates it on `tm` (in the input's coordinates).
-/// Supported: "plane:NX,NY,NZ,D" (one global plane) and "plane-per-component". An empty spec
+/// \brief Evaluates a two-region init spec (levelset/init_spec.h) on `tm`, in the input's
+/// coordinates: "plane:NX,NY,NZ,D" (one global plane) or "plane-per-component". An empty spec
 /// means the default: for a connected mesh, the plane through the centroid of the vertices,
 /// normal to the axis of largest extent of the bounding box; for several components,
 /// "plane-per-component" (that plane computed for each component on its own).
-/// \throws ArgumentError on an unknown or malformed spec.
+/// \throws ArgumentError on a malformed spec, an N-region spec, or a plane that misses the mesh.
 Eigen::VectorXd initial_level_set(const TriangleMesh& tm, const std::string& spec);
 
 /// \brief The effective spec of initial_level_set (the default spelled out), for reports:
 /// "plane:..." for a connected mesh, "plane-per-component" for several components.
 std::string effective_init_spec(const TriangleMesh& tm, const std::string& spec);
-
-/// \brief Checks, before any mesh is loaded, that `spec` names a known initialization (empty is
-/// the default). Only the kind is checked here; its arguments are checked when it is evaluated.
-/// \throws ArgumentError listing every supported form.
-void check_init_kind(const std::string& spec);
 
 }  // namespace cutflow
