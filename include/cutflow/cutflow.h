@@ -67,7 +67,9 @@ struct Options {
   std::optional<double> target_area;
   std::optional<double> area_weight;  ///< one_sided: W of the area term; unset: 10
   /// Seam control (Sec. 7.1): a file of one penalty η >= 0 per input vertex (the file's vertex
-  /// order, carried through the loader's repairs: merged vertices take the maximum), added to
+  /// order, carried through the loader's repairs: merged vertices take the maximum), or
+  /// "PATH.ply:NAME", the scalar vertex property NAME of a PLY (the input itself, or one with
+  /// its vertices in its order; vertex_penalty.h), added to
   /// α_L in the cut's length term: E_total gains ∫_γ η ds/√A. "": none. Not with preprocessing.
   std::string penalty;
   /// How the penalty enters the length step (length_smoothing.h, PenaltyForm): "divergence"

@@ -1,12 +1,12 @@
 #include "cutflow/flow/vertex_penalty.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/vertex_values_file.h"
 #include "../mesh/polygon_soup.h"  // the input's vertices as stored, before repairs
 
 #include <array>
-#include <charconv>
+#include <cctype>
 #include <cmath>
-#include <fstream>
 #include <map>
 
 namespace cutflow {
@@ -16,19 +16,6 @@ namespace {
 // The loader's merge key: exact coordinates with −0 read as +0 (repair_soup.cpp).
 std::array<double, 3> position_key(double x, double y, double z) {
   return {{x == 0 ? 0.0 : x, y == 0 ? 0.0 : y, z == 0 ? 0.0 : z}};
-}
-
-std::string trimmed(const std::string& s) {
-  const auto a = s.find_first_not_of(" \t\r\f\v");
-  if (a == std::string::npos) return "";
-  const auto b = s.find_last_not_of(" \t\r\f\v");
-  return s.substr(a, b - a + 1);
-}
-
-std::string shown(const std::string& t) {
-  std::string s;
-  for (char c : t.substr(0, 24)) s += (c >= 32 && c < 127) ? c : '?';
-  return t.size() > 24 ? s + "..." : s;
 }
 
 // Barycentric coordinates of p in triangle (a, b, c), projected onto its plane.
@@ -62,49 +49,17 @@ double penalized_length(const TriangleMesh& parent, const Cut& cut, const Eigen:
 
 }  // namespace
 
-std::vector<double> read_vertex_penalty(const std::string& path, long expected) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path + ": cannot open the penalty file");
-  std::vector<double> values;
-  std::string line;
-  long line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string t = trimmed(line);
-    if (t.empty() || t[0] == '#') continue;
-    const std::string where = path + ":" + std::to_string(line_no) + ": ";
-    double x = 0;
-    const char* begin = t.data() + (t[0] == '+' ? 1 : 0);
-    const auto r = std::from_chars(begin, t.data() + t.size(), x);
-    if (r.ec != std::errc() || r.ptr != t.data() + t.size())
-      throw InvalidInputError(where + "expected one number, got '" + shown(t) + "'");
-    if (!std::isfinite(x)) throw InvalidInputError(where + "penalty is not finite ('" + shown(t) + "')");
-    if (x < 0) throw InvalidInputError(where + "penalty " + t + " is negative (must be >= 0)");
-    if (static_cast<long>(values.size()) == expected)
-      throw InvalidInputError(where + "more penalties than the mesh's " + std::to_string(expected) +
-                              " input vertices");
-    values.push_back(x);
-  }
-  if (in.bad()) throw IoError(path + ": read failed");
-  if (static_cast<long>(values.size()) != expected)
-    throw InvalidInputError(path + ":" + std::to_string(line_no) + ": " +
-                            std::to_string(values.size()) + " penalties for the mesh's " +
-                            std::to_string(expected) + " input vertices (one per line, in the "
-                            "file's vertex order)");
-  return values;
-}
-
 Eigen::VectorXd transfer_input_vertex_values(const Eigen::MatrixX3d& input_points,
-                                             const std::vector<double>& values,
+                                             const Eigen::VectorXd& values,
                                              const TriangleMesh& loaded, const std::string& name) {
-  CUTFLOW_CHECK(static_cast<Eigen::Index>(values.size()) == input_points.rows(),
+  CUTFLOW_CHECK(values.size() == input_points.rows(),
                 name + ": " + std::to_string(values.size()) + " values for " +
                     std::to_string(input_points.rows()) + " input vertices");
   std::map<std::array<double, 3>, double> at;  // position → max over the input vertices there
   for (Eigen::Index i = 0; i < input_points.rows(); ++i) {
     const auto key = position_key(input_points(i, 0), input_points(i, 1), input_points(i, 2));
-    auto [it, inserted] = at.emplace(key, values[static_cast<size_t>(i)]);
-    if (!inserted) it->second = std::max(it->second, values[static_cast<size_t>(i)]);
+    auto [it, inserted] = at.emplace(key, values[i]);
+    if (!inserted) it->second = std::max(it->second, values[i]);
   }
   Eigen::VectorXd out(loaded.num_vertices());
   for (int v = 0; v < loaded.num_vertices(); ++v) {
@@ -117,18 +72,68 @@ Eigen::VectorXd transfer_input_vertex_values(const Eigen::MatrixX3d& input_point
   return out;
 }
 
+std::optional<PlyPropertySpec> parse_ply_property_spec(const std::string& spec) {
+  const auto colon = spec.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == spec.size()) return std::nullopt;
+  std::string path = spec.substr(0, colon), lower = path;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const auto ends_with = [&](const std::string& tail) {
+    return lower.size() > tail.size() && lower.compare(lower.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  const std::string property = spec.substr(colon + 1);
+  if (!(ends_with(".ply") || ends_with(".ply.gz")) || property.find('/') != std::string::npos)
+    return std::nullopt;
+  return PlyPropertySpec{path, property};
+}
+
+namespace {
+
+// The values of a PLY property spec, checked, from `soup` (read with that property).
+Eigen::VectorXd checked_property(const std::string& spec, const PlyPropertySpec& ply,
+                                 const internal::PolygonSoup& soup, int count) {
+  const std::vector<double>& v = soup.vertex_properties.at(ply.property);
+  const std::string where = "penalty " + spec + ": ";
+  if (static_cast<long>(v.size()) != count)
+    throw InvalidInputError(where + std::to_string(v.size()) + " vertices in " + ply.path +
+                            " for the mesh's " + std::to_string(count) + " input vertices");
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i]))
+      throw InvalidInputError(where + "vertex " + std::to_string(i) + ": value is not finite");
+    if (v[i] < 0)
+      throw InvalidInputError(where + "vertex " + std::to_string(i) + ": value " +
+                              std::to_string(v[i]) + " is negative (must be >= 0)");
+  }
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+}  // namespace
+
+Eigen::VectorXd read_penalty_values(const std::string& spec, int count) {
+  const std::optional<PlyPropertySpec> ply = parse_ply_property_spec(spec);
+  if (!ply) return read_vertex_values(spec, count, "penalty file");
+  return checked_property(spec, *ply, internal::read_polygon_soup(ply->path, {ply->property}), count);
+}
+
 Eigen::VectorXd load_vertex_penalty(const std::string& spec, const std::string& mesh_path,
                                     const TriangleMesh& loaded) {
-  const internal::PolygonSoup soup = internal::read_polygon_soup(mesh_path);
+  // A property of the input PLY itself: one read gives the positions and the values.
+  const std::optional<PlyPropertySpec> ply = parse_ply_property_spec(spec);
+  const bool same = ply && ply->path == mesh_path;
+  const internal::PolygonSoup soup =
+      internal::read_polygon_soup(mesh_path, same ? std::vector<std::string>{ply->property}
+                                                  : std::vector<std::string>{});
   Eigen::MatrixX3d points(static_cast<Eigen::Index>(soup.points.size()), 3);
   for (size_t i = 0; i < soup.points.size(); ++i)
     points.row(static_cast<Eigen::Index>(i)) << soup.points[i].x(), soup.points[i].y(), soup.points[i].z();
-  return transfer_input_vertex_values(points, read_vertex_penalty(spec, points.rows()), loaded, spec);
+  const int count = static_cast<int>(points.rows());
+  const Eigen::VectorXd values =
+      same ? checked_property(spec, *ply, soup, count) : read_penalty_values(spec, count);
+  return transfer_input_vertex_values(points, values, loaded, spec);
 }
 
 Eigen::VectorXd load_vertex_penalty(const std::string& spec, const Eigen::MatrixXd& V,
                                     const TriangleMesh& loaded) {
-  return transfer_input_vertex_values(V, read_vertex_penalty(spec, V.rows()), loaded, spec);
+  return transfer_input_vertex_values(V, read_penalty_values(spec, static_cast<int>(V.rows())), loaded, spec);
 }
 
 double penalized_cut_length(const TriangleMesh& parent, const CutMesh& cut, const Eigen::VectorXd& eta) {

@@ -18,6 +18,9 @@ struct PolygonSoup {
   std::vector<std::vector<std::size_t>> polygons;
   std::string format;                 ///< "obj", "off", "ply", "stl" (+ ".gz")
   std::vector<std::string> warnings;  ///< non-fatal oddities of the file (trailing data, ...)
+  /// PLY only: the scalar vertex properties the reader was asked for, one value per point
+  /// (read_polygon_soup's `vertex_properties`).
+  std::map<std::string, std::vector<double>> vertex_properties;
 };
 
 /// \brief Reads the whole file into memory.
@@ -30,12 +33,16 @@ std::string gunzip_bytes(const std::string& data, const std::string& name);
 
 /// \brief Parses bytes (already decompressed) into a soup. `ext` is the lowercase extension
 /// without ".gz" ("obj", ...); an unknown extension falls back to sniffing the content.
+/// `vertex_properties`: names of scalar PLY vertex properties to keep in the soup (a PLY that
+/// lacks one, or any other format, is an error naming the property).
 /// \throws InvalidInputError naming `name` and the defect.
 PolygonSoup parse_polygon_soup(const std::string& bytes, const std::string& ext,
-                               const std::string& name);
+                               const std::string& name,
+                               const std::vector<std::string>& vertex_properties = {});
 
 /// \brief read_file_bytes + gzip detection (magic 1f 8b) + parse_polygon_soup.
-PolygonSoup read_polygon_soup(const std::string& path);
+PolygonSoup read_polygon_soup(const std::string& path,
+                              const std::vector<std::string>& vertex_properties = {});
 
 // === Soup repairs (repair_soup.cpp). Each returns how many elements it changed. ===
 

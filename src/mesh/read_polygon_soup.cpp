@@ -368,7 +368,8 @@ class PlyValueReader {
   long header_lines_ = 0;
 };
 
-PolygonSoup read_ply(std::string_view data, const std::string& name) {
+PolygonSoup read_ply(std::string_view data, const std::string& name,
+                     const std::vector<std::string>& wanted) {
   PolygonSoup soup;
   // --- header: text lines up to end_header (its own size bounds the loop) ---
   if (data.substr(0, 3) != "ply" || data.size() < 4 || (data[3] != '\n' && data[3] != '\r'))
@@ -445,6 +446,21 @@ PolygonSoup read_ply(std::string_view data, const std::string& name) {
     if (p.name == "z") iz = static_cast<int>(k);
   }
   if (ix < 0 || iy < 0 || iz < 0) fail(name, "PLY vertex element lacks x, y or z");
+  // The scalar vertex properties asked for: property index -> its values in the soup.
+  std::map<std::size_t, std::vector<double>*> kept;
+  for (const std::string& w : wanted) {
+    std::string names;
+    std::size_t found = vertex_el->properties.size();
+    for (std::size_t k = 0; k < vertex_el->properties.size(); ++k) {
+      const auto& p = vertex_el->properties[k];
+      names += (names.empty() ? "" : ", ") + p.name;
+      if (p.name == w && !p.is_list) found = k;
+    }
+    if (found == vertex_el->properties.size())
+      fail(name, "PLY vertex element has no scalar property " + internal::quoted(w) + " (it has " + names + ")");
+    kept[found] = &soup.vertex_properties[w];
+    kept[found]->reserve(static_cast<std::size_t>(nv));
+  }
 
   std::string_view body = data.substr(pos);
   PlyValueReader r(body, mode, name);
@@ -479,6 +495,10 @@ PolygonSoup read_ply(std::string_view data, const std::string& name) {
         const auto& p = e.properties[k];
         if (!p.is_list) {
           const double x = r.read(p.type, "property value");
+          if (is_vertex && !kept.empty()) {
+            const auto it = kept.find(k);
+            if (it != kept.end()) it->second->push_back(x);
+          }
           if (is_vertex && (static_cast<int>(k) == ix || static_cast<int>(k) == iy ||
                             static_cast<int>(k) == iz)) {
             if (!std::isfinite(x))
@@ -752,7 +772,8 @@ std::string gunzip_bytes(const std::string& data, const std::string& name) {
 }
 
 PolygonSoup parse_polygon_soup(const std::string& bytes, const std::string& ext,
-                               const std::string& name) {
+                               const std::string& name,
+                               const std::vector<std::string>& vertex_properties) {
   std::string format = ext;
   if (format != "obj" && format != "off" && format != "ply" && format != "stl")
     format = sniff_format(bytes);
@@ -760,14 +781,18 @@ PolygonSoup parse_polygon_soup(const std::string& bytes, const std::string& ext,
   PolygonSoup soup;
   if (format == "obj") soup = read_obj(data, name);
   else if (format == "off") soup = read_off(data, name);
-  else if (format == "ply") soup = read_ply(data, name);
+  else if (format == "ply") soup = read_ply(data, name, vertex_properties);
   else if (format == "stl") soup = read_stl(data, name);
   else fail(name, "unrecognised mesh format (expected OBJ, OFF, PLY or STL)");
   if (soup.polygons.empty()) fail(name, "no faces found in " + format + " file");
+  if (format != "ply" && !vertex_properties.empty())
+    fail(name, "vertex property " + internal::quoted(vertex_properties.front()) + " asked for, but the file is " +
+                   format + ", not PLY");
   return soup;
 }
 
-PolygonSoup read_polygon_soup(const std::string& path) {
+PolygonSoup read_polygon_soup(const std::string& path,
+                              const std::vector<std::string>& vertex_properties) {
   std::string bytes = read_file_bytes(path);
   // The extension of the file name (not of a directory), with a trailing ".gz" dropped.
   std::string base = lowercase(path.substr(path.find_last_of('/') + 1));
@@ -777,7 +802,7 @@ PolygonSoup read_polygon_soup(const std::string& path) {
   const bool gz = bytes.size() >= 2 && static_cast<unsigned char>(bytes[0]) == 0x1f &&
                   static_cast<unsigned char>(bytes[1]) == 0x8b;
   if (gz) bytes = gunzip_bytes(bytes, path);
-  PolygonSoup soup = parse_polygon_soup(bytes, ext, path);
+  PolygonSoup soup = parse_polygon_soup(bytes, ext, path, vertex_properties);
   if (gz) soup.format += ".gz";
   return soup;
 }

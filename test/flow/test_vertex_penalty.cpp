@@ -37,7 +37,7 @@ std::string scratch_file(const std::string& name, const std::string& text) {
 
 std::string message_of_reading(const std::string& path, long expected) {
   try {
-    read_vertex_penalty(path, expected);
+    read_penalty_values(path, static_cast<int>(expected));
   } catch (const InvalidInputError& e) {
     return e.what();
   }
@@ -51,34 +51,97 @@ double penalized_length_of(const TriangleMesh& tm, const Eigen::VectorXd& phi, c
 }  // namespace
 
 TEST_CASE("penalty file: numbers per line, comments and blanks skipped - defects name file and line") {
+  // One reader for every per-vertex file (core/vertex_values_file.h, shared with --density).
   const std::string good = scratch_file("good.txt", "# painted\n0\n  2.5 \n\n1e1\n+3\n");
-  CHECK(read_vertex_penalty(good, 4) == std::vector<double>{0, 2.5, 10, 3});
+  CHECK(read_penalty_values(good, 4) == Eigen::Vector4d(0, 2.5, 10, 3));
   struct Bad {
     const char* text;
     long expected;
-    const char* line;  // ":N:" expected in the message
+    const char* line;  // "line N" expected in the message
     const char* what;
   };
   const Bad bad[] = {
-      {"1\n2\n", 3, ":2:", "2 penalties for the mesh's 3"},
-      {"1\n2\n3\n4\n", 3, ":4:", "more penalties"},
-      {"1\n-0.5\n3\n", 3, ":2:", "negative"},
-      {"1\nnan\n3\n", 3, ":2:", "not finite"},
-      {"1\n2\ninf\n", 3, ":3:", "not finite"},
-      {"1\nabc\n3\n", 3, ":2:", "expected one number"},
-      {"1 2\n3\n4\n", 3, ":1:", "expected one number"},
+      {"1\n2\n", 3, "line 2", "2 values (the last on line 2) for the mesh's 3 vertices"},
+      {"1\n2\n3\n4\n", 3, "line 4", "one value more"},
+      {"1\n-0.5\n3\n", 3, "line 2", "negative"},
+      {"1\nnan\n3\n", 3, "line 2", "not finite"},
+      {"1\n2\ninf\n", 3, "line 3", "not finite"},
+      {"1\nabc\n3\n", 3, "line 2", "not one number"},
+      {"1 2\n3\n4\n", 3, "line 1", "not one number"},
   };
   int k = 0;
   for (const Bad& b : bad) {
     const std::string path = scratch_file("bad" + std::to_string(k++) + ".txt", b.text);
     const std::string m = message_of_reading(path, b.expected);
     CAPTURE(m);
-    CHECK(m.rfind(path, 0) == 0);  // names the file first
+    CHECK(m.rfind("penalty file " + path + ": ", 0) == 0);  // names the file first
     CHECK(m.find(b.line) != std::string::npos);
     CHECK(m.find(b.what) != std::string::npos);
   }
-  CHECK_THROWS_AS(read_vertex_penalty((fs::temp_directory_path() / "cutflow_no_such_penalty.txt").string(), 1),
+  CHECK_THROWS_AS(read_penalty_values((fs::temp_directory_path() / "cutflow_no_such_penalty.txt").string(), 1),
                   IoError);
+}
+
+TEST_CASE("penalty from a PLY vertex property: PATH.ply:NAME, carried through the merge, defects named") {
+  CHECK(!parse_ply_property_spec("eta.txt"));
+  CHECK(!parse_ply_property_spec("a.ply"));
+  CHECK(!parse_ply_property_spec("a.ply:"));
+  CHECK(!parse_ply_property_spec("dir.ply:x/eta.txt"));
+  REQUIRE(parse_ply_property_spec("A.PLY.gz:quality"));
+  CHECK(parse_ply_property_spec("d:/m.ply:q")->path == "d:/m.ply");
+  // Two triangles with the shared edge stored twice (merged on load), a float property.
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\nproperty float y\n"
+      "property float z\nproperty float quality\nproperty uchar red\nelement face 2\n"
+      "property list uchar int vertex_indices\nend_header\n";
+  const std::string faces = "3 0 1 2\n3 3 5 4\n";
+  const std::string mesh = scratch_file(
+      "painted.ply", header + "0 0 0 1 9\n1 0 0 2 9\n0 1 0 3 9\n1 0 0 5 9\n0 1 0 0 9\n1 1 0 4 9\n" + faces);
+  const TriangleMesh tm = to_triangle_mesh(load_mesh(mesh).mesh);
+  REQUIRE(tm.num_vertices() == 4);
+  const Eigen::VectorXd eta = load_vertex_penalty(mesh + ":quality", mesh, tm);
+  for (int v = 0; v < tm.num_vertices(); ++v) {
+    const Eigen::Vector3d p = tm.V.row(v);
+    CAPTURE(p.transpose());
+    CHECK(eta[v] == (p == Eigen::Vector3d(0, 0, 0) ? 1 : p == Eigen::Vector3d(1, 0, 0) ? 5
+                     : p == Eigen::Vector3d(0, 1, 0) ? 3 : 4));
+  }
+  // Another property, or the same from a second PLY with the input's vertex count (in its order).
+  CHECK(load_vertex_penalty(mesh + ":red", mesh, tm) == Eigen::VectorXd::Constant(4, 9));
+  const std::string other = scratch_file("other.ply", header + "0 0 0 7 0\n0 0 0 0 0\n0 0 0 0 0\n"
+                                                              "0 0 0 0 0\n0 0 0 0 0\n0 0 0 0 0\n" + faces);
+  CHECK(load_vertex_penalty(other + ":quality", mesh, tm).maxCoeff() == 7);
+  auto message = [&](const std::string& spec, const std::string& file) {
+    try {
+      load_vertex_penalty(spec, file, tm);
+    } catch (const InvalidInputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::string m = message(mesh + ":confidence", mesh);
+  CAPTURE(m);
+  CHECK(m.find(mesh) != std::string::npos);
+  CHECK(m.find("no scalar property 'confidence' (it has x, y, z, quality, red)") != std::string::npos);
+  m = message(mesh + ":vertex_indices", mesh);
+  CHECK(m.find("no scalar property 'vertex_indices'") != std::string::npos);
+  const std::string negative = scratch_file(
+      "negative.ply", header + "0 0 0 1 0\n1 0 0 2 0\n0 1 0 -3 0\n1 0 0 5 0\n0 1 0 0 0\n1 1 0 4 0\n" + faces);
+  m = message(negative + ":quality", negative);
+  CHECK(m.find("penalty " + negative + ":quality: vertex 2: value -3") != std::string::npos);
+  const std::string nan = scratch_file(
+      "nan.ply", header + "0 0 0 1 0\n1 0 0 nan 0\n0 1 0 3 0\n1 0 0 5 0\n0 1 0 0 0\n1 1 0 4 0\n" + faces);
+  CHECK(message(nan + ":quality", nan).find("vertex 1: value is not finite") != std::string::npos);
+  const std::string obj = scratch_file("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  CHECK_THROWS_AS(load_vertex_penalty(mesh + ":quality", obj, to_triangle_mesh(load_mesh(obj).mesh)),
+                  InvalidInputError);  // the other file's count (6) is not the OBJ's (3)
+  const std::string few = scratch_file(
+      "few.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                 "property float z\nproperty float q\nelement face 1\nproperty list uchar int "
+                 "vertex_indices\nend_header\n0 0 0 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n");
+  CHECK(message(few + ":q", mesh).find("3 vertices in " + few + " for the mesh's 6 input vertices") !=
+        std::string::npos);
+  CHECK_THROWS_AS(load_vertex_penalty(obj + ".ply:q", mesh, tm), IoError);  // no such PLY
 }
 
 TEST_CASE("penalty transfer: merged vertices take the maximum, split vertices copy") {

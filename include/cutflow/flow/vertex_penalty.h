@@ -14,26 +14,36 @@
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/geometry/triangle_mesh.h"
 
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace cutflow {
 
-/// \brief Reads a penalty file: one finite number ≥ 0 per line (surrounding blanks allowed,
-/// lines that are empty or start with '#' are skipped), `expected` numbers in all.
-/// \throws InvalidInputError naming the file and line for text, NaN/inf, a negative value or the
-///         wrong count; IoError if the file cannot be read.
-std::vector<double> read_vertex_penalty(const std::string& spec, long expected);
+/// \brief A penalty spec naming a PLY vertex property: "PATH.ply:NAME" (also .ply.gz, any case).
+struct PlyPropertySpec {
+  std::string path, property;
+};
+/// \brief The PLY form of a penalty spec, or nullopt for a text file (core/vertex_values_file.h).
+std::optional<PlyPropertySpec> parse_ply_property_spec(const std::string& spec);
+
+/// \brief The penalty values per input vertex, `count` of them: the scalar vertex property NAME
+/// of the PLY file PATH for "PATH.ply:NAME" (PATH may be the input mesh itself; another PLY must
+/// list as many vertices, in the input's order), else a text file of one value a line
+/// (read_vertex_values, "penalty file").
+/// \throws InvalidInputError naming the file and the line (text) or vertex (PLY) for text, NaN or
+///         inf, a negative value, the wrong count or a missing property; IoError if unreadable.
+Eigen::VectorXd read_penalty_values(const std::string& spec, int count);
 
 /// \brief Values given per input vertex (positions `input_points`, the file's order) moved to
 /// the loaded mesh `loaded`: each loaded vertex takes the maximum over the input vertices at its
 /// exact position (merged: max; split copies: the same value).
 /// \throws InvalidInputError if a loaded vertex matches no input vertex (not expected).
 Eigen::VectorXd transfer_input_vertex_values(const Eigen::MatrixX3d& input_points,
-                                             const std::vector<double>& values,
+                                             const Eigen::VectorXd& values,
                                              const TriangleMesh& loaded, const std::string& name);
 
-/// \brief read_vertex_penalty for the vertices of the mesh file `mesh_path` (re-read as stored),
+/// \brief read_penalty_values for the vertices of the mesh file `mesh_path` (re-read as stored),
 /// transferred to `loaded`, the result of load_mesh(mesh_path).
 Eigen::VectorXd load_vertex_penalty(const std::string& spec, const std::string& mesh_path,
                                     const TriangleMesh& loaded);
