@@ -351,6 +351,29 @@ if(CUTFLOW_BUILD_PYTHON AND pybind11_FOUND AND Python_FOUND)
 elseif(CUTFLOW_BUILD_PYTHON)
   message(STATUS "cutflow: pybind11 or Python not found, no Python module")
 endif()
+# The API reference: `cmake --build build --target docs` (Doxygen, public headers and README)
+# into build/docs/html. Any Doxygen warning fails the target, and the test below builds it.
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  set(DOXYGEN_PROJECT_NUMBER ${PROJECT_VERSION})
+  set(DOXYGEN_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/docs)
+  set(DOXYGEN_USE_MDFILE_AS_MAINPAGE ${PROJECT_SOURCE_DIR}/README.md)
+  set(DOXYGEN_STRIP_FROM_PATH ${PROJECT_SOURCE_DIR}/include)
+  set(DOXYGEN_STRIP_FROM_INC_PATH ${PROJECT_SOURCE_DIR}/include)
+  set(DOXYGEN_INPUT_FILTER "sed -f ${PROJECT_SOURCE_DIR}/cmake/doxygen_filter.sed")
+  set(DOXYGEN_WARN_IF_UNDOCUMENTED NO)     # terse internals are fine; wrong docs are not
+  set(DOXYGEN_WARN_IF_INCOMPLETE_DOC NO)
+  set(DOXYGEN_WARN_AS_ERROR FAIL_ON_WARNINGS)
+  set(DOXYGEN_HAVE_DOT NO)
+  set(DOXYGEN_QUIET YES)
+  doxygen_add_docs(docs ${PROJECT_SOURCE_DIR}/include/cutflow ${PROJECT_SOURCE_DIR}/README.md
+                   COMMENT "API reference in ${CMAKE_BINARY_DIR}/docs/html")
+  if(CUTFLOW_BUILD_TESTS)
+    add_test(NAME api_reference_builds_without_warnings
+             COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target docs)
+    set_tests_properties(api_reference_builds_without_warnings PROPERTIES LABELS fast TIMEOUT 300)
+  endif()
+endif()
 if(CUTFLOW_BUILD_TESTS)
   # Installs into a temporary prefix and builds test/consumer against it (about a minute).
   add_test(NAME installed_package_builds_a_consumer

@@ -10,7 +10,8 @@ packages=(build-essential cmake git pkg-config ccache
           slurm-wlm munge  # slurm-wlm, munge: the slurm test (scripts/slurm)
           chromium  # chromium: the report.html tests (headless, SwiftShader WebGL)
           librsvg2-dev  # librsvg2-dev (with libcairo2-dev): pattern.pdf
-          python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest)  # the Python module and its tests
+          python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest  # the Python module and its tests
+          doxygen)  # the API reference (cmake --build build --target docs)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

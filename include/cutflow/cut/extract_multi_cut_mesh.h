@@ -64,17 +64,17 @@ struct MultiCutMesh {
   std::vector<int> cut_vertex_regions(int c) const;
 };
 
+/// \brief The region-labelled split mesh as a CutMesh (face_side = region id) for the stages
+/// that only read faces, regions and segments (flattening, OBJ output). Crossing data is not
+/// carried over.
+CutMesh as_cut_mesh(const MultiCutMesh& cut);
+
 /// \brief Splits `parent` along the region boundaries of `phi`.
 /// \param phi #V×N level sets (N ≥ 1, finite); the region of a vertex is its argmin.
 /// \param options δ = options.min_edge_fraction as in extract_cut_mesh().
 /// \throws InvalidInputError for a wrong size, non-finite φ, bad face indices or δ ∉ (0, 0.5].
 /// \throws Error if a face cannot be split into positively oriented triangles (not expected:
 ///         with δ > 0 every candidate triangle has a strictly positive exact orientation).
-/// \brief The region-labelled split mesh as a CutMesh (face_side = region id) for the stages
-/// that only read faces, regions and segments (flattening, OBJ output). Crossing data is not
-/// carried over.
-CutMesh as_cut_mesh(const MultiCutMesh& cut);
-
 MultiCutMesh extract_multi_cut_mesh(const TriangleMesh& parent, const Eigen::MatrixXd& phi,
                                     const CutMeshOptions& options = {});
 
