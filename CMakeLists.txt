@@ -187,6 +187,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/cli/test_cli_args.cpp
     src/cli/cli_args.cpp
     test/cli/test_cli_flow.cpp
+    test/cli/test_cli_seam_control.cpp
     test/cli/test_batch.cpp
     test/support/cli_runner.cpp
     test/support/xml_check.cpp

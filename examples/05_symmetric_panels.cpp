@@ -7,6 +7,7 @@
 // usage: 05_symmetric_panels MESH [OUTDIR]   (e.g. ../shared/meshes/oak_chair.obj; default OUTDIR panels_out)
 
 #include "example_args.h"
+#include "two_runs.h"
 
 #include <cutflow/cutflow.h>
 #include <cutflow/flow/symmetry.h>
@@ -25,16 +26,15 @@ int main(int argc, char** argv) {
   }
   const std::string mesh = argv[1];
   const std::filesystem::path out = argc > 2 ? argv[2] : "panels_out";
-  try {
+  return run_example([&] {
     cutflow::Options opt;
     opt.energy = "hencky";
     opt.length_weight = 0.05;
     opt.max_iterations = 60;
-    cutflow::Result plain = cutflow::cut_file(mesh, opt);
-    cutflow::write_outputs(plain, (out / "plain").string());
-    opt.symmetry = "auto";
-    cutflow::Result sym = cutflow::cut_file(mesh, opt);
-    cutflow::write_outputs(sym, (out / "symmetric").string());
+    const TwoRuns runs = run_without_and_with(
+        mesh, opt, [](cutflow::Options& o, const cutflow::Result&) { o.symmetry = "auto"; }, out,
+        "plain", "symmetric");
+    const cutflow::Result &plain = runs.reference, &sym = runs.controlled;
     // The plane the run used, and both cuts measured against it.
     const cutflow::SymmetryTransform t = cutflow::detect_reflection_plane(sym.surface);
     const double h = cutflow::mean_edge_length(sym.surface);
@@ -42,17 +42,10 @@ int main(int argc, char** argv) {
     const double r1 = cutflow::cut_residual(sym.cut_polylines, t, h);
     std::printf("mirror plane %s, surface residual %.3f mean edge lengths\n", t.spec().c_str(), t.residual);
     std::printf("without symmetry: cut %.4f, cut mirror residual %.2f edges, mean |log area| %.4f\n",
-                plain.iterations.back().cut_length, r0,
-                plain.flattening->metrics.area_distortion_mean_abs_log);
+                plain.iterations.back().cut_length, r0, area_distortion(plain));
     std::printf("with symmetry:    cut %.4f, cut mirror residual %.2f edges, mean |log area| %.4f\n",
-                sym.iterations.back().cut_length, r1,
-                sym.flattening->metrics.area_distortion_mean_abs_log);
+                sym.iterations.back().cut_length, r1, area_distortion(sym));
     std::printf("report.json final.symmetry: %s\n", sym.symmetry_json.c_str());
-    const bool ok = r1 <= 1.0;
-    std::printf("target cut mirror residual <= 1 edge: %s\n", ok ? "met" : "MISSED");
-    return ok ? 0 : 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+    return report_check("target cut mirror residual <= 1 edge", r1 <= 1.0);
+  });
 }

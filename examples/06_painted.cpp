@@ -6,6 +6,7 @@
 // usage: 06_painted [MESH.obj [OUTDIR]]   (default examples/data/spot.obj, OUTDIR painted_out)
 
 #include "example_args.h"
+#include "two_runs.h"
 
 #include <cutflow/cutflow.h>
 
@@ -36,7 +37,7 @@ int main(int argc, char** argv) {
   check_example_args(argc, argv, 2, usage);
   const std::string mesh = argc > 1 ? argv[1] : "examples/data/spot.obj";
   const std::filesystem::path out = argc > 2 ? argv[2] : "painted_out";
-  try {
+  return run_example([&] {
     std::filesystem::create_directories(out);
     // The penalty file: one value per vertex of the OBJ file as stored (the loader's repairs
     // carry it over), 50 where x > 0.
@@ -56,25 +57,17 @@ int main(int argc, char** argv) {
     opt.energy = "dirichlet";
     opt.length_weight = 1;
     opt.max_iterations = 100;
-    cutflow::Result plain = cutflow::cut_file(mesh, opt);
-    cutflow::write_outputs(plain, (out / "plain").string());
-    opt.penalty = penalty;
-    cutflow::Result painted = cutflow::cut_file(mesh, opt);
-    cutflow::write_outputs(painted, (out / "painted").string());
+    const TwoRuns runs = run_without_and_with(
+        mesh, opt, [&](cutflow::Options& o, const cutflow::Result&) { o.penalty = penalty; }, out,
+        "plain", "painted");
     double in0 = 0, all0 = 0, in1 = 0, all1 = 0;
-    share_in_half(plain.cut_polylines, in0, all0);
-    share_in_half(painted.cut_polylines, in1, all1);
+    share_in_half(runs.reference.cut_polylines, in0, all0);
+    share_in_half(runs.controlled.cut_polylines, in1, all1);
     const double s0 = in0 / all0, s1 = in1 / all1;
     std::printf("without penalty: cut %.4f, share in x > 0 %.3f, mean |log area| %.4f\n", all0, s0,
-                plain.flattening->metrics.area_distortion_mean_abs_log);
+                area_distortion(runs.reference));
     std::printf("with eta = 50 on x > 0: cut %.4f, share in x > 0 %.3f (%.0f%% of the reference), "
-                "mean |log area| %.4f\n", all1, s1, 100 * s1 / s0,
-                painted.flattening->metrics.area_distortion_mean_abs_log);
-    const bool ok = s1 <= 0.3 * s0;
-    std::printf("target share <= 30%% of the reference's: %s\n", ok ? "met" : "MISSED");
-    return ok ? 0 : 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+                "mean |log area| %.4f\n", all1, s1, 100 * s1 / s0, area_distortion(runs.controlled));
+    return report_check("target share <= 30% of the reference's", s1 <= 0.3 * s0);
+  });
 }

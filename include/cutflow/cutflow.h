@@ -80,7 +80,7 @@ struct Options {
   /// units) or "views:K" (K cameras around the object); η_i = hide_weight · v_i n_i·E_i (the
   /// largest over the cameras, visibility.h) is added to `penalty`. Empty: none.
   std::vector<std::string> hide_from;
-  double hide_weight = 5;  ///< the visibility penalty's scale (η ≤ hide_weight)
+  double hide_weight = 10;  ///< the visibility penalty's scale (η ≤ hide_weight)
   /// Symmetric cuts (symmetry.h): "" none, "auto" (the best mirror plane, refused above
   /// symmetry_tolerance), "plane:NX,NY,NZ,D" (n·x = D) or "rotation:AX,AY,AZ,K" (K-fold about
   /// an axis through the area centroid). report.json final.symmetry records it.

@@ -68,7 +68,7 @@ const std::vector<CliOption> kFlowOptions = {
                              "repeat for more) or views:K (K cameras around the object): a "
                              "visibility penalty, added to --penalty", true},
     {"--hide-weight", "W", "the --hide-from penalty's scale: W x visibility x cos(view angle) "
-                           "(default 5)"},
+                           "(default 10)"},
     {"--one-sided", "", "with --init patch:X,Y,Z,R: a bandage-like patch; distortion measured "
                         "inside it only, outputs hold only the patch (one panel), kept a disk"},
     {"--target-area", "A", "--one-sided: grow or shrink the patch towards area A (input units^2)"},

@@ -103,13 +103,19 @@ std::vector<int> sample_vertices(int n, int cap) {
   return idx;
 }
 
+// The 95th percentile (as the cut's residual) of the distance from g(x_i) to the surface over
+// the sampled vertices and the maps, in mean edge lengths h. A mean would forgive a part that
+// does not match (hand.off's best plane: mean 0.63, 95th percentile 1.69), a maximum one bad
+// vertex.
 double residual_on(const ClosestPointTree& tree, const TriangleMesh& tm, const SymmetryTransform& t,
                    double h, const std::vector<int>& idx) {
-  const auto maps = t.maps();
-  double sum = 0;
-  for (const auto& g : maps)
-    for (int i : idx) sum += tree.closest(apply_map(g, tm.V.row(i).transpose())).distance;
-  return sum / (h * static_cast<double>(idx.size() * maps.size()));
+  std::vector<double> dist;
+  for (const auto& g : t.maps())
+    for (int i : idx) dist.push_back(tree.closest(apply_map(g, tm.V.row(i).transpose())).distance);
+  if (dist.empty()) return 0;
+  const size_t k = static_cast<size_t>(0.95 * static_cast<double>(dist.size() - 1));
+  std::nth_element(dist.begin(), dist.begin() + k, dist.end());
+  return dist[k] / h;
 }
 
 }  // namespace

@@ -138,8 +138,12 @@ VisibilityPenalty visibility_penalty(const TriangleMesh& tm, const std::vector<E
   const Eigen::MatrixX3d normals = vertex_normals(tm);
   const double h = mean_edge(tm);
   const bool closed = !has_boundary(tm);
-  std::unique_ptr<LengthSmoother> smoother;  // (W_V + t L)⁻¹ W_V, one diffusion step
-  if (smoothing > 0) smoother = std::make_unique<LengthSmoother>(tm, (smoothing * h) * (smoothing * h));
+  // (W_V + t L)⁻¹ W_V, one diffusion step over smoothing·√A: a length of the surface, not of
+  // its triangulation, so η and its gradient (the divergence form's ∂η/∂n) do not steepen on
+  // a finer mesh.
+  const double length = smoothing * std::sqrt(face_areas(tm).sum());
+  std::unique_ptr<LengthSmoother> smoother;
+  if (length > 0) smoother = std::make_unique<LengthSmoother>(tm, length * length);
   out.eta = Eigen::VectorXd::Zero(tm.num_vertices());
   for (const Eigen::Vector3d& cam : cameras) {
     char where[128];

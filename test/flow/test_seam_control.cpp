@@ -4,12 +4,15 @@
 #include <doctest/doctest.h>
 
 #include "support/mesh_generators.h"
+#include "support/test_paths.h"
 
 #include "cutflow/core/errors.h"
 #include "cutflow/cut/extract_cut_mesh.h"
+#include "cutflow/cutflow.h"
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/symmetry.h"
 #include "cutflow/flow/visibility.h"
+#include "cutflow/geometry/closest_point.h"
 #include "cutflow/geometry/operators.h"
 
 #include <Eigen/Geometry>
@@ -21,8 +24,8 @@ using namespace cutflow;
 
 namespace {
 
-TriangleMesh two_spheres() {  // unit spheres at the origin and at (0, 0, 3)
-  const TriangleMesh a = test::icosphere(3);
+TriangleMesh two_spheres(int level = 3) {  // unit spheres at the origin and at (0, 0, 3)
+  const TriangleMesh a = test::icosphere(level);
   TriangleMesh m;
   m.V.resize(2 * a.num_vertices(), 3);
   m.F.resize(2 * a.num_faces(), 3);
@@ -86,6 +89,35 @@ TEST_CASE("visibility: a sphere in front of another hides the facing cap of the 
   const double lower = visible_length(tm, {circle(-0.5, 0).rowwise() + Eigen::RowVector3d(0, 0, 3)}, cam);
   CHECK(upper > 0.95 * 2 * M_PI * std::sqrt(0.75));
   CHECK(lower < 0.05 * upper);
+}
+
+TEST_CASE("visibility: the smoothing is a length of the surface - the shadow edge is as steep on a finer mesh") {
+  // Seen from (3, 0, 10) the front sphere's shadow crosses the back sphere's upper cap: a sharp
+  // edge of v there. The steepest |grad eta| over the back sphere's upper faces, smoothed over a
+  // fixed fraction of sqrt(A), hardly changes from icosphere level 4 to 5 (edges halved);
+  // smoothed over two mean edges it would about double.
+  auto steepest = [](int level) {
+    const TriangleMesh tm = two_spheres(level);
+    const Eigen::VectorXd eta = visibility_penalty(tm, {Eigen::Vector3d(3, 0, 10)}, 1.0).eta;
+    double g = 0;
+    for (int f = 0; f < tm.num_faces() / 2; ++f) {  // the back sphere (at the origin)
+      const Eigen::Vector3d a = tm.V.row(tm.F(f, 0)), b = tm.V.row(tm.F(f, 1)), c = tm.V.row(tm.F(f, 2));
+      if (a.z() < 0.2) continue;
+      const Eigen::Vector3d n = (b - a).cross(c - a);
+      const double n2 = n.squaredNorm();
+      // grad of the linear interpolant: sum_k eta_k (n x e_k) / |n|^2, e_k the edge opposite k.
+      const Eigen::Vector3d grad = (eta[tm.F(f, 0)] * n.cross(c - b) + eta[tm.F(f, 1)] * n.cross(a - c) +
+                                    eta[tm.F(f, 2)] * n.cross(b - a)) / n2;
+      g = std::max(g, grad.norm());
+    }
+    return g;
+  };
+  const double coarse = steepest(4), fine = steepest(5);
+  CAPTURE(coarse);
+  CAPTURE(fine);
+  CHECK(coarse > 0.5);  // there is a shadow edge
+  CHECK(fine < 1.35 * coarse);
+  CHECK(fine > 0.75 * coarse);
 }
 
 TEST_CASE("visibility: a camera inside the mesh warns, and seeing nothing is an error") {
@@ -158,12 +190,11 @@ TEST_CASE("symmetry auto: finds the mirror plane of a rotated ellipsoid, refuses
     const Eigen::Vector3d p = bumpy.V.row(i);
     bumpy.V.row(i) *= 1 + 0.3 * (std::sin(2 * p.x() + 0.7) + std::cos(3 * p.y() - 0.4) * std::sin(p.z() + 1.1));
   }
-  // The residual (mean distance from a mirrored vertex to the surface) forgives a smooth blob:
-  // its mirror image stays near the surface (0.5 mean edge lengths here), so it is refused at a
-  // tolerance of 0.2, which the ellipsoid above (< 0.1) passes.
+  // Its mirror image stays near the surface, but not within a mean edge at the 95th percentile:
+  // refused at the default tolerance 1 (and at 0.2, which the ellipsoid above, < 0.1, passes).
   const double best_residual = detect_reflection_plane(bumpy).residual;
   CAPTURE(best_residual);
-  CHECK(best_residual > 0.3);
+  CHECK(best_residual > 1.0);
   std::string message;
   try {
     symmetry_transform("auto", bumpy, 0.2);
@@ -173,6 +204,68 @@ TEST_CASE("symmetry auto: finds the mirror plane of a rotated ellipsoid, refuses
   CAPTURE(message);
   CHECK(message.find("residual") != std::string::npos);
   CHECK_NOTHROW(symmetry_transform("auto", bumpy, 1e6));  // --symmetry-tolerance
+}
+
+TEST_CASE("symmetry residual: the 95th percentile does not average away a part that does not match") {
+  // A sphere with three bumps of different sizes in generic directions: no plane maps it to
+  // itself, yet most of it matches any plane through the centre. The mean distance of the
+  // mirrored vertices stays small; the 95th percentile is several times larger.
+  TriangleMesh tm = test::icosphere(4);
+  const Eigen::Vector3d dirs[3] = {Eigen::Vector3d(1, 0.2, 0.1).normalized(),
+                                   Eigen::Vector3d(-0.3, 1, 0.4).normalized(),
+                                   Eigen::Vector3d(0.2, -0.5, 1).normalized()};
+  const double sizes[3] = {0.35, 0.25, 0.15};
+  for (int i = 0; i < tm.num_vertices(); ++i) {
+    const Eigen::Vector3d p = tm.V.row(i);
+    double r = 1;
+    for (int b = 0; b < 3; ++b) r += sizes[b] * std::exp(-(p - dirs[b]).squaredNorm() / 0.04);
+    tm.V.row(i) *= r;
+  }
+  const SymmetryTransform t = detect_reflection_plane(tm);
+  const double h = mean_edge_length(tm);
+  const ClosestPointTree tree(tm);
+  double mean = 0;
+  for (int i = 0; i < tm.num_vertices(); ++i) {
+    const Eigen::Vector3d q = t.maps()[0].leftCols<3>() * tm.V.row(i).transpose() + t.maps()[0].col(3);
+    mean += tree.closest(q).distance / h / tm.num_vertices();
+  }
+  CAPTURE(t.spec());
+  CAPTURE(mean);
+  CAPTURE(t.residual);
+  CHECK(mean < 0.5);
+  CHECK(t.residual > 2.5 * mean);
+  // A tolerance the mean would pass refuses it.
+  CHECK_THROWS_AS(symmetry_transform("auto", tm, 0.5 * (mean + t.residual)), InvalidInputError);
+}
+
+TEST_CASE("symmetry: 3-fold rotation on the shared trefoil knot keeps the cut symmetric" *
+          doctest::test_suite("slow")) {
+  // trefoil.obj (a torus knot, 8000 faces) is 3-fold symmetric about y through its centroid to
+  // 0.01 mean edge lengths (rotation:0,1,0,3); 2- and 4-fold are not (residual 3.5 and 2.6,
+  // measured at 95th percentiles 7.7 and 6.3). From a tilted plane the free flow's cut stays
+  // lopsided; symmetrized (the plane's tilt averages out) it stays 3-fold symmetric.
+  const std::string mesh = test::shared_mesh("trefoil.obj");
+  Options opt;
+  opt.init = "plane:0.3,1,0,0.3";
+  opt.max_iterations = 25;
+  opt.flatten = false;
+  const Result free_run = cut_file(mesh, opt);
+  opt.symmetry = "rotation:0,1,0,3";
+  const Result sym = cut_file(mesh, opt);
+  REQUIRE(sym.status != "error");
+  CAPTURE(sym.symmetry_json);
+  const SymmetryTransform t = symmetry_transform("rotation:0,1,0,3", sym.surface, 1.0);
+  CHECK(t.residual < 0.05);
+  CHECK(symmetry_transform("rotation:0,1,0,2", sym.surface, 1.0).residual > 2.0);
+  const double h = mean_edge_length(sym.surface);
+  const double r_sym = cut_residual(sym.cut_polylines, t, h);
+  const double r_free = cut_residual(free_run.cut_polylines, t, h);
+  CAPTURE(r_sym);
+  CAPTURE(r_free);
+  REQUIRE(!sym.cut_polylines.empty());
+  CHECK(r_sym <= 1.0);
+  CHECK(r_free > 2.0);
+  CHECK(sym.symmetry_json.find("\"k\":3") != std::string::npos);
 }
 
 TEST_CASE("symmetry: the symmetrizer averages phi with its image, swapping sides or relabelling regions") {

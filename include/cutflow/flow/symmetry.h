@@ -10,9 +10,10 @@
 /// with the regions relabelled by the permutation each g_j induces (two regions: g_j may swap
 /// the sides, φ ↦ −φ). The constraint then holds up to the interpolation error on any mesh.
 ///
-/// Residuals are in mean edge lengths h: the mirror residual of a surface is the mean distance
-/// from g_j(x_i) to the surface over the vertices (and over the maps); the cut's is the 95th
-/// percentile of the distance from the mapped cut (sampled) to the cut.
+/// Residuals are in mean edge lengths h, both 95th percentiles: the mirror residual of a surface
+/// is that of the distance from g_j(x_i) to the surface over the vertices (and over the maps),
+/// so a part that does not match is not averaged away; the cut's is that of the distance from
+/// the mapped cut (sampled) to the cut.
 
 #include "cutflow/geometry/triangle_mesh.h"
 
@@ -33,7 +34,7 @@ struct SymmetryTransform {
   Eigen::Vector3d axis{0, 0, 1};
   Eigen::Vector3d point{0, 0, 0};
   int k = 2;
-  double residual = 0;  ///< mirror residual of the surface, mean edge lengths
+  double residual = 0;  ///< mirror residual of the surface (95th percentile), mean edge lengths
   /// The non-identity isometries g_1 … g_m (m = 1 for a reflection, K − 1 for a rotation).
   std::vector<Eigen::Matrix<double, 3, 4>> maps() const;
   /// "plane:NX,NY,NZ,D" or "rotation:AX,AY,AZ,K" (point: the centroid), full precision.
