@@ -65,7 +65,7 @@ struct Options {
   /// one_sided: the patch's target area (input units²); the area term W·(A/A_t − 1)², A and A_t
   /// as fractions of the surface area, grows or shrinks it. Unset: no area term.
   std::optional<double> target_area;
-  std::optional<double> area_weight;  ///< one_sided: W of the area term; unset: 10
+  std::optional<double> area_weight;  ///< one_sided: W of the area term; unset: 30
   /// Seam control (Sec. 7.1): a file of one penalty η >= 0 per input vertex (the file's vertex
   /// order, carried through the loader's repairs: merged vertices take the maximum), or
   /// "PATH.ply:NAME", the scalar vertex property NAME of a PLY (the input itself, or one with

@@ -72,7 +72,7 @@ const std::vector<CliOption> kFlowOptions = {
     {"--one-sided", "", "with --init patch:X,Y,Z,R: a bandage-like patch; distortion measured "
                         "inside it only, outputs hold only the patch (one panel), kept a disk"},
     {"--target-area", "A", "--one-sided: grow or shrink the patch towards area A (input units^2)"},
-    {"--area-weight", "W", "--one-sided: weight W of the area term W (A/A_t - 1)^2 (default 10)"},
+    {"--area-weight", "W", "--one-sided: weight W of the area term W (A/A_t - 1)^2 (default 30)"},
     {"--symmetry", "SPEC", "symmetric seams: plane:NX,NY,NZ,D (mirror n.x = D) | auto (detect "
                            "the mirror plane; exit 3 if none fits) | rotation:AX,AY,AZ,K (K-fold "
                            "about an axis through the centroid)"},

@@ -168,8 +168,9 @@ void CutFlow::step() {
       distortion_shape_gradient(options_.energy, cut_, yamabe_, dirichlet_, a_cut,
                                 {1.0, one_sided ? 0.0 : 1.0}),
       options_.sliver_aspect);
-  if (one_sided)  // dE_area/dA along the whole rim (one_sided_patch.h)
-    sigma_.array() += area_gradient(options_.one_sided, side_area(cut_, yamabe_.faces.area, 0));
+  const double patch_area = one_sided ? side_area(cut_, yamabe_.faces.area, 0) : 0.0;
+  const double area_speed = one_sided ? area_gradient(options_.one_sided, patch_area) : 0.0;
+  if (one_sided) sigma_.array() += area_speed;  // dE_area/dA along the whole rim (one_sided_patch.h)
   if (options_.velocity_smoothing > 0)
     sigma_ = sobolev_smooth_along_cut(
         cut_.tm, n0, cut_.segments, sigma_,
@@ -183,6 +184,7 @@ void CutFlow::step() {
   // line_search.max_move, from the trial τ run() carries over (also time_step·2^−k).
   double tau = options_.time_step;
   Eigen::VectorXd sigma_step = sigma_;
+  double speed_limit = std::numeric_limits<double>::infinity();  // |σ̂| ≤ this (the clipping)
   if (control != StepControl::Fixed) {
     const bool ls = control == StepControl::LineSearch;
     const double move = (ls ? options_.line_search.max_move : options_.max_move) * mean_edge_;
@@ -191,8 +193,8 @@ void CutFlow::step() {
     const Eigen::VectorXd speed = sigma_.cwiseAbs();
     tau = adaptive_time_step(std::vector<double>(speed.data(), speed.data() + speed.size()),
                              tau_max, move);
-    const double limit = move / tau;
-    sigma_step = sigma_.cwiseMax(-limit).cwiseMin(limit);
+    speed_limit = move / tau;
+    sigma_step = sigma_.cwiseMax(-speed_limit).cwiseMin(speed_limit);
   }
   // Sec. 7.4: no cut vertex moves more than min_edge_move smallest edges. As for max_move, τ
   // (still time_step·2^−k) lets the 95th percentile of |σ| move that far and the faster
@@ -202,8 +204,22 @@ void CutFlow::step() {
     const Eigen::VectorXd speed = sigma_step.cwiseAbs();
     tau = adaptive_time_step(std::vector<double>(speed.data(), speed.data() + speed.size()), tau,
                              bound);
-    const double limit = bound / tau;
-    sigma_step = sigma_step.cwiseMax(-limit).cwiseMin(limit);
+    speed_limit = std::min(speed_limit, bound / tau);
+    sigma_step = sigma_step.cwiseMax(-speed_limit).cwiseMin(speed_limit);
+  }
+  // One-sided area term: its part of σ moves the whole rim by τc, which changes A by about −τcℓ
+  // (ℓ the rim length). Beyond |A − A_t| that overshoots the target, and the flow zig-zags
+  // around it (measured on a unit-sphere cap, target 1.5, W = 10: 0.73 → 1.81 → 0.82 → 1.80 …,
+  // every step accepted by the nonmonotone line search). So c is capped to reach A_t in one
+  // step at this τ (the Newton step of E_area along a uniform move); the line search only
+  // lowers τ, so the cap holds for every trial.
+  if (one_sided && area_speed != 0) {
+    const double rim = cut_length(cut_);
+    const double cap = rim > 0 ? std::abs(patch_area - options_.one_sided.target_area) / (tau * rim) : 0;
+    if (std::abs(area_speed) > cap) {
+      const Eigen::VectorXd capped = sigma_.array() - area_speed + std::copysign(cap, area_speed);
+      sigma_step = capped.cwiseMax(-speed_limit).cwiseMin(speed_limit);
+    }
   }
   pending_stages_["gradient"] = seconds_since(t0);
   widen_band(tau);

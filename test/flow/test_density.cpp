@@ -6,6 +6,7 @@
 #include "support/mesh_generators.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/json_reader.h"
 #include "cutflow/cutflow.h"
 #include "cutflow/core/vertex_values_file.h"
 #include "cutflow/cut/extract_cut_mesh.h"
@@ -280,16 +281,25 @@ TEST_CASE("one-sided patch: the area term's derivative matches the finite differ
   opt.one_sided = true;
   opt.target_area = 1.5;
   opt.length_weight = 0.01;
-  opt.max_iterations = 40;
+  opt.max_iterations = 60;
   const cutflow::Result r = cutflow::cut(tm.V, tm.F, opt);
   REQUIRE(r.flattening);
   CHECK(r.flattening->charts.size() == 1);
   CHECK(r.flattening->metrics.flipped_triangles == 0);
   const double area = face_areas(r.cut.tm).sum();
   CAPTURE(area);
-  // The cap starts at 2π(1 − cos 0.5) ≈ 0.77 (49% below); measured after 40 steps: 1.385
-  // (7.7% below; the inside's Dirichlet pressure balances the area term short of A_t).
-  CHECK(std::abs(area / 1.5 - 1) < 0.1);
+  // The cap starts at 2π(1 − cos 0.5) ≈ 0.77 (49% below); measured after 60 steps at the
+  // default W = 30: 1.491 (0.6% below: the inside's Dirichlet pressure balances the area term
+  // short of A_t). Before the area step was capped it zig-zagged (0.73, 1.81, 0.82, ...).
+  CHECK(std::abs(area / 1.5 - 1) < 0.05);
+  // No zig-zag: from step 10 on the area stays within 10% of the target (measured: 7.0% at
+  // most; uncapped it swung 45% either side).
+  for (size_t k = 10; k < r.iterations.size(); ++k) {
+    const double a = parse_json(r.iterations[k].json, "record").number_at("patch_area", 0);
+    CAPTURE(k);
+    CAPTURE(a);
+    CHECK(std::abs(a / 1.5 - 1) < 0.1);
+  }
   CHECK(r.patch_json.find("\"is_disk\":true") != std::string::npos);
   CHECK(r.cut_parent_vertex.size() < static_cast<size_t>(tm.num_vertices()));  // only the patch
   cutflow::Options bad = opt;

@@ -12,6 +12,12 @@
 /// constant dE_area/dA to the velocity σ of every cut vertex (side 0 gives up area where σ > 0,
 /// cut_flow.cpp). Without a target (A_t = 0) there is no area term, and the one-sided distortion
 /// alone shrinks the patch.
+///
+/// The step caps that constant so a step's uniform move reaches A_t at most (CutFlow::step()):
+/// uncapped, the patch zig-zags around its target. At equilibrium the inside's distortion
+/// pressure P balances the term short of A_t by about P·A_t/(2W) (relative), hence W = 30 by
+/// default: measured 0.6% short on a unit-sphere cap (target 1.5, 60 steps; W = 10: 1.6%, 100 steps)
+/// and 0.7% on male_body_f10000 (target 0.1, Hencky; W = 100 gives 0.3% but 1.3% on the sphere).
 
 #include "cutflow/cut/extract_cut_mesh.h"
 
@@ -22,7 +28,7 @@ namespace cutflow {
 struct OneSidedOptions {
   bool enabled = false;
   double target_area = 0;   ///< A_t, unit-area units; 0: no area term
-  double area_weight = 10;  ///< W (see the file comment)
+  double area_weight = 30;  ///< W (see the file comment)
 };
 
 /// \brief Area of the faces of side `side` (per-face areas of cut.tm given).
