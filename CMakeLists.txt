@@ -252,6 +252,10 @@ if(CUTFLOW_BUILD_EXAMPLES)
     add_executable(${example} examples/${example}.cpp)
     target_link_libraries(${example} PRIVATE cutflow)
   endforeach()
+  foreach(example 07_bandage 08_space_filling 09_cooling_channel)  # issue 20
+    add_executable(${example} examples/${example}.cpp)
+    target_link_libraries(${example} PRIVATE cutflow)
+  endforeach()
   if(CUTFLOW_BUILD_TESTS)
     add_test(NAME example_00_one_call COMMAND 00_one_call ${PROJECT_SOURCE_DIR}/examples/data/spot.obj
              ${CMAKE_BINARY_DIR}/example_00_out)
@@ -274,6 +278,16 @@ if(CUTFLOW_BUILD_EXAMPLES)
              ${PROJECT_SOURCE_DIR}/examples/data/spot.obj ${CMAKE_BINARY_DIR}/example_06_out)
     set_tests_properties(example_04_hidden_seams example_05_symmetric_panels example_06_painted
                          PROPERTIES LABELS slow TIMEOUT 900)
+    # Bandage, space-filling and cooling-channel curves (issue 20): each checks the issue's
+    # target on its outputs; all slow.
+    add_test(NAME example_07_bandage COMMAND 07_bandage
+             ${PROJECT_SOURCE_DIR}/../shared/meshes/male_body_f10000.obj ${CMAKE_BINARY_DIR}/example_07_out)
+    add_test(NAME example_08_space_filling COMMAND 08_space_filling
+             ${PROJECT_SOURCE_DIR}/examples/data/spot.obj ${CMAKE_BINARY_DIR}/example_08_out)
+    add_test(NAME example_09_cooling_channel COMMAND 09_cooling_channel
+             ${PROJECT_SOURCE_DIR}/../shared/meshes/hemisphere.obj ${CMAKE_BINARY_DIR}/example_09_out)
+    set_tests_properties(example_07_bandage example_08_space_filling example_09_cooling_channel
+                         PROPERTIES LABELS slow TIMEOUT 600)
   endif()
 endif()
 
