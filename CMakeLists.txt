@@ -68,6 +68,10 @@ add_library(cutflow
   src/core/json_reader.cpp
   src/mesh/load_mesh.cpp
   src/mesh/read_polygon_soup.cpp
+  src/mesh/read_obj.cpp
+  src/mesh/read_off.cpp
+  src/mesh/read_ply.cpp
+  src/mesh/read_stl.cpp
   src/mesh/repair_soup.cpp
   src/mesh/mesh_report.cpp
   src/geometry/triangle_mesh.cpp
@@ -307,7 +311,8 @@ if(CUTFLOW_BUILD_FUZZERS)
   # to build instrumented). Keep in sync with the loader's files in add_library(cutflow ...).
   add_executable(fuzz_load_mesh test/fuzz/fuzz_load_mesh.cpp
     src/core/errors.cpp src/core/json_writer.cpp src/mesh/load_mesh.cpp
-    src/mesh/read_polygon_soup.cpp src/mesh/repair_soup.cpp src/mesh/mesh_report.cpp)
+    src/mesh/read_polygon_soup.cpp src/mesh/read_obj.cpp src/mesh/read_off.cpp
+    src/mesh/read_ply.cpp src/mesh/read_stl.cpp src/mesh/repair_soup.cpp src/mesh/mesh_report.cpp)
   target_compile_features(fuzz_load_mesh PRIVATE cxx_std_17)
   target_include_directories(fuzz_load_mesh PRIVATE ${PROJECT_SOURCE_DIR}/include)
   target_link_libraries(fuzz_load_mesh PRIVATE CGAL::CGAL Eigen3::Eigen Boost::iostreams ZLIB::ZLIB)
