@@ -1,6 +1,7 @@
 #include "cutflow/core/vertex_values_file.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parse_number.h"
 
 #include <cerrno>
 #include <cmath>
@@ -29,11 +30,9 @@ Eigen::VectorXd read_vertex_values(const std::string& path, int count, const std
     if (static_cast<int>(values.size()) == count)
       throw InvalidInputError(at + "one value more than the mesh's " + std::to_string(count) +
                               " vertices");
-    errno = 0;
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (end != item.c_str() + item.size() || item.empty())
-      throw InvalidInputError(at + "'" + item + "' is not one number");
+    const auto parsed = parse_double(item);
+    if (!parsed) throw InvalidInputError(at + "'" + item + "' is not one number");
+    const double x = *parsed;
     if (!std::isfinite(x)) throw InvalidInputError(at + "'" + item + "' is not finite");
     if (!rules.allow_negative && x < 0)
       throw InvalidInputError(at + "'" + item + "' is negative");

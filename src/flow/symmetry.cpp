@@ -1,6 +1,7 @@
 #include "cutflow/flow/symmetry.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parse_number.h"
 #include "cutflow/core/types.h"
 #include "cutflow/geometry/closest_point.h"
 #include "cutflow/geometry/operators.h"
@@ -27,20 +28,13 @@ namespace {
 }
 
 bool parse_numbers(const std::string& list, std::vector<double>& out) {
-  std::stringstream ss(list);
-  std::string t;
   out.clear();
-  while (std::getline(ss, t, ',')) {
-    try {
-      size_t used = 0;
-      const double x = std::stod(t, &used);
-      if (used != t.size() || !std::isfinite(x)) return false;
-      out.push_back(x);
-    } catch (const std::exception&) {
-      return false;
-    }
+  for (const std::string& t : split(list, ',')) {
+    const auto x = parse_double(t);
+    if (!x || !std::isfinite(*x)) return false;
+    out.push_back(*x);
   }
-  return !list.empty() && list.back() != ',';
+  return true;
 }
 
 const char* kSpecs = "must be auto, plane:NX,NY,NZ,D or rotation:AX,AY,AZ,K";

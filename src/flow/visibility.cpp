@@ -1,6 +1,7 @@
 #include "cutflow/flow/visibility.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parse_number.h"
 #include "cutflow/flow/length_smoothing.h"
 #include "cutflow/geometry/closest_point.h"
 #include "cutflow/geometry/operators.h"
@@ -22,13 +23,9 @@ namespace {
 }
 
 bool parse_number(const std::string& t, double& x) {
-  try {
-    size_t used = 0;
-    x = std::stod(t, &used);
-    return used == t.size() && std::isfinite(x);
-  } catch (const std::exception&) {
-    return false;
-  }
+  const auto v = parse_double(t);
+  if (v) x = *v;
+  return v && std::isfinite(*v);
 }
 
 // "views:K" → K (0 if the spec is a point).
