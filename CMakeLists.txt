@@ -108,6 +108,7 @@ add_library(cutflow
   src/flatten/cut_to_disk.cpp
   src/flatten/edge_paths.cpp
   src/flatten/flatten_disk.cpp
+  src/flatten/discrete_conformal.cpp
   src/flatten/layout_charts.cpp
   src/flatten/distortion_metrics.cpp
   src/flatten/flatten_cut.cpp
@@ -199,6 +200,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flatten/test_flatten.cpp
     test/flatten/test_flatten_split.cpp
     test/flatten/test_isometric_map.cpp
+    test/flatten/test_discrete_conformal.cpp
     test/flatten/test_pattern_svg.cpp
     test/api/test_api.cpp
     test/report/test_report_html.cpp

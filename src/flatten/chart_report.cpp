@@ -23,6 +23,8 @@ std::string per_chart_json(const FlattenResult& result) {
     j.field("flipped_triangles", ch.flipped_triangles).field("boundary_overlaps", !ch.boundary_simple);
     j.field("boundary_length_error", ch.boundary_length_error);
     j.field("as_predicted", ch.as_predicted()).field("method", ch.method_name());
+    j.field("discrete_conformal", ch.discrete_conformal);
+    j.field("discrete_mean_abs_log_area", ch.discrete_mean_abs_log_area);  // NaN → null
     if (ch.isometric) j.field("isometric_iterations", ch.isometric_iterations);
     j.end_object();
   }

@@ -61,8 +61,12 @@ bool Chart::as_predicted() const {
 }
 
 double Chart::expected_mean_abs_log_area() const {
-  if (max_angle_change > 0.05) return predicted_mean_abs_log_area;
-  return std::max(predicted_mean_abs_log_area, std::abs(boundary_log_area));  // NaN stays NaN
+  const double p = predicted_mean_abs_log_area;
+  if (!(p == p)) return p;  // NaN: no prediction
+  const double d = discrete_mean_abs_log_area;
+  const double with_discrete = d == d ? std::max(p, d) : p;
+  if (max_angle_change > 0.05) return with_discrete;
+  return std::max(with_discrete, std::abs(boundary_log_area));
 }
 
 std::string flatten_warning(const FlattenResult& result) {
@@ -194,6 +198,8 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
         if (flat.method != FlattenMethod::Harmonic) ++res.fallbacks;
         c.metrics = distortion_metrics(c.disk, corners_of(c.disk, c.uv));
         c.max_angle_change = flat.max_angle_change;
+        c.discrete_conformal = flat.discrete_conformal;
+        c.discrete_mean_abs_log_area = flat.discrete_mean_abs_log_area;
         const size_t nb = c.boundary.size();
         double enclosed = 0;  // shoelace over the flat boundary loop
         for (size_t i = 0; i < nb; ++i) {

@@ -2,6 +2,7 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/flatten/cut_to_disk.h"
+#include "cutflow/flatten/discrete_conformal.h"
 #include "cutflow/flatten/distortion_metrics.h"
 #include "edge_paths.h"
 #include "cutflow/geometry/curvature.h"
@@ -202,6 +203,49 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
   const Eigen::VectorXd theta = vertex_angle_sums(disk);
   r.target_angles.resize(nb);
   for (int i = 0; i < nb; ++i) r.target_angles[i] = M_PI - theta[b[i]] + Lu[b[i]] + source[b[i]];
+
+  // (0) The exact discrete conformal map for these boundary values, from the linear u: its
+  // triangles have the lengths ℓ e^{(u_i+u_j)/2}, so their areas follow the scale factors face by
+  // face; boundary lengths are kept exactly. Kept only if injective (no flip, simple boundary).
+  if (options.discrete_conformal) {
+    const auto ell0 = [&](int i) { return (disk.V.row(b[(i + 1) % nb]) - disk.V.row(b[i])).norm(); };
+    DiscreteConformalResult dc = discrete_conformal_map(disk, fixed, r.u);
+    r.discrete_conformal_iterations = dc.iterations;
+    if (dc.converged) {
+      const Eigen::VectorXd A = face_areas(disk);
+      double sum = 0, total = 0;
+      for (int f = 0; f < disk.num_faces(); ++f) sum += A[f] * std::abs(dc.face_log_area[f]), total += A[f];
+      r.discrete_mean_abs_log_area = total > 0 ? sum / total : 0.0;
+      Eigen::MatrixX2d polygon(nb, 2);
+      for (int i = 0; i < nb; ++i) polygon.row(i) = dc.uv.row(b[i]);
+      const int flips = count_flipped_faces(disk, dc.uv);
+      const bool simple = polygon_is_simple(polygon);
+      double length_error = 0;  // the layout's rounding on the boundary (seams must match)
+      for (int i = 0; i < nb; ++i) {
+        const double l = ell0(i);
+        if (l > 0) length_error = std::max(length_error, std::abs((polygon.row((i + 1) % nb) - polygon.row(i)).norm() - l) / l);
+      }
+      if (flips == 0 && simple && length_error <= 1e-9) {
+        r.uv = std::move(dc.uv);
+        r.u = std::move(dc.u);
+        r.discrete_conformal = true;
+        for (int i = 0; i < nb; ++i) {
+          const Eigen::RowVector2d e0 = r.uv.row(b[i]) - r.uv.row(b[(i + nb - 1) % nb]);
+          const Eigen::RowVector2d e1 = r.uv.row(b[(i + 1) % nb]) - r.uv.row(b[i]);
+          r.target_angles[i] = std::atan2(cross2(e0, e1), e0.dot(e1));
+        }
+        return r;
+      }
+      r.discrete_conformal_note = "discrete conformal map " +
+                                  (flips > 0 ? "flips " + std::to_string(flips) + " triangles" : std::string()) +
+                                  (flips > 0 && !simple ? ", " : "") + (simple ? "" : "boundary crosses itself");
+      if (flips == 0 && simple)
+        r.discrete_conformal_note = "discrete conformal map's layout is " + std::to_string(length_error) +
+                                    " off a boundary length";
+    } else {
+      r.discrete_conformal_note = "discrete conformal map: " + dc.note;
+    }
+  }
 
   // (4) Boundary polygon: edge i runs b[i] → b[i+1]; the tangent turns by κ̃_i at b[i].
   Eigen::VectorXd ell(nb);

@@ -78,14 +78,22 @@ struct Chart {
   /// small charts along a cut, whose vertices are nearly all boundary vertices (u = 0 there).
   double boundary_log_area = 0;
   double max_angle_change = 0;       ///< turn of the boundary closure (radians; FlattenDiskResult)
+  bool discrete_conformal = false;   ///< the conformal map is the exact discrete one (FlattenDiskResult)
+  /// The exact discrete conformal metric's mean |log area| (FlattenDiskResult's; NaN if it did
+  /// not converge).
+  double discrete_mean_abs_log_area = std::numeric_limits<double>::quiet_NaN();
   /// FlattenMap::Isometric: isometric_map() replaced the conformal (or fallback) map; `metrics`
   /// and the flags are those of the isometric map, conformal_metrics those of its start.
   bool isometric = false;
   DistortionMetrics conformal_metrics;  ///< the map before isometric_map() (= metrics otherwise)
   int isometric_iterations = 0;         ///< Newton steps of isometric_map()
   std::string isometric_note;           ///< isometric_map()'s note ("" when it ran to convergence)
-  /// The distortion this chart is held to: predicted_mean_abs_log_area, or |boundary_log_area|
-  /// when that is larger and the closure turned the boundary by at most 0.05 rad (so the
+  /// The distortion this chart is held to: the largest of predicted_mean_abs_log_area,
+  /// discrete_mean_abs_log_area (when the exact discrete conformal metric converged: what any
+  /// conformal map with u = 0 on this chart's boundary must give on this mesh; the flow's
+  /// linear u, with its curvature spread over faces, leaks some curvature onto the cut and
+  /// underestimates it near the cut, by up to 2× on charts of a few dozen faces) and
+  /// |boundary_log_area| when the closure turned the boundary by at most 0.05 rad (so the
   /// polygon is the conformal one, not a closure artefact). NaN without a prediction.
   double expected_mean_abs_log_area() const;
   /// "conformal" (the patch's conformal map), "split" (a conformal part of a split patch),

@@ -33,6 +33,7 @@
 #include "cutflow/geometry/triangle_mesh.h"
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,10 @@ struct FlattenDiskOptions {
   /// (ARAP with target scale e^{u}, boundary fixed), from the harmonic map; an iterate with
   /// more flips than the best so far is not taken. 0: the harmonic extension as it is.
   int metric_iterations = 30;
+  /// (0) First try the discrete conformal map that realises the scale factors exactly
+  /// (discrete_conformal.h: Newton from the linear u, laid out by its angles); it is kept when it
+  /// converges with no flip and a simple boundary, else steps (4)–(6) run as described above.
+  bool discrete_conformal = true;
 };
 
 /// \brief How the interior was placed.
@@ -81,6 +86,13 @@ struct FlattenDiskResult {
   FlattenMethod method = FlattenMethod::Harmonic;
   int harmonic_flipped_triangles = 0;  ///< flips of the harmonic map (before step (6) and any fallback)
   int metric_iterations = 0;       ///< iterations of step (6) run
+  bool discrete_conformal = false; ///< the map is the exact discrete conformal one (step (0))
+  int discrete_conformal_iterations = 0;  ///< Newton iterations of step (0), whether kept or not
+  std::string discrete_conformal_note;    ///< why step (0) was not kept (empty if it was, or not tried)
+  /// Area-weighted mean |log(Ã/A)| of the exact discrete conformal metric's triangles (what a
+  /// conformal map with u = 0 on this boundary must give on this mesh), whether its layout was
+  /// kept or not; NaN if step (0) did not converge or was not tried.
+  double discrete_mean_abs_log_area = std::numeric_limits<double>::quiet_NaN();
   bool harmonic_boundary_simple = true;  ///< the conformal boundary polygon does not self-intersect
   bool boundary_simple = true;     ///< the returned map's boundary polygon does not self-intersect
   std::string weights;             ///< fallback weights used: "cotan+" (clamped cotan) or "uniform"; empty for Harmonic
