@@ -200,6 +200,9 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
         c.max_angle_change = flat.max_angle_change;
         c.discrete_conformal = flat.discrete_conformal;
         c.discrete_mean_abs_log_area = flat.discrete_mean_abs_log_area;
+        if (!flat.discrete_conformal_note.empty())
+          res.report.push_back("chart " + std::to_string(res.charts.size()) + ": " + flat.discrete_conformal_note +
+                               "; the harmonic map of the conformal boundary instead");
         const size_t nb = c.boundary.size();
         double enclosed = 0;  // shoelace over the flat boundary loop
         for (size_t i = 0; i < nb; ++i) {
