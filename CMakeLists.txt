@@ -95,6 +95,7 @@ add_library(cutflow
   src/flow/visibility.cpp
   src/flow/symmetry.cpp
   src/geometry/closest_point.cpp
+  src/geometry/transfer_fields.cpp
   src/flow/density.cpp
   src/flow/one_sided_patch.cpp
   src/flow/cut_flow.cpp
@@ -125,6 +126,7 @@ add_library(cutflow
   ${CUTFLOW_REPORT_ASSETS_CPP}
   src/api/run.cpp
   src/api/preprocess.cpp
+  src/api/output_on_input.cpp
   src/api/outputs.cpp
 )
 add_library(cutflow::cutflow ALIAS cutflow)

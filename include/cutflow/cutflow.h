@@ -97,6 +97,11 @@ struct Options {
     double feature_angle = 60;  ///< adaptive: dihedral angle (degrees) above which an edge is kept
     std::optional<double> refine_curvature;  ///< split edges until every |K_f| < this
   } preprocessing;
+  /// After remeshing or refinement (preprocessing), the surface the outputs are on: "input" (the
+  /// loaded mesh: the final level set carried there by closest point, the cut extracted and
+  /// flattened there; every input vertex keeps its index and position in cut_mesh.obj) or
+  /// "remeshed" (the flow's surface). Without preprocessing the two are the same.
+  std::string output_on = "input";
   /// false: no flow; the initial cut (e.g. labels:FILE, one label included) is flattened as given
   bool flow = true;
   bool flatten = true;  ///< cut into disks, flatten, pattern; false: the cut only
@@ -134,8 +139,8 @@ struct Iteration {
 /// Called after every evaluation; return false to stop (stop reason "interrupted").
 using IterationCallback = std::function<bool(const Iteration&)>;
 
-/// \brief What a run produced. Lengths and positions are in input units, on the preprocessed
-/// surface when Options::preprocessing asks for it.
+/// \brief What a run produced. Lengths and positions are in input units, on the loaded input,
+/// or on the preprocessed surface with Options::output_on "remeshed".
 struct Result {
   std::string status = "ok";  ///< ok | warning (a degraded output) | interrupted | error
   std::string error;          ///< the message, when status is "error"
@@ -156,7 +161,13 @@ struct Result {
   /// Options::symmetry: report.json final.symmetry (plane or axis, residual, cut_residual); ""
   std::string symmetry_json;
   double sqrt_area = 1;                ///< √(surface area)
-  TriangleMesh surface;                ///< the surface the flow ran on
+  TriangleMesh surface;                ///< the surface the outputs are on (fields.ply)
+  /// "input" (the loaded mesh) or "remeshed" (the flow's preprocessed surface); see
+  /// Options::output_on
+  std::string output_on = "input";
+  /// output_on "input" after preprocessing: report.json "output_transfer" (the level set carried
+  /// from the flow's surface: sizes, closest-point distances, time); "" otherwise
+  std::string output_transfer_json;
   std::vector<std::pair<std::string, Eigen::VectorXd>> fields;  ///< per surface vertex: phi or region, u
   CutMesh cut;                         ///< the split surface (input units), side = region
   std::vector<Eigen::MatrixX3d> cut_polylines;  ///< a closed loop repeats its first point

@@ -12,6 +12,7 @@
 #include "cutflow/flow/write_outputs.h"
 #include "cutflow/report/write_report_html.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -81,6 +82,7 @@ void write_options(JsonWriter& j, const Result& r) {
   j.field("feature_angle", o.preprocessing.feature_angle);
   optional_field(j, "refine_curvature", o.preprocessing.refine_curvature);
   j.end_object();
+  j.field("output_on", o.output_on);
   j.field("flow", o.flow).field("flatten", o.flatten);
   const SheetSize sheet = parse_sheet_size(o.pattern.sheet);
   j.key("pattern").begin_object();
@@ -160,6 +162,29 @@ void write_summary(JsonWriter& j, const Result& r) {
   j.end_object();
 }
 
+// face_parent.txt: per face of cut_mesh.obj, in its order, the loaded input's face it lies in.
+void write_face_parent(const std::string& path, const Result& r) {
+  std::vector<int> order;  // cut-mesh faces in cut_mesh.obj's order
+  order.reserve(static_cast<size_t>(r.cut.tm.num_faces()));
+  if (r.flattening) {  // write_pattern_obj(): the charts' faces, then the unflattened ones
+    for (const Chart& ch : r.flattening->charts)
+      order.insert(order.end(), ch.face_to_cut.begin(), ch.face_to_cut.end());
+    const std::vector<int>& chart = r.flattening->face_chart;
+    for (int f = 0; f < r.cut.tm.num_faces(); ++f)
+      if (f >= static_cast<int>(chart.size()) || chart[f] < 0) order.push_back(f);
+  } else {  // write_cut_mesh_obj(): grouped by region
+    const std::vector<int>& side = r.cut.face_side;
+    const int regions = side.empty() ? 0 : *std::max_element(side.begin(), side.end()) + 1;
+    for (int s = 0; s < regions; ++s)
+      for (int f = 0; f < r.cut.tm.num_faces(); ++f)
+        if (side[f] == s) order.push_back(f);
+  }
+  std::string text;
+  text.reserve(order.size() * 7);
+  for (int f : order) text += std::to_string(r.cut.face_parent[static_cast<size_t>(f)]) + "\n";
+  write_file_atomically(path, text);
+}
+
 PatternSvgOptions svg_options(const Options::Pattern& p) {
   PatternSvgOptions svg;
   svg.sheet = parse_sheet_size(p.sheet);
@@ -202,6 +227,8 @@ std::string report_json(const Result& r) {
   if (!r.preprocessing_json.empty()) j.key("remeshed").raw(r.preprocessing_json);
   j.end_object();
   write_options(j, r);
+  j.field("output_on", r.output_on);  // the surface cut_mesh.obj, fields.ply and the pattern are on
+  if (!r.output_transfer_json.empty()) j.key("output_transfer").raw(r.output_transfer_json);
   j.key("final");
   if (r.iterations.empty() && !r.flattening) {
     j.null();
@@ -266,6 +293,9 @@ void write_outputs(Result& r, const std::string& dir) {
     else
       write_cut_polylines_obj((out / "cut.obj").string(), r.cut, positions);
     write_fields_ply((out / "fields.ply").string(), r.surface, r.fields);
+    // On the loaded input (not on a remeshed surface), each output face's input face.
+    if (r.output_on == "input" && r.cut.face_parent.size() == static_cast<size_t>(r.cut.tm.num_faces()))
+      write_face_parent((out / "face_parent.txt").string(), r);
     if (!r.flattening) {
       write_cut_mesh_obj((out / "cut_mesh.obj").string(), r.cut, positions);
     } else {

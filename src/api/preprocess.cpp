@@ -43,8 +43,7 @@ void validate_preprocessing(const Options& o) {
         "preprocessing", "--remesh/--refine-curvature", "cannot be combined with labels:");
   check(!(uses_density_file(o) && (remeshing || pre.refine_curvature)), "density", "--density",
         "file (one weight per input vertex) cannot be combined with --remesh/--refine-curvature");
-  check(o.penalty.empty() || !(remeshing || pre.refine_curvature), "penalty", "--penalty",
-        "(one value per input vertex) cannot be combined with --remesh/--refine-curvature");
+  // Options::penalty is carried onto a preprocessed surface by closest point (run.cpp).
 }
 
 Mesh load_input(Result& result, const std::string& path) {

@@ -4,6 +4,7 @@
 // The Result is filled as the run goes, so after a failure it still holds what was done.
 
 #include "cutflow/cutflow.h"
+#include "output_on_input.h"
 #include "preprocess.h"
 
 #include "cutflow/core/errors.h"
@@ -20,6 +21,7 @@
 #include "cutflow/flow/vertex_penalty.h"
 #include "cutflow/flow/visibility.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/geometry/transfer_fields.h"
 #include "cutflow/levelset/init_spec.h"
 #include "cutflow/levelset/multi_level_set.h"
 #include "cutflow/mesh/mesh_conversion.h"
@@ -180,6 +182,26 @@ void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::Ve
   }
 }
 
+// finish() on the surface the outputs go on: `input` (Options::output_on "input" after
+// preprocessing) gets the final level set `phi` (#V_surface x 1 or x N) carried over and its own
+// cut (output_on_input.h); without it, the flow's cut as given.
+void finish_on(Result& result, const TriangleMesh* input, const Eigen::MatrixXd& phi, CutMesh cut,
+               TriangleMesh positions, const Eigen::VectorXd& flow_u,
+               const std::vector<std::vector<int>>& lines) {
+  if (!input) {
+    finish(result, std::move(cut), std::move(positions), flow_u, lines);
+    return;
+  }
+  api::InputSurfaceCut c = api::cut_on_input(*input, result.surface, phi, result.multi_region,
+                                             positions, flow_u, CutFlowOptions{}.cut);
+  say(result.options, c.summary);
+  result.output_transfer_json = c.json;
+  result.fields = std::move(c.fields);
+  result.surface = *input;
+  TriangleMesh on_input = c.cut.tm;
+  finish(result, std::move(c.cut), std::move(on_input), c.u, c.lines);
+}
+
 // Options::one_sided: only the patch (side 0) is kept, flattened and written; it must be one
 // disk (the line search keeps it one; otherwise a warning says what it became).
 void finish_one_sided(Result& result, const CutFlow& flow) {
@@ -225,7 +247,7 @@ void finish_one_sided(Result& result, const CutFlow& flow) {
 
 // Options::flow false: the initial regions cut and flattened as they are, with no flow step and no
 // Yamabe solve (so no predicted distortion). With one region every patch is cut to a disk as is.
-void flatten_as_given(Result& result, const TriangleMesh& tm) {
+void flatten_as_given(Result& result, const TriangleMesh& tm, const TriangleMesh* input) {
   Options& options = result.options;
   result.surface = tm;
   result.sqrt_area = std::sqrt(face_areas(tm).sum());
@@ -234,13 +256,13 @@ void flatten_as_given(Result& result, const TriangleMesh& tm) {
     const MultiCutMesh cut = extract_multi_cut_mesh(tm, phi);
     const std::vector<int> labels = region_labels(phi);
     result.fields = {{"region", Eigen::Map<const Eigen::VectorXi>(labels.data(), tm.num_vertices()).cast<double>()}};
-    finish(result, as_cut_mesh(cut), cut.tm, Eigen::VectorXd(), cut_polylines(cut));
+    finish_on(result, input, phi, as_cut_mesh(cut), cut.tm, Eigen::VectorXd(), cut_polylines(cut));
   } else {
     options.init = effective_init_spec(tm, options.init);
     const Eigen::VectorXd phi = initial_level_set(tm, options.init);
     const CutMesh cut = extract_cut_mesh(tm, phi);
     result.fields = {{"phi", phi}};
-    finish(result, cut, cut.tm, Eigen::VectorXd(), cut_polylines(cut));
+    finish_on(result, input, phi, cut, cut.tm, Eigen::VectorXd(), cut_polylines(cut));
   }
 }
 
@@ -330,16 +352,24 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
 }
 
 // Options::penalty: one η per input vertex (the file's, or `input_V`'s, order), carried through
-// the loader's repairs onto `tm` (validate(): no preprocessing with it). Exit 3 naming the line.
-Eigen::VectorXd seam_penalty(const Result& result, const Eigen::MatrixXd* input_V,
+// the loader's repairs onto the loaded `mesh` and, after preprocessing, onto `tm` by closest
+// point and barycentric interpolation (transfer_fields.h). Exit 3 naming the line.
+Eigen::VectorXd seam_penalty(const Result& result, const Eigen::MatrixXd* input_V, const Mesh& mesh,
                              const TriangleMesh& tm) {
   const Options& options = result.options;
   if (options.penalty.empty()) return {};
-  if (!result.preprocessing_json.empty())
-    throw InvalidInputError("penalty (--penalty) " + options.penalty + ": one value per input vertex, "
-                            "but the surface was remeshed or refined (input.remeshed); run without that");
-  Eigen::VectorXd eta = input_V ? load_vertex_penalty(options.penalty, *input_V, tm)
-                                : load_vertex_penalty(options.penalty, result.input_path, tm);
+  const bool preprocessed = !result.preprocessing_json.empty();
+  const TriangleMesh loaded = preprocessed ? to_triangle_mesh(mesh) : TriangleMesh();
+  const TriangleMesh& on = preprocessed ? loaded : tm;
+  Eigen::VectorXd eta = input_V ? load_vertex_penalty(options.penalty, *input_V, on)
+                                : load_vertex_penalty(options.penalty, result.input_path, on);
+  if (preprocessed) {
+    FieldTransferStats stats;
+    eta = transfer_vertex_fields(loaded, eta, tm.V, &stats).col(0);
+    say(options, "penalty: carried from the " + std::to_string(loaded.num_vertices()) +
+                     " loaded vertices to the " + std::to_string(tm.num_vertices()) +
+                     " of the preprocessed surface (closest point, barycentric)");
+  }
   char buf[200];
   std::snprintf(buf, sizeof buf, "penalty %s: eta in [%.4g, %.4g], > 0 at %ld of %d vertices",
                 options.penalty.c_str(), eta.minCoeff(), eta.maxCoeff(),
@@ -397,8 +427,22 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   Options& options = result.options;
   record_input_quality(mesh, result);
   const TriangleMesh tm = preprocess(mesh, result);
+  // Options::output_on: after preprocessing, the outputs go back on the loaded mesh by default.
+  std::optional<TriangleMesh> input_mesh;
+  if (!result.preprocessing_json.empty()) {
+    result.output_on = options.output_on;
+    if (options.output_on == "input" && options.one_sided) {
+      const std::string w = "output_on input does not apply to --one-sided yet: the outputs are on the "
+                            "remeshed surface (--output-on remeshed)";
+      result.warnings.push_back(w);
+      say(options, "warning: " + w);
+      result.output_on = "remeshed";
+    }
+    if (result.output_on == "input") input_mesh = to_triangle_mesh(mesh);
+  }
+  const TriangleMesh* on_input = input_mesh ? &*input_mesh : nullptr;
   CutFlowOptions flow_opt = flow_options(options);
-  flow_opt.length_penalty = seam_penalty(result, input_V, tm);
+  flow_opt.length_penalty = seam_penalty(result, input_V, mesh, tm);
   flow_opt.penalty_form = options.penalty_form == "diagonal" ? PenaltyForm::Diagonal : PenaltyForm::Divergence;
   add_visibility_penalty(result, tm, flow_opt.length_penalty);
   // Options::symmetry: the transform, and φ symmetrized from the start (symmetry.h).
@@ -439,8 +483,8 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
             for (int i = 0; i < n; ++i) region[i] = labels[i];
             result.fields = {{"region", region}, {"u", flow.yamabe().u.head(n)}};
             result.surface = tm;
-            finish(result, as_cut_mesh(flow.cut()), flow.cut_mesh_input_units(),
-                   flow.yamabe().u, cut_polylines(flow.cut()));
+            finish_on(result, on_input, flow.phi(), as_cut_mesh(flow.cut()), flow.cut_mesh_input_units(),
+                      flow.yamabe().u, cut_polylines(flow.cut()));
           });
     } else {
       options.init = effective_init_spec(tm, options.init);
@@ -449,8 +493,8 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
           [&](CutFlow& flow) {
             result.fields = {{"phi", flow.phi()}, {"u", flow.parent_u()}};
             result.surface = tm;
-            finish(result, flow.cut(), flow.cut_mesh_input_units(), flow.yamabe().u,
-                   cut_polylines(flow.cut()));
+            finish_on(result, on_input, flow.phi(), flow.cut(), flow.cut_mesh_input_units(),
+                      flow.yamabe().u, cut_polylines(flow.cut()));
           });
     }
     if (symmetry) record_symmetry(result, tm, *symmetry);
@@ -459,7 +503,7 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     return;
   }
   if (!options.flow) {
-    flatten_as_given(result, tm);
+    flatten_as_given(result, tm, on_input);
   } else if (result.multi_region) {
     MultiRegionFlow flow(tm, symmetric_start(initial_multi_level_set(tm, options.init)), flow_opt);
     run_flow<MultiRegionFlow, MultiRegionRecord>(flow, result, on_iteration);
@@ -468,8 +512,8 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     for (int i = 0; i < n; ++i) region[i] = labels[i];
     result.fields = {{"region", region}, {"u", flow.yamabe().u.head(n)}};
     result.surface = tm;
-    finish(result, as_cut_mesh(flow.cut()), flow.cut_mesh_input_units(), flow.yamabe().u,
-           cut_polylines(flow.cut()));
+    finish_on(result, on_input, flow.phi(), as_cut_mesh(flow.cut()), flow.cut_mesh_input_units(),
+              flow.yamabe().u, cut_polylines(flow.cut()));
   } else if (options.one_sided) {
     // The patch's level set: negative inside the geodesic disk of patch:X,Y,Z,R (region 0).
     const Eigen::VectorXd phi0 = initial_multi_level_set(tm, options.init).col(0);
@@ -488,8 +532,8 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     run_flow<CutFlow, IterationRecord>(flow, result, on_iteration);
     result.fields = {{"phi", flow.phi()}, {"u", flow.parent_u()}};
     result.surface = tm;
-    finish(result, flow.cut(), flow.cut_mesh_input_units(), flow.yamabe().u,
-           cut_polylines(flow.cut()));
+    finish_on(result, on_input, flow.phi(), flow.cut(), flow.cut_mesh_input_units(),
+              flow.yamabe().u, cut_polylines(flow.cut()));
   }
   if (symmetry) record_symmetry(result, tm, *symmetry);
   if (result.stop_reason == "interrupted") result.status = "interrupted";
@@ -573,6 +617,8 @@ void validate(const Options& o) {
   check(o.max_move > 0 && std::isfinite(o.max_move), "max_move", "--max-move", "must be > 0");
   check(o.stop_tolerance >= 0, "stop_tolerance", "--stop-tol", "must be >= 0");
   validate_preprocessing(o);
+  check(o.output_on == "input" || o.output_on == "remeshed", "output_on", "--output-on",
+        "must be input or remeshed");
   parse_sheet_size(o.pattern.sheet);
   if (!o.pattern.units.empty()) parse_length_unit(o.pattern.units);
   const auto& scale = o.pattern.svg_scale;

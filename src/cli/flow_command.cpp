@@ -30,14 +30,17 @@ const std::vector<CliOption> kFlowOptions = {
     {"--remesh", "MODE", "none (default) | auto (adaptive remeshing when over 1% of the faces are "
                          "slivers, aspect ratio > 20) | adaptive[:TOL] (edge length from the curvature, "
                          "chord error TOL x the bbox diagonal, default 1e-3; sharp edges and the "
-                         "boundary kept) | a number T (uniform, T x the mean edge length); every "
-                         "output is on the remeshed surface"},
+                         "boundary kept) | a number T (uniform, T x the mean edge length); the "
+                         "outputs go back on the input (--output-on)"},
     {"--remesh-size", "MIN:MAX", "adaptive: the edge-length range, fractions of the bbox diagonal "
                                  "(default 0.002:0.03)"},
     {"--feature-angle", "DEG", "adaptive: edges whose dihedral angle exceeds DEG degrees are kept "
                                "(default 60)"},
     {"--refine-curvature", "BOUND", "then split edges until each face's integrated curvature "
-                                    "|K_f| < BOUND (face count capped); outputs on that surface"},
+                                    "|K_f| < BOUND (face count capped)"},
+    {"--output-on", "SURFACE", "after --remesh/--refine-curvature: input (default: the final level "
+                               "set carried back to the loaded mesh, cut and flattened there; "
+                               "writes face_parent.txt) | remeshed (the flow's surface)"},
     {"--energy", "NAME", "distortion energy: dirichlet (default), rescaled, hencky"},
     {"--length", "W", "length weight alpha_L on cut length / sqrt(area) (default 1; hencky 0.05)"},
     {"--max-distortion", "D", "the shortest seams whose flattening keeps the mean |log area "
@@ -115,9 +118,12 @@ const char* kFlowDescription =
     "offline) and fields.ply (per-vertex phi or region, and u). Weights are dimensionless: the\n"
     "surface is scaled to unit area internally; lengths in the report are in input units.\n"
     "When remeshed (--remesh auto does so only on a poor triangulation; report.json\n"
-    "input.remesh_decision says why) or with --refine-curvature, the flow runs on the preprocessed surface and ALL\n"
-    "outputs (fields.ply, cut.obj, cut_mesh.obj, pattern.svg) are on that surface, not the\n"
-    "input's; report.json input.remeshed gives the counts before and after.";
+    "input.remesh_decision says why) or with --refine-curvature, the flow runs on the\n"
+    "preprocessed surface (report.json input.remeshed gives the counts before and after); by\n"
+    "default (--output-on input) its final level set is carried back to the loaded mesh and every\n"
+    "output is there: cut_mesh.obj starts with the input's vertices in their order, and\n"
+    "face_parent.txt gives each of its faces' input face. --output-on remeshed keeps the outputs\n"
+    "on the preprocessed surface. report.json output_on says which.";
 
 const std::vector<CliOption> kFlattenOptions = {
     {"--output", "OUTDIR", "output directory (also -o); created if missing"},
@@ -201,6 +207,7 @@ Options parse_flow_options(const CliArgs& args) {
   o.preprocessing.feature_angle = args.get_double("--feature-angle", o.preprocessing.feature_angle);
   if (args.has("--refine-curvature"))
     o.preprocessing.refine_curvature = args.get_double("--refine-curvature", 0);
+  o.output_on = args.get("--output-on", o.output_on);
   parse_pattern_options(args, o);
   return o;
 }

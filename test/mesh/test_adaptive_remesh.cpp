@@ -8,6 +8,8 @@
 #include "support/test_paths.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/cutflow.h"
+#include "cutflow/geometry/transfer_fields.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/mesh/adaptive_remesh.h"
 #include "cutflow/mesh/load_mesh.h"
@@ -16,6 +18,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 using namespace cutflow;
 
@@ -165,7 +169,8 @@ TEST_CASE("cli flow: --remesh auto remeshes a CAD mesh of slivers and says why -
   CHECK(report.find("\"feature_edges_before\":96") != std::string::npos);
   CHECK(report.find("\"slivers\":0,") != std::string::npos);
   CHECK(report.find("\"remesh\":\"auto\"") != std::string::npos);  // options.preprocessing
-  CHECK(test::slurp(out + "/fields.ply").find("element vertex 96\n") == std::string::npos);
+  CHECK(report.find("\"output_on\":\"input\"") != std::string::npos);
+  CHECK(test::slurp(out + "/fields.ply").find("element vertex 96\n") != std::string::npos);  // on the input
 
   const std::string kept = test::cli_scratch("flow_remesh_none");
   const test::RunResult n = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
@@ -236,4 +241,165 @@ TEST_CASE("adaptive remesh: oak_chair (17% slivers) ends with every face at aspe
   CHECK(r.max_aspect_after <= 10);
   CHECK(r.faces_above_max_aspect == 0);
   CHECK(r.feature_edges_after > 0);
+}
+
+// --- Results on the user's mesh (Options::output_on, issue 21) ---
+
+TEST_CASE("transfer_vertex_fields: a linear field between two triangulations of a square is exact") {
+  auto grid = [](int n, bool flip) {  // [0,1]^2 in n x n cells, diagonals one way or the other
+    TriangleMesh tm;
+    tm.V.resize((n + 1) * (n + 1), 3);
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) tm.V.row(j * (n + 1) + i) << double(i) / n, double(j) / n, 0;
+    tm.F.resize(2 * n * n, 3);
+    int f = 0;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+        if (flip) tm.F.row(f++) << a, b, c, tm.F.row(f++) << b, d, c;
+        else tm.F.row(f++) << a, b, d, tm.F.row(f++) << a, d, c;
+      }
+    return tm;
+  };
+  const TriangleMesh from = grid(7, false), to = grid(11, true);
+  Eigen::MatrixXd values(from.num_vertices(), 2);
+  for (int v = 0; v < from.num_vertices(); ++v)
+    values.row(v) << from.V(v, 0) + 2 * from.V(v, 1) - 0.5, -3 * from.V(v, 0);
+  Eigen::MatrixXd points = to.V;
+  points.col(2).setConstant(0.25);  // off the surface: the closest point is straight below
+  FieldTransferStats stats;
+  const Eigen::MatrixXd got = transfer_vertex_fields(from, values, points, &stats);
+  REQUIRE(got.rows() == to.num_vertices());
+  for (int v = 0; v < to.num_vertices(); ++v) {
+    CHECK(got(v, 0) == doctest::Approx(to.V(v, 0) + 2 * to.V(v, 1) - 0.5).epsilon(1e-12));
+    CHECK(got(v, 1) == doctest::Approx(-3 * to.V(v, 0)).epsilon(1e-12));
+  }
+  CHECK(stats.max_distance == doctest::Approx(0.25));
+  CHECK_THROWS_AS(transfer_vertex_fields(from, values.topRows(3), points), InvalidInputError);
+}
+
+namespace {
+
+Eigen::MatrixXi faces_of(const TriangleMesh& tm) { return tm.F; }
+
+// Every flattened chart flip-free, the cut mesh's first vertices the input's (same order,
+// same positions), one parent per face.
+void check_on_input(const cutflow::Result& r, const TriangleMesh& in) {
+  CHECK(r.output_on == "input");
+  CHECK(!r.output_transfer_json.empty());
+  REQUIRE(r.cut.num_parent_vertices == in.num_vertices());
+  CHECK(r.cut.tm.V.topRows(in.num_vertices()) == in.V);
+  CHECK(r.surface.num_vertices() == in.num_vertices());
+  REQUIRE(r.cut.face_parent.size() == static_cast<size_t>(r.cut.tm.num_faces()));
+  for (int f : r.cut.face_parent) {
+    CHECK(f >= 0);
+    CHECK(f < in.num_faces());
+  }
+  REQUIRE(r.flattening);
+  CHECK(r.flattening->metrics.flipped_triangles == 0);
+  for (const auto& ch : r.flattening->charts) {
+    CHECK(ch.flipped_triangles == 0);
+    CHECK(ch.disk.num_vertices() - assess_mesh_quality(ch.disk).edges + ch.disk.num_faces() == 1);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("output on the input: a remeshed CAD cylinder's cut and charts come back on its own vertices") {
+  const TriangleMesh in = cad_cylinder(48);  // 96 vertices, 188 slivers
+  cutflow::Options o;
+  o.preprocessing.remesh = "adaptive";
+  o.preprocessing.remesh_size = std::array<double, 2>{0.02, 0.06};
+  o.max_iterations = 3;
+  o.length_weight = 1;
+  SUBCASE("two regions") {
+    const cutflow::Result r = cutflow::cut(in.V, faces_of(in), o);
+    CHECK(r.fields.front().first == "phi");
+    CHECK(r.fields.front().second.size() == 96);
+    check_on_input(r, in);
+  }
+  SUBCASE("N regions") {
+    o.init = "normals:3";
+    const cutflow::Result r = cutflow::cut(in.V, faces_of(in), o);
+    CHECK(r.multi_region);
+    CHECK(r.fields.front().first == "region");
+    check_on_input(r, in);
+  }
+  SUBCASE("remeshed keeps the flow's surface") {
+    o.output_on = "remeshed";
+    const cutflow::Result r = cutflow::cut(in.V, faces_of(in), o);
+    CHECK(r.output_on == "remeshed");
+    CHECK(r.output_transfer_json.empty());
+    CHECK(r.cut.num_parent_vertices > 96);
+  }
+}
+
+TEST_CASE("cli flow: --output-on input writes cut_mesh.obj over the input's vertices and face_parent.txt") {
+  const TriangleMesh in = cad_cylinder(48);
+  const std::string mesh = test::cli_scratch("cad_cylinder_on_input.off");
+  test::write_off(in, mesh);
+  const std::string out = test::cli_scratch("flow_output_on_input");
+  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+                                          " --remesh adaptive --remesh-size 0.02:0.06 --iters 2 --length 1 --quiet");
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  std::ifstream obj(out + "/cut_mesh.obj");
+  std::string line;
+  std::vector<Eigen::Vector3d> v;
+  long faces = 0;
+  while (std::getline(obj, line)) {
+    std::istringstream is(line);
+    std::string tag;
+    is >> tag;
+    if (tag == "v") {
+      Eigen::Vector3d p;
+      is >> p.x() >> p.y() >> p.z();
+      v.push_back(p);
+    } else if (tag == "f") {
+      ++faces;
+    }
+  }
+  REQUIRE(v.size() >= 96);
+  for (int i = 0; i < 96; ++i) CHECK((v[i] - in.V.row(i).transpose()).norm() < 1e-9);
+  std::ifstream parents(out + "/face_parent.txt");
+  long count = 0, bad = 0;
+  for (int f; parents >> f; ++count) bad += f < 0 || f >= in.num_faces();
+  CHECK(count == faces);
+  CHECK(bad == 0);
+  const std::string report = test::slurp(out + "/report.json");
+  CHECK(report.find("\"output_on\":\"input\"") != std::string::npos);
+  CHECK(report.find("\"output_transfer\":") != std::string::npos);
+  CHECK(report.find("face_parent") == std::string::npos);  // kept out of report.json
+
+  const std::string kept = test::cli_scratch("flow_output_on_remeshed");
+  const test::RunResult k = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(kept) +
+                                          " --remesh adaptive --remesh-size 0.02:0.06 --iters 2 --length 1 --quiet"
+                                          " --output-on remeshed");
+  REQUIRE(k.status == 0);
+  CHECK(test::slurp(kept + "/report.json").find("\"output_on\":\"remeshed\"") != std::string::npos);
+  CHECK(!std::ifstream(kept + "/face_parent.txt"));
+
+  const test::RunResult bad_flag = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
+                                                 test::shell_quote(kept) + " --output-on sideways --quiet");
+  CHECK(bad_flag.status == 2);
+  CHECK(bad_flag.err.find("output_on (--output-on) must be input or remeshed") != std::string::npos);
+}
+
+TEST_CASE("cli flow: a --penalty file is carried onto the remeshed surface (no exit 3)") {
+  const TriangleMesh in = cad_cylinder(48);
+  const std::string mesh = test::cli_scratch("cad_cylinder_penalty.off");
+  test::write_off(in, mesh);
+  const std::string eta = test::cli_scratch("cad_cylinder_penalty.txt");
+  {
+    std::ofstream f(eta);
+    for (int v = 0; v < in.num_vertices(); ++v) f << (in.V(v, 0) > 0 ? 20 : 0) << "\n";
+  }
+  const std::string out = test::cli_scratch("flow_penalty_remeshed");
+  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+                                          " --remesh adaptive --remesh-size 0.02:0.06 --iters 1 --length 1 "
+                                          "--no-flatten --penalty " + test::shell_quote(eta));
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(r.err.find("penalty: carried from the 96 loaded vertices") != std::string::npos);
+  CHECK(r.err.find("eta in [0, 20]") != std::string::npos);
 }

@@ -1,0 +1,35 @@
+#pragma once
+// Internal to src/api (not installed): Options::output_on "input" -- after remeshing, the final
+// level set carried from the flow's surface back to the loaded input mesh, where the cut is
+// extracted again (the same exact-predicate extraction) and then flattened and written.
+
+#include "cutflow/cutflow.h"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cutflow::api {
+
+/// \brief The cut on the loaded input and what belongs to it.
+struct InputSurfaceCut {
+  /// On the input (input units): vertices [0, #V_input) are the input's, in its order, then the
+  /// crossings (and triple points); face_parent gives the input face of every face.
+  CutMesh cut;
+  std::vector<std::vector<int>> lines;  ///< cut polylines (cut-mesh vertex indices)
+  Eigen::VectorXd u;                    ///< per cut-mesh vertex: the flow's u carried over; empty without
+  std::vector<std::pair<std::string, Eigen::VectorXd>> fields;  ///< per input vertex: phi or region, u
+  std::string json;                     ///< report.json "output_transfer"
+  std::string summary;                  ///< one line for stderr
+};
+
+/// \param input the loaded mesh (after the loader's repairs)
+/// \param surface the flow's (remeshed) surface, input units
+/// \param phi #V_surface × 1 (two regions) or × N (N regions, the per-region level sets)
+/// \param flow_cut the flow's cut mesh in input units, and flow_u its u per vertex (may be empty)
+InputSurfaceCut cut_on_input(const TriangleMesh& input, const TriangleMesh& surface,
+                             const Eigen::MatrixXd& phi, bool multi_region,
+                             const TriangleMesh& flow_cut, const Eigen::VectorXd& flow_u,
+                             const CutMeshOptions& cut_options = {});
+
+}  // namespace cutflow::api
