@@ -70,7 +70,8 @@ struct Options {
   /// order, carried through the loader's repairs: merged vertices take the maximum), or
   /// "PATH.ply:NAME", the scalar vertex property NAME of a PLY (the input itself, or one with
   /// its vertices in its order; vertex_penalty.h), added to
-  /// α_L in the cut's length term: E_total gains ∫_γ η ds/√A. "": none. Not with preprocessing.
+  /// α_L in the cut's length term: E_total gains ∫_γ η ds/√A. "": none. After preprocessing,
+  /// carried onto the preprocessed surface by closest point (transfer_fields.h).
   std::string penalty;
   /// How the penalty enters the length step (length_smoothing.h, PenaltyForm): "divergence"
   /// (−∇·(w∇φ), the whole shape derivative ηκ + ∂η/∂n) or "diagonal" (the paper's Eq. 29 with

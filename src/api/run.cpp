@@ -126,6 +126,7 @@ std::string record_json(const MultiRegionRecord& r) {
   j.end_array();
   j.field("islands_removed", r.islands_removed);
   j.field("tau", r.tau).field("rejected_steps", r.rejected_steps).field("seconds", r.seconds);
+  j.field("line_search_exhausted", r.line_search_exhausted);
   write_stages(j, r.stages);
   return j.str();
 }
@@ -148,6 +149,14 @@ void run_flow(Flow& flow, Result& result, const IterationCallback& on_iteration)
   } catch (const Cancelled&) {
     result.stop_reason = to_string(StopReason::Interrupted);
   }
+  // Steps whose line search ran out of halvings keep a trial that raised E_total: say so.
+  int exhausted = 0;
+  for (const Record& r : flow.history()) exhausted += r.line_search_exhausted;
+  if (exhausted > 0)
+    result.notes.push_back(std::to_string(exhausted) + " of " +
+                           std::to_string(flow.history().size() - 1) +
+                           " flow steps kept a trial that raised E_total (line search exhausted; "
+                           "iterations[].line_search_exhausted)");
 }
 
 // The cut in input units, its polylines, and (with Options::flatten) its flat pattern.

@@ -63,7 +63,7 @@ const std::vector<CliOption> kFlowOptions = {
     {"--penalty", "FILE", "seam control: one penalty >= 0 per input vertex, a number a line in "
                           "the mesh file's vertex order, or PLY.ply:NAME (the vertex property "
                           "NAME of a PLY, e.g. the input's), added to --length where the cut "
-                          "runs (seams avoid high values; not with --remesh)"},
+                          "runs (seams avoid high values; carried onto a remeshed surface)"},
     {"--penalty-form", "F", "how the penalty enters the length step: divergence (default: "
                             "seams also pushed down its gradient) | diagonal (the paper's Eq. 29 "
                             "with alpha_L + eta on the diagonal)"},

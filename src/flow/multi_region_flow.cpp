@@ -143,6 +143,27 @@ Eigen::MatrixXd smooth_multi_slivers(const MultiCutMesh& cut, const Eigen::Matri
   return out;
 }
 
+// A region that owns no vertex is gone for good: its column is set to a constant far above every
+// other value, so that neither the projection's row shifts nor the other columns' moves (the
+// redistancing clamps them to the band) let it win a vertex again. Without this, such columns
+// drifted with the projections and the region reappeared as a one-vertex patch every few steps
+// (spot, Hencky, normals:10, alpha 0.01: regions 2, 4 and 8 flickered 0 -> 1 -> 0 for hundreds of
+// iterations, each reappearance a topology event that raised E_total and was backtracked).
+// Returns how many regions are retired.
+int retire_empty_regions(Eigen::MatrixXd& phi) {
+  const int N = static_cast<int>(phi.cols());
+  std::vector<char> used(static_cast<size_t>(N), 0);
+  for (int l : region_labels(phi)) used[static_cast<size_t>(l)] = 1;
+  double top = 0;
+  for (int k = 0; k < N; ++k)
+    if (used[k]) top = std::max(top, phi.col(k).cwiseAbs().maxCoeff());
+  const double far = 1.0 + 4.0 * top;
+  int retired = 0;
+  for (int k = 0; k < N; ++k)
+    if (!used[k]) phi.col(k).setConstant(far), ++retired;
+  return retired;
+}
+
 }  // namespace
 
 // === Yamabe on all patches =======================================================================
@@ -220,6 +241,7 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
   if (options_.redistance) phi_ = redistance_multi(*redistancer_, phi_, band_);
   else project_level_set(phi_);
   if (options_.symmetry) options_.symmetry->apply(phi_);
+  retire_empty_regions(phi_);
   parent_ = std::make_unique<YamabeParent>(tm_);  // after scaling: its areas are normalized
   if (options_.energy == DistortionEnergy::RescaledDirichlet)
     rescaling_ = feature_size_weights(tm_, options_.feature_size);
@@ -388,28 +410,53 @@ void MultiRegionFlow::advance(double tau) {
     options_.symmetry->apply(phi_);
     pending_stages_["symmetrize"] = seconds_since(t0);
   }
+  retire_empty_regions(phi_);
   if (!phi_.allFinite()) throw SolverError("multi-region flow: level set became non-finite");
 }
 
 void MultiRegionFlow::guard_step() {
   // Nonmonotone (Grippo–Lampariello–Lucidi) reference: the largest E_total of the step's origin
   // and the M records before it (M = line_search.nonmonotone_window; 0: the origin's).
-  double E_before = history_[history_.size() - 2].E_total;
+  const size_t k = history_.size() - 1;
+  const MultiRegionRecord origin = history_[k - 1];  // a copy: the retries push to history_
+  double E_ref = origin.E_total;
   {
-    const size_t origin = history_.size() - 2;
     const size_t M = static_cast<size_t>(std::max(0, options_.line_search.nonmonotone_window));
-    for (size_t i = origin > M ? origin - M : 0; i < origin; ++i)
-      E_before = std::max(E_before, history_[i].E_total);
+    for (size_t i = k - 1 > M ? k - 1 - M : 0; i < k - 1; ++i)
+      E_ref = std::max(E_ref, history_[i].E_total);
   }
-  internal::backtrack(
-      history_, history_.back().tau, options_.line_search.max_retries, 0.0,
-      [&](const MultiRegionRecord& r) {
-        return std::isfinite(r.E_total) && r.E_total <= E_before + 1e-12 * std::abs(E_before);
-      },
-      [&](double tau) {
-        advance(tau);
-        evaluate();  // overwrites the cut, the Yamabe result and its factorization
-      });
+  const auto accepts = [&](const MultiRegionRecord& r) {
+    return std::isfinite(r.E_total) && r.E_total <= E_ref + 1e-12 * std::abs(E_ref);
+  };
+  double tau = history_.back().tau;
+  int rejected = 0;
+  double rejected_seconds = 0;
+  bool exhausted = false;
+  while (!accepts(history_[k])) {
+    if (rejected == options_.line_search.max_retries) {
+      // The smallest trial failed too: it is kept (E_total rose), flagged, and the run's report
+      // counts such steps (a note in its summary). Going back to the origin and
+      // stopping instead was measured worse: on spot (Hencky, normals:10, α 0.01) the first
+      // exhausted search is a topology step at iteration 93 (two patches of one region merging
+      // raises E_distortion 10x); stopping there left E_total at 0.0781, while keeping the trial
+      // lets the flow re-split and reach 0.0672.
+      exhausted = true;
+      break;
+    }
+    rejected_seconds += history_[k].seconds;
+    history_.pop_back();
+    ++rejected;
+    tau *= 0.5;
+    advance(tau);
+    evaluate();  // overwrites the cut, the Yamabe result and its factorization
+  }
+  MultiRegionRecord& r = history_[k];
+  r.rejected_steps = rejected;
+  r.line_search_exhausted = exhausted;
+  if (rejected > 0) {
+    r.stages["rejected_trials"] = rejected_seconds;
+    r.seconds += rejected_seconds;
+  }
 }
 
 StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord&)>& on_iteration) {

@@ -16,6 +16,7 @@
 #include "cutflow/flow/shape_gradient.h"
 #include "cutflow/levelset/multi_level_set.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -102,4 +103,49 @@ TEST_CASE("multi flow: few rejected trials and a falling energy on spot, Hencky,
   CAPTURE(h.back().E_total);
   CHECK(rejected <= 0.1 * (h.size() - 1));
   CHECK(h.back().E_total < 0.7 * h.front().E_total);
+}
+
+TEST_CASE("multi flow: an empty region never comes back, exhausted searches are flagged" *
+          doctest::test_suite("slow")) {
+  // Spot, Hencky, normals:10, α 0.01, 300 steps. Before the fix an empty region's column drifted
+  // with the projections until it won a vertex again: regions 2, 4 and 8 flickered 0 -> 1 -> 0
+  // for hundreds of iterations (each a topology event, most of them backtracked), and the run
+  // reported "converged" at iteration 286 while 300 more iterations lowered E_total by 7.3%.
+  // Measured after: no region comes back; over 317 iterations 94 trials rejected, 17 searches
+  // exhausted (flagged), E_total 0.168 -> lowest 0.0658 (300 more iterations: unchanged).
+  const TriangleMesh tm = to_triangle_mesh(load_mesh(test::bundled_spot()).mesh);
+  CutFlowOptions opt;
+  opt.energy = DistortionEnergy::Hencky;
+  opt.length_weight = 0.01;
+  opt.max_iterations = 300;
+  opt.stop_window = 0;
+  MultiRegionFlow flow(tm, initial_multi_level_set(tm, "normals:10"), opt);
+  flow.run();
+  const auto& h = flow.history();
+  REQUIRE(h.size() == 301);
+  std::vector<char> emptied(static_cast<size_t>(flow.num_regions()), 0);
+  int reappeared = 0, exhausted = 0, bad_flags = 0;
+  for (const auto& r : h) {
+    for (int k = 0; k < flow.num_regions(); ++k) {
+      if (r.region_patches[k] == 0) emptied[k] = 1;
+      else if (emptied[k]) ++reappeared;
+    }
+    exhausted += r.line_search_exhausted;
+    // A flagged step used every halving; an unflagged one with max_retries rejections passed.
+    if (r.line_search_exhausted && r.rejected_steps != opt.line_search.max_retries) ++bad_flags;
+  }
+  CAPTURE(exhausted);
+  CHECK(reappeared == 0);
+  CHECK(bad_flags == 0);
+  // The lowest E_total (the last record may sit just after an exhausted, flagged step: at 300
+  // steps it is 0.118, the lowest 0.0658).
+  double lowest = h.front().E_total;
+  for (const auto& r : h) lowest = std::min(lowest, r.E_total);
+  CHECK(lowest < 0.45 * h.front().E_total);
+  for (size_t i = 1; i < h.size(); ++i) {  // the guard: every unflagged step passed the GLL test
+    if (h[i].line_search_exhausted) continue;
+    double ref = h[i - 1].E_total;
+    for (size_t j = i > 11 ? i - 11 : 0; j < i - 1; ++j) ref = std::max(ref, h[j].E_total);
+    CHECK(h[i].E_total <= ref + 1e-12 * std::abs(ref));
+  }
 }

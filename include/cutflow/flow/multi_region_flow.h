@@ -30,7 +30,9 @@
 /// Why (7): σ is heavy-tailed on small patches (95th percentile ≈ 40× the median on spot
 /// normals:8), so τ is set by them and their clipped outliers move a full max_move each step;
 /// without the guard such patches pulse and E_D jumps by up to 30% between iterations.
-/// Regions that are empty keep their column unchanged (they never reappear). Topology events
+/// A region that owns no vertex is retired: its column is set to a constant far above the others
+/// after every step, so it never reappears (before, it drifted with the projections and came back
+/// as a one-vertex patch every few steps). Topology events
 /// (a region's patch count changing, including vanishing) are counted per evaluation.
 
 #include "cutflow/cut/extract_multi_cut_mesh.h"
@@ -80,6 +82,9 @@ struct MultiRegionRecord {
   int total_topology_events = 0;      ///< cumulative
   int islands_removed = 0;            ///< sub-resolution islands removed by the step (advance)
   int rejected_steps = 0;             ///< trial steps rejected by the energy guard
+  /// Every trial failed the guard (line_search.max_retries halvings) and the smallest was kept:
+  /// E_total may have risen above the reference (report.json: this field and a note).
+  bool line_search_exhausted = false;
   double tau = 0;                     ///< step leading here (0 for the initial cut)
   double seconds = 0;                 ///< wall time of the evaluation and the step before it
   std::map<std::string, double> stages;  ///< seconds per stage
