@@ -10,6 +10,9 @@
 // with its parts disk_seconds (cut_to_disk()) and chart_seconds (flattening the disks, splits
 // included), flatten_fraction = flatten_seconds / total_seconds (target ≤ 0.2), charts,
 // split_patches, fallbacks, mean_abs_log_area and charts_off (not Chart::as_predicted()).
+// Each mesh runs twice, with "map" conformal (the default) and isometric (--map isometric; its
+// isometric_seconds, part of chart_seconds, is isometric_map() over all charts, and
+// symmetric_dirichlet the pattern's mean).
 
 #include "cutflow/core/json_writer.h"
 #include "cutflow/cutflow.h"
@@ -25,31 +28,35 @@ int main(int argc, char** argv) {
                           "hand_yaron_f10000.obj", "feline_half.obj"})
       meshes.push_back(std::string("../shared/meshes/") + m);
   int failed = 0;
-  for (const std::string& path : meshes) {
-    cutflow::JsonWriter j;
-    j.begin_object();
-    j.field("mesh", path);
-    try {
-      const cutflow::Result r = cutflow::cut_file(path);
-      j.field("faces", static_cast<long>(r.surface.num_faces())).field("status", r.status);
-      j.field("total_seconds", r.seconds);
-      if (r.flattening) {
-        const cutflow::FlattenResult& f = *r.flattening;
-        int off = 0;
-        for (const cutflow::Chart& c : f.charts) off += !c.as_predicted();
-        j.field("flatten_seconds", f.seconds).field("disk_seconds", f.disk_seconds);
-        j.field("chart_seconds", f.chart_seconds);
-        j.field("flatten_fraction", r.seconds > 0 ? f.seconds / r.seconds : 0.0);
-        j.field("charts", static_cast<long>(f.charts.size())).field("split_patches", f.split_patches);
-        j.field("fallbacks", f.fallbacks).field("charts_off", off);
-        j.field("mean_abs_log_area", f.metrics.area_distortion_mean_abs_log);
+  for (const std::string& path : meshes)
+    for (const char* map : {"conformal", "isometric"}) {
+      cutflow::JsonWriter j;
+      j.begin_object();
+      j.field("mesh", path).field("map", std::string(map));
+      try {
+        cutflow::Options options;
+        options.map = map;
+        const cutflow::Result r = cutflow::cut_file(path, options);
+        j.field("faces", static_cast<long>(r.surface.num_faces())).field("status", r.status);
+        j.field("total_seconds", r.seconds);
+        if (r.flattening) {
+          const cutflow::FlattenResult& f = *r.flattening;
+          int off = 0;
+          for (const cutflow::Chart& c : f.charts) off += !c.as_predicted();
+          j.field("flatten_seconds", f.seconds).field("disk_seconds", f.disk_seconds);
+          j.field("chart_seconds", f.chart_seconds).field("isometric_seconds", f.isometric_seconds);
+          j.field("flatten_fraction", r.seconds > 0 ? f.seconds / r.seconds : 0.0);
+          j.field("charts", static_cast<long>(f.charts.size())).field("split_patches", f.split_patches);
+          j.field("fallbacks", f.fallbacks).field("charts_off", off);
+          j.field("mean_abs_log_area", f.metrics.area_distortion_mean_abs_log);
+          j.field("symmetric_dirichlet", f.metrics.symmetric_dirichlet_mean);
+        }
+      } catch (const std::exception& e) {
+        j.field("error", std::string(e.what()));
+        ++failed;
       }
-    } catch (const std::exception& e) {
-      j.field("error", std::string(e.what()));
-      ++failed;
+      j.end_object();
+      std::cout << j.str() << std::endl;
     }
-    j.end_object();
-    std::cout << j.str() << std::endl;
-  }
   return failed == 0 ? 0 : 1;
 }

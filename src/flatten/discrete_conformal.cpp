@@ -215,7 +215,7 @@ DiscreteConformalResult discrete_conformal_map(const TriangleMesh& tm, const std
     const double slope0 = -rhs.dot(step);
     double tstep = 1;
     bool taken = false;
-    for (int tries = 0; tries < 30 && !taken; ++tries, tstep *= 0.5) {
+    for (int tries = 0; tries < 12 && !taken; ++tries, tstep *= 0.5) {
       Eigen::VectorXd u = r.u;
       for (int i = 0; i < n; ++i)
         if (index[i] >= 0) u[i] += tstep * step[index[i]];

@@ -25,7 +25,7 @@ namespace cutflow {
 
 /// \brief Parameters of discrete_conformal_map().
 struct DiscreteConformalOptions {
-  int max_iterations = 30;     ///< Newton iterations at most
+  int max_iterations = 12;     ///< Newton iterations at most (from the linear u it takes 3–7)
   double tolerance = 1e-11;    ///< converged when every interior angle sum is within this of 2π (radians)
 };
 
