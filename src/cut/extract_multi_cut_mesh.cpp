@@ -8,11 +8,13 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
 #include <string>
 #include <unordered_map>
+#include <utility>
 
 namespace cutflow {
 
@@ -46,8 +48,11 @@ std::vector<int> MultiCutMesh::cut_vertex_regions(int c) const {
   return {r[0], r[1], r[2]};
 }
 
-MultiCutMesh extract_multi_cut_mesh(const TriangleMesh& parent, const Eigen::MatrixXd& phi,
-                                    const CutMeshOptions& options) {
+namespace {
+
+// Rejects inputs the construction cannot handle, before anything is built.
+void check_inputs(const TriangleMesh& parent, const Eigen::MatrixXd& phi,
+                  const CutMeshOptions& options) {
   const int nv = parent.num_vertices(), nf = parent.num_faces();
   CUTFLOW_CHECK(phi.rows() == nv && phi.cols() >= 1,
                 "extract_multi_cut_mesh: phi is " + std::to_string(phi.rows()) + "x" +
@@ -63,62 +68,48 @@ MultiCutMesh extract_multi_cut_mesh(const TriangleMesh& parent, const Eigen::Mat
       CUTFLOW_CHECK(parent.F(f, k) >= 0 && parent.F(f, k) < nv,
                     "extract_multi_cut_mesh: face " + std::to_string(f) +
                         " has a vertex index outside [0, " + std::to_string(nv) + ")");
+}
 
-  MultiCutMesh cut;
-  cut.num_parent_vertices = nv;
-  cut.num_regions = static_cast<int>(phi.cols());
-  cut.vertex_region = region_labels(phi);
-  const auto& label = cut.vertex_region;
+Error split_failed(int f) {
+  return Error("extract_multi_cut_mesh: face " + std::to_string(f) +
+               " admits no positively oriented split");
+}
 
-  std::unordered_map<std::uint64_t, int> crossing_of_edge;
-  crossing_of_edge.reserve(static_cast<std::size_t>(nf) / 4 + 16);
-  std::vector<Eigen::Vector3d> crossing_pos, triple_pos;
-  std::vector<std::array<int, 3>> faces;  // triple point t is written −1 − t until the end
-  faces.reserve(static_cast<std::size_t>(nf) + 16);
+Point2 to_point(const Eigen::Vector2d& x) { return Point2(x.x(), x.y()); }
 
-  auto crossing = [&](int u, int w) {
-    auto [it, is_new] = crossing_of_edge.emplace(edge_key(u, w), cut.num_crossings());
-    if (is_new) {
-      const int a = label[u] < label[w] ? u : w, b = a == u ? w : u;
-      const int i = label[a], j = label[b];
-      // Eq. 31: both differences are ≤ 0 because i is the argmin at a and j at b.
-      const double num = phi(a, i) - phi(a, j);
-      const double den = num + (phi(b, j) - phi(b, i));
-      double t = den < 0 ? num / den : 0.5;  // den = 0 only for ties at both ends
-      t = std::clamp(t, delta, 1.0 - delta);
-      cut.crossing_edges.push_back({a, b});
-      cut.crossing_t.push_back(t);
-      cut.crossing_regions.push_back({i, j});
-      crossing_pos.push_back((1.0 - t) * parent.V.row(a).transpose() +
-                             t * parent.V.row(b).transpose());
-    }
-    return nv + it->second;
-  };
-  auto pos = [&](int v) -> Eigen::Vector3d {
-    if (v < 0) return triple_pos[-1 - v];
-    return v < nv ? Eigen::Vector3d(parent.V.row(v).transpose()) : crossing_pos[v - nv];
-  };
-  auto emit = [&](int a, int b, int c, int f, int r) {
-    faces.push_back({a, b, c});
-    cut.face_parent.push_back(f);
-    cut.face_region.push_back(r);
-  };
-  auto segment = [&](int p, int q, int left, int right, int f) {
-    cut.segments.push_back({p, q});
-    cut.segment_regions.push_back({left, right});
-    cut.segment_face.push_back(f);
-  };
-  auto split_failed = [](int f) {
-    return Error("extract_multi_cut_mesh: face " + std::to_string(f) +
-                 " admits no positively oriented split");
-  };
+// A face's own 2D frame: c0, c1, c2 ↦ (0,0), (1,0), (0,1) (orientation preserving), where the
+// exact orientation tests of its split are made.
+struct FaceFrame {
+  int c0, c1, c2;
+  Eigen::Vector2d corner(int u) const {
+    if (u == c0) return {0, 0};
+    if (u == c1) return {1, 0};
+    return {0, 1};
+  }
+};
 
-  for (int f = 0; f < nf; ++f) {
-    const int v[3] = {parent.F(f, 0), parent.F(f, 1), parent.F(f, 2)};
+// Grows the cut mesh face by face; vertex ids are parent vertices (< nv), crossings (nv + c) and,
+// until assemble(), triple points t written −1 − t.
+class MultiCutBuilder {
+ public:
+  MultiCutBuilder(const TriangleMesh& parent, const Eigen::MatrixXd& phi, double delta)
+      : parent_(parent), phi_(phi), delta_(delta), nv_(parent.num_vertices()) {
+    const int nf = parent.num_faces();
+    cut_.num_parent_vertices = nv_;
+    cut_.num_regions = static_cast<int>(phi.cols());
+    cut_.vertex_region = region_labels(phi);
+    crossing_of_edge_.reserve(static_cast<std::size_t>(nf) / 4 + 16);
+    faces_.reserve(static_cast<std::size_t>(nf) + 16);
+  }
+
+  // Each parent face becomes one to six sub-faces, depending on how many labels meet in it.
+  void split_face(int f) {
+    const auto& label = cut_.vertex_region;
+    const int v[3] = {parent_.F(f, 0), parent_.F(f, 1), parent_.F(f, 2)};
     const int l[3] = {label[v[0]], label[v[1]], label[v[2]]};
     if (l[0] == l[1] && l[1] == l[2]) {
       emit(v[0], v[1], v[2], f, l[0]);
-      continue;
+      return;
     }
     const bool three = l[0] != l[1] && l[1] != l[2] && l[0] != l[2];
     // Rotate so that c0 is the lone corner (two labels) or corner 0 (three labels); a rotation
@@ -126,62 +117,127 @@ MultiCutMesh extract_multi_cut_mesh(const TriangleMesh& parent, const Eigen::Mat
     int k = 0;
     if (!three)
       while (l[k] == l[(k + 1) % 3] || l[k] == l[(k + 2) % 3]) ++k;
-    const int c0 = v[k], c1 = v[(k + 1) % 3], c2 = v[(k + 2) % 3];
-    // The face's own 2D frame: c0, c1, c2 ↦ (0,0), (1,0), (0,1) (orientation preserving).
-    auto frame = [&](int u) -> Eigen::Vector2d {
-      if (u == c0) return {0, 0};
-      if (u == c1) return {1, 0};
-      return {0, 1};
-    };
-    auto crossing2d = [&](int x) -> Eigen::Vector2d {
-      const int idx = x - nv;
-      const double t = cut.crossing_t[idx];
-      return (1.0 - t) * frame(cut.crossing_edges[idx][0]) + t * frame(cut.crossing_edges[idx][1]);
-    };
-    auto P = [](const Eigen::Vector2d& x) { return Point2(x.x(), x.y()); };
+    const FaceFrame frame{v[k], v[(k + 1) % 3], v[(k + 2) % 3]};
+    if (three) split_three_label_face(f, frame);
+    else split_two_label_face(f, frame);
+  }
 
-    if (!three) {
-      const int p = crossing(c0, c1), q = crossing(c0, c2);
-      const Point2 P0 = P(frame(c0)), P1 = P(frame(c1)), P2 = P(frame(c2));
-      const Point2 Pp = P(crossing2d(p)), Pq = P(crossing2d(q));
-      if (!is_ccw(P0, Pp, Pq)) throw split_failed(f);
-      emit(c0, p, q, f, label[c0]);
-      // The quad (p, c1, c2, q) is convex; prefer the diagonal with the larger smallest angle
-      // (as extract_cut_mesh()) among the ones whose two triangles are exactly positive.
-      const bool ok_pc2 = is_ccw(Pp, P1, P2) && is_ccw(Pp, P2, Pq);
-      const bool ok_c1q = is_ccw(Pp, P1, Pq) && is_ccw(P1, P2, Pq);
-      const Eigen::Vector3d xp = pos(p), x1 = pos(c1), x2 = pos(c2), xq = pos(q);
-      const double angle_pc2 = std::min(min_angle(xp, x1, x2), min_angle(xp, x2, xq));
-      const double angle_c1q = std::min(min_angle(xp, x1, xq), min_angle(x1, x2, xq));
-      if (ok_pc2 && (angle_pc2 >= angle_c1q || !ok_c1q)) {
-        emit(p, c1, c2, f, label[c1]);
-        emit(p, c2, q, f, label[c1]);
-      } else if (ok_c1q) {
-        emit(p, c1, q, f, label[c1]);
-        emit(c1, c2, q, f, label[c1]);
-      } else {
-        throw split_failed(f);
-      }
-      // Triangle (c0, p, q) is counter-clockwise, so c0 is on the left of p → q.
-      segment(p, q, label[c0], label[c1], f);
-      continue;
+  // Parent vertices, crossings, triple points, in this order, and the faces and segments
+  // renumbered to match.
+  MultiCutMesh assemble() {
+    const int nv = nv_, nc = cut_.num_crossings(), nt = cut_.num_triple_points();
+    auto final_index = [&](int x) { return x < 0 ? nv + nc + (-1 - x) : x; };
+    cut_.tm.V.resize(nv + nc + nt, 3);
+    cut_.tm.V.topRows(nv) = parent_.V;
+    for (int c = 0; c < nc; ++c) cut_.tm.V.row(nv + c) = crossing_pos_[c].transpose();
+    for (int t = 0; t < nt; ++t) cut_.tm.V.row(nv + nc + t) = triple_pos_[t].transpose();
+    cut_.tm.F.resize(static_cast<Eigen::Index>(faces_.size()), 3);
+    for (std::size_t i = 0; i < faces_.size(); ++i)
+      for (int j = 0; j < 3; ++j)
+        cut_.tm.F(static_cast<Eigen::Index>(i), j) = final_index(faces_[i][j]);
+    for (auto& s : cut_.segments) s = {final_index(s[0]), final_index(s[1])};
+    return std::move(cut_);
+  }
+
+ private:
+  // The crossing on edge (u, w), created once and shared by the edge's two faces.
+  int crossing(int u, int w) {
+    const auto& label = cut_.vertex_region;
+    auto [it, is_new] = crossing_of_edge_.emplace(edge_key(u, w), cut_.num_crossings());
+    if (is_new) {
+      const int a = label[u] < label[w] ? u : w, b = a == u ? w : u;
+      const int i = label[a], j = label[b];
+      // Eq. 31: both differences are ≤ 0 because i is the argmin at a and j at b.
+      const double num = phi_(a, i) - phi_(a, j);
+      const double den = num + (phi_(b, j) - phi_(b, i));
+      double t = den < 0 ? num / den : 0.5;  // den = 0 only for ties at both ends
+      t = std::clamp(t, delta_, 1.0 - delta_);
+      cut_.crossing_edges.push_back({a, b});
+      cut_.crossing_t.push_back(t);
+      cut_.crossing_regions.push_back({i, j});
+      crossing_pos_.push_back((1.0 - t) * parent_.V.row(a).transpose() +
+                              t * parent_.V.row(b).transpose());
     }
+    return nv_ + it->second;
+  }
 
-    // Three labels: crossings on every edge and the triple point at their centroid.
+  // Position in space of any vertex id, for the angle comparison and the triple point.
+  Eigen::Vector3d pos(int v) const {
+    if (v < 0) return triple_pos_[-1 - v];
+    return v < nv_ ? Eigen::Vector3d(parent_.V.row(v).transpose()) : crossing_pos_[v - nv_];
+  }
+
+  // Crossing x in the frame of the face being split (its edge is one of the face's edges).
+  Eigen::Vector2d crossing2d(const FaceFrame& frame, int x) const {
+    const int idx = x - nv_;
+    const double t = cut_.crossing_t[idx];
+    return (1.0 - t) * frame.corner(cut_.crossing_edges[idx][0]) +
+           t * frame.corner(cut_.crossing_edges[idx][1]);
+  }
+
+  void emit(int a, int b, int c, int f, int r) {
+    faces_.push_back({a, b, c});
+    cut_.face_parent.push_back(f);
+    cut_.face_region.push_back(r);
+  }
+
+  void segment(int p, int q, int left, int right, int f) {
+    cut_.segments.push_back({p, q});
+    cut_.segment_regions.push_back({left, right});
+    cut_.segment_face.push_back(f);
+  }
+
+  // Two labels: the lone corner c0 keeps a triangle, the other two a quad split in two.
+  void split_two_label_face(int f, const FaceFrame& frame) {
+    const auto& label = cut_.vertex_region;
+    const int c0 = frame.c0, c1 = frame.c1, c2 = frame.c2;
+    const int p = crossing(c0, c1), q = crossing(c0, c2);
+    const Point2 P0 = to_point(frame.corner(c0)), P1 = to_point(frame.corner(c1)),
+                 P2 = to_point(frame.corner(c2));
+    const Point2 Pp = to_point(crossing2d(frame, p)), Pq = to_point(crossing2d(frame, q));
+    if (!is_ccw(P0, Pp, Pq)) throw split_failed(f);
+    emit(c0, p, q, f, label[c0]);
+    // The quad (p, c1, c2, q) is convex; prefer the diagonal with the larger smallest angle
+    // (as extract_cut_mesh()) among the ones whose two triangles are exactly positive.
+    const bool ok_pc2 = is_ccw(Pp, P1, P2) && is_ccw(Pp, P2, Pq);
+    const bool ok_c1q = is_ccw(Pp, P1, Pq) && is_ccw(P1, P2, Pq);
+    const Eigen::Vector3d xp = pos(p), x1 = pos(c1), x2 = pos(c2), xq = pos(q);
+    const double angle_pc2 = std::min(min_angle(xp, x1, x2), min_angle(xp, x2, xq));
+    const double angle_c1q = std::min(min_angle(xp, x1, xq), min_angle(x1, x2, xq));
+    if (ok_pc2 && (angle_pc2 >= angle_c1q || !ok_c1q)) {
+      emit(p, c1, c2, f, label[c1]);
+      emit(p, c2, q, f, label[c1]);
+    } else if (ok_c1q) {
+      emit(p, c1, q, f, label[c1]);
+      emit(c1, c2, q, f, label[c1]);
+    } else {
+      throw split_failed(f);
+    }
+    // Triangle (c0, p, q) is counter-clockwise, so c0 is on the left of p → q.
+    segment(p, q, label[c0], label[c1], f);
+  }
+
+  // Three labels: crossings on every edge and the triple point at their centroid; each corner
+  // keeps a quad split in two.
+  void split_three_label_face(int f, const FaceFrame& frame) {
+    const auto& label = cut_.vertex_region;
+    const int c0 = frame.c0, c1 = frame.c1, c2 = frame.c2;
     const int p01 = crossing(c0, c1), p12 = crossing(c1, c2), p20 = crossing(c2, c0);
-    const int t = static_cast<int>(triple_pos.size());
+    const int t = static_cast<int>(triple_pos_.size());
     const int T = -1 - t;
-    triple_pos.push_back((pos(p01) + pos(p12) + pos(p20)) / 3.0);
-    cut.triple_point_face.push_back(f);
-    cut.triple_point_regions.push_back({label[c0], label[c1], label[c2]});
-    const Eigen::Vector2d q01 = crossing2d(p01), q12 = crossing2d(p12), q20 = crossing2d(p20);
-    const Point2 PT = P((q01 + q12 + q20) / 3.0);
+    triple_pos_.push_back((pos(p01) + pos(p12) + pos(p20)) / 3.0);
+    cut_.triple_point_face.push_back(f);
+    cut_.triple_point_regions.push_back({label[c0], label[c1], label[c2]});
+    const Eigen::Vector2d q01 = crossing2d(frame, p01), q12 = crossing2d(frame, p12),
+                          q20 = crossing2d(frame, p20);
+    const Point2 PT = to_point((q01 + q12 + q20) / 3.0);
     // Corner c_i owns the quad (c_i, next crossing, T, previous crossing), counter-clockwise.
     const int corner[3] = {c0, c1, c2};
     const int next[3] = {p01, p12, p20}, prev[3] = {p20, p01, p12};
     const Eigen::Vector2d qnext[3] = {q01, q12, q20}, qprev[3] = {q20, q01, q12};
     for (int i = 0; i < 3; ++i) {
-      const Point2 C = P(frame(corner[i])), N = P(qnext[i]), R = P(qprev[i]);
+      const Point2 C = to_point(frame.corner(corner[i])), N = to_point(qnext[i]),
+                   R = to_point(qprev[i]);
       const int r = label[corner[i]];
       if (is_ccw(C, N, PT) && is_ccw(C, PT, R)) {
         emit(corner[i], next[i], T, f, r);
@@ -199,19 +255,24 @@ MultiCutMesh extract_multi_cut_mesh(const TriangleMesh& parent, const Eigen::Mat
     segment(p20, T, label[c2], label[c0], f);
   }
 
-  // Assemble: parent vertices, crossings, triple points.
-  const int nc = cut.num_crossings(), nt = cut.num_triple_points();
-  auto final_index = [&](int x) { return x < 0 ? nv + nc + (-1 - x) : x; };
-  cut.tm.V.resize(nv + nc + nt, 3);
-  cut.tm.V.topRows(nv) = parent.V;
-  for (int c = 0; c < nc; ++c) cut.tm.V.row(nv + c) = crossing_pos[c].transpose();
-  for (int t = 0; t < nt; ++t) cut.tm.V.row(nv + nc + t) = triple_pos[t].transpose();
-  cut.tm.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
-  for (std::size_t i = 0; i < faces.size(); ++i)
-    for (int j = 0; j < 3; ++j)
-      cut.tm.F(static_cast<Eigen::Index>(i), j) = final_index(faces[i][j]);
-  for (auto& s : cut.segments) s = {final_index(s[0]), final_index(s[1])};
-  return cut;
+  const TriangleMesh& parent_;
+  const Eigen::MatrixXd& phi_;
+  const double delta_;
+  const int nv_;
+  MultiCutMesh cut_;
+  std::unordered_map<std::uint64_t, int> crossing_of_edge_;
+  std::vector<Eigen::Vector3d> crossing_pos_, triple_pos_;
+  std::vector<std::array<int, 3>> faces_;  // triple point t is written −1 − t until assemble()
+};
+
+}  // namespace
+
+MultiCutMesh extract_multi_cut_mesh(const TriangleMesh& parent, const Eigen::MatrixXd& phi,
+                                    const CutMeshOptions& options) {
+  check_inputs(parent, phi, options);
+  MultiCutBuilder builder(parent, phi, options.min_edge_fraction);
+  for (int f = 0; f < parent.num_faces(); ++f) builder.split_face(f);
+  return builder.assemble();
 }
 
 double cut_length(const MultiCutMesh& cut) {
