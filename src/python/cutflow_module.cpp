@@ -92,6 +92,7 @@ const std::map<std::string, Setter>& setters() {
        [](Options& o, const py::handle& v) { o.preprocessing.remesh_size = v.cast<std::array<double, 2>>(); }},
       {"feature_angle",
        [](Options& o, const py::handle& v) { o.preprocessing.feature_angle = as_double(v, "feature_angle"); }},
+      {"output_on", field(&Options::output_on, "output_on")},
       {"refine_curvature",
        [](Options& o, const py::handle& v) {
          o.preprocessing.refine_curvature = as_double(v, "refine_curvature");
