@@ -163,8 +163,14 @@ DiscreteConformalResult discrete_conformal_map(const TriangleMesh& tm, const std
   const Eigen::MatrixX3d correction = angle_corrections(tm, l0);
   Metric m;
   if (!evaluate(tm, l0, correction, r.u, m)) {
-    r.note = "the start violates a triangle inequality";
-    return r;
+    // The linear u can be too steep for a sliver; u = 0 inside (the 3D metric there) is a valid
+    // start whenever the fixed values are, and the line search then keeps every triangle valid.
+    for (int i = 0; i < n; ++i)
+      if (!fixed[i]) r.u[i] = 0;
+    if (!evaluate(tm, l0, correction, r.u, m)) {
+      r.note = "the start violates a triangle inequality";
+      return r;
+    }
   }
   Eigen::VectorXd g = defect(tm, fixed, m);
   r.max_angle_defect = g.cwiseAbs().maxCoeff();
