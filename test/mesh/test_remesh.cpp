@@ -193,9 +193,15 @@ TEST_CASE("cli flow: --remesh and --refine-curvature run on the preprocessed sur
   CHECK(report.find("\"remeshed\":{\"vertices_before\":162,\"faces_before\":320") !=
         std::string::npos);
   CHECK(report.find("\"refine_curvature\":{\"bound\":0.25,") != std::string::npos);
-  // fields.ply is on the remeshed surface, not the input's 162 vertices.
-  const std::string fields = test::slurp(out + "/fields.ply");
-  CHECK(fields.find("element vertex 162\n") == std::string::npos);
+  // By default (--output-on input) fields.ply is back on the input's 162 vertices; with
+  // --output-on remeshed it stays on the preprocessed surface.
+  CHECK(test::slurp(out + "/fields.ply").find("element vertex 162\n") != std::string::npos);
+  const std::string kept = test::cli_scratch("flow_remesh_kept");
+  const test::RunResult k = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(kept) +
+                                          " --remesh 1 --refine-curvature 0.25 --iters 1 --no-flatten"
+                                          " --output-on remeshed --quiet");
+  REQUIRE(k.status == 0);
+  CHECK(test::slurp(kept + "/fields.ply").find("element vertex 162\n") == std::string::npos);
 
   const test::RunResult bad = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
                                             test::shell_quote(out) + " --remesh 0 --quiet");
