@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
     // A uniform triangulation first (edges about the mean edge length): the step bound above is
     // relative to the smallest edge, which on a graded mesh would stall the curve's growth.
     o.preprocessing.remesh = "1";
+    o.output_on = "remeshed";  // the spacing is measured per vertex of the uniform triangulation
     double cv[2] = {0, 0};
     int k = 0;
     for (const char* density : {"curvature", "uniform"}) {

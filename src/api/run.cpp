@@ -8,6 +8,7 @@
 #include "preprocess.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parse_number.h"
 #include "cutflow/core/json_writer.h"
 #include "cutflow/core/vertex_values_file.h"
 #include "cutflow/cut/extract_multi_cut_mesh.h"
@@ -52,12 +53,9 @@ struct Cancelled {};  // thrown out of the flow when the callback returns false
 bool parse_length_schedule(const std::string& spec, double& from, double& to) {
   const auto colon = spec.find(':');
   if (colon == std::string::npos) return false;
-  const std::string a = spec.substr(0, colon), b = spec.substr(colon + 1);
-  char* end = nullptr;
-  from = std::strtod(a.c_str(), &end);
-  if (a.empty() || end != a.c_str() + a.size()) return false;
-  to = std::strtod(b.c_str(), &end);
-  if (b.empty() || end != b.c_str() + b.size()) return false;
+  const auto a = parse_double(spec.substr(0, colon)), b = parse_double(spec.substr(colon + 1));
+  if (!a || !b) return false;
+  from = *a, to = *b;
   return std::isfinite(from) && std::isfinite(to) && from > 0 && to > 0;
 }
 

@@ -5,6 +5,7 @@
 #include "cli_args.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parse_number.h"
 #include "cutflow/cutflow.h"
 #include "cutflow/flow/interrupt.h"
 
@@ -195,11 +196,7 @@ Options parse_flow_options(const CliArgs& args) {
   if (args.has("--remesh-size")) {  // MIN:MAX; anything else becomes NaN for validate()
     const std::string s = args.get("--remesh-size", "");
     const size_t colon = s.find(':');
-    auto number = [](const std::string& t) {
-      char* end = nullptr;
-      const double x = std::strtod(t.c_str(), &end);
-      return !t.empty() && end == t.c_str() + t.size() ? x : std::nan("");
-    };
+    auto number = [](const std::string& t) { return parse_double(t).value_or(std::nan("")); };
     o.preprocessing.remesh_size = std::array<double, 2>{
         colon == std::string::npos ? std::nan("") : number(s.substr(0, colon)),
         colon == std::string::npos ? std::nan("") : number(s.substr(colon + 1))};

@@ -5,6 +5,7 @@
 #include "cutflow/mesh/adaptive_remesh.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parse_number.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/mesh/mesh_quality.h"
@@ -498,9 +499,9 @@ void remesh_by_classes(Mesh& m, double hmin, int iterations) {
 RemeshSpec parse_remesh_spec(const std::string& text) {
   RemeshSpec spec;
   auto number = [](const std::string& s, double* x) {
-    char* end = nullptr;
-    *x = std::strtod(s.c_str(), &end);
-    return !s.empty() && end == s.c_str() + s.size();
+    const auto v = parse_double(s);
+    if (v) *x = *v;
+    return v.has_value();
   };
   if (text == "auto") return spec;
   if (text == "none") {
