@@ -4,9 +4,9 @@
 // crowding where |K| is large. The same run with the curvature source is the reference.
 // Prints the spacing of both curves (the distance from every vertex to the curve: mean and
 // coefficient of variation) and the target: the uniform curve's cv at most 0.7x the
-// curvature-driven one's. Spot (remeshed uniformly, 600 iterations) misses it narrowly: measured
-// 0.759 vs 1.065, ratio 0.71 (the smooth ellipsoid of test/flow/test_density.cpp meets it at
-// 0.65). Exit 1 when the spacing regresses: a ratio above 0.8.
+// curvature-driven one's. Spot (remeshed uniformly, 600 iterations) sits right at it: measured
+// 0.696 vs 0.999, ratio 0.70 (0.71 in an earlier build; the smooth ellipsoid of
+// test/flow/test_density.cpp meets it at 0.65). Exit 1 when the spacing regresses: above 0.8.
 // usage: 08_space_filling [MESH [OUTDIR [ITERS]]]   (default examples/data/spot.obj, OUTDIR
 // space_filling_out, ITERS 600; writes OUTDIR/curvature and OUTDIR/uniform: report.html, cut.obj)
 
