@@ -86,11 +86,13 @@ add_library(cutflow
   src/cut/cut_surface_mesh.cpp
   src/solve/dirichlet_solver.cpp
   src/solve/yamabe.cpp
+  src/solve/multi_yamabe.cpp
   src/redistance/redistance.cpp
   src/flow/initialize.cpp
   src/flow/shape_gradient.cpp
   src/flow/distortion_energy.cpp
   src/flow/length_smoothing.cpp
+  src/flow/step_control.cpp
   src/flow/vertex_penalty.cpp
   src/flow/visibility.cpp
   src/flow/symmetry.cpp

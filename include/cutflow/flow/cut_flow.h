@@ -18,6 +18,7 @@
 #include "cutflow/flow/density.h"
 #include "cutflow/flow/distortion_energy.h"
 #include "cutflow/flow/length_smoothing.h"
+#include "cutflow/flow/step_control.h"
 #include "cutflow/flow/one_sided_patch.h"
 #include "cutflow/redistance/redistance.h"
 #include "cutflow/solve/yamabe.h"
