@@ -22,7 +22,30 @@ namespace cutflow::cli {
 
 namespace {
 
-const std::vector<CliOption> kFlowOptions = {
+// The output, pattern and progress flags, the same for `flow` and `flatten`, listed last.
+std::vector<CliOption> with_output_options(std::vector<CliOption> options) {
+  static const std::vector<CliOption> kOutputOptions = {
+      {"--units", "U", "the input's length unit, mm | cm | m | in: the pattern prints at true size "
+                       "(without it, scaled to fit one sheet)"},
+      {"--sheet", "SIZE", "paper for the pattern: A4 (default) | A3 | A2 | A1 | A0 | letter | WxHmm; "
+                          "pattern-1.svg ... when the panels need several sheets"},
+      {"--svg-scale", "S", "millimetres on paper per input unit (overrides --units and the fit)"},
+      {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
+      {"--uv", "KIND", "cut_mesh.obj's texture coordinates: layout (default: the true-scale pattern "
+                       "layout) | atlas (charts packed into [0,1]^2 for texturing)"},
+      {"--atlas-resolution", "R", "--uv atlas: texels per side of the square atlas (default 1024)"},
+      {"--map", "KIND", "each chart's map: conformal (default: true scale, seams keep their 3D "
+                        "lengths) | isometric (least symmetric Dirichlet, flip- and overlap-free; "
+                        "seam lengths differ, see final.seam_mismatch_max)"},
+      {"--padding", "P", "--uv atlas: texels kept free between charts (default 4)"},
+      {"--quiet", "", "no progress output"},
+      {"--help", "", "show this help"},
+  };
+  options.insert(options.end(), kOutputOptions.begin(), kOutputOptions.end());
+  return options;
+}
+
+const std::vector<CliOption> kFlowOptions = with_output_options({
     {"--output", "OUTDIR", "output directory (also -o); created if missing"},
     {"--init", "SPEC", "initial cut (default: plane through the centroid, normal to the longest "
                        "axis, one per connected component): plane:NX,NY,NZ,D | "
@@ -91,22 +114,7 @@ const std::vector<CliOption> kFlowOptions = {
     {"--stop-tol", "R", "converged when the lowest E_total fell by < R per iteration over the last "
                         "30, with at most 1 in 4 of them backtracking (default 1e-5)"},
     {"--no-flatten", "", "skip flattening (no UVs, pattern.svg or distortion metrics)"},
-    {"--units", "U", "the input's length unit, mm | cm | m | in: the pattern prints at true size "
-                     "(without it, scaled to fit one sheet)"},
-    {"--sheet", "SIZE", "paper for the pattern: A4 (default) | A3 | A2 | A1 | A0 | letter | WxHmm; "
-                        "pattern-1.svg ... when the panels need several sheets"},
-    {"--svg-scale", "S", "millimetres on paper per input unit (overrides --units and the fit)"},
-    {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
-    {"--uv", "KIND", "cut_mesh.obj's texture coordinates: layout (default: the true-scale pattern "
-                     "layout) | atlas (charts packed into [0,1]^2 for texturing)"},
-    {"--atlas-resolution", "R", "--uv atlas: texels per side of the square atlas (default 1024)"},
-    {"--map", "KIND", "each chart's map: conformal (default: true scale, seams keep their 3D "
-                      "lengths) | isometric (least symmetric Dirichlet, flip- and overlap-free; "
-                      "seam lengths differ, see final.seam_mismatch_max)"},
-    {"--padding", "P", "--uv atlas: texels kept free between charts (default 4)"},
-    {"--quiet", "", "no progress output"},
-    {"--help", "", "show this help"},
-};
+});
 
 const char* kFlowUsage = "cutflow flow MESH -o OUTDIR [options]";
 const char* kFlowDescription =
@@ -126,25 +134,10 @@ const char* kFlowDescription =
     "face_parent.txt gives each of its faces' input face. --output-on remeshed keeps the outputs\n"
     "on the preprocessed surface. report.json output_on says which.";
 
-const std::vector<CliOption> kFlattenOptions = {
+const std::vector<CliOption> kFlattenOptions = with_output_options({
     {"--output", "OUTDIR", "output directory (also -o); created if missing"},
     {"--labels", "FILE", "region id per vertex or per face, one integer a line"},
-    {"--units", "U", "the input's length unit, mm | cm | m | in: the pattern prints at true size "
-                     "(without it, scaled to fit one sheet)"},
-    {"--sheet", "SIZE", "paper for the pattern: A4 (default) | A3 | A2 | A1 | A0 | letter | WxHmm; "
-                        "pattern-1.svg ... when the panels need several sheets"},
-    {"--svg-scale", "S", "millimetres on paper per input unit (overrides --units and the fit)"},
-    {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
-    {"--uv", "KIND", "cut_mesh.obj's texture coordinates: layout (default: the true-scale pattern "
-                     "layout) | atlas (charts packed into [0,1]^2 for texturing)"},
-    {"--atlas-resolution", "R", "--uv atlas: texels per side of the square atlas (default 1024)"},
-    {"--map", "KIND", "each chart's map: conformal (default: true scale, seams keep their 3D "
-                      "lengths) | isometric (least symmetric Dirichlet, flip- and overlap-free; "
-                      "seam lengths differ, see final.seam_mismatch_max)"},
-    {"--padding", "P", "--uv atlas: texels kept free between charts (default 4)"},
-    {"--quiet", "", "no progress output"},
-    {"--help", "", "show this help"},
-};
+});
 
 const char* kFlattenUsage = "cutflow flatten MESH --labels FILE -o OUTDIR [options]";
 const char* kFlattenDescription =
