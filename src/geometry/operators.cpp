@@ -23,15 +23,8 @@ constexpr double kDegenerateRelativeArea = 1e-14;
 // Always-on validation at the boundary of the layer: indices in range and finite coordinates,
 // so that no NaN can be produced below.
 void check_mesh(const TriangleMesh& tm, const char* where) {
-  const int nv = tm.num_vertices();
   CUTFLOW_CHECK(tm.V.allFinite(), std::string(where) + ": vertex positions contain NaN or inf");
-  for (int f = 0; f < tm.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int v = tm.F(f, k);
-      CUTFLOW_CHECK(v >= 0 && v < nv, std::string(where) + ": face " + std::to_string(f) +
-                                          " has vertex index " + std::to_string(v) +
-                                          " out of range [0, " + std::to_string(nv) + ")");
-    }
+  check_face_indices(tm, where);
 }
 
 // Everything the operators need about one face, computed once from the positions so that areas,

@@ -9,9 +9,6 @@
 
 namespace cutflow {
 
-namespace {
-
-// Checks that every face index is a valid vertex index; everything below indexes without checks.
 void check_face_indices(const TriangleMesh& tm, const char* where) {
   const int nv = tm.num_vertices();
   for (int f = 0; f < tm.num_faces(); ++f)
@@ -22,8 +19,6 @@ void check_face_indices(const TriangleMesh& tm, const char* where) {
                                           " out of range [0, " + std::to_string(nv) + ")");
     }
 }
-
-}  // namespace
 
 std::vector<char> boundary_vertex_flags(const TriangleMesh& tm) {
   check_face_indices(tm, "boundary_vertex_flags");

@@ -20,6 +20,10 @@ struct TriangleMesh {
   int num_faces() const { return static_cast<int>(F.rows()); }
 };
 
+/// \brief Throws InvalidInputError naming \p where and the face unless every face index is a
+/// vertex of \p tm: what the stages check once before indexing without checks.
+void check_face_indices(const TriangleMesh& tm, const char* where);
+
 /// \brief Per vertex: true if it lies on the mesh boundary (incident to an edge with one face).
 std::vector<char> boundary_vertex_flags(const TriangleMesh& tm);
 
