@@ -129,6 +129,7 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
     j.field("slivers_before", r.slivers_before).field("slivers", r.slivers_after);
     j.field("max_aspect_before", r.max_aspect_before).field("max_aspect", r.max_aspect_after);
     j.field("faces_above_aspect_10", r.faces_above_max_aspect).field("size_scale", r.size_scale);
+    j.field("face_limit_hit", r.face_limit_hit);
     j.field("seconds", r.seconds);
     j.end_object();
     char buf[300];
@@ -138,6 +139,12 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
                   r.max_aspect_after, r.sizing_min, r.sizing_max, r.feature_edges_before,
                   r.feature_edges_after, r.seconds);
     say(result.options, buf);
+    if (r.face_limit_hit) {
+      std::snprintf(buf, sizeof buf, "adaptive remesh: splitting stopped at 4 x the face budget (%ld faces): "
+                    "edges longer than the sizing field asks for remain", r.faces_after);
+      result.input_warnings.push_back(buf);
+      say(result.options, std::string("warning: ") + buf);
+    }
     if (r.faces_above_max_aspect > 0) {
       std::snprintf(buf, sizeof buf, "adaptive remesh: %ld faces keep an aspect ratio above %g (max %.3g): "
                     "they lie between feature lines or boundaries closer than the minimum size (--remesh-size)",

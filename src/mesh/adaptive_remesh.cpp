@@ -142,8 +142,8 @@ long mark_constraints(const Mesh& m, double feature_angle, Mesh::Property_map<Ed
 // The split / collapse / flip / relax loop under a sizing field.
 class SizingRemesher {
  public:
-  SizingRemesher(Mesh& m, const Tree& tree, double eps, double hmin)
-      : m_(m), tree_(tree), eps_(eps), hmin_(hmin) {
+  SizingRemesher(Mesh& m, const Tree& tree, double eps, double hmin, long face_limit)
+      : m_(m), tree_(tree), eps_(eps), hmin_(hmin), face_limit_(face_limit) {
     m_.set_recycle_garbage(false);
     h_ = m_.property_map<VertexIndex, double>("v:cutflow_h").first;
     fixed_ = m_.property_map<EdgeIndex, bool>("e:cutflow_fixed").first;
@@ -174,6 +174,7 @@ class SizingRemesher {
         const double width = (pb - pa).cross(pc - pa).norm() / lmax;
         for (VertexIndex v : {a, b, c}) h_[v] = std::max(hmin_, std::min(h_[v], 2.5 * width));
       }
+
       if (bad == 0) break;
       split_long_edges();
       collapse_short_edges();
@@ -182,6 +183,8 @@ class SizingRemesher {
       flip_for_quality();
     }
   }
+
+ bool face_limit_hit() const { return face_limit_hit_; }
 
  private:
   Vec p(VertexIndex v) const { return vec(m_.point(v)); }
@@ -232,15 +235,43 @@ class SizingRemesher {
     }
   }
 
+  // Longest edge first (Rivara's bisection): an edge is split only while it is the longest edge
+  // of one of its faces, so a split connects the midpoint to the vertex opposite the longest edge.
+  // Splitting stops at face_limit_ (4 x the face budget): on peterbilt_truck (113k faces, budget
+  // 227k) the splits made 22M faces in the first round, and every later stage (the collapse's
+  // sort, the relaxation's closest points) ran on them for minutes. The longest-edge rule alone
+  // does not stop the growth there: the short edges it leaves between feature lines closer than
+  // the size cannot be collapsed.
+  bool longest_in_a_face(HalfedgeIndex h) const {
+    const double l = length(m_.edge(h));
+    for (HalfedgeIndex s : {h, m_.opposite(h)}) {
+      if (m_.is_border(s)) continue;
+      if (length(m_.edge(m_.next(s))) <= l && length(m_.edge(m_.prev(s))) <= l) return true;
+    }
+    return false;
+  }
+
   void split_long_edges() {
-    for (int pass = 0; pass < 12; ++pass) {
-      std::vector<HalfedgeIndex> todo;
+    for (int pass = 0; pass < 40; ++pass) {
+      std::vector<std::pair<double, HalfedgeIndex>> todo;
       for (EdgeIndex e : m_.edges()) {
         const HalfedgeIndex h = m_.halfedge(e);
-        if (length(e) > 4.0 / 3.0 * target(m_.source(h), m_.target(h))) todo.push_back(h);
+        const double l = length(e);
+        if (l > 4.0 / 3.0 * target(m_.source(h), m_.target(h))) todo.emplace_back(l, h);
       }
       if (todo.empty()) return;
-      for (HalfedgeIndex h : todo) split(h);
+      std::sort(todo.begin(), todo.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      long done = 0;
+      for (const auto& item : todo) {
+        if (static_cast<long>(m_.number_of_faces()) > face_limit_) {
+          face_limit_hit_ = true;
+          return;
+        }
+        if (!longest_in_a_face(item.second)) continue;
+        split(item.second);
+        ++done;
+      }
+      if (done == 0) return;
     }
   }
 
@@ -445,6 +476,8 @@ class SizingRemesher {
   Mesh& m_;
   const Tree& tree_;
   double eps_, hmin_;
+  long face_limit_;
+  bool face_limit_hit_ = false;
   Mesh::Property_map<VertexIndex, double> h_;
   Mesh::Property_map<EdgeIndex, bool> fixed_;
   Mesh::Property_map<VertexIndex, int> kind_;
@@ -559,6 +592,7 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
   std::vector<double> h = sizing_field(m, fixed, eps, hmin, hmax, o.gradation);
   // Face budget: the sizes scaled up so that the expected face count (area / (sqrt(3)/4 h^2))
   // stays under max(2 x the input's faces, 50000); reported as size_scale.
+  double face_cap = 0;
   {
     double expected = 0;
     for (FaceIndex f : m.faces()) {
@@ -569,6 +603,7 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
       expected += area / (0.4330127 * hf * hf);
     }
     const double cap = std::max(2.0 * out.faces_before, 50000.0);
+    face_cap = cap;
     if (expected > cap) {
       out.size_scale = std::sqrt(expected / cap);
       for (double& x : h) x *= out.size_scale;
@@ -587,8 +622,10 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
     const Mesh reference = input;  // projection target
     Tree tree(faces(reference).first, faces(reference).second, reference);
     tree.accelerate_distance_queries();
-    SizingRemesher remesher(m, tree, eps, hmin);
+    // A safety stop: splitting never goes past 4 x the face budget (a hang otherwise).
+    SizingRemesher remesher(m, tree, eps, hmin, static_cast<long>(4 * face_cap));
     remesher.run(o.iterations, o.max_aspect);
+    out.face_limit_hit = remesher.face_limit_hit();
   } else {
     remesh_by_classes(m, hmin, std::max(1, o.iterations / 2));
   }

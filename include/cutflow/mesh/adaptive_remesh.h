@@ -46,6 +46,7 @@ struct AdaptiveRemeshResult {
   long boundary_edges_before = 0, boundary_edges_after = 0;
   double size_scale = 1;  ///< > 1: the sizes were scaled up to keep the face count under budget
   long faces_above_max_aspect = 0;  ///< output faces above options.max_aspect (narrow strips)
+  bool face_limit_hit = false;  ///< splitting stopped at 4 x the face budget (a safety stop)
   double seconds = 0;
 };
 
