@@ -2,7 +2,9 @@
 // η_i = W v_i n_i·E_i (v the ray-cast visibility from the camera, smoothed; W = hide_weight)
 // keeps the seams where the camera does not see them. The same run without the penalty is the
 // reference; both run until the stopping test (at most 300 iterations: the reference stops near
-// 200 on spot). Prints the cut length visible from the camera and the flattening's area
+// 200 on spot). The hidden run places its seams without the penalty first (the same flow as the
+// reference), then the penalized flow moves them out of view (at most 300 iterations more).
+// Prints the cut length visible from the camera and the flattening's area
 // distortion (mean |log area ratio|) of both runs and checks the target: at most half
 // the reference's visible length, at no more than 1.3x its distortion (exit 1 if missed).
 // usage: 04_hidden_seams [MESH [OUTDIR]]   (default examples/data/spot.obj, OUTDIR hidden_out)

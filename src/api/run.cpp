@@ -429,6 +429,26 @@ void add_visibility_penalty(Result& result, const TriangleMesh& tm, Eigen::Vecto
                    " vertices visible from one");
 }
 
+// With a length penalty (--penalty, --hide-from) the seams are first placed without it, then the
+// penalized flow continues from there (both flows' records go to iterations[], a note says so).
+// From the initial cut the penalty blocks the seams' growth: hidden from a camera (W 10, α_L 1,
+// Dirichlet), decimated_knight stalled at E_total 55 from its plane, while the same penalized
+// flow started from the unpenalized cut reaches 31 (issue 19).
+template <class Flow, class Record, class Phi>
+Phi placed_without_penalty(Result& result, const TriangleMesh& tm, const Phi& phi0,
+                           const CutFlowOptions& flow_opt, const IterationCallback& on_iteration) {
+  if (flow_opt.length_penalty.size() == 0) return phi0;
+  CutFlowOptions plain = flow_opt;
+  plain.length_penalty.resize(0);
+  Flow flow(tm, phi0, plain);
+  run_flow<Flow, Record>(flow, result, on_iteration);
+  result.notes.push_back("penalty: the seams were placed without the penalty first (iterations[0.." +
+                         std::to_string(result.iterations.size() - 1) + "], " + result.stop_reason +
+                         "), then the penalized flow continued from there");
+  say(result.options, result.notes.back());
+  return flow.phi();
+}
+
 void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_iteration,
                 const Eigen::MatrixXd* input_V = nullptr) {
   Options& options = result.options;
@@ -512,7 +532,11 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   if (!options.flow) {
     flatten_as_given(result, tm, on_input);
   } else if (result.multi_region) {
-    MultiRegionFlow flow(tm, symmetric_start(initial_multi_level_set(tm, options.init)), flow_opt);
+    MultiRegionFlow flow(tm,
+                         placed_without_penalty<MultiRegionFlow, MultiRegionRecord>(
+                             result, tm, symmetric_start(initial_multi_level_set(tm, options.init)),
+                             flow_opt, on_iteration),
+                         flow_opt);
     run_flow<MultiRegionFlow, MultiRegionRecord>(flow, result, on_iteration);
     Eigen::VectorXd region(n);
     const std::vector<int> labels = flow.vertex_regions();
@@ -535,7 +559,11 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     finish_one_sided(result, flow);
   } else {
     options.init = effective_init_spec(tm, options.init);
-    CutFlow flow(tm, symmetric_start(initial_level_set(tm, options.init)), flow_opt);
+    CutFlow flow(tm,
+                 placed_without_penalty<CutFlow, IterationRecord>(
+                     result, tm, symmetric_start(initial_level_set(tm, options.init)), flow_opt,
+                     on_iteration),
+                 flow_opt);
     run_flow<CutFlow, IterationRecord>(flow, result, on_iteration);
     result.fields = {{"phi", flow.phi()}, {"u", flow.parent_u()}};
     result.surface = tm;

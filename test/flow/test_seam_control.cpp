@@ -348,3 +348,58 @@ TEST_CASE("symmetry: a two-region flow from an off-centre plane keeps a mirror-s
   }
   CHECK(cut_residual(free_lines, t, mean_edge_length(tm)) > 2 * res + 1);
 }
+
+TEST_CASE("penalty: the seams are placed without the penalty first, then the penalized flow continues") {
+  // Two flows in one run: the first records carry no penalty, the last ones do, and a note says so.
+  const TriangleMesh s = test::icosphere(2);
+  Options opt;
+  opt.init = "plane:0.3,0.2,1,0.2";
+  opt.energy = "dirichlet";
+  opt.length_weight = 1;
+  opt.max_iterations = 3;
+  opt.flatten = false;
+  opt.hide_from = {"0,0,5"};
+  const Result r = cut(s.V, s.F, opt);
+  REQUIRE(r.status != "error");
+  bool noted = false;
+  for (const auto& n : r.notes) noted |= n.find("placed without the penalty first") != std::string::npos;
+  CHECK(noted);
+  REQUIRE(r.iterations.size() >= 4);
+  CHECK(r.iterations.front().json.find("\"E_penalty\":0,") != std::string::npos);
+  CHECK(r.iterations.back().json.find("\"E_penalty\":0,") == std::string::npos);
+  int restarts = 0;  // iteration 0 once per flow
+  for (const auto& it : r.iterations) restarts += it.iter == 0;
+  CHECK(restarts == 2);
+}
+
+TEST_CASE("hide from a camera: decimated_knight keeps half the visible cut or less at no more distortion" *
+          doctest::test_suite("slow")) {
+  // The issue's target on a mesh where the penalized flow from the initial plane stalled: the
+  // penalty blocked the seams' growth (E_distortion 38.9 against the free run's 9.1; visible cut
+  // 28%). Placed without the penalty first, then moved by it: 8.7 (0.96x) at 47% visible.
+  const std::string mesh = test::shared_mesh("decimated_knight.off");
+  Options opt;
+  opt.init = "plane-per-component";
+  opt.energy = "dirichlet";
+  opt.length_weight = 1;
+  opt.max_iterations = 300;
+  opt.flatten = false;
+  const Result plain = cut_file(mesh, opt);
+  const Eigen::Vector3d c = plain.surface.V.colwise().mean();
+  const double radius = (plain.surface.V.rowwise() - c.transpose()).rowwise().norm().maxCoeff();
+  const Eigen::Vector3d camera = c + 3 * radius * Eigen::Vector3d(1, 0.4, 1).normalized();
+  opt.hide_from = {std::to_string(camera.x()) + "," + std::to_string(camera.y()) + "," +
+                   std::to_string(camera.z())};
+  const Result hidden = cut_file(mesh, opt);
+  REQUIRE(hidden.status != "error");
+  const double v0 = visible_length(plain.surface, plain.cut_polylines, camera);
+  const double v1 = visible_length(plain.surface, hidden.cut_polylines, camera);
+  const double d0 = plain.iterations.back().E_distortion;
+  const double d1 = hidden.iterations.back().E_distortion;  // two regions: the state written
+  CAPTURE(v0);
+  CAPTURE(v1);
+  CAPTURE(d0);
+  CAPTURE(d1);
+  CHECK(v1 <= 0.5 * v0);
+  CHECK(d1 <= 1.3 * d0);
+}
