@@ -4,12 +4,34 @@
 
 #include "cutflow/core/types.h"
 
+#include <array>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <map>
 #include <string>
 #include <vector>
 
 namespace cutflow::internal {
+
+/// \brief A point's exact coordinates as a hash key, +0 and −0 the same (STL welding, merging
+/// duplicate points).
+inline std::array<double, 3> point_key(double x, double y, double z) {
+  return {{x == 0 ? 0.0 : x, y == 0 ? 0.0 : y, z == 0 ? 0.0 : z}};
+}
+/// \brief Hash of point_key() (FNV-1a over the bit patterns).
+struct PointHash {
+  std::size_t operator()(const std::array<double, 3>& a) const {
+    std::size_t h = 1469598103934665603ull;
+    for (double d : a) {
+      std::uint64_t u;
+      std::memcpy(&u, &d, 8);
+      h = (h ^ u) * 1099511628211ull;
+      h ^= h >> 29;
+    }
+    return h;
+  }
+};
 
 /// A polygon soup as read from a file: points and 0-based polygons, indices already checked
 /// to be in range.

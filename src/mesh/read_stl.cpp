@@ -20,28 +20,15 @@ class StlWelder {
  public:
   explicit StlWelder(PolygonSoup& soup) : soup_(soup) {}
   std::size_t add(double x, double y, double z) {
-    // +0 and -0 are the same point.
-    std::array<double, 3> key{{x == 0 ? 0.0 : x, y == 0 ? 0.0 : y, z == 0 ? 0.0 : z}};
+    const std::array<double, 3> key = point_key(x, y, z);
     auto [it, inserted] = index_.emplace(key, soup_.points.size());
     if (inserted) soup_.points.emplace_back(key[0], key[1], key[2]);
     return it->second;
   }
 
  private:
-  struct Hash {
-    std::size_t operator()(const std::array<double, 3>& a) const {
-      std::size_t h = 1469598103934665603ull;
-      for (double d : a) {
-        std::uint64_t u;
-        std::memcpy(&u, &d, 8);
-        h = (h ^ u) * 1099511628211ull;
-        h ^= h >> 29;
-      }
-      return h;
-    }
-  };
   PolygonSoup& soup_;
-  std::unordered_map<std::array<double, 3>, std::size_t, Hash> index_;
+  std::unordered_map<std::array<double, 3>, std::size_t, PointHash> index_;
 };
 
 PolygonSoup read_binary_stl(std::string_view data, const std::string& name) {

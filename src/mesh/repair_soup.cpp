@@ -7,8 +7,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <numeric>
 #include <unordered_map>
 
@@ -76,19 +74,6 @@ void triangulate_polygon(const std::vector<Point3>& pts, const Poly& poly,
     out.push_back({poly[ring[0]], poly[ring[i]], poly[ring[i + 1]]});
 }
 
-struct PointHash {
-  std::size_t operator()(const std::array<double, 3>& a) const {
-    std::size_t h = 1469598103934665603ull;
-    for (double d : a) {
-      std::uint64_t u;
-      std::memcpy(&u, &d, 8);
-      h = (h ^ u) * 1099511628211ull;
-      h ^= h >> 29;
-    }
-    return h;
-  }
-};
-
 }  // namespace
 
 long triangulate_polygons(PolygonSoup& soup) {
@@ -115,9 +100,7 @@ long merge_duplicate_points(PolygonSoup& soup) {
   kept.reserve(soup.points.size());
   for (std::size_t i = 0; i < soup.points.size(); ++i) {
     const Point3& p = soup.points[i];
-    // +0 and -0 compare equal, so they are the same point.
-    std::array<double, 3> key{{p.x() == 0 ? 0.0 : p.x(), p.y() == 0 ? 0.0 : p.y(),
-                               p.z() == 0 ? 0.0 : p.z()}};
+    const std::array<double, 3> key = point_key(p.x(), p.y(), p.z());
     auto [it, inserted] = first.emplace(key, kept.size());
     if (inserted) kept.push_back(p);
     remap[i] = it->second;
