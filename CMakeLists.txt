@@ -89,7 +89,7 @@ add_library(cutflow
   src/solve/multi_yamabe.cpp
   src/redistance/redistance.cpp
   src/flow/initialize.cpp
-  src/flow/shape_gradient.cpp
+  src/flow/smooth_along_cut.cpp
   src/flow/distortion_energy.cpp
   src/flow/length_smoothing.cpp
   src/flow/step_control.cpp

@@ -1,7 +1,7 @@
 #include "cutflow/flow/cut_flow.h"
 
 #include "cutflow/core/errors.h"
-#include "cutflow/flow/shape_gradient.h"
+#include "cutflow/flow/smooth_along_cut.h"
 #include "cutflow/flow/symmetry.h"
 #include "cutflow/flow/vertex_penalty.h"
 #include "cutflow/geometry/operators.h"

@@ -1,4 +1,4 @@
-#include "cutflow/flow/shape_gradient.h"
+#include "cutflow/flow/smooth_along_cut.h"
 
 #include "cutflow/geometry/operators.h"
 

@@ -13,7 +13,7 @@
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
-#include "cutflow/flow/shape_gradient.h"
+#include "cutflow/flow/smooth_along_cut.h"
 #include "cutflow/levelset/multi_level_set.h"
 
 #include <algorithm>

@@ -1,6 +1,7 @@
 #pragma once
-/// \file shape_gradient.h
-/// \brief Sliver smoothing of the shape gradient on the cut (paper Sec. 6.2).
+/// \file smooth_along_cut.h
+/// \brief Smoothing of the velocity σ along the cut: sliver smoothing (paper Sec. 6.2) and
+/// Sobolev smoothing (CutFlowOptions::velocity_smoothing).
 
 #include "cutflow/solve/yamabe.h"
 
