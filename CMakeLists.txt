@@ -81,6 +81,8 @@ add_library(cutflow
   src/mesh/adaptive_remesh.cpp
   src/geometry/operators.cpp
   src/geometry/curvature.cpp
+  src/geometry/edge_graph.cpp
+  src/geometry/topology.cpp
   src/solve/linear_solver.cpp
   src/cut/extract_cut_mesh.cpp
   src/cut/cut_surface_mesh.cpp

@@ -9,6 +9,7 @@
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/flatten_disk.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/geometry/topology.h"
 
 #include <cmath>
 

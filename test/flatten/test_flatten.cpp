@@ -15,6 +15,7 @@
 #include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/geometry/topology.h"
 #include "cutflow/solve/yamabe.h"
 
 #include <chrono>

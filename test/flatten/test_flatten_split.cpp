@@ -12,6 +12,7 @@
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/geometry/topology.h"
 #include "cutflow/levelset/multi_level_set.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"

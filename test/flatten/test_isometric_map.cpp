@@ -9,6 +9,7 @@
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/isometric_map.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/geometry/topology.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 #include "support/cli_runner.h"

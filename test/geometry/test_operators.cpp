@@ -3,6 +3,7 @@
 #include "cutflow/core/errors.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/geometry/topology.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 #include "support/mesh_generators.h"
@@ -27,19 +28,6 @@ using cutflow::test::icosphere;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-// Euler characteristic V − E + F from the face list (edges counted once).
-int euler_characteristic(const TriangleMesh& tm) {
-  std::vector<std::pair<int, int>> edges;
-  for (int f = 0; f < tm.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      int a = tm.F(f, k), b = tm.F(f, (k + 1) % 3);
-      edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  std::sort(edges.begin(), edges.end());
-  const auto e = std::unique(edges.begin(), edges.end()) - edges.begin();
-  return tm.num_vertices() - static_cast<int>(e) + tm.num_faces();
-}
 
 // Signed volume enclosed by a closed mesh (positive when faces are oriented outward).
 double signed_volume(const TriangleMesh& tm) {

@@ -9,6 +9,7 @@
 #include "cutflow/flow/initialize.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/geometry/topology.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/mesh/mesh_quality.h"
@@ -25,11 +26,6 @@ using namespace cutflow;
 namespace {
 
 double total_area(const TriangleMesh& tm) { return face_areas(tm).sum(); }
-
-long euler_characteristic(const TriangleMesh& tm) {
-  const MeshQualityReport q = assess_mesh_quality(tm);  // counts undirected edges
-  return tm.num_vertices() - q.edges + tm.num_faces();
-}
 
 // Two meshes as one (b's indices shifted), b translated by `offset`.
 TriangleMesh disjoint_union(const TriangleMesh& a, const TriangleMesh& b,

@@ -3,9 +3,6 @@
 /// \brief Cuts a patch that is not a topological disk into one along short extra edge paths:
 /// shortest paths joining every extra boundary loop to the first, then tree–cotree generators
 /// for the handles (Eppstein 2003; Erickson & Whittlesey 2005).
-///
-/// Topology helpers (Euler characteristic, ordered boundary loops) live here too because the
-/// flattening and the tests need them.
 
 #include "cutflow/geometry/triangle_mesh.h"
 
@@ -14,16 +11,6 @@
 #include <vector>
 
 namespace cutflow {
-
-/// \brief χ = V − E + F, counting only vertices that some face uses.
-int euler_characteristic(const TriangleMesh& tm);
-
-/// \brief The boundary loops as vertex cycles, each walked along the face orientation (the
-/// surface lies to the left), first vertex not repeated. Loops are ordered by their lowest
-/// boundary halfedge.
-/// \throws TopologyError if a boundary vertex has more than one outgoing boundary edge
-///         (a pinched boundary cannot be walked unambiguously).
-std::vector<std::vector<int>> boundary_loops(const TriangleMesh& tm);
 
 /// \brief Parameters of cut_to_disk().
 struct DiskCutOptions {
