@@ -192,6 +192,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_step_control.cpp
     test/flow/test_step_progress.cpp
     test/flow/test_distortion_target.cpp
+    test/flow/test_best_state.cpp
     test/flow/test_density.cpp
     test/levelset/test_init_spec.cpp
     test/cli/test_cli.cpp

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   const std::filesystem::path out = argc > 2 ? argv[2] : "hidden_out";
   return run_example([&] {
     cutflow::Options opt;
+    opt.init = "plane-per-component";  // the two-region flow these numbers were measured with
     opt.energy = "dirichlet";
     opt.length_weight = 1;
     opt.max_iterations = 300;

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   const std::filesystem::path out = argc > 2 ? argv[2] : "panels_out";
   return run_example([&] {
     cutflow::Options opt;
+    opt.init = "plane-per-component";  // the two-region flow these numbers were measured with
     opt.energy = "hencky";
     opt.length_weight = 0.05;
     opt.max_iterations = 60;

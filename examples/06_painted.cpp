@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
         }
     }
     cutflow::Options opt;
+    opt.init = "plane-per-component";  // the two-region flow these numbers were measured with
     opt.energy = "dirichlet";
     opt.length_weight = 1;
     opt.max_iterations = 100;

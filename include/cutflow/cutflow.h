@@ -25,18 +25,28 @@
 
 namespace cutflow {
 
+/// The distortion target a run gets when it names no length weight (Options::max_distortion).
+inline constexpr double kDefaultMaxDistortion = 0.1;
+/// The initial cut a run gets by default (Options::init): 8 regions clustered by normals (on a
+/// mesh with fewer than 8 vertices, one region per vertex, said in the notes).
+inline constexpr const char* kDefaultInit = "normals:8";
+
 /// \brief Everything a run takes; the defaults are the CLI's. Field names are report.json's
 /// `options`; README.md maps each CLI flag to its field.
 struct Options {
-  /// Initial cut: "" (a plane per component), plane:NX,NY,NZ,D | plane-per-component
-  /// (two regions) | normals:K | random:K[,SEED] | meancurv:K | patch:X,Y,Z,R | labels:FILE (N).
-  std::string init;
-  std::string energy = "dirichlet";      ///< dirichlet | rescaled | hencky
-  /// α_L on length/√area; unset: 1 (hencky 0.05), or searched when max_distortion is set
+  /// Initial cut: normals:K (default normals:8) | random:K[,SEED] | meancurv:K | patch:X,Y,Z,R |
+  /// labels:FILE (N regions), plane:NX,NY,NZ,D | plane-per-component or "" (two regions: a
+  /// plane per component).
+  std::string init = kDefaultInit;
+  std::string energy = "hencky";         ///< hencky (default) | dirichlet | rescaled
+  /// α_L on length/√area: a fixed weight, and then no distortion target. Unset: searched for
+  /// max_distortion; without a target 0.05 (hencky) or 1 (dirichlet, rescaled).
   std::optional<double> length_weight;
   /// A distortion target instead of a length weight: the mean |log area ratio| of the final
   /// flattening the seams may cost at most; α_L is searched (distortion_target.h). Exclusive
-  /// with length_weight and length_schedule; needs the flow. Unset: no target (a fixed weight).
+  /// with length_weight and length_schedule; needs the flow. Unset: kDefaultMaxDistortion when
+  /// none of length_weight, length_schedule, one_sided is given, the flow runs and
+  /// max_iterations > 0 (see effective_max_distortion()); else no target (a fixed weight).
   std::optional<double> max_distortion;
   int max_iterations = 100;              ///< 0: the initial cut only
   double time_step = 0.0625;             ///< largest τ, unit-area units
@@ -128,6 +138,11 @@ struct Options {
 /// field and its CLI flag, e.g. "max_iterations (--iters) must be >= 0".
 void validate(const Options& options);
 
+/// \brief The distortion target the run uses: Options::max_distortion when set; else
+/// kDefaultMaxDistortion unless length_weight or length_schedule is given, one_sided is on, the
+/// flow is off or max_iterations is 0 (those runs keep a fixed weight and no target).
+std::optional<double> effective_max_distortion(const Options& options);
+
 /// \brief One iteration of the flow, as passed to the callback and kept in Result::iterations.
 struct Iteration {
   int iter = 0;
@@ -156,6 +171,10 @@ struct Result {
   std::vector<std::string> warnings;   ///< degraded outputs: status "warning"
   std::vector<std::string> notes;      ///< listed in the summary, status unchanged
   std::vector<Iteration> iterations;
+  /// The index in `iterations` of the state written (report.json final: that record, and
+  /// final.iteration_written): the N-region flow's lowest E_total (of the chosen stage with a
+  /// distortion target); -1: the last record
+  int iteration_written = -1;
   std::string stop_reason = "none";    ///< converged | max_iterations | stalled | interrupted | ...
   /// Options::max_distortion: the α search (report.json "distortion_target"); "" without one
   std::string distortion_target_json;

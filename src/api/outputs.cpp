@@ -233,8 +233,13 @@ std::string report_json(const Result& r) {
   if (r.iterations.empty() && !r.flattening) {
     j.null();
   } else {
-    // The last record (none without a flow), extended with the flattening's metrics.
-    std::string text = r.iterations.empty() ? "{}" : r.iterations.back().json;
+    // The record of the state written (the last one unless iteration_written says otherwise;
+    // none without a flow) with its index, extended with the flattening's metrics.
+    const int n = static_cast<int>(r.iterations.size());
+    const int written = r.iteration_written >= 0 && r.iteration_written < n ? r.iteration_written : n - 1;
+    std::string text = r.iterations.empty() ? "{}" : r.iterations[written].json;
+    if (!r.iterations.empty())
+      text = text.substr(0, text.size() - 1) + ",\"iteration_written\":" + std::to_string(written) + "}";
     if (r.flattening) {
       JsonWriter extra;
       extra.begin_object();

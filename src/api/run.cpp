@@ -135,10 +135,22 @@ Iteration iteration_of(const Record& r) {
           r.tau,  r.seconds, record_json(r)};
 }
 
+// The record (index in flow.history()) whose state the flow holds: the N-region flow's lowest
+// E_total after run(); the two-region flow's last.
+int written_record(const MultiRegionFlow& flow) { return flow.iteration_written(); }
+int written_record(const CutFlow& flow) { return static_cast<int>(flow.history().size()) - 1; }
+
 // Runs `flow` to its stop, the callback seeing every record; a false from it stops the flow.
 template <class Flow, class Record>
 void run_flow(Flow& flow, Result& result, const IterationCallback& on_iteration) {
   result.sqrt_area = flow.scale();
+  const int first = static_cast<int>(result.iterations.size());
+  struct Written {  // also when the callback stops the flow
+    Result& result;
+    const Flow& flow;
+    int first;
+    ~Written() { result.iteration_written = first + written_record(flow); }
+  } written{result, flow, first};
   try {
     result.stop_reason = to_string(flow.run([&](const Record& r) {
       result.iterations.push_back(iteration_of(r));
@@ -289,23 +301,35 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   path.begin_object().field("max_distortion", D).key("searches").begin_array();
   std::unique_ptr<Flow> flow;
   DistortionTargetResult found;
+  std::vector<int> stage_written;  // per stage of this search: its state's index in iterations
+  size_t stage_start = 0;
   auto on_record = [&](const Record& r) {
     result.iterations.push_back(iteration_of(r));
     if (on_iteration && !on_iteration(result.iterations.back())) throw Cancelled{};
   };
+  auto written = [&] {
+    if (found.chosen >= 0 && found.chosen < static_cast<int>(stage_written.size()))
+      result.iteration_written = stage_written[found.chosen];
+  };
   auto on_stage = [&](const AlphaStage& s) {
+    stage_written.push_back(static_cast<int>(stage_start) + s.iteration_written);
+    stage_start = result.iterations.size();
     char buf[200];
     std::snprintf(buf, sizeof buf, "alpha %.4g: predicted mean |log area| %.4f, seam/sqrt(area) %.3f%s",
                   s.alpha, s.predicted_distortion, s.cut_length_normalized,
                   s.meets ? "" : " (above the target)");
     say(options, buf);
   };
+  int interrupted_written = -1;  // a stopped stage: the state its flow holds
   auto search = [&](const Phi& start) {
+    stage_written.clear();
+    stage_start = result.iterations.size();
     try {
       found = cut_to_distortion_target(tm, start, flow_opt, target, flow, on_record, on_stage);
       result.stop_reason = to_string(found.last_stop);
     } catch (const Cancelled&) {
       result.stop_reason = to_string(StopReason::Interrupted);
+      if (flow) interrupted_written = static_cast<int>(stage_start) + written_record(*flow);
       return false;
     }
     path.begin_object().field("predicted_target", target.predicted_target > 0 ? target.predicted_target : D);
@@ -323,6 +347,8 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   bool go_on = search(phi0);
   result.sqrt_area = flow->scale();
   finish_flow(*flow);
+  if (go_on) written();
+  else result.iteration_written = interrupted_written;
   double flattened = result.flattening ? result.flattening->metrics.area_distortion_mean_abs_log
                                        : std::numeric_limits<double>::quiet_NaN();
   double predicted = found.path.empty() ? 0.0 : found.path[found.chosen].predicted_distortion;
@@ -338,6 +364,7 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
       result.flattening.reset();
       result.cut_polylines.clear();
       finish_flow(*flow);
+      written();
       flattened = result.flattening->metrics.area_distortion_mean_abs_log;
     }
     options = kept;
@@ -454,6 +481,12 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   Options& options = result.options;
   record_input_quality(mesh, result);
   const TriangleMesh tm = preprocess(mesh, result);
+  if (options.init == kDefaultInit && tm.num_vertices() < 8) {  // too few vertices for 8 regions
+    options.init = "normals:" + std::to_string(std::max(2, tm.num_vertices()));
+    result.notes.push_back(std::string("the default init ") + kDefaultInit + " became " + options.init +
+                           ": the mesh has " + std::to_string(tm.num_vertices()) + " vertices");
+    say(options, result.notes.back());
+  }
   // Options::output_on: after preprocessing, the outputs go back on the loaded mesh by default.
   std::optional<TriangleMesh> input_mesh;
   if (!result.preprocessing_json.empty()) {
@@ -585,6 +618,7 @@ void run_recorded(Result& result, const Options& options, Body body) {
   result.options = options;
   try {
     validate(options);
+    result.options.max_distortion = effective_max_distortion(options);  // the default target
     result.multi_region = parse_init_spec(options.init).multi_region() && !options.one_sided;
     body();
     result.seconds = elapsed();
@@ -598,6 +632,13 @@ void run_recorded(Result& result, const Options& options, Body body) {
 }
 
 }  // namespace
+
+std::optional<double> effective_max_distortion(const Options& o) {
+  if (o.max_distortion) return o.max_distortion;
+  if (o.length_weight || !o.length_schedule.empty() || o.one_sided || !o.flow || o.max_iterations == 0)
+    return std::nullopt;
+  return kDefaultMaxDistortion;
+}
 
 void validate(const Options& o) {
   parse_distortion_energy(o.energy);

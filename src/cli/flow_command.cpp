@@ -47,10 +47,10 @@ std::vector<CliOption> with_output_options(std::vector<CliOption> options) {
 
 const std::vector<CliOption> kFlowOptions = with_output_options({
     {"--output", "OUTDIR", "output directory (also -o); created if missing"},
-    {"--init", "SPEC", "initial cut (default: plane through the centroid, normal to the longest "
-                       "axis, one per connected component): plane:NX,NY,NZ,D | "
-                       "plane-per-component | normals:K | random:K[,SEED] | meancurv:K | "
-                       "patch:X,Y,Z,R | labels:FILE"},
+    {"--init", "SPEC", "initial cut: normals:K (default normals:8: K regions by normal "
+                       "clustering) | random:K[,SEED] | meancurv:K | patch:X,Y,Z,R | labels:FILE | "
+                       "plane:NX,NY,NZ,D | plane-per-component (two regions: a plane through the "
+                       "centroid, normal to the longest axis, one per connected component)"},
     {"--remesh", "MODE", "none (default) | auto (adaptive remeshing when over 1% of the faces are "
                          "slivers, aspect ratio > 20) | adaptive[:TOL] (edge length from the curvature, "
                          "chord error TOL x the bbox diagonal, default 1e-3; sharp edges and the "
@@ -65,10 +65,12 @@ const std::vector<CliOption> kFlowOptions = with_output_options({
     {"--output-on", "SURFACE", "after --remesh/--refine-curvature: input (default: the final level "
                                "set carried back to the loaded mesh, cut and flattened there; "
                                "writes face_parent.txt) | remeshed (the flow's surface)"},
-    {"--energy", "NAME", "distortion energy: dirichlet (default), rescaled, hencky"},
-    {"--length", "W", "length weight alpha_L on cut length / sqrt(area) (default 1; hencky 0.05)"},
+    {"--energy", "NAME", "distortion energy: hencky (default), dirichlet, rescaled"},
+    {"--length", "W", "a fixed length weight alpha_L on cut length / sqrt(area), and no distortion "
+                      "target (without a target the default is 0.05 for hencky, 1 otherwise)"},
     {"--max-distortion", "D", "the shortest seams whose flattening keeps the mean |log area "
-                              "ratio| <= D (searches alpha_L; not with --length)"},
+                              "ratio| <= D (default 0.1: searches alpha_L; off with --length, "
+                              "--length-schedule, --one-sided or --iters 0; not with --length)"},
     {"--tau", "T", "largest time step, unit-area units (default 0.0625; halved as needed)"},
     {"--iters", "N", "maximum number of iterations (default 100; 0 writes the initial cut)"},
     {"--max-move", "H", "largest explicit move of the cut, in mean edge lengths (default 0.5)"},
@@ -120,7 +122,10 @@ const char* kFlowUsage = "cutflow flow MESH -o OUTDIR [options]";
 const char* kFlowDescription =
     "Runs the conformal cut flow (Sharp & Crane 2018), then cuts every patch to a disk and\n"
     "flattens it at true scale. `plane:` starts from a two-region cut; the other initializations\n"
-    "start from N regions meeting at triple points. Writes OUTDIR/report.json,\n"
+    "start from N regions meeting at triple points. By default (no options) it starts from 8\n"
+    "regions clustered by normals, uses the Hencky energy and searches the length weight for the\n"
+    "shortest seams whose flattening keeps the mean |log area ratio| <= 0.1 (--max-distortion);\n"
+    "--length W runs one flow at the fixed weight W instead. Writes OUTDIR/report.json,\n"
     "cut.obj (the cut as polylines or segments), cut_mesh.obj (the split mesh, one group per\n"
     "patch, a vt per corner unless --no-flatten), pattern.svg (true-scale panels with seam\n"
     "labels), preview.png, report.html (open it in a browser: 3D view, pattern, plots, summary;\n"
@@ -161,7 +166,7 @@ void parse_pattern_options(const CliArgs& args, Options& o) {
 
 Options parse_flow_options(const CliArgs& args) {
   Options o;
-  o.init = args.get("--init", "");
+  o.init = args.get("--init", o.init);
   o.energy = args.get("--energy", o.energy);
   if (args.has("--length")) o.length_weight = args.get_double("--length", 0);
   if (args.has("--max-distortion")) o.max_distortion = args.get_double("--max-distortion", 0);

@@ -35,6 +35,9 @@ namespace {
 
 const TriangleMesh& cut_mesh_of(const CutFlow& f) { return f.cut().tm; }
 const TriangleMesh& cut_mesh_of(const MultiRegionFlow& f) { return f.cut().tm; }
+// The record whose state the flow holds after run() (MultiRegionFlow: its lowest E_total).
+int written_record(const CutFlow& f) { return static_cast<int>(f.history().size()) - 1; }
+int written_record(const MultiRegionFlow& f) { return f.iteration_written(); }
 
 template <class Flow, class Phi, class Record>
 DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0, const CutFlowOptions& options,
@@ -62,8 +65,10 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0, const Cut
     out = std::make_unique<Flow>(tm, start, o);
     const StopReason why = out->run(on_iteration);
     result.last_stop = why;
-    const Record& last = out->history().back();
+    const int written = written_record(*out);
+    const Record& last = out->history()[static_cast<size_t>(written)];
     AlphaStage s;
+    s.iteration_written = written;
     s.alpha = alpha;
     s.iterations = static_cast<int>(out->history().size()) - 1;
     s.stop_reason = to_string(why);

@@ -247,6 +247,7 @@ const MultiRegionRecord& MultiRegionFlow::evaluate() {
   for (const auto& [name, sec] : rec.stages) rec.seconds += sec;
   pending_stages_.clear();
   history_.push_back(rec);
+  written_record_ = static_cast<int>(history_.size()) - 1;
   return history_.back();
 }
 
@@ -405,17 +406,51 @@ void MultiRegionFlow::guard_step() {
   }
 }
 
+// run(): remembers φ when the last record has the lowest finite E_total of the run.
+void MultiRegionFlow::keep_if_best() {
+  const int k = static_cast<int>(history_.size()) - 1;
+  if (k < 0 || !std::isfinite(history_[k].E_total)) return;
+  if (best_record_ >= 0 && !(history_[k].E_total < history_[best_record_].E_total)) return;
+  best_record_ = k;
+  best_phi_ = phi_;
+}
+
+// Back to the best record's state: φ, then its cut and Yamabe solution (deterministic, so the
+// same E_total); the re-evaluation's record is dropped.
+void MultiRegionFlow::restore_best() {
+  const int last = static_cast<int>(history_.size()) - 1;
+  if (best_record_ < 0 || best_record_ == last) return;
+  phi_ = best_phi_;
+  evaluate();
+  history_.pop_back();
+  written_record_ = best_record_;
+}
+
 StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord&)>& on_iteration) {
-  return internal::run_iterations(
-      options_, history_, [&] { evaluate(); },
-      [&] {
-        step();
-        evaluate();
-        if (options_.step_control == StepControl::LineSearch) guard_step();
-      },
-      [&](const MultiRegionRecord& r) {
-        if (on_iteration) on_iteration(r);
-      });
+  best_record_ = -1;
+  keep_if_best();  // a state evaluated before run()
+  StopReason why;
+  try {
+    why = internal::run_iterations(
+        options_, history_, [&] { evaluate(); },
+        [&] {
+          step();
+          evaluate();
+          if (options_.step_control == StepControl::LineSearch) guard_step();
+        },
+        [&](const MultiRegionRecord& r) {
+          keep_if_best();
+          if (on_iteration) on_iteration(r);
+        });
+  } catch (...) {  // an interrupting callback: the best state is still the one to write
+    try {
+      restore_best();
+    } catch (...) {
+    }
+    throw;
+  }
+  restore_best();
+  return why;
 }
 
 }  // namespace cutflow

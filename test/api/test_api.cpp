@@ -27,6 +27,8 @@ std::string message_of(const Options& o) {
 Result sphere_result(int iterations, const IterationCallback& cb = {}) {
   const TriangleMesh s = test::icosphere(3);
   Options o;
+  o.init = "";  // the two-region plane (spelled out in the result), Dirichlet at weight 1: one flow
+  o.energy = "dirichlet";
   o.max_iterations = iterations;
   o.length_weight = 1.0;  // a fixed weight (one flow, no distortion-target stages)
   return cut(s.V, s.F, o, cb);

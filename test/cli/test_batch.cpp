@@ -163,7 +163,7 @@ TEST_CASE("batch: a rerun skips complete inputs, changed options and --retry-fai
   write(dir + "/garbage.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
   const std::string out = dir + "/out";
   const std::string inputs = shell_quote(spot()) + " " + shell_quote(dir + "/garbage.off");
-  const std::string base = "batch " + inputs + " -o " + shell_quote(out) + " --no-flatten";
+  const std::string base = "batch " + inputs + " -o " + shell_quote(out) + " --no-flatten --length 1";
   const RunResult first = run_cli(base + " --iters 1");
   CAPTURE(first.err);
   REQUIRE(first.status == 1);

@@ -46,7 +46,9 @@ TEST_CASE("cli flow: --iters 0 writes the initial state and every output") {
   CHECK(contains(report, "\"iterations\":[{\"iter\":0,"));
   CHECK(!contains(report, "\"iter\":1,"));  // no step was taken
   CHECK(contains(report, "\"stop_reason\":\"max_iterations\""));
-  CHECK(contains(report, "\"init\":\"plane:"));  // the default init is spelled out
+  CHECK(contains(report, "\"init\":\"normals:8\""));  // the default init
+  CHECK(contains(report, "\"energy\":\"hencky\""));    // the default energy
+  CHECK(contains(report, "\"max_distortion\":null"));    // --iters 0: no distortion target
   for (const char* key : {"\"E_dirichlet\"", "\"E_hencky\"", "\"E_distortion\"", "\"cut_length\"",
                           "\"E_total\"", "\"regions\"", "\"seconds\"", "\"stages\"", "\"charts\"",
                           "\"flipped_triangles\"", "\"area_distortion_mean_abs_log\"",
@@ -57,14 +59,15 @@ TEST_CASE("cli flow: --iters 0 writes the initial state and every output") {
   CHECK(contains(obj, "\nvt "));
   CHECK(contains(obj, "\ng chart_0\n"));
   CHECK(contains(slurp(out + "/cut.obj"), "\nl "));
-  CHECK(contains(slurp(out + "/fields.ply"), "property double phi\nproperty double u\n"));
+  CHECK(contains(slurp(out + "/fields.ply"), "property double region\nproperty double u\n"));
   CHECK(is_well_formed_xml(out + "/pattern.svg"));
 }
 
 TEST_CASE("cli flow: bad arguments exit 2 with one line") {
   for (const std::string& args : std::vector<std::string>{"flow", "flow " + shell_quote(spot()), "flow x.obj -o d --tau -1",
                                  "flow x.obj -o d --bogus", "flow x.obj -o d --energy elastic",
-                                 "flow x.obj -o d --iters many"}) {
+                                 "flow x.obj -o d --iters many",
+                                 "flow x.obj -o d --length 1 --max-distortion 0.1"}) {
     CAPTURE(args);
     const RunResult r = run_cli(args);
     CHECK(r.status == 2);
@@ -96,11 +99,11 @@ TEST_CASE("cli flow: a plane that misses the mesh exits 2 and says why") {
 }
 
 TEST_CASE("cli flow: each energy runs and reports its distortion") {
-  for (const char* energy : {"rescaled", "hencky"}) {
+  for (const char* energy : {"dirichlet", "rescaled", "hencky"}) {
     CAPTURE(energy);
     const std::string out = cli_scratch(std::string("flow_") + energy);
     const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
-                                " --iters 3 --no-flatten --quiet --energy " + energy);
+                                " --iters 3 --length 0.05 --no-flatten --quiet --energy " + energy);
     CAPTURE(r.err);
     REQUIRE(r.status == 0);
     const std::string report = slurp(out + "/report.json");

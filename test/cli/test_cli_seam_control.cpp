@@ -116,7 +116,7 @@ TEST_CASE("cli seam control: a bad penalty file exits 3 with one line naming the
 TEST_CASE("cli seam control: --penalty MESH.ply:NAME reads a vertex property of the input PLY") {
   const std::string ply = spot_ply("spot_painted.ply");
   const RunResult ok = run_cli("flow " + shell_quote(ply) + " -o " + shell_quote(cli_scratch("ply_ok")) +
-                               " --iters 1 --penalty " + shell_quote(ply + ":quality"));
+                               " --iters 1 --length 1 --penalty " + shell_quote(ply + ":quality"));
   CAPTURE(ok.err);
   CHECK(ok.status == 0);
   CHECK(contains(ok.err, "eta in [0, 2]"));  // the property's range reached the flow

@@ -165,19 +165,41 @@ TEST_CASE("api: max_distortion needs the flow (not with flatten, Options::flow f
   CHECK_NOTHROW(validate(o));  // no default target without the flow
 }
 
-TEST_CASE("api: no distortion target unless asked: the default run is one flow at a fixed weight" *
+TEST_CASE("api: the default run searches the weight for D = 0.1, a length weight is one flow" *
           doctest::test_suite("slow")) {
   const TriangleMesh tm = to_triangle_mesh(load_mesh(test::bundled_spot()).mesh);
   Options o;
-  o.init = "normals:6";
-  o.energy = "hencky";
+  CHECK(o.init == "normals:8");
+  CHECK(o.energy == "hencky");
+  CHECK(!o.max_distortion);  // unset: the default target applies
+  CHECK(effective_max_distortion(o) == kDefaultMaxDistortion);
   o.max_iterations = 5;
+  const Result r = cut(tm.V, tm.F, o);  // the defaults but the iteration budget
+  REQUIRE(r.options.max_distortion);
+  CHECK(*r.options.max_distortion == kDefaultMaxDistortion);
+  CHECK(!r.distortion_target_json.empty());
+  CHECK(report_json(r).find("\"distortion_target\"") != std::string::npos);
+  CHECK(r.iterations.size() > 6u);  // several stages
+  // An explicit length weight: one flow at that weight and no target (not a clash).
+  o.length_weight = 0.05;
+  CHECK_NOTHROW(validate(o));
+  CHECK(!effective_max_distortion(o));
   const Result fixed = cut(tm.V, tm.F, o);
   CHECK(!fixed.options.max_distortion);
   CHECK(fixed.distortion_target_json.empty());
   CHECK(fixed.iterations.size() <= 6u);
-  o.max_distortion = 0.1;  // asked for: α_L is searched and the path reported
-  const Result r = cut(tm.V, tm.F, o);
-  CHECK(!r.distortion_target_json.empty());
-  CHECK(report_json(r).find("\"distortion_target\"") != std::string::npos);
+  CHECK(*fixed.options.length_weight == 0.05);
+  // Both explicit: refused.
+  o.max_distortion = 0.1;
+  CHECK_THROWS_AS(validate(o), ArgumentError);
+  // No default target where it cannot apply.
+  Options other;
+  other.max_iterations = 0;
+  CHECK(!effective_max_distortion(other));
+  other = Options();
+  other.length_schedule = "1:0.1";
+  CHECK(!effective_max_distortion(other));
+  other = Options();
+  other.flow = false;
+  CHECK(!effective_max_distortion(other));
 }

@@ -310,6 +310,8 @@ TEST_CASE("output on the input: a remeshed CAD cylinder's cut and charts come ba
   cutflow::Options o;
   o.preprocessing.remesh = "adaptive";
   o.preprocessing.remesh_size = std::array<double, 2>{0.02, 0.06};
+  o.init = "plane-per-component";  // the two-region flow, Dirichlet at a fixed weight
+  o.energy = "dirichlet";
   o.max_iterations = 3;
   o.length_weight = 1;
   SUBCASE("two regions") {

@@ -51,7 +51,10 @@ struct AlphaStage {
   std::string stop_reason;           ///< the stage's StopReason
   double predicted_distortion = 0;   ///< area-weighted mean |2u| at the stage's end
   double cut_length_normalized = 0;  ///< ℓ/√A at the stage's end
-  double E_total = 0;                ///< at the stage's end, with the stage's α
+  double E_total = 0;                ///< of the stage's state, with the stage's α
+  /// The record (index in the stage flow's history) of the state the stage ended on: the
+  /// N-region flow's lowest E_total, the two-region flow's last; the fields above are its
+  int iteration_written = 0;
   bool meets = false;                ///< predicted_distortion ≤ the predicted target
 };
 

@@ -88,8 +88,14 @@ class MultiRegionFlow {
   /// \throws Error if evaluate() was not called.
   void step();
   /// \brief evaluate(); then up to max_iterations × (step(); evaluate(); energy guard, see (7))
-  /// with CutFlow's stopping test; CutVanished when a single region is left.
+  /// with CutFlow's stopping test; CutVanished when a single region is left. At the end (also
+  /// when on_iteration throws) the flow goes back to the record of lowest E_total seen by this
+  /// run (φ restored, cut and Yamabe re-evaluated, no record added): the line search's
+  /// nonmonotone acceptance and kept exhausted trials leave the last record up to ~2% above it.
   StopReason run(const std::function<void(const MultiRegionRecord&)>& on_iteration = {});
+  /// \brief The index in history() of the record whose state φ, cut() and yamabe() hold: after
+  /// run() the lowest E_total, else the last evaluation.
+  int iteration_written() const { return written_record_; }
 
   const std::vector<MultiRegionRecord>& history() const { return history_; }
   int num_regions() const { return static_cast<int>(phi_.cols()); }
@@ -126,6 +132,11 @@ class MultiRegionFlow {
   Eigen::MatrixXd step_velocity_;   // #V×N extended, clipped velocity of the step
   std::vector<char> step_frozen_;   // per region: empty at the step's origin
   int pending_islands_ = 0;
+  int written_record_ = -1;         // iteration_written()
+  int best_record_ = -1;            // run(): the lowest E_total so far, and its φ
+  Eigen::MatrixXd best_phi_;
+  void keep_if_best();
+  void restore_best();
   void advance(double tau);
   void guard_step();
   std::map<std::string, double> pending_stages_;

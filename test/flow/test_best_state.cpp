@@ -1,0 +1,89 @@
+// Issue 15: the N-region flow writes its lowest-E_total state, not its last one. The line
+// search's nonmonotone (GLL) acceptance and the exhausted searches it keeps let the last record
+// sit above the best (up to 2% on spot at 300 steps); run() goes back to the best. The tests use
+// the adaptive step with a long move (no energy guard), whose E_total swings by 10-25%, so that
+// the last record is well above the lowest whatever the line search does.
+
+#include <doctest/doctest.h>
+
+#include "support/test_paths.h"
+
+#include "cutflow/cutflow.h"
+#include "cutflow/cut/extract_multi_cut_mesh.h"
+#include "cutflow/flow/multi_region_flow.h"
+#include "cutflow/levelset/multi_level_set.h"
+#include "cutflow/mesh/load_mesh.h"
+#include "cutflow/mesh/mesh_conversion.h"
+
+#include <algorithm>
+#include <string>
+
+using namespace cutflow;
+
+namespace {
+
+template <class Records, class Energy>
+int lowest_record(const Records& h, Energy energy) {
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(h.size()); ++i)
+    if (energy(h[i]) < energy(h[best])) best = i;
+  return best;
+}
+
+}  // namespace
+
+TEST_CASE("multi flow: run() ends on the lowest E_total, not on the last record") {
+  // Spot, Hencky, normals:10, alpha 0.01, adaptive step, max_move 4, 28 steps: the lowest
+  // E_total is at record 26 (0.0926), the last 25% above it (0.1156, measured).
+  const TriangleMesh tm = to_triangle_mesh(load_mesh(test::bundled_spot()).mesh);
+  CutFlowOptions opt;
+  opt.energy = DistortionEnergy::Hencky;
+  opt.length_weight = 0.01;
+  opt.step_control = StepControl::Adaptive;
+  opt.max_move = 4;
+  opt.max_iterations = 28;
+  opt.stop_window = 0;
+  MultiRegionFlow flow(tm, initial_multi_level_set(tm, "normals:10"), opt);
+  flow.run();
+  const auto& h = flow.history();
+  REQUIRE(h.size() == 29);  // the re-evaluation of the best state adds no record
+  const int best = lowest_record(h, [](const MultiRegionRecord& r) { return r.E_total; });
+  CAPTURE(best);
+  CAPTURE(h.back().E_total);
+  CAPTURE(h[best].E_total);
+  REQUIRE(h.back().E_total > h[best].E_total);  // the case this test is about
+  CHECK(flow.iteration_written() == best);
+  // The state the flow holds (its cut and Yamabe solution) is that record's, to the last digit.
+  const double E_state =
+      flow.yamabe().hencky_energy.sum() + opt.length_weight * cut_length(flow.cut());
+  CHECK(E_state == doctest::Approx(h[best].E_total).epsilon(1e-12));
+}
+
+TEST_CASE("api: report.json final is the written (lowest E_total) record and says which") {
+  Options o;
+  o.init = "normals:10";
+  o.energy = "hencky";
+  o.length_weight = 0.01;
+  o.step_control = "adaptive";
+  o.max_move = 4;
+  o.max_iterations = 28;
+  o.stop_tolerance = 0;  // the stop test cannot fire while E_total swings
+  o.flatten = false;
+  const Result r = cut_file(test::bundled_spot(), o);
+  REQUIRE(r.iterations.size() == 29);
+  const int best = lowest_record(r.iterations, [](const Iteration& it) { return it.E_total; });
+  REQUIRE(r.iterations.back().E_total > r.iterations[best].E_total);
+  CHECK(r.iteration_written == best);
+  const std::string report = report_json(r);
+  const size_t at = report.find("\"final\":");
+  REQUIRE(at != std::string::npos);
+  const std::string final_line = report.substr(at, report.find('\n', at) - at);
+  CHECK(final_line.find("\"iter\":" + std::to_string(best) + ",") != std::string::npos);
+  CHECK(final_line.find("\"iteration_written\":" + std::to_string(best)) != std::string::npos);
+  // The output files are the written state's: the cut's length is the record's.
+  CHECK(r.cut_polylines.size() > 0);
+  double length = 0;
+  for (const auto& p : r.cut_polylines)
+    for (Eigen::Index k = 1; k < p.rows(); ++k) length += (p.row(k) - p.row(k - 1)).norm();
+  CHECK(length == doctest::Approx(r.iterations[best].cut_length).epsilon(1e-6));
+}
