@@ -114,6 +114,7 @@ add_library(cutflow
   src/flatten/edge_paths.cpp
   src/flatten/flatten_disk.cpp
   src/flatten/discrete_conformal.cpp
+  src/flatten/intrinsic_conformal.cpp
   src/flatten/layout_charts.cpp
   src/flatten/distortion_metrics.cpp
   src/flatten/flatten_cut.cpp

@@ -1,10 +1,14 @@
 // Benchmark of the flattening (issue 14): how much of a default `cutflow flow` run goes into
 // flattening the cut, on the shared meshes.
 //
-// usage: bench_flatten [MESH ...]
+// usage: bench_flatten [--preset old|current] [MESH ...]
+//   --preset  old (default): the flags pinned to the defaults of sessions 1-4, `--energy
+//             dirichlet`, a plane per component, `--length 1`, no --max-distortion, so the
+//             numbers stay comparable whatever the CLI's defaults become; current: Options{}
+//             as it is now (the CLI's defaults)
 //   MESH  default: spot, hand, fertility, pig, male_body, hand_yaron and feline_half from
 //         ../shared/meshes (run from the repository root)
-// Each mesh runs cutflow::cut_file() with the default Options (the CLI's defaults: two-region
+// Each mesh runs cutflow::cut_file() with those Options (with --preset old: the two-region
 // flow, 100 iterations, flattening on; no files are written) and prints one JSON object per
 // line: mesh, faces, status, total_seconds (the whole run), flatten_seconds (flatten_cut())
 // with its parts disk_seconds (cut_to_disk()) and chart_seconds (flattening the disks, splits
@@ -22,7 +26,17 @@
 #include <vector>
 
 int main(int argc, char** argv) {
-  std::vector<std::string> meshes(argv + 1, argv + argc);
+  std::vector<std::string> meshes;
+  std::string preset = "old";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--preset" && i + 1 < argc) preset = argv[++i];
+    else meshes.push_back(a);
+  }
+  if (preset != "old" && preset != "current") {
+    std::cerr << "bench_flatten: --preset must be old or current" << std::endl;
+    return 2;
+  }
   if (meshes.empty())
     for (const char* m : {"spot.obj", "hand.off", "fertility.off", "pig.stl", "male_body_f10000.obj",
                           "hand_yaron_f10000.obj", "feline_half.obj"})
@@ -32,9 +46,15 @@ int main(int argc, char** argv) {
     for (const char* map : {"conformal", "isometric"}) {
       cutflow::JsonWriter j;
       j.begin_object();
-      j.field("mesh", path).field("map", std::string(map));
+      j.field("mesh", path).field("map", std::string(map)).field("preset", preset);
       try {
         cutflow::Options options;
+        if (preset == "old") {
+          options.init = "";
+          options.energy = "dirichlet";
+          options.length_weight = 1.0;
+          options.max_distortion.reset();
+        }
         options.map = map;
         const cutflow::Result r = cutflow::cut_file(path, options);
         j.field("faces", static_cast<long>(r.surface.num_faces())).field("status", r.status);

@@ -3,6 +3,7 @@
 #include "cutflow/core/errors.h"
 #include "cutflow/flatten/cut_to_disk.h"
 #include "cutflow/flatten/discrete_conformal.h"
+#include "cutflow/flatten/intrinsic_conformal.h"
 #include "cutflow/flatten/distortion_metrics.h"
 #include "edge_paths.h"
 #include "cutflow/geometry/curvature.h"
@@ -209,16 +210,18 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
   // face; boundary lengths are kept exactly. Kept only if injective (no flip, simple boundary).
   if (options.discrete_conformal) {
     const auto ell0 = [&](int i) { return (disk.V.row(b[(i + 1) % nb]) - disk.V.row(b[i])).norm(); };
-    DiscreteConformalResult dc = discrete_conformal_map(disk, fixed, r.u);
-    r.discrete_conformal_iterations = dc.iterations;
-    if (dc.converged) {
-      const Eigen::VectorXd A = face_areas(disk);
+    const Eigen::VectorXd A = face_areas(disk);
+    const auto mean_abs = [&](const Eigen::VectorXd& log_area) {
       double sum = 0, total = 0;
-      for (int f = 0; f < disk.num_faces(); ++f) sum += A[f] * std::abs(dc.face_log_area[f]), total += A[f];
-      r.discrete_mean_abs_log_area = total > 0 ? sum / total : 0.0;
+      for (int f = 0; f < disk.num_faces(); ++f) sum += A[f] * std::abs(log_area[f]), total += A[f];
+      return total > 0 ? sum / total : 0.0;
+    };
+    // Keeps an exact map when it is injective and its layout kept every boundary length; else
+    // returns why not.
+    const auto try_keep = [&](Eigen::MatrixX2d& uv, Eigen::VectorXd& u, const char* what) -> std::string {
       Eigen::MatrixX2d polygon(nb, 2);
-      for (int i = 0; i < nb; ++i) polygon.row(i) = dc.uv.row(b[i]);
-      const int flips = count_flipped_faces(disk, dc.uv);
+      for (int i = 0; i < nb; ++i) polygon.row(i) = uv.row(b[i]);
+      const int flips = count_flipped_faces(disk, uv);
       const bool simple = polygon_is_simple(polygon);
       double length_error = 0;  // the layout's rounding on the boundary (seams must match)
       for (int i = 0; i < nb; ++i) {
@@ -226,24 +229,51 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
         if (l > 0) length_error = std::max(length_error, std::abs((polygon.row((i + 1) % nb) - polygon.row(i)).norm() - l) / l);
       }
       if (flips == 0 && simple && length_error <= 1e-9) {
-        r.uv = std::move(dc.uv);
-        r.u = std::move(dc.u);
+        r.uv = std::move(uv);
+        r.u = std::move(u);
         r.discrete_conformal = true;
         for (int i = 0; i < nb; ++i) {
           const Eigen::RowVector2d e0 = r.uv.row(b[i]) - r.uv.row(b[(i + nb - 1) % nb]);
           const Eigen::RowVector2d e1 = r.uv.row(b[(i + 1) % nb]) - r.uv.row(b[i]);
           r.target_angles[i] = std::atan2(cross2(e0, e1), e0.dot(e1));
         }
-        return r;
+        return "";
       }
-      r.discrete_conformal_note = "discrete conformal map " +
-                                  (flips > 0 ? "flips " + std::to_string(flips) + " triangles" : std::string()) +
-                                  (flips > 0 && !simple ? ", " : "") + (simple ? "" : "boundary crosses itself");
-      if (flips == 0 && simple)
-        r.discrete_conformal_note = "discrete conformal map's layout is " + std::to_string(length_error) +
-                                    " off a boundary length";
+      if (flips == 0 && simple) return std::string(what) + "'s layout is " + std::to_string(length_error) + " off a boundary length";
+      return std::string(what) + " " + (flips > 0 ? "flips " + std::to_string(flips) + " triangles" : std::string()) +
+             (flips > 0 && !simple ? ", " : "") + (simple ? "" : "boundary crosses itself");
+    };
+    DiscreteConformalResult dc = discrete_conformal_map(disk, fixed, r.u);
+    r.discrete_conformal_iterations = dc.iterations;
+    if (dc.converged) {
+      r.discrete_mean_abs_log_area = mean_abs(dc.face_log_area);
+      r.discrete_conformal_note = try_keep(dc.uv, dc.u, "discrete conformal map");
+      if (r.discrete_conformal) return r;
     } else {
       r.discrete_conformal_note = "discrete conformal map: " + dc.note;
+    }
+    // (0b) When Newton stopped short (a triangle inequality, as a rule), the same map on an
+    // intrinsic Delaunay triangulation (intrinsic_conformal.h), where it cannot stop there. Not
+    // when the exact map exists but its boundary crosses itself: the crossing is the chart's
+    // shape (measured on spot: the map with flips crossed itself on all 10 such disks), and a
+    // split is the cure.
+    if (options.intrinsic_flips && !dc.converged) {
+      IntrinsicConformalResult ic = intrinsic_conformal_map(disk, fixed, r.u);
+      r.discrete_conformal_iterations += ic.iterations;
+      if (ic.converged) {
+        const bool all_faces = ic.face_log_area.allFinite();
+        const std::string why = try_keep(ic.uv, ic.u, "with flips, the map");
+        if (r.discrete_conformal) {
+          r.discrete_conformal_flips = ic.flipped_edges;
+          r.discrete_conformal_note.clear();
+          if (all_faces) r.discrete_mean_abs_log_area = mean_abs(ic.face_log_area);
+          return r;
+        }
+        r.discrete_conformal_note += "; " + why;
+        if (all_faces) r.discrete_mean_abs_log_area = mean_abs(ic.face_log_area);
+      } else {
+        r.discrete_conformal_note += "; with flips: " + ic.note;
+      }
     }
   }
 

@@ -7,6 +7,8 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -42,23 +44,96 @@ double face_energy(const Eigen::Matrix2d& J) {
   return J.squaredNorm() * (1 + 1 / (det * det));
 }
 
-// Gradient and the eigenvalue-clamped Hessian of face_energy in vec(J).
+}  // namespace
+
+Eigen::Matrix4d symmetric_dirichlet_projected_hessian(const Eigen::Matrix2d& J) {
+  // J = U Σ Vᵀ with U, V rotations (det J > 0). The energy Ψ = Σ σᵢ² + σᵢ⁻² is isotropic, so its
+  // Hessian in J has the eigenvectors of Smith, de Goes & Kim 2019 (Analytic eigensystems for
+  // isotropic distortion energies): the scalings u₁v₁ᵀ, u₂v₂ᵀ with ∂²Ψ/∂σᵢ² = 2 + 6σᵢ⁻⁴ (Ψ is
+  // separable), the twist (u₂v₁ᵀ − u₁v₂ᵀ)/√2 with (Ψ₁ + Ψ₂)/(σ₁ + σ₂) and the flip
+  // (u₂v₁ᵀ + u₁v₂ᵀ)/√2 with (Ψ₁ − Ψ₂)/(σ₁ − σ₂), Ψᵢ = 2σᵢ − 2σᵢ⁻³. Only the twist's can be negative:
+  // it is clamped at 0, which is the projection onto the PSD cone.
+  Eigen::JacobiSVD<Eigen::Matrix2d> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix2d U = svd.matrixU(), V = svd.matrixV();
+  if (U.determinant() < 0) {  // det J > 0, so det V < 0 too: one sign from each
+    U.col(1) *= -1;
+    V.col(1) *= -1;
+  }
+  const double s1 = svd.singularValues()[0], s2 = svd.singularValues()[1];
+  const double c1 = 1 / (s1 * s1 * s1), c2 = 1 / (s2 * s2 * s2);
+  const double lambda[4] = {2 + 6 * c1 / s1, 2 + 6 * c2 / s2, std::max(0.0, 2 - 2 * (c1 + c2) / (s1 + s2)),
+                            2 + 2 * (s1 * s1 + s1 * s2 + s2 * s2) * c1 * c2};
+  const Eigen::Vector2d u1 = U.col(0), u2 = U.col(1), v1 = V.col(0), v2 = V.col(1);
+  const double r = std::sqrt(0.5);
+  const Eigen::Matrix2d Q[4] = {u1 * v1.transpose(), u2 * v2.transpose(), r * (u2 * v1.transpose() - u1 * v2.transpose()),
+                                r * (u2 * v1.transpose() + u1 * v2.transpose())};
+  Eigen::Matrix4d H = Eigen::Matrix4d::Zero();
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector4d q(Q[k](0, 0), Q[k](0, 1), Q[k](1, 0), Q[k](1, 1));  // vec, row-major
+    H += lambda[k] * q * q.transpose();
+  }
+  return H;
+}
+
+namespace {
+
+// Gradient and the PSD-projected Hessian of face_energy in vec(J).
 void face_derivatives(const Eigen::Matrix2d& J, Eigen::Vector4d& grad, Eigen::Matrix4d& hess) {
   const Eigen::Vector4d j(J(0, 0), J(0, 1), J(1, 0), J(1, 1));
   const double det = J.determinant(), n = j.squaredNorm();
   const Eigen::Vector4d gdet(j[3], -j[2], -j[1], j[0]);
-  Eigen::Matrix4d hdet = Eigen::Matrix4d::Zero();
-  hdet(0, 3) = hdet(3, 0) = 1;
-  hdet(1, 2) = hdet(2, 1) = -1;
   const double g = 1 + 1 / (det * det);
   const Eigen::Vector4d gg = -2 / (det * det * det) * gdet;
-  const Eigen::Matrix4d hg = 6 / std::pow(det, 4) * gdet * gdet.transpose() - 2 / (det * det * det) * hdet;
   grad = 2 * g * j + n * gg;
-  const Eigen::Matrix4d H = 2 * g * Eigen::Matrix4d::Identity() + 2 * j * gg.transpose() + 2 * gg * j.transpose() + n * hg;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(H);
-  const Eigen::Vector4d lambda = es.eigenvalues().cwiseMax(0.0);
-  hess = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+  hess = symmetric_dirichlet_projected_hessian(J);
 }
+
+// The lower triangle of the Hessian's pattern (2 unknowns per vertex), with the value slots each
+// face's 6×6 block and each vertex's 2×2 block write to (−1: above the diagonal).
+struct HessianPattern {
+  SparseMatrix matrix;
+  std::vector<std::array<int, 36>> face_slots;  // (a, b) at 6a + b, a/b = 2·corner + coordinate
+  std::vector<std::array<int, 3>> vertex_slots; // (0,0), (1,0), (1,1) of the vertex's block
+  std::vector<int> diagonal;                    // per row
+
+  HessianPattern(int n, const std::vector<FaceTerm>& faces) {
+    std::vector<Triplet> trip;
+    trip.reserve(21 * faces.size() + 3 * static_cast<size_t>(n));
+    for (int v = 0; v < n; ++v) {
+      trip.emplace_back(2 * v, 2 * v, 0.0);
+      trip.emplace_back(2 * v + 1, 2 * v, 0.0);
+      trip.emplace_back(2 * v + 1, 2 * v + 1, 0.0);
+    }
+    for (const FaceTerm& t : faces)
+      for (int a = 0; a < 6; ++a)
+        for (int b = 0; b < 6; ++b) {
+          const int i = 2 * t.v[a / 2] + a % 2, j = 2 * t.v[b / 2] + b % 2;
+          if (i >= j) trip.emplace_back(i, j, 0.0);
+        }
+    matrix.resize(2 * n, 2 * n);
+    matrix.setFromTriplets(trip.begin(), trip.end());
+    matrix.makeCompressed();
+    const auto slot = [&](int i, int j) {  // i ≥ j
+      const int* begin = matrix.innerIndexPtr() + matrix.outerIndexPtr()[j];
+      const int* end = matrix.innerIndexPtr() + matrix.outerIndexPtr()[j + 1];
+      return static_cast<int>(std::lower_bound(begin, end, i) - matrix.innerIndexPtr());
+    };
+    face_slots.resize(faces.size());
+    for (size_t f = 0; f < faces.size(); ++f)
+      for (int a = 0; a < 6; ++a)
+        for (int b = 0; b < 6; ++b) {
+          const int i = 2 * faces[f].v[a / 2] + a % 2, j = 2 * faces[f].v[b / 2] + b % 2;
+          face_slots[f][6 * a + b] = i >= j ? slot(i, j) : -1;
+        }
+    vertex_slots.resize(n);
+    diagonal.resize(2 * static_cast<size_t>(n));
+    for (int v = 0; v < n; ++v) {
+      vertex_slots[v] = {slot(2 * v, 2 * v), slot(2 * v + 1, 2 * v), slot(2 * v + 1, 2 * v + 1)};
+      diagonal[2 * v] = vertex_slots[v][0];
+      diagonal[2 * v + 1] = vertex_slots[v][2];
+    }
+  }
+};
 
 // The boundary barrier: boundary vertex i against boundary edge e = (b[e], b[e+1]).
 struct Barrier {
@@ -250,28 +325,33 @@ IsometricMapResult isometric_map(const TriangleMesh& disk, const Eigen::MatrixX2
   }
   r.started = true;
 
-  // Sparsity: every face's 6×6 block (each vertex's own 2×2 block included) plus the diagonal.
+  // The Hessian's lower triangle in a pattern fixed once: every face's 6×6 block (each vertex's
+  // own 2×2 block included, which also takes the barrier's terms). Each iteration writes its
+  // values in place, so CHOLMOD's analysis is reused and nothing is sorted again.
+  const HessianPattern pattern(n, pb.faces);
+  SparseMatrix H = pattern.matrix;
   PositiveDefiniteSolver solver;
   solver.set_context("isometric map");
-  solver.set_simplicial(2 * n < 20000);
-  std::vector<Triplet> trip;
-  trip.reserve(36 * pb.faces.size() + 4 * n);
+  solver.set_simplicial(2 * n < 20000);  // measured on spot: supernodal is 2-3x slower here
+  using Clock = std::chrono::steady_clock;
+  const auto seconds_since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   for (int it = 0; it < options.max_iterations; ++it) {
+    auto t_phase = Clock::now();
     Eigen::VectorXd grad = Eigen::VectorXd::Zero(2 * n);
-    trip.clear();
-    for (int v = 0; v < n; ++v)
-      for (int a = 0; a < 2; ++a)
-        for (int b = 0; b < 2; ++b) trip.emplace_back(2 * v + a, 2 * v + b, 0.0);
-    for (const FaceTerm& t : pb.faces) {
+    double* h = H.valuePtr();
+    std::fill(h, h + H.nonZeros(), 0.0);
+    for (size_t fi = 0; fi < pb.faces.size(); ++fi) {
+      const FaceTerm& t = pb.faces[fi];
       Eigen::Vector4d gJ;
       Eigen::Matrix4d hJ;
       face_derivatives(jacobian(t, x), gJ, hJ);
       const Eigen::Matrix<double, 6, 1> g6 = t.weight * t.D.transpose() * gJ;
       const Eigen::Matrix<double, 6, 6> h6 = t.weight * t.D.transpose() * hJ * t.D;
+      const std::array<int, 36>& slot = pattern.face_slots[fi];
       for (int a = 0; a < 6; ++a) {
-        const int ia = 2 * t.v[a / 2] + a % 2;
-        grad[ia] += g6[a];
-        for (int b = 0; b < 6; ++b) trip.emplace_back(ia, 2 * t.v[b / 2] + b % 2, h6(a, b));
+        grad[2 * t.v[a / 2] + a % 2] += g6[a];
+        for (int b = 0; b < 6; ++b)
+          if (slot[6 * a + b] >= 0) h[slot[6 * a + b]] += h6(a, b);
       }
     }
     const Barrier& bar = pb.barrier;
@@ -280,27 +360,33 @@ IsometricMapResult isometric_map(const TriangleMesh& disk, const Eigen::MatrixX2
       const double c[3] = {1.0, -(1 - tt), -tt};
       const double db = bar.db(d), ddb = bar.ddb(d);
       for (int m = 0; m < 3; ++m) {
-        for (int a = 0; a < 2; ++a) {
-          grad[2 * vs[m] + a] += db * c[m] * nh[a];
-          for (int b = 0; b < 2; ++b) trip.emplace_back(2 * vs[m] + a, 2 * vs[m] + b, ddb * c[m] * c[m] * nh[a] * nh[b]);
-        }
+        const std::array<int, 3>& slot = pattern.vertex_slots[vs[m]];  // (0,0), (1,0), (1,1)
+        for (int a = 0; a < 2; ++a) grad[2 * vs[m] + a] += db * c[m] * nh[a];
+        const double w = ddb * c[m] * c[m];
+        h[slot[0]] += w * nh[0] * nh[0];
+        h[slot[1]] += w * nh[1] * nh[0];
+        h[slot[2]] += w * nh[1] * nh[1];
       }
     });
-    SparseMatrix H(2 * n, 2 * n);
-    H.setFromTriplets(trip.begin(), trip.end());
-    const double mu = 1e-8 * H.diagonal().cwiseAbs().mean() + 1e-300;
+    r.assembly_seconds += seconds_since(t_phase);
+    t_phase = Clock::now();
+    double mean_diagonal = 0;
+    for (int d : pattern.diagonal) mean_diagonal += std::abs(h[d]);
+    const double mu = 1e-8 * mean_diagonal / (2 * n) + 1e-300;
     Eigen::VectorXd step;
-    for (double shift = mu;; shift *= 100) {
-      SparseMatrix Hs = H;
-      for (int i = 0; i < 2 * n; ++i) Hs.coeffRef(i, i) += shift;
+    for (double shift = mu, added = 0;; shift *= 100) {
+      for (int d : pattern.diagonal) h[d] += shift - added;
+      added = shift;
       try {
-        solver.factorize(Hs);
+        solver.factorize(H);
         step = solver.solve(Eigen::VectorXd(-grad));
         break;
       } catch (const SolverError&) {
         if (shift > 1e6 * mu + 1) throw;
       }
     }
+    r.solve_seconds += seconds_since(t_phase);
+    t_phase = Clock::now();
     Eigen::MatrixX2d p(n, 2);
     for (int v = 0; v < n; ++v) p.row(v) << step[2 * v], step[2 * v + 1];
     const double slope = grad.dot(step);
@@ -314,12 +400,14 @@ IsometricMapResult isometric_map(const TriangleMesh& disk, const Eigen::MatrixX2
     double E_trial = kInf, sd_trial = 0;
     for (int ls = 0; ls < 60 && alpha > 1e-16; ++ls, alpha *= 0.5) {
       trial = x + alpha * p;
+      ++r.line_search_trials;
       E_trial = pb.energy(trial, &sd_trial);
       if (!(E_trial <= E + 1e-4 * alpha * slope)) continue;
       if (count_flipped_faces(disk, trial) > 0 || !boundary_is_simple(trial, boundary)) continue;
       accepted = true;
       break;
     }
+    r.line_search_seconds += seconds_since(t_phase);
     if (!accepted) {
       r.note = "line search stalled after " + std::to_string(it) + " iterations";
       break;

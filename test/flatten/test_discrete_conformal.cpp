@@ -8,6 +8,7 @@
 #include "cutflow/flatten/distortion_metrics.h"
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/flatten_disk.h"
+#include "cutflow/flatten/intrinsic_conformal.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/geometry/topology.h"
 
@@ -98,4 +99,45 @@ TEST_CASE("discrete conformal: a start that breaks a triangle inequality is refu
   const DiscreteConformalResult r = discrete_conformal_map(d, fixed, u0);
   CHECK_FALSE(r.converged);
   CHECK(r.note.find("triangle inequality") != std::string::npos);
+}
+
+TEST_CASE("intrinsic conformal: a spherical cap is made flat with flips, its rim exactly its 3D lengths") {
+  const TriangleMesh cap = sphere_cap();
+  const std::vector<char> fixed = boundary_flags(cap);
+  const IntrinsicConformalResult r = intrinsic_conformal_map(cap, fixed, Eigen::VectorXd::Zero(cap.num_vertices()));
+  REQUIRE(r.converged);
+  CAPTURE(r.iterations);
+  CAPTURE(r.flipped_edges);
+  CHECK(r.max_angle_defect < 1e-11);
+  CHECK(r.iterations <= 12);
+  for (int f = 0; f < cap.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int i = cap.F(f, k), j = cap.F(f, (k + 1) % 3);
+      if (!(fixed[i] && fixed[j])) continue;
+      const double l3 = (cap.V.row(i) - cap.V.row(j)).norm();
+      CHECK(std::abs((r.uv.row(i) - r.uv.row(j)).norm() - l3) < 1e-9 * l3);
+    }
+  CHECK(count_flipped_faces(cap, r.uv) == 0);
+  CHECK(r.face_log_area.allFinite());
+  // The cap's metric is close to Delaunay already: the flat metric with flips is the one
+  // without flips, to the Newton tolerance, when no edge flipped.
+  if (r.flipped_edges == 0) {
+    const DiscreteConformalResult d = discrete_conformal_map(cap, fixed, Eigen::VectorXd::Zero(cap.num_vertices()));
+    REQUIRE(d.converged);
+    CHECK((d.u - r.u).cwiseAbs().maxCoeff() < 1e-8);
+  }
+}
+
+TEST_CASE("intrinsic conformal: a flat disk needs no flip and is its own layout") {
+  const TriangleMesh d = test::flat_disk(6);
+  const IntrinsicConformalResult r = intrinsic_conformal_map(d, boundary_flags(d), Eigen::VectorXd::Zero(d.num_vertices()));
+  REQUIRE(r.converged);
+  CHECK(r.u.cwiseAbs().maxCoeff() < 1e-10);
+  CHECK(count_flipped_faces(d, r.uv) == 0);
+  for (int f = 0; f < d.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int i = d.F(f, k), j = d.F(f, (k + 1) % 3);
+      const double l3 = (d.V.row(i) - d.V.row(j)).norm();
+      CHECK(std::abs((r.uv.row(i) - r.uv.row(j)).norm() - l3) < 1e-9 * (1 + l3));
+    }
 }

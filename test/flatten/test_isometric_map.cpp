@@ -17,6 +17,7 @@
 #include "support/test_paths.h"
 
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <Eigen/Dense>
 #include <cmath>
 
 using namespace cutflow;
@@ -293,4 +294,41 @@ TEST_CASE("isometric map: spot cut by a plane, every chart injective and no wors
   CHECK(std::isfinite(fi.seam_mismatch_max));
   CHECK(fi.seam_mismatch_max > 0.01);
   CHECK(fi.seam_mismatch_mean <= fi.seam_mismatch_max);
+}
+
+TEST_CASE("isometric map: the closed-form projected Hessian is the eigenvalue-clamped one") {
+  // The Hessian of |J|²(1 + det J⁻²) in vec(J) = (J00, J01, J10, J11), by its formula, clamped by
+  // an eigensolver: what isometric_map() used before the closed form.
+  const auto clamped = [](const Eigen::Matrix2d& J, double& smallest) {
+    const Eigen::Vector4d j(J(0, 0), J(0, 1), J(1, 0), J(1, 1));
+    const double det = J.determinant(), n = j.squaredNorm();
+    const Eigen::Vector4d gdet(j[3], -j[2], -j[1], j[0]);
+    Eigen::Matrix4d hdet = Eigen::Matrix4d::Zero();
+    hdet(0, 3) = hdet(3, 0) = 1;
+    hdet(1, 2) = hdet(2, 1) = -1;
+    const double g = 1 + 1 / (det * det);
+    const Eigen::Vector4d gg = -2 / (det * det * det) * gdet;
+    const Eigen::Matrix4d hg = 6 / std::pow(det, 4) * gdet * gdet.transpose() - 2 / (det * det * det) * hdet;
+    const Eigen::Matrix4d H = 2 * g * Eigen::Matrix4d::Identity() + 2 * j * gg.transpose() + 2 * gg * j.transpose() + n * hg;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(H);
+    smallest = es.eigenvalues().minCoeff();
+    return Eigen::Matrix4d(es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose());
+  };
+  bool some_negative = false;
+  const Eigen::Matrix2d cases[] = {(Eigen::Matrix2d() << 1, 0, 0, 1).finished(),
+                                   (Eigen::Matrix2d() << 0.3, 0, 0, 0.5).finished(),  // compressed: twist < 0
+                                   (Eigen::Matrix2d() << 2.0, 0.7, -0.4, 0.9).finished(),
+                                   (Eigen::Matrix2d() << 0.2, -0.9, 0.6, 0.1).finished(),
+                                   (Eigen::Matrix2d() << 0.7, 0.7, 0.0, 0.7).finished(),
+                                   (Eigen::Matrix2d() << 3.0, 0.0, 0.0, 3.0).finished()};
+  for (const Eigen::Matrix2d& J : cases) {
+    REQUIRE(J.determinant() > 0);
+    double smallest = 0;
+    const Eigen::Matrix4d want = clamped(J, smallest);
+    some_negative = some_negative || smallest < -1e-3;
+    const Eigen::Matrix4d got = symmetric_dirichlet_projected_hessian(J);
+    CAPTURE(J);
+    CHECK((got - want).norm() <= 1e-9 * (1 + want.norm()));
+  }
+  CHECK(some_negative);  // the clamp was exercised
 }

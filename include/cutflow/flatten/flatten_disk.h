@@ -63,6 +63,11 @@ struct FlattenDiskOptions {
   /// (discrete_conformal.h: Newton from the linear u, laid out by its angles); it is kept when it
   /// converges with no flip and a simple boundary, else steps (4)–(6) run as described above.
   bool discrete_conformal = true;
+  /// (0b) If that Newton does not converge (it stops at a triangle inequality, as a rule), solve
+  /// again on an intrinsic Delaunay triangulation (intrinsic_conformal.h: edge flips, so it
+  /// cannot stop there), kept under the same tests with the mesh's faces straight between the
+  /// laid-out vertices.
+  bool intrinsic_flips = true;
 };
 
 /// \brief How the interior was placed.
@@ -87,7 +92,8 @@ struct FlattenDiskResult {
   int harmonic_flipped_triangles = 0;  ///< flips of the harmonic map (before step (6) and any fallback)
   int metric_iterations = 0;       ///< iterations of step (6) run
   bool discrete_conformal = false; ///< the map is the exact discrete conformal one (step (0))
-  int discrete_conformal_iterations = 0;  ///< Newton iterations of step (0), whether kept or not
+  int discrete_conformal_iterations = 0;  ///< Newton iterations of steps (0) and (0b), whether kept or not
+  int discrete_conformal_flips = 0;       ///< edges flipped in the kept map of step (0b) (0 for step (0))
   std::string discrete_conformal_note;    ///< why step (0) was not kept (empty if it was, or not tried)
   /// Area-weighted mean |log(Ã/A)| of the exact discrete conformal metric's triangles (what a
   /// conformal map with u = 0 on this boundary must give on this mesh), whether its layout was

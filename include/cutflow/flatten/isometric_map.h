@@ -14,8 +14,9 @@
 /// parts can touch.
 ///
 /// Method: projected Newton. Per face the 4×4 Hessian of |J|²(1 + det J⁻²) in J is made positive
-/// semi-definite by clamping its eigenvalues (Teran et al. 2005), mapped to the face's 6
-/// coordinates and assembled; the barrier contributes its Gauss–Newton term b''(d) ∇d∇dᵀ on
+/// semi-definite by clamping its eigenvalues (Teran et al. 2005; in closed form,
+/// symmetric_dirichlet_projected_hessian()), mapped to the face's 6 coordinates and written into
+/// a lower-triangle pattern fixed once (one CHOLMOD analysis per chart); the barrier contributes its Gauss–Newton term b''(d) ∇d∇dᵀ on
 /// each vertex's own 2×2 block (so the sparsity pattern, and CHOLMOD's analysis, stays that of
 /// the mesh). The boundary is free. Line search: the step is capped at 0.8 × the first step at
 /// which a triangle's signed area reaches zero (a quadratic per face), then halved until the
@@ -56,7 +57,16 @@ struct IsometricMapResult {
   bool started = false;           ///< the start map was injective, so the optimization ran
   int barrier_pairs = 0;          ///< active barrier pairs at the returned map
   std::string note;               ///< why it did not run or stopped early ("" otherwise)
+  /// Where the time went (seconds): the gradient and Hessian, the factorizations and solves,
+  /// and the line searches (energies, flip and overlap checks); trials: energies evaluated.
+  double assembly_seconds = 0, solve_seconds = 0, line_search_seconds = 0;
+  int line_search_trials = 0;
 };
+
+/// \brief The Hessian of σ₁² + σ₂² + σ₁⁻² + σ₂⁻² in vec(J) = (J00, J01, J10, J11), projected
+/// onto the PSD cone (negative eigenvalues set to 0), from its analytic eigensystem (Smith,
+/// de Goes & Kim 2019). \pre det J > 0.
+Eigen::Matrix4d symmetric_dirichlet_projected_hessian(const Eigen::Matrix2d& J);
 
 /// \brief Minimizes the symmetric Dirichlet energy of a disk's map, flip-free and overlap-free.
 /// \param disk a topological disk (χ = 1, one boundary loop), 3D positions.
