@@ -8,6 +8,25 @@
 
 namespace cutflow {
 
+namespace {
+
+// −∇·(w∇) with w constant on each face (the mean of its corners'): Σ_f w_f L_f, each face's
+// stiffness L_f PSD, so W_V + τ L_w is positive definite for any τ. Weighting each edge by the
+// mean of its ends (the default: on decimated_knight hidden from a camera it kept the distortion
+// at 1.01x the free run's, against 1.29x with face weights) is not PSD where cotangents are
+// negative: with η ≫ α_L (--hide-from --max-distortion, Hencky, normals:8) CHOLMOD refused the
+// length step (issue 19). Then the face weights are used. w_f ≥ 1e-12 max w keeps every face in
+// the pattern the analysis was made for.
+SparseMatrix face_weighted_laplacian(const TriangleMesh& tm, const Eigen::VectorXd& w) {
+  FaceOperators faces = face_operators(tm);
+  const double floor = 1e-12 * std::max(w.maxCoeff(), 0.0);
+  for (int f = 0; f < tm.num_faces(); ++f)
+    faces.cotan.row(f) *= std::max((w[tm.F(f, 0)] + w[tm.F(f, 1)] + w[tm.F(f, 2)]) / 3.0, floor);
+  return cotan_laplacian(tm, faces);
+}
+
+}  // namespace
+
 LengthSmoother::LengthSmoother(const TriangleMesh& tm, double tau_alpha)
     : LengthSmoother(vertex_mass_matrix(tm), cotan_laplacian(tm), tau_alpha) {}
 
@@ -64,7 +83,14 @@ const LengthSmoother& LengthSmootherCache::at(double tau) {
       divergence_laplacian_ = cotan_laplacian(tm_, Eigen::VectorXd((alpha_ + penalty_.array()).matrix()));
       divergence_for_ = alpha_;
     }
-    Entry e{std::make_unique<LengthSmoother>(mass_, divergence_laplacian_, tau, &analyzed_), clock_};
+    std::unique_ptr<LengthSmoother> smoother;
+    try {
+      smoother = std::make_unique<LengthSmoother>(mass_, divergence_laplacian_, tau, &analyzed_);
+    } catch (const SolverError&) {  // edge weights made L_w indefinite: the PSD face weights
+      divergence_laplacian_ = face_weighted_laplacian(tm_, (alpha_ + penalty_.array()).matrix());
+      smoother = std::make_unique<LengthSmoother>(mass_, divergence_laplacian_, tau, &analyzed_);
+    }
+    Entry e{std::move(smoother), clock_};
     return *smoothers_.emplace(tau, std::move(e)).first->second.smoother;
   }
   Entry entry{std::make_unique<LengthSmoother>(weighted ? weighted_mass_ : mass_, laplacian_,

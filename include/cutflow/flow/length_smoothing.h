@@ -41,7 +41,8 @@ class LengthSmoother {
 ///   sides scaled by max D). Its velocity is wκ: the paper's "shape derivative ηκ", exact only
 ///   where η is constant across the cut.
 /// - Divergence (default): (W_V + τ L_w) φ⁺ = W_V φ̃, L_w discretizing −∇·(w∇φ) (cotans scaled
-///   by the mean w of the edge's ends). For a distance function ∇·(w∇φ) = wΔφ + ∂w/∂n, so the
+///   by the mean w of the edge's ends; where that is indefinite, each face's by the mean w of
+///   its corners, which is PSD). For a distance function ∇·(w∇φ) = wΔφ + ∂w/∂n, so the
 ///   velocity is wκ + ∂η/∂n, the whole shape derivative of ∫_γ w ds: the cut is also pushed
 ///   down the penalty's gradient, not only straightened where it is high (test_vertex_penalty
 ///   checks both derivatives by finite differences; on spot with η = 50 on x > 0 the cut's
