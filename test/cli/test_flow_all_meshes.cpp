@@ -164,9 +164,12 @@ struct EarlyStop {
   std::string why;
 };
 const std::map<std::string, EarlyStop>& early_stopping_meshes() {
-  // Empty since the default init cuts every component with its own plane: pig.stl (17
-  // components after repair) used to lose its only cut, on a small component, in one step.
-  static const std::map<std::string, EarlyStop> m = {};
+  // pig.stl (17 components after repair) used to lose its only cut, on a small component, in one
+  // step, until the init cut every component with its own plane.
+  static const std::map<std::string, EarlyStop> m = {
+      {"degtri_sliding.off",
+       {"cut_vanished", "4 faces after repair, an open disk: the default init's regions (one a "
+                        "vertex on 8 vertices) leave no cut, and it is flattened whole"}}};
   return m;
 }
 

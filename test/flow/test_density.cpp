@@ -244,6 +244,7 @@ TEST_CASE("uniform density spaces the curve evenly: distance CV <= 0.7x the curv
   tm.V.col(2) *= 0.5;
   cutflow::Options o;
   o.init = "plane:1,0,0,1.85";
+  o.energy = "dirichlet";  // the setting the target was measured with (no longer the default)
   o.length_weight = 0.002;
   o.min_edge_move = 0.5;
   o.max_iterations = 600;
