@@ -288,7 +288,9 @@ TEST_CASE("cli report.html: a 100k-face mesh (kitten) stays under 5 MB" * doctes
   const std::string mesh = std::string(CUTFLOW_SHARED_DIR) + "/meshes/kitten.obj";
   const std::string out = test::cli_scratch("report_html_kitten");
   const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
-                                          " --iters 0 --quiet");
+                                          " --iters 0 --quiet --init plane-per-component");
+  // (A plane's cut: the default normals:8 start's jagged cut splits kitten into 120,600 faces,
+  // over max_display_faces, and the view is decimated; that case is tested on its own.)
   REQUIRE_MESSAGE(r.status == 0, r.err);
   const auto bytes = fs::file_size(out + "/report.html");
   MESSAGE("kitten report.html: ", bytes, " bytes");
