@@ -59,15 +59,15 @@ struct Run {
   StepControl control = StepControl::Adaptive;
   double tau = 0;
   bool stable = true;
-  std::string failure;              // why it is unstable
+  std::string failure;  // why it is unstable
   std::string stop_reason;
-  std::vector<double> E;            // E_total per iteration (0 = the initial cut)
-  std::vector<double> t;            // cumulative wall seconds of run() at each record
-  std::vector<double> tau_used;     // per iteration (0 for the initial cut)
-  int rejected = 0;                 // line search: rejected trials (extra evaluations)
-  int exhausted = 0;                // line search: steps accepted without passing the test
-  int final_loops = 0;              // cut loops of the last record
-  double final_cut_length = 0;      // ℓ/√A of the last record
+  std::vector<double> E;         // E_total per iteration (0 = the initial cut)
+  std::vector<double> t;         // cumulative wall seconds of run() at each record
+  std::vector<double> tau_used;  // per iteration (0 for the initial cut)
+  int rejected = 0;              // line search: rejected trials (extra evaluations)
+  int exhausted = 0;             // line search: steps accepted without passing the test
+  int final_loops = 0;           // cut loops of the last record
+  double final_cut_length = 0;   // ℓ/√A of the last record
   double setup_seconds = 0;
   double run_seconds = 0;
 };
@@ -108,8 +108,10 @@ Run run_flow(const TriangleMesh& tm, const Eigen::VectorXd& phi0, const std::str
     r.stop_reason = to_string(stop);
     double E_max = E0;
     for (double e : r.E) E_max = std::max(E_max, e);
-    if (stop == StopReason::CutVanished) r.failure = "cut vanished";
-    else if (!(r.E.back() < r.E.front())) r.failure = "final E_total not below E0";
+    if (stop == StopReason::CutVanished)
+      r.failure = "cut vanished";
+    else if (!(r.E.back() < r.E.front()))
+      r.failure = "final E_total not below E0";
     else if (E_max > 1.01 * E0)
       r.failure = "E_total rose to " + std::to_string(E_max / E0) + " E0 during the run";
   } catch (const Abort&) {
@@ -155,7 +157,8 @@ void write_run(JsonWriter& j, const Run& r, double E_star, double E0) {
   if (r.control == StepControl::LineSearch) j.field("line_search_exhausted", r.exhausted);
   if (!r.E.empty()) {
     j.field("E_total_final", r.E.back());
-    j.field("final_cut_loops", r.final_loops).field("final_cut_length_over_sqrt_area", r.final_cut_length);
+    j.field("final_cut_loops", r.final_loops)
+        .field("final_cut_length_over_sqrt_area", r.final_cut_length);
     double tau_min = std::numeric_limits<double>::infinity(), tau_max = 0, tau_sum = 0;
     for (size_t i = 1; i < r.tau_used.size(); ++i) {
       tau_min = std::min(tau_min, r.tau_used[i]);
@@ -170,8 +173,9 @@ void write_run(JsonWriter& j, const Run& r, double E_star, double E0) {
     write_reach(j, "within_1pct_of_E", r,
                 r.stable ? first_index(r.E, [&](double e) { return e <= 1.01 * E_star; }) : -1);
     write_reach(j, "within_1pct_of_drop", r,
-                r.stable ? first_index(r.E, [&](double e) { return e - E_star <= 0.01 * (E0 - E_star); })
-                         : -1);
+                r.stable
+                    ? first_index(r.E, [&](double e) { return e - E_star <= 0.01 * (E0 - E_star); })
+                    : -1);
   }
   j.field("setup_seconds", r.setup_seconds).field("total_seconds", r.run_seconds);
   j.end_object();
@@ -187,15 +191,22 @@ int main(int argc, char** argv) {
   std::vector<std::string> meshes;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--iters" && i + 1 < argc) iters = std::stoi(argv[++i]);
-    else if (a == "--no-stop") opt.stop_window = 0;
-    else if (a == "--ls-max-move" && i + 1 < argc) opt.line_search.max_move = std::stod(argv[++i]);
-    else if (a == "--ls-armijo" && i + 1 < argc) opt.line_search.armijo = std::stod(argv[++i]);
+    if (a == "--iters" && i + 1 < argc)
+      iters = std::stoi(argv[++i]);
+    else if (a == "--no-stop")
+      opt.stop_window = 0;
+    else if (a == "--ls-max-move" && i + 1 < argc)
+      opt.line_search.max_move = std::stod(argv[++i]);
+    else if (a == "--ls-armijo" && i + 1 < argc)
+      opt.line_search.armijo = std::stod(argv[++i]);
     else if (a == "--ls-nonmonotone" && i + 1 < argc)
       opt.line_search.nonmonotone_window = std::stoi(argv[++i]);
-    else if (a == "--only" && i + 1 < argc) only = argv[++i];
-    else if (a == "--reference" && i + 1 < argc) reference_energy = std::stod(argv[++i]);
-    else meshes.push_back(a);
+    else if (a == "--only" && i + 1 < argc)
+      only = argv[++i];
+    else if (a == "--reference" && i + 1 < argc)
+      reference_energy = std::stod(argv[++i]);
+    else
+      meshes.push_back(a);
   }
   opt.max_iterations = iters;
   if (meshes.empty())
@@ -220,7 +231,8 @@ int main(int argc, char** argv) {
       if (wanted("adaptive"))
         runs.push_back(run_flow(tm, phi0, "adaptive", StepControl::Adaptive, default_tau, opt));
       if (wanted("line_search"))
-        runs.push_back(run_flow(tm, phi0, "line_search", StepControl::LineSearch, default_tau, opt));
+        runs.push_back(
+            run_flow(tm, phi0, "line_search", StepControl::LineSearch, default_tau, opt));
       if (wanted("fixed"))
         runs.push_back(run_flow(tm, phi0, "fixed", StepControl::Fixed, default_tau, opt));
       // Every fixed τ tried: {tau, stable, failure}.

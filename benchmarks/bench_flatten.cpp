@@ -30,16 +30,18 @@ int main(int argc, char** argv) {
   std::string preset = "old";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--preset" && i + 1 < argc) preset = argv[++i];
-    else meshes.push_back(a);
+    if (a == "--preset" && i + 1 < argc)
+      preset = argv[++i];
+    else
+      meshes.push_back(a);
   }
   if (preset != "old" && preset != "current") {
     std::cerr << "bench_flatten: --preset must be old or current" << std::endl;
     return 2;
   }
   if (meshes.empty())
-    for (const char* m : {"spot.obj", "hand.off", "fertility.off", "pig.stl", "male_body_f10000.obj",
-                          "hand_yaron_f10000.obj", "feline_half.obj"})
+    for (const char* m : {"spot.obj", "hand.off", "fertility.off", "pig.stl",
+                          "male_body_f10000.obj", "hand_yaron_f10000.obj", "feline_half.obj"})
       meshes.push_back(std::string("../shared/meshes/") + m);
   int failed = 0;
   for (const std::string& path : meshes)
@@ -66,7 +68,8 @@ int main(int argc, char** argv) {
           j.field("flatten_seconds", f.seconds).field("disk_seconds", f.disk_seconds);
           j.field("chart_seconds", f.chart_seconds).field("isometric_seconds", f.isometric_seconds);
           j.field("flatten_fraction", r.seconds > 0 ? f.seconds / r.seconds : 0.0);
-          j.field("charts", static_cast<long>(f.charts.size())).field("split_patches", f.split_patches);
+          j.field("charts", static_cast<long>(f.charts.size()))
+              .field("split_patches", f.split_patches);
           j.field("fallbacks", f.fallbacks).field("charts_off", off);
           j.field("mean_abs_log_area", f.metrics.area_distortion_mean_abs_log);
           j.field("symmetric_dirichlet", f.metrics.symmetric_dirichlet_mean);

@@ -109,8 +109,8 @@ static TriangleMesh midpoint_subdivide(const TriangleMesh& tm) {
 }
 
 #ifndef CUTFLOW_BENCH_NO_STATS
-static void write_solver_counts(JsonWriter& j, const SolverStatistics& a,
-                                const SolverStatistics& b, int steps) {
+static void write_solver_counts(JsonWriter& j, const SolverStatistics& a, const SolverStatistics& b,
+                                int steps) {
   const double d = steps > 0 ? steps : 1;
   // Counted per PositiveDefiniteSolver: the cut flows factor the Dirichlet problems by blocks
   // (one per piece of the free vertices), so "factorizations" counts blocks, "analyses" the
@@ -158,10 +158,14 @@ int main(int argc, char** argv) {
   std::vector<std::string> meshes;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--iters" && i + 1 < argc) iters = std::stoi(argv[++i]);
-    else if (a == "--multi" && i + 1 < argc) multi = argv[++i];
-    else if (a == "--subdivide-to" && i + 1 < argc) subdivide_to = std::stol(argv[++i]);
-    else if (a == "--energy" && i + 1 < argc) energy = parse_distortion_energy(argv[++i]);
+    if (a == "--iters" && i + 1 < argc)
+      iters = std::stoi(argv[++i]);
+    else if (a == "--multi" && i + 1 < argc)
+      multi = argv[++i];
+    else if (a == "--subdivide-to" && i + 1 < argc)
+      subdivide_to = std::stol(argv[++i]);
+    else if (a == "--energy" && i + 1 < argc)
+      energy = parse_distortion_energy(argv[++i]);
     else if (a == "--step" && i + 1 < argc) {
       steps.clear();
       std::string list = argv[++i];
@@ -170,13 +174,14 @@ int main(int argc, char** argv) {
         steps.push_back(parse_step_control(list.substr(at, comma - at)));
         at = comma + 1;
       }
-    }
-    else if (a == "--threads" && i + 1 < argc) set_solver_threads(std::stoi(argv[++i]));
-    else meshes.push_back(a);
+    } else if (a == "--threads" && i + 1 < argc)
+      set_solver_threads(std::stoi(argv[++i]));
+    else
+      meshes.push_back(a);
   }
   if (meshes.empty())
-    for (const char* name : {"spot.obj", "fertility.off", "bunny_watertight.obj", "armadillo.obj",
-                             "kitten.obj"})
+    for (const char* name :
+         {"spot.obj", "fertility.off", "bunny_watertight.obj", "armadillo.obj", "kitten.obj"})
       meshes.push_back(std::string("../shared/meshes/") + name);
 
   for (const auto& path : meshes) {
@@ -227,9 +232,9 @@ int main(int argc, char** argv) {
       // One run per step control from the same initial cut; each run's JSON is written after
       // all of them (time to quality needs the best E_total of every run).
       struct RunResult {
-        std::string json;  // the run's fields, without braces
-        std::vector<double> E, t;  // E_total and cumulative run seconds per record
-        std::vector<double> cpu;   // process CPU seconds per iteration
+        std::string json;           // the run's fields, without braces
+        std::vector<double> E, t;   // E_total and cumulative run seconds per record
+        std::vector<double> cpu;    // process CPU seconds per iteration
         double median_seconds = 0;  // wall seconds per iteration, rejected trials included
         int rejected = 0;
       };
@@ -303,8 +308,10 @@ int main(int argc, char** argv) {
           }
         JsonWriter extra;
         extra.begin_object();
-        if (ttq >= 0) extra.field("time_to_quality_seconds", ttq);
-        else extra.key("time_to_quality_seconds").null();
+        if (ttq >= 0)
+          extra.field("time_to_quality_seconds", ttq);
+        else
+          extra.key("time_to_quality_seconds").null();
         extra.field("factorization_equivalents_per_iteration", res.median_seconds / factor);
         extra.field("cpu_iteration_median_seconds", median(res.cpu));
         extra.field("cpu_factorization_equivalents_per_iteration", median(res.cpu) / factor_cpu);

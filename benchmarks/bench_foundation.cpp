@@ -102,7 +102,8 @@ int main(int argc, char** argv) {
 
       js << ", \"load_repair_seconds\": " << load_seconds << ", \"V\": " << tm.num_vertices()
          << ", \"F\": " << tm.num_faces() << ", \"repairs\": " << loaded.report.total_repairs()
-         << ", \"nnz\": " << A.nonZeros() << ", \"mass_shift\": " << shift << ", \"assemble_seconds\": " << assemble_seconds;
+         << ", \"nnz\": " << A.nonZeros() << ", \"mass_shift\": " << shift
+         << ", \"assemble_seconds\": " << assemble_seconds;
       if (cutflow::PositiveDefiniteSolver::has_cholmod()) {
         const Timing c = time_backend(cutflow::SolverBackend::Cholmod, A, reps);
         js << ", \"cholmod_analyze_seconds\": " << c.analyze
@@ -113,7 +114,8 @@ int main(int argc, char** argv) {
       }
       const Timing e = time_backend(cutflow::SolverBackend::EigenLDLT, A, reps);
       js << ", \"ldlt_analyze_seconds\": " << e.analyze
-         << ", \"ldlt_factorize_seconds\": " << e.factorize << ", \"ldlt_residual\": " << e.residual;
+         << ", \"ldlt_factorize_seconds\": " << e.factorize
+         << ", \"ldlt_residual\": " << e.residual;
     } catch (const std::exception& ex) {
       js << ", \"error\": \"" << json_escape(ex.what()) << "\"";
     }

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   opt.max_iterations = 50;
   cutflow::Result r = cutflow::cut_file(argv[1], opt);
   cutflow::write_outputs(r, argv[2]);
-  std::printf("%s: %zu charts, stop %s\n", r.status.c_str(), r.flattening->charts.size(), r.stop_reason.c_str());
+  std::printf("%s: %zu charts, stop %s\n", r.status.c_str(), r.flattening->charts.size(),
+              r.stop_reason.c_str());
   return r.status == "ok" || r.status == "warning" ? 0 : 1;
 }

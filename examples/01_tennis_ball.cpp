@@ -20,8 +20,8 @@ int main(int argc, char** argv) {
   const std::filesystem::path out = argc > 1 ? argv[1] : "tennis_ball_out";
   const TriangleMesh sphere = icosphere(5);
   // The equator, tilted by a small saddle so the symmetric critical point is left.
-  const Eigen::VectorXd phi = sphere.V.col(2).array() -
-                              0.05 * (sphere.V.col(0).array().square() - sphere.V.col(1).array().square());
+  const Eigen::VectorXd phi = sphere.V.col(2).array() - 0.05 * (sphere.V.col(0).array().square() -
+                                                                sphere.V.col(1).array().square());
   for (double alpha : {2.0, 0.5, 0.2}) {
     CutFlowOptions options;
     options.length_weight = alpha;

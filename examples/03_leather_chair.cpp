@@ -1,7 +1,8 @@
 // Example 03: leather chair panels in the style of Fig. 2, with the Hencky energy, which models
 // the strain of a slightly extensible material. The furniture mesh is cut and flattened into
 // true-scale panels with seam labels, ready to cut from a hide.
-// usage: 03_leather_chair MESH [OUTDIR]   (for example ../shared/meshes/oak_chair.obj; default OUTDIR chair_out)
+// usage: 03_leather_chair MESH [OUTDIR]   (for example ../shared/meshes/oak_chair.obj; default
+// OUTDIR chair_out)
 
 #include "example_args.h"
 
@@ -18,7 +19,9 @@
 using namespace cutflow;
 
 int main(int argc, char** argv) {
-  const char* usage = "03_leather_chair MESH [OUTDIR]   (e.g. ../shared/meshes/oak_chair.obj; default OUTDIR chair_out)";
+  const char* usage =
+      "03_leather_chair MESH [OUTDIR]   (e.g. ../shared/meshes/oak_chair.obj; default OUTDIR "
+      "chair_out)";
   check_example_args(argc, argv, 2, usage);
   if (argc < 2) {
     std::fprintf(stderr, "03_leather_chair: missing MESH\nusage: %s\n", usage);
@@ -42,8 +45,8 @@ int main(int argc, char** argv) {
     const auto& first = flow.history().front();
     const auto& last = flow.history().back();
     std::printf("%s after %d iterations: Hencky %.5f -> %.5f, seam %.3f -> %.3f\n",
-                to_string(stop).c_str(), last.iter, first.E_hencky, last.E_hencky,
-                first.cut_length, last.cut_length);
+                to_string(stop).c_str(), last.iter, first.E_hencky, last.E_hencky, first.cut_length,
+                last.cut_length);
 
     CutMesh cut = flow.cut();
     cut.tm = flow.cut_mesh_input_units();  // flatten at true scale

@@ -20,7 +20,8 @@
 #include <string>
 
 int main(int argc, char** argv) {
-  const char* usage = "04_hidden_seams [MESH [OUTDIR]]   (default examples/data/spot.obj, OUTDIR hidden_out)";
+  const char* usage =
+      "04_hidden_seams [MESH [OUTDIR]]   (default examples/data/spot.obj, OUTDIR hidden_out)";
   check_example_args(argc, argv, 2, usage);
   const std::string mesh = argc > 1 ? argv[1] : "examples/data/spot.obj";
   const std::filesystem::path out = argc > 2 ? argv[2] : "hidden_out";
@@ -54,9 +55,11 @@ int main(int argc, char** argv) {
                 hidden.options.hide_weight);
     std::printf("without penalty: visible cut %.4f of %.4f, mean |log area| %.4f, %zu iterations\n",
                 v0, plain.iterations.back().cut_length, d0, plain.iterations.size() - 1);
-    std::printf("hidden:          visible cut %.4f of %.4f (%.0f%% of the reference), mean |log "
-                "area| %.4f (%.2fx), %zu iterations\n", v1, hidden.iterations.back().cut_length,
-                100 * v1 / v0, d1, d1 / d0, hidden.iterations.size() - 1);
+    std::printf(
+        "hidden:          visible cut %.4f of %.4f (%.0f%% of the reference), mean |log "
+        "area| %.4f (%.2fx), %zu iterations\n",
+        v1, hidden.iterations.back().cut_length, 100 * v1 / v0, d1, d1 / d0,
+        hidden.iterations.size() - 1);
     return report_check("target visible <= 50% of the reference's, distortion <= 1.3x",
                         v1 <= 0.5 * v0 && d1 <= 1.3 * d0);
   });

@@ -4,7 +4,8 @@
 // the constraint is the reference. Prints the plane, the surface's mirror residual and each cut's
 // (95th percentile distance of the mirrored cut to the cut, in mean edge lengths) and checks the
 // issue's target: within 1 mean edge length with the constraint.
-// usage: 05_symmetric_panels MESH [OUTDIR]   (e.g. ../shared/meshes/oak_chair.obj; default OUTDIR panels_out)
+// usage: 05_symmetric_panels MESH [OUTDIR]   (e.g. ../shared/meshes/oak_chair.obj; default OUTDIR
+// panels_out)
 
 #include "example_args.h"
 #include "two_runs.h"
@@ -18,7 +19,9 @@
 #include <string>
 
 int main(int argc, char** argv) {
-  const char* usage = "05_symmetric_panels MESH [OUTDIR]   (e.g. ../shared/meshes/oak_chair.obj; default OUTDIR panels_out)";
+  const char* usage =
+      "05_symmetric_panels MESH [OUTDIR]   (e.g. ../shared/meshes/oak_chair.obj; default OUTDIR "
+      "panels_out)";
   check_example_args(argc, argv, 2, usage);
   if (argc < 2) {
     std::fprintf(stderr, "05_symmetric_panels: missing MESH\nusage: %s\n", usage);
@@ -41,11 +44,14 @@ int main(int argc, char** argv) {
     const double h = cutflow::mean_edge_length(sym.surface);
     const double r0 = cutflow::cut_residual(plain.cut_polylines, t, h);
     const double r1 = cutflow::cut_residual(sym.cut_polylines, t, h);
-    std::printf("mirror plane %s, surface residual %.3f mean edge lengths\n", t.spec().c_str(), t.residual);
-    std::printf("without symmetry: cut %.4f, cut mirror residual %.2f edges, mean |log area| %.4f\n",
-                plain.iterations.back().cut_length, r0, area_distortion(plain));
-    std::printf("with symmetry:    cut %.4f, cut mirror residual %.2f edges, mean |log area| %.4f\n",
-                sym.iterations.back().cut_length, r1, area_distortion(sym));
+    std::printf("mirror plane %s, surface residual %.3f mean edge lengths\n", t.spec().c_str(),
+                t.residual);
+    std::printf(
+        "without symmetry: cut %.4f, cut mirror residual %.2f edges, mean |log area| %.4f\n",
+        plain.iterations.back().cut_length, r0, area_distortion(plain));
+    std::printf(
+        "with symmetry:    cut %.4f, cut mirror residual %.2f edges, mean |log area| %.4f\n",
+        sym.iterations.back().cut_length, r1, area_distortion(sym));
     std::printf("report.json final.symmetry: %s\n", sym.symmetry_json.c_str());
     return report_check("target cut mirror residual <= 1 edge", r1 <= 1.0);
   });

@@ -25,15 +25,18 @@ void share_in_half(const std::vector<Eigen::MatrixX3d>& lines, double& inside, d
     for (Eigen::Index k = 0; k + 1 < p.rows(); ++k) {
       const double len = (p.row(k + 1) - p.row(k)).norm(), a = p(k, 0), b = p(k + 1, 0);
       total += len;
-      if (a > 0 && b > 0) inside += len;
-      else if (a > 0 || b > 0) inside += len * (a > 0 ? a / (a - b) : b / (b - a));
+      if (a > 0 && b > 0)
+        inside += len;
+      else if (a > 0 || b > 0)
+        inside += len * (a > 0 ? a / (a - b) : b / (b - a));
     }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* usage = "06_painted [MESH [OUTDIR]]   (default examples/data/spot.obj, OUTDIR painted_out)";
+  const char* usage =
+      "06_painted [MESH [OUTDIR]]   (default examples/data/spot.obj, OUTDIR painted_out)";
   check_example_args(argc, argv, 2, usage);
   const std::string mesh = argc > 1 ? argv[1] : "examples/data/spot.obj";
   const std::filesystem::path out = argc > 2 ? argv[2] : "painted_out";
@@ -67,8 +70,10 @@ int main(int argc, char** argv) {
     const double s0 = in0 / all0, s1 = in1 / all1;
     std::printf("without penalty: cut %.4f, share in x > 0 %.3f, mean |log area| %.4f\n", all0, s0,
                 area_distortion(runs.reference));
-    std::printf("with eta = 50 on x > 0: cut %.4f, share in x > 0 %.3f (%.0f%% of the reference), "
-                "mean |log area| %.4f\n", all1, s1, 100 * s1 / s0, area_distortion(runs.controlled));
+    std::printf(
+        "with eta = 50 on x > 0: cut %.4f, share in x > 0 %.3f (%.0f%% of the reference), "
+        "mean |log area| %.4f\n",
+        all1, s1, 100 * s1 / s0, area_distortion(runs.controlled));
     return report_check("target share <= 30% of the reference's", s1 <= 0.3 * s0);
   });
 }

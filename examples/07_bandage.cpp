@@ -34,8 +34,9 @@ std::string patch(double radius) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* usage = "07_bandage [MESH [OUTDIR]]   (default ../shared/meshes/male_body_f10000.obj, "
-                      "OUTDIR bandage_out)";
+  const char* usage =
+      "07_bandage [MESH [OUTDIR]]   (default ../shared/meshes/male_body_f10000.obj, "
+      "OUTDIR bandage_out)";
   check_example_args(argc, argv, 2, usage);
   const std::string mesh = argc > 1 ? argv[1] : "../shared/meshes/male_body_f10000.obj";
   const std::filesystem::path out = argc > 2 ? argv[2] : "bandage_out";
@@ -56,12 +57,13 @@ int main(int argc, char** argv) {
     const double area = cutflow::face_areas(r.cut.tm).sum();
     const double area_error = area / kTargetArea - 1;
     const bool disk = r.patch_json.find("\"is_disk\":true") != std::string::npos;
-    std::printf("bandage (--init %s --one-sided --target-area %g --energy hencky --length 0.01 "
-                "--iters 60): %zu panel(s), disk %s, %d flipped, area %.4f (%+.1f%% of the "
-                "target), mean |log area| %.4f, outline %.4f\n",
-                o.init.c_str(), kTargetArea, r.flattening->charts.size(), disk ? "yes" : "NO",
-                m.flipped_triangles, area, 100 * area_error, m.area_distortion_mean_abs_log,
-                r.iterations.back().cut_length);
+    std::printf(
+        "bandage (--init %s --one-sided --target-area %g --energy hencky --length 0.01 "
+        "--iters 60): %zu panel(s), disk %s, %d flipped, area %.4f (%+.1f%% of the "
+        "target), mean |log area| %.4f, outline %.4f\n",
+        o.init.c_str(), kTargetArea, r.flattening->charts.size(), disk ? "yes" : "NO",
+        m.flipped_triangles, area, 100 * area_error, m.area_distortion_mean_abs_log,
+        r.iterations.back().cut_length);
 
     // The reference: the geodesic disk around the same point with the bandage's area (radius by
     // bisection; no flow, the initial cut flattened as it is).
@@ -81,8 +83,9 @@ int main(int argc, char** argv) {
     cutflow::write_outputs(ref, (out / "disk").string());
     if (!ref.flattening) throw std::runtime_error("the geodesic disk was not flattened");
     const double disk_distortion = ref.flattening->metrics.area_distortion_mean_abs_log;
-    std::printf("geodesic disk (--init %s --one-sided --iters 0): area %.4f, mean |log area| %.4f\n",
-                d.init.c_str(), disk_area, disk_distortion);
+    std::printf(
+        "geodesic disk (--init %s --one-sided --iters 0): area %.4f, mean |log area| %.4f\n",
+        d.init.c_str(), disk_area, disk_distortion);
 
     const bool one_panel = r.flattening->charts.size() == 1 && disk && m.flipped_triangles == 0;
     const bool on_area = std::abs(area_error) <= 0.05;
@@ -91,7 +94,8 @@ int main(int argc, char** argv) {
     std::printf("area within 5%% of the target: %s\n", on_area ? "met" : "MISSED");
     std::printf("mean |log area| <= the geodesic disk's (%.4f vs %.4f, %.0f%%): %s\n",
                 m.area_distortion_mean_abs_log, disk_distortion,
-                100 * m.area_distortion_mean_abs_log / disk_distortion, low_distortion ? "met" : "MISSED");
+                100 * m.area_distortion_mean_abs_log / disk_distortion,
+                low_distortion ? "met" : "MISSED");
     return one_panel && on_area && low_distortion ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

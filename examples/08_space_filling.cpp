@@ -21,8 +21,9 @@
 #include <string>
 
 int main(int argc, char** argv) {
-  const char* usage = "08_space_filling [MESH [OUTDIR [ITERS]]]   (default examples/data/spot.obj, "
-                      "OUTDIR space_filling_out, ITERS 600)";
+  const char* usage =
+      "08_space_filling [MESH [OUTDIR [ITERS]]]   (default examples/data/spot.obj, "
+      "OUTDIR space_filling_out, ITERS 600)";
   check_example_args(argc, argv, 3, usage);
   const std::string mesh = argc > 1 ? argv[1] : "examples/data/spot.obj";
   const std::filesystem::path out = argc > 2 ? argv[2] : "space_filling_out";
@@ -58,15 +59,19 @@ int main(int argc, char** argv) {
       cutflow::Result r = cutflow::cut_file(mesh, o);
       cutflow::write_outputs(r, (out / density).string());
       const cutflow::CurveSpacing s = cutflow::curve_spacing(r.surface, r.cut_polylines);
-      std::printf("--density %-9s (--remesh 1 --init %s --length 0.002 --min-edge-move 0.5 --iters %d): "
-                  "%zu iterations, curve length %.3f, distance to the curve: mean %.4f, max %.4f, "
-                  "cv %.3f\n", density, init, iters, r.iterations.size() - 1, s.curve_length,
-                  s.mean_distance, s.max_distance, s.cv);
+      std::printf(
+          "--density %-9s (--remesh 1 --init %s --length 0.002 --min-edge-move 0.5 --iters %d): "
+          "%zu iterations, curve length %.3f, distance to the curve: mean %.4f, max %.4f, "
+          "cv %.3f\n",
+          density, init, iters, r.iterations.size() - 1, s.curve_length, s.mean_distance,
+          s.max_distance, s.cv);
       cv[k++] = s.cv;
     }
     const double ratio = cv[0] > 0 ? cv[1] / cv[0] : 1;
-    std::printf("issue target uniform cv <= 0.7x the curvature-driven cv (%.3f vs %.3f, ratio "
-                "%.2f): %s\n", cv[1], cv[0], ratio, ratio <= 0.7 ? "met" : "missed");
+    std::printf(
+        "issue target uniform cv <= 0.7x the curvature-driven cv (%.3f vs %.3f, ratio "
+        "%.2f): %s\n",
+        cv[1], cv[0], ratio, ratio <= 0.7 ? "met" : "missed");
     const bool ok = ratio <= 0.8;
     std::printf("regression bound ratio <= 0.8: %s\n", ok ? "met" : "MISSED");
     return ok ? 0 : 1;

@@ -20,8 +20,9 @@
 #include <string>
 
 int main(int argc, char** argv) {
-  const char* usage = "09_cooling_channel [MESH [OUTDIR]]   (default ../shared/meshes/hemisphere.obj, "
-                      "OUTDIR cooling_out)";
+  const char* usage =
+      "09_cooling_channel [MESH [OUTDIR]]   (default ../shared/meshes/hemisphere.obj, "
+      "OUTDIR cooling_out)";
   check_example_args(argc, argv, 2, usage);
   const std::string mesh = argc > 1 ? argv[1] : "../shared/meshes/hemisphere.obj";
   const std::filesystem::path out = argc > 2 ? argv[2] : "cooling_out";
@@ -71,12 +72,15 @@ int main(int argc, char** argv) {
     cutflow::write_outputs(r, out.string());
     const double heavy = cutflow::curve_length_per_area(r.surface, r.cut_polylines, n, offset);
     const double light = cutflow::curve_length_per_area(r.surface, r.cut_polylines, -n, -offset);
-    std::printf("cooling channel (--init %s --density %s --length 0.002 --iters 300 --no-flatten): "
-                "%zu iterations, cut length %.3f; length per unit area: heavy half %.3f, light "
-                "half %.3f, ratio %.2f\n", init, weights.c_str(), r.iterations.size() - 1,
-                r.iterations.back().cut_length, heavy, light, light > 0 ? heavy / light : 0.0);
+    std::printf(
+        "cooling channel (--init %s --density %s --length 0.002 --iters 300 --no-flatten): "
+        "%zu iterations, cut length %.3f; length per unit area: heavy half %.3f, light "
+        "half %.3f, ratio %.2f\n",
+        init, weights.c_str(), r.iterations.size() - 1, r.iterations.back().cut_length, heavy,
+        light, light > 0 ? heavy / light : 0.0);
     const bool ok = heavy > 0 && heavy >= 2 * light;
-    std::printf("heavy half >= 2x the light half's length per unit area: %s\n", ok ? "met" : "MISSED");
+    std::printf("heavy half >= 2x the light half's length per unit area: %s\n",
+                ok ? "met" : "MISSED");
     return ok ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -38,7 +38,7 @@ struct Options {
   /// labels:FILE (N regions), plane:NX,NY,NZ,D | plane-per-component or "" (two regions: a
   /// plane per component).
   std::string init = kDefaultInit;
-  std::string energy = "hencky";         ///< hencky (default) | dirichlet | rescaled
+  std::string energy = "hencky";  ///< hencky (default) | dirichlet | rescaled
   /// α_L on length/√area: a fixed weight, and then no distortion target. Unset: searched for
   /// max_distortion; without a target 0.05 (hencky) or 1 (dirichlet, rescaled).
   std::optional<double> length_weight;
@@ -48,15 +48,15 @@ struct Options {
   /// none of length_weight, length_schedule, one_sided is given, the flow runs and
   /// max_iterations > 0 (see effective_max_distortion()); else no target (a fixed weight).
   std::optional<double> max_distortion;
-  int max_iterations = 100;              ///< 0: the initial cut only
-  double time_step = 0.0625;             ///< largest τ, unit-area units
-  double max_move = 0.5;                 ///< mean edge lengths per step (adaptive)
+  int max_iterations = 100;                  ///< 0: the initial cut only
+  double time_step = 0.0625;                 ///< largest τ, unit-area units
+  double max_move = 0.5;                     ///< mean edge lengths per step (adaptive)
   std::string step_control = "line-search";  ///< line-search | adaptive | fixed (two regions)
-  double stop_tolerance = 1e-5;          ///< relative decrease per iteration (stop test)
+  double stop_tolerance = 1e-5;              ///< relative decrease per iteration (stop test)
   /// Sobolev smoothing of the velocity along the cut, mean edge lengths; unset: 2 with N regions
   /// and length_weight <= 0.1, else 0
   std::optional<double> velocity_smoothing;
-  double redistance_band = 8;            ///< mean edge lengths; 0: everywhere
+  double redistance_band = 8;  ///< mean edge lengths; 0: everywhere
   /// The Yamabe source (space-filling curves, Sec. 7.4): "curvature" (K, the paper's flow),
   /// "uniform" (a constant of total 4π) or a file path: one weight >= 0 per vertex, scaled to
   /// the same total (a painted density). Not with preprocessing for a file.
@@ -97,11 +97,11 @@ struct Options {
   /// an axis through the area centroid). report.json final.symmetry records it.
   std::string symmetry;
   double symmetry_tolerance = 1;  ///< auto: largest mirror residual accepted, mean edge lengths
-  int threads = 1;                       ///< BLAS threads (1: byte-identical everywhere)
+  int threads = 1;                ///< BLAS threads (1: byte-identical everywhere)
   struct Preprocessing {
     /// "none" (the default) | "auto": adaptive remeshing only when more than 1% of the faces are
-    /// slivers (aspect ratio > 20) | "adaptive[:TOL]" (TOL: chord error / bbox diagonal, default 1e-3) | a
-    /// number: uniform isotropic remeshing to that × the mean edge length
+    /// slivers (aspect ratio > 20) | "adaptive[:TOL]" (TOL: chord error / bbox diagonal, default
+    /// 1e-3) | a number: uniform isotropic remeshing to that × the mean edge length
     std::string remesh = "none";
     /// adaptive: the edge-length range as fractions of the bbox diagonal; unset: 0.002, 0.03
     std::optional<std::array<double, 2>> remesh_size;
@@ -117,10 +117,10 @@ struct Options {
   bool flow = true;
   bool flatten = true;  ///< cut into disks, flatten, pattern; false: the cut only
   struct Pattern {
-    std::string units;                 ///< mm | cm | m | in: true size; "": fit one sheet
-    std::string sheet = "A4";          ///< A4..A0 | letter | WxHmm
-    std::optional<double> svg_scale;   ///< mm on paper per input unit (overrides units and fit)
-    double seam_allowance = 0;         ///< input units; 0: none
+    std::string units;                ///< mm | cm | m | in: true size; "": fit one sheet
+    std::string sheet = "A4";         ///< A4..A0 | letter | WxHmm
+    std::optional<double> svg_scale;  ///< mm on paper per input unit (overrides units and fit)
+    double seam_allowance = 0;        ///< input units; 0: none
   } pattern;
   /// cut_mesh.obj's texture coordinates: "layout" (the true-scale layout of the pattern) or
   /// "atlas" (the charts packed into [0,1]² for texturing, see pack_atlas.h)
@@ -163,42 +163,43 @@ struct Result {
   Options options;            ///< effective: init spelled out, length_weight filled in
   bool multi_region = false;  ///< the N-region flow ran (regions_mode "multi")
   std::string input_path;
-  std::optional<MeshReport> input;     ///< what the loader found and repaired
-  std::string quality_json;            ///< assess_mesh_quality of the input
+  std::optional<MeshReport> input;          ///< what the loader found and repaired
+  std::string quality_json;                 ///< assess_mesh_quality of the input
   std::vector<std::string> input_warnings;  ///< mesh quality, preprocessing (status unchanged)
-  std::string preprocessing_json;      ///< what remeshing/refinement did ("" when off)
-  std::string remesh_decision_json;    ///< --remesh auto: whether and why it remeshed ("" otherwise)
-  std::vector<std::string> warnings;   ///< degraded outputs: status "warning"
-  std::vector<std::string> notes;      ///< listed in the summary, status unchanged
+  std::string preprocessing_json;           ///< what remeshing/refinement did ("" when off)
+  std::string remesh_decision_json;   ///< --remesh auto: whether and why it remeshed ("" otherwise)
+  std::vector<std::string> warnings;  ///< degraded outputs: status "warning"
+  std::vector<std::string> notes;     ///< listed in the summary, status unchanged
   std::vector<Iteration> iterations;
   /// The index in `iterations` of the state written (report.json final: that record, and
   /// final.iteration_written): the N-region flow's lowest E_total (of the chosen stage with a
   /// distortion target); -1: the last record
   int iteration_written = -1;
-  std::string stop_reason = "none";    ///< converged | max_iterations | stalled | interrupted | ...
+  std::string stop_reason = "none";  ///< converged | max_iterations | stalled | interrupted | ...
   /// Options::max_distortion: the α search (report.json "distortion_target"); "" without one
   std::string distortion_target_json;
   /// Options::symmetry: report.json final.symmetry (plane or axis, residual, cut_residual); ""
   std::string symmetry_json;
-  double sqrt_area = 1;                ///< √(surface area)
-  TriangleMesh surface;                ///< the surface the outputs are on (fields.ply)
+  double sqrt_area = 1;  ///< √(surface area)
+  TriangleMesh surface;  ///< the surface the outputs are on (fields.ply)
   /// "input" (the loaded mesh) or "remeshed" (the flow's preprocessed surface); see
   /// Options::output_on
   std::string output_on = "input";
   /// output_on "input" after preprocessing: report.json "output_transfer" (the level set carried
   /// from the flow's surface: sizes, closest-point distances, time); "" otherwise
   std::string output_transfer_json;
-  std::vector<std::pair<std::string, Eigen::VectorXd>> fields;  ///< per surface vertex: phi or region, u
-  CutMesh cut;                         ///< the split surface (input units), side = region
+  std::vector<std::pair<std::string, Eigen::VectorXd>>
+      fields;                                   ///< per surface vertex: phi or region, u
+  CutMesh cut;                                  ///< the split surface (input units), side = region
   std::vector<Eigen::MatrixX3d> cut_polylines;  ///< a closed loop repeats its first point
   std::optional<FlattenResult> flattening;      ///< charts with UVs and metrics (Options::flatten)
   std::optional<Atlas> atlas;                   ///< Options::uv "atlas": the packed charts
-  std::optional<PatternSummary> pattern;  ///< what write_outputs() laid out
+  std::optional<PatternSummary> pattern;        ///< what write_outputs() laid out
   /// Options::one_sided: per vertex of `cut` below cut.num_parent_vertices, its surface vertex
   /// (the cut holds only the patch); empty otherwise (the identity)
   std::vector<int> cut_parent_vertex;
-  std::string patch_json;              ///< Options::one_sided: report.json "patch"
-  double seconds = 0;                  ///< wall time so far (write_outputs adds its own)
+  std::string patch_json;  ///< Options::one_sided: report.json "patch"
+  double seconds = 0;      ///< wall time so far (write_outputs adds its own)
 };
 
 /// \brief Runs the pipeline on a triangle mesh (#V×3 positions, #F×3 indices), repaired as a

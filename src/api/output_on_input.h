@@ -17,10 +17,11 @@ struct InputSurfaceCut {
   /// crossings (and triple points); face_parent gives the input face of every face.
   CutMesh cut;
   std::vector<std::vector<int>> lines;  ///< cut polylines (cut-mesh vertex indices)
-  Eigen::VectorXd u;                    ///< per cut-mesh vertex: the flow's u carried over; empty without
-  std::vector<std::pair<std::string, Eigen::VectorXd>> fields;  ///< per input vertex: phi or region, u
-  std::string json;                     ///< report.json "output_transfer"
-  std::string summary;                  ///< one line for stderr
+  Eigen::VectorXd u;  ///< per cut-mesh vertex: the flow's u carried over; empty without
+  std::vector<std::pair<std::string, Eigen::VectorXd>>
+      fields;           ///< per input vertex: phi or region, u
+  std::string json;     ///< report.json "output_transfer"
+  std::string summary;  ///< one line for stderr
 };
 
 /// \param input the loaded mesh (after the loader's repairs)

@@ -32,8 +32,10 @@ constexpr int kReportSchema = 1;
 
 template <class T>
 void optional_field(JsonWriter& j, const char* key, const std::optional<T>& v) {
-  if (v) j.field(key, *v);
-  else j.key(key).null();
+  if (v)
+    j.field(key, *v);
+  else
+    j.key(key).null();
 }
 
 // "options": the effective Options by field name, and the flow's fixed internals.
@@ -76,7 +78,11 @@ void write_options(JsonWriter& j, const Result& r) {
   j.key("preprocessing").begin_object();
   j.field("remesh", o.preprocessing.remesh);
   if (o.preprocessing.remesh_size)
-    j.key("remesh_size").begin_array().value((*o.preprocessing.remesh_size)[0]).value((*o.preprocessing.remesh_size)[1]).end_array();
+    j.key("remesh_size")
+        .begin_array()
+        .value((*o.preprocessing.remesh_size)[0])
+        .value((*o.preprocessing.remesh_size)[1])
+        .end_array();
   else
     j.key("remesh_size").null();
   j.field("feature_angle", o.preprocessing.feature_angle);
@@ -86,8 +92,10 @@ void write_options(JsonWriter& j, const Result& r) {
   j.field("flow", o.flow).field("flatten", o.flatten);
   const SheetSize sheet = parse_sheet_size(o.pattern.sheet);
   j.key("pattern").begin_object();
-  if (o.pattern.units.empty()) j.key("units").null();
-  else j.field("units", o.pattern.units);
+  if (o.pattern.units.empty())
+    j.key("units").null();
+  else
+    j.field("units", o.pattern.units);
   j.field("sheet", sheet.name);
   j.key("sheet_mm").begin_array().value(sheet.width).value(sheet.height).end_array();
   optional_field(j, "svg_scale", o.pattern.svg_scale);
@@ -102,15 +110,18 @@ void write_options(JsonWriter& j, const Result& r) {
 
 void write_flatten_metrics(JsonWriter& j, const FlattenResult& f, double sqrt_area) {
   const DistortionMetrics& m = f.metrics;
-  j.field("charts", static_cast<long>(f.charts.size())).field("flipped_triangles", m.flipped_triangles);
+  j.field("charts", static_cast<long>(f.charts.size()))
+      .field("flipped_triangles", m.flipped_triangles);
   j.field("area_distortion_mean_abs_log", m.area_distortion_mean_abs_log);
   j.field("area_distortion_max_abs_log", m.area_distortion_max_abs_log);
   j.field("quasi_conformal_mean", m.quasi_conformal_mean);
   j.field("quasi_conformal_max", m.quasi_conformal_max);
   j.field("symmetric_dirichlet_mean", m.symmetric_dirichlet_mean);
-  j.field("seam_length", m.seam_length).field("seam_length_over_sqrt_area", m.seam_length / sqrt_area);
+  j.field("seam_length", m.seam_length)
+      .field("seam_length_over_sqrt_area", m.seam_length / sqrt_area);
   j.field("extra_cut_length", f.extra_cut_length).field("flatten_fallbacks", f.fallbacks);
-  j.field("seam_mismatch_max", f.seam_mismatch_max).field("seam_mismatch_mean", f.seam_mismatch_mean);
+  j.field("seam_mismatch_max", f.seam_mismatch_max)
+      .field("seam_mismatch_mean", f.seam_mismatch_mean);
   j.field("split_patches", f.split_patches).field("split_length", f.split_length);
   j.field("flatten_seconds", f.seconds);
   j.field("skipped_patches", f.skipped_patches);
@@ -130,10 +141,12 @@ void write_summary(JsonWriter& j, const Result& r) {
   if (r.flattening) {
     const DistortionMetrics& m = r.flattening->metrics;
     j.field("charts", static_cast<long>(r.flattening->charts.size()));
-    j.field("flatten_fallbacks", r.flattening->fallbacks).field("flipped_triangles", m.flipped_triangles);
+    j.field("flatten_fallbacks", r.flattening->fallbacks)
+        .field("flipped_triangles", m.flipped_triangles);
     j.field("area_distortion_mean_abs_log", m.area_distortion_mean_abs_log);
     j.field("quasi_conformal_mean", m.quasi_conformal_mean);
-    j.field("seam_length", m.seam_length).field("seam_length_over_sqrt_area", m.seam_length / r.sqrt_area);
+    j.field("seam_length", m.seam_length)
+        .field("seam_length_over_sqrt_area", m.seam_length / r.sqrt_area);
   } else {
     j.key("charts").null();
   }
@@ -147,13 +160,16 @@ void write_summary(JsonWriter& j, const Result& r) {
   } else {
     j.key("atlas").null();
   }
-  if (r.options.pattern.units.empty()) j.key("units").null();
-  else j.field("units", r.options.pattern.units);
+  if (r.options.pattern.units.empty())
+    j.key("units").null();
+  else
+    j.field("units", r.options.pattern.units);
   if (r.pattern) {
     j.key("pattern").begin_object();
     j.field("scale", r.pattern->scale_text).field("mm_per_unit", r.pattern->mm_per_unit);
     j.field("sheets", r.pattern->pages).field("seams", r.pattern->seams);
-    j.field("labels_placed", r.pattern->labels_placed).field("labels_skipped", r.pattern->labels_skipped);
+    j.field("labels_placed", r.pattern->labels_placed)
+        .field("labels_skipped", r.pattern->labels_skipped);
     j.key("files").begin_array();
     for (const auto& f : r.pattern->files) j.value(f);
     j.end_array();
@@ -236,10 +252,12 @@ std::string report_json(const Result& r) {
     // The record of the state written (the last one unless iteration_written says otherwise;
     // none without a flow) with its index, extended with the flattening's metrics.
     const int n = static_cast<int>(r.iterations.size());
-    const int written = r.iteration_written >= 0 && r.iteration_written < n ? r.iteration_written : n - 1;
+    const int written =
+        r.iteration_written >= 0 && r.iteration_written < n ? r.iteration_written : n - 1;
     std::string text = r.iterations.empty() ? "{}" : r.iterations[written].json;
     if (!r.iterations.empty())
-      text = text.substr(0, text.size() - 1) + ",\"iteration_written\":" + std::to_string(written) + "}";
+      text = text.substr(0, text.size() - 1) + ",\"iteration_written\":" + std::to_string(written) +
+             "}";
     if (r.flattening) {
       JsonWriter extra;
       extra.begin_object();
@@ -248,8 +266,8 @@ std::string report_json(const Result& r) {
       text = text.substr(0, text.size() - 1) + (text.size() > 2 ? "," : "") + extra.str().substr(1);
     }
     if (!r.symmetry_json.empty())
-      text = text.substr(0, text.size() - 1) + (text.size() > 2 ? "," : "") + "\"symmetry\":" +
-             r.symmetry_json + "}";
+      text = text.substr(0, text.size() - 1) + (text.size() > 2 ? "," : "") +
+             "\"symmetry\":" + r.symmetry_json + "}";
     j.raw(text);
   }
   j.field("stop_reason", r.stop_reason);
@@ -299,19 +317,23 @@ void write_outputs(Result& r, const std::string& dir) {
       write_cut_polylines_obj((out / "cut.obj").string(), r.cut, positions);
     write_fields_ply((out / "fields.ply").string(), r.surface, r.fields);
     // On the loaded input (not on a remeshed surface), each output face's input face.
-    if (r.output_on == "input" && r.cut.face_parent.size() == static_cast<size_t>(r.cut.tm.num_faces()))
+    if (r.output_on == "input" &&
+        r.cut.face_parent.size() == static_cast<size_t>(r.cut.tm.num_faces()))
       write_face_parent((out / "face_parent.txt").string(), r);
     if (!r.flattening) {
       write_cut_mesh_obj((out / "cut_mesh.obj").string(), r.cut, positions);
     } else {
       // cut_mesh.obj's vt: the atlas when asked for, else the true-scale layout.
       write_pattern_obj((out / "cut_mesh.obj").string(),
-                        r.atlas ? with_atlas_uv(*r.flattening, *r.atlas) : *r.flattening, positions);
+                        r.atlas ? with_atlas_uv(*r.flattening, *r.atlas) : *r.flattening,
+                        positions);
       r.pattern = write_pattern_files(dir, *r.flattening, svg_options(r.options.pattern));
-      if (pattern_pdf_available()) {  // pattern.pdf: a page per sheet (pattern-N.svg, or pattern.svg)
+      if (pattern_pdf_available()) {  // pattern.pdf: a page per sheet (pattern-N.svg, or
+                                      // pattern.svg)
         std::vector<std::string> pages;
         for (const std::string& f : r.pattern->files)
-          if (f.rfind("pattern-", 0) == 0 && f.size() > 4 && f.compare(f.size() - 4, 4, ".svg") == 0)
+          if (f.rfind("pattern-", 0) == 0 && f.size() > 4 &&
+              f.compare(f.size() - 4, 4, ".svg") == 0)
             pages.push_back((out / f).string());
         if (pages.empty()) pages.push_back((out / "pattern.svg").string());
         write_pattern_pdf((out / "pattern.pdf").string(), pages);
@@ -331,7 +353,8 @@ void write_outputs(Result& r, const std::string& dir) {
       const bool degraded = !report_viewer_built_in();  // no 3D view: a warning; decimated: a note
       (degraded ? r.warnings : r.notes).push_back(w);
       if (degraded && r.status == "ok") r.status = "warning";
-      if (r.options.verbose) std::fprintf(stderr, "cutflow: %s%s\n", degraded ? "warning: " : "", w.c_str());
+      if (r.options.verbose)
+        std::fprintf(stderr, "cutflow: %s%s\n", degraded ? "warning: " : "", w.c_str());
     }
     if (r.pattern) r.pattern->files.push_back("report.html");
     r.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -374,7 +397,8 @@ Mesh to_surface_mesh(const Result& r) {
   }
   auto chart = mesh.add_property_map<FaceIndex, int>("f:chart", -1).first;
   if (!r.flattening) return mesh;
-  auto uv = mesh.add_property_map<HalfedgeIndex, Eigen::Vector2d>("h:uv", Eigen::Vector2d::Zero()).first;
+  auto uv =
+      mesh.add_property_map<HalfedgeIndex, Eigen::Vector2d>("h:uv", Eigen::Vector2d::Zero()).first;
   for (FaceIndex f : mesh.faces()) {
     const int fi = static_cast<int>(f);
     chart[f] = r.flattening->face_chart[fi];

@@ -23,24 +23,31 @@ void check(bool ok, const char* field, const char* flag, const char* rule) {
   if (!ok) throw ArgumentError(std::string(field) + " (" + flag + ") " + rule);
 }
 
-bool uses_density_file(const Options& o) { return o.density != "curvature" && o.density != "uniform"; }
+bool uses_density_file(const Options& o) {
+  return o.density != "curvature" && o.density != "uniform";
+}
 
 void validate_preprocessing(const Options& o) {
   const auto& pre = o.preprocessing;
   const RemeshSpec remesh = parse_remesh_spec(pre.remesh);
   check(remesh.error.empty(), "preprocessing.remesh", "--remesh", remesh.error.c_str());
   const auto& size = pre.remesh_size;
-  check(!size || ((*size)[0] > 0 && (*size)[0] <= (*size)[1] && (*size)[1] <= 1), "preprocessing.remesh_size",
-        "--remesh-size", "must be MIN:MAX with 0 < MIN <= MAX <= 1 (fractions of the bounding-box diagonal)");
-  const bool adaptive = remesh.kind == RemeshSpec::Kind::Auto || remesh.kind == RemeshSpec::Kind::Adaptive;
-  check(!size || adaptive, "preprocessing.remesh_size", "--remesh-size", "applies to --remesh adaptive or auto only");
-  check(pre.feature_angle > 0 && pre.feature_angle <= 180, "preprocessing.feature_angle", "--feature-angle",
+  check(!size || ((*size)[0] > 0 && (*size)[0] <= (*size)[1] && (*size)[1] <= 1),
+        "preprocessing.remesh_size", "--remesh-size",
+        "must be MIN:MAX with 0 < MIN <= MAX <= 1 (fractions of the bounding-box diagonal)");
+  const bool adaptive =
+      remesh.kind == RemeshSpec::Kind::Auto || remesh.kind == RemeshSpec::Kind::Adaptive;
+  check(!size || adaptive, "preprocessing.remesh_size", "--remesh-size",
+        "applies to --remesh adaptive or auto only");
+  check(pre.feature_angle > 0 && pre.feature_angle <= 180, "preprocessing.feature_angle",
+        "--feature-angle",
         "must be > 0 and <= 180 degrees (the dihedral angle above which an edge is kept)");
   check(!pre.refine_curvature || *pre.refine_curvature > 0, "preprocessing.refine_curvature",
         "--refine-curvature", "must be > 0");
-  const bool remeshing = remesh.kind == RemeshSpec::Kind::Adaptive || remesh.kind == RemeshSpec::Kind::Uniform;
-  check(!((remeshing || pre.refine_curvature) && o.init.rfind("labels:", 0) == 0),
-        "preprocessing", "--remesh/--refine-curvature", "cannot be combined with labels:");
+  const bool remeshing =
+      remesh.kind == RemeshSpec::Kind::Adaptive || remesh.kind == RemeshSpec::Kind::Uniform;
+  check(!((remeshing || pre.refine_curvature) && o.init.rfind("labels:", 0) == 0), "preprocessing",
+        "--remesh/--refine-curvature", "cannot be combined with labels:");
   check(!(uses_density_file(o) && (remeshing || pre.refine_curvature)), "density", "--density",
         "file (one weight per input vertex) cannot be combined with --remesh/--refine-curvature");
   // Options::penalty is carried onto a preprocessed surface by closest point (run.cpp).
@@ -84,11 +91,13 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
     const bool remesh = !labels && fraction > kAutoSliverFraction;
     char reason[240];
     if (labels)
-      std::snprintf(reason, sizeof reason, "not remeshed: labels: or --density FILE name the input's vertices");
+      std::snprintf(reason, sizeof reason,
+                    "not remeshed: labels: or --density FILE name the input's vertices");
     else
-      std::snprintf(reason, sizeof reason, "%s: %ld of %ld faces (%.2f%%) are slivers (aspect ratio > %g), %s 1%%",
-                    remesh ? "remeshed adaptively" : "not remeshed", q.slivers, q.faces, 100 * fraction,
-                    q.sliver_aspect, remesh ? "above" : "at most");
+      std::snprintf(reason, sizeof reason,
+                    "%s: %ld of %ld faces (%.2f%%) are slivers (aspect ratio > %g), %s 1%%",
+                    remesh ? "remeshed adaptively" : "not remeshed", q.slivers, q.faces,
+                    100 * fraction, q.sliver_aspect, remesh ? "above" : "at most");
     JsonWriter d;
     d.begin_object().field("mode", "auto").field("remeshed", remesh).field("slivers", q.slivers);
     d.field("faces", q.faces).field("sliver_fraction", fraction);
@@ -96,7 +105,8 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
     result.remesh_decision_json = d.str();
     if (remesh) {
       say(result.options, std::string("--remesh auto: ") + reason);
-      result.notes.push_back(std::string("--remesh auto: ") + reason + " (--remesh none keeps the input)");
+      result.notes.push_back(std::string("--remesh auto: ") + reason +
+                             " (--remesh none keeps the input)");
     }
     spec.kind = remesh ? RemeshSpec::Kind::Adaptive : RemeshSpec::Kind::None;
     spec.value = AdaptiveRemeshOptions{}.tolerance;
@@ -133,21 +143,27 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
     j.field("seconds", r.seconds);
     j.end_object();
     char buf[300];
-    std::snprintf(buf, sizeof buf, "adaptive remesh: %ld -> %ld faces, slivers %ld -> %ld, max aspect ratio %.3g -> %.3g, "
-                  "edge sizes %.3g..%.3g, feature edges %ld -> %ld, %.2f s",
-                  r.faces_before, r.faces_after, r.slivers_before, r.slivers_after, r.max_aspect_before,
-                  r.max_aspect_after, r.sizing_min, r.sizing_max, r.feature_edges_before,
-                  r.feature_edges_after, r.seconds);
+    std::snprintf(
+        buf, sizeof buf,
+        "adaptive remesh: %ld -> %ld faces, slivers %ld -> %ld, max aspect ratio %.3g -> %.3g, "
+        "edge sizes %.3g..%.3g, feature edges %ld -> %ld, %.2f s",
+        r.faces_before, r.faces_after, r.slivers_before, r.slivers_after, r.max_aspect_before,
+        r.max_aspect_after, r.sizing_min, r.sizing_max, r.feature_edges_before,
+        r.feature_edges_after, r.seconds);
     say(result.options, buf);
     if (r.face_limit_hit) {
-      std::snprintf(buf, sizeof buf, "adaptive remesh: splitting stopped at 4 x the face budget (%ld faces): "
-                    "edges longer than the sizing field asks for remain", r.faces_after);
+      std::snprintf(buf, sizeof buf,
+                    "adaptive remesh: splitting stopped at 4 x the face budget (%ld faces): "
+                    "edges longer than the sizing field asks for remain",
+                    r.faces_after);
       result.input_warnings.push_back(buf);
       say(result.options, std::string("warning: ") + buf);
     }
     if (r.faces_above_max_aspect > 0) {
-      std::snprintf(buf, sizeof buf, "adaptive remesh: %ld faces keep an aspect ratio above %g (max %.3g): "
-                    "they lie between feature lines or boundaries closer than the minimum size (--remesh-size)",
+      std::snprintf(buf, sizeof buf,
+                    "adaptive remesh: %ld faces keep an aspect ratio above %g (max %.3g): "
+                    "they lie between feature lines or boundaries closer than the minimum size "
+                    "(--remesh-size)",
                     r.faces_above_max_aspect, ao.max_aspect, r.max_aspect_after);
       result.input_warnings.push_back(buf);
       say(result.options, std::string("warning: ") + buf);
@@ -183,7 +199,8 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
       char buf[200];
       std::snprintf(buf, sizeof buf,
                     "--refine-curvature: face cap reached at %ld faces; max |K_f| = %.3g is "
-                    "still above the bound %g", r.faces_after, r.max_abs_curvature_after, co.bound);
+                    "still above the bound %g",
+                    r.faces_after, r.max_abs_curvature_after, co.bound);
       result.input_warnings.push_back(buf);
       say(result.options, std::string("warning: ") + buf);
     }

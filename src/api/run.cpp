@@ -8,8 +8,8 @@
 #include "preprocess.h"
 
 #include "cutflow/core/errors.h"
-#include "cutflow/core/parse_number.h"
 #include "cutflow/core/json_writer.h"
+#include "cutflow/core/parse_number.h"
 #include "cutflow/core/vertex_values_file.h"
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/flatten/write_pattern.h"
@@ -70,15 +70,18 @@ CutFlowOptions flow_options(const Options& o) {
   f.stop_tolerance = o.stop_tolerance;
   f.velocity_smoothing = o.velocity_smoothing.value_or(-1);
   f.redistance_band = o.redistance_band;
-  if (o.density == "uniform") f.density.kind = DensityOptions::Kind::Uniform;
-  else if (uses_density_file(o)) f.density.kind = DensityOptions::Kind::Painted;  // read later
+  if (o.density == "uniform")
+    f.density.kind = DensityOptions::Kind::Uniform;
+  else if (uses_density_file(o))
+    f.density.kind = DensityOptions::Kind::Painted;  // read later
   double from = 0, to = 0;
   if (!o.length_schedule.empty() && parse_length_schedule(o.length_schedule, from, to)) {
     f.length_weight = to;
     f.length_weight_start = from;
     f.length_schedule_span = o.max_iterations / 2;
   }
-  const bool spacing = f.density.kind != DensityOptions::Kind::Curvature || f.length_weight_start > 0;
+  const bool spacing =
+      f.density.kind != DensityOptions::Kind::Curvature || f.length_weight_start > 0;
   f.min_edge_move = o.min_edge_move.value_or(spacing ? 0.5 : 0.0);
   return f;
 }
@@ -105,9 +108,13 @@ std::string record_json(const IterationRecord& r) {
   JsonWriter j;
   write_common(j, r);
   j.field("cut_loops", r.cut_loops).field("cut_open_chains", r.cut_open_chains);
-  j.field("tau", r.tau).field("length_weight", r.length_weight).field("rejected_steps", r.rejected_steps);
+  j.field("tau", r.tau)
+      .field("length_weight", r.length_weight)
+      .field("rejected_steps", r.rejected_steps);
   if (r.patch_area > 0)
-    j.field("patch_area", r.patch_area).field("E_area", r.E_area).field("patch_is_disk", r.patch_is_disk);
+    j.field("patch_area", r.patch_area)
+        .field("E_area", r.E_area)
+        .field("patch_is_disk", r.patch_is_disk);
   j.field("line_search_exhausted", r.line_search_exhausted).field("seconds", r.seconds);
   write_stages(j, r.stages);
   return j.str();
@@ -131,8 +138,8 @@ std::string record_json(const MultiRegionRecord& r) {
 
 template <class Record>
 Iteration iteration_of(const Record& r) {
-  return {r.iter, r.E_total, r.E_distortion, r.cut_length, r.regions, r.crossings,
-          r.tau,  r.seconds, record_json(r)};
+  return {r.iter,      r.E_total, r.E_distortion, r.cut_length,  r.regions,
+          r.crossings, r.tau,     r.seconds,      record_json(r)};
 }
 
 // The record (index in flow.history()) whose state the flow holds: the N-region flow's lowest
@@ -194,7 +201,8 @@ void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::Ve
     ao.padding = result.options.atlas_padding.value_or(ao.padding);
     result.atlas = pack_atlas(*result.flattening, ao);
     char buf[160];
-    std::snprintf(buf, sizeof buf, "atlas: %zu charts in %d x %d texels, padding %d, utilization %.1f%%",
+    std::snprintf(buf, sizeof buf,
+                  "atlas: %zu charts in %d x %d texels, padding %d, utilization %.1f%%",
                   result.flattening->charts.size(), ao.resolution, ao.resolution, ao.padding,
                   100 * result.atlas->utilization);
     say(result.options, buf);
@@ -239,8 +247,10 @@ void finish_one_sided(Result& result, const CutFlow& flow) {
   const Options& o = result.options;
   JsonWriter j;
   j.begin_object().field("area", area);
-  if (o.target_area) j.field("target_area", *o.target_area);
-  else j.key("target_area").null();
+  if (o.target_area)
+    j.field("target_area", *o.target_area);
+  else
+    j.key("target_area").null();
   j.field("area_weight", o.area_weight.value_or(0)).field("faces", topo.faces);
   j.field("components", topo.components).field("euler_characteristic", topo.euler_characteristic);
   j.field("is_disk", topo.is_disk());
@@ -274,7 +284,9 @@ void flatten_as_given(Result& result, const TriangleMesh& tm, const TriangleMesh
     const Eigen::MatrixXd phi = initial_multi_level_set(tm, options.init);
     const MultiCutMesh cut = extract_multi_cut_mesh(tm, phi);
     const std::vector<int> labels = region_labels(phi);
-    result.fields = {{"region", Eigen::Map<const Eigen::VectorXi>(labels.data(), tm.num_vertices()).cast<double>()}};
+    result.fields = {
+        {"region",
+         Eigen::Map<const Eigen::VectorXi>(labels.data(), tm.num_vertices()).cast<double>()}};
     finish_on(result, input, phi, as_cut_mesh(cut), cut.tm, Eigen::VectorXd(), cut_polylines(cut));
   } else {
     options.init = effective_init_spec(tm, options.init);
@@ -315,8 +327,9 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     stage_written.push_back(static_cast<int>(stage_start) + s.iteration_written);
     stage_start = result.iterations.size();
     char buf[200];
-    std::snprintf(buf, sizeof buf, "alpha %.4g: predicted mean |log area| %.4f, seam/sqrt(area) %.3f%s",
-                  s.alpha, s.predicted_distortion, s.cut_length_normalized,
+    std::snprintf(buf, sizeof buf,
+                  "alpha %.4g: predicted mean |log area| %.4f, seam/sqrt(area) %.3f%s", s.alpha,
+                  s.predicted_distortion, s.cut_length_normalized,
                   s.meets ? "" : " (above the target)");
     say(options, buf);
   };
@@ -332,11 +345,13 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
       if (flow) interrupted_written = static_cast<int>(stage_start) + written_record(*flow);
       return false;
     }
-    path.begin_object().field("predicted_target", target.predicted_target > 0 ? target.predicted_target : D);
+    path.begin_object().field("predicted_target",
+                              target.predicted_target > 0 ? target.predicted_target : D);
     path.key("stages").begin_array();
     for (const AlphaStage& s : found.path) {
       path.begin_object().field("alpha", s.alpha).field("iterations", s.iterations);
-      path.field("stop_reason", s.stop_reason).field("predicted_distortion", s.predicted_distortion);
+      path.field("stop_reason", s.stop_reason)
+          .field("predicted_distortion", s.predicted_distortion);
       path.field("cut_length_over_sqrt_area", s.cut_length_normalized);
       path.field("E_total", s.E_total).field("meets", s.meets).end_object();
     }
@@ -347,16 +362,18 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   bool go_on = search(phi0);
   result.sqrt_area = flow->scale();
   finish_flow(*flow);
-  if (go_on) written();
-  else result.iteration_written = interrupted_written;
+  if (go_on)
+    written();
+  else
+    result.iteration_written = interrupted_written;
   double flattened = result.flattening ? result.flattening->metrics.area_distortion_mean_abs_log
                                        : std::numeric_limits<double>::quiet_NaN();
   double predicted = found.path.empty() ? 0.0 : found.path[found.chosen].predicted_distortion;
   if (go_on && result.flattening && flattened > D) {
     say(options, "flattened mean |log area| " + std::to_string(flattened) + " > " +
                      std::to_string(D) + ": searching again with a lower predicted bound");
-    target.predicted_target = retarget(target.predicted_target > 0 ? target.predicted_target : D,
-                                       predicted, flattened);
+    target.predicted_target =
+        retarget(target.predicted_target > 0 ? target.predicted_target : D, predicted, flattened);
     target.alpha_start = found.final_alpha;
     const Phi start = flow->phi();
     const Options kept = options;
@@ -379,7 +396,8 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     char buf[240];
     std::snprintf(buf, sizeof buf,
                   "max_distortion %g not reached: the closest result has mean |log area| %.4f "
-                  "(length weight %.4g)", D, flattened, found.final_alpha);
+                  "(length weight %.4g)",
+                  D, flattened, found.final_alpha);
     result.warnings.push_back(buf);
     say(options, std::string("warning: ") + buf);
   }
@@ -431,8 +449,10 @@ void record_symmetry(Result& result, const TriangleMesh& tm, const SymmetryTrans
   j.field("residual", t.residual).field("cut_residual", cut).end_object();
   result.symmetry_json = j.str();
   char buf[160];
-  std::snprintf(buf, sizeof buf, "symmetry: the cut's mirror residual is %.3g mean edge lengths "
-                "(95th percentile)", cut);
+  std::snprintf(buf, sizeof buf,
+                "symmetry: the cut's mirror residual is %.3g mean edge lengths "
+                "(95th percentile)",
+                cut);
   say(result.options, buf);
 }
 
@@ -469,9 +489,10 @@ Phi placed_without_penalty(Result& result, const TriangleMesh& tm, const Phi& ph
   plain.length_penalty.resize(0);
   Flow flow(tm, phi0, plain);
   run_flow<Flow, Record>(flow, result, on_iteration);
-  result.notes.push_back("penalty: the seams were placed without the penalty first (iterations[0.." +
-                         std::to_string(result.iterations.size() - 1) + "], " + result.stop_reason +
-                         "), then the penalized flow continued from there");
+  result.notes.push_back(
+      "penalty: the seams were placed without the penalty first (iterations[0.." +
+      std::to_string(result.iterations.size() - 1) + "], " + result.stop_reason +
+      "), then the penalized flow continued from there");
   say(result.options, result.notes.back());
   return flow.phi();
 }
@@ -483,8 +504,9 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   const TriangleMesh tm = preprocess(mesh, result);
   if (options.init == kDefaultInit && tm.num_vertices() < 8) {  // too few vertices for 8 regions
     options.init = "normals:" + std::to_string(std::max(2, tm.num_vertices()));
-    result.notes.push_back(std::string("the default init ") + kDefaultInit + " became " + options.init +
-                           ": the mesh has " + std::to_string(tm.num_vertices()) + " vertices");
+    result.notes.push_back(std::string("the default init ") + kDefaultInit + " became " +
+                           options.init + ": the mesh has " + std::to_string(tm.num_vertices()) +
+                           " vertices");
     say(options, result.notes.back());
   }
   // Options::output_on: after preprocessing, the outputs go back on the loaded mesh by default.
@@ -492,8 +514,9 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   if (!result.preprocessing_json.empty()) {
     result.output_on = options.output_on;
     if (options.output_on == "input" && options.one_sided) {
-      const std::string w = "output_on input does not apply to --one-sided yet: the outputs are on the "
-                            "remeshed surface (--output-on remeshed)";
+      const std::string w =
+          "output_on input does not apply to --one-sided yet: the outputs are on the "
+          "remeshed surface (--output-on remeshed)";
       result.warnings.push_back(w);
       say(options, "warning: " + w);
       result.output_on = "remeshed";
@@ -503,7 +526,8 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   const TriangleMesh* on_input = input_mesh ? &*input_mesh : nullptr;
   CutFlowOptions flow_opt = flow_options(options);
   flow_opt.length_penalty = seam_penalty(result, input_V, mesh, tm);
-  flow_opt.penalty_form = options.penalty_form == "diagonal" ? PenaltyForm::Diagonal : PenaltyForm::Divergence;
+  flow_opt.penalty_form =
+      options.penalty_form == "diagonal" ? PenaltyForm::Diagonal : PenaltyForm::Divergence;
   add_visibility_penalty(result, tm, flow_opt.length_penalty);
   // Options::symmetry: the transform, and φ symmetrized from the start (symmetry.h).
   std::optional<SymmetryTransform> symmetry;
@@ -525,7 +549,8 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   if (flow_opt.density.kind == DensityOptions::Kind::Painted)  // exit 3 naming the line
     flow_opt.density.vertex_weights =
         read_vertex_values(options.density, tm.num_vertices(), "density file");
-  if (flow_opt.min_edge_move > 0 && !result.multi_region) options.min_edge_move = flow_opt.min_edge_move;
+  if (flow_opt.min_edge_move > 0 && !result.multi_region)
+    options.min_edge_move = flow_opt.min_edge_move;
   if (flow_opt.velocity_smoothing < 0)
     flow_opt.velocity_smoothing = result.multi_region && flow_opt.length_weight <= 0.1 ? 2.0 : 0.0;
   options.length_weight = flow_opt.length_weight;
@@ -536,15 +561,15 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     options.length_weight.reset();
     if (result.multi_region) {
       run_to_target<MultiRegionFlow, MultiRegionRecord, Eigen::MatrixXd>(
-          result, tm, symmetric_start(initial_multi_level_set(tm, options.init)), flow_opt, on_iteration,
-          [&](MultiRegionFlow& flow) {
+          result, tm, symmetric_start(initial_multi_level_set(tm, options.init)), flow_opt,
+          on_iteration, [&](MultiRegionFlow& flow) {
             Eigen::VectorXd region(n);
             const std::vector<int> labels = flow.vertex_regions();
             for (int i = 0; i < n; ++i) region[i] = labels[i];
             result.fields = {{"region", region}, {"u", flow.yamabe().u.head(n)}};
             result.surface = tm;
-            finish_on(result, on_input, flow.phi(), as_cut_mesh(flow.cut()), flow.cut_mesh_input_units(),
-                      flow.yamabe().u, cut_polylines(flow.cut()));
+            finish_on(result, on_input, flow.phi(), as_cut_mesh(flow.cut()),
+                      flow.cut_mesh_input_units(), flow.yamabe().u, cut_polylines(flow.cut()));
           });
     } else {
       options.init = effective_init_spec(tm, options.init);
@@ -558,8 +583,10 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
           });
     }
     if (symmetry) record_symmetry(result, tm, *symmetry);
-    if (result.stop_reason == "interrupted") result.status = "interrupted";
-    else result.status = result.warnings.empty() ? "ok" : "warning";
+    if (result.stop_reason == "interrupted")
+      result.status = "interrupted";
+    else
+      result.status = result.warnings.empty() ? "ok" : "warning";
     return;
   }
   if (!options.flow) {
@@ -583,7 +610,8 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     const Eigen::VectorXd phi0 = initial_multi_level_set(tm, options.init).col(0);
     flow_opt.one_sided.enabled = true;
     flow_opt.one_sided.area_weight = options.area_weight.value_or(flow_opt.one_sided.area_weight);
-    if (options.target_area) flow_opt.one_sided.target_area = *options.target_area / face_areas(tm).sum();
+    if (options.target_area)
+      flow_opt.one_sided.target_area = *options.target_area / face_areas(tm).sum();
     options.area_weight = flow_opt.one_sided.area_weight;
     CutFlow flow(tm, phi0, flow_opt);
     run_flow<CutFlow, IterationRecord>(flow, result, on_iteration);
@@ -604,8 +632,10 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
               flow.yamabe().u, cut_polylines(flow.cut()));
   }
   if (symmetry) record_symmetry(result, tm, *symmetry);
-  if (result.stop_reason == "interrupted") result.status = "interrupted";
-  else result.status = result.warnings.empty() ? "ok" : "warning";
+  if (result.stop_reason == "interrupted")
+    result.status = "interrupted";
+  else
+    result.status = result.warnings.empty() ? "ok" : "warning";
 }
 
 // Runs `body` with `result` started; on an exception, records it (status "error") and rethrows.
@@ -635,7 +665,8 @@ void run_recorded(Result& result, const Options& options, Body body) {
 
 std::optional<double> effective_max_distortion(const Options& o) {
   if (o.max_distortion) return o.max_distortion;
-  if (o.length_weight || !o.length_schedule.empty() || o.one_sided || !o.flow || o.max_iterations == 0)
+  if (o.length_weight || !o.length_schedule.empty() || o.one_sided || !o.flow ||
+      o.max_iterations == 0)
     return std::nullopt;
   return kDefaultMaxDistortion;
 }
@@ -666,15 +697,17 @@ void validate(const Options& o) {
   check_symmetry_spec(o.symmetry);
   check(o.symmetry_tolerance > 0 && std::isfinite(o.symmetry_tolerance), "symmetry_tolerance",
         "--symmetry-tolerance", "must be > 0 (mean edge lengths)");
-  check(o.hide_weight >= 0 && std::isfinite(o.hide_weight), "hide_weight", "--hide-weight", "must be >= 0");
+  check(o.hide_weight >= 0 && std::isfinite(o.hide_weight), "hide_weight", "--hide-weight",
+        "must be >= 0");
   double from = 0, to = 0;
   check(o.length_schedule.empty() || parse_length_schedule(o.length_schedule, from, to),
         "length_schedule", "--length-schedule", "must be FROM:TO with two numbers > 0");
   check(o.length_schedule.empty() || !(o.length_weight || o.max_distortion), "length_schedule",
-        "--length-schedule", "cannot be combined with --length or --max-distortion (TO is the "
+        "--length-schedule",
+        "cannot be combined with --length or --max-distortion (TO is the "
         "final length weight)");
-  check(o.length_schedule.empty() || !n_regions, "length_schedule",
-        "--length-schedule", "applies to the two-region flow (a plane: init or --one-sided) only");
+  check(o.length_schedule.empty() || !n_regions, "length_schedule", "--length-schedule",
+        "applies to the two-region flow (a plane: init or --one-sided) only");
   check(!o.min_edge_move || (*o.min_edge_move > 0 && std::isfinite(*o.min_edge_move)),
         "min_edge_move", "--min-edge-move", "must be > 0");
   check(!o.min_edge_move || !n_regions, "min_edge_move", "--min-edge-move",
@@ -685,10 +718,12 @@ void validate(const Options& o) {
         "cannot be combined with --max-distortion (or without a flow)");
   check(!o.target_area || (*o.target_area > 0 && std::isfinite(*o.target_area)), "target_area",
         "--target-area", "must be > 0");
-  check(!o.target_area || o.one_sided, "target_area", "--target-area", "applies to --one-sided only");
+  check(!o.target_area || o.one_sided, "target_area", "--target-area",
+        "applies to --one-sided only");
   check(!o.area_weight || (*o.area_weight >= 0 && std::isfinite(*o.area_weight)), "area_weight",
         "--area-weight", "must be >= 0");
-  check(!o.area_weight || o.one_sided, "area_weight", "--area-weight", "applies to --one-sided only");
+  check(!o.area_weight || o.one_sided, "area_weight", "--area-weight",
+        "applies to --one-sided only");
   check(o.max_iterations >= 0, "max_iterations", "--iters", "must be >= 0");
   check(o.max_move > 0 && std::isfinite(o.max_move), "max_move", "--max-move", "must be > 0");
   check(o.stop_tolerance >= 0, "stop_tolerance", "--stop-tol", "must be >= 0");
@@ -703,13 +738,16 @@ void validate(const Options& o) {
   check(o.pattern.seam_allowance >= 0 && std::isfinite(o.pattern.seam_allowance),
         "pattern.seam_allowance", "--seam-allowance", "must be >= 0");
   check(o.uv == "layout" || o.uv == "atlas", "uv", "--uv", "must be layout or atlas");
-  check(o.map == "conformal" || o.map == "isometric", "map", "--map", "must be conformal or isometric");
+  check(o.map == "conformal" || o.map == "isometric", "map", "--map",
+        "must be conformal or isometric");
   check(o.uv == "atlas" || !o.atlas_resolution, "atlas_resolution", "--atlas-resolution",
         "applies to --uv atlas only");
-  check(o.uv == "atlas" || !o.atlas_padding, "atlas_padding", "--padding", "applies to --uv atlas only");
+  check(o.uv == "atlas" || !o.atlas_padding, "atlas_padding", "--padding",
+        "applies to --uv atlas only");
   check(o.flatten || o.uv != "atlas", "uv", "--uv", "atlas needs flattening (not --no-flatten)");
   const int res = o.atlas_resolution.value_or(AtlasOptions{}.resolution);
-  check(res >= 16 && res <= 65536, "atlas_resolution", "--atlas-resolution", "must be 16 ... 65536 texels");
+  check(res >= 16 && res <= 65536, "atlas_resolution", "--atlas-resolution",
+        "must be 16 ... 65536 texels");
   check(o.atlas_padding.value_or(0) >= 0 && o.atlas_padding.value_or(0) <= res / 8, "atlas_padding",
         "--padding", "must be 0 ... atlas_resolution / 8 texels");
 }
@@ -717,9 +755,8 @@ void validate(const Options& o) {
 void cut_file(Result& result, const std::string& path, const Options& options,
               const IterationCallback& on_iteration) {
   result.input_path = path;
-  run_recorded(result, options, [&] {
-    run_loaded(result, load_input(result, path), on_iteration);
-  });
+  run_recorded(result, options,
+               [&] { run_loaded(result, load_input(result, path), on_iteration); });
 }
 
 Result cut_file(const std::string& path, const Options& options,
@@ -732,9 +769,8 @@ Result cut_file(const std::string& path, const Options& options,
 Result cut(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Options& options,
            const IterationCallback& on_iteration) {
   Result result;
-  run_recorded(result, options, [&] {
-    run_loaded(result, load_input(result, V, F), on_iteration, &V);
-  });
+  run_recorded(result, options,
+               [&] { run_loaded(result, load_input(result, V, F), on_iteration, &V); });
   return result;
 }
 

@@ -6,8 +6,8 @@
 #include "batch_summary.h"
 #include "cli_args.h"
 
-#include "cutflow/core/errors.h"
 #include "cutflow/core/atomic_file.h"
+#include "cutflow/core/errors.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -41,19 +41,23 @@ namespace cutflow::cli {
 namespace {
 
 const std::vector<CliOption> kBatchOptions = {
-    {"--output", "OUT", "output folder (also -o): OUT/<name>/ per input, OUT/summary.jsonl, "
-                        "summary.csv, index.html"},
-    {"--jobs", "N", "parallel children (also -j; default: the core count); each runs with "
-                    "--threads 1 unless --threads is given"},
+    {"--output", "OUT",
+     "output folder (also -o): OUT/<name>/ per input, OUT/summary.jsonl, "
+     "summary.csv, index.html"},
+    {"--jobs", "N",
+     "parallel children (also -j; default: the core count); each runs with "
+     "--threads 1 unless --threads is given"},
     {"--timeout", "S", "kill an input's child (its whole process group) after S seconds"},
-    {"--memory-limit", "GB", "address-space limit per child (setrlimit RLIMIT_AS; counts virtual "
-                             "memory, so leave headroom over the peak RSS in the summary)"},
+    {"--memory-limit", "GB",
+     "address-space limit per child (setrlimit RLIMIT_AS; counts virtual "
+     "memory, so leave headroom over the peak RSS in the summary)"},
     {"--shard", "I/N", "run only the inputs whose relative path hashes to I mod N (0 <= I < N)"},
     {"--list", "FILE", "read input paths from FILE, one a line ('#' starts a comment line)"},
     {"--force", "", "rerun every input, even if its outputs are complete"},
     {"--retry-failed", "", "rerun inputs that were refused, failed, timed out or crashed"},
-    {"--grace", "S", "on SIGINT/SIGTERM, seconds a running child gets to write its best state "
-                     "before it is killed (default 10)"},
+    {"--grace", "S",
+     "on SIGINT/SIGTERM, seconds a running child gets to write its best state "
+     "before it is killed (default 10)"},
     {"--merge", "", "merge the summaries of the OUT folders given as inputs into -o OUT"},
     {"--quiet", "", "no progress output (children run with --quiet too)"},
     {"--help", "", "show this help"},
@@ -163,11 +167,13 @@ class InputCollector {
     const fs::file_status st = fs::status(path, ec);
     if (fs::is_directory(st)) {
       if (!search_dirs) {
-        push({path, path, "is a directory (a list names files; give directories on the command line)", ""});
+        push({path, path,
+              "is a directory (a list names files; give directories on the command line)", ""});
         return;
       }
       std::vector<std::string> found;
-      fs::recursive_directory_iterator it(path, fs::directory_options::skip_permission_denied, ec), end;
+      fs::recursive_directory_iterator it(path, fs::directory_options::skip_permission_denied, ec),
+          end;
       if (ec) {
         push({path, path, "cannot read directory: " + ec.message(), ""});
         return;
@@ -183,7 +189,8 @@ class InputCollector {
           found.push_back(fs::relative(it->path(), path, fec).generic_string());
       }
       std::sort(found.begin(), found.end());
-      if (found.empty() && !quiet_) std::cerr << "cutflow batch: warning: no mesh files in " << path << "\n";
+      if (found.empty() && !quiet_)
+        std::cerr << "cutflow batch: warning: no mesh files in " << path << "\n";
       for (const auto& rel : found) push({(fs::path(path) / rel).string(), rel, "", ""});
       return;
     }
@@ -217,7 +224,8 @@ class InputCollector {
     std::error_code ec;
     const std::string id = fs::weakly_canonical(e.input, ec).string();
     if (!seen_.insert(ec ? e.input : id).second) {
-      if (!quiet_) std::cerr << "cutflow batch: " << e.input << " is listed more than once; running it once\n";
+      if (!quiet_)
+        std::cerr << "cutflow batch: " << e.input << " is listed more than once; running it once\n";
       return;
     }
     entries_.push_back(std::move(e));
@@ -264,7 +272,8 @@ std::string options_text(const CliArgs& args) {
   std::string text;
   for (const auto& [name, all] : args.all_values)  // std::map: sorted, so order-independent
     if (!kBatchOnly.count(name) && !kNotInKey.count(name))
-      for (const auto& value : all) text += name + "=" + value + "\n";  // repeatable: each, in order
+      for (const auto& value : all)
+        text += name + "=" + value + "\n";  // repeatable: each, in order
   return text;
 }
 
@@ -343,7 +352,8 @@ pid_t launch(const std::string& exe, const Entry& e, const fs::path& dir, const 
     }
     execv(exe.c_str(), argv.data());
     const char msg[] = "cutflow batch: exec of the cutflow executable failed\n";
-    if (write(STDERR_FILENO, msg, sizeof msg - 1) < 0) {}
+    if (write(STDERR_FILENO, msg, sizeof msg - 1) < 0) {
+    }
     _exit(127);
   }
   setpgid(pid, pid);  // also here, so the group exists before any kill(-pid)
@@ -368,9 +378,14 @@ BatchRecord finished_record(const Entry& e, const fs::path& dir, const Job& job,
           r.reason = "exited 0 without a readable report.json";
         }
         break;
-      case 3: r.status = "refused"; break;
-      case 130: r.status = "interrupted"; break;
-      default: r.status = "failed";
+      case 3:
+        r.status = "refused";
+        break;
+      case 130:
+        r.status = "interrupted";
+        break;
+      default:
+        r.status = "failed";
     }
     if (r.exit_code != 0) {
       r.reason = reason_from_log(dir / "log.txt");
@@ -395,7 +410,8 @@ BatchRecord finished_record(const Entry& e, const fs::path& dir, const Job& job,
       r.reason = "killed by " + signal_name(sig);
       if (s.memory_gb > 0) {
         char buf[80];
-        std::snprintf(buf, sizeof buf, " (under --memory-limit %g GB of address space)", s.memory_gb);
+        std::snprintf(buf, sizeof buf, " (under --memory-limit %g GB of address space)",
+                      s.memory_gb);
         r.reason += buf;
       }
     }
@@ -408,7 +424,10 @@ BatchRecord finished_record(const Entry& e, const fs::path& dir, const Job& job,
 class Progress {
  public:
   Progress(size_t total, bool quiet)
-      : total_(total), quiet_(quiet), tty_(isatty(STDERR_FILENO)), t0_(std::chrono::steady_clock::now()) {}
+      : total_(total),
+        quiet_(quiet),
+        tty_(isatty(STDERR_FILENO)),
+        t0_(std::chrono::steady_clock::now()) {}
 
   void finished(const BatchRecord& r, bool resumed) {
     ++done_;
@@ -437,11 +456,13 @@ class Progress {
     if (run > 0) {
       const double left = elapsed / static_cast<double>(run) * static_cast<double>(total_ - done_);
       char buf[32];
-      std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(left) / 60, static_cast<int>(left) % 60);
+      std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(left) / 60,
+                    static_cast<int>(left) % 60);
       eta = buf;
     }
     std::fprintf(stderr, "\r\033[K[%-*s] %zu/%zu done, %zu not ok, ETA %s", width,
-                 std::string(static_cast<size_t>(filled), '#').c_str(), done_, total_, bad_, eta.c_str());
+                 std::string(static_cast<size_t>(filled), '#').c_str(), done_, total_, bad_,
+                 eta.c_str());
     std::fflush(stderr);
   }
 
@@ -470,7 +491,8 @@ void make_output_folder(const fs::path& out) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec || !fs::is_directory(out))
-    throw OutputError(out.string() + ": cannot create the output folder" + (ec ? ": " + ec.message() : ""));
+    throw OutputError(out.string() + ": cannot create the output folder" +
+                      (ec ? ": " + ec.message() : ""));
   const fs::path probe = out / ".cutflow_write_test";
   {
     std::ofstream f(probe);
@@ -504,10 +526,13 @@ int run_merge(const CliArgs& args, const fs::path& out, bool quiet) {
   std::set<std::string> seen;
   for (const auto& dir : args.positional) {
     const fs::path summary = fs::path(dir) / "summary.jsonl";
-    if (!fs::exists(summary)) throw ArgumentError("batch --merge: " + summary.string() + ": no such file");
+    if (!fs::exists(summary))
+      throw ArgumentError("batch --merge: " + summary.string() + ": no such file");
     for (auto& r : read_summary(summary)) {
       if (!seen.insert(r.input).second) {
-        if (!quiet) std::cerr << "cutflow batch: " << r.input << " is in more than one summary; keeping the first\n";
+        if (!quiet)
+          std::cerr << "cutflow batch: " << r.input
+                    << " is in more than one summary; keeping the first\n";
         continue;
       }
       merged.push_back(std::move(r));
@@ -526,9 +551,12 @@ int run_batch(const std::vector<std::string>& argv_in) {
   std::vector<std::string> argv;
   for (size_t i = 0; i < argv_in.size(); ++i) {
     const std::string& a = argv_in[i];
-    if (a == "-j") argv.push_back("--jobs");
-    else if (a.size() > 2 && a.compare(0, 2, "-j") == 0) argv.push_back("--jobs=" + a.substr(2));
-    else argv.push_back(a);
+    if (a == "-j")
+      argv.push_back("--jobs");
+    else if (a.size() > 2 && a.compare(0, 2, "-j") == 0)
+      argv.push_back("--jobs=" + a.substr(2));
+    else
+      argv.push_back(a);
   }
   std::vector<CliOption> spec = kBatchOptions;
   for (const auto& o : flow_option_spec())
@@ -572,7 +600,8 @@ int run_batch(const std::vector<std::string>& argv_in) {
   };
   for (const auto& [name, all] : args.all_values)  // a repeatable option: every value
     if (!kBatchOnly.count(name))
-      for (const auto& value : all) s.child_args.push_back(takes_value(name) ? name + "=" + value : name);
+      for (const auto& value : all)
+        s.child_args.push_back(takes_value(name) ? name + "=" + value : name);
   if (!args.has("--threads")) s.child_args.push_back("--threads=1");
   if (s.quiet) s.child_args.push_back("--quiet");
 
@@ -603,7 +632,8 @@ int run_batch(const std::vector<std::string>& argv_in) {
     std::fflush(jsonl);
   };
 
-  struct sigaction sa {}, old_int {}, old_term {};
+  struct sigaction sa {
+  }, old_int{}, old_term{};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, &old_int);
@@ -719,7 +749,7 @@ int run_batch(const std::vector<std::string>& argv_in) {
     bool reaped = false;
     for (size_t k = 0; k < running.size();) {
       int wstatus = 0;
-      rusage ru {};
+      rusage ru{};
       const pid_t p = wait4(running[k].pid, &wstatus, WNOHANG, &ru);
       if (p == running[k].pid) {
         kill(-running[k].pid, SIGKILL);  // anything the child left in its group

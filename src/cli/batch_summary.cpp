@@ -3,9 +3,9 @@
 #include "cutflow/core/json_reader.h"
 #include "cutflow/core/markup_escape.h"
 
+#include "cutflow/core/atomic_file.h"
 #include "cutflow/core/errors.h"
 #include "cutflow/core/json_writer.h"
-#include "cutflow/core/atomic_file.h"
 
 #include <cstdio>
 #include <fstream>
@@ -25,13 +25,17 @@ std::string slurp_file(const fs::path& path, bool& ok) {
 }
 
 void count_field(JsonWriter& j, const char* name, long x) {
-  if (x < 0) j.key(name).null();
-  else j.field(name, x);
+  if (x < 0)
+    j.key(name).null();
+  else
+    j.field(name, x);
 }
 
 void real_field(JsonWriter& j, const char* name, double x) {
-  if (x < 0) j.key(name).null();
-  else j.field(name, x);
+  if (x < 0)
+    j.key(name).null();
+  else
+    j.field(name, x);
 }
 
 long count_at(const JsonValue& v, const char* key) {
@@ -49,15 +53,17 @@ std::string csv_cell(const std::string& s) {
 std::string number_cell(double x, bool integer) {
   if (x < 0) return "";
   char buf[40];
-  if (integer) std::snprintf(buf, sizeof buf, "%ld", static_cast<long>(x));
-  else std::snprintf(buf, sizeof buf, "%.6g", x);
+  if (integer)
+    std::snprintf(buf, sizeof buf, "%ld", static_cast<long>(x));
+  else
+    std::snprintf(buf, sizeof buf, "%.6g", x);
   return buf;
 }
 
 // The columns of summary.csv and index.html, in order.
-const char* kColumns[] = {"input",   "output",     "status",      "exit_code", "reason",
-                          "vertices", "faces",     "repairs",     "charts",    "distortion",
-                          "seam_length", "stop_reason", "iterations", "seconds", "peak_rss_kb"};
+const char* kColumns[] = {"input",       "output",      "status",     "exit_code", "reason",
+                          "vertices",    "faces",       "repairs",    "charts",    "distortion",
+                          "seam_length", "stop_reason", "iterations", "seconds",   "peak_rss_kb"};
 
 std::vector<std::string> cells(const BatchRecord& r) {
   return {r.input,
@@ -97,11 +103,13 @@ std::string index_html(const fs::path& out, const std::vector<BatchRecord>& reco
       const fs::path dir = fs::absolute(r.output, ec);
       const std::string rel = fs::relative(dir, out_abs, ec).generic_string();
       // The thumbnail (preview.png, else the pattern) links to the run's report.html if any.
-      const std::string page = !ec && fs::exists(dir / "report.html", ec) ? "report.html" : "pattern.svg";
-      const std::string thumb = !ec && fs::exists(dir / "preview.png", ec) ? "preview.png" : "pattern.svg";
+      const std::string page =
+          !ec && fs::exists(dir / "report.html", ec) ? "report.html" : "pattern.svg";
+      const std::string thumb =
+          !ec && fs::exists(dir / "preview.png", ec) ? "preview.png" : "pattern.svg";
       if (!ec && fs::exists(dir / thumb, ec))
-        os << "<a href=\"" << markup_escape(rel) << "/" << page << "\"><img src=\"" << markup_escape(rel)
-           << "/" << thumb << "\" alt=\"preview\"></a>";
+        os << "<a href=\"" << markup_escape(rel) << "/" << page << "\"><img src=\""
+           << markup_escape(rel) << "/" << thumb << "\" alt=\"preview\"></a>";
     }
     os << "</td>";
     for (const auto& c : cells(r)) os << "<td>" << markup_escape(c) << "</td>";
@@ -127,8 +135,10 @@ std::string record_json(const BatchRecord& r, bool with_key) {
   JsonWriter j;
   j.begin_object();
   j.field("input", r.input).field("output", r.output).field("status", r.status);
-  if (r.exit_code < 0) j.key("exit_code").null();
-  else j.field("exit_code", r.exit_code);
+  if (r.exit_code < 0)
+    j.key("exit_code").null();
+  else
+    j.field("exit_code", r.exit_code);
   j.field("reason", r.reason);
   count_field(j, "vertices", r.vertices);
   count_field(j, "faces", r.faces);
@@ -206,7 +216,8 @@ bool read_report_metrics(const fs::path& report, BatchRecord& r) {
     r.distortion = fin->number_at("area_distortion_mean_abs_log", -1);
     r.seam_length = fin->number_at("seam_length", fin->number_at("cut_length", -1));
     const long fallbacks = count_at(*fin, "flatten_fallbacks");
-    if (fallbacks > 0) warnings.push_back(std::to_string(fallbacks) + " chart(s) flattened by a fallback");
+    if (fallbacks > 0)
+      warnings.push_back(std::to_string(fallbacks) + " chart(s) flattened by a fallback");
     const long skipped = count_at(*fin, "skipped_patches");
     if (skipped > 0) warnings.push_back(std::to_string(skipped) + " patch(es) not flattened");
   }

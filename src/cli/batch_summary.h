@@ -10,19 +10,19 @@
 namespace cutflow::cli {
 
 struct BatchRecord {
-  std::string input;    ///< the path as given (or as found under a given directory)
-  std::string output;   ///< OUT/<stable name>, "" when no child ran
-  std::string status;   ///< ok, warning, refused, failed, timeout, crashed, interrupted
-  int exit_code = -1;   ///< the child's exit code; -1 when it ran into a signal or did not run
-  std::string reason;   ///< why the status is not ok ("" when ok)
+  std::string input;   ///< the path as given (or as found under a given directory)
+  std::string output;  ///< OUT/<stable name>, "" when no child ran
+  std::string status;  ///< ok, warning, refused, failed, timeout, crashed, interrupted
+  int exit_code = -1;  ///< the child's exit code; -1 when it ran into a signal or did not run
+  std::string reason;  ///< why the status is not ok ("" when ok)
   long vertices = -1, faces = -1, repairs = -1, charts = -1;  ///< -1: unknown (written null)
   double distortion = -1;   ///< mean |log area ratio| of the flattening; -1: unknown
   double seam_length = -1;  ///< seams of the flattening (cut length without it), input units
   std::string stop_reason;  ///< the flow's stop_reason
   long iterations = -1;
-  double seconds = 0;       ///< wall-clock time of the child
-  long peak_rss_kb = 0;     ///< the child's peak resident set (wait4 ru_maxrss), KiB
-  std::string key;          ///< resume key (batch.json only, not in the summary)
+  double seconds = 0;    ///< wall-clock time of the child
+  long peak_rss_kb = 0;  ///< the child's peak resident set (wait4 ru_maxrss), KiB
+  std::string key;       ///< resume key (batch.json only, not in the summary)
 };
 
 /// True for the statuses of a usable result (ok, warning).

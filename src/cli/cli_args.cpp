@@ -22,7 +22,8 @@ double CliArgs::get_double(const std::string& name, double fallback) const {
   auto it = values.find(name);
   if (it == values.end()) return fallback;
   const auto x = parse_double(it->second);
-  if (!x || !std::isfinite(*x)) throw ArgumentError(name + " expects a number, got '" + it->second + "'");
+  if (!x || !std::isfinite(*x))
+    throw ArgumentError(name + " expects a number, got '" + it->second + "'");
   return *x;
 }
 
@@ -46,7 +47,8 @@ CliArgs parse_cli_args(const std::vector<std::string>& args, const std::vector<C
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a.size() < 2 || a.compare(0, 2, "--") != 0 || a == "--") {
-      if (a.size() > 1 && a[0] == '-' && a != "-o") throw ArgumentError("unknown option '" + a + "'");
+      if (a.size() > 1 && a[0] == '-' && a != "-o")
+        throw ArgumentError("unknown option '" + a + "'");
       if (a == "-o") {  // the one short alias: -o for --output
         if (i + 1 >= args.size()) throw ArgumentError("-o expects a value");
         record("--output", args[++i], false);

@@ -9,9 +9,9 @@
 namespace cutflow::cli {
 
 struct CliOption {
-  std::string name;      // "--iters"
-  std::string value;     // placeholder for the value ("N"); empty for a flag
-  std::string help;      // one line
+  std::string name;         // "--iters"
+  std::string value;        // placeholder for the value ("N"); empty for a flag
+  std::string help;         // one line
   bool repeatable = false;  // may be given several times (every value kept, in order)
 };
 
@@ -34,7 +34,7 @@ CliArgs parse_cli_args(const std::vector<std::string>& args, const std::vector<C
 std::string format_help(const std::string& usage, const std::string& description,
                         const std::vector<CliOption>& spec);
 
-int run_info(const std::vector<std::string>& args);  // cutflow info
+int run_info(const std::vector<std::string>& args);     // cutflow info
 int run_flow(const std::vector<std::string>& args);     // cutflow flow
 int run_flatten(const std::vector<std::string>& args);  // cutflow flatten
 int run_batch(const std::vector<std::string>& args);    // cutflow batch

@@ -25,18 +25,22 @@ namespace {
 // The output, pattern and progress flags, the same for `flow` and `flatten`, listed last.
 std::vector<CliOption> with_output_options(std::vector<CliOption> options) {
   static const std::vector<CliOption> kOutputOptions = {
-      {"--units", "U", "the input's length unit, mm | cm | m | in: the pattern prints at true size "
-                       "(without it, scaled to fit one sheet)"},
-      {"--sheet", "SIZE", "paper for the pattern: A4 (default) | A3 | A2 | A1 | A0 | letter | WxHmm; "
-                          "pattern-1.svg ... when the panels need several sheets"},
+      {"--units", "U",
+       "the input's length unit, mm | cm | m | in: the pattern prints at true size "
+       "(without it, scaled to fit one sheet)"},
+      {"--sheet", "SIZE",
+       "paper for the pattern: A4 (default) | A3 | A2 | A1 | A0 | letter | WxHmm; "
+       "pattern-1.svg ... when the panels need several sheets"},
       {"--svg-scale", "S", "millimetres on paper per input unit (overrides --units and the fit)"},
       {"--seam-allowance", "D", "draw a seam-allowance outline at distance D (input units)"},
-      {"--uv", "KIND", "cut_mesh.obj's texture coordinates: layout (default: the true-scale pattern "
-                       "layout) | atlas (charts packed into [0,1]^2 for texturing)"},
+      {"--uv", "KIND",
+       "cut_mesh.obj's texture coordinates: layout (default: the true-scale pattern "
+       "layout) | atlas (charts packed into [0,1]^2 for texturing)"},
       {"--atlas-resolution", "R", "--uv atlas: texels per side of the square atlas (default 1024)"},
-      {"--map", "KIND", "each chart's map: conformal (default: true scale, seams keep their 3D "
-                        "lengths) | isometric (least symmetric Dirichlet, flip- and overlap-free; "
-                        "seam lengths differ, see final.seam_mismatch_max)"},
+      {"--map", "KIND",
+       "each chart's map: conformal (default: true scale, seams keep their 3D "
+       "lengths) | isometric (least symmetric Dirichlet, flip- and overlap-free; "
+       "seam lengths differ, see final.seam_mismatch_max)"},
       {"--padding", "P", "--uv atlas: texels kept free between charts (default 4)"},
       {"--quiet", "", "no progress output"},
       {"--help", "", "show this help"},
@@ -47,74 +51,98 @@ std::vector<CliOption> with_output_options(std::vector<CliOption> options) {
 
 const std::vector<CliOption> kFlowOptions = with_output_options({
     {"--output", "OUTDIR", "output directory (also -o); created if missing"},
-    {"--init", "SPEC", "initial cut: normals:K (default normals:8: K regions by normal "
-                       "clustering) | random:K[,SEED] | meancurv:K | patch:X,Y,Z,R | labels:FILE | "
-                       "plane:NX,NY,NZ,D | plane-per-component (two regions: a plane through the "
-                       "centroid, normal to the longest axis, one per connected component)"},
-    {"--remesh", "MODE", "none (default) | auto (adaptive remeshing when over 1% of the faces are "
-                         "slivers, aspect ratio > 20) | adaptive[:TOL] (edge length from the curvature, "
-                         "chord error TOL x the bbox diagonal, default 1e-3; sharp edges and the "
-                         "boundary kept) | a number T (uniform, T x the mean edge length); the "
-                         "outputs go back on the input (--output-on)"},
-    {"--remesh-size", "MIN:MAX", "adaptive: the edge-length range, fractions of the bbox diagonal "
-                                 "(default 0.002:0.03)"},
-    {"--feature-angle", "DEG", "adaptive: edges whose dihedral angle exceeds DEG degrees are kept "
-                               "(default 60)"},
-    {"--refine-curvature", "BOUND", "then split edges until each face's integrated curvature "
-                                    "|K_f| < BOUND (face count capped)"},
-    {"--output-on", "SURFACE", "after --remesh/--refine-curvature: input (default: the final level "
-                               "set carried back to the loaded mesh, cut and flattened there; "
-                               "writes face_parent.txt) | remeshed (the flow's surface)"},
+    {"--init", "SPEC",
+     "initial cut: normals:K (default normals:8: K regions by normal "
+     "clustering) | random:K[,SEED] | meancurv:K | patch:X,Y,Z,R | labels:FILE | "
+     "plane:NX,NY,NZ,D | plane-per-component (two regions: a plane through the "
+     "centroid, normal to the longest axis, one per connected component)"},
+    {"--remesh", "MODE",
+     "none (default) | auto (adaptive remeshing when over 1% of the faces are "
+     "slivers, aspect ratio > 20) | adaptive[:TOL] (edge length from the curvature, "
+     "chord error TOL x the bbox diagonal, default 1e-3; sharp edges and the "
+     "boundary kept) | a number T (uniform, T x the mean edge length); the "
+     "outputs go back on the input (--output-on)"},
+    {"--remesh-size", "MIN:MAX",
+     "adaptive: the edge-length range, fractions of the bbox diagonal "
+     "(default 0.002:0.03)"},
+    {"--feature-angle", "DEG",
+     "adaptive: edges whose dihedral angle exceeds DEG degrees are kept "
+     "(default 60)"},
+    {"--refine-curvature", "BOUND",
+     "then split edges until each face's integrated curvature "
+     "|K_f| < BOUND (face count capped)"},
+    {"--output-on", "SURFACE",
+     "after --remesh/--refine-curvature: input (default: the final level "
+     "set carried back to the loaded mesh, cut and flattened there; "
+     "writes face_parent.txt) | remeshed (the flow's surface)"},
     {"--energy", "NAME", "distortion energy: hencky (default), dirichlet, rescaled"},
-    {"--length", "W", "a fixed length weight alpha_L on cut length / sqrt(area), and no distortion "
-                      "target (without a target the default is 0.05 for hencky, 1 otherwise)"},
-    {"--max-distortion", "D", "the shortest seams whose flattening keeps the mean |log area "
-                              "ratio| <= D (default 0.1: searches alpha_L; off with --length, "
-                              "--length-schedule, --one-sided or --iters 0; not with --length)"},
+    {"--length", "W",
+     "a fixed length weight alpha_L on cut length / sqrt(area), and no distortion "
+     "target (without a target the default is 0.05 for hencky, 1 otherwise)"},
+    {"--max-distortion", "D",
+     "the shortest seams whose flattening keeps the mean |log area "
+     "ratio| <= D (default 0.1: searches alpha_L; off with --length, "
+     "--length-schedule, --one-sided or --iters 0; not with --length)"},
     {"--tau", "T", "largest time step, unit-area units (default 0.0625; halved as needed)"},
     {"--iters", "N", "maximum number of iterations (default 100; 0 writes the initial cut)"},
     {"--max-move", "H", "largest explicit move of the cut, in mean edge lengths (default 0.5)"},
-    {"--step", "MODE", "step control: line-search (default: backtracking on E_total; two "
-                       "regions: tau doubled after an accepted step, moves <= 2 edges), adaptive "
-                       "(tau halved until the cut moves <= --max-move), fixed (--tau every step, "
-                       "no move limit; two regions only)"},
-    {"--density", "KIND", "the Yamabe source (space-filling curves): curvature (default: K) | "
-                          "uniform (a constant: evenly spaced cuts) | FILE (one weight >= 0 per "
-                          "vertex, one a line: cuts denser where heavier); total 4*pi"},
-    {"--length-schedule", "FROM:TO", "two regions: lower the length weight geometrically from "
-                                     "FROM to TO over the first half of --iters (not with --length)"},
-    {"--min-edge-move", "F", "two regions: a step moves the cut by at most F x the smallest edge "
-                             "(default 0.5 with --density uniform/FILE or --length-schedule, "
-                             "else off)"},
-    {"--penalty", "FILE", "seam control: one penalty >= 0 per input vertex, a number a line in "
-                          "the mesh file's vertex order, or PLY.ply:NAME (the vertex property "
-                          "NAME of a PLY, e.g. the input's), added to --length where the cut "
-                          "runs (seams avoid high values; carried onto a remeshed surface)"},
-    {"--penalty-form", "F", "how the penalty enters the length step: divergence (default: "
-                            "seams also pushed down its gradient) | diagonal (the paper's Eq. 29 "
-                            "with alpha_L + eta on the diagonal)"},
-    {"--hide-from", "X,Y,Z", "seam control: hide the seams from a camera at X,Y,Z (input units; "
-                             "repeat for more) or views:K (K cameras around the object): a "
-                             "visibility penalty, added to --penalty", true},
-    {"--hide-weight", "W", "the --hide-from penalty's scale: W x visibility x cos(view angle) "
-                           "(default 10)"},
-    {"--one-sided", "", "with --init patch:X,Y,Z,R: a bandage-like patch; distortion measured "
-                        "inside it only, outputs hold only the patch (one panel), kept a disk"},
+    {"--step", "MODE",
+     "step control: line-search (default: backtracking on E_total; two "
+     "regions: tau doubled after an accepted step, moves <= 2 edges), adaptive "
+     "(tau halved until the cut moves <= --max-move), fixed (--tau every step, "
+     "no move limit; two regions only)"},
+    {"--density", "KIND",
+     "the Yamabe source (space-filling curves): curvature (default: K) | "
+     "uniform (a constant: evenly spaced cuts) | FILE (one weight >= 0 per "
+     "vertex, one a line: cuts denser where heavier); total 4*pi"},
+    {"--length-schedule", "FROM:TO",
+     "two regions: lower the length weight geometrically from "
+     "FROM to TO over the first half of --iters (not with --length)"},
+    {"--min-edge-move", "F",
+     "two regions: a step moves the cut by at most F x the smallest edge "
+     "(default 0.5 with --density uniform/FILE or --length-schedule, "
+     "else off)"},
+    {"--penalty", "FILE",
+     "seam control: one penalty >= 0 per input vertex, a number a line in "
+     "the mesh file's vertex order, or PLY.ply:NAME (the vertex property "
+     "NAME of a PLY, e.g. the input's), added to --length where the cut "
+     "runs (seams avoid high values; carried onto a remeshed surface)"},
+    {"--penalty-form", "F",
+     "how the penalty enters the length step: divergence (default: "
+     "seams also pushed down its gradient) | diagonal (the paper's Eq. 29 "
+     "with alpha_L + eta on the diagonal)"},
+    {"--hide-from", "X,Y,Z",
+     "seam control: hide the seams from a camera at X,Y,Z (input units; "
+     "repeat for more) or views:K (K cameras around the object): a "
+     "visibility penalty, added to --penalty",
+     true},
+    {"--hide-weight", "W",
+     "the --hide-from penalty's scale: W x visibility x cos(view angle) "
+     "(default 10)"},
+    {"--one-sided", "",
+     "with --init patch:X,Y,Z,R: a bandage-like patch; distortion measured "
+     "inside it only, outputs hold only the patch (one panel), kept a disk"},
     {"--target-area", "A", "--one-sided: grow or shrink the patch towards area A (input units^2)"},
     {"--area-weight", "W", "--one-sided: weight W of the area term W (A/A_t - 1)^2 (default 30)"},
-    {"--symmetry", "SPEC", "symmetric seams: plane:NX,NY,NZ,D (mirror n.x = D) | auto (detect "
-                           "the mirror plane; exit 3 if none fits) | rotation:AX,AY,AZ,K (K-fold "
-                           "about an axis through the centroid)"},
-    {"--symmetry-tolerance", "T", "--symmetry auto: largest mirror residual accepted, in mean "
-                                  "edge lengths (default 1)"},
-    {"--band", "B", "redistance only within B mean edge lengths of the cut (default 8; 0 = "
-                    "everywhere); fields.ply's phi is clamped to +-band beyond"},
-    {"--threads", "T", "BLAS threads in the factorizations (default 1: the Yamabe blocks run on "
-                       "all cores instead, byte-identical results on every machine)"},
-    {"--smooth-velocity", "S", "smooth the cut's velocity along the cut over S mean edge lengths "
-                               "(default: 2 with N regions and --length <= 0.1, else 0 = the paper's raw velocity)"},
-    {"--stop-tol", "R", "converged when the lowest E_total fell by < R per iteration over the last "
-                        "30, with at most 1 in 4 of them backtracking (default 1e-5)"},
+    {"--symmetry", "SPEC",
+     "symmetric seams: plane:NX,NY,NZ,D (mirror n.x = D) | auto (detect "
+     "the mirror plane; exit 3 if none fits) | rotation:AX,AY,AZ,K (K-fold "
+     "about an axis through the centroid)"},
+    {"--symmetry-tolerance", "T",
+     "--symmetry auto: largest mirror residual accepted, in mean "
+     "edge lengths (default 1)"},
+    {"--band", "B",
+     "redistance only within B mean edge lengths of the cut (default 8; 0 = "
+     "everywhere); fields.ply's phi is clamped to +-band beyond"},
+    {"--threads", "T",
+     "BLAS threads in the factorizations (default 1: the Yamabe blocks run on "
+     "all cores instead, byte-identical results on every machine)"},
+    {"--smooth-velocity", "S",
+     "smooth the cut's velocity along the cut over S mean edge lengths "
+     "(default: 2 with N regions and --length <= 0.1, else 0 = the paper's raw velocity)"},
+    {"--stop-tol", "R",
+     "converged when the lowest E_total fell by < R per iteration over the last "
+     "30, with at most 1 in 4 of them backtracking (default 1e-5)"},
     {"--no-flatten", "", "skip flattening (no UVs, pattern.svg or distortion metrics)"},
 });
 
@@ -244,14 +272,15 @@ class InterruptGuard {
   InterruptGuard& operator=(const InterruptGuard&) = delete;
 
  private:
-  struct sigaction old_int_ {}, old_term_ {};
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
 
 // cut_file + write_outputs; on failure report.json is still written, with the error.
 int run_pipeline(const std::string& mesh_path, const std::string& outdir, Options options,
                  bool quiet) {
   const bool progress = !quiet && isatty(STDERR_FILENO);
-  prepare_output_dir(outdir);  // fail now, not after the flow
+  prepare_output_dir(outdir);            // fail now, not after the flow
   const InterruptGuard interrupt_guard;  // SIGINT/SIGTERM: stop, write the best state, exit 130
   const auto t_start = std::chrono::steady_clock::now();
   options.verbose = !quiet;
@@ -263,7 +292,8 @@ int run_pipeline(const std::string& mesh_path, const std::string& outdir, Option
   Result r;
   try {
     cut_file(r, mesh_path, options, [&](const Iteration& it) {
-      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      const double t =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
       if (progress) print_progress(it.iter, options.max_iterations, it.E_total, it.cut_length, t);
       line_open = progress;
       return !flow_interrupt_requested.load();
@@ -303,7 +333,8 @@ int run_flow(const std::vector<std::string>& argv) {
     std::cout << format_help(kFlowUsage, kFlowDescription, kFlowOptions);
     return 0;
   }
-  if (args.positional.size() != 1) throw ArgumentError("flow: expected one MESH argument (see --help)");
+  if (args.positional.size() != 1)
+    throw ArgumentError("flow: expected one MESH argument (see --help)");
   if (!args.has("--output")) throw ArgumentError("flow: missing -o OUTDIR");
   const Options options = parse_flow_options(args);
   validate_for("flow", options);

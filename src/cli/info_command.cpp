@@ -40,8 +40,10 @@ int run_info(const std::vector<std::string>& args) {
     throw ArgumentError("--min-component-area expects a fraction in [0, 1)");
 
   const LoadResult loaded = load_mesh(a.positional.front(), options);
-  if (a.has("--json")) std::cout << loaded.report.to_json() << "\n";
-  else std::cout << loaded.report.to_text();
+  if (a.has("--json"))
+    std::cout << loaded.report.to_json() << "\n";
+  else
+    std::cout << loaded.report.to_text();
   return 0;
 }
 

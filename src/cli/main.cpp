@@ -14,7 +14,8 @@ namespace {
 const char* kUsage =
     "usage: cutflow <command> [options]\n"
     "\n"
-    "Finds low-distortion cuts of a surface mesh (Sharp & Crane 2018, Variational Surface Cutting).\n"
+    "Finds low-distortion cuts of a surface mesh (Sharp & Crane 2018, Variational Surface "
+    "Cutting).\n"
     "\n"
     "commands:\n"
     "  info MESH [--json]          load and repair a mesh, print its report\n"

@@ -91,13 +91,27 @@ std::string JsonWriter::escape(const std::string& s) {
   std::string out = "\"";
   for (unsigned char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\b':
+        out += "\\b";
+        break;
+      case '\f':
+        out += "\\f";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -130,9 +144,12 @@ size_t value_end(const std::string& json, size_t i) {
   int depth = 0;
   for (size_t j = i; j < json.size(); ++j) {
     const char c = json[j];
-    if (c == '"') j = string_token_end(json, j) - 1;
-    else if (c == '{' || c == '[') ++depth;
-    else if ((c == '}' || c == ']') && --depth == 0) return j + 1;
+    if (c == '"')
+      j = string_token_end(json, j) - 1;
+    else if (c == '{' || c == '[')
+      ++depth;
+    else if ((c == '}' || c == ']') && --depth == 0)
+      return j + 1;
   }
   return json.size();
 }
@@ -160,7 +177,8 @@ void pretty_value(const std::string& json, size_t& i, int depth, int indent, int
       out.append(json, i, k - i);
       out += ':';
       i = k + 1;
-      const bool compact = std::find(compact_keys.begin(), compact_keys.end(), key) != compact_keys.end();
+      const bool compact =
+          std::find(compact_keys.begin(), compact_keys.end(), key) != compact_keys.end();
       pretty_value(json, i, compact ? max_depth : depth + 1, indent, max_depth, compact_keys, out);
       if (json[i] == ',') {
         out += ',';

@@ -34,8 +34,7 @@ Eigen::VectorXd read_vertex_values(const std::string& path, int count, const std
     if (!parsed) throw InvalidInputError(at + "'" + item + "' is not one number");
     const double x = *parsed;
     if (!std::isfinite(x)) throw InvalidInputError(at + "'" + item + "' is not finite");
-    if (!rules.allow_negative && x < 0)
-      throw InvalidInputError(at + "'" + item + "' is negative");
+    if (!rules.allow_negative && x < 0) throw InvalidInputError(at + "'" + item + "' is negative");
     values.push_back(x);
     last_value_line = lineno;
   }

@@ -7,8 +7,8 @@
 #include <string>
 #include <unordered_map>
 
-#include "cutflow/core/errors.h"
 #include "cut_geometry.h"
+#include "cutflow/core/errors.h"
 
 namespace cutflow {
 namespace {

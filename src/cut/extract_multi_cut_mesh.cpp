@@ -56,8 +56,7 @@ void check_inputs(const TriangleMesh& parent, const Eigen::MatrixXd& phi,
   const int nv = parent.num_vertices(), nf = parent.num_faces();
   CUTFLOW_CHECK(phi.rows() == nv && phi.cols() >= 1,
                 "extract_multi_cut_mesh: phi is " + std::to_string(phi.rows()) + "x" +
-                    std::to_string(phi.cols()) + ", mesh has " + std::to_string(nv) +
-                    " vertices");
+                    std::to_string(phi.cols()) + ", mesh has " + std::to_string(nv) + " vertices");
   CUTFLOW_CHECK(phi.allFinite(), "extract_multi_cut_mesh: phi has non-finite values");
   const double delta = options.min_edge_fraction;
   CUTFLOW_CHECK(delta > 0.0 && delta <= 0.5,
@@ -118,8 +117,10 @@ class MultiCutBuilder {
     if (!three)
       while (l[k] == l[(k + 1) % 3] || l[k] == l[(k + 2) % 3]) ++k;
     const FaceFrame frame{v[k], v[(k + 1) % 3], v[(k + 2) % 3]};
-    if (three) split_three_label_face(f, frame);
-    else split_two_label_face(f, frame);
+    if (three)
+      split_three_label_face(f, frame);
+    else
+      split_two_label_face(f, frame);
   }
 
   // Parent vertices, crossings, triple points, in this order, and the faces and segments
@@ -311,8 +312,10 @@ std::vector<int> region_patch_counts(const MultiCutMesh& cut, std::vector<int>* 
     for (int c = 0; c < 3; ++c) {
       const int v = cut.tm.F(f, c);
       if (v >= n0) continue;
-      if (anchor[v] < 0) anchor[v] = f;
-      else unite(f, anchor[v]);
+      if (anchor[v] < 0)
+        anchor[v] = f;
+      else
+        unite(f, anchor[v]);
     }
   for (int begin = 0; begin < nf;) {
     int end = begin;

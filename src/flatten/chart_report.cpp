@@ -20,7 +20,8 @@ std::string per_chart_json(const FlattenResult& result) {
     j.field("symmetric_dirichlet", m.symmetric_dirichlet_mean);
     j.field("conformal_symmetric_dirichlet", ch.conformal_metrics.symmetric_dirichlet_mean);
     j.field("boundary_length", ch.boundary_length).field("extra_cut_length", ch.extra_cut_length);
-    j.field("flipped_triangles", ch.flipped_triangles).field("boundary_overlaps", !ch.boundary_simple);
+    j.field("flipped_triangles", ch.flipped_triangles)
+        .field("boundary_overlaps", !ch.boundary_simple);
     j.field("boundary_length_error", ch.boundary_length_error);
     j.field("as_predicted", ch.as_predicted()).field("method", ch.method_name());
     j.field("discrete_conformal", ch.discrete_conformal);

@@ -73,10 +73,13 @@ void join_boundary_loops(const EdgeGraph& t, const std::vector<std::vector<int>>
     std::vector<int> sources;
     std::vector<char> terminal(nv, 0);
     for (int v = 0; v < nv; ++v) {
-      if (on_cut[v]) sources.push_back(v);
-      else if (loop_of[v] >= 0 && !joined[loop_of[v]]) terminal[v] = 1;
+      if (on_cut[v])
+        sources.push_back(v);
+      else if (loop_of[v] >= 0 && !joined[loop_of[v]])
+        terminal[v] = 1;
     }
-    shortest_edge_paths(t, sources, [&](int v) { return !terminal[v]; }, {}, dist, parent_edge);
+    shortest_edge_paths(
+        t, sources, [&](int v) { return !terminal[v]; }, {}, dist, parent_edge);
     int best = -1;
     for (int v = 0; v < nv; ++v)
       if (terminal[v] && dist[v] < std::numeric_limits<double>::infinity() &&
@@ -128,7 +131,8 @@ void cut_handles(const TriangleMesh& patch, const EdgeGraph& t, const DiskCutOpt
     marks.cut_path_to_source(t, t.ends[e][1], parent_edge);
   }
   if (closed && generators.empty()) {
-    if (!options.slit_spheres) throw TopologyError("cut_to_disk: closed genus-0 patch (slit_spheres is off)");
+    if (!options.slit_spheres)
+      throw TopologyError("cut_to_disk: closed genus-0 patch (slit_spheres is off)");
     int far = sources[0];
     for (int v = 0; v < nv; ++v)
       if (dist[v] < std::numeric_limits<double>::infinity() && dist[v] > dist[far]) far = v;
@@ -138,8 +142,8 @@ void cut_handles(const TriangleMesh& patch, const EdgeGraph& t, const DiskCutOpt
 
 // (3) Cut: corners around a vertex stay one vertex when they are joined through uncut interior
 // edges (union-find on corners 3f+k); each class becomes one disk vertex.
-void split_along_cut(const TriangleMesh& patch, const EdgeGraph& t,
-                     const std::vector<char>& is_cut, DiskCutResult& result) {
+void split_along_cut(const TriangleMesh& patch, const EdgeGraph& t, const std::vector<char>& is_cut,
+                     DiskCutResult& result) {
   const int nf = patch.num_faces();
   const int ne = static_cast<int>(t.ends.size());
   Dsu corners(3 * nf);

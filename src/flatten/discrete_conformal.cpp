@@ -52,8 +52,8 @@ Eigen::MatrixX3d angle_corrections(const TriangleMesh& tm, const Eigen::MatrixX3
   return c;
 }
 
-bool evaluate(const TriangleMesh& tm, const Eigen::MatrixX3d& l0, const Eigen::MatrixX3d& correction,
-              const Eigen::VectorXd& u, Metric& m) {
+bool evaluate(const TriangleMesh& tm, const Eigen::MatrixX3d& l0,
+              const Eigen::MatrixX3d& correction, const Eigen::VectorXd& u, Metric& m) {
   const int nf = tm.num_faces();
   m.length.resize(nf, 3);
   m.angle.resize(nf, 3);
@@ -70,7 +70,8 @@ bool evaluate(const TriangleMesh& tm, const Eigen::MatrixX3d& l0, const Eigen::M
     for (int k = 0; k < 3; ++k) {
       m.length(f, k) = l[k];
       // Half-angle formula: tan(α/2) = sqrt((s−b)(s−c) / (s(s−a))), accurate for any shape.
-      m.angle(f, k) = 2 * std::atan(std::sqrt(d[(k + 1) % 3] * d[(k + 2) % 3] / (s * d[k]))) + correction(f, k);
+      m.angle(f, k) =
+          2 * std::atan(std::sqrt(d[(k + 1) % 3] * d[(k + 2) % 3] / (s * d[k]))) + correction(f, k);
       const double b = l[(k + 1) % 3], c = l[(k + 2) % 3];
       m.cot(f, k) = (b * b + c * c - l[k] * l[k]) / (4 * area);
     }
@@ -88,7 +89,8 @@ Eigen::VectorXd defect(const TriangleMesh& tm, const std::vector<char>& fixed, c
 }
 
 std::uint64_t edge_key(int a, int b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+         static_cast<std::uint32_t>(std::max(a, b));
 }
 
 // Lays the metric out face by face (breadth first across interior edges): a vertex is placed
@@ -148,14 +150,17 @@ bool lay_out(const TriangleMesh& tm, const Metric& m, Eigen::MatrixX2d& uv) {
 
 }  // namespace
 
-DiscreteConformalResult discrete_conformal_map(const TriangleMesh& tm, const std::vector<char>& fixed,
-                                               const Eigen::VectorXd& u0, const DiscreteConformalOptions& options) {
+DiscreteConformalResult discrete_conformal_map(const TriangleMesh& tm,
+                                               const std::vector<char>& fixed,
+                                               const Eigen::VectorXd& u0,
+                                               const DiscreteConformalOptions& options) {
   DiscreteConformalResult r;
   const int n = tm.num_vertices(), nf = tm.num_faces();
   r.u = u0;
   Eigen::MatrixX3d l0(nf, 3);
   for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) l0(f, k) = (tm.V.row(tm.F(f, (k + 1) % 3)) - tm.V.row(tm.F(f, (k + 2) % 3))).norm();
+    for (int k = 0; k < 3; ++k)
+      l0(f, k) = (tm.V.row(tm.F(f, (k + 1) % 3)) - tm.V.row(tm.F(f, (k + 2) % 3))).norm();
   std::vector<int> index(n, -1);
   int ni = 0;
   for (int i = 0; i < n; ++i)
@@ -182,8 +187,8 @@ DiscreteConformalResult discrete_conformal_map(const TriangleMesh& tm, const std
   t.reserve(9 * static_cast<size_t>(nf));
   while (r.max_angle_defect > options.tolerance && ni > 0) {
     if (r.iterations >= options.max_iterations) {
-      r.note = "Newton did not converge in " + std::to_string(options.max_iterations) + " iterations (angle defect " +
-               std::to_string(r.max_angle_defect) + ")";
+      r.note = "Newton did not converge in " + std::to_string(options.max_iterations) +
+               " iterations (angle defect " + std::to_string(r.max_angle_defect) + ")";
       return r;
     }
     ++r.iterations;
@@ -241,7 +246,8 @@ DiscreteConformalResult discrete_conformal_map(const TriangleMesh& tm, const std
       }
     }
     if (!taken) {
-      r.note = "Newton line search failed (angle defect " + std::to_string(r.max_angle_defect) + ")";
+      r.note =
+          "Newton line search failed (angle defect " + std::to_string(r.max_angle_defect) + ")";
       return r;
     }
   }
@@ -252,7 +258,9 @@ DiscreteConformalResult discrete_conformal_map(const TriangleMesh& tm, const std
   r.face_log_area.resize(nf);
   for (int f = 0; f < nf; ++f) {
     // Heron in the product form 16A² = (a+b+c)(−a+b+c)(a−b+c)(a+b−c), old over new lengths.
-    const auto area2 = [](double a, double b, double c) { return (a + b + c) * (-a + b + c) * (a - b + c) * (a + b - c); };
+    const auto area2 = [](double a, double b, double c) {
+      return (a + b + c) * (-a + b + c) * (a - b + c) * (a + b - c);
+    };
     r.face_log_area[f] = 0.5 * std::log(area2(m.length(f, 0), m.length(f, 1), m.length(f, 2)) /
                                         area2(l0(f, 0), l0(f, 1), l0(f, 2)));
   }

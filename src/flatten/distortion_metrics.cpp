@@ -20,7 +20,8 @@ struct FaceMap {
 
 FaceMap face_map(const TriangleMesh& tm, const Eigen::MatrixXd& uv, int f) {
   FaceMap m;
-  const Eigen::Vector3d p0 = tm.V.row(tm.F(f, 0)), p1 = tm.V.row(tm.F(f, 1)), p2 = tm.V.row(tm.F(f, 2));
+  const Eigen::Vector3d p0 = tm.V.row(tm.F(f, 0)), p1 = tm.V.row(tm.F(f, 1)),
+                        p2 = tm.V.row(tm.F(f, 2));
   const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
   m.area3 = 0.5 * e1.cross(e2).norm();
   const Eigen::Vector2d u0 = uv.row(3 * f).transpose(), u1 = uv.row(3 * f + 1).transpose(),
@@ -42,21 +43,22 @@ FaceMap face_map(const TriangleMesh& tm, const Eigen::MatrixXd& uv, int f) {
 
 }  // namespace
 
-bool face_is_flipped(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
-                     const Eigen::Vector2d& u0, const Eigen::Vector2d& u1, const Eigen::Vector2d& u2) {
+bool face_is_flipped(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                     const Eigen::Vector3d& p2, const Eigen::Vector2d& u0,
+                     const Eigen::Vector2d& u1, const Eigen::Vector2d& u2) {
   // Kept only if the corners are counter-clockwise exactly (CGAL's filtered predicate) AND the
   // signed area computed in doubles is positive too, as any UV reader computes it: a face that
   // passes only one of the two tests is flipped for someone.
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   const Eigen::Vector2d a = u1 - u0, b = u2 - u0;
   const double area2 = 0.5 * (a.x() * b.y() - a.y() * b.x());
-  if (area2 > 0 &&
-      CGAL::orientation(K::Point_2(u0.x(), u0.y()), K::Point_2(u1.x(), u1.y()), K::Point_2(u2.x(), u2.y())) ==
-          CGAL::COUNTERCLOCKWISE)
+  if (area2 > 0 && CGAL::orientation(K::Point_2(u0.x(), u0.y()), K::Point_2(u1.x(), u1.y()),
+                                     K::Point_2(u2.x(), u2.y())) == CGAL::COUNTERCLOCKWISE)
     return false;
   // Relative thresholds: 1e-12 of the squared longest edge is far below any real triangle's
   // area-to-edge² ratio (≈ 0.43 equilateral) but far above rounding of a degenerate one.
-  const double l3 = std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});
+  const double l3 =
+      std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});
   const double l2 = std::max({a.squaredNorm(), b.squaredNorm(), (u2 - u1).squaredNorm()});
   const bool degenerate_3d = 0.5 * (p1 - p0).cross(p2 - p0).norm() <= 1e-12 * l3;
   const bool degenerate_uv = std::abs(area2) <= 1e-12 * l2;
@@ -117,8 +119,10 @@ DistortionMetrics distortion_metrics(const TriangleMesh& tm, const Eigen::Matrix
     const Eigen::Vector2d s = Eigen::JacobiSVD<Eigen::Matrix2d>(m.J).singularValues();
     const double la = std::abs(std::max(std::log(std::abs(m.area2) / m.area3), -50.0));
     const double q = s[1] > 0 ? std::min(s[0] / s[1], kHuge) : kHuge;
-    const double e = s[1] > 0 ? std::min(s[0] * s[0] + 1 / (s[0] * s[0]) + s[1] * s[1] + 1 / (s[1] * s[1]), kHuge)
-                              : kHuge;
+    const double e =
+        s[1] > 0
+            ? std::min(s[0] * s[0] + 1 / (s[0] * s[0]) + s[1] * s[1] + 1 / (s[1] * s[1]), kHuge)
+            : kHuge;
     w += m.area3;
     area_log += m.area3 * la;
     qc += m.area3 * q;

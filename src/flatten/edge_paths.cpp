@@ -8,9 +8,10 @@
 
 namespace cutflow {
 
-void shortest_edge_paths(const EdgeGraph& g, const std::vector<int>& sources, const std::function<bool(int)>& expand,
-                         const std::function<bool(int, int, int)>& usable, std::vector<double>& dist,
-                         std::vector<int>& parent_edge) {
+void shortest_edge_paths(const EdgeGraph& g, const std::vector<int>& sources,
+                         const std::function<bool(int)>& expand,
+                         const std::function<bool(int, int, int)>& usable,
+                         std::vector<double>& dist, std::vector<int>& parent_edge) {
   const int n = static_cast<int>(g.adj.size());
   dist.assign(n, std::numeric_limits<double>::infinity());
   parent_edge.assign(n, -1);

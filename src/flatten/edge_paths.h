@@ -14,8 +14,9 @@ namespace cutflow {
 /// expanded only if `expand(v)` (empty: always); an edge e from v to w is relaxed only if
 /// `usable(v, w, e)` (empty: always). Writes dist (∞ if unreached) and the edge to the parent
 /// (−1 at sources and unreached vertices).
-void shortest_edge_paths(const EdgeGraph& g, const std::vector<int>& sources, const std::function<bool(int)>& expand,
-                         const std::function<bool(int, int, int)>& usable, std::vector<double>& dist,
-                         std::vector<int>& parent_edge);
+void shortest_edge_paths(const EdgeGraph& g, const std::vector<int>& sources,
+                         const std::function<bool(int)>& expand,
+                         const std::function<bool(int, int, int)>& usable,
+                         std::vector<double>& dist, std::vector<int>& parent_edge);
 
 }  // namespace cutflow

@@ -5,13 +5,13 @@
 #include "cutflow/geometry/operators.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <sstream>
-#include <array>
 #include <map>
+#include <sstream>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -20,7 +20,8 @@ namespace cutflow {
 namespace {
 
 std::uint64_t edge_key(int a, int b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+         static_cast<std::uint32_t>(std::max(a, b));
 }
 
 // #F·3×2 corner UVs of a mesh from per-vertex UVs.
@@ -36,15 +37,21 @@ Eigen::MatrixXd corners_of(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
 std::string Chart::method_name() const {
   if (isometric) {
     switch (method) {
-      case FlattenMethod::Tutte: return "isometric_from_tutte";
-      case FlattenMethod::TutteCircle: return "isometric_from_tutte_circle";
-      default: return "isometric";
+      case FlattenMethod::Tutte:
+        return "isometric_from_tutte";
+      case FlattenMethod::TutteCircle:
+        return "isometric_from_tutte_circle";
+      default:
+        return "isometric";
     }
   }
   switch (method) {
-    case FlattenMethod::Tutte: return "tutte";
-    case FlattenMethod::TutteCircle: return "tutte_circle";
-    default: return split_depth > 0 ? "split" : "conformal";
+    case FlattenMethod::Tutte:
+      return "tutte";
+    case FlattenMethod::TutteCircle:
+      return "tutte_circle";
+    default:
+      return split_depth > 0 ? "split" : "conformal";
   }
 }
 
@@ -75,17 +82,18 @@ std::string flatten_warning(const FlattenResult& result) {
   for (size_t c = 0; c < result.charts.size(); ++c) {
     const Chart& ch = result.charts[c];
     if (ch.as_predicted()) continue;
-    os << (bad++ ? "; " : "") << "chart " << c << " (" << ch.method_name() << ", " << ch.disk.num_faces()
-       << " faces";
+    os << (bad++ ? "; " : "") << "chart " << c << " (" << ch.method_name() << ", "
+       << ch.disk.num_faces() << " faces";
     if (ch.flipped_triangles > 0) os << ", " << ch.flipped_triangles << " flipped";
     if (!ch.boundary_simple) os << ", boundary overlaps";
     char buf[96];
     if (!ch.isometric && ch.boundary_length_error > 0.02) {
-      std::snprintf(buf, sizeof buf, ", a seam edge %.0f%% off its 3D length", 100 * ch.boundary_length_error);
+      std::snprintf(buf, sizeof buf, ", a seam edge %.0f%% off its 3D length",
+                    100 * ch.boundary_length_error);
       os << buf;
     }
-    std::snprintf(buf, sizeof buf, ", mean |log area| %.3g vs expected %.3g)", ch.metrics.area_distortion_mean_abs_log,
-                  ch.expected_mean_abs_log_area());
+    std::snprintf(buf, sizeof buf, ", mean |log area| %.3g vs expected %.3g)",
+                  ch.metrics.area_distortion_mean_abs_log, ch.expected_mean_abs_log_area());
     os << buf;
   }
   if (bad == 0) return "";
@@ -93,13 +101,15 @@ std::string flatten_warning(const FlattenResult& result) {
          " charts not flattened as the flow predicted: " + os.str();
 }
 
-FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, const Eigen::VectorXd& flow_u) {
+FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
+                          const Eigen::VectorXd& flow_u) {
   CUTFLOW_CHECK(flow_u.size() == 0 || flow_u.size() == cut.tm.num_vertices(),
                 "flatten_cut: flow_u has " + std::to_string(flow_u.size()) + " entries for " +
                     std::to_string(cut.tm.num_vertices()) + " cut-mesh vertices");
   const auto t0 = std::chrono::steady_clock::now();
   FlattenResult res;
-  std::unordered_set<std::uint64_t> extra_edges;  // cut_to_disk() and split edges (cut-mesh vertices)
+  std::unordered_set<std::uint64_t>
+      extra_edges;  // cut_to_disk() and split edges (cut-mesh vertices)
   const int nf = cut.tm.num_faces();
   res.face_chart.assign(nf, -1);
   res.corner_uv = Eigen::MatrixXd::Zero(3 * nf, 2);
@@ -112,7 +122,8 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
     if (patch.tm.num_faces() < options.min_patch_faces) {
       ++res.skipped_patches;
       res.report.push_back("patch " + std::to_string(p) + " (side " + std::to_string(patch.side) +
-                           ", " + std::to_string(patch.tm.num_faces()) + " faces) skipped: too small");
+                           ", " + std::to_string(patch.tm.num_faces()) +
+                           " faces) skipped: too small");
       continue;
     }
     // A patch that cannot be cut to a disk or flattened (a degenerate sliver component) is
@@ -129,10 +140,12 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
       chart.topology.disk = TriangleMesh{};  // the chart keeps the one copy
       if (!chart.topology.was_disk) {
         std::ostringstream os;
-        os << "patch " << p << " (side " << patch.side << ", χ = " << chart.topology.euler_characteristic_before
-           << ", " << chart.topology.boundary_loops_before << " boundary loops, genus "
-           << chart.topology.genus_before << ") cut to a disk along " << chart.topology.cut_edges.size()
-           << " edges, length " << chart.topology.extra_cut_length;
+        os << "patch " << p << " (side " << patch.side
+           << ", χ = " << chart.topology.euler_characteristic_before << ", "
+           << chart.topology.boundary_loops_before << " boundary loops, genus "
+           << chart.topology.genus_before << ") cut to a disk along "
+           << chart.topology.cut_edges.size() << " edges, length "
+           << chart.topology.extra_cut_length;
         res.report.push_back(os.str());
       }
       // Stage 3: flattening (reads the disk; writes one chart per part: UVs, boundary loop,
@@ -154,12 +167,14 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
         for (const std::string& w : whole.flat.warnings) parts.notes.push_back(w);
         parts.pieces.push_back(std::move(whole));
       }
-      res.chart_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_chart).count();
+      res.chart_seconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_chart).count();
       const int first = static_cast<int>(res.charts.size());
       for (const std::string& w : parts.notes)
-        res.report.push_back("patch " + std::to_string(p) + " (chart " + std::to_string(first) +
-                             (parts.pieces.size() > 1 ? "–" + std::to_string(first + parts.pieces.size() - 1) : "") +
-                             "): " + w);
+        res.report.push_back(
+            "patch " + std::to_string(p) + " (chart " + std::to_string(first) +
+            (parts.pieces.size() > 1 ? "–" + std::to_string(first + parts.pieces.size() - 1) : "") +
+            "): " + w);
       // Extra cut edges of this patch, as cut-mesh vertex pairs.
       for (const auto& e : chart.topology.cut_edges)
         extra_edges.insert(edge_key(patch.vertex_to_cut[e[0]], patch.vertex_to_cut[e[1]]));
@@ -179,10 +194,12 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
         c.disk = std::move(piece.disk);
         c.vertex_to_cut.resize(piece.vertex_to_input.size());
         for (size_t i = 0; i < c.vertex_to_cut.size(); ++i)
-          c.vertex_to_cut[i] = patch.vertex_to_cut[chart.topology.vertex_to_patch[piece.vertex_to_input[i]]];
+          c.vertex_to_cut[i] =
+              patch.vertex_to_cut[chart.topology.vertex_to_patch[piece.vertex_to_input[i]]];
         c.face_to_cut.resize(piece.face_to_input.size());
         for (size_t f = 0; f < c.face_to_cut.size(); ++f)
-          c.face_to_cut[f] = patch.face_to_cut[piece.face_to_input[f]];  // cut_to_disk keeps face indices
+          c.face_to_cut[f] =
+              patch.face_to_cut[piece.face_to_input[f]];  // cut_to_disk keeps face indices
         FlattenDiskResult& flat = piece.flat;
         c.uv = std::move(flat.uv);
         c.boundary = std::move(flat.boundary);
@@ -201,22 +218,27 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
         c.discrete_conformal = flat.discrete_conformal;
         c.discrete_mean_abs_log_area = flat.discrete_mean_abs_log_area;
         if (!flat.discrete_conformal_note.empty())
-          res.report.push_back("chart " + std::to_string(res.charts.size()) + ": " + flat.discrete_conformal_note +
+          res.report.push_back("chart " + std::to_string(res.charts.size()) + ": " +
+                               flat.discrete_conformal_note +
                                "; the harmonic map of the conformal boundary instead");
         const size_t nb = c.boundary.size();
         double enclosed = 0;  // shoelace over the flat boundary loop
         for (size_t i = 0; i < nb; ++i) {
-          const Eigen::RowVector2d a = c.uv.row(c.boundary[i]), b = c.uv.row(c.boundary[(i + 1) % nb]);
+          const Eigen::RowVector2d a = c.uv.row(c.boundary[i]),
+                                   b = c.uv.row(c.boundary[(i + 1) % nb]);
           enclosed += 0.5 * (a.x() * b.y() - a.y() * b.x());
         }
-        if (enclosed > 0 && c.metrics.area_3d > 0) c.boundary_log_area = std::log(enclosed / c.metrics.area_3d);
+        if (enclosed > 0 && c.metrics.area_3d > 0)
+          c.boundary_log_area = std::log(enclosed / c.metrics.area_3d);
         for (size_t i = 0; i < nb; ++i) {
           const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
           const double l = (c.disk.V.row(u) - c.disk.V.row(w)).norm();
           c.boundary_length += l;
           const double l2 = (c.uv.row(u) - c.uv.row(w)).norm();
-          if (l > 0) c.boundary_length_error = std::max(c.boundary_length_error, std::abs(l2 - l) / l);
-          if (extra_edges.count(edge_key(c.vertex_to_cut[u], c.vertex_to_cut[w]))) c.extra_cut_length += 0.5 * l;
+          if (l > 0)
+            c.boundary_length_error = std::max(c.boundary_length_error, std::abs(l2 - l) / l);
+          if (extra_edges.count(edge_key(c.vertex_to_cut[u], c.vertex_to_cut[w])))
+            c.extra_cut_length += 0.5 * l;
         }
         c.conformal_metrics = c.metrics;
         if (options.map == FlattenMap::Isometric) {
@@ -224,7 +246,8 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
           // boundary loop; writes its UVs, metrics and flags).
           const auto t_iso = std::chrono::steady_clock::now();
           IsometricMapResult iso = isometric_map(c.disk, c.uv, c.boundary, options.isometric);
-          const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_iso).count();
+          const double dt =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t_iso).count();
           res.isometric_seconds += dt;
           res.chart_seconds += dt;
           if (iso.started) {
@@ -235,24 +258,29 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
             c.metrics = distortion_metrics(c.disk, corners_of(c.disk, c.uv));
             c.flipped_triangles = c.metrics.flipped_triangles;
             Eigen::MatrixX2d polygon(nb, 2);
-            for (size_t i = 0; i < nb; ++i) polygon.row(static_cast<Eigen::Index>(i)) = c.uv.row(c.boundary[i]);
+            for (size_t i = 0; i < nb; ++i)
+              polygon.row(static_cast<Eigen::Index>(i)) = c.uv.row(c.boundary[i]);
             c.boundary_simple = polygon_is_simple(polygon);
             c.boundary_length_error = 0;
             for (size_t i = 0; i < nb; ++i) {
               const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
               const double l = (c.disk.V.row(u) - c.disk.V.row(w)).norm();
-              if (l > 0) c.boundary_length_error = std::max(c.boundary_length_error, std::abs((c.uv.row(u) - c.uv.row(w)).norm() - l) / l);
+              if (l > 0)
+                c.boundary_length_error = std::max(
+                    c.boundary_length_error, std::abs((c.uv.row(u) - c.uv.row(w)).norm() - l) / l);
             }
           }
           if (!iso.note.empty())
-            res.report.push_back("chart " + std::to_string(res.charts.size()) + " isometric map: " + iso.note);
+            res.report.push_back("chart " + std::to_string(res.charts.size()) +
+                                 " isometric map: " + iso.note);
         }
         if (flow_u.size() == cut.tm.num_vertices()) {
           const Eigen::VectorXd A = face_areas(c.disk);
           double num = 0, den = 0;
           for (int f = 0; f < c.disk.num_faces(); ++f) {
             double m = 0;
-            for (int k = 0; k < 3; ++k) m += std::abs(2 * flow_u[c.vertex_to_cut[c.disk.F(f, k)]]) / 3;
+            for (int k = 0; k < 3; ++k)
+              m += std::abs(2 * flow_u[c.vertex_to_cut[c.disk.F(f, k)]]) / 3;
             num += A[f] * m;
             den += A[f];
           }
@@ -263,7 +291,8 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
     } catch (const Error& e) {
       ++res.skipped_patches;
       res.report.push_back("patch " + std::to_string(p) + " (side " + std::to_string(patch.side) +
-                           ", " + std::to_string(patch.tm.num_faces()) + " faces) skipped: " + e.what());
+                           ", " + std::to_string(patch.tm.num_faces()) +
+                           " faces) skipped: " + e.what());
     }
   }
 
@@ -284,10 +313,11 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
         const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
         const double l2 = (c.uv.row(u) - c.uv.row(w)).norm();
         const double l3 = (c.disk.V.row(u) - c.disk.V.row(w)).norm();
-        const auto [it, fresh] =
-            first.emplace(edge_key(c.vertex_to_cut[u], c.vertex_to_cut[w]), Side{static_cast<int>(ci), l2, l3});
+        const auto [it, fresh] = first.emplace(edge_key(c.vertex_to_cut[u], c.vertex_to_cut[w]),
+                                               Side{static_cast<int>(ci), l2, l3});
         if (fresh || it->second.chart < 0) continue;
-        const int a = it->second.chart, b = static_cast<int>(ci);  // a ≤ b: charts are visited in order
+        const int a = it->second.chart,
+                  b = static_cast<int>(ci);  // a ≤ b: charts are visited in order
         std::array<double, 3>& s3 = seams[{a, b}];
         s3[0] += it->second.flat;
         s3[1] += l2;
@@ -330,20 +360,24 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options, con
   Eigen::MatrixXd uv(3 * used_faces.size(), 2);
   for (size_t i = 0; i < used_faces.size(); ++i) {
     flat_faces.F.row(static_cast<Eigen::Index>(i)) = cut.tm.F.row(used_faces[i]);
-    for (int k = 0; k < 3; ++k) uv.row(static_cast<Eigen::Index>(3 * i + k)) = res.corner_uv.row(3 * used_faces[i] + k);
+    for (int k = 0; k < 3; ++k)
+      uv.row(static_cast<Eigen::Index>(3 * i + k)) = res.corner_uv.row(3 * used_faces[i] + k);
   }
   res.metrics = distortion_metrics(flat_faces, uv);
   res.metrics.seam_length = res.cut_length + res.extra_cut_length;
   if (res.split_patches > 0)
-    res.report.push_back(std::to_string(res.split_patches) + " patches split into several charts (split paths " +
-                         std::to_string(res.split_length) + " long) where their conformal map overlapped itself");
+    res.report.push_back(
+        std::to_string(res.split_patches) + " patches split into several charts (split paths " +
+        std::to_string(res.split_length) + " long) where their conformal map overlapped itself");
   if (res.fallbacks > 0)
-    res.report.push_back(std::to_string(res.fallbacks) + " of " + std::to_string(res.charts.size()) +
-                         " charts replaced by a Tutte fallback (harmonic maps flipped " +
-                         std::to_string(res.harmonic_flipped_triangles) + " triangles; " +
-                         std::to_string(res.self_overlapping_boundaries) + " self-intersecting boundaries)");
+    res.report.push_back(
+        std::to_string(res.fallbacks) + " of " + std::to_string(res.charts.size()) +
+        " charts replaced by a Tutte fallback (harmonic maps flipped " +
+        std::to_string(res.harmonic_flipped_triangles) + " triangles; " +
+        std::to_string(res.self_overlapping_boundaries) + " self-intersecting boundaries)");
   if (res.metrics.flipped_triangles > 0)
-    res.report.push_back(std::to_string(res.metrics.flipped_triangles) + " flipped triangles in the pattern");
+    res.report.push_back(std::to_string(res.metrics.flipped_triangles) +
+                         " flipped triangles in the pattern");
   if (!res.corner_uv.allFinite()) throw SolverError("flatten_cut: non-finite UV");
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;

@@ -3,12 +3,12 @@
 #include "cutflow/core/errors.h"
 #include "cutflow/flatten/cut_to_disk.h"
 #include "cutflow/flatten/discrete_conformal.h"
-#include "cutflow/flatten/intrinsic_conformal.h"
 #include "cutflow/flatten/distortion_metrics.h"
-#include "edge_paths.h"
+#include "cutflow/flatten/intrinsic_conformal.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/solve/dirichlet_solver.h"
+#include "edge_paths.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <Eigen/Dense>
@@ -20,9 +20,12 @@ namespace cutflow {
 
 std::string to_string(FlattenMethod m) {
   switch (m) {
-    case FlattenMethod::Tutte: return "tutte";
-    case FlattenMethod::TutteCircle: return "tutte_circle";
-    default: return "harmonic";
+    case FlattenMethod::Tutte:
+      return "tutte";
+    case FlattenMethod::TutteCircle:
+      return "tutte_circle";
+    default:
+      return "harmonic";
   }
 }
 
@@ -38,7 +41,9 @@ Eigen::VectorXd signed_uv_areas(const TriangleMesh& tm, const Eigen::MatrixX2d& 
 
 namespace {
 
-double cross2(const Eigen::RowVector2d& a, const Eigen::RowVector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+double cross2(const Eigen::RowVector2d& a, const Eigen::RowVector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 Kernel::Point_2 pt(const Eigen::MatrixX2d& P, int i) { return {P(i, 0), P(i, 1)}; }
@@ -68,19 +73,22 @@ SparseMatrix edge_laplacian(const TriangleMesh& tm, Weight weight) {
 // scale e^{u_f}, u_f the corner mean of u; p the face in its own 2D frame), boundary fixed. The
 // global step is L x = b with the same cotan Laplacian, so `solver` (already factored) is reused.
 // An iterate is kept only if it has no more flips than the best so far; returns the iterations run.
-int refine_towards_metric(const TriangleMesh& disk, const Eigen::VectorXd& u, const DirichletSolver& solver,
-                          const Eigen::MatrixXd& g, int iterations, Eigen::MatrixX2d& uv, int& flips) {
+int refine_towards_metric(const TriangleMesh& disk, const Eigen::VectorXd& u,
+                          const DirichletSolver& solver, const Eigen::MatrixXd& g, int iterations,
+                          Eigen::MatrixX2d& uv, int& flips) {
   const int nf = disk.num_faces();
   std::vector<Eigen::Matrix<double, 3, 2>> P(nf);
   std::vector<Eigen::Vector3d> W(nf);  // ½cot at corner k: weight of the edge opposite it
   Eigen::VectorXd scale(nf);
   for (int f = 0; f < nf; ++f) {
-    const Eigen::Vector3d p0 = disk.V.row(disk.F(f, 0)), p1 = disk.V.row(disk.F(f, 1)), p2 = disk.V.row(disk.F(f, 2));
+    const Eigen::Vector3d p0 = disk.V.row(disk.F(f, 0)), p1 = disk.V.row(disk.F(f, 1)),
+                          p2 = disk.V.row(disk.F(f, 2));
     const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
     const double l1 = e1.norm();
     const Eigen::Vector3d x = l1 > 0 ? Eigen::Vector3d(e1 / l1) : Eigen::Vector3d::UnitX();
     const Eigen::Vector3d yv = e2 - e2.dot(x) * x;
-    const Eigen::Vector3d y = yv.norm() > 0 ? Eigen::Vector3d(yv.normalized()) : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d y =
+        yv.norm() > 0 ? Eigen::Vector3d(yv.normalized()) : Eigen::Vector3d::UnitY();
     P[f] << 0, 0, l1, 0, e2.dot(x), e2.dot(y);
     const Eigen::Vector3d q[3] = {p0, p1, p2};
     for (int k = 0; k < 3; ++k) {
@@ -98,7 +106,8 @@ int refine_towards_metric(const TriangleMesh& disk, const Eigen::VectorXd& u, co
       Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
       for (int k = 0; k < 3; ++k) {
         const int i = (k + 1) % 3, j = (k + 2) % 3;
-        S += W[f][k] * (x.row(disk.F(f, i)) - x.row(disk.F(f, j))).transpose() * (P[f].row(i) - P[f].row(j));
+        S += W[f][k] * (x.row(disk.F(f, i)) - x.row(disk.F(f, j))).transpose() *
+             (P[f].row(i) - P[f].row(j));
       }
       const double theta = std::atan2(S(1, 0) - S(0, 1), S(0, 0) + S(1, 1));
       Eigen::Matrix2d R;
@@ -106,7 +115,8 @@ int refine_towards_metric(const TriangleMesh& disk, const Eigen::VectorXd& u, co
       R *= scale[f];
       for (int k = 0; k < 3; ++k) {
         const int i = (k + 1) % 3, j = (k + 2) % 3;
-        const Eigen::RowVector2d d = W[f][k] * (R * (P[f].row(i) - P[f].row(j)).transpose()).transpose();
+        const Eigen::RowVector2d d =
+            W[f][k] * (R * (P[f].row(i) - P[f].row(j)).transpose()).transpose();
         rhs.row(disk.F(f, i)) += d;
         rhs.row(disk.F(f, j)) -= d;
       }
@@ -128,7 +138,8 @@ int refine_towards_metric(const TriangleMesh& disk, const Eigen::VectorXd& u, co
 
 }  // namespace
 
-std::vector<std::array<int, 2>> polygon_self_intersections(const Eigen::MatrixX2d& P, int max_pairs) {
+std::vector<std::array<int, 2>> polygon_self_intersections(const Eigen::MatrixX2d& P,
+                                                           int max_pairs) {
   const int n = static_cast<int>(P.rows());
   std::vector<std::array<int, 2>> out;
   if (n < 3 || max_pairs <= 0) return out;
@@ -137,7 +148,8 @@ std::vector<std::array<int, 2>> polygon_self_intersections(const Eigen::MatrixX2
   // back (the three points collinear, the turn a zero angle). Exact predicates throughout.
   for (int i = 0; i < n && !full(); ++i) {
     const int prev = (i + n - 1) % n, next = (i + 1) % n;
-    if (pt(P, i) == pt(P, next)) out.push_back({i, i});
+    if (pt(P, i) == pt(P, next))
+      out.push_back({i, i});
     else if (CGAL::collinear(pt(P, prev), pt(P, i), pt(P, next)) &&
              CGAL::angle(pt(P, prev), pt(P, i), pt(P, next)) == CGAL::ACUTE)
       out.push_back({prev, i});
@@ -152,12 +164,15 @@ std::vector<std::array<int, 2>> polygon_self_intersections(const Eigen::MatrixX2
   for (int i : order) {
     if (full()) break;
     const double x0 = xmin(i);
-    active.erase(std::remove_if(active.begin(), active.end(), [&](int j) { return xmax(j) < x0; }), active.end());
-    const double y0 = std::min(P(i, 1), P((i + 1) % n, 1)), y1 = std::max(P(i, 1), P((i + 1) % n, 1));
+    active.erase(std::remove_if(active.begin(), active.end(), [&](int j) { return xmax(j) < x0; }),
+                 active.end());
+    const double y0 = std::min(P(i, 1), P((i + 1) % n, 1)),
+                 y1 = std::max(P(i, 1), P((i + 1) % n, 1));
     const Kernel::Segment_2 si(pt(P, i), pt(P, (i + 1) % n));
     for (int j : active) {
       if (j == (i + 1) % n || i == (j + 1) % n) continue;  // adjacent: checked above
-      if (std::max(P(j, 1), P((j + 1) % n, 1)) < y0 || std::min(P(j, 1), P((j + 1) % n, 1)) > y1) continue;
+      if (std::max(P(j, 1), P((j + 1) % n, 1)) < y0 || std::min(P(j, 1), P((j + 1) % n, 1)) > y1)
+        continue;
       if (CGAL::do_intersect(si, Kernel::Segment_2(pt(P, j), pt(P, (j + 1) % n)))) {
         out.push_back({std::min(i, j), std::max(i, j)});
         if (full()) break;
@@ -209,7 +224,9 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
   // triangles have the lengths ℓ e^{(u_i+u_j)/2}, so their areas follow the scale factors face by
   // face; boundary lengths are kept exactly. Kept only if injective (no flip, simple boundary).
   if (options.discrete_conformal) {
-    const auto ell0 = [&](int i) { return (disk.V.row(b[(i + 1) % nb]) - disk.V.row(b[i])).norm(); };
+    const auto ell0 = [&](int i) {
+      return (disk.V.row(b[(i + 1) % nb]) - disk.V.row(b[i])).norm();
+    };
     const Eigen::VectorXd A = face_areas(disk);
     const auto mean_abs = [&](const Eigen::VectorXd& log_area) {
       double sum = 0, total = 0;
@@ -218,7 +235,8 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
     };
     // Keeps an exact map when it is injective and its layout kept every boundary length; else
     // returns why not.
-    const auto try_keep = [&](Eigen::MatrixX2d& uv, Eigen::VectorXd& u, const char* what) -> std::string {
+    const auto try_keep = [&](Eigen::MatrixX2d& uv, Eigen::VectorXd& u,
+                              const char* what) -> std::string {
       Eigen::MatrixX2d polygon(nb, 2);
       for (int i = 0; i < nb; ++i) polygon.row(i) = uv.row(b[i]);
       const int flips = count_flipped_faces(disk, uv);
@@ -226,7 +244,9 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
       double length_error = 0;  // the layout's rounding on the boundary (seams must match)
       for (int i = 0; i < nb; ++i) {
         const double l = ell0(i);
-        if (l > 0) length_error = std::max(length_error, std::abs((polygon.row((i + 1) % nb) - polygon.row(i)).norm() - l) / l);
+        if (l > 0)
+          length_error = std::max(
+              length_error, std::abs((polygon.row((i + 1) % nb) - polygon.row(i)).norm() - l) / l);
       }
       if (flips == 0 && simple && length_error <= 1e-9) {
         r.uv = std::move(uv);
@@ -239,8 +259,11 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
         }
         return "";
       }
-      if (flips == 0 && simple) return std::string(what) + "'s layout is " + std::to_string(length_error) + " off a boundary length";
-      return std::string(what) + " " + (flips > 0 ? "flips " + std::to_string(flips) + " triangles" : std::string()) +
+      if (flips == 0 && simple)
+        return std::string(what) + "'s layout is " + std::to_string(length_error) +
+               " off a boundary length";
+      return std::string(what) + " " +
+             (flips > 0 ? "flips " + std::to_string(flips) + " triangles" : std::string()) +
              (flips > 0 && !simple ? ", " : "") + (simple ? "" : "boundary crosses itself");
     };
     DiscreteConformalResult dc = discrete_conformal_map(disk, fixed, r.u);
@@ -341,7 +364,8 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
       r.warnings.push_back("boundary closure system is singular; polygon left open");
   }
   for (int i = 0; i < nb; ++i) {
-    if (ell[i] > 0) r.max_length_change = std::max(r.max_length_change, std::abs(ell_new[i] / ell[i] - 1));
+    if (ell[i] > 0)
+      r.max_length_change = std::max(r.max_length_change, std::abs(ell_new[i] / ell[i] - 1));
     if (ell_new[i] <= 0) {
       r.warnings.push_back("closing the boundary made an edge length non-positive");
       break;
@@ -361,19 +385,22 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
   r.harmonic_flipped_triangles = r.flipped_triangles = count_flipped_faces(disk, r.uv);
   r.harmonic_boundary_simple = r.boundary_simple = polygon_is_simple(polygon);
   if (options.metric_iterations > 0 && r.boundary_simple)
-    r.metric_iterations = refine_towards_metric(disk, r.u, solver, g, options.metric_iterations, r.uv,
-                                                r.flipped_triangles);
+    r.metric_iterations = refine_towards_metric(disk, r.u, solver, g, options.metric_iterations,
+                                                r.uv, r.flipped_triangles);
   if ((r.flipped_triangles == 0 && r.boundary_simple) || !options.tutte_fallback) {
     if (r.flipped_triangles > 0 || !r.boundary_simple)
-      r.warnings.push_back("harmonic map flips " + std::to_string(r.flipped_triangles) + " triangles" +
-                           (r.boundary_simple ? "" : ", boundary self-intersects") + "; fallback disabled");
+      r.warnings.push_back("harmonic map flips " + std::to_string(r.flipped_triangles) +
+                           " triangles" + (r.boundary_simple ? "" : ", boundary self-intersects") +
+                           "; fallback disabled");
     if (!r.uv.allFinite() || !r.u.allFinite())
       throw SolverError("flatten_disk: non-finite UV (" + std::to_string(n) + " vertices)");
     return r;
   }
-  std::string why = r.flipped_triangles > 0 ? "harmonic map flips " + std::to_string(r.flipped_triangles) + " triangles"
-                                            : std::string();
-  if (!r.boundary_simple) why += std::string(why.empty() ? "" : ", ") + "boundary polygon self-intersects";
+  std::string why = r.flipped_triangles > 0
+                        ? "harmonic map flips " + std::to_string(r.flipped_triangles) + " triangles"
+                        : std::string();
+  if (!r.boundary_simple)
+    why += std::string(why.empty() ? "" : ", ") + "boundary polygon self-intersects";
 
   // Fallback boundaries: the conformal polygon if it is convex (every turn counter-clockwise,
   // strictly, so no boundary triangle can collapse on a straight run), else the circle.
@@ -416,8 +443,8 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
   // side, at least 1e-3 so obtuse triangles keep a positive, tiny pull) and uniform (½ per side).
   const auto cotan_plus = [](double cot) { return std::max(0.5 * cot, 1e-3); };
   const auto uniform = [](double) { return 0.5; };
-  const std::pair<const char*, SparseMatrix> weights[2] = {{"cotan+", edge_laplacian(disk, cotan_plus)},
-                                                           {"uniform", edge_laplacian(disk, uniform)}};
+  const std::pair<const char*, SparseMatrix> weights[2] = {
+      {"cotan+", edge_laplacian(disk, cotan_plus)}, {"uniform", edge_laplacian(disk, uniform)}};
   int best = -1;
   std::string tried;
   for (const auto& [method, gb] : boundaries) {
@@ -441,8 +468,9 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
   }
   // The fallback boundary is convex, hence simple; the flag follows the returned map.
   r.boundary_simple = true;
-  r.warnings.push_back(why + "; fallback " + to_string(r.method) + " (" + r.weights + " weights), " +
-                       std::to_string(r.flipped_triangles) + " flips [" + tried + "]");
+  r.warnings.push_back(why + "; fallback " + to_string(r.method) + " (" + r.weights +
+                       " weights), " + std::to_string(r.flipped_triangles) + " flips [" + tried +
+                       "]");
   if (!r.uv.allFinite() || !r.u.allFinite())
     throw SolverError("flatten_disk: non-finite UV (" + std::to_string(n) + " vertices)");
   return r;

@@ -26,8 +26,8 @@ struct Triangulation {
   std::vector<std::array<int, 3>> fv, fe;
   std::vector<std::array<int, 2>> side_face, side_corner;
   std::vector<double> l0;
-  std::vector<char> original;  // per face: still the mesh's face, corners in the mesh's order
-  std::vector<char> mesh_edge; // per edge: a mesh edge (never flipped)
+  std::vector<char> original;   // per face: still the mesh's face, corners in the mesh's order
+  std::vector<char> mesh_edge;  // per edge: a mesh edge (never flipped)
 
   int num_faces() const { return static_cast<int>(fv.size()); }
   int num_edges() const { return static_cast<int>(l0.size()); }
@@ -39,7 +39,8 @@ struct Triangulation {
 };
 
 std::uint64_t edge_key(int a, int b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+         static_cast<std::uint32_t>(std::max(a, b));
 }
 
 Triangulation from_mesh(const TriangleMesh& tm) {
@@ -79,7 +80,9 @@ void flip(Triangulation& t, int e) {
   const int e_il = t.fe[f2][(c2 + 1) % 3], e_lj = t.fe[f2][(c2 + 2) % 3];
   // Which side of each outer edge is the one in f1/f2, found before anything moves (an edge can
   // be two of the four when the triangulation has multiple edges).
-  auto side_of = [&](int edge, int f, int c) { return t.side_face[edge][0] == f && t.side_corner[edge][0] == c ? 0 : 1; };
+  auto side_of = [&](int edge, int f, int c) {
+    return t.side_face[edge][0] == f && t.side_corner[edge][0] == c ? 0 : 1;
+  };
   const int s_jk = side_of(e_jk, f1, (c1 + 1) % 3), s_ki = side_of(e_ki, f1, (c1 + 2) % 3);
   const int s_il = side_of(e_il, f2, (c2 + 1) % 3), s_lj = side_of(e_lj, f2, (c2 + 2) % 3);
   t.l0[e] = (t.l0[e_ki] * t.l0[e_lj] + t.l0[e_il] * t.l0[e_jk]) / t.l0[e];
@@ -127,12 +130,14 @@ bool make_delaunay(Triangulation& t, const Eigen::VectorXd& u, std::vector<doubl
     queued[e] = 0;
     const int f1 = t.side_face[e][0], f2 = t.side_face[e][1];
     if (f1 == f2) continue;  // both sides in one face: not flippable
-    const double sum = opposite_term(t, L, f1, t.side_corner[e][0]) + opposite_term(t, L, f2, t.side_corner[e][1]);
+    const double sum =
+        opposite_term(t, L, f1, t.side_corner[e][0]) + opposite_term(t, L, f2, t.side_corner[e][1]);
     if (!(sum < -1e-12)) continue;
     if (++done > limit) return false;
     const double Lij = L[e];
     const int c1 = t.side_corner[e][0], c2 = t.side_corner[e][1];
-    const int outer[4] = {t.fe[f1][(c1 + 1) % 3], t.fe[f1][(c1 + 2) % 3], t.fe[f2][(c2 + 1) % 3], t.fe[f2][(c2 + 2) % 3]};
+    const int outer[4] = {t.fe[f1][(c1 + 1) % 3], t.fe[f1][(c1 + 2) % 3], t.fe[f2][(c2 + 1) % 3],
+                          t.fe[f2][(c2 + 2) % 3]};
     // Ptolemy in the scaled lengths, the same relation as flip() applies to l0.
     const double Lkl = (L[outer[1]] * L[outer[3]] + L[outer[2]] * L[outer[0]]) / Lij;
     flip(t, e);
@@ -152,12 +157,14 @@ double length_angle(const double l[3], int k) {
 }
 
 // Per mesh face and corner: the 3D angle (atan2) minus the length-based one, added while the face
-// is still the mesh's own, so at u = 0 the angles are exactly the 3D ones (see discrete_conformal.cpp).
+// is still the mesh's own, so at u = 0 the angles are exactly the 3D ones (see
+// discrete_conformal.cpp).
 std::vector<std::array<double, 3>> angle_corrections(const TriangleMesh& tm) {
   std::vector<std::array<double, 3>> c(tm.num_faces());
   for (int f = 0; f < tm.num_faces(); ++f) {
     double l[3];
-    for (int k = 0; k < 3; ++k) l[k] = (tm.V.row(tm.F(f, (k + 1) % 3)) - tm.V.row(tm.F(f, (k + 2) % 3))).norm();
+    for (int k = 0; k < 3; ++k)
+      l[k] = (tm.V.row(tm.F(f, (k + 1) % 3)) - tm.V.row(tm.F(f, (k + 2) % 3))).norm();
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d p = tm.V.row(tm.F(f, k));
       const Eigen::Vector3d a = Eigen::Vector3d(tm.V.row(tm.F(f, (k + 1) % 3))) - p;
@@ -259,8 +266,10 @@ bool lay_out(const State& s, int n, Eigen::MatrixX2d& uv) {
 
 }  // namespace
 
-IntrinsicConformalResult intrinsic_conformal_map(const TriangleMesh& tm, const std::vector<char>& fixed,
-                                                 const Eigen::VectorXd& u0, const IntrinsicConformalOptions& options) {
+IntrinsicConformalResult intrinsic_conformal_map(const TriangleMesh& tm,
+                                                 const std::vector<char>& fixed,
+                                                 const Eigen::VectorXd& u0,
+                                                 const IntrinsicConformalOptions& options) {
   IntrinsicConformalResult r;
   const int n = tm.num_vertices(), nf = tm.num_faces();
   r.u = u0;
@@ -348,7 +357,8 @@ IntrinsicConformalResult intrinsic_conformal_map(const TriangleMesh& tm, const s
       }
     }
     if (!taken) {
-      r.note = "Newton with flips: line search failed (angle defect " + std::to_string(r.max_angle_defect) + ")";
+      r.note = "Newton with flips: line search failed (angle defect " +
+               std::to_string(r.max_angle_defect) + ")";
       return r;
     }
   }
@@ -359,7 +369,8 @@ IntrinsicConformalResult intrinsic_conformal_map(const TriangleMesh& tm, const s
   }
   r.face_log_area.resize(nf);
   for (int f = 0; f < nf; ++f) {
-    const Eigen::Vector3d p0 = tm.V.row(tm.F(f, 0)), p1 = tm.V.row(tm.F(f, 1)), p2 = tm.V.row(tm.F(f, 2));
+    const Eigen::Vector3d p0 = tm.V.row(tm.F(f, 0)), p1 = tm.V.row(tm.F(f, 1)),
+                          p2 = tm.V.row(tm.F(f, 2));
     const double a3 = 0.5 * (p1 - p0).cross(p2 - p0).norm();
     const Eigen::RowVector2d e1 = r.uv.row(tm.F(f, 1)) - r.uv.row(tm.F(f, 0));
     const Eigen::RowVector2d e2 = r.uv.row(tm.F(f, 2)) - r.uv.row(tm.F(f, 0));

@@ -24,11 +24,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 struct FaceTerm {
   int v[3];
   double weight;
-  Eigen::Matrix2d Bm;                // inverse of [p1 − p0, p2 − p0] in the face's own frame
-  Eigen::Matrix<double, 4, 6> D;     // vec(J) = D x_f, vec = (J00, J01, J10, J11), x_f = (u0 v0 u1 v1 u2 v2)
+  Eigen::Matrix2d Bm;  // inverse of [p1 − p0, p2 − p0] in the face's own frame
+  Eigen::Matrix<double, 4, 6>
+      D;  // vec(J) = D x_f, vec = (J00, J01, J10, J11), x_f = (u0 v0 u1 v1 u2 v2)
 };
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 Eigen::Matrix2d jacobian(const FaceTerm& t, const Eigen::MatrixX2d& x) {
   Eigen::Matrix2d Ds;
@@ -51,8 +54,8 @@ Eigen::Matrix4d symmetric_dirichlet_projected_hessian(const Eigen::Matrix2d& J) 
   // Hessian in J has the eigenvectors of Smith, de Goes & Kim 2019 (Analytic eigensystems for
   // isotropic distortion energies): the scalings u₁v₁ᵀ, u₂v₂ᵀ with ∂²Ψ/∂σᵢ² = 2 + 6σᵢ⁻⁴ (Ψ is
   // separable), the twist (u₂v₁ᵀ − u₁v₂ᵀ)/√2 with (Ψ₁ + Ψ₂)/(σ₁ + σ₂) and the flip
-  // (u₂v₁ᵀ + u₁v₂ᵀ)/√2 with (Ψ₁ − Ψ₂)/(σ₁ − σ₂), Ψᵢ = 2σᵢ − 2σᵢ⁻³. Only the twist's can be negative:
-  // it is clamped at 0, which is the projection onto the PSD cone.
+  // (u₂v₁ᵀ + u₁v₂ᵀ)/√2 with (Ψ₁ − Ψ₂)/(σ₁ − σ₂), Ψᵢ = 2σᵢ − 2σᵢ⁻³. Only the twist's can be
+  // negative: it is clamped at 0, which is the projection onto the PSD cone.
   Eigen::JacobiSVD<Eigen::Matrix2d> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix2d U = svd.matrixU(), V = svd.matrixV();
   if (U.determinant() < 0) {  // det J > 0, so det V < 0 too: one sign from each
@@ -61,11 +64,13 @@ Eigen::Matrix4d symmetric_dirichlet_projected_hessian(const Eigen::Matrix2d& J) 
   }
   const double s1 = svd.singularValues()[0], s2 = svd.singularValues()[1];
   const double c1 = 1 / (s1 * s1 * s1), c2 = 1 / (s2 * s2 * s2);
-  const double lambda[4] = {2 + 6 * c1 / s1, 2 + 6 * c2 / s2, std::max(0.0, 2 - 2 * (c1 + c2) / (s1 + s2)),
+  const double lambda[4] = {2 + 6 * c1 / s1, 2 + 6 * c2 / s2,
+                            std::max(0.0, 2 - 2 * (c1 + c2) / (s1 + s2)),
                             2 + 2 * (s1 * s1 + s1 * s2 + s2 * s2) * c1 * c2};
   const Eigen::Vector2d u1 = U.col(0), u2 = U.col(1), v1 = V.col(0), v2 = V.col(1);
   const double r = std::sqrt(0.5);
-  const Eigen::Matrix2d Q[4] = {u1 * v1.transpose(), u2 * v2.transpose(), r * (u2 * v1.transpose() - u1 * v2.transpose()),
+  const Eigen::Matrix2d Q[4] = {u1 * v1.transpose(), u2 * v2.transpose(),
+                                r * (u2 * v1.transpose() - u1 * v2.transpose()),
                                 r * (u2 * v1.transpose() + u1 * v2.transpose())};
   Eigen::Matrix4d H = Eigen::Matrix4d::Zero();
   for (int k = 0; k < 4; ++k) {
@@ -92,9 +97,9 @@ void face_derivatives(const Eigen::Matrix2d& J, Eigen::Vector4d& grad, Eigen::Ma
 // face's 6×6 block and each vertex's 2×2 block write to (−1: above the diagonal).
 struct HessianPattern {
   SparseMatrix matrix;
-  std::vector<std::array<int, 36>> face_slots;  // (a, b) at 6a + b, a/b = 2·corner + coordinate
-  std::vector<std::array<int, 3>> vertex_slots; // (0,0), (1,0), (1,1) of the vertex's block
-  std::vector<int> diagonal;                    // per row
+  std::vector<std::array<int, 36>> face_slots;   // (a, b) at 6a + b, a/b = 2·corner + coordinate
+  std::vector<std::array<int, 3>> vertex_slots;  // (0,0), (1,0), (1,1) of the vertex's block
+  std::vector<int> diagonal;                     // per row
 
   HessianPattern(int n, const std::vector<FaceTerm>& faces) {
     std::vector<Triplet> trip;
@@ -153,7 +158,8 @@ struct Barrier {
     const double h = std::max(eps, mean / nb);
     std::unordered_map<std::uint64_t, std::vector<int>> grid;
     auto key = [](long i, long j) {
-      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
+      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
+             static_cast<std::uint32_t>(j);
     };
     auto cell = [&](double v) { return static_cast<long>(std::floor(v / h)); };
     for (int e = 0; e < nb; ++e) {
@@ -170,7 +176,8 @@ struct Barrier {
       if (it == grid.end()) continue;
       for (int e : it->second) {
         if (e == k || (e + 1) % nb == k) continue;
-        const Eigen::Vector2d a = x.row(loop[e]).transpose(), b = x.row(loop[(e + 1) % nb]).transpose();
+        const Eigen::Vector2d a = x.row(loop[e]).transpose(),
+                              b = x.row(loop[(e + 1) % nb]).transpose();
         const Eigen::Vector2d ab = b - a;
         const double l2 = ab.squaredNorm();
         const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
@@ -218,12 +225,15 @@ struct Problem {
 
 // Signed area ×2 of face f under x + α p is c0 + c1 α + c2 α²: the first α > 0 where it vanishes
 // for a face with positive area now (+∞ if none).
-double first_collapse(const TriangleMesh& tm, const Eigen::MatrixX2d& x, const Eigen::MatrixX2d& p) {
+double first_collapse(const TriangleMesh& tm, const Eigen::MatrixX2d& x,
+                      const Eigen::MatrixX2d& p) {
   double best = kInf;
   for (int f = 0; f < tm.num_faces(); ++f) {
     const int i = tm.F(f, 0), j = tm.F(f, 1), k = tm.F(f, 2);
-    const Eigen::Vector2d e1 = (x.row(j) - x.row(i)).transpose(), e2 = (x.row(k) - x.row(i)).transpose();
-    const Eigen::Vector2d q1 = (p.row(j) - p.row(i)).transpose(), q2 = (p.row(k) - p.row(i)).transpose();
+    const Eigen::Vector2d e1 = (x.row(j) - x.row(i)).transpose(),
+                          e2 = (x.row(k) - x.row(i)).transpose();
+    const Eigen::Vector2d q1 = (p.row(j) - p.row(i)).transpose(),
+                          q2 = (p.row(k) - p.row(i)).transpose();
     const double c0 = cross2(e1, e2);
     if (!(c0 > 0)) continue;
     const double c1 = cross2(e1, q2) + cross2(q1, e2), c2 = cross2(q1, q2);
@@ -254,7 +264,8 @@ bool boundary_is_simple(const Eigen::MatrixX2d& uv, const std::vector<int>& loop
 }  // namespace
 
 IsometricMapResult isometric_map(const TriangleMesh& disk, const Eigen::MatrixX2d& start,
-                                 const std::vector<int>& boundary, const IsometricMapOptions& options) {
+                                 const std::vector<int>& boundary,
+                                 const IsometricMapOptions& options) {
   const int n = disk.num_vertices();
   CUTFLOW_CHECK(start.rows() == n, "isometric_map: start has " + std::to_string(start.rows()) +
                                        " rows for " + std::to_string(n) + " vertices");
@@ -267,10 +278,12 @@ IsometricMapResult isometric_map(const TriangleMesh& disk, const Eigen::MatrixX2
     for (int k = 0; k < 3; ++k)
       lmax = std::max(lmax, (disk.V.row(disk.F(f, k)) - disk.V.row(disk.F(f, (k + 1) % 3))).norm());
   for (int f = 0; f < disk.num_faces(); ++f) {
-    const Eigen::Vector3d p0 = disk.V.row(disk.F(f, 0)), p1 = disk.V.row(disk.F(f, 1)), p2 = disk.V.row(disk.F(f, 2));
+    const Eigen::Vector3d p0 = disk.V.row(disk.F(f, 0)), p1 = disk.V.row(disk.F(f, 1)),
+                          p2 = disk.V.row(disk.F(f, 2));
     const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
     const double A = 0.5 * e1.cross(e2).norm();
-    if (!(A > 1e-12 * lmax * lmax)) continue;  // degenerate in 3D: no Jacobian (the flip check still covers it)
+    if (!(A > 1e-12 * lmax * lmax))
+      continue;  // degenerate in 3D: no Jacobian (the flip check still covers it)
     const Eigen::Vector3d ax = e1.normalized();
     const Eigen::Vector3d ay = (e2 - e2.dot(ax) * ax).normalized();
     Eigen::Matrix2d Dm;
@@ -297,7 +310,8 @@ IsometricMapResult isometric_map(const TriangleMesh& disk, const Eigen::MatrixX2
   for (FaceTerm& t : pb.faces) t.weight /= area;
   const int nb = static_cast<int>(boundary.size());
   double lb = 0;
-  for (int i = 0; i < nb; ++i) lb += (disk.V.row(boundary[(i + 1) % nb]) - disk.V.row(boundary[i])).norm();
+  for (int i = 0; i < nb; ++i)
+    lb += (disk.V.row(boundary[(i + 1) % nb]) - disk.V.row(boundary[i])).norm();
   pb.barrier.loop = boundary;
   pb.barrier.eps = nb > 0 ? options.barrier_distance * lb / nb : 0;
   pb.barrier.weight = options.barrier_weight * pb.barrier.eps * pb.barrier.eps / area;
@@ -309,7 +323,8 @@ IsometricMapResult isometric_map(const TriangleMesh& disk, const Eigen::MatrixX2
     return r;
   }
   // The barrier must not push apart what the start map already has close together (sharp
-  // boundary corners, narrow gaps): ε shrinks below half the closest non-adjacent pair of the start.
+  // boundary corners, narrow gaps): ε shrinks below half the closest non-adjacent pair of the
+  // start.
   pb.barrier.pairs(start, [&](int, int, double d, double, const Eigen::Vector2d&) {
     pb.barrier.eps = std::min(pb.barrier.eps, 0.5 * d);
   });
@@ -334,7 +349,9 @@ IsometricMapResult isometric_map(const TriangleMesh& disk, const Eigen::MatrixX2
   solver.set_context("isometric map");
   solver.set_simplicial(2 * n < 20000);  // measured on spot: supernodal is 2-3x slower here
   using Clock = std::chrono::steady_clock;
-  const auto seconds_since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  const auto seconds_since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
   for (int it = 0; it < options.max_iterations; ++it) {
     auto t_phase = Clock::now();
     Eigen::VectorXd grad = Eigen::VectorXd::Zero(2 * n);

@@ -6,7 +6,8 @@
 
 namespace cutflow {
 
-LayoutResult layout_charts(const std::vector<Eigen::MatrixX2d>& charts, const LayoutOptions& options) {
+LayoutResult layout_charts(const std::vector<Eigen::MatrixX2d>& charts,
+                           const LayoutOptions& options) {
   const int n = static_cast<int>(charts.size());
   LayoutResult out;
   out.rotation.assign(n, Eigen::Matrix2d::Identity());
@@ -34,7 +35,8 @@ LayoutResult layout_charts(const std::vector<Eigen::MatrixX2d>& charts, const La
   // Shelf packing, tallest first: fill a row left to right, open a new row when it is full.
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return size[a].y() > size[b].y(); });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return size[a].y() > size[b].y(); });
   double x = 0, y = 0, shelf = 0, max_x = 0;
   for (int c : order) {
     if (charts[c].rows() == 0) continue;

@@ -17,7 +17,9 @@ namespace {
 
 // Convex hull (Andrew's monotone chain), counter-clockwise.
 std::vector<Eigen::Vector2d> hull(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
   if (p.size() < 3) return p;
   std::vector<Eigen::Vector2d> h(2 * p.size());
   size_t k = 0;
@@ -66,7 +68,8 @@ Oriented orient(const Chart& ch) {
     o.uv(v, 0) = c * x - s * y;
     o.uv(v, 1) = s * x + c * y;
   }
-  Eigen::Vector2d lo = o.uv.colwise().minCoeff().transpose(), hi = o.uv.colwise().maxCoeff().transpose();
+  Eigen::Vector2d lo = o.uv.colwise().minCoeff().transpose(),
+                  hi = o.uv.colwise().maxCoeff().transpose();
   if (hi.y() - lo.y() > hi.x() - lo.x()) {  // a quarter turn (counter-clockwise keeps orientation)
     for (int v = 0; v < o.uv.rows(); ++v) {
       const double x = o.uv(v, 0);
@@ -78,7 +81,8 @@ Oriented orient(const Chart& ch) {
   o.uv.rowwise() -= lo.transpose();
   o.width = hi.x() - lo.x(), o.height = hi.y() - lo.y();
   for (int f = 0; f < ch.disk.num_faces(); ++f) {
-    const Eigen::RowVector2d a = ch.uv.row(ch.disk.F(f, 0)), b = ch.uv.row(ch.disk.F(f, 1)), d = ch.uv.row(ch.disk.F(f, 2));
+    const Eigen::RowVector2d a = ch.uv.row(ch.disk.F(f, 0)), b = ch.uv.row(ch.disk.F(f, 1)),
+                             d = ch.uv.row(ch.disk.F(f, 2));
     o.area += 0.5 * std::abs((b - a).x() * (d - a).y() - (b - a).y() * (d - a).x());
   }
   return o;
@@ -86,8 +90,8 @@ Oriented orient(const Chart& ch) {
 
 // Skyline packing (bottom-left: each rectangle, tallest first, where its top is lowest) of w×h
 // rectangles (texels) into a side×side square; false if they do not fit.
-bool skyline_pack(const std::vector<double>& w, const std::vector<double>& h, const std::vector<size_t>& order,
-                  double side, std::vector<Eigen::Vector2d>& at) {
+bool skyline_pack(const std::vector<double>& w, const std::vector<double>& h,
+                  const std::vector<size_t>& order, double side, std::vector<Eigen::Vector2d>& at) {
   struct Segment {
     double x, y, width;
   };
@@ -98,8 +102,10 @@ bool skyline_pack(const std::vector<double>& w, const std::vector<double>& h, co
       const double x = sky[k].x;
       if (x + w[i] > side + 1e-9) break;
       double y = 0;
-      for (size_t m = k; m < sky.size() && sky[m].x < x + w[i] - 1e-9; ++m) y = std::max(y, sky[m].y);
-      if (y + h[i] <= side + 1e-9 && y + h[i] < best_top - 1e-9) best_top = y + h[i], best_x = x, best_y = y;
+      for (size_t m = k; m < sky.size() && sky[m].x < x + w[i] - 1e-9; ++m)
+        y = std::max(y, sky[m].y);
+      if (y + h[i] <= side + 1e-9 && y + h[i] < best_top - 1e-9)
+        best_top = y + h[i], best_x = x, best_y = y;
     }
     if (!std::isfinite(best_top)) return false;
     at[i] = {best_x, best_y};
@@ -121,8 +127,10 @@ bool skyline_pack(const std::vector<double>& w, const std::vector<double>& h, co
     if (!placed) next.push_back({x0, best_top, w[i]});
     sky.clear();
     for (const Segment& sg : next)  // merge neighbours of equal height
-      if (!sky.empty() && std::abs(sky.back().y - sg.y) < 1e-9) sky.back().width += sg.width;
-      else sky.push_back(sg);
+      if (!sky.empty() && std::abs(sky.back().y - sg.y) < 1e-9)
+        sky.back().width += sg.width;
+      else
+        sky.push_back(sg);
   }
   return true;
 }
@@ -131,10 +139,12 @@ bool skyline_pack(const std::vector<double>& w, const std::vector<double>& h, co
 
 Atlas pack_atlas(const FlattenResult& result, const AtlasOptions& options) {
   if (options.resolution < 16 || options.resolution > 65536)
-    throw ArgumentError("--atlas-resolution must be 16 … 65536 texels (got " + std::to_string(options.resolution) + ")");
+    throw ArgumentError("--atlas-resolution must be 16 … 65536 texels (got " +
+                        std::to_string(options.resolution) + ")");
   if (options.padding < 0 || options.padding > options.resolution / 8)
-    throw ArgumentError("--padding must be 0 … resolution/8 = " + std::to_string(options.resolution / 8) +
-                        " texels (got " + std::to_string(options.padding) + ")");
+    throw ArgumentError(
+        "--padding must be 0 … resolution/8 = " + std::to_string(options.resolution / 8) +
+        " texels (got " + std::to_string(options.padding) + ")");
   Atlas atlas;
   atlas.resolution = options.resolution;
   atlas.padding = options.padding;
@@ -148,12 +158,14 @@ Atlas pack_atlas(const FlattenResult& result, const AtlasOptions& options) {
   }
   std::vector<size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return o[a].height > o[b].height; });
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return o[a].height > o[b].height; });
   const double side = options.resolution, pad = options.padding;
   std::vector<double> w(n), h(n);
   std::vector<Eigen::Vector2d> at(n), best_at(n);
   auto fits = [&](double s) {
-    for (size_t c = 0; c < n; ++c) w[c] = std::ceil(o[c].width * s) + pad, h[c] = std::ceil(o[c].height * s) + pad;
+    for (size_t c = 0; c < n; ++c)
+      w[c] = std::ceil(o[c].width * s) + pad, h[c] = std::ceil(o[c].height * s) + pad;
     return skyline_pack(w, h, order, side, at);
   };
   // Bisection on the scale; the largest that fits (never more than the longest chart across).
@@ -168,8 +180,9 @@ Atlas pack_atlas(const FlattenResult& result, const AtlasOptions& options) {
     }
   }
   if (n > 0 && (lo <= 0 || !fits(lo)))
-    throw ArgumentError("--padding " + std::to_string(options.padding) + " leaves no room for " + std::to_string(n) +
-                        " charts in a " + std::to_string(options.resolution) + "² atlas");
+    throw ArgumentError("--padding " + std::to_string(options.padding) + " leaves no room for " +
+                        std::to_string(n) + " charts in a " + std::to_string(options.resolution) +
+                        "² atlas");
   best_at = at;
   atlas.texels_per_unit = lo;
   atlas.chart_uv.resize(n);
@@ -193,7 +206,8 @@ Atlas pack_atlas(const FlattenResult& result, const AtlasOptions& options) {
 
 FlattenResult with_atlas_uv(const FlattenResult& result, const Atlas& atlas) {
   FlattenResult out = result;
-  for (size_t c = 0; c < out.charts.size() && c < atlas.chart_uv.size(); ++c) out.charts[c].uv = atlas.chart_uv[c];
+  for (size_t c = 0; c < out.charts.size() && c < atlas.chart_uv.size(); ++c)
+    out.charts[c].uv = atlas.chart_uv[c];
   out.corner_uv = atlas.corner_uv;
   out.sheet_size = {1, 1};
   return out;

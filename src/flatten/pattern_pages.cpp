@@ -26,13 +26,16 @@ std::string lower(std::string s) {
 
 SheetSize parse_sheet_size(const std::string& text) {
   const std::string t = lower(text);
-  const struct { const char* name; double w, h; } kNamed[] = {
-      {"a4", 210, 297}, {"a3", 297, 420}, {"a2", 420, 594}, {"a1", 594, 841},
-      {"a0", 841, 1189}, {"letter", 215.9, 279.4}};
+  const struct {
+    const char* name;
+    double w, h;
+  } kNamed[] = {{"a4", 210, 297}, {"a3", 297, 420},  {"a2", 420, 594},
+                {"a1", 594, 841}, {"a0", 841, 1189}, {"letter", 215.9, 279.4}};
   for (const auto& n : kNamed)
     if (t == n.name) return {text, n.w, n.h};
   // WxHmm
-  const std::string err = "--sheet: '" + text + "' is not a sheet size (choices: A4, A3, A2, A1, A0, letter, WxHmm "
+  const std::string err = "--sheet: '" + text +
+                          "' is not a sheet size (choices: A4, A3, A2, A1, A0, letter, WxHmm "
                           "with W, H > 0, e.g. 300x450mm)";
   if (t.size() < 5 || t.substr(t.size() - 2) != "mm") throw ArgumentError(err);
   const std::string body = t.substr(0, t.size() - 2);
@@ -64,7 +67,9 @@ namespace {
 constexpr double kNotchLength = 2.5;  // mm, without a seam allowance
 
 // Extra room around an outline for the allowance and the notches, mm.
-double outline_padding(double allowance_mm) { return (allowance_mm > 0 ? allowance_mm : kNotchLength) + 0.5; }
+double outline_padding(double allowance_mm) {
+  return (allowance_mm > 0 ? allowance_mm : kNotchLength) + 0.5;
+}
 
 void rotate_quarter(PaperPanel& p) {
   // (x, y) ↦ (h − y, x): a proper rotation by 90° in the y-down frame.
@@ -160,18 +165,22 @@ double round_scale_down(double s) {
 
 }  // namespace
 
-std::vector<PaperPanel> panels_at_scale(const FlattenResult& result, double s, const PatternSvgOptions& o) {
-  const double allowance_mm = o.seam_allowance_units > 0 ? o.seam_allowance_units * s : o.seam_allowance;
+std::vector<PaperPanel> panels_at_scale(const FlattenResult& result, double s,
+                                        const PatternSvgOptions& o) {
+  const double allowance_mm =
+      o.seam_allowance_units > 0 ? o.seam_allowance_units * s : o.seam_allowance;
   const double pad = outline_padding(allowance_mm);
   std::vector<PaperPanel> panels;
   for (size_t c = 0; c < result.charts.size(); ++c) {
     const Chart& ch = result.charts[c];
     PaperPanel p;
     p.chart = static_cast<int>(c);
-    if (ch.method != FlattenMethod::Harmonic || ch.flipped_triangles > 0 || !ch.boundary_simple) p.fallback = ch.method_name();
+    if (ch.method != FlattenMethod::Harmonic || ch.flipped_triangles > 0 || !ch.boundary_simple)
+      p.fallback = ch.method_name();
     p.A << s, 0, 0, -s;  // y down
     Eigen::MatrixX2d poly(static_cast<Eigen::Index>(ch.boundary.size()), 2);
-    for (size_t i = 0; i < ch.boundary.size(); ++i) poly.row(static_cast<Eigen::Index>(i)) = ch.uv.row(ch.boundary[i]);
+    for (size_t i = 0; i < ch.boundary.size(); ++i)
+      poly.row(static_cast<Eigen::Index>(i)) = ch.uv.row(ch.boundary[i]);
     if (poly.rows() == 0) continue;
     Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
     for (int i = 0; i < poly.rows(); ++i) {
@@ -184,7 +193,8 @@ std::vector<PaperPanel> panels_at_scale(const FlattenResult& result, double s, c
     for (int i = 0; i < poly.rows(); ++i) p.outline.push_back(p.A * poly.row(i).transpose() + p.b);
     if (allowance_mm > 0) {
       const Eigen::MatrixX2d off = offset_polygon(poly, allowance_mm / s);
-      for (int i = 0; i < off.rows(); ++i) p.allowance.push_back(p.A * off.row(i).transpose() + p.b);
+      for (int i = 0; i < off.rows(); ++i)
+        p.allowance.push_back(p.A * off.row(i).transpose() + p.b);
     }
     panels.push_back(std::move(p));
   }
@@ -240,7 +250,8 @@ Paper lay_out_paper(const FlattenResult& result, const PatternSvgOptions& o) {
       // the scale at which the panels' boxes cover about half a sheet, on as many as needed.
       double box_area = 0;
       for (const Chart& ch : result.charts)
-        if (ch.uv.rows() > 0) box_area += (ch.uv.colwise().maxCoeff() - ch.uv.colwise().minCoeff()).prod();
+        if (ch.uv.rows() > 0)
+          box_area += (ch.uv.colwise().maxCoeff() - ch.uv.colwise().minCoeff()).prod();
       const Eigen::Vector2d P = printable(w, h);
       best = box_area > 0 ? round_scale_down(std::sqrt(0.5 * P.x() * P.y() / box_area)) : 1.0;
     }
@@ -263,7 +274,8 @@ Paper lay_out_paper(const FlattenResult& result, const PatternSvgOptions& o) {
   }
   const int rows = (pages + cols - 1) / cols;
   double y = rows * (h + gap);
-  double board_w = pages > 0 ? std::min(pages, cols) * (w + gap) - gap : 0, board_h = rows > 0 ? y - gap : 0;
+  double board_w = pages > 0 ? std::min(pages, cols) * (w + gap) - gap : 0,
+         board_h = rows > 0 ? y - gap : 0;
   const Eigen::Vector2d P = printable(w, h);
   for (PaperPanel& p : paper.panels) {
     if (p.tiles_x * p.tiles_y == 1) {

@@ -38,36 +38,38 @@ struct PlacedText {
 /// allowance and notches.
 struct PaperPanel {
   int chart = -1;
-  std::string fallback;                   ///< method of a chart that needed a fallback (or flips/overlaps), else empty
+  std::string
+      fallback;  ///< method of a chart that needed a fallback (or flips/overlaps), else empty
   Eigen::Matrix2d A = Eigen::Matrix2d::Identity();
   Eigen::Vector2d b{0, 0};
   Eigen::Vector2d size{0, 0};
-  std::vector<Eigen::Vector2d> outline;   ///< boundary loop, panel frame
-  std::vector<Eigen::Vector2d> allowance; ///< seam-allowance loop (empty without one)
+  std::vector<Eigen::Vector2d> outline;    ///< boundary loop, panel frame
+  std::vector<Eigen::Vector2d> allowance;  ///< seam-allowance loop (empty without one)
   std::vector<std::array<Eigen::Vector2d, 2>> notches;
-  std::vector<PlacedText> texts;          ///< panel id first, then seam labels
+  std::vector<PlacedText> texts;  ///< panel id first, then seam labels
   // Placement on the board (the whole layout): page and offset of the frame's origin.
   int page = -1;
   Eigen::Vector2d offset{0, 0};
-  int tiles_x = 1, tiles_y = 1;           ///< > 1: larger than a sheet, printed on several
+  int tiles_x = 1, tiles_y = 1;  ///< > 1: larger than a sheet, printed on several
 };
 
 /// A sheet: its rectangle on the board (the whole layout), mm.
 struct Page {
   Eigen::Vector2d origin{0, 0};
-  int panel_tile = -1;                    ///< ≥ 0: one tile of this oversized panel
+  int panel_tile = -1;  ///< ≥ 0: one tile of this oversized panel
   int tile_x = 0, tile_y = 0;
 };
 
 /// The paper layout of a pattern.
 struct Paper {
   double mm_per_unit = 0;
-  bool fitted = false;                    ///< scale chosen to fit one sheet
-  double sheet_w = 0, sheet_h = 0;        ///< of one page, mm
-  double margin = 0, footer = 0;          ///< printable area: [margin, w−margin] × [margin, h−margin−footer]
+  bool fitted = false;              ///< scale chosen to fit one sheet
+  double sheet_w = 0, sheet_h = 0;  ///< of one page, mm
+  double margin = 0,
+         footer = 0;  ///< printable area: [margin, w−margin] × [margin, h−margin−footer]
   std::vector<PaperPanel> panels;
   std::vector<Page> pages;
-  Eigen::Vector2d board{0, 0};            ///< size of the whole layout, mm
+  Eigen::Vector2d board{0, 0};  ///< size of the whole layout, mm
 };
 
 /// Paper frame of every chart at scale `s` (outline, allowance, box), not yet placed.
@@ -97,6 +99,7 @@ SeamPath seam_path(const FlattenResult& result, const SeamLabel& seam, int side,
                    const PaperPanel& panel);
 
 /// Arc fractions (of the 3D length) of a seam's labels and notches.
-std::vector<double> seam_marks(const SeamLabel& seam, double paper_length, const PatternSvgOptions& o);
+std::vector<double> seam_marks(const SeamLabel& seam, double paper_length,
+                               const PatternSvgOptions& o);
 
 }  // namespace cutflow::pattern

@@ -13,7 +13,8 @@
 namespace cutflow::pattern {
 
 std::array<Eigen::Vector2d, 4> TextBox::corners() const {
-  const Eigen::Vector2d u = axis * half_width, v = Eigen::Vector2d(-axis.y(), axis.x()) * half_height;
+  const Eigen::Vector2d u = axis * half_width,
+                        v = Eigen::Vector2d(-axis.y(), axis.x()) * half_height;
   return {center - u - v, center + u - v, center + u + v, center - u + v};
 }
 
@@ -36,8 +37,8 @@ bool boxes_overlap(const TextBox& a, const TextBox& b, double pad) {
   return true;
 }
 
-Eigen::Vector2d point_at(const std::vector<Eigen::Vector2d>& q, const std::vector<double>& cum, double a,
-                         int* segment) {
+Eigen::Vector2d point_at(const std::vector<Eigen::Vector2d>& q, const std::vector<double>& cum,
+                         double a, int* segment) {
   const int n = static_cast<int>(q.size());
   if (n == 1) {
     if (segment) *segment = 0;
@@ -52,7 +53,8 @@ Eigen::Vector2d point_at(const std::vector<Eigen::Vector2d>& q, const std::vecto
   return q[i] + t * (q[i + 1] - q[i]);
 }
 
-SeamPath seam_path(const FlattenResult& result, const SeamLabel& seam, int side, const PaperPanel& panel) {
+SeamPath seam_path(const FlattenResult& result, const SeamLabel& seam, int side,
+                   const PaperPanel& panel) {
   SeamPath sp;
   const Chart& ch = result.charts[seam.chart[side]];
   const int nb = static_cast<int>(ch.boundary.size());
@@ -68,14 +70,16 @@ SeamPath seam_path(const FlattenResult& result, const SeamLabel& seam, int side,
       sp.cum3d.push_back(0);
     }
     sp.points.push_back(panel.A * ch.uv.row(to).transpose() + panel.b);
-    sp.cum2d.push_back(sp.cum2d.back() + (sp.points.back() - sp.points[sp.points.size() - 2]).norm());
+    sp.cum2d.push_back(sp.cum2d.back() +
+                       (sp.points.back() - sp.points[sp.points.size() - 2]).norm());
     sp.cum3d.push_back(sp.cum3d.back() + (ch.disk.V.row(to) - ch.disk.V.row(from)).norm());
   }
   return sp;
 }
 
 std::vector<double> seam_marks(const SeamLabel&, double paper_length, const PatternSvgOptions& o) {
-  const int k = std::clamp(static_cast<int>(std::floor(paper_length / std::max(o.repeat_spacing, 1.0) + 0.5)), 1, 100);
+  const int k = std::clamp(
+      static_cast<int>(std::floor(paper_length / std::max(o.repeat_spacing, 1.0) + 0.5)), 1, 100);
   std::vector<double> f;
   for (int i = 0; i < k; ++i) f.push_back((i + 0.5) / k);
   return f;
@@ -105,26 +109,29 @@ class SegmentGrid {
   bool touches(const TextBox& box, double clearance) {
     const double hw = box.half_width + clearance, hh = box.half_height + clearance;
     const Eigen::Vector2d u = box.axis, v(-u.y(), u.x());
-    const double ex = std::abs(u.x()) * hw + std::abs(v.x()) * hh, ey = std::abs(u.y()) * hw + std::abs(v.y()) * hh;
+    const double ex = std::abs(u.x()) * hw + std::abs(v.x()) * hh,
+                 ey = std::abs(u.y()) * hw + std::abs(v.y()) * hh;
     ++tick_;
     bool hit = false;
-    for_cells(box.center - Eigen::Vector2d(ex, ey), box.center + Eigen::Vector2d(ex, ey), [&](std::vector<int>& c) {
-      for (int i : c) {
-        if (hit || stamp_[i] == tick_) continue;
-        stamp_[i] = tick_;
-        const Eigen::Vector2d a = loop_[i] - box.center, b = loop_[(i + 1) % loop_.size()] - box.center;
-        const Eigen::Vector2d p(a.dot(u), a.dot(v)), q(b.dot(u), b.dot(v));
-        if (std::max(p.x(), q.x()) < -hw || std::min(p.x(), q.x()) > hw) continue;
-        if (std::max(p.y(), q.y()) < -hh || std::min(p.y(), q.y()) > hh) continue;
-        const Eigen::Vector2d d = q - p;
-        const double len = d.norm();
-        if (len > 0) {
-          const Eigen::Vector2d n(-d.y() / len, d.x() / len);
-          if (std::abs(n.dot(p)) > hw * std::abs(n.x()) + hh * std::abs(n.y())) continue;
-        }
-        hit = true;
-      }
-    });
+    for_cells(box.center - Eigen::Vector2d(ex, ey), box.center + Eigen::Vector2d(ex, ey),
+              [&](std::vector<int>& c) {
+                for (int i : c) {
+                  if (hit || stamp_[i] == tick_) continue;
+                  stamp_[i] = tick_;
+                  const Eigen::Vector2d a = loop_[i] - box.center,
+                                        b = loop_[(i + 1) % loop_.size()] - box.center;
+                  const Eigen::Vector2d p(a.dot(u), a.dot(v)), q(b.dot(u), b.dot(v));
+                  if (std::max(p.x(), q.x()) < -hw || std::min(p.x(), q.x()) > hw) continue;
+                  if (std::max(p.y(), q.y()) < -hh || std::min(p.y(), q.y()) > hh) continue;
+                  const Eigen::Vector2d d = q - p;
+                  const double len = d.norm();
+                  if (len > 0) {
+                    const Eigen::Vector2d n(-d.y() / len, d.x() / len);
+                    if (std::abs(n.dot(p)) > hw * std::abs(n.x()) + hh * std::abs(n.y())) continue;
+                  }
+                  hit = true;
+                }
+              });
     return hit;
   }
 
@@ -133,7 +140,8 @@ class SegmentGrid {
     const size_t n = loop_.size();
     for (size_t i = 0, j = n - 1; i < n; j = i++) {
       const Eigen::Vector2d &a = loop_[i], &b = loop_[j];
-      if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      if ((a.y() > p.y()) != (b.y() > p.y()) &&
+          p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
         in = !in;
     }
     return in;
@@ -143,7 +151,8 @@ class SegmentGrid {
     double best = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < loop_.size(); ++i) {
       const Eigen::Vector2d a = loop_[i], d = loop_[(i + 1) % loop_.size()] - a;
-      const double t = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+      const double t =
+          d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
       best = std::min(best, (a + t * d - p).norm());
     }
     return best;
@@ -180,7 +189,8 @@ double polygon_area(const std::vector<Eigen::Vector2d>& p) {
   return 0.5 * a;
 }
 
-TextBox make_box(const Eigen::Vector2d& c, Eigen::Vector2d axis, const std::string& text, double size) {
+TextBox make_box(const Eigen::Vector2d& c, Eigen::Vector2d axis, const std::string& text,
+                 double size) {
   // Upright: read left to right; vertical text reads bottom to top (y points down).
   if (axis.x() < -1e-9 || (std::abs(axis.x()) <= 1e-9 && axis.y() > 0)) axis = -axis;
   TextBox b;
@@ -193,27 +203,30 @@ TextBox make_box(const Eigen::Vector2d& c, Eigen::Vector2d axis, const std::stri
 
 struct Instance {
   int seam = 0, side = 0;
-  double arc = 0;           // target 2D arc length along the seam path
-  double lo = 0, hi = 0;    // the stretch of the seam this instance may move within
-  double seam_length = 0;   // 2D
+  double arc = 0;          // target 2D arc length along the seam path
+  double lo = 0, hi = 0;   // the stretch of the seam this instance may move within
+  double seam_length = 0;  // 2D
   const SeamPath* path = nullptr;
   bool boundary_order = true;  // the path walks the panel's boundary order
   int panel = -1;
-  double h0 = 0;               // preferred size
+  double h0 = 0;  // preferred size
   std::string label;
-  double ccw_sign = 1;         // inward = ccw_sign · left normal of the path direction
+  double ccw_sign = 1;  // inward = ccw_sign · left normal of the path direction
 };
 
 // Labels that found no room inside their panel go just outside it, beyond the notch, where they
 // touch no outline, no notch and no other text on the sheet. Returns how many fit nowhere.
-int place_outside(const FlattenResult&, const PatternSvgOptions& o, Paper& paper, const std::vector<Instance>& misses) {
+int place_outside(const FlattenResult&, const PatternSvgOptions& o, Paper& paper,
+                  const std::vector<Instance>& misses) {
   int left = 0;
   std::vector<std::unique_ptr<SegmentGrid>> grids(paper.panels.size());
   auto grid = [&](int i) -> SegmentGrid& {
-    if (!grids[i]) grids[i] = std::make_unique<SegmentGrid>(paper.panels[i].outline, paper.panels[i].size);
+    if (!grids[i])
+      grids[i] = std::make_unique<SegmentGrid>(paper.panels[i].outline, paper.panels[i].size);
     return *grids[i];
   };
-  const double allowance_mm = o.seam_allowance_units > 0 ? o.seam_allowance_units * paper.mm_per_unit : o.seam_allowance;
+  const double allowance_mm =
+      o.seam_allowance_units > 0 ? o.seam_allowance_units * paper.mm_per_unit : o.seam_allowance;
   const double notch_length = allowance_mm > 0 ? allowance_mm : 2.5;
   for (const Instance& in : misses) {
     const PaperPanel& home = paper.panels[in.panel];
@@ -223,8 +236,9 @@ int place_outside(const FlattenResult&, const PatternSvgOptions& o, Paper& paper
     }
     const Eigen::Vector2d lo(paper.margin, paper.margin);
     const Eigen::Vector2d page = paper.pages[home.page].origin;
-    const Eigen::Vector2d plo = page + lo, phi = page + Eigen::Vector2d(paper.sheet_w - paper.margin,
-                                                                        paper.sheet_h - paper.margin - paper.footer);
+    const Eigen::Vector2d plo = page + lo,
+                          phi = page + Eigen::Vector2d(paper.sheet_w - paper.margin,
+                                                       paper.sheet_h - paper.margin - paper.footer);
     std::vector<int> neighbours;
     for (size_t i = 0; i < paper.panels.size(); ++i)
       if (paper.panels[i].page == home.page) neighbours.push_back(static_cast<int>(i));
@@ -261,7 +275,8 @@ int place_outside(const FlattenResult&, const PatternSvgOptions& o, Paper& paper
     const double n_chars = static_cast<double>(label.size());
     const double orient = in.ccw_sign;
     bool placed = false;
-    for (double h = std::max(std::min(in.h0, 2.5), o.min_label_size); !placed && h >= o.min_label_size * 0.999;
+    for (double h = std::max(std::min(in.h0, 2.5), o.min_label_size);
+         !placed && h >= o.min_label_size * 0.999;
          h = (h > o.min_label_size * 1.0001) ? std::max(h * 0.8, o.min_label_size) : 0) {
       const double w = kGlyphAdvance * n_chars * h, step = 0.5 * w + 0.5;
       for (int k = 0; k <= 16 && !placed; ++k) {
@@ -276,7 +291,8 @@ int place_outside(const FlattenResult&, const PatternSvgOptions& o, Paper& paper
         d.normalize();
         const Eigen::Vector2d inward = Eigen::Vector2d(-d.y(), d.x()) * orient;
         for (double extra : {0.4, 0.4 + 0.5 * h, 0.4 + h}) {
-          TextBox b = make_box(p - inward * (notch_length + 0.5 * h + extra) + home.offset, d, label, h);
+          TextBox b =
+              make_box(p - inward * (notch_length + 0.5 * h + extra) + home.offset, d, label, h);
           if (clear(b)) {
             b.center -= home.offset;
             paper.panels[in.panel].texts.push_back({label, "seam-label", b, h});
@@ -293,17 +309,19 @@ int place_outside(const FlattenResult&, const PatternSvgOptions& o, Paper& paper
 
 }  // namespace
 
-int place_labels(const FlattenResult& result, const std::vector<SeamLabel>& seams, const PatternSvgOptions& o,
-                 Paper& paper) {
+int place_labels(const FlattenResult& result, const std::vector<SeamLabel>& seams,
+                 const PatternSvgOptions& o, Paper& paper) {
   std::vector<Instance> skipped;
   std::vector<int> panel_of_chart(result.charts.size(), -1);
-  for (size_t i = 0; i < paper.panels.size(); ++i) panel_of_chart[paper.panels[i].chart] = static_cast<int>(i);
+  for (size_t i = 0; i < paper.panels.size(); ++i)
+    panel_of_chart[paper.panels[i].chart] = static_cast<int>(i);
   // Seam paths per side, in each side's panel frame.
   std::vector<std::array<SeamPath, 2>> paths(seams.size());
   for (size_t s = 0; s < seams.size(); ++s)
     for (int side = 0; side < 2; ++side) {
       const int pi = panel_of_chart[seams[s].chart[side]];
-      if (pi >= 0 && !seams[s].edges[side].empty()) paths[s][side] = seam_path(result, seams[s], side, paper.panels[pi]);
+      if (pi >= 0 && !seams[s].edges[side].empty())
+        paths[s][side] = seam_path(result, seams[s], side, paper.panels[pi]);
     }
   for (PaperPanel& panel : paper.panels) {
     if (panel.outline.size() < 3) continue;
@@ -312,10 +330,12 @@ int place_labels(const FlattenResult& result, const std::vector<SeamLabel>& seam
     const bool ccw = polygon_area(panel.outline) > 0;
     // Notches cross the seam allowance (the cutting line to the sewing line), or stick out
     // 2.5 mm from the outline without one.
-    const double allowance_mm = o.seam_allowance_units > 0 ? o.seam_allowance_units * paper.mm_per_unit : o.seam_allowance;
+    const double allowance_mm =
+        o.seam_allowance_units > 0 ? o.seam_allowance_units * paper.mm_per_unit : o.seam_allowance;
     const double notch_length = allowance_mm > 0 ? allowance_mm : 2.5;
     // A panel larger than a sheet is printed on tiles: a text must not straddle two of them.
-    const double tile_w = paper.sheet_w - 2 * paper.margin, tile_h = paper.sheet_h - 2 * paper.margin - paper.footer;
+    const double tile_w = paper.sheet_w - 2 * paper.margin,
+                 tile_h = paper.sheet_h - 2 * paper.margin - paper.footer;
     const bool tiled = panel.tiles_x * panel.tiles_y > 1;
     auto fits = [&](const TextBox& b) {
       if (grid.touches(b, kClearance) || !grid.inside(b.center)) return false;
@@ -367,7 +387,8 @@ int place_labels(const FlattenResult& result, const std::vector<SeamLabel>& seam
       double h = std::min({10.0, 0.25 * std::sqrt(area), 2 * std::max(r - kClearance, 0.0) / diag});
       h = std::max(h, 0.05);
       TextBox b = make_box(best, Eigen::Vector2d(1, 0), id, h);
-      for (int k = 0; k < 30 && !fits(b) && h > 0.05; ++k) b = make_box(best, Eigen::Vector2d(1, 0), id, h *= 0.8);
+      for (int k = 0; k < 30 && !fits(b) && h > 0.05; ++k)
+        b = make_box(best, Eigen::Vector2d(1, 0), id, h *= 0.8);
       panel.texts.push_back({id, "panel-id", b, h});
     }
     // Notches and label instances of every seam side on this panel.
@@ -377,7 +398,8 @@ int place_labels(const FlattenResult& result, const std::vector<SeamLabel>& seam
         if (seams[s].chart[side] != panel.chart || paths[s][side].points.size() < 2) continue;
         const SeamPath& sp = paths[s][side];
         const double L2 = sp.cum2d.back(), L3 = sp.cum3d.back();
-        const std::vector<double> marks = seam_marks(seams[s], paths[s][0].points.size() > 1 ? paths[s][0].cum2d.back() : L2, o);
+        const std::vector<double> marks =
+            seam_marks(seams[s], paths[s][0].points.size() > 1 ? paths[s][0].cum2d.back() : L2, o);
         const int k = static_cast<int>(marks.size());
         for (int m = 0; m < k; ++m) {
           // The same 3D arc length on both partners.
@@ -392,7 +414,8 @@ int place_labels(const FlattenResult& result, const std::vector<SeamLabel>& seam
           if (d.norm() > 0) {
             d.normalize();
             // Inward is left of the boundary order on a counter-clockwise loop.
-            Eigen::Vector2d in = Eigen::Vector2d(-d.y(), d.x()) * ((ccw == (side == 0)) ? 1.0 : -1.0);
+            Eigen::Vector2d in =
+                Eigen::Vector2d(-d.y(), d.x()) * ((ccw == (side == 0)) ? 1.0 : -1.0);
             panel.notches.push_back({p, p - in * notch_length});
           }
           if (!o.seam_labels) continue;
@@ -410,13 +433,15 @@ int place_labels(const FlattenResult& result, const std::vector<SeamLabel>& seam
           inst.push_back(in);
         }
       }
-    std::stable_sort(inst.begin(), inst.end(),
-                     [](const Instance& a, const Instance& b) { return a.seam_length < b.seam_length; });
+    std::stable_sort(inst.begin(), inst.end(), [](const Instance& a, const Instance& b) {
+      return a.seam_length < b.seam_length;
+    });
     for (const Instance& in : inst) {
       const std::string& text = seams[in.seam].label;
       const double n_chars = static_cast<double>(text.size());
       const double window = in.hi - in.lo;
-      const double h0 = std::clamp(std::min({o.label_size, window / (kGlyphAdvance * n_chars * 1.5), 0.12 * std::sqrt(area)}),
+      const double h0 = std::clamp(std::min({o.label_size, window / (kGlyphAdvance * n_chars * 1.5),
+                                             0.12 * std::sqrt(area)}),
                                    o.min_label_size, std::max(o.label_size, o.min_label_size));
       std::vector<double> sizes;
       for (double h = h0; h > o.min_label_size * 1.0001; h *= 0.8) sizes.push_back(h);
@@ -442,7 +467,8 @@ int place_labels(const FlattenResult& result, const std::vector<SeamLabel>& seam
           if (d.norm() < 1e-9) d = sp.points[seg + 1] - sp.points[seg];
           if (d.norm() < 1e-12) continue;
           d.normalize();
-          const Eigen::Vector2d inward = Eigen::Vector2d(-d.y(), d.x()) * ((ccw == in.boundary_order) ? 1.0 : -1.0);
+          const Eigen::Vector2d inward =
+              Eigen::Vector2d(-d.y(), d.x()) * ((ccw == in.boundary_order) ? 1.0 : -1.0);
           for (double extra : {0.3, 0.3 + 0.5 * h, 0.3 + h, 0.3 + 2 * h}) {
             const TextBox b = make_box(p + inward * (0.5 * h + kClearance + extra), d, text, h);
             if (fits(b)) {

@@ -33,14 +33,17 @@ Graph build_graph(const TriangleMesh& tm, const std::vector<int>& boundary) {
 // interior_only: boundary vertices that are not sources are reached but never expanded,
 // boundary edges are never used and `blocked` vertices are never entered, so every path found
 // runs through the interior.
-void dijkstra(const Graph& g, const std::vector<int>& sources, bool interior_only, const std::vector<char>& blocked,
-              std::vector<double>& dist, std::vector<int>& parent) {
+void dijkstra(const Graph& g, const std::vector<int>& sources, bool interior_only,
+              const std::vector<char>& blocked, std::vector<double>& dist,
+              std::vector<int>& parent) {
   std::vector<int> parent_edge;
   if (interior_only)
     shortest_edge_paths(
         g.edges, sources, [&](int v) { return !g.on_boundary[v]; },
-        [&](int, int w, int e) { return !(!blocked.empty() && blocked[w]) && !g.edges.boundary_edge(e); }, dist,
-        parent_edge);
+        [&](int, int w, int e) {
+          return !(!blocked.empty() && blocked[w]) && !g.edges.boundary_edge(e);
+        },
+        dist, parent_edge);
   else
     shortest_edge_paths(g.edges, sources, {}, {}, dist, parent_edge);
   parent.assign(parent_edge.size(), -1);
@@ -55,7 +58,8 @@ std::vector<int> trace(const std::vector<int>& parent, int v) {
 }
 
 // Split path for a boundary crossing between boundary edges i and j (positions in the loop).
-std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std::vector<int>& b, int i, int j) {
+std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std::vector<int>& b,
+                               int i, int j) {
   const int nb = static_cast<int>(b.size());
   std::vector<double> di, dj;
   std::vector<int> parent;
@@ -70,7 +74,8 @@ std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std
     for (int k = from;; k = (k + 1) % nb) {
       const int v = b[k];
       bool interior_edge = false;
-      for (const auto& [w, e] : g.edges.adj[v]) interior_edge = interior_edge || !g.edges.boundary_edge(e);
+      for (const auto& [w, e] : g.edges.adj[v])
+        interior_edge = interior_edge || !g.edges.boundary_edge(e);
       if (interior_edge) c.push_back({std::abs(di[v] - dj[v]), v});
       if (k == to) break;
     }
@@ -97,7 +102,8 @@ std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std
 }
 
 // Split path through vertex v (a vertex of a flipped face): two legs to the boundary.
-std::vector<int> two_leg_path(const Graph& g, const std::vector<int>& b, const std::vector<double>& arc, int v) {
+std::vector<int> two_leg_path(const Graph& g, const std::vector<int>& b,
+                              const std::vector<double>& arc, int v) {
   const int n = static_cast<int>(g.on_boundary.size()), nb = static_cast<int>(b.size());
   std::vector<int> pos(n, -1);
   for (int k = 0; k < nb; ++k) pos[b[k]] = k;
@@ -134,14 +140,15 @@ std::vector<int> two_leg_path(const Graph& g, const std::vector<int>& b, const s
   if (best < 0) best = fallback;
   if (best < 0) return {};
   std::vector<int> leg2 = trace(p2, best);  // best … v
-  std::reverse(leg2.begin(), leg2.end());    // v … best
-  std::vector<int> path = leg1;               // a … v
+  std::reverse(leg2.begin(), leg2.end());   // v … best
+  std::vector<int> path = leg1;             // a … v
   path.insert(path.end(), leg2.begin() + 1, leg2.end());
   return path;
 }
 
 // Faces on either side of `path`: flood fill across edges that are not on the path.
-std::vector<int> face_sides(const TriangleMesh& tm, const Graph& g, const std::vector<int>& path, int& parts) {
+std::vector<int> face_sides(const TriangleMesh& tm, const Graph& g, const std::vector<int>& path,
+                            int& parts) {
   std::vector<char> on_path(g.edges.ends.size(), 0);
   for (size_t k = 0; k + 1 < path.size(); ++k)
     for (const auto& [w, e] : g.edges.adj[path[k]])
@@ -171,8 +178,8 @@ std::vector<int> face_sides(const TriangleMesh& tm, const Graph& g, const std::v
 }
 
 // The faces of `tm` with side[f] == s as a mesh of their own.
-TriangleMesh sub_mesh(const TriangleMesh& tm, const std::vector<int>& side, int s, std::vector<int>& vmap,
-                      std::vector<int>& fmap) {
+TriangleMesh sub_mesh(const TriangleMesh& tm, const std::vector<int>& side, int s,
+                      std::vector<int>& vmap, std::vector<int>& fmap) {
   std::vector<int> local(tm.num_vertices(), -1);
   vmap.clear();
   fmap.clear();
@@ -190,7 +197,8 @@ TriangleMesh sub_mesh(const TriangleMesh& tm, const std::vector<int>& side, int 
       out.F(static_cast<Eigen::Index>(i), k) = local[v];
     }
   out.V.resize(static_cast<Eigen::Index>(vmap.size()), 3);
-  for (size_t i = 0; i < vmap.size(); ++i) out.V.row(static_cast<Eigen::Index>(i)) = tm.V.row(vmap[i]);
+  for (size_t i = 0; i < vmap.size(); ++i)
+    out.V.row(static_cast<Eigen::Index>(i)) = tm.V.row(vmap[i]);
   return out;
 }
 
@@ -205,7 +213,8 @@ bool is_disk(const TriangleMesh& tm) {
 
 }  // namespace
 
-std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& failed, const Graph& g);
+std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& failed,
+                            const Graph& g);
 
 namespace {
 
@@ -213,7 +222,8 @@ struct Splitter {
   const SplitFlattenOptions& options;
   SplitFlattenResult& out;
 
-  void run(const TriangleMesh& m, const std::vector<int>& v2in, const std::vector<int>& f2in, int depth) {
+  void run(const TriangleMesh& m, const std::vector<int>& v2in, const std::vector<int>& f2in,
+           int depth) {
     FlattenDiskOptions plain = options.flatten;
     plain.tutte_fallback = false;
     FlattenDiskResult r = flatten_disk(m, plain);
@@ -227,7 +237,8 @@ struct Splitter {
         const std::vector<int> side = face_sides(m, g, path, parts);
         if (parts == 2) {
           std::vector<int> vm[2], fm[2];
-          TriangleMesh sub[2] = {sub_mesh(m, side, 0, vm[0], fm[0]), sub_mesh(m, side, 1, vm[1], fm[1])};
+          TriangleMesh sub[2] = {sub_mesh(m, side, 0, vm[0], fm[0]),
+                                 sub_mesh(m, side, 1, vm[1], fm[1])};
           if (is_disk(sub[0]) && is_disk(sub[1])) {
             double len = 0;
             for (size_t k = 0; k + 1 < path.size(); ++k) {
@@ -236,11 +247,13 @@ struct Splitter {
             }
             out.split_length += len;
             std::ostringstream os;
-            os << "split (" << (r.boundary_simple ? "" : "boundary crosses itself") 
+            os << "split (" << (r.boundary_simple ? "" : "boundary crosses itself")
                << (r.boundary_simple || r.flipped_triangles == 0 ? "" : ", ")
-               << (r.flipped_triangles > 0 ? std::to_string(r.flipped_triangles) + " flipped triangles" : "")
-               << ") along " << path.size() - 1 << " edges, length " << len << ", into " << sub[0].num_faces()
-               << " + " << sub[1].num_faces() << " faces";
+               << (r.flipped_triangles > 0
+                       ? std::to_string(r.flipped_triangles) + " flipped triangles"
+                       : "")
+               << ") along " << path.size() - 1 << " edges, length " << len << ", into "
+               << sub[0].num_faces() << " + " << sub[1].num_faces() << " faces";
             out.notes.push_back(os.str());
             for (int s = 0; s < 2; ++s) {
               std::vector<int> v2(vm[s].size()), f2(fm[s].size());
@@ -273,12 +286,14 @@ std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& f
   return split_path(disk, failed, build_graph(disk, failed.boundary));
 }
 
-std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& failed, const Graph& g) {
+std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& failed,
+                            const Graph& g) {
   const std::vector<int>& b = failed.boundary;
   const int nb = static_cast<int>(b.size());
   if (nb < 3) return {};
   std::vector<double> arc(nb + 1, 0.0);  // 3D arc length along the loop up to position k
-  for (int k = 0; k < nb; ++k) arc[k + 1] = arc[k] + (disk.V.row(b[k]) - disk.V.row(b[(k + 1) % nb])).norm();
+  for (int k = 0; k < nb; ++k)
+    arc[k + 1] = arc[k] + (disk.V.row(b[k]) - disk.V.row(b[(k + 1) % nb])).norm();
   if (!failed.boundary_simple) {
     Eigen::MatrixX2d P(nb, 2);
     for (int k = 0; k < nb; ++k) P.row(k) = failed.uv.row(b[k]);
@@ -291,7 +306,8 @@ std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& f
       const double d = std::abs(arc[j] - arc[i + 1]);
       pairs.push_back({std::min(d, arc[nb] - d), {i, j}});
     }
-    std::sort(pairs.begin(), pairs.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    std::sort(pairs.begin(), pairs.end(),
+              [](const auto& x, const auto& y) { return x.first > y.first; });
     for (const auto& [sep, ij] : pairs) {
       std::vector<int> path = bisector_path(disk, g, b, ij[0], ij[1]);
       if (!path.empty()) return path;
@@ -319,7 +335,8 @@ std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& f
   return two_leg_path(g, b, arc, v);
 }
 
-SplitFlattenResult flatten_disk_split(const TriangleMesh& disk, const SplitFlattenOptions& options) {
+SplitFlattenResult flatten_disk_split(const TriangleMesh& disk,
+                                      const SplitFlattenOptions& options) {
   SplitFlattenResult out;
   std::vector<int> v2in(disk.num_vertices()), f2in(disk.num_faces());
   for (int i = 0; i < disk.num_vertices(); ++i) v2in[i] = i;

@@ -1,9 +1,9 @@
 #include "cutflow/flatten/write_pattern.h"
 
-#include "cutflow/core/errors.h"
-#include "cutflow/core/markup_escape.h"
-#include "cutflow/core/json_writer.h"
 #include "cutflow/core/atomic_file.h"
+#include "cutflow/core/errors.h"
+#include "cutflow/core/json_writer.h"
+#include "cutflow/core/markup_escape.h"
 
 #include "pattern_paper.h"
 
@@ -20,7 +20,8 @@ namespace cutflow {
 namespace {
 
 std::uint64_t edge_key(int a, int b) {
-  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+         static_cast<std::uint32_t>(std::max(a, b));
 }
 
 std::string fmt(double x) {
@@ -54,7 +55,8 @@ std::vector<SeamLabel> pattern_seams(const FlattenResult& result) {
     const int nb = static_cast<int>(ch.boundary.size());
     mate[c].resize(nb);
     for (int j = 0; j < nb; ++j) {
-      const auto& list = occ[edge_key(ch.vertex_to_cut[ch.boundary[j]], ch.vertex_to_cut[ch.boundary[(j + 1) % nb]])];
+      const auto& list = occ[edge_key(ch.vertex_to_cut[ch.boundary[j]],
+                                      ch.vertex_to_cut[ch.boundary[(j + 1) % nb]])];
       for (const Occ& o : list)
         if (o.chart != c || o.pos != j) mate[c][j] = o;
     }
@@ -92,7 +94,8 @@ std::vector<SeamLabel> pattern_seams(const FlattenResult& result) {
   auto anchor = [&](int c, int j, Eigen::Vector2d& pos, Eigen::Vector2d& inward) {
     const Chart& ch = result.charts[c];
     const int nb = static_cast<int>(ch.boundary.size());
-    const Eigen::Vector2d p = ch.uv.row(ch.boundary[j]).transpose(), q = ch.uv.row(ch.boundary[(j + 1) % nb]).transpose();
+    const Eigen::Vector2d p = ch.uv.row(ch.boundary[j]).transpose(),
+                          q = ch.uv.row(ch.boundary[(j + 1) % nb]).transpose();
     pos = 0.5 * (p + q);
     const Eigen::Vector2d d = q - p;
     inward = d.norm() > 0 ? Eigen::Vector2d(-d.y(), d.x()) / d.norm() : Eigen::Vector2d(0, 0);
@@ -111,10 +114,13 @@ std::vector<SeamLabel> pattern_seams(const FlattenResult& result) {
       anchor(c, edges[edges.size() / 2], s.position[0], s.inward[0]);
       anchor(m.chart, m.pos, s.position[1], s.inward[1]);
       s.edges[0] = edges;
-      for (int j : edges) s.edges[1].push_back(mate[c][j].chart == m.chart ? mate[c][j].pos : m.pos);
+      for (int j : edges)
+        s.edges[1].push_back(mate[c][j].chart == m.chart ? mate[c][j].pos : m.pos);
       const Chart& ch = result.charts[c];
       const int nb = static_cast<int>(ch.boundary.size());
-      for (int j : edges) s.length += (ch.disk.V.row(ch.boundary[j]) - ch.disk.V.row(ch.boundary[(j + 1) % nb])).norm();
+      for (int j : edges)
+        s.length +=
+            (ch.disk.V.row(ch.boundary[j]) - ch.disk.V.row(ch.boundary[(j + 1) % nb])).norm();
       seams.push_back(s);
     }
   return seams;
@@ -153,12 +159,14 @@ Eigen::MatrixX2d offset_polygon(const Eigen::MatrixX2d& polygon, double d) {
   return r;
 }
 
-void write_pattern_obj(const std::string& path, const FlattenResult& result, const TriangleMesh& positions) {
+void write_pattern_obj(const std::string& path, const FlattenResult& result,
+                       const TriangleMesh& positions) {
   std::ostringstream os;
   os << "# cutflow flat pattern: " << result.charts.size() << " charts\n";
   char buf[128];
   for (int i = 0; i < positions.num_vertices(); ++i) {
-    std::snprintf(buf, sizeof buf, "v %.10g %.10g %.10g\n", positions.V(i, 0), positions.V(i, 1), positions.V(i, 2));
+    std::snprintf(buf, sizeof buf, "v %.10g %.10g %.10g\n", positions.V(i, 0), positions.V(i, 1),
+                  positions.V(i, 2));
     os << buf;
   }
   // One vt per face corner, in chart order, so that the faces of a group are contiguous.
@@ -184,7 +192,8 @@ void write_pattern_obj(const std::string& path, const FlattenResult& result, con
     if (f < static_cast<int>(result.face_chart.size()) && result.face_chart[f] >= 0) continue;
     if (!any_skipped) faces << "g unflattened\n";
     any_skipped = true;
-    faces << "f " << positions.F(f, 0) + 1 << ' ' << positions.F(f, 1) + 1 << ' ' << positions.F(f, 2) + 1 << "\n";
+    faces << "f " << positions.F(f, 0) + 1 << ' ' << positions.F(f, 1) + 1 << ' '
+          << positions.F(f, 2) + 1 << "\n";
   }
   os << faces.str();
   write_file_atomically(path, os.str());
@@ -216,14 +225,15 @@ void emit_text(std::ostringstream& os, const PlacedText& t, const Eigen::Vector2
   const double angle = std::atan2(t.box.axis.y(), t.box.axis.x()) * 180.0 / M_PI;
   os << "<text class=\"" << t.css_class << "\" x=\"" << fmt(c.x()) << "\" y=\""
      << fmt(c.y() + pattern::kBaselineBelowCenter * t.size) << "\" font-size=\"" << fmt(t.size)
-     << "\" textLength=\"" << fmt(2 * t.box.half_width) << "\" lengthAdjust=\"spacingAndGlyphs\" text-anchor=\"middle\"";
+     << "\" textLength=\"" << fmt(2 * t.box.half_width)
+     << "\" lengthAdjust=\"spacingAndGlyphs\" text-anchor=\"middle\"";
   if (std::abs(angle) > 1e-6) os << " transform=\"rotate(" << fmt(angle) << " " << pt(c) << ")\"";
   os << ">" << markup_escape(t.text) << "</text>\n";
 }
 
 // A horizontal text centred at (x, y_center), shrunk to at most `max_width` mm.
-PlacedText footer_text(const std::string& text, const std::string& css, double x, double y, double size,
-                       double max_width) {
+PlacedText footer_text(const std::string& text, const std::string& css, double x, double y,
+                       double size, double max_width) {
   PlacedText t;
   t.text = text;
   t.css_class = css;
@@ -272,29 +282,34 @@ ScaleBar scale_bar(const Paper& paper, const PatternSvgOptions& o, double max_le
       b.text = "scale 1:1 (true size), bar " + nice(b.length_mm) + " mm";
     } else {
       b.scale = ratio > 1 ? "1:" + nice(ratio) : nice(1 / ratio) + ":1";
-      b.text = "scale " + b.scale + ", bar " + nice(b.length_mm) + " mm = " + nice(real_mm / o.unit_mm) + " " + o.unit;
+      b.text = "scale " + b.scale + ", bar " + nice(b.length_mm) +
+               " mm = " + nice(real_mm / o.unit_mm) + " " + o.unit;
     }
   } else {
     const double units = round_down(max_length / s);
     b.length_mm = units * s;
     b.scale = "1 unit = " + nice(s) + " mm";
-    b.text = "bar " + nice(b.length_mm) + " mm = " + nice(units) + (units == 1 ? " unit" : " units") +
-             " (1 unit = " + nice(s) + " mm" + (paper.fitted ? (paper.pages.size() <= 1 ? ", fitted to the sheet)" : ", too many panels for one sheet)") : ")");
+    b.text = "bar " + nice(b.length_mm) + " mm = " + nice(units) +
+             (units == 1 ? " unit" : " units") + " (1 unit = " + nice(s) + " mm" +
+             (paper.fitted ? (paper.pages.size() <= 1 ? ", fitted to the sheet)"
+                                                      : ", too many panels for one sheet)")
+                           : ")");
   }
   return b;
 }
 
 // The footer of a sheet whose top-left corner is `o` and width w: scale bar and a note.
-void emit_footer(std::ostringstream& os, const Paper& paper, const PatternSvgOptions& opt, const Eigen::Vector2d& o,
-                 double w, double y_top, const std::string& note) {
+void emit_footer(std::ostringstream& os, const Paper& paper, const PatternSvgOptions& opt,
+                 const Eigen::Vector2d& o, double w, double y_top, const std::string& note) {
   const double x0 = o.x() + paper.margin, avail = w - 2 * paper.margin;
   const ScaleBar bar = scale_bar(paper, opt, std::min(100.0, 0.4 * avail));
   const double yb = y_top + 2.5;
   os << "<g id=\"scale-bar\" data-length-mm=\"" << fmt(bar.length_mm) << "\" data-mm-per-unit=\""
      << nice(paper.mm_per_unit) << "\" data-scale=\"" << markup_escape(bar.scale) << "\">\n"
-     << "<path class=\"bar\" d=\"M " << pt({x0, yb}) << " L " << pt({x0 + bar.length_mm, yb}) << " M "
-     << pt({x0, yb - 1.2}) << " L " << pt({x0, yb + 1.2}) << " M " << pt({x0 + bar.length_mm, yb - 1.2}) << " L "
-     << pt({x0 + bar.length_mm, yb + 1.2}) << "\"/>\n";
+     << "<path class=\"bar\" d=\"M " << pt({x0, yb}) << " L " << pt({x0 + bar.length_mm, yb})
+     << " M " << pt({x0, yb - 1.2}) << " L " << pt({x0, yb + 1.2}) << " M "
+     << pt({x0 + bar.length_mm, yb - 1.2}) << " L " << pt({x0 + bar.length_mm, yb + 1.2})
+     << "\"/>\n";
   const double tw = avail - bar.length_mm - 3;
   PlacedText t = footer_text(bar.text, "scale-text", 0, yb, 2.8, tw);
   t.box.center.x() = x0 + bar.length_mm + 3 + t.box.half_width;
@@ -311,18 +326,22 @@ void emit_panel(std::ostringstream& os, const PaperPanel& p, const Eigen::Vector
   // its group, a red dashed outline.
   os << "<g id=\"panel_" << p.chart << "\" class=\"panel" << (p.fallback.empty() ? "" : " fallback")
      << (p.fallback.empty() ? "" : "\" data-method=\"" + p.fallback) << "\">\n"
-     << "<path class=\"outline\" fill=\"none\" stroke=\"#000\" d=\"" << loop_d(p.outline, off) << "\"/>\n";
+     << "<path class=\"outline\" fill=\"none\" stroke=\"#000\" d=\"" << loop_d(p.outline, off)
+     << "\"/>\n";
   if (!p.allowance.empty())
-    os << "<path class=\"allowance\" fill=\"none\" stroke=\"#666\" d=\"" << loop_d(p.allowance, off) << "\"/>\n";
+    os << "<path class=\"allowance\" fill=\"none\" stroke=\"#666\" d=\"" << loop_d(p.allowance, off)
+       << "\"/>\n";
   if (!p.notches.empty()) {
     os << "<path class=\"notch\" fill=\"none\" stroke=\"#000\" d=\"";
     for (size_t i = 0; i < p.notches.size(); ++i)
-      os << (i ? " " : "") << "M " << pt(p.notches[i][0] + off) << " L " << pt(p.notches[i][1] + off);
+      os << (i ? " " : "") << "M " << pt(p.notches[i][0] + off) << " L "
+         << pt(p.notches[i][1] + off);
     os << "\"/>\n";
   }
   for (const PlacedText& t : p.texts) {
     const Eigen::Vector2d c = t.box.center + off;
-    if (c.x() >= clip_lo.x() && c.y() >= clip_lo.y() && c.x() < clip_hi.x() && c.y() < clip_hi.y()) emit_text(os, t, off);
+    if (c.x() >= clip_lo.x() && c.y() >= clip_lo.y() && c.x() < clip_hi.x() && c.y() < clip_hi.y())
+      emit_text(os, t, off);
   }
   os << "</g>\n";
 }
@@ -332,22 +351,24 @@ std::string svg_open(double x, double y, double w, double h) {
   os << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt(w) << "mm\" height=\"" << fmt(h)
      << "mm\" viewBox=\"" << fmt(x) << " " << fmt(y) << " " << fmt(w) << " " << fmt(h) << "\">\n"
-     << kStyle << "<rect x=\"" << fmt(x) << "\" y=\"" << fmt(y) << "\" width=\"" << fmt(w) << "\" height=\""
-     << fmt(h) << "\" fill=\"#fff\"/>\n";
+     << kStyle << "<rect x=\"" << fmt(x) << "\" y=\"" << fmt(y) << "\" width=\"" << fmt(w)
+     << "\" height=\"" << fmt(h) << "\" fill=\"#fff\"/>\n";
   return os.str();
 }
 
 std::string comment(const Paper& paper, const PatternSvgOptions& o) {
   return "<!-- cutflow sewing pattern: " + std::to_string(paper.panels.size()) + " panels, " +
-         nice(paper.mm_per_unit) + " mm per input unit" + (o.unit.empty() ? "" : " (input in " + o.unit + ")") +
-         ", sheet " + o.sheet.name + " " + nice(paper.sheet_w) + " x " + nice(paper.sheet_h) + " mm, " +
-         std::to_string(paper.pages.size()) + " sheet(s). Seam labels match across panels; notches on both "
+         nice(paper.mm_per_unit) + " mm per input unit" +
+         (o.unit.empty() ? "" : " (input in " + o.unit + ")") + ", sheet " + o.sheet.name + " " +
+         nice(paper.sheet_w) + " x " + nice(paper.sheet_h) + " mm, " +
+         std::to_string(paper.pages.size()) +
+         " sheet(s). Seam labels match across panels; notches on both "
          "partners of a seam are at the same arc lengths. -->\n";
 }
 
 std::string note_text(const Paper& paper, const PatternSvgOptions& o, const std::string& where) {
-  return "cutflow pattern" + where + ", " + std::to_string(paper.panels.size()) + " panels, sheet " + o.sheet.name +
-         ". Sew equal labels together, notches aligned.";
+  return "cutflow pattern" + where + ", " + std::to_string(paper.panels.size()) +
+         " panels, sheet " + o.sheet.name + ". Sew equal labels together, notches aligned.";
 }
 
 // One sheet as its own document.
@@ -364,21 +385,22 @@ std::string page_svg(const Paper& paper, const PatternSvgOptions& o, int k) {
     const double pw = w - 2 * paper.margin, ph = h - 2 * paper.margin - paper.footer;
     os << "<defs><clipPath id=\"printable\"><rect x=\"" << fmt(lo.x()) << "\" y=\"" << fmt(lo.y())
        << "\" width=\"" << fmt(pw) << "\" height=\"" << fmt(ph) << "\"/></clipPath></defs>\n"
-       << "<rect class=\"sheet\" x=\"" << fmt(lo.x()) << "\" y=\"" << fmt(lo.y()) << "\" width=\"" << fmt(pw)
-       << "\" height=\"" << fmt(ph) << "\"/>\n<g clip-path=\"url(#printable)\">\n";
+       << "<rect class=\"sheet\" x=\"" << fmt(lo.x()) << "\" y=\"" << fmt(lo.y()) << "\" width=\""
+       << fmt(pw) << "\" height=\"" << fmt(ph) << "\"/>\n<g clip-path=\"url(#printable)\">\n";
     for (const PaperPanel& p : paper.panels)
       if (p.chart == pg.panel_tile) {
         emit_panel(os, p, p.offset, lo, lo + Eigen::Vector2d(pw, ph));
-        where += ", panel P" + std::to_string(p.chart) + " tile " + std::to_string(pg.tile_x + 1) + "," +
-                 std::to_string(pg.tile_y + 1) + " of " + std::to_string(p.tiles_x) + "x" + std::to_string(p.tiles_y) +
-                 " (tape edge to edge)";
+        where += ", panel P" + std::to_string(p.chart) + " tile " + std::to_string(pg.tile_x + 1) +
+                 "," + std::to_string(pg.tile_y + 1) + " of " + std::to_string(p.tiles_x) + "x" +
+                 std::to_string(p.tiles_y) + " (tape edge to edge)";
       }
     os << "</g>\n";
   } else {
     for (const PaperPanel& p : paper.panels)
       if (p.page == k) emit_panel(os, p, p.offset);
   }
-  emit_footer(os, paper, o, pg.origin, w, pg.origin.y() + h - paper.margin - paper.footer, note_text(paper, o, where));
+  emit_footer(os, paper, o, pg.origin, w, pg.origin.y() + h - paper.margin - paper.footer,
+              note_text(paper, o, where));
   os << "</svg>\n";
   return os.str();
 }
@@ -393,25 +415,33 @@ std::string board_svg(const Paper& paper, const PatternSvgOptions& o) {
   os << svg_open(0, 0, w, h) << comment(paper, o);
   for (size_t k = 0; k < paper.pages.size(); ++k) {
     const pattern::Page& pg = paper.pages[k];
-    const double pw = paper.sheet_w - 2 * paper.margin, ph = paper.sheet_h - 2 * paper.margin - paper.footer;
+    const double pw = paper.sheet_w - 2 * paper.margin,
+                 ph = paper.sheet_h - 2 * paper.margin - paper.footer;
     if (pg.panel_tile < 0) {
-      os << "<rect class=\"sheet\" x=\"" << fmt(pg.origin.x()) << "\" y=\"" << fmt(pg.origin.y()) << "\" width=\""
-         << fmt(paper.sheet_w) << "\" height=\"" << fmt(paper.sheet_h) << "\"/>\n";
-      emit_text(os, footer_text("sheet " + std::to_string(k + 1), "page-label",
-                                pg.origin.x() + 0.5 * paper.sheet_w, pg.origin.y() + 0.5 * paper.margin, 3, pw),
+      os << "<rect class=\"sheet\" x=\"" << fmt(pg.origin.x()) << "\" y=\"" << fmt(pg.origin.y())
+         << "\" width=\"" << fmt(paper.sheet_w) << "\" height=\"" << fmt(paper.sheet_h) << "\"/>\n";
+      emit_text(os,
+                footer_text("sheet " + std::to_string(k + 1), "page-label",
+                            pg.origin.x() + 0.5 * paper.sheet_w, pg.origin.y() + 0.5 * paper.margin,
+                            3, pw),
                 {0, 0});
     } else {
       os << "<rect class=\"sheet\" x=\"" << fmt(pg.origin.x() + paper.margin) << "\" y=\""
-         << fmt(pg.origin.y() + paper.margin) << "\" width=\"" << fmt(pw) << "\" height=\"" << fmt(ph) << "\"/>\n";
+         << fmt(pg.origin.y() + paper.margin) << "\" width=\"" << fmt(pw) << "\" height=\""
+         << fmt(ph) << "\"/>\n";
       if (pg.tile_y == 0)
-        emit_text(os, footer_text("sheet " + std::to_string(k + 1), "page-label",
-                                  pg.origin.x() + paper.margin + 0.5 * pw, pg.origin.y() + 0.5 * paper.margin, 3, pw),
+        emit_text(os,
+                  footer_text("sheet " + std::to_string(k + 1), "page-label",
+                              pg.origin.x() + paper.margin + 0.5 * pw,
+                              pg.origin.y() + 0.5 * paper.margin, 3, pw),
                   {0, 0});
     }
   }
   for (const PaperPanel& p : paper.panels) emit_panel(os, p, p.offset);
   emit_footer(os, paper, o, {0, 0}, std::max(w, 120.0), paper.board.y() + paper.margin * 0.5,
-              note_text(paper, o, ", all " + std::to_string(paper.pages.size()) + " sheets (pattern-N.svg to print)"));
+              note_text(paper, o,
+                        ", all " + std::to_string(paper.pages.size()) +
+                            " sheets (pattern-N.svg to print)"));
   os << "</svg>\n";
   return os.str();
 }
@@ -441,7 +471,8 @@ std::string pattern_dxf(const Paper& paper) {
   g(0, "ENDSEC");
   g(0, "SECTION");
   g(2, "ENTITIES");
-  auto polyline = [&](const std::vector<Eigen::Vector2d>& loop, const Eigen::Vector2d& off, const char* layer) {
+  auto polyline = [&](const std::vector<Eigen::Vector2d>& loop, const Eigen::Vector2d& off,
+                      const char* layer) {
     g(0, "POLYLINE");
     g(8, layer);
     g(66, "1");
@@ -466,7 +497,8 @@ std::string pattern_dxf(const Paper& paper) {
     for (const PlacedText& t : p.texts) {
       // Start of the baseline, in the y-down frame, then flipped.
       const Eigen::Vector2d u = t.box.axis, v(-u.y(), u.x());
-      const Eigen::Vector2d start = t.box.center + p.offset - u * t.box.half_width + v * (pattern::kBaselineBelowCenter * t.size);
+      const Eigen::Vector2d start = t.box.center + p.offset - u * t.box.half_width +
+                                    v * (pattern::kBaselineBelowCenter * t.size);
       g(0, "TEXT");
       g(8, "LABEL");
       point(10, start);
@@ -499,8 +531,10 @@ std::string seams_json(const FlattenResult& result, const Laid& l, const Pattern
   JsonWriter j;
   j.begin_object();
   j.field("units_note", "lengths *_mm are on paper (as printed); length_3d is in input units");
-  if (o.unit.empty()) j.key("input_unit").null();
-  else j.field("input_unit", o.unit);
+  if (o.unit.empty())
+    j.key("input_unit").null();
+  else
+    j.field("input_unit", o.unit);
   j.field("mm_per_unit", l.paper.mm_per_unit);
   j.field("sheet", o.sheet.name).field("sheets", static_cast<long>(l.paper.pages.size()));
   std::vector<int> panel_of_chart(result.charts.size(), -1);
@@ -543,8 +577,12 @@ std::string seams_json(const FlattenResult& result, const Laid& l, const Pattern
       double len = 0;
       for (int k : e) len += c[k + 1] - c[k];
       j.begin_object().field("panel", s.chart[side]);
-      j.field("boundary_start", first).field("boundary_end", (last + 1) % nb).field("edges", static_cast<long>(e.size()));
-      j.field("arc_start_mm", c[first]).field("arc_end_mm", c[(last + 1) % nb]).field("length_mm", len);
+      j.field("boundary_start", first)
+          .field("boundary_end", (last + 1) % nb)
+          .field("edges", static_cast<long>(e.size()));
+      j.field("arc_start_mm", c[first])
+          .field("arc_end_mm", c[(last + 1) % nb])
+          .field("length_mm", len);
       j.end_object();
     }
     j.end_array();
@@ -563,7 +601,8 @@ std::string pattern_svg(const FlattenResult& result, const PatternSvgOptions& o)
   return board_svg(l.paper, o);
 }
 
-void write_pattern_svg(const std::string& path, const FlattenResult& result, const PatternSvgOptions& options) {
+void write_pattern_svg(const std::string& path, const FlattenResult& result,
+                       const PatternSvgOptions& options) {
   write_file_atomically(path, pattern_svg(result, options));
 }
 
@@ -582,10 +621,11 @@ PatternSummary write_pattern_files(const std::string& outdir, const FlattenResul
   }
   sum.labels_skipped = l.skipped;
   if (l.skipped > 0)
-    sum.warnings.push_back("pattern: " + std::to_string(l.skipped) + " of " +
-                           std::to_string(l.skipped + sum.labels_placed) +
-                           " seam labels found no room inside or beside their panels at " + nice(o.min_label_size) +
-                           " mm and were left out (their notches are drawn; seams.json lists every seam)");
+    sum.warnings.push_back(
+        "pattern: " + std::to_string(l.skipped) + " of " +
+        std::to_string(l.skipped + sum.labels_placed) +
+        " seam labels found no room inside or beside their panels at " + nice(o.min_label_size) +
+        " mm and were left out (their notches are drawn; seams.json lists every seam)");
   write_file_atomically(outdir + "/pattern.svg", board_svg(l.paper, o));
   sum.files.push_back("pattern.svg");
   if (sum.pages > 1)
@@ -598,7 +638,9 @@ PatternSummary write_pattern_files(const std::string& outdir, const FlattenResul
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(outdir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind("pattern-", 0) != 0 || name.size() < 13 || name.substr(name.size() - 4) != ".svg") continue;
+    if (name.rfind("pattern-", 0) != 0 || name.size() < 13 ||
+        name.substr(name.size() - 4) != ".svg")
+      continue;
     const std::string num = name.substr(8, name.size() - 12);
     if (num.find_first_not_of("0123456789") != std::string::npos) continue;
     const int k = std::atoi(num.c_str());
@@ -637,7 +679,11 @@ void write_flatten_outputs(const std::string& outdir, const FlattenResult& resul
       .field("symmetric_dirichlet_mean", m.symmetric_dirichlet_mean)
       .field("area_3d", m.area_3d)
       .field("area_2d", m.area_2d);
-  j.key("sheet_size").begin_array().value(result.sheet_size.x()).value(result.sheet_size.y()).end_array();
+  j.key("sheet_size")
+      .begin_array()
+      .value(result.sheet_size.x())
+      .value(result.sheet_size.y())
+      .end_array();
   j.key("report").begin_array();
   for (const std::string& line : result.report) j.value(line);
   j.end_array().end_object();

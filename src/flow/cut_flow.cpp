@@ -25,18 +25,24 @@ namespace cutflow {
 
 std::string to_string(StopReason r) {
   switch (r) {
-    case StopReason::MaxIterations: return "max_iterations";
-    case StopReason::Converged: return "converged";
-    case StopReason::CutVanished: return "cut_vanished";
-    case StopReason::Interrupted: return "interrupted";
-    case StopReason::Stalled: return "stalled";
+    case StopReason::MaxIterations:
+      return "max_iterations";
+    case StopReason::Converged:
+      return "converged";
+    case StopReason::CutVanished:
+      return "cut_vanished";
+    case StopReason::Interrupted:
+      return "interrupted";
+    case StopReason::Stalled:
+      return "stalled";
   }
   return "unknown";
 }
 
 double redistance_band_width(const CutFlowOptions& options, double mean_edge, double tau) {
   if (!(options.redistance_band > 0)) return std::numeric_limits<double>::infinity();
-  return std::max(options.redistance_band * mean_edge, 4.0 * std::sqrt(tau * internal::max_length_weight(options)));
+  return std::max(options.redistance_band * mean_edge,
+                  4.0 * std::sqrt(tau * internal::max_length_weight(options)));
 }
 
 using internal::Clock;
@@ -44,9 +50,9 @@ using internal::seconds_since;
 
 CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFlowOptions& options)
     : options_(options), tm_(tm) {
-  CUTFLOW_CHECK(phi.size() == tm.num_vertices(), "cut flow: level set has " +
-                std::to_string(phi.size()) + " values for " + std::to_string(tm.num_vertices()) +
-                " vertices");
+  CUTFLOW_CHECK(phi.size() == tm.num_vertices(),
+                "cut flow: level set has " + std::to_string(phi.size()) + " values for " +
+                    std::to_string(tm.num_vertices()) + " vertices");
   CUTFLOW_CHECK(phi.allFinite(), "cut flow: level set has non-finite values");
   scale_ = internal::scale_to_unit_area(tm_, options_, "cut flow");
   phi_ = phi / scale_;
@@ -85,9 +91,7 @@ TriangleMesh CutFlow::cut_mesh_input_units() const {
   return out;
 }
 
-Eigen::VectorXd CutFlow::parent_u() const {
-  return yamabe_.u.head(cut_.num_parent_vertices);
-}
+Eigen::VectorXd CutFlow::parent_u() const { return yamabe_.u.head(cut_.num_parent_vertices); }
 
 const IterationRecord& CutFlow::evaluate() {
   IterationRecord rec;
@@ -107,8 +111,12 @@ const IterationRecord& CutFlow::evaluate() {
   rec.cut_length_normalized = cut_length(cut_);
   rec.cut_length = rec.cut_length_normalized * scale_;
   switch (options_.energy) {
-    case DistortionEnergy::Dirichlet: rec.E_distortion = rec.E_dirichlet; break;
-    case DistortionEnergy::Hencky: rec.E_distortion = rec.E_hencky; break;
+    case DistortionEnergy::Dirichlet:
+      rec.E_distortion = rec.E_dirichlet;
+      break;
+    case DistortionEnergy::Hencky:
+      rec.E_distortion = rec.E_hencky;
+      break;
     case DistortionEnergy::RescaledDirichlet: {
       const auto e = weighted_dirichlet_energy(cut_, yamabe_.faces.cotan, yamabe_.u,
                                                interpolate_to_cut(cut_, rescaling_));
@@ -120,8 +128,12 @@ const IterationRecord& CutFlow::evaluate() {
     rec.E_penalty = penalized_cut_length(tm_, cut_, options_.length_penalty);
   if (options_.one_sided.enabled) {  // side 0 only, plus the area term (one_sided_patch.h)
     switch (options_.energy) {
-      case DistortionEnergy::Dirichlet: rec.E_distortion = yamabe_.dirichlet_energy[0]; break;
-      case DistortionEnergy::Hencky: rec.E_distortion = yamabe_.hencky_energy[0]; break;
+      case DistortionEnergy::Dirichlet:
+        rec.E_distortion = yamabe_.dirichlet_energy[0];
+        break;
+      case DistortionEnergy::Hencky:
+        rec.E_distortion = yamabe_.hencky_energy[0];
+        break;
       case DistortionEnergy::RescaledDirichlet:
         rec.E_distortion = weighted_dirichlet_energy(cut_, yamabe_.faces.cotan, yamabe_.u,
                                                      interpolate_to_cut(cut_, rescaling_))[0];
@@ -132,16 +144,18 @@ const IterationRecord& CutFlow::evaluate() {
     rec.E_area = area_energy(options_.one_sided, A);
     rec.patch_is_disk = side_topology(cut_, 0).is_disk();
   }
-  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized + rec.E_penalty +
-                rec.E_area;
+  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized +
+                rec.E_penalty + rec.E_area;
   rec.length_weight = options_.length_weight;
   bool side_used[2] = {false, false};
   for (int s : cut_.face_side) side_used[s] = true;
   rec.regions = side_used[0] + side_used[1];
   rec.crossings = cut_.num_crossings();
   for (const auto& line : cut_polylines(cut_)) {
-    if (line.size() > 1 && line.front() == line.back()) ++rec.cut_loops;
-    else ++rec.cut_open_chains;
+    if (line.size() > 1 && line.front() == line.back())
+      ++rec.cut_loops;
+    else
+      ++rec.cut_open_chains;
   }
   double eval = 0;
   for (const auto& [name, sec] : rec.stages) eval += sec;
@@ -163,14 +177,15 @@ void CutFlow::step() {
                                     ? interpolate_to_cut(cut_, rescaling_)
                                     : Eigen::VectorXd();
   const bool one_sided = options_.one_sided.enabled;
-  sigma_ = smooth_sliver_values(
-      cut_,
-      distortion_shape_gradient(options_.energy, cut_, yamabe_, dirichlet_, a_cut,
-                                {1.0, one_sided ? 0.0 : 1.0}),
-      options_.sliver_aspect);
+  sigma_ =
+      smooth_sliver_values(cut_,
+                           distortion_shape_gradient(options_.energy, cut_, yamabe_, dirichlet_,
+                                                     a_cut, {1.0, one_sided ? 0.0 : 1.0}),
+                           options_.sliver_aspect);
   const double patch_area = one_sided ? side_area(cut_, yamabe_.faces.area, 0) : 0.0;
   const double area_speed = one_sided ? area_gradient(options_.one_sided, patch_area) : 0.0;
-  if (one_sided) sigma_.array() += area_speed;  // dE_area/dA along the whole rim (one_sided_patch.h)
+  if (one_sided)
+    sigma_.array() += area_speed;  // dE_area/dA along the whole rim (one_sided_patch.h)
   if (options_.velocity_smoothing > 0)
     sigma_ = sobolev_smooth_along_cut(
         cut_.tm, n0, cut_.segments, sigma_,
@@ -215,7 +230,8 @@ void CutFlow::step() {
   // lowers τ, so the cap holds for every trial.
   if (one_sided && area_speed != 0) {
     const double rim = cut_length(cut_);
-    const double cap = rim > 0 ? std::abs(patch_area - options_.one_sided.target_area) / (tau * rim) : 0;
+    const double cap =
+        rim > 0 ? std::abs(patch_area - options_.one_sided.target_area) / (tau * rim) : 0;
     if (std::abs(area_speed) > cap) {
       const Eigen::VectorXd capped = sigma_.array() - area_speed + std::copysign(cap, area_speed);
       sigma_step = capped.cwiseMax(-speed_limit).cwiseMin(speed_limit);
@@ -260,7 +276,8 @@ void CutFlow::step() {
 void CutFlow::advance(double tau, const Eigen::VectorXd& velocity) {
   auto t0 = Clock::now();
   Eigen::VectorXd phi_tilde = phi_ + tau * velocity;
-  phi_ = internal::has_length_step(options_) ? length_smoothers_.at(tau).apply(phi_tilde) : phi_tilde;
+  phi_ =
+      internal::has_length_step(options_) ? length_smoothers_.at(tau).apply(phi_tilde) : phi_tilde;
   pending_stages_["advect"] = seconds_since(t0);
   last_tau_ = tau;
 
@@ -297,8 +314,8 @@ bool CutFlow::line_search_accepts(size_t k) const {
   const size_t M = static_cast<size_t>(std::max(0, options_.line_search.nonmonotone_window));
   for (size_t i = k - 1 > M ? k - 1 - M : 0; i + 1 < k; ++i)
     reference = std::max(reference, total_at_current_weight(history_[i]));
-  const double bound = reference - options_.line_search.armijo * after.tau * ls_rate_ +
-                       1e-12 * std::abs(reference);
+  const double bound =
+      reference - options_.line_search.armijo * after.tau * ls_rate_ + 1e-12 * std::abs(reference);
   if (options_.one_sided.enabled && !after.patch_is_disk) return false;  // the patch stays a disk
   return std::isfinite(after.E_total) && after.crossings > 0 && after.E_total <= bound;
 }
@@ -323,9 +340,9 @@ void CutFlow::line_search() {
     // reference; a larger jump (measured: +28% on face_bff, Hencky, a cut piece lost to the
     // boundary) is undone, φ restored and re-evaluated (one more evaluation).
     const double E_origin = total_at_current_weight(history_[k - 1]);
-    restored = !(history_[k].E_total <= E_origin + 0.01 * std::abs(E_origin)) ||
-               (options_.one_sided.enabled && !history_[k].patch_is_disk &&
-                history_[k - 1].patch_is_disk);
+    restored =
+        !(history_[k].E_total <= E_origin + 0.01 * std::abs(E_origin)) ||
+        (options_.one_sided.enabled && !history_[k].patch_is_disk && history_[k - 1].patch_is_disk);
     if (restored) {
       const IterationRecord tried = history_[k];
       history_.pop_back();
@@ -346,9 +363,12 @@ void CutFlow::line_search() {
   // exhausted search restart from time_step (the max_move bound then decides): otherwise τ only
   // ratchets down where the discrete energy is noisy.
   // After a restore φ is unchanged, so is the direction: continue down the ladder instead.
-  if (restored) ls_tau_ = std::max(tau / 2, options_.time_step * std::ldexp(1.0, -30));
-  else if (r.line_search_exhausted) ls_tau_ = options_.time_step;
-  else ls_tau_ = r.rejected_steps == 0 ? std::min(2 * tau, options_.time_step) : tau;
+  if (restored)
+    ls_tau_ = std::max(tau / 2, options_.time_step * std::ldexp(1.0, -30));
+  else if (r.line_search_exhausted)
+    ls_tau_ = options_.time_step;
+  else
+    ls_tau_ = r.rejected_steps == 0 ? std::min(2 * tau, options_.time_step) : tau;
 }
 
 double CutFlow::total_at_current_weight(const IterationRecord& r) const {
@@ -366,7 +386,8 @@ void CutFlow::schedule_length_weight() {
 }
 
 StopReason CutFlow::run(const std::function<void(const IterationRecord&)>& on_iteration) {
-  const int first_stop_record = options_.length_weight_start > 0 ? options_.length_schedule_span : 0;
+  const int first_stop_record =
+      options_.length_weight_start > 0 ? options_.length_schedule_span : 0;
   return internal::run_iterations(
       options_, history_, [&] { evaluate(); },
       [&] {

@@ -12,9 +12,12 @@ namespace cutflow {
 
 std::string to_string(DensityOptions::Kind kind) {
   switch (kind) {
-    case DensityOptions::Kind::Curvature: return "curvature";
-    case DensityOptions::Kind::Uniform: return "uniform";
-    case DensityOptions::Kind::Painted: return "painted";
+    case DensityOptions::Kind::Curvature:
+      return "curvature";
+    case DensityOptions::Kind::Uniform:
+      return "uniform";
+    case DensityOptions::Kind::Painted:
+      return "painted";
   }
   return "unknown";
 }

@@ -23,9 +23,12 @@ namespace cutflow {
 
 std::string to_string(DistortionEnergy e) {
   switch (e) {
-    case DistortionEnergy::Dirichlet: return "dirichlet";
-    case DistortionEnergy::RescaledDirichlet: return "rescaled";
-    case DistortionEnergy::Hencky: return "hencky";
+    case DistortionEnergy::Dirichlet:
+      return "dirichlet";
+    case DistortionEnergy::RescaledDirichlet:
+      return "rescaled";
+    case DistortionEnergy::Hencky:
+      return "hencky";
   }
   return "unknown";
 }
@@ -80,7 +83,8 @@ Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::Vecto
 
 Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::MatrixX3d& cot,
                                           const Eigen::VectorXd& u, const Eigen::VectorXd& a_cut) {
-  CUTFLOW_CHECK(cot.rows() == cut.tm.num_faces(), "weighted energy: cotangents do not match the cut");
+  CUTFLOW_CHECK(cot.rows() == cut.tm.num_faces(),
+                "weighted energy: cotangents do not match the cut");
   int sides = 0;
   for (int s : cut.face_side) sides = std::max(sides, s + 1);
   Eigen::VectorXd e = Eigen::VectorXd::Zero(sides);
@@ -128,11 +132,15 @@ Eigen::VectorXd distortion_shape_gradient(DistortionEnergy energy, const CutMesh
     for (int s = 0; s < 2; ++s) {
       const double du = yamabe.v[s][k] / ell[k];
       switch (energy) {
-        case DistortionEnergy::Dirichlet: G[s] = du * du; break;
+        case DistortionEnergy::Dirichlet:
+          G[s] = du * du;
+          break;
         case DistortionEnergy::RescaledDirichlet:
           G[s] = -a_cut[n0 + k] * du * du - du * q[s][k] / ell[k];
           break;
-        case DistortionEnergy::Hencky: G[s] = -du * q[s][k] / ell[k]; break;
+        case DistortionEnergy::Hencky:
+          G[s] = -du * q[s][k] / ell[k];
+          break;
       }
     }
     sigma[k] = side_weight[0] * G[0] - side_weight[1] * G[1];

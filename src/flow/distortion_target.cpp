@@ -40,8 +40,9 @@ int written_record(const CutFlow& f) { return static_cast<int>(f.history().size(
 int written_record(const MultiRegionFlow& f) { return f.iteration_written(); }
 
 template <class Flow, class Phi, class Record>
-DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0, const CutFlowOptions& options,
-                              const DistortionTargetOptions& target, std::unique_ptr<Flow>& out,
+DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
+                              const CutFlowOptions& options, const DistortionTargetOptions& target,
+                              std::unique_ptr<Flow>& out,
                               const std::function<void(const Record&)>& on_iteration,
                               const std::function<void(const AlphaStage&)>& on_stage) {
   CUTFLOW_CHECK(target.max_distortion > 0 && std::isfinite(target.max_distortion),
@@ -51,7 +52,8 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0, const Cut
                     target.bracket_ratio > 1,
                 "distortion target: bad search settings");
   const double goal = target.predicted_target > 0 ? target.predicted_target : target.max_distortion;
-  double alpha = target.alpha_start > 0 ? target.alpha_start : default_length_weight(options.energy);
+  double alpha =
+      target.alpha_start > 0 ? target.alpha_start : default_length_weight(options.energy);
   CUTFLOW_CHECK(alpha > 0, "distortion target: the first length weight must be positive");
 
   DistortionTargetResult result;
@@ -77,20 +79,26 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0, const Cut
     s.cut_length_normalized = last.cut_length_normalized;
     s.E_total = last.E_total;
     // A vanished cut leaves a closed surface unflattenable: never a solution.
-    s.meets = why != StopReason::CutVanished && last.crossings > 0 && s.predicted_distortion <= goal;
+    s.meets =
+        why != StopReason::CutVanished && last.crossings > 0 && s.predicted_distortion <= goal;
     result.path.push_back(s);
     ends.push_back(out->phi());
     if (on_stage) on_stage(s);
     if (why == StopReason::Interrupted) break;
 
-    if (s.meets) alpha_meet = std::max(alpha_meet, alpha);
-    else alpha_fail = std::min(alpha_fail, alpha);
+    if (s.meets)
+      alpha_meet = std::max(alpha_meet, alpha);
+    else
+      alpha_fail = std::min(alpha_fail, alpha);
     // The next stage starts from the longest-seamed state that met the target at the largest α
     // (shortening seams is the flow's natural direction), else from the least distorted one.
     int from = -1;
     for (int k = 0; k < static_cast<int>(result.path.size()); ++k) {
       const AlphaStage& p = result.path[k];
-      if (from < 0) { from = k; continue; }
+      if (from < 0) {
+        from = k;
+        continue;
+      }
       const AlphaStage& q = result.path[from];
       const bool better = alpha_meet > 0 ? (p.meets && (!q.meets || p.alpha > q.alpha))
                                          : p.predicted_distortion < q.predicted_distortion;
@@ -104,10 +112,14 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0, const Cut
         result.path[m - 1].alpha < result.path[m - 2].alpha &&
         result.path[m - 1].predicted_distortion > 0.98 * result.path[m - 2].predicted_distortion)
       break;
-    if (!std::isfinite(alpha_fail)) alpha *= target.growth;
-    else if (alpha_meet == 0) alpha /= target.growth;
-    else if (alpha_fail / alpha_meet < target.bracket_ratio) break;
-    else alpha = std::sqrt(alpha_meet * alpha_fail);
+    if (!std::isfinite(alpha_fail))
+      alpha *= target.growth;
+    else if (alpha_meet == 0)
+      alpha /= target.growth;
+    else if (alpha_fail / alpha_meet < target.bracket_ratio)
+      break;
+    else
+      alpha = std::sqrt(alpha_meet * alpha_fail);
   }
 
   // The shortest seams that meet the target, else the least distortion.
@@ -150,8 +162,8 @@ DistortionTargetResult cut_to_distortion_target(
     const DistortionTargetOptions& target, std::unique_ptr<MultiRegionFlow>& flow,
     const std::function<void(const MultiRegionRecord&)>& on_iteration,
     const std::function<void(const AlphaStage&)>& on_stage) {
-  return search<MultiRegionFlow, Eigen::MatrixXd, MultiRegionRecord>(tm, phi, options, target,
-                                                                     flow, on_iteration, on_stage);
+  return search<MultiRegionFlow, Eigen::MatrixXd, MultiRegionRecord>(tm, phi, options, target, flow,
+                                                                     on_iteration, on_stage);
 }
 
 }  // namespace cutflow

@@ -31,8 +31,8 @@ inline double scale_to_unit_area(TriangleMesh& tm, const CutFlowOptions& options
   CUTFLOW_CHECK(options.length_weight >= 0 && std::isfinite(options.length_weight),
                 who + ": length weight must be non-negative");
   const Eigen::VectorXd& eta = options.length_penalty;
-  CUTFLOW_CHECK(eta.size() == 0 || (eta.size() == tm.num_vertices() && eta.allFinite() &&
-                                    eta.minCoeff() >= 0),
+  CUTFLOW_CHECK(eta.size() == 0 ||
+                    (eta.size() == tm.num_vertices() && eta.allFinite() && eta.minCoeff() >= 0),
                 who + ": the length penalty needs one finite value >= 0 per vertex");
   const double area = face_areas(tm).sum();
   CUTFLOW_CHECK(area > 0 && std::isfinite(area), who + ": mesh has zero area");
@@ -70,7 +70,9 @@ inline double max_length_weight(const CutFlowOptions& options) {
   const auto& eta = options.length_penalty;
   return options.length_weight + (eta.size() > 0 ? std::max(0.0, eta.maxCoeff()) : 0.0);
 }
-inline bool has_length_step(const CutFlowOptions& options) { return max_length_weight(options) > 0; }
+inline bool has_length_step(const CutFlowOptions& options) {
+  return max_length_weight(options) > 0;
+}
 
 // Trust region on the implicit length step: the largest τ = time_step·2^−k whose diffusion
 // length √(τα) is at most 1.5 mean edge lengths. At α 0.01 on spot this is time_step itself;

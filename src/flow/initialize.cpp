@@ -75,7 +75,8 @@ Eigen::VectorXd initial_level_set(const TriangleMesh& tm, const std::string& spe
   const auto& x = spec.numbers;
   Eigen::VectorXd phi = plane_level_set(tm, Eigen::Vector3d(x[0], x[1], x[2]), x[3]);
   if (tm.num_vertices() > 0 && !(phi.minCoeff() < 0 && phi.maxCoeff() > 0))
-    throw ArgumentError(spec.name() + ": the plane misses the mesh (every vertex is on one "
+    throw ArgumentError(spec.name() +
+                        ": the plane misses the mesh (every vertex is on one "
                         "side), so there is nothing to cut");
   return phi;
 }

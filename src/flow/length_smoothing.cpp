@@ -80,7 +80,8 @@ const LengthSmoother& LengthSmootherCache::at(double tau) {
     // W_V + τ L_w, L_w the cotan Laplacian of −∇·(w∇) with w = α_L + η (edge weights the mean
     // of their ends); its pattern is L's, so the analysis is shared.
     if (divergence_for_ != alpha_) {
-      divergence_laplacian_ = cotan_laplacian(tm_, Eigen::VectorXd((alpha_ + penalty_.array()).matrix()));
+      divergence_laplacian_ =
+          cotan_laplacian(tm_, Eigen::VectorXd((alpha_ + penalty_.array()).matrix()));
       divergence_for_ = alpha_;
     }
     std::unique_ptr<LengthSmoother> smoother;

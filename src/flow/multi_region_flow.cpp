@@ -39,7 +39,6 @@ Eigen::VectorXd multi_cut_values(const MultiCutMesh& cut, const TriangleMesh& pa
   return out;
 }
 
-
 // Per cut vertex c and region r: (L_a^r x)_c, the row of region r's (weighted) stiffness matrix.
 Eigen::MatrixXd region_stiffness_at_cut(const MultiCutMesh& cut, const Eigen::MatrixX3d& cot,
                                         const Eigen::VectorXd& x, const Eigen::VectorXd& a = {}) {
@@ -84,11 +83,15 @@ Eigen::MatrixXd gradient_density(DistortionEnergy energy, const MultiCutMesh& cu
       if (!(ell(c, r) > 0)) continue;
       const double g = y.v(c, r) / ell(c, r);
       switch (energy) {
-        case DistortionEnergy::Dirichlet: D(c, r) = g * g; break;
+        case DistortionEnergy::Dirichlet:
+          D(c, r) = g * g;
+          break;
         case DistortionEnergy::RescaledDirichlet:
           D(c, r) = -a_cut[n0 + c] * g * g - g * q(c, r) / ell(c, r);
           break;
-        case DistortionEnergy::Hencky: D(c, r) = -g * q(c, r) / ell(c, r); break;
+        case DistortionEnergy::Hencky:
+          D(c, r) = -g * q(c, r) / ell(c, r);
+          break;
       }
     }
   return D;
@@ -184,8 +187,10 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
   band_.max_distance = redistance_band_width(options_, mean_edge_, 0.0);
   redistancer_ = std::make_unique<Redistancer>(tm_);
   islands_ = std::make_unique<IslandRemover>(tm_);
-  if (options_.redistance) phi_ = redistance_multi(*redistancer_, phi_, band_);
-  else project_level_set(phi_);
+  if (options_.redistance)
+    phi_ = redistance_multi(*redistancer_, phi_, band_);
+  else
+    project_level_set(phi_);
   if (options_.symmetry) options_.symmetry->apply(phi_);
   retire_empty_regions(phi_);
   parent_ = std::make_unique<YamabeParent>(tm_);  // after scaling: its areas are normalized
@@ -222,8 +227,12 @@ const MultiRegionRecord& MultiRegionFlow::evaluate() {
   rec.cut_length_normalized = cut_length(cut_);
   rec.cut_length = rec.cut_length_normalized * scale_;
   switch (options_.energy) {
-    case DistortionEnergy::Dirichlet: rec.E_distortion = rec.E_dirichlet; break;
-    case DistortionEnergy::Hencky: rec.E_distortion = rec.E_hencky; break;
+    case DistortionEnergy::Dirichlet:
+      rec.E_distortion = rec.E_dirichlet;
+      break;
+    case DistortionEnergy::Hencky:
+      rec.E_distortion = rec.E_hencky;
+      break;
     case DistortionEnergy::RescaledDirichlet: {
       const auto e = weighted_dirichlet_energy(as_cut_mesh(cut_), yamabe_.faces.cotan, yamabe_.u,
                                                multi_cut_values(cut_, tm_, rescaling_));
@@ -233,7 +242,8 @@ const MultiRegionRecord& MultiRegionFlow::evaluate() {
   }
   if (options_.length_penalty.size() > 0)
     rec.E_penalty = penalized_cut_length(tm_, cut_, options_.length_penalty);
-  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized + rec.E_penalty;
+  rec.E_total =
+      rec.E_distortion + options_.length_weight * rec.cut_length_normalized + rec.E_penalty;
   rec.region_patches = region_patch_counts(cut_);
   for (int p : rec.region_patches) rec.regions += p > 0, rec.patches += p;
   rec.triple_points = cut_.num_triple_points();
@@ -259,11 +269,12 @@ void MultiRegionFlow::step() {
   const Eigen::VectorXd a_cut = options_.energy == DistortionEnergy::RescaledDirichlet
                                     ? multi_cut_values(cut_, tm_, rescaling_)
                                     : Eigen::VectorXd();
-  const Eigen::MatrixXd density = gradient_density(options_.energy, cut_, yamabe_, dirichlet_, a_cut);
+  const Eigen::MatrixXd density =
+      gradient_density(options_.energy, cut_, yamabe_, dirichlet_, a_cut);
   sigma_ = smooth_multi_slivers(cut_, multi_shape_gradient(cut_, density), options_.sliver_aspect);
   const double smoothing = options_.velocity_smoothing >= 0 ? options_.velocity_smoothing
-                           : options_.length_weight <= 0.1 ? 2.0
-                                                           : 0.0;
+                           : options_.length_weight <= 0.1  ? 2.0
+                                                            : 0.0;
   if (smoothing > 0) {
     Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic> active =
         Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>::Zero(sigma_.rows(), N);
@@ -341,8 +352,10 @@ void MultiRegionFlow::advance(double tau) {
   // The band for the next step, which may take up to twice this τ.
   band_.max_distance =
       redistance_band_width(options_, mean_edge_, std::min(2 * tau, options_.time_step));
-  if (options_.redistance) phi_ = redistance_multi(*redistancer_, phi_, band_);
-  else project_level_set(phi_);
+  if (options_.redistance)
+    phi_ = redistance_multi(*redistancer_, phi_, band_);
+  else
+    project_level_set(phi_);
   // Islands smaller than one mean vertex area (a single vertex whose region barely reaches
   // it) are below the resolution of φ: their crossings sit at t ≈ δ, so their dual lengths are
   // tiny and their σ are the flow's worst outliers (measured up to 10⁵× the clip limit); left

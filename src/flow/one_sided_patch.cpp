@@ -9,7 +9,8 @@
 namespace cutflow {
 
 double side_area(const CutMesh& cut, const Eigen::VectorXd& face_area, int side) {
-  CUTFLOW_CHECK(face_area.size() == cut.tm.num_faces(), "side area: face areas do not match the cut");
+  CUTFLOW_CHECK(face_area.size() == cut.tm.num_faces(),
+                "side area: face areas do not match the cut");
   double a = 0;
   for (int f = 0; f < cut.tm.num_faces(); ++f)
     if (cut.face_side[f] == side) a += face_area[f];
@@ -74,7 +75,8 @@ CutMesh restrict_to_side(const CutMesh& cut, int side, std::vector<int>* old_ver
   for (int v = 0; v < n0; ++v) kept_parents += used[v];
   out.num_parent_vertices = kept_parents;
   out.tm.V.resize(static_cast<Eigen::Index>(old_of.size()), 3);
-  for (size_t i = 0; i < old_of.size(); ++i) out.tm.V.row(static_cast<Eigen::Index>(i)) = cut.tm.V.row(old_of[i]);
+  for (size_t i = 0; i < old_of.size(); ++i)
+    out.tm.V.row(static_cast<Eigen::Index>(i)) = cut.tm.V.row(old_of[i]);
   int faces = 0;
   for (int f = 0; f < cut.tm.num_faces(); ++f) faces += cut.face_side[f] == side;
   out.tm.F.resize(faces, 3);

@@ -48,11 +48,10 @@ Eigen::VectorXd smooth_sliver_values(const CutMesh& cut, const Eigen::VectorXd& 
 
 namespace cutflow {
 
-Eigen::MatrixXd sobolev_smooth_along_cut(const TriangleMesh& tm, int num_parent_vertices,
-                                         const std::vector<std::array<int, 2>>& segments,
-                                         const Eigen::MatrixXd& values,
-                                         const Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>& active,
-                                         double s) {
+Eigen::MatrixXd sobolev_smooth_along_cut(
+    const TriangleMesh& tm, int num_parent_vertices,
+    const std::vector<std::array<int, 2>>& segments, const Eigen::MatrixXd& values,
+    const Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>& active, double s) {
   const int m = static_cast<int>(values.rows()), n0 = num_parent_vertices;
   if (!(s > 0) || m == 0) return values;
   Eigen::MatrixXd out = values;

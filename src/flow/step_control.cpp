@@ -20,9 +20,12 @@ double adaptive_time_step(std::vector<double> speeds, double tau_max, double max
 
 std::string to_string(StepControl c) {
   switch (c) {
-    case StepControl::Fixed: return "fixed";
-    case StepControl::Adaptive: return "adaptive";
-    case StepControl::LineSearch: return "line-search";
+    case StepControl::Fixed:
+      return "fixed";
+    case StepControl::Adaptive:
+      return "adaptive";
+    case StepControl::LineSearch:
+      return "line-search";
   }
   return "unknown";
 }
@@ -38,8 +41,8 @@ bool window_converged(double E_before, double E_now, int window, double toleranc
   return window > 0 && std::abs(E_before - E_now) <= tolerance * window * std::abs(E_now);
 }
 
-bool stop_test_converged(const std::vector<double>& E, const std::vector<int>& rejected,
-                         int window, double tolerance, double max_backtracked) {
+bool stop_test_converged(const std::vector<double>& E, const std::vector<int>& rejected, int window,
+                         double tolerance, double max_backtracked) {
   const int k = static_cast<int>(E.size()) - 1;
   if (window <= 0 || k < window || rejected.size() != E.size()) return false;
   double best_before = E[0];

@@ -56,7 +56,8 @@ SymmetryTransform parse_given(const std::string& spec) {
     if (!parse_numbers(spec.substr(9), x) || x.size() != 4) bad_spec(spec, kSpecs);
     const Eigen::Vector3d a(x[0], x[1], x[2]);
     if (!(a.norm() > 0)) bad_spec(spec, "needs a nonzero axis");
-    if (x[3] != std::floor(x[3]) || x[3] < 2 || x[3] > 64) bad_spec(spec, "needs K an integer in 2 ... 64");
+    if (x[3] != std::floor(x[3]) || x[3] < 2 || x[3] > 64)
+      bad_spec(spec, "needs K an integer in 2 ... 64");
     t.reflection = false;
     t.axis = a / a.norm();
     t.k = static_cast<int>(x[3]);
@@ -68,7 +69,8 @@ SymmetryTransform parse_given(const std::string& spec) {
 double mean_edge(const TriangleMesh& tm) {
   double sum = 0;
   for (int f = 0; f < tm.num_faces(); ++f)
-    for (int c = 0; c < 3; ++c) sum += (tm.V.row(tm.F(f, c)) - tm.V.row(tm.F(f, (c + 1) % 3))).norm();
+    for (int c = 0; c < 3; ++c)
+      sum += (tm.V.row(tm.F(f, c)) - tm.V.row(tm.F(f, (c + 1) % 3))).norm();
   return sum / (3.0 * std::max(1, tm.num_faces()));
 }
 
@@ -213,7 +215,8 @@ SymmetryTransform detect_reflection_plane(const TriangleMesh& tm) {
   return best;
 }
 
-SymmetryTransform symmetry_transform(const std::string& spec, const TriangleMesh& tm, double tolerance) {
+SymmetryTransform symmetry_transform(const std::string& spec, const TriangleMesh& tm,
+                                     double tolerance) {
   if (spec == "auto") {
     SymmetryTransform t = detect_reflection_plane(tm);
     if (!(t.residual <= tolerance)) {
@@ -306,7 +309,8 @@ void LevelSetSymmetrizer::choose_permutations(const Eigen::MatrixXd& phi) {
       int ba = -1, bb = -1;
       for (int a = 0; a < N; ++a)
         for (int b = 0; b < N; ++b)
-          if (perm[a] < 0 && !taken[b] && overlap(a, b) > best) best = overlap(a, b), ba = a, bb = b;
+          if (perm[a] < 0 && !taken[b] && overlap(a, b) > best)
+            best = overlap(a, b), ba = a, bb = b;
       perm[ba] = bb;
       taken[bb] = 1;
     }

@@ -1,8 +1,8 @@
 #include "cutflow/flow/vertex_penalty.h"
 
+#include "../mesh/polygon_soup.h"  // the input's vertices as stored, before repairs
 #include "cutflow/core/errors.h"
 #include "cutflow/core/vertex_values_file.h"
-#include "../mesh/polygon_soup.h"  // the input's vertices as stored, before repairs
 
 #include <array>
 #include <cctype>
@@ -31,16 +31,18 @@ Eigen::Vector3d barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
 
 template <class Cut>
 double penalized_length(const TriangleMesh& parent, const Cut& cut, const Eigen::VectorXd& eta) {
-  CUTFLOW_CHECK(eta.size() == parent.num_vertices(), "penalized cut length: " +
-                std::to_string(eta.size()) + " penalties for " +
-                std::to_string(parent.num_vertices()) + " vertices");
+  CUTFLOW_CHECK(eta.size() == parent.num_vertices(),
+                "penalized cut length: " + std::to_string(eta.size()) + " penalties for " +
+                    std::to_string(parent.num_vertices()) + " vertices");
   double total = 0;
   for (size_t s = 0; s < cut.segments.size(); ++s) {
     const int f = cut.segment_face[s];
     const Eigen::Vector3i tri = parent.F.row(f);
-    const Eigen::Vector3d a = parent.V.row(tri[0]), b = parent.V.row(tri[1]), c = parent.V.row(tri[2]);
+    const Eigen::Vector3d a = parent.V.row(tri[0]), b = parent.V.row(tri[1]),
+                          c = parent.V.row(tri[2]);
     const Eigen::Vector3d e(eta[tri[0]], eta[tri[1]], eta[tri[2]]);
-    const Eigen::Vector3d p = cut.tm.V.row(cut.segments[s][0]), q = cut.tm.V.row(cut.segments[s][1]);
+    const Eigen::Vector3d p = cut.tm.V.row(cut.segments[s][0]),
+                          q = cut.tm.V.row(cut.segments[s][1]);
     const double ep = barycentric(p, a, b, c).dot(e), eq = barycentric(q, a, b, c).dot(e);
     total += 0.5 * (ep + eq) * (q - p).norm();  // η linear along the segment
   }
@@ -78,7 +80,8 @@ std::optional<PlyPropertySpec> parse_ply_property_spec(const std::string& spec) 
   std::string path = spec.substr(0, colon), lower = path;
   for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   const auto ends_with = [&](const std::string& tail) {
-    return lower.size() > tail.size() && lower.compare(lower.size() - tail.size(), tail.size(), tail) == 0;
+    return lower.size() > tail.size() &&
+           lower.compare(lower.size() - tail.size(), tail.size(), tail) == 0;
   };
   const std::string property = spec.substr(colon + 1);
   if (!(ends_with(".ply") || ends_with(".ply.gz")) || property.find('/') != std::string::npos)
@@ -111,7 +114,8 @@ Eigen::VectorXd checked_property(const std::string& spec, const PlyPropertySpec&
 Eigen::VectorXd read_penalty_values(const std::string& spec, int count) {
   const std::optional<PlyPropertySpec> ply = parse_ply_property_spec(spec);
   if (!ply) return read_vertex_values(spec, count, "penalty file");
-  return checked_property(spec, *ply, internal::read_polygon_soup(ply->path, {ply->property}), count);
+  return checked_property(spec, *ply, internal::read_polygon_soup(ply->path, {ply->property}),
+                          count);
 }
 
 Eigen::VectorXd load_vertex_penalty(const std::string& spec, const std::string& mesh_path,
@@ -119,12 +123,12 @@ Eigen::VectorXd load_vertex_penalty(const std::string& spec, const std::string& 
   // A property of the input PLY itself: one read gives the positions and the values.
   const std::optional<PlyPropertySpec> ply = parse_ply_property_spec(spec);
   const bool same = ply && ply->path == mesh_path;
-  const internal::PolygonSoup soup =
-      internal::read_polygon_soup(mesh_path, same ? std::vector<std::string>{ply->property}
-                                                  : std::vector<std::string>{});
+  const internal::PolygonSoup soup = internal::read_polygon_soup(
+      mesh_path, same ? std::vector<std::string>{ply->property} : std::vector<std::string>{});
   Eigen::MatrixX3d points(static_cast<Eigen::Index>(soup.points.size()), 3);
   for (size_t i = 0; i < soup.points.size(); ++i)
-    points.row(static_cast<Eigen::Index>(i)) << soup.points[i].x(), soup.points[i].y(), soup.points[i].z();
+    points.row(static_cast<Eigen::Index>(i)) << soup.points[i].x(), soup.points[i].y(),
+        soup.points[i].z();
   const int count = static_cast<int>(points.rows());
   const Eigen::VectorXd values =
       same ? checked_property(spec, *ply, soup, count) : read_penalty_values(spec, count);
@@ -133,10 +137,12 @@ Eigen::VectorXd load_vertex_penalty(const std::string& spec, const std::string& 
 
 Eigen::VectorXd load_vertex_penalty(const std::string& spec, const Eigen::MatrixXd& V,
                                     const TriangleMesh& loaded) {
-  return transfer_input_vertex_values(V, read_penalty_values(spec, static_cast<int>(V.rows())), loaded, spec);
+  return transfer_input_vertex_values(V, read_penalty_values(spec, static_cast<int>(V.rows())),
+                                      loaded, spec);
 }
 
-double penalized_cut_length(const TriangleMesh& parent, const CutMesh& cut, const Eigen::VectorXd& eta) {
+double penalized_cut_length(const TriangleMesh& parent, const CutMesh& cut,
+                            const Eigen::VectorXd& eta) {
   return penalized_length(parent, cut, eta);
 }
 

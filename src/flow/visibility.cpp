@@ -46,14 +46,16 @@ Eigen::Vector3d parse_point(const std::string& spec) {
     if (!parse_number(t, x)) bad_spec(spec, "must be X,Y,Z (three finite numbers) or views:K");
     v.push_back(x);
   }
-  if (v.size() != 3 || spec.back() == ',') bad_spec(spec, "must be X,Y,Z (three finite numbers) or views:K");
+  if (v.size() != 3 || spec.back() == ',')
+    bad_spec(spec, "must be X,Y,Z (three finite numbers) or views:K");
   return {v[0], v[1], v[2]};
 }
 
 double mean_edge(const TriangleMesh& tm) {
   double sum = 0;
   for (int f = 0; f < tm.num_faces(); ++f)
-    for (int c = 0; c < 3; ++c) sum += (tm.V.row(tm.F(f, c)) - tm.V.row(tm.F(f, (c + 1) % 3))).norm();
+    for (int c = 0; c < 3; ++c)
+      sum += (tm.V.row(tm.F(f, c)) - tm.V.row(tm.F(f, (c + 1) % 3))).norm();
   return tm.num_faces() > 0 ? sum / (3.0 * tm.num_faces()) : 0;
 }
 
@@ -110,7 +112,8 @@ std::vector<Eigen::Vector3d> camera_positions(const std::vector<std::string>& sp
 Eigen::MatrixX3d vertex_normals(const TriangleMesh& tm) {
   Eigen::MatrixX3d n = Eigen::MatrixX3d::Zero(tm.num_vertices(), 3);
   for (int f = 0; f < tm.num_faces(); ++f) {
-    const Eigen::Vector3d a = tm.V.row(tm.F(f, 0)), b = tm.V.row(tm.F(f, 1)), c = tm.V.row(tm.F(f, 2));
+    const Eigen::Vector3d a = tm.V.row(tm.F(f, 0)), b = tm.V.row(tm.F(f, 1)),
+                          c = tm.V.row(tm.F(f, 2));
     const Eigen::Vector3d area_normal = 0.5 * (b - a).cross(c - a);
     for (int k = 0; k < 3; ++k) n.row(tm.F(f, k)) += area_normal.transpose();
   }
@@ -126,8 +129,9 @@ Eigen::VectorXd vertex_visibility(const TriangleMesh& tm, const Eigen::Vector3d&
   return visibility_on(tree, vertex_normals(tm), camera, 1e-3 * mean_edge(tm));
 }
 
-VisibilityPenalty visibility_penalty(const TriangleMesh& tm, const std::vector<Eigen::Vector3d>& cameras,
-                                     double weight, double smoothing) {
+VisibilityPenalty visibility_penalty(const TriangleMesh& tm,
+                                     const std::vector<Eigen::Vector3d>& cameras, double weight,
+                                     double smoothing) {
   CUTFLOW_CHECK(!cameras.empty(), "visibility penalty: no camera");
   CUTFLOW_CHECK(weight >= 0 && std::isfinite(weight), "visibility penalty: weight must be >= 0");
   VisibilityPenalty out;
@@ -148,7 +152,8 @@ VisibilityPenalty visibility_penalty(const TriangleMesh& tm, const std::vector<E
     // Inside a closed surface: an odd number of crossings along any ray (a skewed direction
     // avoids edges and vertices hit exactly).
     if (closed && tree.ray_crossings(cam, Eigen::Vector3d(0.5773, 0.5774, 0.5775)) % 2 == 1)
-      out.warnings.push_back(std::string(where) + " is inside the mesh: it sees only the inner side");
+      out.warnings.push_back(std::string(where) +
+                             " is inside the mesh: it sees only the inner side");
     Eigen::VectorXd v = visibility_on(tree, normals, cam, 1e-3 * h);
     out.visible_vertices.push_back(static_cast<int>((v.array() > 0).count()));
     if (out.visible_vertices.back() == 0)

@@ -34,14 +34,14 @@ void write_cut_polylines_obj(const std::string& path, const CutMesh& cut,
   write_file_atomically(path, os.str());
 }
 
-void write_cut_mesh_obj(const std::string& path, const CutMesh& cut, const TriangleMesh& positions) {
+void write_cut_mesh_obj(const std::string& path, const CutMesh& cut,
+                        const TriangleMesh& positions) {
   std::ostringstream os;
-  os << "# cutflow cut mesh: " << positions.num_vertices() << " vertices, "
-     << positions.num_faces() << " faces, grouped by region\n";
+  os << "# cutflow cut mesh: " << positions.num_vertices() << " vertices, " << positions.num_faces()
+     << " faces, grouped by region\n";
   for (int i = 0; i < positions.num_vertices(); ++i) put_vertex(os, positions.V.row(i));
-  const int regions = cut.face_side.empty()
-                          ? 0
-                          : *std::max_element(cut.face_side.begin(), cut.face_side.end()) + 1;
+  const int regions =
+      cut.face_side.empty() ? 0 : *std::max_element(cut.face_side.begin(), cut.face_side.end()) + 1;
   for (int s = 0; s < regions; ++s) {
     bool any = false;
     for (int f = 0; f < positions.num_faces(); ++f) {

@@ -23,7 +23,8 @@ struct ClosestPointTree::Impl {
   Tree tree;
 };
 
-ClosestPointTree::ClosestPointTree(const TriangleMesh& tm) : tm_(tm), impl_(std::make_unique<Impl>()) {
+ClosestPointTree::ClosestPointTree(const TriangleMesh& tm)
+    : tm_(tm), impl_(std::make_unique<Impl>()) {
   impl_->triangles.reserve(static_cast<size_t>(tm.num_faces()));
   for (int f = 0; f < tm.num_faces(); ++f) {
     auto p = [&](int c) { return to_point(tm.V.row(tm.F(f, c)).transpose()); };

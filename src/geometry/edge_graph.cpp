@@ -15,8 +15,8 @@ EdgeGraph build_edge_graph(const TriangleMesh& tm) {
   for (int f = 0; f < tm.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int a = tm.F(f, k), b = tm.F(f, (k + 1) % 3);
-      const std::uint64_t key =
-          (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+      const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) |
+                                static_cast<std::uint32_t>(std::max(a, b));
       auto [it, inserted] = id.emplace(key, static_cast<int>(g.ends.size()));
       if (inserted) {
         const int e = it->second;

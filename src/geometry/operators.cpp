@@ -58,8 +58,8 @@ FaceGeometry face_geometry(const TriangleMesh& tm, int f, bool with_angles = tru
   if (g.is_degenerate) {
     // The widest corner (opposite the longest edge) gets π, the others 0: the limit of a
     // flattening triangle, and it keeps every face's angle sum at π (Gauss–Bonnet).
-    const int widest = static_cast<int>(
-        std::max_element(g.length.begin(), g.length.end()) - g.length.begin());
+    const int widest =
+        static_cast<int>(std::max_element(g.length.begin(), g.length.end()) - g.length.begin());
     g.angle[widest] = M_PI;
     return g;  // area and cotangents stay 0: the face contributes nothing
   }
@@ -147,9 +147,7 @@ Eigen::VectorXd face_areas(const TriangleMesh& tm) {
   return out;
 }
 
-Eigen::MatrixX3d corner_cotans(const TriangleMesh& tm) {
-  return face_operators(tm).cotan;
-}
+Eigen::MatrixX3d corner_cotans(const TriangleMesh& tm) { return face_operators(tm).cotan; }
 
 FaceOperators face_operators(const TriangleMesh& tm) {
   check_mesh(tm, "face_operators");
@@ -169,9 +167,9 @@ FaceOperators refined_face_operators(const TriangleMesh& refined,
                                      const Eigen::MatrixX3i& parent_F,
                                      const FaceOperators& parent_faces) {
   check_mesh(refined, "refined_face_operators");
-  CUTFLOW_CHECK(parent_faces.cotan.rows() == parent_F.rows() &&
-                    parent_faces.area.size() == parent_F.rows(),
-                "refined_face_operators: parent face operators do not match the parent faces");
+  CUTFLOW_CHECK(
+      parent_faces.cotan.rows() == parent_F.rows() && parent_faces.area.size() == parent_F.rows(),
+      "refined_face_operators: parent face operators do not match the parent faces");
   CUTFLOW_CHECK(static_cast<int>(face_parent.size()) == refined.num_faces(),
                 "refined_face_operators: face_parent has the wrong size");
   FaceOperators out;

@@ -8,7 +8,9 @@
 
 namespace cutflow {
 
-int euler_characteristic(const TriangleMesh& tm) { return euler_characteristic(tm, build_edge_graph(tm)); }
+int euler_characteristic(const TriangleMesh& tm) {
+  return euler_characteristic(tm, build_edge_graph(tm));
+}
 
 int euler_characteristic(const TriangleMesh& tm, const EdgeGraph& t) {
   std::vector<char> used(static_cast<size_t>(tm.num_vertices()), 0);
@@ -18,7 +20,9 @@ int euler_characteristic(const TriangleMesh& tm, const EdgeGraph& t) {
   return nv - static_cast<int>(t.ends.size()) + tm.num_faces();
 }
 
-std::vector<std::vector<int>> boundary_loops(const TriangleMesh& tm) { return boundary_loops(tm, build_edge_graph(tm)); }
+std::vector<std::vector<int>> boundary_loops(const TriangleMesh& tm) {
+  return boundary_loops(tm, build_edge_graph(tm));
+}
 
 std::vector<std::vector<int>> boundary_loops(const TriangleMesh& tm, const EdgeGraph& t) {
   // Boundary halfedges a→b in face orientation: the face lies to their left.
@@ -41,7 +45,8 @@ std::vector<std::vector<int>> boundary_loops(const TriangleMesh& tm, const EdgeG
     if (seen[s]) continue;
     std::vector<int> loop;
     for (int v = s; !seen[v]; v = next[v]) {
-      if (next[v] < 0) throw TopologyError("boundary_loops: open boundary chain at vertex " + std::to_string(v));
+      if (next[v] < 0)
+        throw TopologyError("boundary_loops: open boundary chain at vertex " + std::to_string(v));
       seen[v] = 1;
       loop.push_back(v);
     }

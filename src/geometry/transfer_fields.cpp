@@ -11,8 +11,10 @@ Eigen::MatrixXd transfer_vertex_fields(const TriangleMesh& source, const Eigen::
                                        const Eigen::MatrixXd& points, FieldTransferStats* stats) {
   if (values.rows() != source.num_vertices())
     throw InvalidInputError("transfer_vertex_fields: " + std::to_string(values.rows()) +
-                            " value rows for " + std::to_string(source.num_vertices()) + " vertices");
-  if (source.num_faces() == 0) throw InvalidInputError("transfer_vertex_fields: the source has no faces");
+                            " value rows for " + std::to_string(source.num_vertices()) +
+                            " vertices");
+  if (source.num_faces() == 0)
+    throw InvalidInputError("transfer_vertex_fields: the source has no faces");
   const ClosestPointTree tree(source);
   Eigen::MatrixXd out(points.rows(), values.cols());
   double max_d = 0, sum_d = 0;

@@ -63,7 +63,8 @@ InitSpec parse_init_spec(const std::string& text) {
     const bool plane = kind == "plane";
     s.kind = plane ? InitSpec::Kind::Plane : InitSpec::Kind::Patch;
     for (const auto& a : args) s.numbers.push_back(number(s, a));
-    if (s.numbers.size() != 4) fail(s, plane ? "expected plane:NX,NY,NZ,D" : "expected patch:X,Y,Z,R");
+    if (s.numbers.size() != 4)
+      fail(s, plane ? "expected plane:NX,NY,NZ,D" : "expected patch:X,Y,Z,R");
     if (plane && s.numbers[0] == 0 && s.numbers[1] == 0 && s.numbers[2] == 0)
       fail(s, "the normal must be a finite nonzero vector");
     if (!plane && !(s.numbers[3] > 0)) fail(s, "the radius must be positive");
@@ -74,7 +75,8 @@ InitSpec parse_init_spec(const std::string& text) {
              : kind == "meancurv" ? InitSpec::Kind::MeanCurvature
                                   : InitSpec::Kind::Random;
     const size_t most = s.kind == InitSpec::Kind::Random ? 2 : 1;
-    if (args.size() > most) fail(s, most == 2 ? "expected random:K[,SEED]" : "expected " + kind + ":K");
+    if (args.size() > most)
+      fail(s, most == 2 ? "expected random:K[,SEED]" : "expected " + kind + ":K");
     const long long k = integer(s, args[0]);
     if (k < 2 || k > 256) fail(s, "the region count must be in [2, 256], got " + args[0]);
     s.regions = static_cast<int>(k);

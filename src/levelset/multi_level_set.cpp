@@ -2,8 +2,8 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/core/parse_number.h"
-#include "cutflow/levelset/init_spec.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/levelset/init_spec.h"
 #include "cutflow/solve/linear_solver.h"
 
 #include <Eigen/Geometry>  // cross product
@@ -86,9 +86,9 @@ Eigen::MatrixXd level_set_from_labels(const TriangleMesh& tm, const std::vector<
 
 Eigen::MatrixXd redistance_multi(const TriangleMesh& tm, const Eigen::MatrixXd& phi_in,
                                  const FastMarchingOptions& options) {
-  CUTFLOW_CHECK(phi_in.rows() == tm.num_vertices(), "redistance_multi: phi has " +
-                std::to_string(phi_in.rows()) + " rows for " +
-                std::to_string(tm.num_vertices()) + " vertices");
+  CUTFLOW_CHECK(phi_in.rows() == tm.num_vertices(),
+                "redistance_multi: phi has " + std::to_string(phi_in.rows()) + " rows for " +
+                    std::to_string(tm.num_vertices()) + " vertices");
   return redistance_multi(Redistancer(tm), phi_in, options);
 }
 
@@ -104,8 +104,7 @@ Eigen::MatrixXd redistance_multi(const Redistancer& redistancer, const Eigen::Ma
   return phi;
 }
 
-IslandRemover::IslandRemover(const TriangleMesh& tm)
-    : area_(vertex_dual_areas(tm)) {
+IslandRemover::IslandRemover(const TriangleMesh& tm) : area_(vertex_dual_areas(tm)) {
   const int nv = tm.num_vertices();
   // Vertex adjacency in CSR form (each edge listed from both faces; duplicates are harmless).
   start_.assign(nv + 1, 0);
@@ -148,8 +147,10 @@ int IslandRemover::remove(Eigen::MatrixXd& phi, double min_area) const {
       sum += area[v];
       for (int j = start[v]; j < start[v + 1]; ++j) {
         const int u = nbr[j];
-        if (label[u] != label[s]) touches_other = true;
-        else if (comp[u] < 0) comp[u] = s, queue.push_back(u);
+        if (label[u] != label[s])
+          touches_other = true;
+        else if (comp[u] < 0)
+          comp[u] = s, queue.push_back(u);
       }
     }
     // A component alone on its connected component of the mesh is a whole region, not an island.
@@ -254,7 +255,7 @@ std::vector<int> random_voronoi_labels(const TriangleMesh& tm, int K, unsigned s
   std::vector<char> taken(nv, 0);
   while (static_cast<int>(seeds.size()) < K) {
     const int v = static_cast<int>(rng() % static_cast<unsigned>(nv));  // portable, unlike
-    if (!taken[v]) taken[v] = 1, seeds.push_back(v);                     // uniform_int_distribution
+    if (!taken[v]) taken[v] = 1, seeds.push_back(v);                    // uniform_int_distribution
   }
   std::vector<int> labels(nv, 0);
   Eigen::VectorXd best = Eigen::VectorXd::Constant(nv, std::numeric_limits<double>::infinity());
@@ -313,8 +314,7 @@ std::vector<int> file_labels(const TriangleMesh& tm, const InitSpec& spec, int* 
     const auto x = parse_integer(item);
     if (!x) bad_spec(spec, "line " + std::to_string(lineno) + ": '" + item + "' is not an integer");
     if (*x < 0 || *x > 255)
-      bad_spec(spec, "label " + item + " on line " + std::to_string(lineno) +
-                         " outside [0, 255]");
+      bad_spec(spec, "label " + item + " on line " + std::to_string(lineno) + " outside [0, 255]");
     values.push_back(static_cast<int>(*x));
   }
   const int nv = tm.num_vertices(), nf = tm.num_faces();
@@ -352,16 +352,24 @@ Eigen::MatrixXd initial_multi_level_set(const TriangleMesh& tm, const std::strin
   std::vector<int> labels;
   int N = K;
   switch (spec.kind) {
-    case InitSpec::Kind::Normals: labels = normal_cluster_labels(tm, K); break;
-    case InitSpec::Kind::MeanCurvature: labels = mean_curvature_labels(tm, K); break;
-    case InitSpec::Kind::Random: labels = random_voronoi_labels(tm, K, spec.seed); break;
+    case InitSpec::Kind::Normals:
+      labels = normal_cluster_labels(tm, K);
+      break;
+    case InitSpec::Kind::MeanCurvature:
+      labels = mean_curvature_labels(tm, K);
+      break;
+    case InitSpec::Kind::Random:
+      labels = random_voronoi_labels(tm, K, spec.seed);
+      break;
     case InitSpec::Kind::Patch: {
       const auto& x = spec.numbers;
       N = 2;
       labels = patch_labels(tm, Eigen::Vector3d(x[0], x[1], x[2]), x[3]);
       break;
     }
-    default: labels = file_labels(tm, spec, &N); break;  // Labels
+    default:
+      labels = file_labels(tm, spec, &N);
+      break;  // Labels
   }
   return level_set_from_labels(tm, labels, N);
 }

@@ -129,12 +129,15 @@ std::vector<double> sizing_field(const Mesh& m, const Mesh::Property_map<EdgeInd
 }
 
 // Sharp edges (CGAL) or'ed with the boundary: the edges the remeshing keeps.
-long mark_constraints(const Mesh& m, double feature_angle, Mesh::Property_map<EdgeIndex, bool>& fixed) {
+long mark_constraints(const Mesh& m, double feature_angle,
+                      Mesh::Property_map<EdgeIndex, bool>& fixed) {
   PMP::detect_sharp_edges(m, feature_angle, fixed);
   long features = 0;
   for (EdgeIndex e : m.edges()) {
-    if (m.is_border(e)) fixed[e] = true;
-    else if (fixed[e]) ++features;
+    if (m.is_border(e))
+      fixed[e] = true;
+    else if (fixed[e])
+      ++features;
   }
   return features;
 }
@@ -184,14 +187,12 @@ class SizingRemesher {
     }
   }
 
- bool face_limit_hit() const { return face_limit_hit_; }
+  bool face_limit_hit() const { return face_limit_hit_; }
 
  private:
   Vec p(VertexIndex v) const { return vec(m_.point(v)); }
   double target(VertexIndex a, VertexIndex b) const { return 0.5 * (h_[a] + h_[b]); }
-  double length(EdgeIndex e) const {
-    return (p(m_.vertex(e, 0)) - p(m_.vertex(e, 1))).norm();
-  }
+  double length(EdgeIndex e) const { return (p(m_.vertex(e, 0)) - p(m_.vertex(e, 1))).norm(); }
   Vec normal(FaceIndex f) const {
     const HalfedgeIndex h = m_.halfedge(f);
     const Vec a = p(m_.source(h)), b = p(m_.target(h)), c = p(m_.target(m_.next(h)));
@@ -260,7 +261,8 @@ class SizingRemesher {
         if (l > 4.0 / 3.0 * target(m_.source(h), m_.target(h))) todo.emplace_back(l, h);
       }
       if (todo.empty()) return;
-      std::sort(todo.begin(), todo.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      std::sort(todo.begin(), todo.end(),
+                [](const auto& a, const auto& b) { return a.first > b.first; });
       long done = 0;
       for (const auto& item : todo) {
         if (static_cast<long>(m_.number_of_faces()) > face_limit_) {
@@ -324,7 +326,8 @@ class SizingRemesher {
       }
       if (touches_v1) continue;  // one of the two faces that disappear
       const Vec n_old = normal(f), n_new = (q[1] - q[0]).cross(q[2] - q[0]);
-      if (!(n_new.norm() > 1e-12 * n_old.norm()) || n_new.dot(n_old) < 0.5 * n_new.norm() * n_old.norm())
+      if (!(n_new.norm() > 1e-12 * n_old.norm()) ||
+          n_new.dot(n_old) < 0.5 * n_new.norm() * n_old.norm())
         return false;
     }
     const bool top_fixed = has_top && (fixed_[m_.edge(m_.next(h))]);
@@ -353,7 +356,8 @@ class SizingRemesher {
       const HalfedgeIndex h = m_.halfedge(e);
       if (length(e) < 0.8 * target(m_.source(h), m_.target(h))) todo.push_back(e);
     }
-    std::sort(todo.begin(), todo.end(), [&](EdgeIndex a, EdgeIndex b) { return length(a) < length(b); });
+    std::sort(todo.begin(), todo.end(),
+              [&](EdgeIndex a, EdgeIndex b) { return length(a) < length(b); });
     for (EdgeIndex e : todo) {
       if (m_.is_removed(e)) continue;
       const HalfedgeIndex h = m_.halfedge(e);
@@ -518,8 +522,8 @@ void remesh_by_classes(Mesh& m, double hmin, int iterations) {
     // New edges on constrained ones were marked by CGAL in `border`; carry features over.
     for (EdgeIndex e : m.edges())
       if (border[e] && !fixed[e]) {
-        const bool between = !m.is_border(e) &&
-                             cls[m.face(m.halfedge(e, 0))] != cls[m.face(m.halfedge(e, 1))];
+        const bool between =
+            !m.is_border(e) && cls[m.face(m.halfedge(e, 0))] != cls[m.face(m.halfedge(e, 1))];
         if (!between) fixed[e] = true;
       }
     m.remove_property_map(border);
@@ -544,9 +548,10 @@ RemeshSpec parse_remesh_spec(const std::string& text) {
   if (text == "adaptive" || text.rfind("adaptive:", 0) == 0) {
     spec.kind = RemeshSpec::Kind::Adaptive;
     spec.value = AdaptiveRemeshOptions{}.tolerance;
-    if (text.size() > 9 && (!number(text.substr(9), &spec.value) || !(spec.value > 0) ||
-                            !(spec.value < 1)))
-      spec.error = "'" + text + "': the chord tolerance TOL must be a number > 0 and < 1 (a "
+    if (text.size() > 9 &&
+        (!number(text.substr(9), &spec.value) || !(spec.value > 0) || !(spec.value < 1)))
+      spec.error = "'" + text +
+                   "': the chord tolerance TOL must be a number > 0 and < 1 (a "
                    "fraction of the bounding-box diagonal)";
     else if (text.size() == 9)
       spec.error = "'adaptive:' needs a tolerance after the colon";
@@ -554,7 +559,8 @@ RemeshSpec parse_remesh_spec(const std::string& text) {
   }
   spec.kind = RemeshSpec::Kind::Uniform;
   if (!number(text, &spec.value) || !(spec.value > 0) || !std::isfinite(spec.value))
-    spec.error = "'" + text + "' must be auto, none, adaptive[:TOL] or a number > 0 (uniform: x "
+    spec.error = "'" + text +
+                 "' must be auto, none, adaptive[:TOL] or a number > 0 (uniform: x "
                  "the mean edge length)";
   return spec;
 }
@@ -598,7 +604,8 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
     for (FaceIndex f : m.faces()) {
       const HalfedgeIndex g = m.halfedge(f);
       const VertexIndex a = m.source(g), b = m.target(g), c = m.target(m.next(g));
-      const double area = 0.5 * (vec(m.point(b)) - vec(m.point(a))).cross(vec(m.point(c)) - vec(m.point(a))).norm();
+      const double area =
+          0.5 * (vec(m.point(b)) - vec(m.point(a))).cross(vec(m.point(c)) - vec(m.point(a))).norm();
       const double hf = (h[a.idx()] + h[b.idx()] + h[c.idx()]) / 3;
       expected += area / (0.4330127 * hf * hf);
     }
@@ -630,8 +637,10 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
     remesh_by_classes(m, hmin, std::max(1, o.iterations / 2));
   }
   for (EdgeIndex e : m.edges()) {
-    if (m.is_border(e)) ++out.boundary_edges_after;
-    else if (fixed[e]) ++out.feature_edges_after;
+    if (m.is_border(e))
+      ++out.boundary_edges_after;
+    else if (fixed[e])
+      ++out.feature_edges_after;
   }
   m.remove_property_map(fixed);
   m.remove_property_map(hv);

@@ -50,7 +50,8 @@ class RepairLog {
 };
 
 // Steps 2-7 on a soup as read (`path` names it in messages).
-LoadResult load_soup(internal::PolygonSoup soup, const std::string& path, const LoadOptions& options) {
+LoadResult load_soup(internal::PolygonSoup soup, const std::string& path,
+                     const LoadOptions& options) {
   LoadResult result;
   MeshReport& report = result.report;
   report.path = path;
@@ -74,8 +75,7 @@ LoadResult load_soup(internal::PolygonSoup soup, const std::string& path, const 
   if (zero_area > 0)
     report.warnings.push_back("removed " + std::to_string(zero_area) +
                               " zero-area faces; this may have opened holes");
-  log.record("removed_duplicate_faces", internal::remove_duplicate_faces(soup),
-             "duplicate faces");
+  log.record("removed_duplicate_faces", internal::remove_duplicate_faces(soup), "duplicate faces");
   log.record("removed_unreferenced_vertices", internal::remove_unreferenced_points(soup),
              "unreferenced vertices");
   if (soup.polygons.empty()) throw InvalidInputError(path + ": no valid faces remain after repair");
@@ -117,9 +117,9 @@ LoadResult load_soup(internal::PolygonSoup soup, const std::string& path, const 
     double total_area = 0;
     for (FaceIndex f : mesh.faces()) {
       const HalfedgeIndex h = mesh.halfedge(f);
-      const double a = std::sqrt(CGAL::squared_area(mesh.point(mesh.source(h)),
-                                                    mesh.point(mesh.target(h)),
-                                                    mesh.point(mesh.target(mesh.next(h)))));
+      const double a =
+          std::sqrt(CGAL::squared_area(mesh.point(mesh.source(h)), mesh.point(mesh.target(h)),
+                                       mesh.point(mesh.target(mesh.next(h)))));
       faces_in[fcc[f]] += 1;
       area_in[fcc[f]] += a;
       total_area += a;
@@ -167,7 +167,8 @@ LoadResult load_mesh(const std::string& path, const LoadOptions& options) {
 
 LoadResult load_mesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::string& name,
                      const LoadOptions& options) {
-  CUTFLOW_CHECK(V.cols() == 3 && F.cols() == 3, name + ": expected #V x 3 positions and #F x 3 indices");
+  CUTFLOW_CHECK(V.cols() == 3 && F.cols() == 3,
+                name + ": expected #V x 3 positions and #F x 3 indices");
   CUTFLOW_CHECK(V.allFinite(), name + ": non-finite vertex coordinates");
   CUTFLOW_CHECK(F.size() == 0 || (F.minCoeff() >= 0 && F.maxCoeff() < V.rows()),
                 name + ": face index out of range [0, " + std::to_string(V.rows()) + ")");

@@ -29,8 +29,8 @@ TriangleMesh to_triangle_mesh(const Mesh& mesh) {
       tm.F(f, k++) = row[v.idx()];
     }
     if (k != 3 || mesh.degree(fi) != 3)
-      throw InvalidInputError("to_triangle_mesh: face " + std::to_string(fi.idx()) +
-                              " has " + std::to_string(mesh.degree(fi)) + " corners, not 3");
+      throw InvalidInputError("to_triangle_mesh: face " + std::to_string(fi.idx()) + " has " +
+                              std::to_string(mesh.degree(fi)) + " corners, not 3");
     ++f;
   }
   return tm;

@@ -103,9 +103,10 @@ MeshQualityReport assess_mesh_quality(const TriangleMesh& tm, const MeshQualityO
   if (p1 == 0 && p99 > 0)
     r.warnings.push_back("over 1% of the edges have zero length; consider --remesh");
   else if (r.edge_length_ratio_p99_p1 > options.edge_ratio_warn)
-    r.warnings.push_back(format("edge lengths vary by a factor %.3g (99th/1st percentile, > %g);"
-                                " consider --remesh",
-                                r.edge_length_ratio_p99_p1, options.edge_ratio_warn));
+    r.warnings.push_back(
+        format("edge lengths vary by a factor %.3g (99th/1st percentile, > %g);"
+               " consider --remesh",
+               r.edge_length_ratio_p99_p1, options.edge_ratio_warn));
   return r;
 }
 

@@ -27,8 +27,10 @@ std::string json_array(const std::vector<T>& v) {
   std::string out = "[";
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (i) out += ",";
-    if constexpr (std::is_same_v<T, std::string>) out += json_string(v[i]);
-    else out += std::to_string(v[i]);
+    if constexpr (std::is_same_v<T, std::string>)
+      out += json_string(v[i]);
+    else
+      out += std::to_string(v[i]);
   }
   return out + "]";
 }
@@ -45,8 +47,7 @@ void fill_mesh_report(const Mesh& mesh, MeshReport& report) {
   report.vertices = static_cast<long>(mesh.number_of_vertices());
   report.faces = static_cast<long>(mesh.number_of_faces());
   report.edges = static_cast<long>(mesh.number_of_edges());
-  report.euler_characteristic =
-      static_cast<int>(report.vertices - report.edges + report.faces);
+  report.euler_characteristic = static_cast<int>(report.vertices - report.edges + report.faces);
 
   // Components by flood fill over vertices (an isolated vertex is its own component).
   const std::size_t nv = mesh.num_vertices();  // includes removed slots if garbage exists
@@ -114,8 +115,8 @@ void fill_mesh_report(const Mesh& mesh, MeshReport& report) {
   }
   double total = 0;
   for (EdgeIndex e : mesh.edges())
-    total += std::sqrt(CGAL::squared_distance(mesh.point(mesh.vertex(e, 0)),
-                                              mesh.point(mesh.vertex(e, 1))));
+    total += std::sqrt(
+        CGAL::squared_distance(mesh.point(mesh.vertex(e, 0)), mesh.point(mesh.vertex(e, 1))));
   report.mean_edge_length = report.edges > 0 ? total / static_cast<double>(report.edges) : 0.0;
 }
 
@@ -167,8 +168,10 @@ std::string MeshReport::to_text() const {
   os << "bbox:            [" << bbox_min[0] << ", " << bbox_min[1] << ", " << bbox_min[2]
      << "] .. [" << bbox_max[0] << ", " << bbox_max[1] << ", " << bbox_max[2] << "]\n";
   os << "mean edge len.:  " << mean_edge_length << "\n";
-  if (repairs.empty()) os << "repairs:         none\n";
-  else os << "repairs:         " << total_repairs() << " in total\n";
+  if (repairs.empty())
+    os << "repairs:         none\n";
+  else
+    os << "repairs:         " << total_repairs() << " in total\n";
   for (const auto& [name, count] : repairs) os << "  " << name << ": " << count << "\n";
   for (const auto& w : warnings) os << "warning: " << w << "\n";
   return os.str();

@@ -84,8 +84,8 @@ long remove_unreferenced_points(PolygonSoup& soup);
 /// What the orientation analysis of a triangle soup found.
 struct OrientationAnalysis {
   bool is_orientable = true;
-  long faces_to_flip = 0;       ///< minimal flips, per edge-connected piece
-  long nonmanifold_edges = 0;   ///< edges with more than two incident triangles
+  long faces_to_flip = 0;         ///< minimal flips, per edge-connected piece
+  long nonmanifold_edges = 0;     ///< edges with more than two incident triangles
   std::size_t conflict_face = 0;  ///< a face on an orientation conflict (if not orientable)
 };
 

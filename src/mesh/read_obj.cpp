@@ -60,8 +60,7 @@ PolygonSoup read_obj(std::string_view data, const std::string& name) {
   }
   if (max_index >= static_cast<long long>(soup.points.size()))
     fail(name, at_line(max_index_line) + "face index " + std::to_string(max_index + 1) +
-                   " out of range (file has " + std::to_string(soup.points.size()) +
-                   " vertices)");
+                   " out of range (file has " + std::to_string(soup.points.size()) + " vertices)");
   return soup;
 }
 

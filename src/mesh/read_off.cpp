@@ -77,7 +77,8 @@ PolygonSoup read_off(std::string_view data, const std::string& name) {
       std::string_view ti = c.token();  // a face stays on its line
       long long idx = 0;
       if (ti.empty())
-        fail(name, at_line(c.line()) + "face has fewer indices than its count " + std::to_string(k));
+        fail(name,
+             at_line(c.line()) + "face has fewer indices than its count " + std::to_string(k));
       if (!parse_long(ti, idx)) fail(name, at_line(c.line()) + "bad face index " + quoted(ti));
       if (idx < 0 || idx >= nv)
         fail(name, at_line(c.line()) + "face index " + std::to_string(idx) +
@@ -87,7 +88,8 @@ PolygonSoup read_off(std::string_view data, const std::string& name) {
     soup.polygons.push_back(std::move(poly));
     c.next_line();
   }
-  if (!c.any_token(true).empty()) soup.warnings.push_back("trailing data after the last face ignored");
+  if (!c.any_token(true).empty())
+    soup.warnings.push_back("trailing data after the last face ignored");
   return soup;
 }
 

@@ -20,11 +20,11 @@ enum class PlyType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64
 
 bool ply_type(std::string_view s, PlyType& t) {
   static const std::pair<const char*, PlyType> table[] = {
-      {"char", PlyType::Int8},     {"int8", PlyType::Int8},      {"uchar", PlyType::UInt8},
-      {"uint8", PlyType::UInt8},   {"short", PlyType::Int16},    {"int16", PlyType::Int16},
-      {"ushort", PlyType::UInt16}, {"uint16", PlyType::UInt16},  {"int", PlyType::Int32},
-      {"int32", PlyType::Int32},   {"uint", PlyType::UInt32},    {"uint32", PlyType::UInt32},
-      {"float", PlyType::Float32}, {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+      {"char", PlyType::Int8},      {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
+      {"uint8", PlyType::UInt8},    {"short", PlyType::Int16},     {"int16", PlyType::Int16},
+      {"ushort", PlyType::UInt16},  {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
+      {"int32", PlyType::Int32},    {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
+      {"float", PlyType::Float32},  {"float32", PlyType::Float32}, {"double", PlyType::Float64},
       {"float64", PlyType::Float64}};
   for (const auto& [n, v] : table)
     if (s == n) {
@@ -36,10 +36,18 @@ bool ply_type(std::string_view s, PlyType& t) {
 
 std::size_t ply_size(PlyType t) {
   switch (t) {
-    case PlyType::Int8: case PlyType::UInt8: return 1;
-    case PlyType::Int16: case PlyType::UInt16: return 2;
-    case PlyType::Int32: case PlyType::UInt32: case PlyType::Float32: return 4;
-    case PlyType::Float64: return 8;
+    case PlyType::Int8:
+    case PlyType::UInt8:
+      return 1;
+    case PlyType::Int16:
+    case PlyType::UInt16:
+      return 2;
+    case PlyType::Int32:
+    case PlyType::UInt32:
+    case PlyType::Float32:
+      return 4;
+    case PlyType::Float64:
+      return 8;
   }
   return 1;
 }
@@ -64,9 +72,7 @@ class PlyValueReader {
  public:
   PlyValueReader(std::string_view data, int mode, const std::string& name)
       : data_(data), mode_(mode), cursor_(data), name_(name) {}
-  std::size_t remaining() const {
-    return mode_ == 0 ? cursor_.remaining() : data_.size() - pos_;
-  }
+  std::size_t remaining() const { return mode_ == 0 ? cursor_.remaining() : data_.size() - pos_; }
   double read(PlyType t, const char* what) {
     if (mode_ == 0) {
       std::string_view tok = cursor_.any_token(false);
@@ -77,7 +83,8 @@ class PlyValueReader {
       return x;
     }
     const std::size_t n = ply_size(t);
-    if (data_.size() - pos_ < n) fail(name_, std::string("truncated binary PLY while reading ") + what);
+    if (data_.size() - pos_ < n)
+      fail(name_, std::string("truncated binary PLY while reading ") + what);
     unsigned char b[8];
     std::memcpy(b, data_.data() + pos_, n);
     pos_ += n;
@@ -89,14 +96,43 @@ class PlyValueReader {
     }();
     if ((mode_ == 1) != little_host) std::reverse(b, b + n);
     switch (t) {
-      case PlyType::Int8: { std::int8_t v; std::memcpy(&v, b, 1); return v; }
-      case PlyType::UInt8: return b[0];
-      case PlyType::Int16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-      case PlyType::UInt16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-      case PlyType::Int32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::UInt32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::Float32: { float v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::Float64: { double v; std::memcpy(&v, b, 8); return v; }
+      case PlyType::Int8: {
+        std::int8_t v;
+        std::memcpy(&v, b, 1);
+        return v;
+      }
+      case PlyType::UInt8:
+        return b[0];
+      case PlyType::Int16: {
+        std::int16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case PlyType::UInt16: {
+        std::uint16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case PlyType::Int32: {
+        std::int32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::UInt32: {
+        std::uint32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::Float32: {
+        float v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::Float64: {
+        double v;
+        std::memcpy(&v, b, 8);
+        return v;
+      }
     }
     return 0;
   }
@@ -147,10 +183,14 @@ PlyHeader parse_ply_header(std::string_view data, const std::string& name) {
     }
     if (kw == "format") {
       std::string_view f = c.token();
-      if (f == "ascii") h.mode = 0;
-      else if (f == "binary_little_endian") h.mode = 1;
-      else if (f == "binary_big_endian") h.mode = 2;
-      else fail(name, at_line(line_no) + "unknown PLY format " + quoted(f));
+      if (f == "ascii")
+        h.mode = 0;
+      else if (f == "binary_little_endian")
+        h.mode = 1;
+      else if (f == "binary_big_endian")
+        h.mode = 2;
+      else
+        fail(name, at_line(line_no) + "unknown PLY format " + quoted(f));
     } else if (kw == "element") {
       PlyElement e;
       e.name = std::string(c.token());
@@ -221,7 +261,8 @@ VertexLayout locate_vertex_layout(const PlyHeader& h, const std::string& name,
       if (p.name == w && !p.is_list) found = k;
     }
     if (found == props.size())
-      fail(name, "PLY vertex element has no scalar property " + internal::quoted(w) + " (it has " + names + ")");
+      fail(name, "PLY vertex element has no scalar property " + internal::quoted(w) + " (it has " +
+                     names + ")");
     L.kept[found] = &soup.vertex_properties[w];
     L.kept[found]->reserve(static_cast<std::size_t>(L.count));
   }
@@ -233,10 +274,11 @@ void check_element_fits(const PlyElement& e, int mode, const PlyValueReader& r,
                         const std::string& name) {
   long double min_bytes = 0;
   for (const auto& p : e.properties)
-    min_bytes += mode == 0 ? 2 : static_cast<long double>(ply_size(p.is_list ? p.count_type : p.type));
+    min_bytes +=
+        mode == 0 ? 2 : static_cast<long double>(ply_size(p.is_list ? p.count_type : p.type));
   if (static_cast<long double>(e.count) * min_bytes > static_cast<long double>(r.remaining()) + 1)
-    fail(name, "header says " + std::to_string(e.count) + " " + e.name +
-                   " elements but only " + std::to_string(r.remaining()) +
+    fail(name, "header says " + std::to_string(e.count) + " " + e.name + " elements but only " +
+                   std::to_string(r.remaining()) +
                    " bytes of data remain (lying header or truncated file)");
 }
 
@@ -248,8 +290,7 @@ int face_list_property(const PlyElement& e, const std::string& name) {
       if (e.properties[k].is_list &&
           (e.properties[k].name == "vertex_indices" || e.properties[k].name == "vertex_index"))
         face_list = static_cast<int>(k);
-  if (e.name == "face" && face_list < 0)
-    fail(name, "PLY face element has no vertex_indices list");
+  if (e.name == "face" && face_list < 0) fail(name, "PLY face element has no vertex_indices list");
   return face_list;
 }
 
@@ -270,8 +311,8 @@ void read_element_records(const PlyElement& e, int mode, const VertexLayout& L, 
           const auto it = L.kept.find(k);
           if (it != L.kept.end()) it->second->push_back(x);
         }
-        if (is_vertex && (static_cast<int>(k) == ix || static_cast<int>(k) == iy ||
-                          static_cast<int>(k) == iz)) {
+        if (is_vertex &&
+            (static_cast<int>(k) == ix || static_cast<int>(k) == iy || static_cast<int>(k) == iz)) {
           if (!std::isfinite(x))
             fail(name, "non-finite coordinate in PLY vertex " + std::to_string(i));
           xyz[static_cast<int>(k) == ix ? 0 : static_cast<int>(k) == iy ? 1 : 2] = x;
@@ -281,8 +322,8 @@ void read_element_records(const PlyElement& e, int mode, const VertexLayout& L, 
       const double cnt = r.read(p.count_type, "list count");
       const std::size_t item = mode == 0 ? 2 : ply_size(p.type);
       if (cnt < 0 || cnt != std::floor(cnt) || cnt * item > r.remaining() + 1.0)
-        fail(name, "bad PLY list length " + std::to_string(static_cast<long long>(cnt)) +
-                       " in " + e.name + " " + std::to_string(i));
+        fail(name, "bad PLY list length " + std::to_string(static_cast<long long>(cnt)) + " in " +
+                       e.name + " " + std::to_string(i));
       const auto n = static_cast<std::size_t>(cnt);
       if (static_cast<int>(k) == face_list) {
         std::vector<std::size_t> poly(n);
@@ -290,8 +331,8 @@ void read_element_records(const PlyElement& e, int mode, const VertexLayout& L, 
           const double v = r.read(p.type, "face index");
           if (v < 0 || v >= static_cast<double>(nv) || v != std::floor(v))
             fail(name, "face " + std::to_string(i) + " has index " +
-                           std::to_string(static_cast<long long>(v)) +
-                           " out of range (file has " + std::to_string(nv) + " vertices)");
+                           std::to_string(static_cast<long long>(v)) + " out of range (file has " +
+                           std::to_string(nv) + " vertices)");
           poly[j] = static_cast<std::size_t>(v);
         }
         soup.polygons.push_back(std::move(poly));
@@ -326,7 +367,8 @@ PolygonSoup read_ply(std::string_view data, const std::string& name,
     read_element_records(e, header.mode, layout, face_list, r, name, soup);
   }
   if (!has_faces) fail(name, "PLY has no face element (a point cloud, not a surface)");
-  if (r.has_trailing_data()) soup.warnings.push_back("trailing data after the last PLY element ignored");
+  if (r.has_trailing_data())
+    soup.warnings.push_back("trailing data after the last PLY element ignored");
   return soup;
 }
 

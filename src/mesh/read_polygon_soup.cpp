@@ -106,15 +106,20 @@ PolygonSoup parse_polygon_soup(const std::string& bytes, const std::string& ext,
     format = sniff_format(bytes);
   std::string_view data(bytes);
   PolygonSoup soup;
-  if (format == "obj") soup = read_obj(data, name);
-  else if (format == "off") soup = read_off(data, name);
-  else if (format == "ply") soup = read_ply(data, name, vertex_properties);
-  else if (format == "stl") soup = read_stl(data, name);
-  else fail(name, "unrecognised mesh format (expected OBJ, OFF, PLY or STL)");
+  if (format == "obj")
+    soup = read_obj(data, name);
+  else if (format == "off")
+    soup = read_off(data, name);
+  else if (format == "ply")
+    soup = read_ply(data, name, vertex_properties);
+  else if (format == "stl")
+    soup = read_stl(data, name);
+  else
+    fail(name, "unrecognised mesh format (expected OBJ, OFF, PLY or STL)");
   if (soup.polygons.empty()) fail(name, "no faces found in " + format + " file");
   if (format != "ply" && !vertex_properties.empty())
-    fail(name, "vertex property " + internal::quoted(vertex_properties.front()) + " asked for, but the file is " +
-                   format + ", not PLY");
+    fail(name, "vertex property " + internal::quoted(vertex_properties.front()) +
+                   " asked for, but the file is " + format + ", not PLY");
   return soup;
 }
 

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <unordered_map>
 #include <string_view>
+#include <unordered_map>
 
 namespace cutflow::internal {
 
@@ -80,7 +80,8 @@ PolygonSoup read_ascii_stl(std::string_view data, const std::string& name) {
   TextCursor c(data);
   auto expect = [&](std::string_view want) {
     std::string_view t = c.any_token(false);
-    if (t.empty()) fail(name, "truncated ASCII STL: expected '" + std::string(want) + "' at end of file");
+    if (t.empty())
+      fail(name, "truncated ASCII STL: expected '" + std::string(want) + "' at end of file");
     if (lowercase(std::string(t)) != want)
       fail(name, at_line(c.line()) + "expected '" + std::string(want) + "', got " + quoted(t));
   };

@@ -77,8 +77,8 @@ CurvatureRefineResult refine_curvature(const TriangleMesh& tm,
   CurvatureRefineResult out;
   out.mesh = tm;
   out.faces_before = tm.num_faces();
-  const long cap = options.max_faces > 0 ? options.max_faces
-                                         : std::max<long>(4 * out.faces_before, 50000);
+  const long cap =
+      options.max_faces > 0 ? options.max_faces : std::max<long>(4 * out.faces_before, 50000);
   TriangleMesh& m = out.mesh;
   std::vector<Eigen::RowVector3d> V;
   std::vector<Eigen::RowVector3i> F;

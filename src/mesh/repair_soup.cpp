@@ -24,8 +24,7 @@ double cross2(const std::array<double, 2>& a, const std::array<double, 2>& b,
 /// Ear clipping of one polygon projected onto its dominant plane (Newell normal). Falls back to
 /// a fan when no ear exists (self-intersecting or degenerate input) or the polygon is huge, so
 /// it always terminates with n−2 triangles.
-void triangulate_polygon(const std::vector<Point3>& pts, const Poly& poly,
-                         std::vector<Poly>& out) {
+void triangulate_polygon(const std::vector<Point3>& pts, const Poly& poly, std::vector<Poly>& out) {
   const std::size_t n = poly.size();
   double nx = 0, ny = 0, nz = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -42,9 +41,12 @@ void triangulate_polygon(const std::vector<Point3>& pts, const Poly& poly,
   for (std::size_t i = 0; i < n; ++i) {
     const Point3& p = pts[poly[i]];
     // Keep a right-handed projection so the polygon winds counter-clockwise in 2D.
-    if (drop == 0) xy[i] = {{p.y(), p.z()}};
-    else if (drop == 1) xy[i] = {{p.z(), p.x()}};
-    else xy[i] = {{p.x(), p.y()}};
+    if (drop == 0)
+      xy[i] = {{p.y(), p.z()}};
+    else if (drop == 1)
+      xy[i] = {{p.z(), p.x()}};
+    else
+      xy[i] = {{p.x(), p.y()}};
     xy[i][1] *= sign;
   }
   std::vector<std::size_t> ring(n);

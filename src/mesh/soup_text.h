@@ -33,7 +33,9 @@ inline std::string lowercase(std::string s) {
   return s;
 }
 
-inline bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+inline bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
 inline bool is_space(char c) { return is_blank(c) || c == '\n'; }
 
 // Whole-token numbers, as everywhere (core/parse_number.h).

@@ -21,7 +21,9 @@ using namespace cutflow;
 
 namespace {
 
-py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+py::object json_loads(const std::string& text) {
+  return py::module_::import("json").attr("loads")(text);
+}
 
 double as_double(const py::handle& v, const std::string& name) {
   try {
@@ -85,13 +87,19 @@ const std::map<std::string, Setter>& setters() {
       {"threads", field(&Options::threads, "threads")},
       {"remesh",  // "auto" | "none" | "adaptive[:TOL]" | a number (uniform)
        [](Options& o, const py::handle& v) {
-         o.preprocessing.remesh = py::isinstance<py::str>(v) ? v.cast<std::string>()
-                                                             : py::str(py::float_(as_double(v, "remesh"))).cast<std::string>();
+         o.preprocessing.remesh =
+             py::isinstance<py::str>(v)
+                 ? v.cast<std::string>()
+                 : py::str(py::float_(as_double(v, "remesh"))).cast<std::string>();
        }},
       {"remesh_size",  // (MIN, MAX)
-       [](Options& o, const py::handle& v) { o.preprocessing.remesh_size = v.cast<std::array<double, 2>>(); }},
+       [](Options& o, const py::handle& v) {
+         o.preprocessing.remesh_size = v.cast<std::array<double, 2>>();
+       }},
       {"feature_angle",
-       [](Options& o, const py::handle& v) { o.preprocessing.feature_angle = as_double(v, "feature_angle"); }},
+       [](Options& o, const py::handle& v) {
+         o.preprocessing.feature_angle = as_double(v, "feature_angle");
+       }},
       {"output_on", field(&Options::output_on, "output_on")},
       {"refine_curvature",
        [](Options& o, const py::handle& v) {
@@ -152,14 +160,18 @@ Result run(py::object progress, Body body) {
     py::gil_scoped_release nogil;
     r = body(cb);
   }
-  if (error) PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(error.ptr())), error.ptr()), throw py::error_already_set();
+  if (error)
+    PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(error.ptr())), error.ptr()),
+        throw py::error_already_set();
   return r;
 }
 
 }  // namespace
 
 PYBIND11_MODULE(cutflow, m) {
-  m.doc() = "Variational surface cutting (Sharp & Crane 2018): cut a mesh so it flattens with little distortion.";
+  m.doc() =
+      "Variational surface cutting (Sharp & Crane 2018): cut a mesh so it flattens with little "
+      "distortion.";
   static py::exception<Error> base(m, "Error", PyExc_RuntimeError);
   static py::exception<InvalidInputError> invalid(m, "InvalidInputError", base.ptr());
   py::register_exception_translator([](std::exception_ptr p) {
@@ -188,12 +200,13 @@ PYBIND11_MODULE(cutflow, m) {
   py::class_<Result>(m, "Result", "What a run produced (lengths and positions in input units).")
       .def_readonly("status", &Result::status, "ok | warning | interrupted")
       .def_readonly("stop_reason", &Result::stop_reason)
-      .def_property_readonly("warnings", [](const Result& r) {
-        std::vector<std::string> all = r.input_warnings;
-        all.insert(all.end(), r.warnings.begin(), r.warnings.end());
-        all.insert(all.end(), r.notes.begin(), r.notes.end());
-        return all;
-      })
+      .def_property_readonly("warnings",
+                             [](const Result& r) {
+                               std::vector<std::string> all = r.input_warnings;
+                               all.insert(all.end(), r.warnings.begin(), r.warnings.end());
+                               all.insert(all.end(), r.notes.begin(), r.notes.end());
+                               return all;
+                             })
       .def_property_readonly(
           "vertices", [](const Result& r) -> const Eigen::MatrixX3d& { return r.cut.tm.V; },
           py::return_value_policy::reference_internal, "#V×3 float64: the cut mesh")
@@ -242,7 +255,8 @@ PYBIND11_MODULE(cutflow, m) {
             py::gil_scoped_release nogil;
             write_outputs(r, dir);
           },
-          py::arg("dir"), "Writes report.json, cut.obj, cut_mesh.obj, fields.ply, pattern.svg, ...");
+          py::arg("dir"),
+          "Writes report.json, cut.obj, cut_mesh.obj, fields.ply, pattern.svg, ...");
 
   m.def(
       "load_mesh",
@@ -257,7 +271,8 @@ PYBIND11_MODULE(cutflow, m) {
       [](const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const py::kwargs& kwargs) {
         py::object progress = py::none();
         const Options o = parse_options(kwargs, progress);
-        return run(progress, [&](const IterationCallback& cb) { return cutflow::cut(V, F, o, cb); });
+        return run(progress,
+                   [&](const IterationCallback& cb) { return cutflow::cut(V, F, o, cb); });
       },
       py::arg("V"), py::arg("F"),
       "Cuts and flattens a mesh (V #V×3, F #F×3). Options as the CLI's, e.g. init='normals:8', "
@@ -267,7 +282,8 @@ PYBIND11_MODULE(cutflow, m) {
       [](const std::string& path, const py::kwargs& kwargs) {
         py::object progress = py::none();
         const Options o = parse_options(kwargs, progress);
-        return run(progress, [&](const IterationCallback& cb) { return cutflow::cut_file(path, o, cb); });
+        return run(progress,
+                   [&](const IterationCallback& cb) { return cutflow::cut_file(path, o, cb); });
       },
       py::arg("path"), "Loads (with repairs), cuts and flattens a mesh file; options as cut().");
 }

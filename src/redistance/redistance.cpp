@@ -180,9 +180,9 @@ struct Scratch {
   explicit Scratch(int nv) : dist(nv, kInf), known(nv, 0), cut(nv, 0), negative(nv), heap(nv) {}
   std::vector<double> dist;
   std::vector<char> known;
-  std::vector<char> cut;     // redistance: vertex adjacent to the zero crossing (a seed)
+  std::vector<char> cut;                // redistance: vertex adjacent to the zero crossing (a seed)
   std::vector<unsigned char> negative;  // redistance: φ < 0 (overwritten by each call)
-  std::vector<int> touched;  // vertices whose dist is finite
+  std::vector<int> touched;             // vertices whose dist is finite
   VertexHeap heap;
 };
 
@@ -273,21 +273,19 @@ class ScratchLease {
 // === Fast marching ===========================================================================
 
 void check_march_input(int nv, const std::vector<int>& seeds,
-                       const std::vector<double>& seed_values,
-                       const FastMarchingOptions& options) {
+                       const std::vector<double>& seed_values, const FastMarchingOptions& options) {
   CUTFLOW_CHECK(seeds.size() == seed_values.size(),
                 "fast_marching_distance: " + std::to_string(seeds.size()) + " seeds but " +
                     std::to_string(seed_values.size()) + " seed values");
-  CUTFLOW_CHECK(!std::isnan(options.max_distance),
-                "fast_marching_distance: max_distance is NaN");
+  CUTFLOW_CHECK(!std::isnan(options.max_distance), "fast_marching_distance: max_distance is NaN");
   for (std::size_t s = 0; s < seeds.size(); ++s) {
     const int v = seeds[s];
     const double t = seed_values[s];
     CUTFLOW_CHECK(v >= 0 && v < nv, "fast_marching_distance: seed index " + std::to_string(v) +
                                         " outside [0, " + std::to_string(nv) + ")");
-    CUTFLOW_CHECK(std::isfinite(t) && t >= 0.0,
-                  "fast_marching_distance: seed " + std::to_string(v) + " has value " +
-                      std::to_string(t) + " (need finite, >= 0)");
+    CUTFLOW_CHECK(std::isfinite(t) && t >= 0.0, "fast_marching_distance: seed " +
+                                                    std::to_string(v) + " has value " +
+                                                    std::to_string(t) + " (need finite, >= 0)");
   }
 }
 
@@ -327,8 +325,8 @@ void march(const MeshData& adj, Scratch& s, double max_distance) {
         double tc = t + wedge.length[k];
         const int w = wedge.target[1 - k];
         if (wedge.planar[k] && known[w])
-          tc = std::min(tc, planar_update(wedge.length[1 - k], wedge.cx[k], wedge.cy[k], t,
-                                          dist[w]));
+          tc = std::min(tc,
+                        planar_update(wedge.length[1 - k], wedge.cx[k], wedge.cy[k], t, dist[w]));
         relax(s, c, tc);
       }
     }
@@ -363,8 +361,7 @@ void redistance_into(const MeshData& adj, const double* phi, double* out,
   const int nv = adj.num_vertices;
   CUTFLOW_CHECK(Eigen::Map<const Eigen::VectorXd>(phi, nv).allFinite(),
                 "redistance: phi has non-finite values");
-  CUTFLOW_CHECK(!std::isnan(options.max_distance),
-                "fast_marching_distance: max_distance is NaN");
+  CUTFLOW_CHECK(!std::isnan(options.max_distance), "fast_marching_distance: max_distance is NaN");
   ScratchLease lease(adj);
   Scratch& s = *lease;
 
@@ -485,9 +482,9 @@ Eigen::VectorXd fast_marching_distance(const TriangleMesh& tm, const std::vector
 
 Eigen::VectorXd redistance(const TriangleMesh& tm, const Eigen::VectorXd& phi,
                            const FastMarchingOptions& options) {
-  CUTFLOW_CHECK(phi.size() == tm.num_vertices(), "redistance: phi has " +
-                std::to_string(phi.size()) + " entries, mesh has " +
-                std::to_string(tm.num_vertices()) + " vertices");
+  CUTFLOW_CHECK(phi.size() == tm.num_vertices(),
+                "redistance: phi has " + std::to_string(phi.size()) + " entries, mesh has " +
+                    std::to_string(tm.num_vertices()) + " vertices");
   return Redistancer(tm).redistance(phi, options);
 }
 

@@ -5,13 +5,13 @@
 
 #include "report_assets.h"
 
+#include "cutflow/core/atomic_file.h"
 #include "cutflow/core/errors.h"
 #include "cutflow/core/json_reader.h"
 #include "cutflow/core/json_writer.h"
 #include "cutflow/core/markup_escape.h"
 #include "cutflow/flatten/distortion_metrics.h"
 #include "cutflow/flatten/write_preview.h"
-#include "cutflow/core/atomic_file.h"
 
 #include <algorithm>
 #include <array>
@@ -43,11 +43,16 @@ bool is_scalar(const JsonValue& v) {
 
 std::string scalar_text(const JsonValue& v) {
   switch (v.type) {
-    case JsonValue::Type::Null: return "–";
-    case JsonValue::Type::Number: return num(v.number, 6);
-    case JsonValue::Type::String: return v.string;
-    case JsonValue::Type::Bool: return v.boolean ? "true" : "false";
-    default: return "";
+    case JsonValue::Type::Null:
+      return "–";
+    case JsonValue::Type::Number:
+      return num(v.number, 6);
+    case JsonValue::Type::String:
+      return v.string;
+    case JsonValue::Type::Bool:
+      return v.boolean ? "true" : "false";
+    default:
+      return "";
   }
 }
 
@@ -55,14 +60,16 @@ std::string hex_color(int chart) {
   const std::array<double, 3> c = chart_color_rgb(chart);
   char buf[8];
   std::snprintf(buf, sizeof buf, "#%02x%02x%02x", static_cast<int>(std::lround(c[0] * 255)),
-                static_cast<int>(std::lround(c[1] * 255)), static_cast<int>(std::lround(c[2] * 255)));
+                static_cast<int>(std::lround(c[1] * 255)),
+                static_cast<int>(std::lround(c[2] * 255)));
   return buf;
 }
 
 // The unit of a report field, by its name (README: report.json).
 std::string unit_of(const std::string& key, const std::string& length_unit) {
   if (key == "seconds" || key == "total_seconds" || key == "flatten_seconds") return "s";
-  if (key == "seam_length" || key == "cut_length" || key == "extra_cut_length" || key == "split_length")
+  if (key == "seam_length" || key == "cut_length" || key == "extra_cut_length" ||
+      key == "split_length")
     return length_unit.empty() ? "input units" : length_unit;
   if (key == "mm_per_unit") return "mm per input unit";
   if (key == "area_distortion_mean_abs_log") return "|ln(area ratio)|, area-weighted";
@@ -80,14 +87,16 @@ void table_rows(std::ostringstream& os, const JsonValue& obj, const std::string&
     if (v.type == JsonValue::Type::Object) {
       table_rows(os, v, name, length_unit);
     } else if (v.type == JsonValue::Type::Array) {
-      bool scalars = std::all_of(v.array.begin(), v.array.end(), [](const JsonValue& x) { return is_scalar(x); });
+      bool scalars = std::all_of(v.array.begin(), v.array.end(),
+                                 [](const JsonValue& x) { return is_scalar(x); });
       if (!scalars) continue;
       std::string text;
       for (size_t i = 0; i < v.array.size(); ++i) text += (i ? ", " : "") + scalar_text(v.array[i]);
-      os << "<tr><th>" << markup_escape(name) << "</th><td>" << markup_escape(text.empty() ? "(none)" : text) << "</td><td></td></tr>\n";
+      os << "<tr><th>" << markup_escape(name) << "</th><td>"
+         << markup_escape(text.empty() ? "(none)" : text) << "</td><td></td></tr>\n";
     } else {
-      os << "<tr><th>" << markup_escape(name) << "</th><td>" << markup_escape(scalar_text(v)) << "</td><td>"
-         << markup_escape(unit_of(k, length_unit)) << "</td></tr>\n";
+      os << "<tr><th>" << markup_escape(name) << "</th><td>" << markup_escape(scalar_text(v))
+         << "</td><td>" << markup_escape(unit_of(k, length_unit)) << "</td></tr>\n";
     }
   }
 }
@@ -100,15 +109,16 @@ std::string plot_svg(const std::string& id, const std::string& title, const std:
   os << "<figure class=\"cf-plot\"><svg id=\"plot-" << id << "\" data-points=\"" << y.size()
      << "\" viewBox=\"0 0 " << W << " " << H << "\" width=\"" << W << "\" height=\"" << H
      << "\" role=\"img\" aria-label=\"" << markup_escape(title) << " over iterations\">\n";
-  os << "<text x=\"" << L << "\" y=\"15\" class=\"cf-plot-title\">" << markup_escape(title) << "</text>\n";
+  os << "<text x=\"" << L << "\" y=\"15\" class=\"cf-plot-title\">" << markup_escape(title)
+     << "</text>\n";
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (size_t i = 0; i < y.size(); ++i) {
     if (!std::isfinite(y[i])) continue;
     x0 = std::min(x0, x[i]), x1 = std::max(x1, x[i]);
     y0 = std::min(y0, y[i]), y1 = std::max(y1, y[i]);
   }
-  os << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W - L - R << "\" height=\"" << H - T - B
-     << "\" class=\"cf-plot-frame\"/>\n";
+  os << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W - L - R << "\" height=\""
+     << H - T - B << "\" class=\"cf-plot-frame\"/>\n";
   if (x0 > x1) {
     os << "<text x=\"" << L + 10 << "\" y=\"" << H / 2 << "\">no iterations</text>\n";
   } else {
@@ -123,12 +133,16 @@ std::string plot_svg(const std::string& id, const std::string& title, const std:
     for (size_t i = 0; i < y.size(); ++i)
       if (std::isfinite(y[i])) os << num(px(x[i]), 5) << "," << num(py(y[i]), 5) << " ";
     os << "\"/>\n";
-    os << "<text x=\"" << L - 4 << "\" y=\"" << T + 8 << "\" class=\"cf-axis cf-right\">" << num(y1) << "</text>\n";
-    os << "<text x=\"" << L - 4 << "\" y=\"" << H - B << "\" class=\"cf-axis cf-right\">" << num(y0) << "</text>\n";
-    os << "<text x=\"" << L << "\" y=\"" << H - B + 14 << "\" class=\"cf-axis\">" << num(x0) << "</text>\n";
-    os << "<text x=\"" << W - R << "\" y=\"" << H - B + 14 << "\" class=\"cf-axis cf-right\">" << num(x1)
+    os << "<text x=\"" << L - 4 << "\" y=\"" << T + 8 << "\" class=\"cf-axis cf-right\">" << num(y1)
        << "</text>\n";
-    os << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 4 << "\" class=\"cf-axis cf-middle\">iteration</text>\n";
+    os << "<text x=\"" << L - 4 << "\" y=\"" << H - B << "\" class=\"cf-axis cf-right\">" << num(y0)
+       << "</text>\n";
+    os << "<text x=\"" << L << "\" y=\"" << H - B + 14 << "\" class=\"cf-axis\">" << num(x0)
+       << "</text>\n";
+    os << "<text x=\"" << W - R << "\" y=\"" << H - B + 14 << "\" class=\"cf-axis cf-right\">"
+       << num(x1) << "</text>\n";
+    os << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 4
+       << "\" class=\"cf-axis cf-middle\">iteration</text>\n";
   }
   os << "</svg></figure>\n";
   return os.str();
@@ -142,7 +156,8 @@ std::string base64(const std::string& bytes) {
   out.reserve((bytes.size() + 2) / 3 * 4);
   size_t i = 0;
   for (; i + 2 < bytes.size(); i += 3) {
-    const std::uint32_t v = (std::uint8_t(bytes[i]) << 16) | (std::uint8_t(bytes[i + 1]) << 8) | std::uint8_t(bytes[i + 2]);
+    const std::uint32_t v = (std::uint8_t(bytes[i]) << 16) | (std::uint8_t(bytes[i + 1]) << 8) |
+                            std::uint8_t(bytes[i + 2]);
     out += t[v >> 18], out += t[(v >> 12) & 63], out += t[(v >> 6) & 63], out += t[v & 63];
   }
   if (i + 1 == bytes.size()) {
@@ -186,7 +201,8 @@ ShownChart shown_chart(const Chart& ch, double cell) {
     std::map<std::array<long, 4>, int> cells;
     for (int v = 0; v < nv; ++v) {
       const Eigen::Vector3d x = ch.disk.V.row(v);
-      const std::array<long, 4> key = {std::lround(std::floor(x.x() / cell)), std::lround(std::floor(x.y() / cell)),
+      const std::array<long, 4> key = {std::lround(std::floor(x.x() / cell)),
+                                       std::lround(std::floor(x.y() / cell)),
                                        std::lround(std::floor(x.z() / cell)), on_boundary[v]};
       auto [it, fresh] = cells.emplace(key, static_cast<int>(out.p.size()));
       if (fresh) out.p.push_back(x);
@@ -210,7 +226,8 @@ ShownChart shown_chart(const Chart& ch, double cell) {
 // The JSON the viewer reads: chart ranges and colours, and base64 little-endian typed arrays
 // (positions as uint16 within the bounding box, faces and cut edges as uint32 vertex indices,
 // per-face ln(area ratio) as int8 in steps of 1/50).
-std::string mesh_data_json(const FlattenResult& flat, const ReportHtmlOptions& options, ReportHtmlSummary& s) {
+std::string mesh_data_json(const FlattenResult& flat, const ReportHtmlOptions& options,
+                           ReportHtmlSummary& s) {
   long faces = 0;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
   double area = 0;
@@ -259,12 +276,16 @@ std::string mesh_data_json(const FlattenResult& flat, const ReportHtmlOptions& o
     const ShownChart& sc = shown[c];
     for (const Eigen::Vector3d& x : sc.p)
       for (int k = 0; k < 3; ++k)
-        put_u16(pos, static_cast<std::uint32_t>(std::lround(std::clamp((x[k] - lo[k]) / ext[k], 0.0, 1.0) * 65535)));
+        put_u16(pos, static_cast<std::uint32_t>(
+                         std::lround(std::clamp((x[k] - lo[k]) / ext[k], 0.0, 1.0) * 65535)));
     for (const auto& t : sc.f)
       for (int k = 0; k < 3; ++k) put_u32(idx, static_cast<std::uint32_t>(v0 + t[k]));
     for (double x : sc.log_area)
-      la += static_cast<char>(static_cast<std::int8_t>(std::lround(std::clamp(x, -2.54, 2.54) * 50)));
-    for (const auto& e : sc.cut) put_u32(cut, static_cast<std::uint32_t>(v0 + e[0])), put_u32(cut, static_cast<std::uint32_t>(v0 + e[1]));
+      la +=
+          static_cast<char>(static_cast<std::int8_t>(std::lround(std::clamp(x, -2.54, 2.54) * 50)));
+    for (const auto& e : sc.cut)
+      put_u32(cut, static_cast<std::uint32_t>(v0 + e[0])),
+          put_u32(cut, static_cast<std::uint32_t>(v0 + e[1]));
     j.begin_object();
     j.field("id", static_cast<long>(c)).field("color", hex_color(static_cast<int>(c)));
     j.field("v0", v0).field("nv", static_cast<long>(sc.p.size()));
@@ -272,7 +293,8 @@ std::string mesh_data_json(const FlattenResult& flat, const ReportHtmlOptions& o
     j.field("e0", e0).field("ne", static_cast<long>(sc.cut.size()));
     j.field("method", flat.charts[c].method_name());
     j.end_object();
-    v0 += static_cast<long>(sc.p.size()), f0 += static_cast<long>(sc.f.size()), e0 += static_cast<long>(sc.cut.size());
+    v0 += static_cast<long>(sc.p.size()), f0 += static_cast<long>(sc.f.size()),
+        e0 += static_cast<long>(sc.cut.size());
   }
   j.end_array();
   j.field("positions_u16", base64(pos)).field("faces_u32", base64(idx));
@@ -302,7 +324,8 @@ std::string inline_svg(const std::string& svg) {
 
 bool report_viewer_built_in() { return !report_assets::three_js().empty(); }
 
-std::vector<std::string> report_html_warnings(const FlattenResult* flat, const ReportHtmlOptions& options) {
+std::vector<std::string> report_html_warnings(const FlattenResult* flat,
+                                              const ReportHtmlOptions& options) {
   std::vector<std::string> out;
   if (!flat || flat->charts.empty()) return out;
   if (!report_viewer_built_in())
@@ -315,16 +338,19 @@ std::vector<std::string> report_html_warnings(const FlattenResult* flat, const R
   return out;
 }
 
-std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& options, ReportHtmlSummary* out) {
+std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& options,
+                        ReportHtmlSummary* out) {
   ReportHtmlSummary s;
   const JsonValue report = parse_json(in.report_json, "report.html: report JSON");
   const JsonValue none;
   const JsonValue* summary = report.find("summary");
   if (!summary) summary = &none;
   const JsonValue* status_v = summary->find("status");
-  const std::string status = status_v && status_v->type == JsonValue::Type::String ? status_v->string : "unknown";
+  const std::string status =
+      status_v && status_v->type == JsonValue::Type::String ? status_v->string : "unknown";
   const JsonValue* units_v = summary->find("units");
-  const std::string length_unit = units_v && units_v->type == JsonValue::Type::String ? units_v->string : "";
+  const std::string length_unit =
+      units_v && units_v->type == JsonValue::Type::String ? units_v->string : "";
   s.viewer_built_in = report_viewer_built_in();
 
   std::string mesh_json;
@@ -335,7 +361,8 @@ std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& opti
   os << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
      << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
      << "<title>cutflow report: " << markup_escape(in.title) << "</title>\n"
-     << "<style>\n" << report_assets::report_css() << "</style>\n";
+     << "<style>\n"
+     << report_assets::report_css() << "</style>\n";
   // First of all: count console errors and uncaught errors, for people and for the tests.
   os << "<script>\n(function () {\n  var count = 0;\n  function note(msg) {\n    count += 1;\n"
         "    if (document.body) document.body.setAttribute('data-console-errors', String(count));\n"
@@ -349,15 +376,19 @@ std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& opti
   os << "<style>\n";  // each panel of the pattern in its chart's colour, as in the 3D view
   if (in.flat)
     for (size_t c = 0; c < in.flat->charts.size(); ++c)
-      os << "#panel_" << c << " .outline { fill: " << hex_color(static_cast<int>(c)) << "; fill-opacity: 0.35 }\n";
+      os << "#panel_" << c << " .outline { fill: " << hex_color(static_cast<int>(c))
+         << "; fill-opacity: 0.35 }\n";
   os << "</style>\n</head>\n";
 
-  os << "<body data-status=\"loading\" data-console-errors=\"0\" data-report-status=\"" << markup_escape(status)
-     << "\" data-faces=\"" << s.faces << "\" data-faces-shown=\"" << s.faces_shown << "\" data-decimated=\""
-     << (s.decimated ? "true" : "false") << "\" data-viewer=\""
-     << (s.viewer_built_in ? "three.js " + report_assets::three_version() : std::string("none")) << "\">\n";
+  os << "<body data-status=\"loading\" data-console-errors=\"0\" data-report-status=\""
+     << markup_escape(status) << "\" data-faces=\"" << s.faces << "\" data-faces-shown=\""
+     << s.faces_shown << "\" data-decimated=\"" << (s.decimated ? "true" : "false")
+     << "\" data-viewer=\""
+     << (s.viewer_built_in ? "three.js " + report_assets::three_version() : std::string("none"))
+     << "\">\n";
   os << "<header class=\"cf-header\"><h1>cutflow report: " << markup_escape(in.title) << "</h1>"
-     << "<span id=\"run-status\" class=\"cf-badge cf-badge-" << markup_escape(status) << "\">" << markup_escape(status) << "</span></header>\n";
+     << "<span id=\"run-status\" class=\"cf-badge cf-badge-" << markup_escape(status) << "\">"
+     << markup_escape(status) << "</span></header>\n";
   os << "<main class=\"cf-main\">\n";
 
   // The 3D view and the pattern, side by side.
@@ -365,24 +396,30 @@ std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& opti
   if (!mesh_json.empty()) {
     os << "<div id=\"viewer\" class=\"cf-viewer\"><canvas id=\"view3d\"></canvas>"
        << "<div id=\"viewer-message\" class=\"cf-viewer-message\">"
-       << (s.viewer_built_in ? "Loading the 3D view…" : "This cutflow was built without three.js: no 3D view.")
+       << (s.viewer_built_in ? "Loading the 3D view…"
+                             : "This cutflow was built without three.js: no 3D view.")
        << "</div></div>\n"
-       << "<div class=\"cf-controls\"><button id=\"colour-mode\" type=\"button\">Colour by distortion</button>"
+       << "<div class=\"cf-controls\"><button id=\"colour-mode\" type=\"button\">Colour by "
+          "distortion</button>"
        << " <button id=\"reset-view\" type=\"button\">Reset view</button>"
        << " <span id=\"legend\" class=\"cf-legend\">colour: chart</span></div>\n"
-       << "<p class=\"cf-note\">Drag to orbit, scroll to zoom, right-drag to pan. Dark red lines: the cut. "
+       << "<p class=\"cf-note\">Drag to orbit, scroll to zoom, right-drag to pan. Dark red lines: "
+          "the cut. "
        << "Hover a panel of the pattern to find it on the mesh.";
     if (s.decimated)
-      os << " <strong id=\"decimated-note\">Decimated for display: " << s.faces_shown << " of " << s.faces
-         << " faces shown.</strong>";
+      os << " <strong id=\"decimated-note\">Decimated for display: " << s.faces_shown << " of "
+         << s.faces << " faces shown.</strong>";
     os << "</p>\n";
   } else {
-    os << "<p id=\"viewer-message\" class=\"cf-note\">No flattened charts (--no-flatten or a failed run): no 3D view.</p>\n";
+    os << "<p id=\"viewer-message\" class=\"cf-note\">No flattened charts (--no-flatten or a "
+          "failed run): no 3D view.</p>\n";
   }
   os << "</div>\n<div class=\"cf-card cf-pattern\"><h2>Pattern</h2>\n";
   if (!in.pattern_svg.empty())
-    os << "<div id=\"pattern\" class=\"cf-pattern-box\">\n" << inline_svg(in.pattern_svg) << "</div>\n"
-       << "<p class=\"cf-note\">pattern.svg as written (true scale when printed from that file).</p>\n";
+    os << "<div id=\"pattern\" class=\"cf-pattern-box\">\n"
+       << inline_svg(in.pattern_svg) << "</div>\n"
+       << "<p class=\"cf-note\">pattern.svg as written (true scale when printed from that "
+          "file).</p>\n";
   else
     os << "<p id=\"pattern\" class=\"cf-note\">No pattern.</p>\n";
   os << "</div>\n</section>\n";
@@ -394,17 +431,21 @@ std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& opti
   if (warnings)
     for (const JsonValue& w : warnings->array) all_warnings.push_back(scalar_text(w));
   for (const std::string& w : s.warnings)
-    if (std::find(all_warnings.begin(), all_warnings.end(), w) == all_warnings.end()) all_warnings.push_back(w);
-  if (const JsonValue* err = report.find("error")) all_warnings.insert(all_warnings.begin(), "error: " + scalar_text(*err));
+    if (std::find(all_warnings.begin(), all_warnings.end(), w) == all_warnings.end())
+      all_warnings.push_back(w);
+  if (const JsonValue* err = report.find("error"))
+    all_warnings.insert(all_warnings.begin(), "error: " + scalar_text(*err));
   os << "<ul id=\"warnings\" class=\"cf-warnings\" data-count=\"" << all_warnings.size() << "\">\n";
-  for (const std::string& w : all_warnings) os << "<li class=\"cf-warning\">" << markup_escape(w) << "</li>\n";
+  for (const std::string& w : all_warnings)
+    os << "<li class=\"cf-warning\">" << markup_escape(w) << "</li>\n";
   if (all_warnings.empty()) os << "<li class=\"cf-ok\">No warnings.</li>\n";
   os << "</ul>\n<table id=\"metrics\" class=\"cf-table\"><tbody>\n";
   table_rows(os, *summary, "", length_unit, {"warnings"});
   if (const JsonValue* input = report.find("input")) {
     for (const char* k : {"path", "vertices", "faces"})
       if (const JsonValue* v = input->find(k))
-        os << "<tr><th>input." << k << "</th><td>" << markup_escape(scalar_text(*v)) << "</td><td></td></tr>\n";
+        os << "<tr><th>input." << k << "</th><td>" << markup_escape(scalar_text(*v))
+           << "</td><td></td></tr>\n";
   }
   os << "</tbody></table>\n</section>\n";
 
@@ -421,34 +462,45 @@ std::string report_html(const ReportHtmlInput& in, const ReportHtmlOptions& opti
       e_dist.push_back(get("E_distortion"));
       cut_len.push_back(get("cut_length"));
     }
-  os << "<section class=\"cf-card\" id=\"plots\"><h2>Over iterations</h2>\n<div class=\"cf-plots\">\n"
-     << plot_svg("E_total", "E_total", it, e_total) << plot_svg("E_distortion", "E_distortion", it, e_dist)
-     << plot_svg("cut_length", "cut length (" + (length_unit.empty() ? std::string("input units") : length_unit) + ")",
-                 it, cut_len)
+  os << "<section class=\"cf-card\" id=\"plots\"><h2>Over iterations</h2>\n<div "
+        "class=\"cf-plots\">\n"
+     << plot_svg("E_total", "E_total", it, e_total)
+     << plot_svg("E_distortion", "E_distortion", it, e_dist)
+     << plot_svg(
+            "cut_length",
+            "cut length (" + (length_unit.empty() ? std::string("input units") : length_unit) + ")",
+            it, cut_len)
      << "</div>\n</section>\n";
 
   // Time per stage: the flow's stages summed over the iterations, then flattening and the total.
-  os << "<section class=\"cf-card\" id=\"stages\"><h2>Time per stage</h2>\n<table class=\"cf-table\"><tbody>\n";
+  os << "<section class=\"cf-card\" id=\"stages\"><h2>Time per stage</h2>\n<table "
+        "class=\"cf-table\"><tbody>\n";
   std::vector<std::pair<std::string, double>> stages;
   if (const JsonValue* iters = report.find("iterations"))
     for (const JsonValue& r : iters->array)
       if (const JsonValue* st = r.find("stages"))
         for (const auto& [k, v] : st->object) {
-          auto hit = std::find_if(stages.begin(), stages.end(), [&](const auto& p) { return p.first == k; });
-          if (hit == stages.end()) stages.emplace_back(k, v.number);
-          else hit->second += v.number;
+          auto hit = std::find_if(stages.begin(), stages.end(),
+                                  [&](const auto& p) { return p.first == k; });
+          if (hit == stages.end())
+            stages.emplace_back(k, v.number);
+          else
+            hit->second += v.number;
         }
   for (const auto& [k, sec] : stages)
-    os << "<tr><th>flow: " << markup_escape(k) << "</th><td>" << num(sec) << "</td><td>s</td></tr>\n";
+    os << "<tr><th>flow: " << markup_escape(k) << "</th><td>" << num(sec)
+       << "</td><td>s</td></tr>\n";
   if (const JsonValue* fin = report.find("final"))
     if (const JsonValue* v = fin->find("flatten_seconds"))
-      os << "<tr><th>flattening</th><td>" << markup_escape(scalar_text(*v)) << "</td><td>s</td></tr>\n";
+      os << "<tr><th>flattening</th><td>" << markup_escape(scalar_text(*v))
+         << "</td><td>s</td></tr>\n";
   if (const JsonValue* v = report.find("total_seconds"))
     os << "<tr><th>total</th><td>" << markup_escape(scalar_text(*v)) << "</td><td>s</td></tr>\n";
   os << "</tbody></table>\n</section>\n";
 
   // Options.
-  os << "<section class=\"cf-card\" id=\"options\"><h2>Options</h2>\n<table class=\"cf-table\"><tbody>\n";
+  os << "<section class=\"cf-card\" id=\"options\"><h2>Options</h2>\n<table "
+        "class=\"cf-table\"><tbody>\n";
   if (const JsonValue* opts = report.find("options")) table_rows(os, *opts, "", "");
   os << "</tbody></table>\n";
   if (s.viewer_built_in)

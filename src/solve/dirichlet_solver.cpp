@@ -69,7 +69,8 @@ int find_root(std::vector<int>& root, int v) {
 // free parent vertices). Free vertices joined by a coupling are united in block_root_. Returns
 // false, leaving the solver unchanged, when L does not fit (a free cut vertex, a coupling that is
 // not a parent edge).
-bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
+bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm,
+                                                 const Eigen::MatrixX3d& cot,
                                                  const std::vector<char>& fixed) {
   const int n0 = parent_n_, n = tm.num_vertices();
   if (n0 < 0 || n < n0) return false;
@@ -259,8 +260,10 @@ void DirichletSolver::factor_general(const SparseMatrix& L, const std::vector<ch
     for (SparseMatrix::InnerIterator it(L, col); it; ++it) {
       const int r = interior_of_[it.row()];
       if (r < 0) continue;
-      if (fixed[col]) ib.emplace_back(r, col, it.value());
-      else ii.emplace_back(r, interior_of_[col], it.value());
+      if (fixed[col])
+        ib.emplace_back(r, col, it.value());
+      else
+        ii.emplace_back(r, interior_of_[col], it.value());
     }
   const int m = static_cast<int>(interior_.size());
   SparseMatrix LII(m, m);
@@ -297,8 +300,10 @@ void DirichletSolver::factor(const TriangleMesh& tm, const FaceOperators& faces,
                 context + ": face cotangents do not match the mesh");
   begin_factor(tm.num_vertices(), fixed, context);
   use_parent_ = assemble_parent_from_faces(tm, faces.cotan, fixed);
-  if (use_parent_) factor_blocks(context);
-  else factor_general(cotan_laplacian(tm, faces), fixed);
+  if (use_parent_)
+    factor_blocks(context);
+  else
+    factor_general(cotan_laplacian(tm, faces), fixed);
   factored_ = true;
 }
 

@@ -5,8 +5,8 @@
 #include <Eigen/SparseCholesky>
 
 #ifdef CUTFLOW_HAS_CHOLMOD
-#include <Eigen/CholmodSupport>
 #include <dlfcn.h>
+#include <Eigen/CholmodSupport>
 #endif
 
 #include <algorithm>
@@ -60,7 +60,8 @@ std::atomic<int> g_blas_threads{1};
 void apply_blas_threads() {
 #ifdef CUTFLOW_HAS_CHOLMOD
   using SetThreads = void (*)(int);
-  static const auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  static const auto set =
+      reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
   static int applied = 0;
   static std::mutex m;
   std::lock_guard<std::mutex> lock(m);
@@ -132,7 +133,7 @@ class CholmodLLT : public Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower
 struct PositiveDefiniteSolver::Impl {
   SolverBackend backend = SolverBackend::EigenLDLT;
   std::string context;
-  int n = -1;  // size of the analyzed matrix, −1 before analyze()
+  int n = -1;               // size of the analyzed matrix, −1 before analyze()
   bool simplicial = false;  // set_simplicial(): CHOLMOD's simplicial LDLᵀ at the next analysis
   bool is_factored = false;
   // Pattern of the analyzed matrix, kept to detect a factorize() call with another pattern.
@@ -148,8 +149,8 @@ struct PositiveDefiniteSolver::Impl {
     return "linear solver (" + b + (context.empty() ? "" : ", " + context) + ")";
   }
   std::string size_text(const SparseMatrix& A) const {
-    return " [matrix " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()) +
-           ", nnz " + std::to_string(A.nonZeros()) + "]";
+    return " [matrix " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()) + ", nnz " +
+           std::to_string(A.nonZeros()) + "]";
   }
 
   bool same_pattern(const SparseMatrix& A) const {
@@ -175,8 +176,10 @@ struct PositiveDefiniteSolver::Impl {
       apply_blas_threads();
       cholmod.cholmod().print = 0;  // we report failures ourselves, with context
       cholmod.cholmod().supernodal = simplicial ? CHOLMOD_SIMPLICIAL : CHOLMOD_SUPERNODAL;
-      if (order) cholmod.analyze_with_order(A, *order);
-      else cholmod.analyzePattern(A);
+      if (order)
+        cholmod.analyze_with_order(A, *order);
+      else
+        cholmod.analyzePattern(A);
       if (cholmod.info() != Eigen::Success)
         throw SolverError(where() + ": symbolic analysis failed" + size_text(A));
       return;
@@ -232,8 +235,8 @@ struct PositiveDefiniteSolver::Impl {
       throw SolverError(where() + ": right-hand side has " + std::to_string(b.rows()) +
                         " rows, matrix has " + std::to_string(n));
     if (!b.allFinite())
-      throw SolverError(where() + ": right-hand side has a non-finite entry (n=" +
-                        std::to_string(n) + ")");
+      throw SolverError(where() +
+                        ": right-hand side has a non-finite entry (n=" + std::to_string(n) + ")");
     if (n == 0) return b;
     ++g_solves;
     Eigen::MatrixXd x;
@@ -329,7 +332,9 @@ SolverStatistics PositiveDefiniteSolver::statistics() {
   return s;
 }
 
-void PositiveDefiniteSolver::set_context(std::string context) { impl_->context = std::move(context); }
+void PositiveDefiniteSolver::set_context(std::string context) {
+  impl_->context = std::move(context);
+}
 void PositiveDefiniteSolver::set_simplicial(bool simplicial) { impl_->simplicial = simplicial; }
 
 // === principal_submatrix ======================================================================
@@ -343,8 +348,8 @@ SparseMatrix principal_submatrix(const SparseMatrix& A, const std::vector<int>& 
     CUTFLOW_CHECK(i >= 0 && i < A.rows(), "principal_submatrix: index " + std::to_string(i) +
                                               " out of range [0, " + std::to_string(A.rows()) +
                                               ")");
-    CUTFLOW_CHECK(new_index[i] < 0, "principal_submatrix: index " + std::to_string(i) +
-                                        " appears twice");
+    CUTFLOW_CHECK(new_index[i] < 0,
+                  "principal_submatrix: index " + std::to_string(i) + " appears twice");
     new_index[i] = static_cast<int>(k);
   }
   std::vector<Triplet> triplets;

@@ -15,8 +15,8 @@ MultiYamabeResult solve_multi_yamabe(const MultiCutMesh& cut,
 
   // Dirichlet set: every cut vertex and the mesh boundary; the patches decouple because u_B = 0,
   // so one factorization of L_II solves them all. A component reaching neither is pinned.
-  result.fixed = yamabe_dirichlet_set(tm, n0, cut.face_parent, parent,
-                                      &result.uncut_closed_components);
+  result.fixed =
+      yamabe_dirichlet_set(tm, n0, cut.face_parent, parent, &result.uncut_closed_components);
   result.faces = refined_face_operators(tm, cut.face_parent, parent.F, parent.faces);
 
   const Eigen::VectorXd& areas = result.faces.area;

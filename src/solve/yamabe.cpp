@@ -20,13 +20,15 @@ std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut, const E
   return side_stiffness_at_cut(cut, corner_cotans(cut.tm), x, a);
 }
 
-std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut, const Eigen::MatrixX3d& cot,
+std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut,
+                                                     const Eigen::MatrixX3d& cot,
                                                      const Eigen::VectorXd& x,
                                                      const Eigen::VectorXd& a) {
   const int n0 = cut.num_parent_vertices;
   std::array<Eigen::VectorXd, 2> out{Eigen::VectorXd::Zero(cut.num_crossings()),
                                      Eigen::VectorXd::Zero(cut.num_crossings())};
-  CUTFLOW_CHECK(cot.rows() == cut.tm.num_faces(), "side stiffness: cotangents do not match the cut");
+  CUTFLOW_CHECK(cot.rows() == cut.tm.num_faces(),
+                "side stiffness: cotangents do not match the cut");
   const auto& F = cut.tm.F;
   const bool weighted = a.size() > 0;
   for (int f = 0; f < cut.tm.num_faces(); ++f) {
@@ -47,7 +49,8 @@ std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut, const E
   return out;
 }
 
-std::array<Eigen::VectorXd, 2> cut_normal_derivatives(const CutMesh& cut, const Eigen::MatrixX3d& cot,
+std::array<Eigen::VectorXd, 2> cut_normal_derivatives(const CutMesh& cut,
+                                                      const Eigen::MatrixX3d& cot,
                                                       const Eigen::VectorXd& x,
                                                       const Eigen::VectorXd& face_source) {
   std::array<Eigen::VectorXd, 2> v = side_stiffness_at_cut(cut, cot, x);
@@ -78,9 +81,7 @@ std::vector<char> yamabe_dirichlet_set(const TriangleMesh& tm, int num_parent_ve
 }
 
 YamabeParent::YamabeParent(const TriangleMesh& parent)
-    : F(parent.F),
-      faces(face_operators(parent)),
-      boundary(boundary_vertex_flags(parent)) {
+    : F(parent.F), faces(face_operators(parent)), boundary(boundary_vertex_flags(parent)) {
   component = vertex_components(parent, &num_components);  // num_components is declared last
 }
 
@@ -156,8 +157,8 @@ YamabeResult solve_yamabe_with(const CutMesh& cut, const Eigen::VectorXd& parent
 YamabeResult solve_yamabe(const CutMesh& cut, const Eigen::VectorXd& parent_face_curvature,
                           DirichletSolver& solver) {
   YamabeResult result;
-  result.fixed = yamabe_dirichlet_set(cut.tm, cut.num_parent_vertices,
-                                      &result.uncut_closed_components);
+  result.fixed =
+      yamabe_dirichlet_set(cut.tm, cut.num_parent_vertices, &result.uncut_closed_components);
   result.faces = face_operators(cut.tm);
   return solve_yamabe_with(cut, parent_face_curvature, solver, std::move(result));
 }

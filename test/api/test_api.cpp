@@ -162,7 +162,8 @@ TEST_CASE("api: flow off flattens given labels directly, a single label included
     CAPTURE(regions);
     const std::string file = (dir / ("labels" + std::to_string(regions) + ".txt")).string();
     std::ofstream out(file);
-    for (int v = 0; v < s.num_vertices(); ++v) out << (regions == 2 && s.V(v, 2) > 0.2 ? 1 : 0) << "\n";
+    for (int v = 0; v < s.num_vertices(); ++v)
+      out << (regions == 2 && s.V(v, 2) > 0.2 ? 1 : 0) << "\n";
     out.close();
     Options o;
     o.init = "labels:" + file;

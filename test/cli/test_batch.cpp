@@ -100,7 +100,6 @@ int wait_exit(pid_t pid) {
 
 }  // namespace
 
-
 TEST_CASE("batch: a list with a good mesh, garbage, a duplicate and a missing file") {
   const std::string dir = fresh("batch_list");
   write(dir + "/garbage.obj", "this is not a mesh\n");
@@ -132,7 +131,8 @@ TEST_CASE("batch: a list with a good mesh, garbage, a duplicate and a missing fi
   const std::string folder = column(out + "/summary.jsonl", "output").at(spot());
   // The index shows each run's preview.png, linking to its report.html.
   const std::string rel = fs::path(folder).filename().string();
-  CHECK(contains(slurp(out + "/index.html"), "<a href=\"" + rel + "/report.html\"><img src=\"" + rel + "/preview.png\""));
+  CHECK(contains(slurp(out + "/index.html"),
+                 "<a href=\"" + rel + "/report.html\"><img src=\"" + rel + "/preview.png\""));
   CHECK(fs::path(folder).parent_path() == fs::path(out));
   CHECK(contains(folder, "examples__data__spot.obj"));
   CHECK(fs::exists(folder + "/report.json"));
@@ -147,15 +147,19 @@ TEST_CASE("batch: only good inputs exit 0, a bad flow option is refused once, be
   CAPTURE(ok.err);
   CHECK(ok.status == 0);
   CHECK(ok.err.empty());  // --quiet silences the batch
-  const RunResult bad = run_cli("batch " + shell_quote(spot()) + " -o " + shell_quote(dir + "/bad") +
-                                " --energy nonsense");
+  const RunResult bad = run_cli("batch " + shell_quote(spot()) + " -o " +
+                                shell_quote(dir + "/bad") + " --energy nonsense");
   CHECK(bad.status == 2);
   CHECK(!fs::exists(dir + "/bad"));
-  CHECK(run_cli("batch " + shell_quote(spot()) + " -o " + shell_quote(dir + "/x") + " --shard 2/2").status == 2);
-  CHECK(run_cli("batch " + shell_quote(spot()) + " -o " + shell_quote(dir + "/x") + " -j 0").status == 2);
+  CHECK(run_cli("batch " + shell_quote(spot()) + " -o " + shell_quote(dir + "/x") + " --shard 2/2")
+            .status == 2);
+  CHECK(
+      run_cli("batch " + shell_quote(spot()) + " -o " + shell_quote(dir + "/x") + " -j 0").status ==
+      2);
   // OUT under a regular file cannot be created: exit 5.
   write(dir + "/file", "x");
-  CHECK(run_cli("batch " + shell_quote(spot()) + " -o " + shell_quote(dir + "/file/out")).status == 5);
+  CHECK(run_cli("batch " + shell_quote(spot()) + " -o " + shell_quote(dir + "/file/out")).status ==
+        5);
 }
 
 TEST_CASE("batch: a rerun skips complete inputs, changed options and --retry-failed rerun") {
@@ -163,7 +167,8 @@ TEST_CASE("batch: a rerun skips complete inputs, changed options and --retry-fai
   write(dir + "/garbage.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n");
   const std::string out = dir + "/out";
   const std::string inputs = shell_quote(spot()) + " " + shell_quote(dir + "/garbage.off");
-  const std::string base = "batch " + inputs + " -o " + shell_quote(out) + " --no-flatten --length 1";
+  const std::string base =
+      "batch " + inputs + " -o " + shell_quote(out) + " --no-flatten --length 1";
   const RunResult first = run_cli(base + " --iters 1");
   CAPTURE(first.err);
   REQUIRE(first.status == 1);
@@ -195,10 +200,11 @@ TEST_CASE("batch: a timeout kills the child and the batch goes on") {
   const std::string dir = fresh("batch_timeout");
   write(dir + "/garbage.obj", "v 0 0 0\n");
   const auto t0 = std::chrono::steady_clock::now();
-  const RunResult r = run_cli("batch " + shell_quote(spot()) + " " + shell_quote(dir + "/garbage.obj") +
-                              " -o " + shell_quote(dir + "/out") +
-                              " --timeout 1 --iters 100000 --stop-tol 0 --no-flatten");
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const RunResult r =
+      run_cli("batch " + shell_quote(spot()) + " " + shell_quote(dir + "/garbage.obj") + " -o " +
+              shell_quote(dir + "/out") + " --timeout 1 --iters 100000 --stop-tol 0 --no-flatten");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   CAPTURE(r.err);
   CHECK(r.status == 1);
   CHECK(seconds < 10);
@@ -217,11 +223,13 @@ TEST_CASE("batch: two shards cover a directory exactly once and merge, colliding
   const std::string bytes =
       "v 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1\nf 1 3 5\nf 3 2 5\nf 2 4 5\n"
       "f 4 1 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 1 4 6\n";
-  for (const char* rel : {"one.obj", "a/two.obj", "a__two.obj", "b/c/three.obj", "b/four.obj", "five.obj"})
+  for (const char* rel :
+       {"one.obj", "a/two.obj", "a__two.obj", "b/c/three.obj", "b/four.obj", "five.obj"})
     write(in + "/" + rel, bytes);
   write(in + "/notes.txt", "not a mesh: skipped by the directory search\n");
   const std::string flags = " --iters 0 --no-flatten --quiet";
-  const RunResult all = run_cli("batch " + shell_quote(in) + " -o " + shell_quote(dir + "/all") + flags);
+  const RunResult all =
+      run_cli("batch " + shell_quote(in) + " -o " + shell_quote(dir + "/all") + flags);
   CAPTURE(all.err);
   REQUIRE(all.status == 0);
   const auto every = statuses(dir + "/all/summary.jsonl");
@@ -247,8 +255,9 @@ TEST_CASE("batch: two shards cover a directory exactly once and merge, colliding
     }
   }
   CHECK(covered == every);
-  const RunResult merged = run_cli("batch --merge " + shell_quote(dir + "/shard0") + " " +
-                                   shell_quote(dir + "/shard1") + " -o " + shell_quote(dir + "/merged"));
+  const RunResult merged =
+      run_cli("batch --merge " + shell_quote(dir + "/shard0") + " " + shell_quote(dir + "/shard1") +
+              " -o " + shell_quote(dir + "/merged"));
   CHECK(merged.status == 0);
   CHECK(statuses(dir + "/merged/summary.jsonl") == every);
   CHECK(count_lines(slurp(dir + "/merged/summary.csv")) == 7);
@@ -256,8 +265,8 @@ TEST_CASE("batch: two shards cover a directory exactly once and merge, colliding
 
 TEST_CASE("flow: SIGINT writes the best state so far and exits 130, unwritable -o exits 5") {
   const std::string dir = fresh("flow_sigint");
-  const pid_t pid = spawn_cli({"flow", spot(), "-o", dir + "/out", "--iters", "100000", "--stop-tol",
-                               "0", "--no-flatten", "--quiet"});
+  const pid_t pid = spawn_cli({"flow", spot(), "-o", dir + "/out", "--iters", "100000",
+                               "--stop-tol", "0", "--no-flatten", "--quiet"});
   // Wait until the flow is iterating (its handler is installed long before the first report).
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   kill(pid, SIGINT);
@@ -271,15 +280,14 @@ TEST_CASE("flow: SIGINT writes the best state so far and exits 130, unwritable -
   CHECK(fs::exists(dir + "/out/fields.ply"));
 
   write(dir + "/file", "x");
-  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(dir + "/file/out") +
-                              " --iters 0 --quiet");
+  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " +
+                              shell_quote(dir + "/file/out") + " --iters 0 --quiet");
   CHECK(r.status == 5);
   CHECK(contains(r.err, "cannot create output directory"));
   const RunResult v = run_cli("--version");
   CHECK(v.status == 0);
   CHECK(v.out.rfind("cutflow ", 0) == 0);
 }
-
 
 TEST_CASE("batch: OUT inside an input directory is never searched for inputs") {
   const std::string dir = fresh("batch_out_inside");
@@ -294,11 +302,12 @@ TEST_CASE("batch: OUT inside an input directory is never searched for inputs") {
 TEST_CASE("batch: after kill -9 a rerun runs only the unfinished inputs") {
   const std::string dir = fresh("batch_kill9");
   fs::create_directories(dir + "/in");
-  write(dir + "/in/a_garbage.obj", "not a mesh\n");   // finishes at once (refused)
-  write(dir + "/in/b_spot.obj", slurp(spot()));        // runs until killed
+  write(dir + "/in/a_garbage.obj", "not a mesh\n");  // finishes at once (refused)
+  write(dir + "/in/b_spot.obj", slurp(spot()));      // runs until killed
   const std::string out = dir + "/out";
-  const std::vector<std::string> args = {"batch", dir + "/in", "-o", out, "-j", "1", "--iters",
-                                         "100000", "--stop-tol", "0", "--no-flatten"};
+  const std::vector<std::string> args = {"batch",      dir + "/in", "-o",          out,
+                                         "-j",         "1",         "--iters",     "100000",
+                                         "--stop-tol", "0",         "--no-flatten"};
   const pid_t pid = spawn_cli(args);
   for (int k = 0; k < 200 && count_lines(slurp(out + "/summary.jsonl")) < 1; ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -326,8 +335,9 @@ TEST_CASE("batch: an input over --memory-limit is recorded and the batch goes on
   const std::string dir = fresh("batch_memory");
   write(dir + "/garbage.obj", "v 0 0 0\n");
   // 0.05 GB of address space is far below what the flow maps (spot needs ~0.4 GB).
-  const RunResult r = run_cli("batch " + shell_quote(spot()) + " " + shell_quote(dir + "/garbage.obj") +
-                              " -o " + shell_quote(dir + "/out") + " --memory-limit 0.05 --iters 1");
+  const RunResult r =
+      run_cli("batch " + shell_quote(spot()) + " " + shell_quote(dir + "/garbage.obj") + " -o " +
+              shell_quote(dir + "/out") + " --memory-limit 0.05 --iters 1");
   CAPTURE(r.err);
   CHECK(r.status == 1);
   const auto st = statuses(dir + "/out/summary.jsonl");

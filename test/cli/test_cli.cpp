@@ -27,13 +27,12 @@ namespace {
 
 std::string write_file(const std::string& name, const std::string& bytes) {
   const std::string path = cli_scratch(name);
-  std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(path, std::ios::binary)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   return path;
 }
 
-std::string shared(const std::string& name) {
-  return cutflow::test::shared_mesh(name);
-}
+std::string shared(const std::string& name) { return cutflow::test::shared_mesh(name); }
 
 /// Exit code 3 with exactly one stderr line that names the file.
 void check_refused_by_cli(const std::string& path, const std::string& extra = "") {
@@ -48,7 +47,6 @@ void check_refused_by_cli(const std::string& path, const std::string& extra = ""
 }
 
 }  // namespace
-
 
 TEST_CASE("cli info: spot.obj --json prints one JSON object and exits 0") {
   const RunResult r = run_cli("info " + shell_quote(cutflow::test::bundled_spot()) + " --json");
@@ -85,7 +83,8 @@ TEST_CASE("cli info: --help, missing MESH and unknown options") {
   CHECK(r.status == 2);
 }
 
-TEST_CASE("cli info: malformed files exit 3 with one line naming the file" * doctest::test_suite("slow")) {
+TEST_CASE("cli info: malformed files exit 3 with one line naming the file" *
+          doctest::test_suite("slow")) {
   const std::string v3 = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
   // Truncated binary STL: 80-byte header, count 5856, only 2 triangles of data.
   std::string stl(80, ' ');
@@ -125,7 +124,8 @@ TEST_CASE("cli info: a bowtie loads with repair and is refused with --no-repair"
   check_refused_by_cli(path, " --no-repair");
 }
 
-TEST_CASE("cli info: --no-repair accepts a clean mesh, --min-component-faces filters" * doctest::test_suite("slow")) {
+TEST_CASE("cli info: --no-repair accepts a clean mesh, --min-component-faces filters" *
+          doctest::test_suite("slow")) {
   RunResult r = run_cli("info " + shell_quote(shared("blobby_3cc.off")) + " --no-repair --json");
   CHECK(r.status == 0);
   CHECK(r.out.find("\"components\":3") != std::string::npos);
@@ -136,4 +136,3 @@ TEST_CASE("cli info: --no-repair accepts a clean mesh, --min-component-faces fil
   CHECK(r.status == 3);
   CHECK(r.err.find("repair disabled") != std::string::npos);
 }
-

@@ -39,10 +39,8 @@ TEST_CASE("cli args: a repeatable option keeps every value, in command-line orde
 
 TEST_CASE("cli args: a non-repeatable option given twice is refused, naming it") {
   const std::vector<std::vector<std::string>> twice = {
-      {"--iters", "3", "--iters", "4"},
-      {"--iters=3", "--iters", "3"},  // even with the same value
-      {"--quiet", "--quiet"},
-      {"-o", "a", "--output", "b"},  // -o is --output
+      {"--iters", "3", "--iters", "4"}, {"--iters=3", "--iters", "3"},  // even with the same value
+      {"--quiet", "--quiet"},           {"-o", "a", "--output", "b"},   // -o is --output
       {"-o", "a", "-o", "a"},
   };
   for (const auto& argv : twice) {

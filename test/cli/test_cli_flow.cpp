@@ -36,7 +36,8 @@ bool is_well_formed_xml(const std::string& path) {
 
 TEST_CASE("cli flow: --iters 0 writes the initial state and every output") {
   const std::string out = cli_scratch("flow_iters0");
-  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) + " --iters 0 --quiet");
+  const RunResult r =
+      run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) + " --iters 0 --quiet");
   CAPTURE(r.err);
   REQUIRE(r.status == 0);
   for (const char* f : {"report.json", "cut.obj", "cut_mesh.obj", "fields.ply", "pattern.svg"})
@@ -46,14 +47,14 @@ TEST_CASE("cli flow: --iters 0 writes the initial state and every output") {
   CHECK(contains(report, "\"iterations\":[{\"iter\":0,"));
   CHECK(!contains(report, "\"iter\":1,"));  // no step was taken
   CHECK(contains(report, "\"stop_reason\":\"max_iterations\""));
-  CHECK(contains(report, "\"init\":\"normals:8\""));  // the default init
+  CHECK(contains(report, "\"init\":\"normals:8\""));   // the default init
   CHECK(contains(report, "\"energy\":\"hencky\""));    // the default energy
-  CHECK(contains(report, "\"max_distortion\":null"));    // --iters 0: no distortion target
-  for (const char* key : {"\"E_dirichlet\"", "\"E_hencky\"", "\"E_distortion\"", "\"cut_length\"",
-                          "\"E_total\"", "\"regions\"", "\"seconds\"", "\"stages\"", "\"charts\"",
-                          "\"flipped_triangles\"", "\"area_distortion_mean_abs_log\"",
-                          "\"quasi_conformal_mean\"", "\"symmetric_dirichlet_mean\"",
-                          "\"seam_length_over_sqrt_area\""})
+  CHECK(contains(report, "\"max_distortion\":null"));  // --iters 0: no distortion target
+  for (const char* key :
+       {"\"E_dirichlet\"", "\"E_hencky\"", "\"E_distortion\"", "\"cut_length\"", "\"E_total\"",
+        "\"regions\"", "\"seconds\"", "\"stages\"", "\"charts\"", "\"flipped_triangles\"",
+        "\"area_distortion_mean_abs_log\"", "\"quasi_conformal_mean\"",
+        "\"symmetric_dirichlet_mean\"", "\"seam_length_over_sqrt_area\""})
     CHECK_MESSAGE(contains(report, key), key);
   const std::string obj = slurp(out + "/cut_mesh.obj");
   CHECK(contains(obj, "\nvt "));
@@ -64,10 +65,10 @@ TEST_CASE("cli flow: --iters 0 writes the initial state and every output") {
 }
 
 TEST_CASE("cli flow: bad arguments exit 2 with one line") {
-  for (const std::string& args : std::vector<std::string>{"flow", "flow " + shell_quote(spot()), "flow x.obj -o d --tau -1",
-                                 "flow x.obj -o d --bogus", "flow x.obj -o d --energy elastic",
-                                 "flow x.obj -o d --iters many",
-                                 "flow x.obj -o d --length 1 --max-distortion 0.1"}) {
+  for (const std::string& args : std::vector<std::string>{
+           "flow", "flow " + shell_quote(spot()), "flow x.obj -o d --tau -1",
+           "flow x.obj -o d --bogus", "flow x.obj -o d --energy elastic",
+           "flow x.obj -o d --iters many", "flow x.obj -o d --length 1 --max-distortion 0.1"}) {
     CAPTURE(args);
     const RunResult r = run_cli(args);
     CHECK(r.status == 2);
@@ -79,18 +80,21 @@ TEST_CASE("cli flow: bad arguments exit 2 with one line") {
 
 TEST_CASE("cli flow: an unknown init exits 2 before anything is loaded or created") {
   const std::string out = cli_scratch("flow_bad_init");
-  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) + " --init sphere:1 --quiet");
+  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
+                              " --init sphere:1 --quiet");
   CHECK(r.status == 2);
   CAPTURE(r.err);
   CHECK(contains(r.err, "sphere:1"));
-  for (const char* form : {"plane:", "plane-per-component", "normals:", "random:", "meancurv:", "patch:", "labels:"})
+  for (const char* form :
+       {"plane:", "plane-per-component", "normals:", "random:", "meancurv:", "patch:", "labels:"})
     CHECK(contains(r.err, form));  // every supported form is listed
   CHECK(!fs::exists(out));         // nothing was created
 }
 
 TEST_CASE("cli flow: a plane that misses the mesh exits 2 and says why") {
   const std::string out = cli_scratch("flow_plane_miss");
-  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) + " --init plane:0,0,1,100 --quiet");
+  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
+                              " --init plane:0,0,1,100 --quiet");
   CHECK(r.status == 2);
   CAPTURE(r.err);
   CHECK(contains(r.err, "misses the mesh"));
@@ -116,8 +120,9 @@ TEST_CASE("cli flow: each energy runs and reports its distortion") {
 
 TEST_CASE("cli flow: normals:6 runs the multi-region flow and reports patches and triple points") {
   const std::string out = cli_scratch("flow_normals");
-  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
-                              " --init normals:6 --iters 3 --quiet --seam-allowance 0.01 --svg-scale 100");
+  const RunResult r =
+      run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
+              " --init normals:6 --iters 3 --quiet --seam-allowance 0.01 --svg-scale 100");
   CAPTURE(r.err);
   REQUIRE(r.status == 0);
   const std::string report = slurp(out + "/report.json");
@@ -144,13 +149,14 @@ TEST_CASE("cli flatten: flattens a labelled cut without running the flow") {
     }
   lab.close();
   const std::string out = cli_scratch("flatten_labels");
-  const RunResult r = run_cli("flatten " + shell_quote(spot()) + " --labels " + shell_quote(labels) +
-                              " -o " + shell_quote(out) + " --quiet");
+  const RunResult r = run_cli("flatten " + shell_quote(spot()) + " --labels " +
+                              shell_quote(labels) + " -o " + shell_quote(out) + " --quiet");
   CAPTURE(r.err);
   REQUIRE(r.status == 0);
   const std::string report = slurp(out + "/report.json");
   CHECK(contains(report, "\"max_iterations\":0"));
   CHECK(contains(report, "\"flipped_triangles\":0"));
   CHECK(is_well_formed_xml(out + "/pattern.svg"));
-  CHECK(run_cli("flatten " + shell_quote(spot()) + " -o " + shell_quote(out)).status == 2);  // no --labels
+  CHECK(run_cli("flatten " + shell_quote(spot()) + " -o " + shell_quote(out)).status ==
+        2);  // no --labels
 }

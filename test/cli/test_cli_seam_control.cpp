@@ -49,7 +49,8 @@ std::string penalty_file(const std::string& name, size_t count, int bad_line = 0
   return path;
 }
 
-// spot as an ascii PLY with a vertex property "quality" = 2 where x > 0 (value `first` at vertex 0).
+// spot as an ascii PLY with a vertex property "quality" = 2 where x > 0 (value `first` at vertex
+// 0).
 std::string spot_ply(const std::string& name, const std::string& first = "2") {
   std::ifstream in(spot());
   std::vector<std::string> verts, faces;
@@ -66,7 +67,8 @@ std::string spot_ply(const std::string& name, const std::string& first = "2") {
   std::ofstream out(path);
   out << "ply\nformat ascii 1.0\nelement vertex " << verts.size()
       << "\nproperty double x\nproperty double y\nproperty double z\nproperty float quality\n"
-      << "element face " << faces.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
+      << "element face " << faces.size()
+      << "\nproperty list uchar int vertex_indices\nend_header\n";
   for (size_t i = 0; i < verts.size(); ++i)
     out << verts[i] << " " << (i == 0 ? first : std::stod(verts[i]) > 0 ? "2" : "0") << "\n";
   for (const auto& f : faces) out << f << "\n";
@@ -101,13 +103,15 @@ TEST_CASE("cli seam control: a bad penalty file exits 3 with one line naming the
     CHECK(contains(r.err, "penalty file " + c.file + ": "));
     CHECK(contains(r.err, c.expect));
   }
-  const RunResult missing = flow(spot(), "pen_out", "--penalty " + shell_quote(cli_scratch("no_such.txt")));
+  const RunResult missing =
+      flow(spot(), "pen_out", "--penalty " + shell_quote(cli_scratch("no_such.txt")));
   CAPTURE(missing.err);
   CHECK(missing.status == 3);
   CHECK(lines_of(missing.err) == 1);
   CHECK(contains(missing.err, "no_such.txt"));
   // A good file runs, and report.json names it.
-  const RunResult ok = flow(spot(), "pen_ok", "--penalty " + shell_quote(penalty_file("pen_ok.txt", n)));
+  const RunResult ok =
+      flow(spot(), "pen_ok", "--penalty " + shell_quote(penalty_file("pen_ok.txt", n)));
   CAPTURE(ok.err);
   CHECK(ok.status == 0);
   CHECK(contains(slurp(cli_scratch("pen_ok") + "/report.json"), "pen_ok.txt\""));
@@ -115,8 +119,9 @@ TEST_CASE("cli seam control: a bad penalty file exits 3 with one line naming the
 
 TEST_CASE("cli seam control: --penalty MESH.ply:NAME reads a vertex property of the input PLY") {
   const std::string ply = spot_ply("spot_painted.ply");
-  const RunResult ok = run_cli("flow " + shell_quote(ply) + " -o " + shell_quote(cli_scratch("ply_ok")) +
-                               " --iters 1 --length 1 --penalty " + shell_quote(ply + ":quality"));
+  const RunResult ok =
+      run_cli("flow " + shell_quote(ply) + " -o " + shell_quote(cli_scratch("ply_ok")) +
+              " --iters 1 --length 1 --penalty " + shell_quote(ply + ":quality"));
   CAPTURE(ok.err);
   CHECK(ok.status == 0);
   CHECK(contains(ok.err, "eta in [0, 2]"));  // the property's range reached the flow
@@ -129,7 +134,8 @@ TEST_CASE("cli seam control: --penalty MESH.ply:NAME reads a vertex property of 
   CHECK(lines_of(absent.err) == 1);
   CHECK(contains(absent.err, "no scalar property 'confidence' (it has x, y, z, quality)"));
   const std::string negative = spot_ply("spot_negative.ply", "-1");
-  const RunResult neg = flow(negative, "ply_neg", "--penalty " + shell_quote(negative + ":quality"));
+  const RunResult neg =
+      flow(negative, "ply_neg", "--penalty " + shell_quote(negative + ":quality"));
   CAPTURE(neg.err);
   CHECK(neg.status == 3);
   CHECK(lines_of(neg.err) == 1);
@@ -170,12 +176,14 @@ TEST_CASE("cli seam control: malformed seam options exit 2 with one line naming 
 
 TEST_CASE("cli seam control: --hide-from repeats, every camera reaches the run and report.json") {
   const std::string out = cli_scratch("hide_two");
-  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
-                              " --iters 0 --hide-from 3,0.5,2 --hide-from -3,0,-2 --hide-from views:2");
+  const RunResult r =
+      run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
+              " --iters 0 --hide-from 3,0.5,2 --hide-from -3,0,-2 --hide-from views:2");
   CAPTURE(r.err);
   REQUIRE(r.status == 0);
   CHECK(contains(r.err, "hide_from: 4 camera(s)"));
-  CHECK(contains(slurp(out + "/report.json"), "\"hide_from\":[\"3,0.5,2\",\"-3,0,-2\",\"views:2\"]"));
+  CHECK(
+      contains(slurp(out + "/report.json"), "\"hide_from\":[\"3,0.5,2\",\"-3,0,-2\",\"views:2\"]"));
 }
 
 TEST_CASE("cli seam control: a camera inside the mesh warns, one seeing nothing exits 3") {
@@ -202,8 +210,9 @@ TEST_CASE("cli seam control: a camera inside the mesh warns, one seeing nothing 
   inside.precision(9);
   inside << c[0] << "," << c[1] << "," << c[2];
   const std::string out = cli_scratch("hide_inside_ok");
-  const RunResult both = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
-                                 " --quiet --iters 0 --hide-from 3,0,0 --hide-from " + inside.str());
+  const RunResult both =
+      run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
+              " --quiet --iters 0 --hide-from 3,0,0 --hide-from " + inside.str());
   CAPTURE(both.err);
   CHECK(both.status == 0);
   const std::string report = slurp(out + "/report.json");
@@ -211,11 +220,13 @@ TEST_CASE("cli seam control: a camera inside the mesh warns, one seeing nothing 
   CHECK(contains(report, "is inside the mesh"));
 }
 
-TEST_CASE("cli seam control: --symmetry auto refuses an asymmetric fit with exit 3 and the residual") {
+TEST_CASE(
+    "cli seam control: --symmetry auto refuses an asymmetric fit with exit 3 and the residual") {
   // bob_torus's best mirror plane has a residual of 0.08 mean edge lengths: accepted at the
   // default tolerance, refused at 0.01.
   CHECK(flow(bundled_mesh("bob_torus.ply"), "sym_ok", "--symmetry auto").status == 0);
-  const RunResult r = flow(bundled_mesh("bob_torus.ply"), "sym_tight", "--symmetry auto --symmetry-tolerance 0.01");
+  const RunResult r =
+      flow(bundled_mesh("bob_torus.ply"), "sym_tight", "--symmetry auto --symmetry-tolerance 0.01");
   CAPTURE(r.err);
   CHECK(r.status == 3);
   CHECK(lines_of(r.err) == 1);

@@ -41,14 +41,13 @@ struct FlowRun {
 };
 
 fs::path scratch_root() {
-  const fs::path dir = fs::temp_directory_path() / ("cutflow_flow_test_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("cutflow_flow_test_" + std::to_string(getpid()));
   fs::create_directories(dir);
   return dir;
 }
 
-std::string mesh_path(const std::string& name) {
-  return cutflow::test::shared_mesh(name);
-}
+std::string mesh_path(const std::string& name) { return cutflow::test::shared_mesh(name); }
 
 /// Runs `[env] cutflow flow MESH --quiet -o OUTDIR <extra>` under `timeout`.
 FlowRun run_flow(const std::string& mesh, const fs::path& outdir, const std::string& extra,
@@ -56,9 +55,9 @@ FlowRun run_flow(const std::string& mesh, const fs::path& outdir, const std::str
   fs::remove_all(outdir);
   const fs::path err = outdir.string() + ".stderr";
   const std::string cmd = "env " + env + " timeout -k 5 " + std::to_string(timeout_seconds) + " " +
-                          shell_quote(CUTFLOW_CLI_PATH) + " flow " + shell_quote(mesh) + " --quiet -o " +
-                          shell_quote(outdir.string()) + " " + extra + " >/dev/null 2>" +
-                          shell_quote(err.string());
+                          shell_quote(CUTFLOW_CLI_PATH) + " flow " + shell_quote(mesh) +
+                          " --quiet -o " + shell_quote(outdir.string()) + " " + extra +
+                          " >/dev/null 2>" + shell_quote(err.string());
   const auto t0 = std::chrono::steady_clock::now();
   const int raw = std::system(cmd.c_str());
   FlowRun r;
@@ -84,13 +83,18 @@ std::string json_member(const std::string& json, const std::string& key) {
   for (std::size_t k = i; k < json.size(); ++k) {
     const char c = json[k];
     if (in_string) {
-      if (c == '\\') ++k;
-      else if (c == '"') in_string = false;
+      if (c == '\\')
+        ++k;
+      else if (c == '"')
+        in_string = false;
       continue;
     }
-    if (c == '"') in_string = true;
-    else if (c == '[' || c == '{') ++depth;
-    else if ((c == ']' || c == '}') && --depth == 0) return json.substr(i, k - i + 1);
+    if (c == '"')
+      in_string = true;
+    else if (c == '[' || c == '{')
+      ++depth;
+    else if ((c == ']' || c == '}') && --depth == 0)
+      return json.substr(i, k - i + 1);
   }
   return {};
 }
@@ -153,7 +157,8 @@ struct Refusal {
 };
 const std::map<std::string, Refusal>& unrepairable_meshes() {
   static const std::map<std::string, Refusal> m = {
-      {"moebius.obj", {"non-orientable surface: no consistent orientation exists", "non-orientable"}},
+      {"moebius.obj",
+       {"non-orientable surface: no consistent orientation exists", "non-orientable"}},
   };
   return m;
 }
@@ -168,8 +173,9 @@ const std::map<std::string, EarlyStop>& early_stopping_meshes() {
   // step, until the init cut every component with its own plane.
   static const std::map<std::string, EarlyStop> m = {
       {"degtri_sliding.off",
-       {"cut_vanished", "4 faces after repair, an open disk: the default init's regions (one a "
-                        "vertex on 8 vertices) leave no cut, and it is flattened whole"}}};
+       {"cut_vanished",
+        "4 faces after repair, an open disk: the default init's regions (one a "
+        "vertex on 8 vertices) leave no cut, and it is flattened whole"}}};
   return m;
 }
 
@@ -193,7 +199,8 @@ void check_mesh(const std::string& name, int iters) {
   const fs::path outdir = scratch_root() / name;
   // The old default's fixed weight (Dirichlet, 1): this checks robustness over every mesh, not
   // the distortion target's search (which runs several stages, issue 15).
-  const FlowRun r = run_flow(mesh_path(name), outdir, "--iters " + std::to_string(iters) + " --length 1");
+  const FlowRun r =
+      run_flow(mesh_path(name), outdir, "--iters " + std::to_string(iters) + " --length 1");
   CAPTURE(r.status);
   CAPTURE(r.err);
   MESSAGE(name << ": exit " << r.status << ", " << r.seconds << " s");
@@ -215,7 +222,8 @@ void check_mesh(const std::string& name, int iters) {
 /// The given output files, and report.json with every "seconds"/"total_seconds" value blanked.
 std::map<std::string, std::string> outputs_for_comparison(const fs::path& outdir) {
   std::map<std::string, std::string> files;
-  for (const char* f : {"cut.obj", "cut_mesh.obj", "fields.ply"}) files[f] = slurp((outdir / f).string());
+  for (const char* f : {"cut.obj", "cut_mesh.obj", "fields.ply"})
+    files[f] = slurp((outdir / f).string());
   std::string report = slurp((outdir / "report.json").string());
   // Timings: "seconds":X, "total_seconds":X and the per-stage timings inside "stages":{...}.
   std::string stripped;
@@ -259,14 +267,15 @@ void check_same_outputs(const fs::path& a, const fs::path& b) {
 
 std::string write_scratch(const std::string& name, const std::string& bytes) {
   const fs::path path = scratch_root() / name;
-  std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(path, std::ios::binary)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   return path.string();
 }
 
 }  // namespace
 
-
-TEST_CASE("cli flow: every shared mesh below ~150k faces runs 5 iterations or is refused" * doctest::test_suite("slow")) {
+TEST_CASE("cli flow: every shared mesh below ~150k faces runs 5 iterations or is refused" *
+          doctest::test_suite("slow")) {
   const std::vector<std::string> names = shared_meshes();
   REQUIRE(names.size() >= 40);
   for (const std::string& name : names) {
@@ -277,7 +286,8 @@ TEST_CASE("cli flow: every shared mesh below ~150k faces runs 5 iterations or is
 }
 
 // The largest meshes (ultimaker 188k faces, motorbike 332k) take about a minute each on 2 cores.
-TEST_CASE("cli flow: the largest shared meshes (>150k faces) run 5 iterations" * doctest::test_suite("slow")) {
+TEST_CASE("cli flow: the largest shared meshes (>150k faces) run 5 iterations" *
+          doctest::test_suite("slow")) {
   for (const std::string& name : benchmark_length_meshes()) {
     SUBCASE(name.c_str()) { check_mesh(name, 5); }
   }
@@ -301,29 +311,31 @@ void check_deterministic(const std::string& name, const std::string& opts,
   fs::remove_all(first);
 }
 
-TEST_CASE("cli flow: two runs with the same input and options give identical outputs" * doctest::test_suite("slow")) {
+TEST_CASE("cli flow: two runs with the same input and options give identical outputs" *
+          doctest::test_suite("slow")) {
   // spot: clean; spider: repaired (merged vertices, removed faces, reoriented).
   for (const std::string name : {"spot.obj", "spider.obj"})
-    check_deterministic(name, "--iters 5 --length 1",
-                        {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1",
-                         "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1"});
+    check_deterministic(
+        name, "--iters 5 --length 1",
+        {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1", "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1"});
 }
 
 TEST_CASE("cli flow: outputs do not depend on OpenMP thread counts" * doctest::test_suite("slow")) {
   for (const std::string name : {"spot.obj", "bunny_watertight.obj"})
-    check_deterministic(name, "--iters 2 --length 1",
-                        {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1",
-                         "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=2"});
+    check_deterministic(
+        name, "--iters 2 --length 1",
+        {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1", "OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=2"});
 }
 
 // On meshes large enough for CHOLMOD's supernodal path to call BLAS (bunny_watertight, 70k faces)
 // a multithreaded OpenBLAS changed the last digits; the solver now pins OpenBLAS to one thread.
-TEST_CASE("cli flow: outputs do not depend on OpenBLAS thread counts" * doctest::test_suite("slow")) {
+TEST_CASE("cli flow: outputs do not depend on OpenBLAS thread counts" *
+          doctest::test_suite("slow")) {
   for (const std::string name : {"spot.obj", "bunny_watertight.obj"})
-    check_deterministic(name, "--iters 2 --length 1",
-                        {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1",
-                         "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=1",
-                         "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=2"});
+    check_deterministic(
+        name, "--iters 2 --length 1",
+        {"OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1", "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=1",
+         "OPENBLAS_NUM_THREADS=2 OMP_NUM_THREADS=2"});
 }
 
 TEST_CASE("cli flow: malformed inputs exit 3 and leave report.json with status error") {
@@ -360,4 +372,3 @@ TEST_CASE("cli flow: malformed inputs exit 3 and leave report.json with status e
   }
   fs::remove_all(scratch_root());
 }
-

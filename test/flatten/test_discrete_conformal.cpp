@@ -40,7 +40,8 @@ TriangleMesh sphere_cap() {
 
 TEST_CASE("discrete conformal: a flat disk is its own layout, edge for edge") {
   const TriangleMesh d = test::flat_disk(6);
-  const DiscreteConformalResult r = discrete_conformal_map(d, boundary_flags(d), Eigen::VectorXd::Zero(d.num_vertices()));
+  const DiscreteConformalResult r =
+      discrete_conformal_map(d, boundary_flags(d), Eigen::VectorXd::Zero(d.num_vertices()));
   REQUIRE(r.converged);
   CHECK(r.iterations <= 1);  // the angle sums are 2π up to rounding already
   CHECK(r.u.cwiseAbs().maxCoeff() < 1e-10);
@@ -53,7 +54,9 @@ TEST_CASE("discrete conformal: a flat disk is its own layout, edge for edge") {
   CHECK(count_flipped_faces(d, r.uv) == 0);
 }
 
-TEST_CASE("discrete conformal: a spherical cap gets exactly the lengths l e^((ui+uj)/2), its rim exactly its own") {
+TEST_CASE(
+    "discrete conformal: a spherical cap gets exactly the lengths l e^((ui+uj)/2), its rim exactly "
+    "its own") {
   const TriangleMesh cap = sphere_cap();
   const FlattenDiskResult r = flatten_disk(cap);
   REQUIRE(r.discrete_conformal);
@@ -70,7 +73,8 @@ TEST_CASE("discrete conformal: a spherical cap gets exactly the lengths l e^((ui
       const double l3 = (cap.V.row(i) - cap.V.row(j)).norm();
       const double target = l3 * std::exp(0.5 * (r.u[i] + r.u[j]));
       worst = std::max(worst, std::abs((r.uv.row(i) - r.uv.row(j)).norm() - target) / target);
-      if (fixed[i] && fixed[j]) CHECK(std::abs((r.uv.row(i) - r.uv.row(j)).norm() - l3) < 1e-9 * l3);
+      if (fixed[i] && fixed[j])
+        CHECK(std::abs((r.uv.row(i) - r.uv.row(j)).norm() - l3) < 1e-9 * l3);
     }
   CAPTURE(worst);
   CHECK(worst < 1e-9);
@@ -89,7 +93,8 @@ TEST_CASE("discrete conformal: a spherical cap gets exactly the lengths l e^((ui
   CHECK(h.flipped_triangles == 0);
 }
 
-TEST_CASE("discrete conformal: a start that breaks a triangle inequality is refused, not laid out") {
+TEST_CASE(
+    "discrete conformal: a start that breaks a triangle inequality is refused, not laid out") {
   const TriangleMesh d = test::flat_disk(4);
   const std::vector<char> fixed = boundary_flags(d);
   Eigen::VectorXd u0 = Eigen::VectorXd::Zero(d.num_vertices());
@@ -101,10 +106,13 @@ TEST_CASE("discrete conformal: a start that breaks a triangle inequality is refu
   CHECK(r.note.find("triangle inequality") != std::string::npos);
 }
 
-TEST_CASE("intrinsic conformal: a spherical cap is made flat with flips, its rim exactly its 3D lengths") {
+TEST_CASE(
+    "intrinsic conformal: a spherical cap is made flat with flips, its rim exactly its 3D "
+    "lengths") {
   const TriangleMesh cap = sphere_cap();
   const std::vector<char> fixed = boundary_flags(cap);
-  const IntrinsicConformalResult r = intrinsic_conformal_map(cap, fixed, Eigen::VectorXd::Zero(cap.num_vertices()));
+  const IntrinsicConformalResult r =
+      intrinsic_conformal_map(cap, fixed, Eigen::VectorXd::Zero(cap.num_vertices()));
   REQUIRE(r.converged);
   CAPTURE(r.iterations);
   CAPTURE(r.flipped_edges);
@@ -122,7 +130,8 @@ TEST_CASE("intrinsic conformal: a spherical cap is made flat with flips, its rim
   // The cap's metric is close to Delaunay already: the flat metric with flips is the one
   // without flips, to the Newton tolerance, when no edge flipped.
   if (r.flipped_edges == 0) {
-    const DiscreteConformalResult d = discrete_conformal_map(cap, fixed, Eigen::VectorXd::Zero(cap.num_vertices()));
+    const DiscreteConformalResult d =
+        discrete_conformal_map(cap, fixed, Eigen::VectorXd::Zero(cap.num_vertices()));
     REQUIRE(d.converged);
     CHECK((d.u - r.u).cwiseAbs().maxCoeff() < 1e-8);
   }
@@ -130,7 +139,8 @@ TEST_CASE("intrinsic conformal: a spherical cap is made flat with flips, its rim
 
 TEST_CASE("intrinsic conformal: a flat disk needs no flip and is its own layout") {
   const TriangleMesh d = test::flat_disk(6);
-  const IntrinsicConformalResult r = intrinsic_conformal_map(d, boundary_flags(d), Eigen::VectorXd::Zero(d.num_vertices()));
+  const IntrinsicConformalResult r =
+      intrinsic_conformal_map(d, boundary_flags(d), Eigen::VectorXd::Zero(d.num_vertices()));
   REQUIRE(r.converged);
   CHECK(r.u.cwiseAbs().maxCoeff() < 1e-10);
   CHECK(count_flipped_faces(d, r.uv) == 0);

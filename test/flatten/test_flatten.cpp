@@ -10,21 +10,21 @@
 #include "cutflow/flatten/split_patches.h"
 #include "cutflow/flatten/write_pattern.h"
 #include "cutflow/flow/multi_region_flow.h"
-#include "cutflow/levelset/multi_level_set.h"
-#include "cutflow/mesh/load_mesh.h"
-#include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/geometry/topology.h"
+#include "cutflow/levelset/multi_level_set.h"
+#include "cutflow/mesh/load_mesh.h"
+#include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/solve/yamabe.h"
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 using namespace cutflow;
@@ -46,14 +46,16 @@ Eigen::MatrixXd chart_corner_uv(const Chart& c) {
 double loop_length_3d(const Chart& c) {
   double l = 0;
   const size_t n = c.boundary.size();
-  for (size_t i = 0; i < n; ++i) l += (c.disk.V.row(c.boundary[i]) - c.disk.V.row(c.boundary[(i + 1) % n])).norm();
+  for (size_t i = 0; i < n; ++i)
+    l += (c.disk.V.row(c.boundary[i]) - c.disk.V.row(c.boundary[(i + 1) % n])).norm();
   return l;
 }
 
 double loop_length_uv(const Chart& c) {
   double l = 0;
   const size_t n = c.boundary.size();
-  for (size_t i = 0; i < n; ++i) l += (c.uv.row(c.boundary[i]) - c.uv.row(c.boundary[(i + 1) % n])).norm();
+  for (size_t i = 0; i < n; ++i)
+    l += (c.uv.row(c.boundary[i]) - c.uv.row(c.boundary[(i + 1) % n])).norm();
   return l;
 }
 
@@ -151,7 +153,8 @@ TEST_CASE("flatten: hemisphere keeps its rim length and its area distortion is 2
   CHECK(fr.fallbacks == 0);
 
   // u from the cut-mesh Yamabe solve (parent pointwise curvature), for comparison.
-  const Eigen::VectorXd K = (face_gaussian_curvature(sphere).array() / face_areas(sphere).array()).matrix();
+  const Eigen::VectorXd K =
+      (face_gaussian_curvature(sphere).array() / face_areas(sphere).array()).matrix();
   DirichletSolver solver;
   const YamabeResult y = solve_yamabe(cut, K, solver);
 
@@ -182,9 +185,11 @@ TEST_CASE("flatten: hemisphere keeps its rim length and its area distortion is 2
     const double rel = diff / mag;
     CAPTURE(rel);
     CAPTURE(corr);
-    MESSAGE("hemisphere side " << c.side << ": rim " << l3 << " → " << l2 << ", mean |log(A2/A3) − 2u| / mean|2u| = "
-                               << rel << ", correlation " << corr << ", quasi-conformal mean "
-                               << c.metrics.quasi_conformal_mean << " max " << c.metrics.quasi_conformal_max);
+    MESSAGE("hemisphere side " << c.side << ": rim " << l3 << " → " << l2
+                               << ", mean |log(A2/A3) − 2u| / mean|2u| = " << rel
+                               << ", correlation " << corr << ", quasi-conformal mean "
+                               << c.metrics.quasi_conformal_mean << " max "
+                               << c.metrics.quasi_conformal_max);
     // The harmonic extension of the conformal boundary is conformal up to discretisation, so the
     // area factor is e^{2u}; 2u spans [−1.39, 0] here and the per-face error is O(h) from piecewise
     // linear u and angle noise of the icosphere (measured 0.15% at 2562 vertices; 1% bound).
@@ -196,7 +201,8 @@ TEST_CASE("flatten: hemisphere keeps its rim length and its area distortion is 2
 
 TEST_CASE("flatten: icosphere halves and a torus cut by planes have no flipped triangles") {
   SUBCASE("icosphere, oblique plane") {
-    const CutMesh cut = plane_cut(test::icosphere(3), Eigen::Vector3d(0.3, -0.2, 1).normalized(), 0.25);
+    const CutMesh cut =
+        plane_cut(test::icosphere(3), Eigen::Vector3d(0.3, -0.2, 1).normalized(), 0.25);
     const FlattenResult fr = flatten_cut(cut);
     CHECK(fr.charts.size() == 2);
     CHECK(fr.metrics.flipped_triangles == 0);
@@ -217,7 +223,8 @@ TEST_CASE("flatten: icosphere halves and a torus cut by planes have no flipped t
     CHECK(fr.metrics.flipped_triangles == 0);
     MESSAGE("torus z=0.1: extra cut " << fr.extra_cut_length << ", area |log| mean "
                                       << fr.metrics.area_distortion_mean_abs_log << ", qc mean "
-                                      << fr.metrics.quasi_conformal_mean << ", fallbacks " << fr.fallbacks);
+                                      << fr.metrics.quasi_conformal_mean << ", fallbacks "
+                                      << fr.fallbacks);
   }
   SUBCASE("torus cut by x = 1.2: a cap and a punctured torus (genus 1)") {
     const CutMesh cut = plane_cut(test::torus(1.0, 0.4, 48, 24), Eigen::Vector3d(1, 0, 0), 1.2);
@@ -234,7 +241,8 @@ TEST_CASE("flatten: icosphere halves and a torus cut by planes have no flipped t
     CHECK(fr.metrics.flipped_triangles == 0);
     MESSAGE("torus x=1.2: extra cut " << fr.extra_cut_length << ", area |log| mean "
                                       << fr.metrics.area_distortion_mean_abs_log << ", qc mean "
-                                      << fr.metrics.quasi_conformal_mean << ", fallbacks " << fr.fallbacks);
+                                      << fr.metrics.quasi_conformal_mean << ", fallbacks "
+                                      << fr.fallbacks);
   }
 }
 
@@ -256,7 +264,8 @@ TEST_CASE("flatten: layout separates charts and split_patches keeps maps") {
     lo[c] = fr.charts[c].uv.colwise().minCoeff().transpose();
     hi[c] = fr.charts[c].uv.colwise().maxCoeff().transpose();
   }
-  const bool separated = hi[0].x() < lo[1].x() || hi[1].x() < lo[0].x() || hi[0].y() < lo[1].y() || hi[1].y() < lo[0].y();
+  const bool separated = hi[0].x() < lo[1].x() || hi[1].x() < lo[0].x() || hi[0].y() < lo[1].y() ||
+                         hi[1].y() < lo[0].y();
   CHECK(separated);
 }
 
@@ -274,7 +283,8 @@ TEST_CASE("flatten: offset polygon of a square") {
 TEST_CASE("flatten: OBJ and SVG outputs") {
   const CutMesh cut = plane_cut(test::torus(1.0, 0.4, 32, 16), Eigen::Vector3d(0, 0, 1), 0.1);
   const FlattenResult fr = flatten_cut(cut);
-  const std::string dir = (std::filesystem::temp_directory_path() / "cutflow_test_flatten").string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "cutflow_test_flatten").string();
   PatternSvgOptions o;
   o.seam_allowance = 5;
   write_flatten_outputs(dir, fr, cut.tm, o);
@@ -289,7 +299,8 @@ TEST_CASE("flatten: OBJ and SVG outputs") {
   // cut per annulus give at least 4 seams.
   const std::vector<SeamLabel> seams = pattern_seams(fr);
   CHECK(seams.size() >= 4);
-  for (const SeamLabel& s : seams) CHECK(count_substr(svg, ">" + s.label + "<") >= 2);  // repeated on long seams
+  for (const SeamLabel& s : seams)
+    CHECK(count_substr(svg, ">" + s.label + "<") >= 2);  // repeated on long seams
   // Seam lengths add up to the cut plus the extra cuts (each seam counted once).
   double total = 0;
   for (const SeamLabel& s : seams) total += s.length;
@@ -306,8 +317,8 @@ TEST_CASE("flatten: OBJ and SVG outputs") {
 TEST_CASE("flatten: polygon_is_simple") {
   Eigen::MatrixX2d sq(4, 2), bow(4, 2), fold(4, 2), touch(6, 2);
   sq << 0, 0, 1, 0, 1, 1, 0, 1;
-  bow << 0, 0, 1, 1, 1, 0, 0, 1;            // bow tie: edges 0 and 2 cross
-  fold << 0, 0, 2, 0, 1, 0, 1, 1;           // edge 1 folds back onto edge 0
+  bow << 0, 0, 1, 1, 1, 0, 0, 1;                 // bow tie: edges 0 and 2 cross
+  fold << 0, 0, 2, 0, 1, 0, 1, 1;                // edge 1 folds back onto edge 0
   touch << 0, 0, 2, 0, 2, 2, 1, 0, 0, 2, -1, 1;  // vertex 3 touches edge 0
   CHECK(polygon_is_simple(sq));
   CHECK_FALSE(polygon_is_simple(bow));
@@ -319,10 +330,10 @@ TEST_CASE("flatten: degenerate faces count as flipped only if they had an orient
   const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0), m(0.5, 0, 0);
   const Eigen::Vector2d ua(0, 0), ub(1, 0), uc(0, 1), um(0.5, 0);
   CHECK_FALSE(face_is_flipped(a, b, c, ua, ub, uc));
-  CHECK(face_is_flipped(a, b, c, ua, uc, ub));   // reversed
-  CHECK(face_is_flipped(a, b, c, ua, ub, um));   // collapsed
+  CHECK(face_is_flipped(a, b, c, ua, uc, ub));        // reversed
+  CHECK(face_is_flipped(a, b, c, ua, ub, um));        // collapsed
   CHECK_FALSE(face_is_flipped(a, b, m, ua, ub, um));  // degenerate in 3D and in UV
-  CHECK(face_is_flipped(a, b, m, ua, uc, ub));   // degenerate in 3D but inverted in UV
+  CHECK(face_is_flipped(a, b, m, ua, uc, ub));        // degenerate in 3D but inverted in UV
 }
 
 namespace {
@@ -334,8 +345,8 @@ struct SeamTotals {
 
 // Per pair of charts (a ≤ b), the seam's 3D length and the 2D length of each of its two copies.
 // Every chart boundary edge, as a cut-mesh vertex pair, must occur exactly twice.
-std::map<std::pair<int, int>, SeamTotals> seam_totals(const FlattenResult& fr, const TriangleMesh& cut_tm,
-                                                      int* unmatched) {
+std::map<std::pair<int, int>, SeamTotals> seam_totals(const FlattenResult& fr,
+                                                      const TriangleMesh& cut_tm, int* unmatched) {
   struct Copy {
     int chart;
     double l2;
@@ -347,7 +358,8 @@ std::map<std::pair<int, int>, SeamTotals> seam_totals(const FlattenResult& fr, c
     for (size_t i = 0; i < n; ++i) {
       const int p = ch.boundary[i], q = ch.boundary[(i + 1) % n];
       const int a = ch.vertex_to_cut[p], b = ch.vertex_to_cut[q];
-      edges[{std::min(a, b), std::max(a, b)}].push_back({static_cast<int>(c), (ch.uv.row(p) - ch.uv.row(q)).norm()});
+      edges[{std::min(a, b), std::max(a, b)}].push_back(
+          {static_cast<int>(c), (ch.uv.row(p) - ch.uv.row(q)).norm()});
     }
   }
   std::map<std::pair<int, int>, SeamTotals> seams;
@@ -370,11 +382,14 @@ std::map<std::pair<int, int>, SeamTotals> seam_totals(const FlattenResult& fr, c
 
 // Issue 6 on real meshes: the multi-region flow from normals:8, 30 iterations, then flatten_cut().
 // Runtime ≈ 12 s for all eight in a Release build on 2 cores (feline_half, 20k faces, ≈ 6 s).
-TEST_CASE("flatten: real meshes after the multi-region flow have no flips, disk charts, matching seams" * doctest::test_suite("slow")) {
+TEST_CASE(
+    "flatten: real meshes after the multi-region flow have no flips, disk charts, matching seams" *
+    doctest::test_suite("slow")) {
   const std::string dir = cutflow::test::shared_mesh_dir();
   const std::vector<std::pair<std::string, int>> meshes = {
-      {"spot.obj", 30},          {"bob_torus.ply", 30},        {"fertility.off", 30}, {"hand.off", 30},
-      {"sphere966.off", 30},     {"decimated_knight.off", 30}, {"trefoil.obj", 30},   {"feline_half.obj", 30}};
+      {"spot.obj", 30},    {"bob_torus.ply", 30},  {"fertility.off", 30},
+      {"hand.off", 30},    {"sphere966.off", 30},  {"decimated_knight.off", 30},
+      {"trefoil.obj", 30}, {"feline_half.obj", 30}};
   for (const auto& [name, iters] : meshes) {
     CAPTURE(name);
     const std::string path = dir + "/" + name;
@@ -392,7 +407,8 @@ TEST_CASE("flatten: real meshes after the multi-region flow have no flips, disk 
     CutMesh cut = as_cut_mesh(flow.cut());
     cut.tm = flow.cut_mesh_input_units();
     const FlattenResult fr = flatten_cut(cut);
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     CHECK(fr.skipped_patches == 0);
     CHECK(fr.metrics.flipped_triangles == 0);
@@ -402,7 +418,8 @@ TEST_CASE("flatten: real meshes after the multi-region flow have no flips, disk 
       CHECK(euler_characteristic(c.disk) == 1);
       CHECK(boundary_loops(c.disk).size() == 1);
       Eigen::MatrixX2d poly(c.boundary.size(), 2);
-      for (size_t i = 0; i < c.boundary.size(); ++i) poly.row(static_cast<Eigen::Index>(i)) = c.uv.row(c.boundary[i]);
+      for (size_t i = 0; i < c.boundary.size(); ++i)
+        poly.row(static_cast<Eigen::Index>(i)) = c.uv.row(c.boundary[i]);
       CHECK(polygon_is_simple(poly));  // with no flips: the chart does not overlap itself
     }
     // Seams: u = 0 on the boundary keeps every boundary edge's length; the default closure turns
@@ -427,9 +444,10 @@ TEST_CASE("flatten: real meshes after the multi-region flow have no flips, disk 
         CHECK(rel < 0.02);
       }
     }
-    MESSAGE(name << ": " << iters << " iters, " << fr.charts.size() << " charts, " << seams.size() << " seams, "
-                 << fr.fallbacks << " fallbacks, harmonic flips " << fr.harmonic_flipped_triangles
-                 << ", self-intersecting boundaries " << fr.self_overlapping_boundaries << ", worst seam "
-                 << worst << ", area |log| " << fr.metrics.area_distortion_mean_abs_log << ", " << secs << " s");
+    MESSAGE(name << ": " << iters << " iters, " << fr.charts.size() << " charts, " << seams.size()
+                 << " seams, " << fr.fallbacks << " fallbacks, harmonic flips "
+                 << fr.harmonic_flipped_triangles << ", self-intersecting boundaries "
+                 << fr.self_overlapping_boundaries << ", worst seam " << worst << ", area |log| "
+                 << fr.metrics.area_distortion_mean_abs_log << ", " << secs << " s");
   }
 }

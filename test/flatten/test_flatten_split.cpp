@@ -30,7 +30,8 @@ namespace {
 // A helical ramp: the strip r ∈ [r0, r1], θ ∈ [0, 2π·turns], z = pitch·θ. Nearly developable
 // (K = −c²/(c²+r²)² with c = pitch), so its true-scale image is close to an annulus of `turns`
 // turns: for turns > 1 it must overlap itself.
-TriangleMesh helical_ramp(double turns, int nt, int nr, double r0 = 1.0, double r1 = 1.3, double pitch = 0.05) {
+TriangleMesh helical_ramp(double turns, int nt, int nr, double r0 = 1.0, double r1 = 1.3,
+                          double pitch = 0.05) {
   TriangleMesh tm;
   tm.V.resize((nt + 1) * (nr + 1), 3);
   for (int i = 0; i <= nt; ++i)
@@ -78,7 +79,8 @@ double predicted(const FlattenResult& fr, const Eigen::VectorXd& u, const Triang
 
 Eigen::MatrixX2d boundary_polygon(const Chart& c) {
   Eigen::MatrixX2d P(c.boundary.size(), 2);
-  for (size_t i = 0; i < c.boundary.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = c.uv.row(c.boundary[i]);
+  for (size_t i = 0; i < c.boundary.size(); ++i)
+    P.row(static_cast<Eigen::Index>(i)) = c.uv.row(c.boundary[i]);
   return P;
 }
 
@@ -97,7 +99,9 @@ void check_injective(const FlattenResult& fr) {
 
 }  // namespace
 
-TEST_CASE("flatten split: a helical ramp of 1.5 turns comes out overlap-free at its predicted distortion") {
+TEST_CASE(
+    "flatten split: a helical ramp of 1.5 turns comes out overlap-free at its predicted "
+    "distortion") {
   const TriangleMesh ramp = helical_ramp(1.5, 270, 6);
   const Uncut in = uncut(ramp);
   const double pred = predicted(FlattenResult{}, in.u, ramp);
@@ -136,8 +140,9 @@ TEST_CASE("flatten split: a helical ramp of 1.5 turns comes out overlap-free at 
       CHECK(c.method_name() == "split");
       CHECK(c.as_predicted());
     }
-    MESSAGE("ramp: " << fr.charts.size() << " charts, mean |log area| " << fr.metrics.area_distortion_mean_abs_log
-                     << ", split length " << fr.split_length);
+    MESSAGE("ramp: " << fr.charts.size() << " charts, mean |log area| "
+                     << fr.metrics.area_distortion_mean_abs_log << ", split length "
+                     << fr.split_length);
     CHECK(fr.metrics.area_distortion_mean_abs_log <= 1.1 * pred + 0.005);
     // At most three splits across a strip of width 0.3, each a short zig-zag: not along it.
     CHECK(fr.split_length < 3 * 0.3 * 1.5);
@@ -153,7 +158,8 @@ TEST_CASE("flatten split: a helical ramp of 1.5 turns comes out overlap-free at 
     for (const Chart& c : fr.charts)
       for (size_t i = 0; i < c.boundary.size(); ++i) {
         const int a = c.boundary[i], b = c.boundary[(i + 1) % c.boundary.size()];
-        const double l3 = (c.disk.V.row(a) - c.disk.V.row(b)).norm(), l2 = (c.uv.row(a) - c.uv.row(b)).norm();
+        const double l3 = (c.disk.V.row(a) - c.disk.V.row(b)).norm(),
+                     l2 = (c.uv.row(a) - c.uv.row(b)).norm();
         worst = std::max(worst, std::abs(l2 - l3) / l3);
       }
     CHECK(worst < 1e-9);
@@ -216,8 +222,8 @@ TEST_CASE("flatten split: polygon_self_intersections names the crossing edges") 
   CHECK(polygon_is_simple(thin));
   // A face whose corners are exactly counter-clockwise but whose rounded area is 0 counts as
   // flipped: a UV reader computing the area in doubles would see it collapsed.
-  CHECK(face_is_flipped(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(3, 1, 0), Eigen::Vector3d(0, 1, 0),
-                        Eigen::Vector2d(0, 0), Eigen::Vector2d(3, 1),
+  CHECK(face_is_flipped(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(3, 1, 0),
+                        Eigen::Vector3d(0, 1, 0), Eigen::Vector2d(0, 0), Eigen::Vector2d(3, 1),
                         Eigen::Vector2d(0.30000000000000004, 0.10000000000000002)));
 }
 
@@ -227,8 +233,9 @@ TEST_CASE("flatten split: polygon_self_intersections names the crossing edges") 
 // 1.1x the prediction + 0.005. Not asserted, printed: hand (2390 faces, ~50 faces a chart) is
 // about 1.3x its prediction, from thin cut-mesh triangles along the cut whose flattened area
 // scatters (see the issue-14 report); per chart, small charts on both meshes exceed 1.1x.
-TEST_CASE("flatten split: real meshes at many-patch settings flatten injectively, without fallbacks" *
-          doctest::test_suite("slow")) {
+TEST_CASE(
+    "flatten split: real meshes at many-patch settings flatten injectively, without fallbacks" *
+    doctest::test_suite("slow")) {
   for (const std::string name : {"hand.off", "male_body_f10000.obj"}) {
     CAPTURE(name);
     const TriangleMesh tm =
@@ -253,10 +260,12 @@ TEST_CASE("flatten split: real meshes at many-patch settings flatten injectively
       den += c.metrics.area_3d;
     }
     const double pred = num / den;
-    MESSAGE(name << ": " << fr.charts.size() << " charts (" << off << " off their prediction), " << fr.split_patches
-                 << " split patches, " << fr.fallbacks << " fallbacks, mean |log area| "
-                 << fr.metrics.area_distortion_mean_abs_log << " predicted " << pred << ", flatten " << fr.seconds << " s");
-    if (name == "male_body_f10000.obj") CHECK(fr.metrics.area_distortion_mean_abs_log <= 1.1 * pred + 0.005);
+    MESSAGE(name << ": " << fr.charts.size() << " charts (" << off << " off their prediction), "
+                 << fr.split_patches << " split patches, " << fr.fallbacks
+                 << " fallbacks, mean |log area| " << fr.metrics.area_distortion_mean_abs_log
+                 << " predicted " << pred << ", flatten " << fr.seconds << " s");
+    if (name == "male_body_f10000.obj")
+      CHECK(fr.metrics.area_distortion_mean_abs_log <= 1.1 * pred + 0.005);
     CHECK(flatten_warning(fr).empty() == (off == 0));
   }
 }

@@ -31,7 +31,8 @@ TriangleMesh grid_mesh(int nt, int nz, Place place) {
   TriangleMesh tm;
   tm.V.resize((nt + 1) * (nz + 1), 3);
   for (int i = 0; i <= nt; ++i)
-    for (int j = 0; j <= nz; ++j) tm.V.row(i * (nz + 1) + j) = place(double(i) / nt, double(j) / nz).transpose();
+    for (int j = 0; j <= nz; ++j)
+      tm.V.row(i * (nz + 1) + j) = place(double(i) / nt, double(j) / nz).transpose();
   tm.F.resize(2 * nt * nz, 3);
   int f = 0;
   for (int i = 0; i < nt; ++i)
@@ -121,8 +122,8 @@ TEST_CASE("isometric map: a rolled-up developable sheet reaches symmetric Dirich
     REQUIRE(count_flipped_faces(sheet, start) == 0);
     REQUIRE_FALSE(boundary_overlaps_exactly(start, loop));
     const IsometricMapResult r = isometric_map(sheet, start, loop);
-    MESSAGE("rolled sheet: symmetric Dirichlet " << r.energy_start << " -> " << r.energy << " in " << r.iterations
-                                                 << " iterations " << r.note);
+    MESSAGE("rolled sheet: symmetric Dirichlet " << r.energy_start << " -> " << r.energy << " in "
+                                                 << r.iterations << " iterations " << r.note);
     CHECK(r.started);
     CHECK(r.energy_start > 4.5);
     CHECK(r.energy < 4.001);
@@ -148,7 +149,9 @@ TEST_CASE("isometric map: a rolled-up developable sheet reaches symmetric Dirich
   }
 }
 
-TEST_CASE("isometric map: on a spherical cap it lowers symmetric Dirichlet and area distortion against conformal") {
+TEST_CASE(
+    "isometric map: on a spherical cap it lowers symmetric Dirichlet and area distortion against "
+    "conformal") {
   const TriangleMesh cap = spherical_cap(0.9, 12);
   FlattenOptions conf, iso;
   iso.map = FlattenMap::Isometric;
@@ -156,12 +159,14 @@ TEST_CASE("isometric map: on a spherical cap it lowers symmetric Dirichlet and a
   REQUIRE(fc.charts.size() == 1);
   REQUIRE(fi.charts.size() == 1);
   const Chart& c = fi.charts[0];
-  MESSAGE("cap: symmetric Dirichlet conformal " << fc.metrics.symmetric_dirichlet_mean << " isometric "
-                                                << fi.metrics.symmetric_dirichlet_mean << "; mean |log area| "
-                                                << fc.metrics.area_distortion_mean_abs_log << " -> "
-                                                << fi.metrics.area_distortion_mean_abs_log << ", "
-                                                << c.isometric_iterations << " iterations");
-  CHECK(c.conformal_metrics.symmetric_dirichlet_mean == doctest::Approx(fc.metrics.symmetric_dirichlet_mean));
+  MESSAGE("cap: symmetric Dirichlet conformal "
+          << fc.metrics.symmetric_dirichlet_mean << " isometric "
+          << fi.metrics.symmetric_dirichlet_mean << "; mean |log area| "
+          << fc.metrics.area_distortion_mean_abs_log << " -> "
+          << fi.metrics.area_distortion_mean_abs_log << ", " << c.isometric_iterations
+          << " iterations");
+  CHECK(c.conformal_metrics.symmetric_dirichlet_mean ==
+        doctest::Approx(fc.metrics.symmetric_dirichlet_mean));
   CHECK(fi.metrics.symmetric_dirichlet_mean < fc.metrics.symmetric_dirichlet_mean - 0.05);
   CHECK(fi.metrics.area_distortion_mean_abs_log < fc.metrics.area_distortion_mean_abs_log);
   CHECK(c.flipped_triangles == 0);
@@ -172,7 +177,9 @@ TEST_CASE("isometric map: on a spherical cap it lowers symmetric Dirichlet and a
   CHECK(c.as_predicted());
 }
 
-TEST_CASE("isometric map: the boundary barrier and the exact check keep a strip that wants to overlap injective") {
+TEST_CASE(
+    "isometric map: the boundary barrier and the exact check keep a strip that wants to overlap "
+    "injective") {
   // A flat annulus strip of 1.2 turns in the plane, lifted by a slight helix (z = 0.02 θ): its
   // isometric image would overlap itself. Start from the same strip squeezed to 0.7 of its
   // angle (0.84 turns, injective): the energy pulls it open until its ends meet.
@@ -199,8 +206,9 @@ TEST_CASE("isometric map: the boundary barrier and the exact check keep a strip 
     IsometricMapOptions o;
     o.barrier_distance = eps;
     const IsometricMapResult r = isometric_map(strip, start, loop, o);
-    MESSAGE("strip (barrier " << eps << "): symmetric Dirichlet " << r.energy_start << " -> " << r.energy << " in "
-                              << r.iterations << " iterations, " << r.barrier_pairs << " barrier pairs " << r.note);
+    MESSAGE("strip (barrier " << eps << "): symmetric Dirichlet " << r.energy_start << " -> "
+                              << r.energy << " in " << r.iterations << " iterations, "
+                              << r.barrier_pairs << " barrier pairs " << r.note);
     CHECK(r.started);
     CHECK(r.energy < r.energy_start - 0.05);
     CHECK(count_flipped_faces(strip, r.uv) == 0);
@@ -227,10 +235,10 @@ TEST_CASE("isometric map: a two-region sphere has seam-length mismatch, conforma
   FlattenOptions iso;
   iso.map = FlattenMap::Isometric;
   const FlattenResult fc = flatten_cut(cut, FlattenOptions{}), fi = flatten_cut(cut, iso);
-  MESSAGE("sphere: seam mismatch conformal " << fc.seam_mismatch_max << ", isometric max " << fi.seam_mismatch_max
-                                             << " mean " << fi.seam_mismatch_mean << "; symmetric Dirichlet "
-                                             << fc.metrics.symmetric_dirichlet_mean << " -> "
-                                             << fi.metrics.symmetric_dirichlet_mean);
+  MESSAGE("sphere: seam mismatch conformal "
+          << fc.seam_mismatch_max << ", isometric max " << fi.seam_mismatch_max << " mean "
+          << fi.seam_mismatch_mean << "; symmetric Dirichlet "
+          << fc.metrics.symmetric_dirichlet_mean << " -> " << fi.metrics.symmetric_dirichlet_mean);
   CHECK(fc.seam_mismatch_max < 1e-9);
   CHECK(fi.seam_mismatch_max > 1e-3);
   CHECK(fi.seam_mismatch_mean > 0);
@@ -240,7 +248,9 @@ TEST_CASE("isometric map: a two-region sphere has seam-length mismatch, conforma
   for (const Chart& c : fi.charts) CHECK_FALSE(boundary_overlaps_exactly(c.uv, c.boundary));
 }
 
-TEST_CASE("isometric map: Options::map is validated and reported - --map foo exits 2 listing the choices") {
+TEST_CASE(
+    "isometric map: Options::map is validated and reported - --map foo exits 2 listing the "
+    "choices") {
   Options o;
   o.map = "foo";
   CHECK_THROWS_WITH_AS(validate(o), "map (--map) must be conformal or isometric", ArgumentError);
@@ -270,12 +280,13 @@ TEST_CASE("isometric map: spot cut by a plane, every chart injective and no wors
   FlattenOptions iso;
   iso.map = FlattenMap::Isometric;
   const FlattenResult fc = flatten_cut(cut, FlattenOptions{}), fi = flatten_cut(cut, iso);
-  MESSAGE("spot plane cut: " << fi.charts.size() << " charts, symmetric Dirichlet " << fc.metrics.symmetric_dirichlet_mean
-                             << " -> " << fi.metrics.symmetric_dirichlet_mean << ", mean |log area| "
+  MESSAGE("spot plane cut: " << fi.charts.size() << " charts, symmetric Dirichlet "
+                             << fc.metrics.symmetric_dirichlet_mean << " -> "
+                             << fi.metrics.symmetric_dirichlet_mean << ", mean |log area| "
                              << fc.metrics.area_distortion_mean_abs_log << " -> "
                              << fi.metrics.area_distortion_mean_abs_log << ", seam mismatch mean "
-                             << fi.seam_mismatch_mean << " max " << fi.seam_mismatch_max << ", isometric "
-                             << fi.isometric_seconds << " s");
+                             << fi.seam_mismatch_mean << " max " << fi.seam_mismatch_max
+                             << ", isometric " << fi.isometric_seconds << " s");
   REQUIRE(fi.charts.size() == fc.charts.size());
   for (size_t c = 0; c < fi.charts.size(); ++c) {
     CAPTURE(c);
@@ -284,7 +295,8 @@ TEST_CASE("isometric map: spot cut by a plane, every chart injective and no wors
     CHECK(ch.flipped_triangles == 0);
     CHECK_FALSE(boundary_overlaps_exactly(ch.uv, ch.boundary));
     // The energy it minimizes (the barrier is zero at the start) never rises.
-    CHECK(ch.metrics.symmetric_dirichlet_mean <= fc.charts[c].metrics.symmetric_dirichlet_mean + 1e-9);
+    CHECK(ch.metrics.symmetric_dirichlet_mean <=
+          fc.charts[c].metrics.symmetric_dirichlet_mean + 1e-9);
   }
   CHECK(fi.metrics.symmetric_dirichlet_mean < fc.metrics.symmetric_dirichlet_mean);
   CHECK(fi.metrics.flipped_triangles == 0);
@@ -308,19 +320,23 @@ TEST_CASE("isometric map: the closed-form projected Hessian is the eigenvalue-cl
     hdet(1, 2) = hdet(2, 1) = -1;
     const double g = 1 + 1 / (det * det);
     const Eigen::Vector4d gg = -2 / (det * det * det) * gdet;
-    const Eigen::Matrix4d hg = 6 / std::pow(det, 4) * gdet * gdet.transpose() - 2 / (det * det * det) * hdet;
-    const Eigen::Matrix4d H = 2 * g * Eigen::Matrix4d::Identity() + 2 * j * gg.transpose() + 2 * gg * j.transpose() + n * hg;
+    const Eigen::Matrix4d hg =
+        6 / std::pow(det, 4) * gdet * gdet.transpose() - 2 / (det * det * det) * hdet;
+    const Eigen::Matrix4d H = 2 * g * Eigen::Matrix4d::Identity() + 2 * j * gg.transpose() +
+                              2 * gg * j.transpose() + n * hg;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(H);
     smallest = es.eigenvalues().minCoeff();
-    return Eigen::Matrix4d(es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose());
+    return Eigen::Matrix4d(es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() *
+                           es.eigenvectors().transpose());
   };
   bool some_negative = false;
-  const Eigen::Matrix2d cases[] = {(Eigen::Matrix2d() << 1, 0, 0, 1).finished(),
-                                   (Eigen::Matrix2d() << 0.3, 0, 0, 0.5).finished(),  // compressed: twist < 0
-                                   (Eigen::Matrix2d() << 2.0, 0.7, -0.4, 0.9).finished(),
-                                   (Eigen::Matrix2d() << 0.2, -0.9, 0.6, 0.1).finished(),
-                                   (Eigen::Matrix2d() << 0.7, 0.7, 0.0, 0.7).finished(),
-                                   (Eigen::Matrix2d() << 3.0, 0.0, 0.0, 3.0).finished()};
+  const Eigen::Matrix2d cases[] = {
+      (Eigen::Matrix2d() << 1, 0, 0, 1).finished(),
+      (Eigen::Matrix2d() << 0.3, 0, 0, 0.5).finished(),  // compressed: twist < 0
+      (Eigen::Matrix2d() << 2.0, 0.7, -0.4, 0.9).finished(),
+      (Eigen::Matrix2d() << 0.2, -0.9, 0.6, 0.1).finished(),
+      (Eigen::Matrix2d() << 0.7, 0.7, 0.0, 0.7).finished(),
+      (Eigen::Matrix2d() << 3.0, 0.0, 0.0, 3.0).finished()};
   for (const Eigen::Matrix2d& J : cases) {
     REQUIRE(J.determinant() > 0);
     double smallest = 0;

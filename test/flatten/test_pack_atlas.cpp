@@ -23,12 +23,14 @@ namespace {
 FlattenResult four_charts() {
   const TriangleMesh tm = test::torus(1.0, 0.4, 48, 20);
   Eigen::VectorXd phi(tm.num_vertices());
-  for (int v = 0; v < tm.num_vertices(); ++v) phi[v] = std::sin(1.5 * std::atan2(tm.V(v, 1), tm.V(v, 0)) + 0.3);
+  for (int v = 0; v < tm.num_vertices(); ++v)
+    phi[v] = std::sin(1.5 * std::atan2(tm.V(v, 1), tm.V(v, 0)) + 0.3);
   return flatten_cut(extract_cut_mesh(tm, phi));
 }
 
 double signed_area(const Eigen::MatrixX2d& uv, const TriangleMesh& disk, int f) {
-  const Eigen::RowVector2d a = uv.row(disk.F(f, 0)), b = uv.row(disk.F(f, 1)), c = uv.row(disk.F(f, 2));
+  const Eigen::RowVector2d a = uv.row(disk.F(f, 0)), b = uv.row(disk.F(f, 1)),
+                           c = uv.row(disk.F(f, 2));
   return 0.5 * ((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
 }
 
@@ -50,7 +52,8 @@ TEST_CASE("atlas: charts in the unit square, padded apart, one scale, orientatio
     const Eigen::MatrixX2d& uv = atlas.chart_uv[c];
     const double pad_uv = 0.5 * opt.padding / opt.resolution - 1e-12;
     for (int v = 0; v < uv.rows(); ++v)
-      outside += uv(v, 0) < pad_uv || uv(v, 1) < pad_uv || uv(v, 0) > 1 - pad_uv || uv(v, 1) > 1 - pad_uv;
+      outside +=
+          uv(v, 0) < pad_uv || uv(v, 1) < pad_uv || uv(v, 0) > 1 - pad_uv || uv(v, 1) > 1 - pad_uv;
     const double k = atlas.texels_per_unit / opt.resolution;  // atlas units per input unit
     for (int f = 0; f < ch.disk.num_faces(); ++f) {
       const double a0 = signed_area(ch.uv, ch.disk, f), a1 = signed_area(uv, ch.disk, f);
@@ -72,7 +75,8 @@ TEST_CASE("atlas: charts in the unit square, padded apart, one scale, orientatio
     for (size_t b = a + 1; b < fr.charts.size(); ++b)
       for (int i : fr.charts[a].boundary)
         for (int j : fr.charts[b].boundary) {
-          const Eigen::RowVector2d d = (atlas.chart_uv[a].row(i) - atlas.chart_uv[b].row(j)) * opt.resolution;
+          const Eigen::RowVector2d d =
+              (atlas.chart_uv[a].row(i) - atlas.chart_uv[b].row(j)) * opt.resolution;
           closest = std::min(closest, std::max(std::abs(d.x()), std::abs(d.y())));
         }
   CHECK(closest >= opt.padding - 1e-6);
@@ -97,14 +101,18 @@ TEST_CASE("atlas: resolution and padding out of range are argument errors naming
   CHECK_THROWS_WITH_AS(pack_atlas(fr, opt), doctest::Contains("--padding"), ArgumentError);
 }
 
-TEST_CASE("cli atlas: --uv atlas writes cut_mesh.obj's vt in the unit square and reports the utilization") {
+TEST_CASE(
+    "cli atlas: --uv atlas writes cut_mesh.obj's vt in the unit square and reports the "
+    "utilization") {
   const std::string mesh = std::string(CUTFLOW_EXAMPLES_DATA_DIR) + "/spot.obj";
   const std::string out = test::cli_scratch("atlas_spot");
-  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
-                                          " --init normals:4 --iters 2 --uv atlas --atlas-resolution 512 --padding 4 --quiet");
+  const test::RunResult r = test::run_cli(
+      "flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+      " --init normals:4 --iters 2 --uv atlas --atlas-resolution 512 --padding 4 --quiet");
   REQUIRE_MESSAGE(r.status == 0, r.err);
   const std::string report = test::slurp(out + "/report.json");
-  CHECK(report.find("\"atlas\":{\"resolution\":512,\"padding\":4,\"utilization\":0.") != std::string::npos);
+  CHECK(report.find("\"atlas\":{\"resolution\":512,\"padding\":4,\"utilization\":0.") !=
+        std::string::npos);
   CHECK(report.find("\"uv\":\"atlas\"") != std::string::npos);
   std::istringstream obj(test::slurp(out + "/cut_mesh.obj"));
   std::string line;
@@ -125,9 +133,12 @@ TEST_CASE("cli atlas: bad --uv, --padding and --atlas-resolution exit 2 naming t
   const std::string mesh = std::string(CUTFLOW_EXAMPLES_DATA_DIR) + "/spot.obj";
   const std::string out = test::shell_quote(test::cli_scratch("atlas_bad"));
   for (const auto& [args, flag] : std::vector<std::pair<std::string, std::string>>{
-           {"--uv texture", "--uv"}, {"--padding 2", "--padding"}, {"--uv atlas --padding 1000", "--padding"},
+           {"--uv texture", "--uv"},
+           {"--padding 2", "--padding"},
+           {"--uv atlas --padding 1000", "--padding"},
            {"--uv atlas --atlas-resolution 4", "--atlas-resolution"}}) {
-    const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + out + " " + args);
+    const test::RunResult r =
+        test::run_cli("flow " + test::shell_quote(mesh) + " -o " + out + " " + args);
     CHECK_MESSAGE(r.status == 2, args);
     CHECK_MESSAGE(r.err.find(flag) != std::string::npos, args, ": ", r.err);
   }

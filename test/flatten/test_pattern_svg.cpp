@@ -37,7 +37,8 @@ struct Box {
 struct Svg {
   double width_mm = 0, height_mm = 0;
   std::vector<Box> texts;
-  std::map<std::string, std::vector<std::vector<Eigen::Vector2d>>> outlines;  // panel id → outline loops
+  std::map<std::string, std::vector<std::vector<Eigen::Vector2d>>>
+      outlines;                          // panel id → outline loops
   std::map<std::string, int> panel_ids;  // panel id → panel-id texts inside its group
   std::map<std::string, Eigen::Vector2d> panel_id_at;  // centre of the panel-id text
   bool scale_bar = false;
@@ -78,11 +79,14 @@ Box text_box(const pt::ptree& node) {
   }
   const double r = a * M_PI / 180;
   Box b;
-  const Eigen::Vector2d local[4] = {{x - w / 2, y - 0.86 * h}, {x + w / 2, y - 0.86 * h}, {x + w / 2, y + 0.14 * h},
+  const Eigen::Vector2d local[4] = {{x - w / 2, y - 0.86 * h},
+                                    {x + w / 2, y - 0.86 * h},
+                                    {x + w / 2, y + 0.14 * h},
                                     {x - w / 2, y + 0.14 * h}};
   for (int k = 0; k < 4; ++k) {
     const Eigen::Vector2d q = local[k] - Eigen::Vector2d(cx, cy);
-    b.c[k] = Eigen::Vector2d(cx + std::cos(r) * q.x() - std::sin(r) * q.y(), cy + std::sin(r) * q.x() + std::cos(r) * q.y());
+    b.c[k] = Eigen::Vector2d(cx + std::cos(r) * q.x() - std::sin(r) * q.y(),
+                             cy + std::sin(r) * q.x() + std::cos(r) * q.y());
   }
   b.text = node.get_value<std::string>();
   b.css = attr(node, "class");
@@ -151,7 +155,8 @@ int overlapping_pairs(const Svg& svg) {
   for (size_t i = 0; i < svg.texts.size(); ++i)
     for (size_t j = i + 1; j < svg.texts.size(); ++j)
       if (overlap(svg.texts[i], svg.texts[j])) {
-        if (n < 5) MESSAGE("overlap: '" << svg.texts[i].text << "' and '" << svg.texts[j].text << "'");
+        if (n < 5)
+          MESSAGE("overlap: '" << svg.texts[i].text << "' and '" << svg.texts[j].text << "'");
         ++n;
       }
   return n;
@@ -159,7 +164,8 @@ int overlapping_pairs(const Svg& svg) {
 
 double loop_area(const std::vector<Eigen::Vector2d>& p) {
   double a = 0;
-  for (size_t i = 0; i < p.size(); ++i) a += p[i].x() * p[(i + 1) % p.size()].y() - p[i].y() * p[(i + 1) % p.size()].x();
+  for (size_t i = 0; i < p.size(); ++i)
+    a += p[i].x() * p[(i + 1) % p.size()].y() - p[i].y() * p[(i + 1) % p.size()].x();
   return std::abs(0.5 * a);
 }
 
@@ -167,7 +173,8 @@ bool point_in(const std::vector<Eigen::Vector2d>& loop, const Eigen::Vector2d& p
   bool in = false;
   for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++)
     if ((loop[i].y() > p.y()) != (loop[j].y() > p.y()) &&
-        p.x() < (loop[j].x() - loop[i].x()) * (p.y() - loop[i].y()) / (loop[j].y() - loop[i].y()) + loop[i].x())
+        p.x() < (loop[j].x() - loop[i].x()) * (p.y() - loop[i].y()) / (loop[j].y() - loop[i].y()) +
+                    loop[i].x())
       in = !in;
   return in;
 }
@@ -176,7 +183,8 @@ double uv_area(const FlattenResult& fr) {
   double a = 0;
   for (const Chart& c : fr.charts)
     for (int f = 0; f < c.disk.num_faces(); ++f) {
-      const Eigen::Vector2d p = c.uv.row(c.disk.F(f, 0)).transpose(), q = c.uv.row(c.disk.F(f, 1)).transpose(),
+      const Eigen::Vector2d p = c.uv.row(c.disk.F(f, 0)).transpose(),
+                            q = c.uv.row(c.disk.F(f, 1)).transpose(),
                             r = c.uv.row(c.disk.F(f, 2)).transpose();
       a += 0.5 * ((q - p).x() * (r - p).y() - (q - p).y() * (r - p).x());
     }
@@ -231,14 +239,17 @@ TEST_CASE("pattern: sheet sizes and units are parsed, bad ones name the choices"
   CHECK(parse_length_unit("cm") == 10);
   CHECK(parse_length_unit("m") == 1000);
   CHECK(parse_length_unit("in") == doctest::Approx(25.4));
-  CHECK_THROWS_WITH_AS(parse_length_unit("parsec"), doctest::Contains("mm, cm, m, in"), ArgumentError);
+  CHECK_THROWS_WITH_AS(parse_length_unit("parsec"), doctest::Contains("mm, cm, m, in"),
+                       ArgumentError);
 }
 
 TEST_CASE("pattern: pretty JSON keeps values and order, one member a line") {
-  const std::string compact = R"({"a":1,"b":[1,2,"x,]"],"c":{"d":"e\"}"},"r":[{"i":0},{"i":1}],"e":{},"f":[]})";
+  const std::string compact =
+      R"({"a":1,"b":[1,2,"x,]"],"c":{"d":"e\"}"},"r":[{"i":0},{"i":1}],"e":{},"f":[]})";
   const std::string pretty = pretty_json(compact);
-  CHECK(pretty == "{\n  \"a\":1,\n  \"b\":[1,2,\"x,]\"],\n  \"c\":{\n    \"d\":\"e\\\"}\"\n  },\n"
-                  "  \"r\":[{\"i\":0},\n    {\"i\":1}],\n  \"e\":{},\n  \"f\":[]\n}");
+  CHECK(pretty ==
+        "{\n  \"a\":1,\n  \"b\":[1,2,\"x,]\"],\n  \"c\":{\n    \"d\":\"e\\\"}\"\n  },\n"
+        "  \"r\":[{\"i\":0},\n    {\"i\":1}],\n  \"e\":{},\n  \"f\":[]\n}");
   std::string back;
   bool in_string = false;
   for (size_t i = 0; i < pretty.size(); ++i) {
@@ -249,13 +260,16 @@ TEST_CASE("pattern: pretty JSON keeps values and order, one member a line") {
   CHECK(back == compact);
   // Deeper containers and the given keys stay compact.
   CHECK(pretty_json(compact, 2, 1, {}) ==
-        "{\n  \"a\":1,\n  \"b\":[1,2,\"x,]\"],\n  \"c\":{\"d\":\"e\\\"}\"},\n  \"r\":[{\"i\":0},{\"i\":1}],\n"
+        "{\n  \"a\":1,\n  \"b\":[1,2,\"x,]\"],\n  \"c\":{\"d\":\"e\\\"}\"},\n  "
+        "\"r\":[{\"i\":0},{\"i\":1}],\n"
         "  \"e\":{},\n  \"f\":[]\n}");
-  CHECK(pretty_json(compact, 2, 100, {"c", "r"}).find("\"c\":{\"d\":\"e\\\"}\"},\n  \"r\":[{\"i\":0},{\"i\":1}],") !=
+  CHECK(pretty_json(compact, 2, 100, {"c", "r"})
+            .find("\"c\":{\"d\":\"e\\\"}\"},\n  \"r\":[{\"i\":0},{\"i\":1}],") !=
         std::string::npos);
 }
 
-TEST_CASE("pattern: true size in mm: areas on the page, ids in every panel, no overlapping labels") {
+TEST_CASE(
+    "pattern: true size in mm: areas on the page, ids in every panel, no overlapping labels") {
   const FlattenResult fr = torus_pattern(40);  // a torus 112 mm across
   PatternSvgOptions o;
   o.unit = "mm";
@@ -270,7 +284,8 @@ TEST_CASE("pattern: true size in mm: areas on the page, ids in every panel, no o
   const Svg svg = read_svg(dir + "/pattern.svg");
   CHECK(svg.scale_bar);
   CHECK(svg.bar_text.find("1:1") != std::string::npos);
-  CHECK(svg.bar_text.find(std::to_string(static_cast<int>(svg.bar_length)) + " mm") != std::string::npos);
+  CHECK(svg.bar_text.find(std::to_string(static_cast<int>(svg.bar_length)) + " mm") !=
+        std::string::npos);
   CHECK(overlapping_pairs(svg) == 0);
   REQUIRE(svg.outlines.size() == fr.charts.size());
   double page_area = 0;
@@ -375,12 +390,12 @@ TEST_CASE("pattern: several sheets: pattern-N.svg per sheet, panels inside and a
 TEST_CASE("cli pattern: bad --units and --sheet exit 2 naming the choices") {
   const std::string mesh = std::string(CUTFLOW_SHARED_DIR) + "/meshes/spot.obj";
   const std::string out = test::cli_scratch("pattern_bad");
-  const test::RunResult u = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
-                                          " --units parsec --quiet");
+  const test::RunResult u = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
+                                          test::shell_quote(out) + " --units parsec --quiet");
   CHECK(u.status == 2);
   CHECK(u.err.find("mm, cm, m, in") != std::string::npos);
-  const test::RunResult s = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
-                                          " --sheet 0x0 --quiet");
+  const test::RunResult s = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
+                                          test::shell_quote(out) + " --sheet 0x0 --quiet");
   CHECK(s.status == 2);
   CHECK(s.err.find("A4, A3, A2, A1, A0, letter, WxHmm") != std::string::npos);
 }
@@ -389,19 +404,22 @@ TEST_CASE("cli pattern: spot, eight regions: readable pattern, seams.json, repor
           doctest::test_suite("slow")) {
   const std::string mesh = std::string(CUTFLOW_SHARED_DIR) + "/meshes/spot.obj";
   const std::string out = test::cli_scratch("pattern_spot");
-  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
-                                          " --init normals:8 --iters 5 --quiet");
+  const test::RunResult r =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+                    " --init normals:8 --iters 5 --quiet");
   REQUIRE(r.status == 0);
   const Svg svg = read_svg(out + "/pattern.svg");
   CHECK(overlapping_pairs(svg) == 0);
   CHECK(svg.scale_bar);
-  for (const auto& [id, loops] : svg.outlines) CHECK_MESSAGE((svg.panel_ids.count(id) && svg.panel_ids.at(id) == 1), id);
+  for (const auto& [id, loops] : svg.outlines)
+    CHECK_MESSAGE((svg.panel_ids.count(id) && svg.panel_ids.at(id) == 1), id);
   CHECK(fs::exists(out + "/seams.json"));
   const std::string report = test::slurp(out + "/report.json");
   CHECK(report.rfind("{\n  \"summary\":{\n    \"status\":\"", 0) == 0);
-  CHECK(report.find("\n  \"iterations\":[{\"iter\":0,") != std::string::npos);  // last, one record a line
-  for (const char* key : {"\"svg_scale\":", "\"seam_allowance\":", "\"remesh\":", "\"threads\":", "\"flatten\":",
-                          "\"units\":", "\"sheet\":\"A4\""})
+  CHECK(report.find("\n  \"iterations\":[{\"iter\":0,") !=
+        std::string::npos);  // last, one record a line
+  for (const char* key : {"\"svg_scale\":", "\"seam_allowance\":", "\"remesh\":", "\"threads\":",
+                          "\"flatten\":", "\"units\":", "\"sheet\":\"A4\""})
     CHECK_MESSAGE(report.find(key) != std::string::npos, key);
 }
 
@@ -432,7 +450,9 @@ TEST_CASE("preview: the mesh on the left and the pattern on the right, as a PNG"
   REQUIRE(png.size() > 33);
   CHECK(png.substr(0, 8) == std::string("\x89PNG\r\n\x1a\n", 8));
   CHECK(png.substr(12, 4) == "IHDR");
-  const auto u8 = [&](size_t i) { return static_cast<unsigned>(static_cast<unsigned char>(png[i])); };
+  const auto u8 = [&](size_t i) {
+    return static_cast<unsigned>(static_cast<unsigned char>(png[i]));
+  };
   CHECK(((u8(16) << 24) | (u8(17) << 16) | (u8(18) << 8) | u8(19)) == 1024u);
   CHECK(((u8(20) << 24) | (u8(21) << 16) | (u8(22) << 8) | u8(23)) == 512u);
   CHECK(png.substr(png.size() - 8, 4) == "IEND");

@@ -8,8 +8,8 @@
 
 #include "support/test_paths.h"
 
-#include "cutflow/cutflow.h"
 #include "cutflow/cut/extract_multi_cut_mesh.h"
+#include "cutflow/cutflow.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/levelset/multi_level_set.h"
 #include "cutflow/mesh/load_mesh.h"

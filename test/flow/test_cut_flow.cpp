@@ -5,8 +5,8 @@
 #include "support/mesh_generators.h"
 
 #include "cutflow/flow/cut_flow.h"
-#include "cutflow/flow/initialize.h"
 #include "cutflow/flow/distortion_energy.h"
+#include "cutflow/flow/initialize.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/mesh/load_mesh.h"
@@ -47,7 +47,8 @@ TEST_CASE("shape derivative: predicted change of E_D matches the finite differen
   const CutMesh cut = extract_cut_mesh(tm, phi);
   DirichletSolver solver;
   const YamabeResult y = solve_yamabe(cut, pointwise_face_curvature(tm), solver);
-  const Eigen::VectorXd sigma = distortion_shape_gradient(DistortionEnergy::Dirichlet, cut, y, solver, {});
+  const Eigen::VectorXd sigma =
+      distortion_shape_gradient(DistortionEnergy::Dirichlet, cut, y, solver, {});
   const Eigen::VectorXd ell = cut_vertex_dual_lengths(cut);
   double predicted = 0;
   for (int k = 0; k < cut.num_crossings(); ++k) {
@@ -59,8 +60,9 @@ TEST_CASE("shape derivative: predicted change of E_D matches the finite differen
     predicted += -ell[k] * sigma[k] * gk / grad_phi;
   }
   const double delta = 1e-3;
-  const double measured = (dirichlet_energy_of(tm, phi + delta * g) -
-                           dirichlet_energy_of(tm, phi - delta * g)) / (2 * delta);
+  const double measured =
+      (dirichlet_energy_of(tm, phi + delta * g) - dirichlet_energy_of(tm, phi - delta * g)) /
+      (2 * delta);
   CAPTURE(predicted);
   CAPTURE(measured);
   CHECK(std::abs(measured) > 0.1);  // the perturbation really changes the energy

@@ -7,9 +7,9 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/core/json_reader.h"
-#include "cutflow/cutflow.h"
 #include "cutflow/core/vertex_values_file.h"
 #include "cutflow/cut/extract_cut_mesh.h"
+#include "cutflow/cutflow.h"
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/density.h"
 #include "cutflow/geometry/operators.h"
@@ -81,7 +81,8 @@ TEST_CASE("density source: uniform and painted integrate to 4 pi, curvature is K
   CHECK_THROWS_AS(yamabe_face_source(tm, d), InvalidInputError);
 }
 
-TEST_CASE("density source: uniform density inside a circle on a flat disk gives u = c(r^2 - R^2)/4") {
+TEST_CASE(
+    "density source: uniform density inside a circle on a flat disk gives u = c(r^2 - R^2)/4") {
   // K = 0 on the flat disk, so the curvature-driven u vanishes; the uniform density c = 4π/area
   // (unit area: c = 4π) gives ∇·∇u = c inside the cut circle of radius R, u(0) = −cR²/4.
   const TriangleMesh disk = test::flat_disk(24);
@@ -120,7 +121,8 @@ TEST_CASE("shape derivative with a uniform density matches the finite difference
   const CutMesh cut = extract_cut_mesh(tm, phi);
   DirichletSolver solver;
   const YamabeResult y = solve_yamabe(cut, rho, solver);
-  const Eigen::VectorXd sigma = distortion_shape_gradient(DistortionEnergy::Dirichlet, cut, y, solver, {});
+  const Eigen::VectorXd sigma =
+      distortion_shape_gradient(DistortionEnergy::Dirichlet, cut, y, solver, {});
   const Eigen::VectorXd ell = cut_vertex_dual_lengths(cut);
   double predicted = 0;
   for (int k = 0; k < cut.num_crossings(); ++k) {
@@ -182,7 +184,9 @@ TEST_CASE("cut flow: a length schedule sets alpha per record, E_total at that al
   CHECK(h.back().length_weight == 0.005);
 }
 
-TEST_CASE("cut flow: min_edge_move bounds every step's move of the cut by a fraction of the smallest edge") {
+TEST_CASE(
+    "cut flow: min_edge_move bounds every step's move of the cut by a fraction of the smallest "
+    "edge") {
   const TriangleMesh tm = ellipsoid(3);
   CutFlowOptions opt;
   opt.density.kind = DensityOptions::Kind::Uniform;
@@ -228,13 +232,15 @@ TEST_CASE("density file: one weight a line - wrong count, negative or NaN names 
   CHECK_THROWS_AS(read_vertex_values("no_such_density_file.txt", 3, "density file"), IoError);
   VertexValuesRules signed_values;
   signed_values.allow_negative = true;
-  CHECK(read_vertex_values(write_temp("signed", "-1\n2\n"), 2, "penalty file", signed_values)[0] == -1);
+  CHECK(read_vertex_values(write_temp("signed", "-1\n2\n"), 2, "penalty file", signed_values)[0] ==
+        -1);
   for (const char* name : {"good", "neg", "nan", "word", "signed"})
     std::remove(("density_test_" + std::string(name) + ".txt").c_str());
 }
 
-TEST_CASE("uniform density spaces the curve evenly: distance CV <= 0.7x the curvature-driven flow's" *
-          doctest::test_suite("slow")) {
+TEST_CASE(
+    "uniform density spaces the curve evenly: distance CV <= 0.7x the curvature-driven flow's" *
+    doctest::test_suite("slow")) {
   // The issue's target on a smooth ellipsoid (2, 1, 0.5; K from 0.06 at the flat sides to 16 at
   // the tips), from a small circle near the +x tip at length weight 0.002, both flows with the
   // same settings (the smallest-edge step bound 0.5, 600 iterations). The curvature-driven curve
@@ -256,14 +262,17 @@ TEST_CASE("uniform density spaces the curve evenly: distance CV <= 0.7x the curv
     const cutflow::Result r = cutflow::cut(tm.V, tm.F, o);
     const CurveSpacing s = curve_spacing(r.surface, r.cut_polylines);
     MESSAGE(std::string(density) << ": " << r.iterations.size() - 1 << " iterations, curve length "
-                    << s.curve_length << ", mean distance " << s.mean_distance << ", cv " << s.cv);
+                                 << s.curve_length << ", mean distance " << s.mean_distance
+                                 << ", cv " << s.cv);
     cv[k++] = s.cv;
   }
   CHECK(cv[0] > 0.8);  // the curvature-driven curve leaves the flat sides sparse
   CHECK(cv[1] <= 0.7 * cv[0]);
 }
 
-TEST_CASE("one-sided patch: the area term's derivative matches the finite difference - a sphere patch grows towards its target") {
+TEST_CASE(
+    "one-sided patch: the area term's derivative matches the finite difference - a sphere patch "
+    "grows towards its target") {
   // E_area = W (A/A_t − 1)²: moving the rim outward by δ changes A by ℓ δ, so dE/dδ = ℓ·dE/dA.
   OneSidedOptions o;
   o.enabled = true;

@@ -39,19 +39,23 @@ double distortion_of(const TriangleMesh& tm, const Eigen::VectorXd& phi, Distort
   return flow.evaluate().E_distortion;
 }
 
-// |∇φ| of the piecewise linear φ at each crossing, averaged over the faces whose segment ends there.
+// |∇φ| of the piecewise linear φ at each crossing, averaged over the faces whose segment ends
+// there.
 Eigen::VectorXd crossing_gradient_norms(const TriangleMesh& tm, const CutMesh& cut,
                                         const Eigen::VectorXd& phi) {
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(cut.num_crossings()), count = sum;
   for (size_t s = 0; s < cut.segments.size(); ++s) {
     const int f = cut.segment_face[s];
-    const Eigen::Vector3d p0 = tm.V.row(tm.F(f, 0)), p1 = tm.V.row(tm.F(f, 1)), p2 = tm.V.row(tm.F(f, 2));
+    const Eigen::Vector3d p0 = tm.V.row(tm.F(f, 0)), p1 = tm.V.row(tm.F(f, 1)),
+                          p2 = tm.V.row(tm.F(f, 2));
     const Eigen::Vector3d N = (p1 - p0).cross(p2 - p0);
     const double twice_area = N.norm();
     const Eigen::Vector3d n = N / twice_area;
     // ∇φ = Σ φ_i (n × e_i) / (2A), e_i the edge opposite corner i, counter-clockwise.
-    const Eigen::Vector3d grad = (phi[tm.F(f, 0)] * n.cross(p2 - p1) + phi[tm.F(f, 1)] * n.cross(p0 - p2) +
-                                  phi[tm.F(f, 2)] * n.cross(p1 - p0)) / twice_area;
+    const Eigen::Vector3d grad =
+        (phi[tm.F(f, 0)] * n.cross(p2 - p1) + phi[tm.F(f, 1)] * n.cross(p0 - p2) +
+         phi[tm.F(f, 2)] * n.cross(p1 - p0)) /
+        twice_area;
     for (int v : cut.segments[s]) {
       sum[v - cut.num_parent_vertices] += grad.norm();
       count[v - cut.num_parent_vertices] += 1;
@@ -79,8 +83,9 @@ void check_shape_derivative(const TriangleMesh& tm, const Eigen::VectorXd& phi,
     const double t = cut.crossing_t[k];
     predicted -= ell[k] * sigma[k] * ((1 - t) * g[a] + t * g[b]) / grad[k];
   }
-  const double measured = (distortion_of(tm, phi + delta * g, energy) -
-                           distortion_of(tm, phi - delta * g, energy)) / (2 * delta);
+  const double measured =
+      (distortion_of(tm, phi + delta * g, energy) - distortion_of(tm, phi - delta * g, energy)) /
+      (2 * delta);
   CAPTURE(to_string(energy));
   CAPTURE(predicted);
   CAPTURE(measured);
@@ -97,11 +102,13 @@ TEST_CASE("distortion energies: shape derivatives match finite differences on a 
   const Eigen::VectorXd g =
       (tm.V.col(0).array() + 2.0 * tm.V.col(1).array() * tm.V.col(2).array() + 0.1).matrix();
   // A few percent: the Neumann data carries the O(h) error of linear elements at the rim.
-  for (auto e : {DistortionEnergy::Dirichlet, DistortionEnergy::RescaledDirichlet, DistortionEnergy::Hencky})
+  for (auto e :
+       {DistortionEnergy::Dirichlet, DistortionEnergy::RescaledDirichlet, DistortionEnergy::Hencky})
     check_shape_derivative(tm, phi, g, e, 1e-4, 0.05);
 }
 
-TEST_CASE("distortion energies: shape derivatives match on an ellipsoid of strongly varying curvature") {
+TEST_CASE(
+    "distortion energies: shape derivatives match on an ellipsoid of strongly varying curvature") {
   // Axes 1, 1, 2.5: K is 6.25 at the poles and 0.16 at the equator, a factor of 39.
   TriangleMesh tm = test::icosphere(5);
   tm.V.col(2) *= 2.5;
@@ -109,7 +116,8 @@ TEST_CASE("distortion energies: shape derivatives match on an ellipsoid of stron
   const double zmax = tm.V.col(2).maxCoeff();
   const Eigen::VectorXd phi = tm.V.col(2).array() - 0.6 * zmax;  // a cap around a tight pole
   const Eigen::VectorXd g = (tm.V.col(0).array() / zmax + 1.0).matrix();
-  for (auto e : {DistortionEnergy::Dirichlet, DistortionEnergy::RescaledDirichlet, DistortionEnergy::Hencky})
+  for (auto e :
+       {DistortionEnergy::Dirichlet, DistortionEnergy::RescaledDirichlet, DistortionEnergy::Hencky})
     check_shape_derivative(tm, phi, g, e, 1e-4, 0.05);
 }
 
@@ -120,7 +128,8 @@ TEST_CASE("distortion energies: shape derivatives on spot agree within the coars
   // Looser than on the smooth meshes: on spot's coarse, strongly curved regions the pointwise
   // Neumann data is noisy, and its square (the Dirichlet gradient) is biased upward by that noise
   // (measured: predicted/measured ≈ 1.12 for Dirichlet and rescaled, 1.0 for Hencky).
-  for (auto e : {DistortionEnergy::Dirichlet, DistortionEnergy::RescaledDirichlet, DistortionEnergy::Hencky})
+  for (auto e :
+       {DistortionEnergy::Dirichlet, DistortionEnergy::RescaledDirichlet, DistortionEnergy::Hencky})
     check_shape_derivative(tm, phi, g, e, 1e-4, 0.15);
 }
 
@@ -134,10 +143,12 @@ TEST_CASE("distortion energies: rescaling weights are positive, finite and of me
   CHECK(a.maxCoeff() > 2 * a.minCoeff());  // spot's curvature varies: so does the rescaling
 }
 
-TEST_CASE("distortion energies: each energy decreases over 40 iterations (spot, face_bff)" * doctest::test_suite("slow")) {
+TEST_CASE("distortion energies: each energy decreases over 40 iterations (spot, face_bff)" *
+          doctest::test_suite("slow")) {
   for (const char* name : {"spot.obj", "face_bff.obj"}) {
     const TriangleMesh tm = to_triangle_mesh(load_mesh(cutflow::test::shared_mesh(name)).mesh);
-    for (auto e : {DistortionEnergy::Dirichlet, DistortionEnergy::RescaledDirichlet, DistortionEnergy::Hencky}) {
+    for (auto e : {DistortionEnergy::Dirichlet, DistortionEnergy::RescaledDirichlet,
+                   DistortionEnergy::Hencky}) {
       CAPTURE(name);
       CAPTURE(to_string(e));
       CutFlowOptions opt;

@@ -92,8 +92,10 @@ TEST_CASE("distortion target: the shortest seams of the stages that meet D, and 
   if (any_meets && any_fails) {
     double meet = 0, fail = 1e300;
     for (const AlphaStage& st : r.path)
-      if (st.meets) meet = std::max(meet, st.alpha);
-      else fail = std::min(fail, st.alpha);
+      if (st.meets)
+        meet = std::max(meet, st.alpha);
+      else
+        fail = std::min(fail, st.alpha);
     CHECK(meet < fail);
   }
 }

@@ -69,7 +69,7 @@ void check_multi_cut(const TriangleMesh& parent, const Eigen::MatrixXd& phi,
                                    .cross(corner(parent, p, 2) - corner(parent, p, 0));
     const Eigen::Vector3d ns = (corner(cut.tm, f, 1) - corner(cut.tm, f, 0))
                                    .cross(corner(cut.tm, f, 2) - corner(cut.tm, f, 0));
-    CHECK(ns.dot(np) > 0);  // strict: same orientation, non-degenerate
+    CHECK(ns.dot(np) > 0);                       // strict: same orientation, non-degenerate
     CHECK(sub_area[f] > 1e-9 * parent_area[p]);  // δ = 1e-3 bounds sub-areas far above this
     CHECK(cut.face_region[f] >= 0);
     CHECK(cut.face_region[f] < cut.num_regions);
@@ -85,7 +85,8 @@ void check_multi_cut(const TriangleMesh& parent, const Eigen::MatrixXd& phi,
     const Eigen::Vector3d a = parent.V.row(parent.F(f, 0)), b = parent.V.row(parent.F(f, 1)),
                           c = parent.V.row(parent.F(f, 2));
     const Eigen::Vector3d n = (b - a).cross(c - a);
-    const Eigen::Vector3d p = cut.tm.V.row(cut.segments[s][0]), q = cut.tm.V.row(cut.segments[s][1]);
+    const Eigen::Vector3d p = cut.tm.V.row(cut.segments[s][0]),
+                          q = cut.tm.V.row(cut.segments[s][1]);
     int lefts = 0;
     for (int k = 0; k < 3; ++k)
       if (label[parent.F(f, k)] == left) {
@@ -264,8 +265,8 @@ TEST_CASE("multi flow: three regions on a sphere, one region per vertex after ev
 
 TEST_CASE("multi init: specs, determinism and errors") {
   const TriangleMesh tm = test::icosphere(3);
-  for (const std::string spec : {"normals:4", "random:5,7", "random:3", "meancurv:3",
-                                 "patch:0,0,1,0.8"}) {
+  for (const std::string spec :
+       {"normals:4", "random:5,7", "random:3", "meancurv:3", "patch:0,0,1,0.8"}) {
     CAPTURE(spec);
     const Eigen::MatrixXd phi = initial_multi_level_set(tm, spec);
     CHECK(phi.rows() == tm.num_vertices());
@@ -309,17 +310,18 @@ TEST_CASE("multi init: specs, determinism and errors") {
   }
   CHECK_THROWS_AS(initial_multi_level_set(tm, "labels:" + path), ArgumentError);
   std::remove(path.c_str());
-  for (const std::string bad : {"", "normals", "normals:", "normals:1", "normals:x", "normals:3,4",
-                                "random:0", "random:3,-1", "random:3,2,1", "meancurv:100000",
-                                "patch:0,0,1", "patch:0,0,1,-1", "patch:a,0,1,1", "voronoi:3",
-                                "labels:"}) {
+  for (const std::string bad :
+       {"", "normals", "normals:", "normals:1", "normals:x", "normals:3,4", "random:0",
+        "random:3,-1", "random:3,2,1", "meancurv:100000", "patch:0,0,1", "patch:0,0,1,-1",
+        "patch:a,0,1,1", "voronoi:3", "labels:"}) {
     CAPTURE(bad);
     CHECK_THROWS_AS(initial_multi_level_set(tm, bad), ArgumentError);
   }
   CHECK_THROWS_AS(initial_multi_level_set(tm, "labels:/nonexistent/file.txt"), IoError);
 }
 
-TEST_CASE("multi flow: normals:8 on spot and fertility lowers E_total over 40 iterations" * doctest::test_suite("slow")) {
+TEST_CASE("multi flow: normals:8 on spot and fertility lowers E_total over 40 iterations" *
+          doctest::test_suite("slow")) {
   for (const std::string name : {"spot.obj", "fertility.off"}) {
     CAPTURE(name);
     const TriangleMesh tm = load_shared(name);
@@ -336,26 +338,27 @@ TEST_CASE("multi flow: normals:8 on spot and fertility lowers E_total over 40 it
       for (int v = 0; v < tm.num_vertices(); ++v) bad += count_negative(phi, v) != 1;
       CHECK(bad == 0);
       if (std::getenv("CUTFLOW_MULTI_VERBOSE"))
-        std::printf("%s %d E_D %.5f len %.5f E %.5f regions %d patches %d triple %d events %d tau %g\n",
-                    name.c_str(), r.iter, r.E_dirichlet, r.cut_length_normalized, r.E_total,
-                    r.regions, r.patches, r.triple_points, r.topology_events, r.tau);
+        std::printf(
+            "%s %d E_D %.5f len %.5f E %.5f regions %d patches %d triple %d events %d tau %g\n",
+            name.c_str(), r.iter, r.E_dirichlet, r.cut_length_normalized, r.E_total, r.regions,
+            r.patches, r.triple_points, r.topology_events, r.tau);
     });
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto& h = flow.history();
     REQUIRE(h.size() == 41);
-    MESSAGE(name << ": E_total " << h.front().E_total << " -> " << h.back().E_total
-                 << ", E_D " << h.front().E_dirichlet << " -> " << h.back().E_dirichlet
-                 << ", regions " << h.front().regions << " -> " << h.back().regions
-                 << ", patches " << h.front().patches << " -> " << h.back().patches
-                 << ", triple points " << h.front().triple_points << " -> "
-                 << h.back().triple_points << ", topology events "
-                 << h.back().total_topology_events << ", " << seconds << " s");
+    MESSAGE(name << ": E_total " << h.front().E_total << " -> " << h.back().E_total << ", E_D "
+                 << h.front().E_dirichlet << " -> " << h.back().E_dirichlet << ", regions "
+                 << h.front().regions << " -> " << h.back().regions << ", patches "
+                 << h.front().patches << " -> " << h.back().patches << ", triple points "
+                 << h.front().triple_points << " -> " << h.back().triple_points
+                 << ", topology events " << h.back().total_topology_events << ", " << seconds
+                 << " s");
     // A visible decrease, beyond the iteration-to-iteration noise of E_D (about ±0.5 on spot).
     // Measured: spot 18.42 -> 17.09 (0.93), fertility 23.50 -> 18.58 (0.79).
     CHECK(h.back().E_total < 0.95 * h.front().E_total);
-    CHECK(h.back().regions >= 3);                       // several regions survive
-    TriangleMesh unit = tm;  // the cut mesh is in the flow's unit-area coordinates
+    CHECK(h.back().regions >= 3);  // several regions survive
+    TriangleMesh unit = tm;        // the cut mesh is in the flow's unit-area coordinates
     unit.V /= flow.scale();
     check_multi_cut(unit, flow.phi(), flow.cut());  // the final cut is still valid
   }
@@ -368,7 +371,7 @@ TEST_CASE("multi cut: polylines chain between triple points, loops close") {
     const MultiCutMesh cut = extract_multi_cut_mesh(tm, test::three_sectors(tm));
     REQUIRE(cut.num_triple_points() == 2);  // the three sectors meet once near each pole
     const auto lines = cut_polylines(cut);
-    REQUIRE(lines.size() == 3);             // one chain per pair of regions
+    REQUIRE(lines.size() == 3);  // one chain per pair of regions
     std::set<std::pair<int, int>> segs;
     for (const auto& s : cut.segments) segs.insert({std::min(s[0], s[1]), std::max(s[0], s[1])});
     const int t0 = cut.triple_point_vertex(0), t1 = cut.triple_point_vertex(1);
@@ -381,7 +384,7 @@ TEST_CASE("multi cut: polylines chain between triple points, loops close") {
       for (size_t i = 1; i + 1 < line.size(); ++i) CHECK(!(line[i] == t0 || line[i] == t1));
       for (size_t i = 0; i + 1 < line.size(); ++i) {
         const std::pair<int, int> e{std::min(line[i], line[i + 1]), std::max(line[i], line[i + 1])};
-        CHECK(segs.count(e) == 1);  // consecutive vertices are a cut segment
+        CHECK(segs.count(e) == 1);        // consecutive vertices are a cut segment
         CHECK(covered.insert(e).second);  // used once
         ++total;
       }
@@ -405,7 +408,8 @@ TEST_CASE("multi cut: polylines chain between triple points, loops close") {
   CHECK(chain_cut_segments({}).empty());
 }
 
-TEST_CASE("multi flow: spot normals:8 decreases E_total nearly monotonically, few topology events") {
+TEST_CASE(
+    "multi flow: spot normals:8 decreases E_total nearly monotonically, few topology events") {
   const TriangleMesh tm = to_triangle_mesh(load_mesh(cutflow::test::bundled_spot()).mesh);
   CutFlowOptions opt;
   opt.max_iterations = 30;
@@ -423,11 +427,11 @@ TEST_CASE("multi flow: spot normals:8 decreases E_total nearly monotonically, fe
     islands += h[i].islands_removed;
     rejected += h[i].rejected_steps;
   }
-  MESSAGE("spot normals:8, 30 iterations: E_total " << h.front().E_total << " -> "
-          << h.back().E_total << ", " << increases << " increases (worst " << 100 * worst
-          << "%), topology events after iteration 5: " << late_events << " (total "
-          << h.back().total_topology_events << "), islands removed " << islands
-          << ", rejected trials " << rejected << ", regions " << h.back().regions);
+  MESSAGE("spot normals:8, 30 iterations: E_total "
+          << h.front().E_total << " -> " << h.back().E_total << ", " << increases
+          << " increases (worst " << 100 * worst << "%), topology events after iteration 5: "
+          << late_events << " (total " << h.back().total_topology_events << "), islands removed "
+          << islands << ", rejected trials " << rejected << ", regions " << h.back().regions);
   // Before the fix (issue 4), over these 30 iterations: 10 increases of up to 3.9% and ≈90
   // topology events after iteration 5 (small patches pulsing). Measured with the energy guard
   // and island removal: 5 increases (worst 0.77%; an increase survives only when all 4 halvings

@@ -85,13 +85,17 @@ TEST_CASE("visibility: a sphere in front of another hides the facing cap of the 
   CHECK(p.eta.segment(n, n).maxCoeff() > 9.0);
   CHECK(p.warnings.empty());
   // The cut visible from the camera: the front sphere's upper circle, not the lower one's.
-  const double upper = visible_length(tm, {circle(0.5, 0).rowwise() + Eigen::RowVector3d(0, 0, 3)}, cam);
-  const double lower = visible_length(tm, {circle(-0.5, 0).rowwise() + Eigen::RowVector3d(0, 0, 3)}, cam);
+  const double upper =
+      visible_length(tm, {circle(0.5, 0).rowwise() + Eigen::RowVector3d(0, 0, 3)}, cam);
+  const double lower =
+      visible_length(tm, {circle(-0.5, 0).rowwise() + Eigen::RowVector3d(0, 0, 3)}, cam);
   CHECK(upper > 0.95 * 2 * M_PI * std::sqrt(0.75));
   CHECK(lower < 0.05 * upper);
 }
 
-TEST_CASE("visibility: the smoothing is a length of the surface - the shadow edge is as steep on a finer mesh") {
+TEST_CASE(
+    "visibility: the smoothing is a length of the surface - the shadow edge is as steep on a finer "
+    "mesh") {
   // Seen from (3, 0, 10) the front sphere's shadow crosses the back sphere's upper cap: a sharp
   // edge of v there. The steepest |grad eta| over the back sphere's upper faces, smoothed over a
   // fixed fraction of sqrt(A), hardly changes from icosphere level 4 to 5 (edges halved);
@@ -101,13 +105,16 @@ TEST_CASE("visibility: the smoothing is a length of the surface - the shadow edg
     const Eigen::VectorXd eta = visibility_penalty(tm, {Eigen::Vector3d(3, 0, 10)}, 1.0).eta;
     double g = 0;
     for (int f = 0; f < tm.num_faces() / 2; ++f) {  // the back sphere (at the origin)
-      const Eigen::Vector3d a = tm.V.row(tm.F(f, 0)), b = tm.V.row(tm.F(f, 1)), c = tm.V.row(tm.F(f, 2));
+      const Eigen::Vector3d a = tm.V.row(tm.F(f, 0)), b = tm.V.row(tm.F(f, 1)),
+                            c = tm.V.row(tm.F(f, 2));
       if (a.z() < 0.2) continue;
       const Eigen::Vector3d n = (b - a).cross(c - a);
       const double n2 = n.squaredNorm();
       // grad of the linear interpolant: sum_k eta_k (n x e_k) / |n|^2, e_k the edge opposite k.
-      const Eigen::Vector3d grad = (eta[tm.F(f, 0)] * n.cross(c - b) + eta[tm.F(f, 1)] * n.cross(a - c) +
-                                    eta[tm.F(f, 2)] * n.cross(b - a)) / n2;
+      const Eigen::Vector3d grad =
+          (eta[tm.F(f, 0)] * n.cross(c - b) + eta[tm.F(f, 1)] * n.cross(a - c) +
+           eta[tm.F(f, 2)] * n.cross(b - a)) /
+          n2;
       g = std::max(g, grad.norm());
     }
     return g;
@@ -131,7 +138,8 @@ TEST_CASE("visibility: a camera inside the mesh warns, and seeing nothing is an 
   CHECK(message.find("no vertex is visible") != std::string::npos);
   CHECK(message.find("inside the mesh") != std::string::npos);
   // With a second camera outside: a warning only.
-  const VisibilityPenalty p = visibility_penalty(tm, {Eigen::Vector3d(0.1, 0.05, 0), Eigen::Vector3d(0, 0, 4)}, 1.0);
+  const VisibilityPenalty p =
+      visibility_penalty(tm, {Eigen::Vector3d(0.1, 0.05, 0), Eigen::Vector3d(0, 0, 4)}, 1.0);
   REQUIRE(p.warnings.size() == 2);  // inside, and sees no vertex
   CHECK(p.warnings[0].find("inside the mesh") != std::string::npos);
   CHECK(p.visible_vertices[1] > 0);
@@ -142,7 +150,8 @@ TEST_CASE("visibility: camera specs") {
   const auto cams = camera_positions({"1,2,3", "views:6"}, tm);
   REQUIRE(cams.size() == 7);
   CHECK(cams[0] == Eigen::Vector3d(1, 2, 3));
-  for (size_t k = 1; k < cams.size(); ++k) CHECK(cams[k].norm() == doctest::Approx(3.0).epsilon(1e-6));
+  for (size_t k = 1; k < cams.size(); ++k)
+    CHECK(cams[k].norm() == doctest::Approx(3.0).epsilon(1e-6));
   for (const char* bad : {"1,2", "1,2,3,4", "a,b,c", "views:0", "views:x", "1,2,nan", "1,2,3,"})
     CHECK_THROWS_AS(check_camera_specs({bad}), ArgumentError);
 }
@@ -157,7 +166,8 @@ TEST_CASE("symmetry: specs, maps and residuals") {
   CHECK(plane.normal.isApprox(Eigen::Vector3d(1, 0, 0)));
   CHECK(plane.offset == doctest::Approx(0.5));
   const auto g = plane.maps().front();
-  CHECK((g.leftCols<3>() * Eigen::Vector3d(0.5, 1, 2) + g.col(3)).isApprox(Eigen::Vector3d(0.5, 1, 2)));
+  CHECK((g.leftCols<3>() * Eigen::Vector3d(0.5, 1, 2) + g.col(3))
+            .isApprox(Eigen::Vector3d(0.5, 1, 2)));
   CHECK((g.leftCols<3>() * Eigen::Vector3d(0, 1, 2) + g.col(3)).isApprox(Eigen::Vector3d(1, 1, 2)));
   // The sphere is symmetric about x = 0 (residual ≈ 0), not about x = 0.5.
   CHECK(symmetry_transform("plane:1,0,0,0", tm, 1.0).residual < 0.05);
@@ -171,10 +181,12 @@ TEST_CASE("symmetry: specs, maps and residuals") {
   CHECK(cut_residual({circle(0.3, 0.3)}, symmetry_transform("plane:1,0,0,0", tm, 1), h) > 2);
 }
 
-TEST_CASE("symmetry auto: finds the mirror plane of a rotated ellipsoid, refuses an asymmetric shape") {
+TEST_CASE(
+    "symmetry auto: finds the mirror plane of a rotated ellipsoid, refuses an asymmetric shape") {
   TriangleMesh tm = test::icosphere(4);
   tm.V = tm.V * Eigen::Vector3d(1.6, 1.0, 0.7).asDiagonal();
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   tm.V = (tm.V * R.transpose()).rowwise() + Eigen::RowVector3d(0.3, -0.2, 0.1);
   const SymmetryTransform t = symmetry_transform("auto", tm, 1.0);
   CAPTURE(t.spec());
@@ -188,7 +200,8 @@ TEST_CASE("symmetry auto: finds the mirror plane of a rotated ellipsoid, refuses
   TriangleMesh bumpy = test::icosphere(4);
   for (int i = 0; i < bumpy.num_vertices(); ++i) {
     const Eigen::Vector3d p = bumpy.V.row(i);
-    bumpy.V.row(i) *= 1 + 0.3 * (std::sin(2 * p.x() + 0.7) + std::cos(3 * p.y() - 0.4) * std::sin(p.z() + 1.1));
+    bumpy.V.row(i) *=
+        1 + 0.3 * (std::sin(2 * p.x() + 0.7) + std::cos(3 * p.y() - 0.4) * std::sin(p.z() + 1.1));
   }
   // Its mirror image stays near the surface, but not within a mean edge at the 95th percentile:
   // refused at the default tolerance 1 (and at 0.2, which the ellipsoid above, < 0.1, passes).
@@ -206,7 +219,8 @@ TEST_CASE("symmetry auto: finds the mirror plane of a rotated ellipsoid, refuses
   CHECK_NOTHROW(symmetry_transform("auto", bumpy, 1e6));  // --symmetry-tolerance
 }
 
-TEST_CASE("symmetry residual: the 95th percentile does not average away a part that does not match") {
+TEST_CASE(
+    "symmetry residual: the 95th percentile does not average away a part that does not match") {
   // A sphere with three bumps of different sizes in generic directions: no plane maps it to
   // itself, yet most of it matches any plane through the centre. The mean distance of the
   // mirrored vertices stays small; the 95th percentile is several times larger.
@@ -226,7 +240,8 @@ TEST_CASE("symmetry residual: the 95th percentile does not average away a part t
   const ClosestPointTree tree(tm);
   double mean = 0;
   for (int i = 0; i < tm.num_vertices(); ++i) {
-    const Eigen::Vector3d q = t.maps()[0].leftCols<3>() * tm.V.row(i).transpose() + t.maps()[0].col(3);
+    const Eigen::Vector3d q =
+        t.maps()[0].leftCols<3>() * tm.V.row(i).transpose() + t.maps()[0].col(3);
     mean += tree.closest(q).distance / h / tm.num_vertices();
   }
   CAPTURE(t.spec());
@@ -268,7 +283,9 @@ TEST_CASE("symmetry: 3-fold rotation on the shared trefoil knot keeps the cut sy
   CHECK(sym.symmetry_json.find("\"k\":3") != std::string::npos);
 }
 
-TEST_CASE("symmetry: the symmetrizer averages phi with its image, swapping sides or relabelling regions") {
+TEST_CASE(
+    "symmetry: the symmetrizer averages phi with its image, swapping sides or relabelling "
+    "regions") {
   const TriangleMesh tm = test::icosphere(4);
   const int n = tm.num_vertices();
   const SymmetryTransform t = symmetry_transform("plane:1,0,0,0", tm, 1.0);
@@ -349,7 +366,8 @@ TEST_CASE("symmetry: a two-region flow from an off-centre plane keeps a mirror-s
   CHECK(cut_residual(free_lines, t, mean_edge_length(tm)) > 2 * res + 1);
 }
 
-TEST_CASE("penalty: the seams are placed without the penalty first, then the penalized flow continues") {
+TEST_CASE(
+    "penalty: the seams are placed without the penalty first, then the penalized flow continues") {
   // Two flows in one run: the first records carry no penalty, the last ones do, and a note says so.
   const TriangleMesh s = test::icosphere(2);
   Options opt;
@@ -362,7 +380,8 @@ TEST_CASE("penalty: the seams are placed without the penalty first, then the pen
   const Result r = cut(s.V, s.F, opt);
   REQUIRE(r.status != "error");
   bool noted = false;
-  for (const auto& n : r.notes) noted |= n.find("placed without the penalty first") != std::string::npos;
+  for (const auto& n : r.notes)
+    noted |= n.find("placed without the penalty first") != std::string::npos;
   CHECK(noted);
   REQUIRE(r.iterations.size() >= 4);
   CHECK(r.iterations.front().json.find("\"E_penalty\":0,") != std::string::npos);
@@ -372,8 +391,10 @@ TEST_CASE("penalty: the seams are placed without the penalty first, then the pen
   CHECK(restarts == 2);
 }
 
-TEST_CASE("hide from a camera: decimated_knight keeps half the visible cut or less at no more distortion" *
-          doctest::test_suite("slow")) {
+TEST_CASE(
+    "hide from a camera: decimated_knight keeps half the visible cut or less at no more "
+    "distortion" *
+    doctest::test_suite("slow")) {
   // The issue's target on a mesh where the penalized flow from the initial plane stalled: the
   // penalty blocked the seams' growth (E_distortion 38.9 against the free run's 9.1; visible cut
   // 28%). Placed without the penalty first, then moved by it: 8.7 (0.96x) at 47% visible.

@@ -23,8 +23,7 @@ using namespace cutflow;
 namespace {
 
 const TriangleMesh& spot_mesh() {
-  static const TriangleMesh tm =
-      to_triangle_mesh(load_mesh(cutflow::test::bundled_spot()).mesh);
+  static const TriangleMesh tm = to_triangle_mesh(load_mesh(cutflow::test::bundled_spot()).mesh);
   return tm;
 }
 
@@ -63,14 +62,14 @@ TEST_CASE("step control: names round-trip, an unknown name is an argument error"
 
 TEST_CASE("step control: adaptive is unchanged on spot") {
   // Pinned before the step controls were added (then the default).
-  const double E[] = {107.88315746536188, 105.3166035687531, 104.34896278521568,
-                      103.59206835539891, 102.7879504003009};
+  const double E[] = {107.88315746536188, 105.3166035687531, 104.34896278521568, 103.59206835539891,
+                      102.7879504003009};
   const double tau[] = {0, 1.5625e-05, 7.8125e-06, 3.90625e-06, 7.8125e-06};
   const TriangleMesh& tm = spot_mesh();
   CutFlowOptions opt;
   opt.step_control = StepControl::Adaptive;
   opt.max_iterations = 4;
-  opt.time_step = 1e-3;           // the defaults of the time of the pin
+  opt.time_step = 1e-3;  // the defaults of the time of the pin
   opt.velocity_smoothing = 0;
   CutFlow flow(tm, initial_level_set(tm, ""), opt);
   flow.run();
@@ -104,39 +103,44 @@ TEST_CASE("step control: fixed takes tau = time_step every step") {
   CHECK(h.back().E_total < h.front().E_total);
 }
 
-TEST_CASE("line search: no accepted increase of E_total over the nonmonotone reference unless the retries ran out") {
+TEST_CASE(
+    "line search: no accepted increase of E_total over the nonmonotone reference unless the "
+    "retries ran out") {
   const int iters = 70;  // long enough to backtrack with the monotone test
   for (const int M : {0, CutFlowOptions{}.line_search.nonmonotone_window}) {
-  CAPTURE(M);
-  const std::vector<IterationRecord> h = spot_history(StepControl::LineSearch, iters, M);
-  REQUIRE(h.size() == static_cast<size_t>(iters) + 1);  // rejected trials leave no record
-  CutFlowOptions defaults;
-  defaults.line_search.nonmonotone_window = M;
-  int rejected = 0;
-  for (size_t k = 1; k < h.size(); ++k) {
-    CAPTURE(k);
-    CHECK(h[k].iter == static_cast<int>(k));
-    CHECK(on_power_of_two_ladder(h[k].tau, defaults.time_step));
-    rejected += h[k].rejected_steps;
-    if (h[k].line_search_exhausted) {
-      CHECK(h[k].rejected_steps == defaults.line_search.max_retries);
-    } else {  // nonmonotone (GLL): against the largest E_total of the last M + 1 records
-      double reference = h[k - 1].E_total;
-      const size_t M = static_cast<size_t>(defaults.line_search.nonmonotone_window);
-      for (size_t i = k - 1 > M ? k - 1 - M : 0; i < k; ++i) reference = std::max(reference, h[i].E_total);
-      CHECK(h[k].E_total <= reference + 1e-12 * std::abs(reference));
-      CHECK(h[k].rejected_steps <= defaults.line_search.max_retries);
+    CAPTURE(M);
+    const std::vector<IterationRecord> h = spot_history(StepControl::LineSearch, iters, M);
+    REQUIRE(h.size() == static_cast<size_t>(iters) + 1);  // rejected trials leave no record
+    CutFlowOptions defaults;
+    defaults.line_search.nonmonotone_window = M;
+    int rejected = 0;
+    for (size_t k = 1; k < h.size(); ++k) {
+      CAPTURE(k);
+      CHECK(h[k].iter == static_cast<int>(k));
+      CHECK(on_power_of_two_ladder(h[k].tau, defaults.time_step));
+      rejected += h[k].rejected_steps;
+      if (h[k].line_search_exhausted) {
+        CHECK(h[k].rejected_steps == defaults.line_search.max_retries);
+      } else {  // nonmonotone (GLL): against the largest E_total of the last M + 1 records
+        double reference = h[k - 1].E_total;
+        const size_t M = static_cast<size_t>(defaults.line_search.nonmonotone_window);
+        for (size_t i = k - 1 > M ? k - 1 - M : 0; i < k; ++i)
+          reference = std::max(reference, h[i].E_total);
+        CHECK(h[k].E_total <= reference + 1e-12 * std::abs(reference));
+        CHECK(h[k].rejected_steps <= defaults.line_search.max_retries);
+      }
+      if (h[k].rejected_steps > 0) {  // the rejected trials' time is in the iteration's seconds
+        REQUIRE(h[k].stages.count("rejected_trials") == 1);
+        CHECK(h[k].seconds >= h[k].stages.at("rejected_trials"));
+      }
     }
-    if (h[k].rejected_steps > 0) {  // the rejected trials' time is in the iteration's seconds
-      REQUIRE(h[k].stages.count("rejected_trials") == 1);
-      CHECK(h[k].seconds >= h[k].stages.at("rejected_trials"));
-    }
-  }
-  // Monotone: the backtracking is exercised (measured: 15 rejected trials). Nonmonotone (the
-  // default since issue 15): at most 10% of the iterations (measured: none; 30 before, monotone
-  // with τ ≤ 1e-3).
-  if (M == 0) CHECK(rejected > 0);
-  else CHECK(rejected <= iters / 10);
+    // Monotone: the backtracking is exercised (measured: 15 rejected trials). Nonmonotone (the
+    // default since issue 15): at most 10% of the iterations (measured: none; 30 before, monotone
+    // with τ ≤ 1e-3).
+    if (M == 0)
+      CHECK(rejected > 0);
+    else
+      CHECK(rejected <= iters / 10);
   }
 }
 

@@ -56,7 +56,8 @@ TEST_CASE("stop test: not converged while E_total still falls, not at a stalled 
   CHECK_FALSE(stop_test_converged(flat, ok, 0, tol));  // window 0: off
 }
 
-TEST_CASE("sobolev smoothing along the cut: damps zigzag, keeps the mean, stays a descent direction") {
+TEST_CASE(
+    "sobolev smoothing along the cut: damps zigzag, keeps the mean, stays a descent direction") {
   // A closed chain of 40 cut vertices on a circle (rows 1..40; row 0 a parent vertex).
   const int m = 40, n0 = 1;
   TriangleMesh tm;
@@ -69,15 +70,16 @@ TEST_CASE("sobolev smoothing along the cut: damps zigzag, keeps the mean, stays 
   const double h = 2 * std::sin(M_PI / m);  // segment length
   Eigen::MatrixXd b(m, 2);
   for (int c = 0; c < m; ++c) {
-    b(c, 0) = 1.0 + (c % 2 ? 1.0 : -1.0);           // constant + zigzag
-    b(c, 1) = std::sin(2 * M_PI * c / m);           // one smooth wave
+    b(c, 0) = 1.0 + (c % 2 ? 1.0 : -1.0);  // constant + zigzag
+    b(c, 1) = std::sin(2 * M_PI * c / m);  // one smooth wave
   }
   Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic> active =
       Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>::Ones(m, 2);
   active(3, 1) = 0;  // an inactive entry is returned unchanged
   const Eigen::MatrixXd x = sobolev_smooth_along_cut(tm, n0, seg, b, active, 2 * h);
   // The zigzag's symbol: 1 / (1 + (s/h)² · 4) = 1/17 of its amplitude survives.
-  for (int c = 0; c < m; ++c) CHECK(x(c, 0) == doctest::Approx(1.0 + (c % 2 ? 1.0 : -1.0) / 17.0).epsilon(1e-9));
+  for (int c = 0; c < m; ++c)
+    CHECK(x(c, 0) == doctest::Approx(1.0 + (c % 2 ? 1.0 : -1.0) / 17.0).epsilon(1e-9));
   CHECK(x(3, 1) == b(3, 1));
   // Column 1 (chain broken at vertex 3): ⟨b, x⟩ > 0 and the smooth wave mostly survives.
   CHECK(b.col(1).dot(x.col(1)) > 0.8 * b.col(1).squaredNorm());
@@ -127,8 +129,10 @@ TEST_CASE("multi flow: an empty region never comes back, exhausted searches are 
   int reappeared = 0, exhausted = 0, bad_flags = 0;
   for (const auto& r : h) {
     for (int k = 0; k < flow.num_regions(); ++k) {
-      if (r.region_patches[k] == 0) emptied[k] = 1;
-      else if (emptied[k]) ++reappeared;
+      if (r.region_patches[k] == 0)
+        emptied[k] = 1;
+      else if (emptied[k])
+        ++reappeared;
     }
     exhausted += r.line_search_exhausted;
     // A flagged step used every halving; an unflagged one with max_retries rejections passed.

@@ -28,7 +28,8 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string scratch_file(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / ("cutflow_penalty_test_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("cutflow_penalty_test_" + std::to_string(getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / name).string();
   std::ofstream(path) << text;
@@ -44,13 +45,15 @@ std::string message_of_reading(const std::string& path, long expected) {
   return "";
 }
 
-double penalized_length_of(const TriangleMesh& tm, const Eigen::VectorXd& phi, const Eigen::VectorXd& eta) {
+double penalized_length_of(const TriangleMesh& tm, const Eigen::VectorXd& phi,
+                           const Eigen::VectorXd& eta) {
   return penalized_cut_length(tm, extract_cut_mesh(tm, phi), eta);
 }
 
 }  // namespace
 
-TEST_CASE("penalty file: numbers per line, comments and blanks skipped - defects name file and line") {
+TEST_CASE(
+    "penalty file: numbers per line, comments and blanks skipped - defects name file and line") {
   // One reader for every per-vertex file (core/vertex_values_file.h, shared with --density).
   const std::string good = scratch_file("good.txt", "# painted\n0\n  2.5 \n\n1e1\n+3\n");
   CHECK(read_penalty_values(good, 4) == Eigen::Vector4d(0, 2.5, 10, 3));
@@ -78,11 +81,13 @@ TEST_CASE("penalty file: numbers per line, comments and blanks skipped - defects
     CHECK(m.find(b.line) != std::string::npos);
     CHECK(m.find(b.what) != std::string::npos);
   }
-  CHECK_THROWS_AS(read_penalty_values((fs::temp_directory_path() / "cutflow_no_such_penalty.txt").string(), 1),
-                  IoError);
+  CHECK_THROWS_AS(
+      read_penalty_values((fs::temp_directory_path() / "cutflow_no_such_penalty.txt").string(), 1),
+      IoError);
 }
 
-TEST_CASE("penalty from a PLY vertex property: PATH.ply:NAME, carried through the merge, defects named") {
+TEST_CASE(
+    "penalty from a PLY vertex property: PATH.ply:NAME, carried through the merge, defects named") {
   CHECK(!parse_ply_property_spec("eta.txt"));
   CHECK(!parse_ply_property_spec("a.ply"));
   CHECK(!parse_ply_property_spec("a.ply:"));
@@ -96,20 +101,25 @@ TEST_CASE("penalty from a PLY vertex property: PATH.ply:NAME, carried through th
       "property list uchar int vertex_indices\nend_header\n";
   const std::string faces = "3 0 1 2\n3 3 5 4\n";
   const std::string mesh = scratch_file(
-      "painted.ply", header + "0 0 0 1 9\n1 0 0 2 9\n0 1 0 3 9\n1 0 0 5 9\n0 1 0 0 9\n1 1 0 4 9\n" + faces);
+      "painted.ply",
+      header + "0 0 0 1 9\n1 0 0 2 9\n0 1 0 3 9\n1 0 0 5 9\n0 1 0 0 9\n1 1 0 4 9\n" + faces);
   const TriangleMesh tm = to_triangle_mesh(load_mesh(mesh).mesh);
   REQUIRE(tm.num_vertices() == 4);
   const Eigen::VectorXd eta = load_vertex_penalty(mesh + ":quality", mesh, tm);
   for (int v = 0; v < tm.num_vertices(); ++v) {
     const Eigen::Vector3d p = tm.V.row(v);
     CAPTURE(p.transpose());
-    CHECK(eta[v] == (p == Eigen::Vector3d(0, 0, 0) ? 1 : p == Eigen::Vector3d(1, 0, 0) ? 5
-                     : p == Eigen::Vector3d(0, 1, 0) ? 3 : 4));
+    CHECK(eta[v] == (p == Eigen::Vector3d(0, 0, 0)   ? 1
+                     : p == Eigen::Vector3d(1, 0, 0) ? 5
+                     : p == Eigen::Vector3d(0, 1, 0) ? 3
+                                                     : 4));
   }
   // Another property, or the same from a second PLY with the input's vertex count (in its order).
   CHECK(load_vertex_penalty(mesh + ":red", mesh, tm) == Eigen::VectorXd::Constant(4, 9));
-  const std::string other = scratch_file("other.ply", header + "0 0 0 7 0\n0 0 0 0 0\n0 0 0 0 0\n"
-                                                              "0 0 0 0 0\n0 0 0 0 0\n0 0 0 0 0\n" + faces);
+  const std::string other = scratch_file("other.ply", header +
+                                                          "0 0 0 7 0\n0 0 0 0 0\n0 0 0 0 0\n"
+                                                          "0 0 0 0 0\n0 0 0 0 0\n0 0 0 0 0\n" +
+                                                          faces);
   CHECK(load_vertex_penalty(other + ":quality", mesh, tm).maxCoeff() == 7);
   auto message = [&](const std::string& spec, const std::string& file) {
     try {
@@ -122,25 +132,31 @@ TEST_CASE("penalty from a PLY vertex property: PATH.ply:NAME, carried through th
   std::string m = message(mesh + ":confidence", mesh);
   CAPTURE(m);
   CHECK(m.find(mesh) != std::string::npos);
-  CHECK(m.find("no scalar property 'confidence' (it has x, y, z, quality, red)") != std::string::npos);
+  CHECK(m.find("no scalar property 'confidence' (it has x, y, z, quality, red)") !=
+        std::string::npos);
   m = message(mesh + ":vertex_indices", mesh);
   CHECK(m.find("no scalar property 'vertex_indices'") != std::string::npos);
   const std::string negative = scratch_file(
-      "negative.ply", header + "0 0 0 1 0\n1 0 0 2 0\n0 1 0 -3 0\n1 0 0 5 0\n0 1 0 0 0\n1 1 0 4 0\n" + faces);
+      "negative.ply",
+      header + "0 0 0 1 0\n1 0 0 2 0\n0 1 0 -3 0\n1 0 0 5 0\n0 1 0 0 0\n1 1 0 4 0\n" + faces);
   m = message(negative + ":quality", negative);
   CHECK(m.find("penalty " + negative + ":quality: vertex 2: value -3") != std::string::npos);
   const std::string nan = scratch_file(
-      "nan.ply", header + "0 0 0 1 0\n1 0 0 nan 0\n0 1 0 3 0\n1 0 0 5 0\n0 1 0 0 0\n1 1 0 4 0\n" + faces);
+      "nan.ply",
+      header + "0 0 0 1 0\n1 0 0 nan 0\n0 1 0 3 0\n1 0 0 5 0\n0 1 0 0 0\n1 1 0 4 0\n" + faces);
   CHECK(message(nan + ":quality", nan).find("vertex 1: value is not finite") != std::string::npos);
   const std::string obj = scratch_file("tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  CHECK_THROWS_AS(load_vertex_penalty(mesh + ":quality", obj, to_triangle_mesh(load_mesh(obj).mesh)),
-                  InvalidInputError);  // the other file's count (6) is not the OBJ's (3)
-  const std::string few = scratch_file(
-      "few.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                 "property float z\nproperty float q\nelement face 1\nproperty list uchar int "
-                 "vertex_indices\nend_header\n0 0 0 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n");
-  CHECK(message(few + ":q", mesh).find("3 vertices in " + few + " for the mesh's 6 input vertices") !=
-        std::string::npos);
+  CHECK_THROWS_AS(
+      load_vertex_penalty(mesh + ":quality", obj, to_triangle_mesh(load_mesh(obj).mesh)),
+      InvalidInputError);  // the other file's count (6) is not the OBJ's (3)
+  const std::string few =
+      scratch_file("few.ply",
+                   "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                   "property float z\nproperty float q\nelement face 1\nproperty list uchar int "
+                   "vertex_indices\nend_header\n0 0 0 1\n1 0 0 1\n0 1 0 1\n3 0 1 2\n");
+  CHECK(
+      message(few + ":q", mesh).find("3 vertices in " + few + " for the mesh's 6 input vertices") !=
+      std::string::npos);
   CHECK_THROWS_AS(load_vertex_penalty(obj + ".ply:q", mesh, tm), IoError);  // no such PLY
 }
 
@@ -157,17 +173,18 @@ TEST_CASE("penalty transfer: merged vertices take the maximum, split vertices co
   for (int v = 0; v < ta.num_vertices(); ++v) {
     const Eigen::Vector3d p = ta.V.row(v);
     CAPTURE(p.transpose());
-    const double expected = p == Eigen::Vector3d(0, 0, 0) ? 1
-                          : p == Eigen::Vector3d(1, 0, 0) ? 5   // max(2, 5)
-                          : p == Eigen::Vector3d(0, 1, 0) ? 3   // max(3, 0)
-                                                          : 4;
+    const double expected = p == Eigen::Vector3d(0, 0, 0)   ? 1
+                            : p == Eigen::Vector3d(1, 0, 0) ? 5  // max(2, 5)
+                            : p == Eigen::Vector3d(0, 1, 0) ? 3  // max(3, 0)
+                                                            : 4;
     CHECK(eta[v] == expected);
   }
   // A bowtie: its pinched vertex 0 is split into two copies, both with its value.
   const std::string bowtie = std::string(CUTFLOW_TEST_DATA_DIR) + "/bowtie_nonmanifold_vertex.off";
   const TriangleMesh tb = to_triangle_mesh(load_mesh(bowtie).mesh);
   REQUIRE(tb.num_vertices() == 6);
-  const Eigen::VectorXd eb = load_vertex_penalty(scratch_file("bowtie.txt", "7\n1\n2\n3\n4\n"), bowtie, tb);
+  const Eigen::VectorXd eb =
+      load_vertex_penalty(scratch_file("bowtie.txt", "7\n1\n2\n3\n4\n"), bowtie, tb);
   int copies = 0;
   for (int v = 0; v < tb.num_vertices(); ++v)
     if (tb.V.row(v).norm() == 0) {
@@ -179,7 +196,8 @@ TEST_CASE("penalty transfer: merged vertices take the maximum, split vertices co
   Eigen::MatrixXd V(6, 3);
   V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0;
   CHECK(load_vertex_penalty(pa, V, ta) == eta);
-  CHECK_THROWS_AS(load_vertex_penalty(scratch_file("short.txt", "1\n2\n"), merged, ta), InvalidInputError);
+  CHECK_THROWS_AS(load_vertex_penalty(scratch_file("short.txt", "1\n2\n"), merged, ta),
+                  InvalidInputError);
 }
 
 TEST_CASE("penalized length: a constant penalty c gives c times the cut length") {
@@ -218,20 +236,22 @@ TEST_CASE("penalized length: shape derivative eta*kappa matches the finite diffe
     predicted += ell[k] * eta_k * (z / std::sqrt(1 - z * z)) * g_k / std::sqrt(1 - z * z);
   }
   const double delta = 1e-3;
-  const double measured =
-      (penalized_length_of(tm, phi + delta * g, eta) - penalized_length_of(tm, phi - delta * g, eta)) /
-      (2 * delta);
+  const double measured = (penalized_length_of(tm, phi + delta * g, eta) -
+                           penalized_length_of(tm, phi - delta * g, eta)) /
+                          (2 * delta);
   CAPTURE(predicted);
   CAPTURE(measured);
   CHECK(std::abs(measured) > 0.5);
   CHECK(std::abs(predicted - measured) < 0.03 * std::abs(measured));
   // The penalty matters: the unweighted length's derivative is a different number.
   const double plain = (cut_length(extract_cut_mesh(tm, phi + delta * g)) -
-                        cut_length(extract_cut_mesh(tm, phi - delta * g))) / (2 * delta);
+                        cut_length(extract_cut_mesh(tm, phi - delta * g))) /
+                       (2 * delta);
   CHECK(std::abs(plain - measured) > 0.2 * std::abs(measured));
 }
 
-TEST_CASE("penalized length: where eta varies across the cut the derivative is eta*kappa + d(eta)/dn") {
+TEST_CASE(
+    "penalized length: where eta varies across the cut the derivative is eta*kappa + d(eta)/dn") {
   // η = 1 + z on the unit sphere, cut z = z0 moved to z0 − δg: dE_η/dδ = ∫ g [η z/(1−z²) − 1] ds
   // (the −1 is ∂η/∂z). The paper's ηκ alone, ∫ g η z/(1−z²) ds, misses it; the divergence form of
   // the length step (PenaltyForm::Divergence) moves the cut with both terms.
@@ -254,9 +274,9 @@ TEST_CASE("penalized length: where eta varies across the cut the derivative is e
     full += ell[k] * g_k * (eta_k * z / (1 - z * z) - 1);
   }
   const double delta = 1e-3;
-  const double measured =
-      (penalized_length_of(tm, phi + delta * g, eta) - penalized_length_of(tm, phi - delta * g, eta)) /
-      (2 * delta);
+  const double measured = (penalized_length_of(tm, phi + delta * g, eta) -
+                           penalized_length_of(tm, phi - delta * g, eta)) /
+                          (2 * delta);
   CAPTURE(full);
   CAPTURE(eta_kappa);
   CAPTURE(measured);
@@ -264,7 +284,8 @@ TEST_CASE("penalized length: where eta varies across the cut the derivative is e
   CHECK(std::abs(eta_kappa - measured) > 0.5 * std::abs(measured));
 }
 
-TEST_CASE("length step: the divergence form moves the cut down the penalty, the diagonal form does not") {
+TEST_CASE(
+    "length step: the divergence form moves the cut down the penalty, the diagonal form does not") {
   // Circle z = 0.3 with η = 20(1 + z): shortening moves it up, to the pole; the penalty's
   // gradient pulls it down, and wins: dE/dz = ∫ [20 − (α + 26)·0.3/0.91] ds > 0, and the
   // velocity −(wκ + ∂w/∂n) = −(27·0.31 − 20·0.95) points down.
@@ -292,10 +313,11 @@ TEST_CASE("length step: the divergence form moves the cut down the penalty, the 
   CHECK(mean_cut_z(a) < z0 - 0.01);  // down the gradient of η
   CHECK(mean_cut_z(b) > z0);         // shortened: up
   CHECK(energy(a) < energy(phi));
-  CHECK(energy(b) > energy(phi));    // the paper's ηκ step raises E_η + α ℓ here
+  CHECK(energy(b) > energy(phi));  // the paper's ηκ step raises E_η + α ℓ here
 }
 
-TEST_CASE("length step: the diagonal weight D = alpha + eta solves (W_V + tau D L) phi+ = W_V phi") {
+TEST_CASE(
+    "length step: the diagonal weight D = alpha + eta solves (W_V + tau D L) phi+ = W_V phi") {
   const TriangleMesh tm = test::icosphere(3);
   const int n = tm.num_vertices();
   Eigen::VectorXd phi(n), eta(n);
@@ -311,12 +333,14 @@ TEST_CASE("length step: the diagonal weight D = alpha + eta solves (W_V + tau D 
   const Eigen::VectorXd residual = M * out + tau * D.asDiagonal() * (L * out) - M * phi;
   CHECK(residual.norm() < 1e-10 * (M * phi).norm());
   // A zero penalty is the plain step; a constant one is the plain step with α_L + c.
-  LengthSmootherCache zero(tm, alpha, Eigen::VectorXd::Zero(n), PenaltyForm::Diagonal), plain(tm, alpha);
+  LengthSmootherCache zero(tm, alpha, Eigen::VectorXd::Zero(n), PenaltyForm::Diagonal),
+      plain(tm, alpha);
   CHECK((zero.at(tau).apply(phi) - plain.at(tau).apply(phi)).norm() < 1e-12 * phi.norm());
   LengthSmootherCache constant(tm, alpha, Eigen::VectorXd::Constant(n, 1.5), PenaltyForm::Diagonal),
       shifted(tm, alpha + 1.5);
   CHECK((constant.at(tau).apply(phi) - shifted.at(tau).apply(phi)).norm() < 1e-10 * phi.norm());
-  LengthSmootherCache constant_div(tm, alpha, Eigen::VectorXd::Constant(n, 1.5), PenaltyForm::Divergence);
+  LengthSmootherCache constant_div(tm, alpha, Eigen::VectorXd::Constant(n, 1.5),
+                                   PenaltyForm::Divergence);
   CHECK((constant_div.at(tau).apply(phi) - shifted.at(tau).apply(phi)).norm() < 1e-10 * phi.norm());
   // The divergence form solves (W_V + τ L_w) φ⁺ = W_V φ, L_w with edge weights (w_i + w_j)/2.
   LengthSmootherCache div(tm, alpha, eta, PenaltyForm::Divergence);

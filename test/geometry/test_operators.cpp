@@ -128,8 +128,7 @@ TEST_CASE("mesh_generators: sizes, orientation and topology") {
     CHECK(nb == 6 * rings);
     // Counter-clockwise in the z = 0 plane: every face normal points to +z.
     for (int f = 0; f < d.num_faces(); ++f) {
-      const Eigen::Vector3d a = d.V.row(d.F(f, 0)), bb = d.V.row(d.F(f, 1)),
-                            c = d.V.row(d.F(f, 2));
+      const Eigen::Vector3d a = d.V.row(d.F(f, 0)), bb = d.V.row(d.F(f, 1)), c = d.V.row(d.F(f, 2));
       CHECK((bb - a).cross(c - a).z() > 0);
     }
   }
@@ -261,12 +260,11 @@ TEST_CASE("cotan_laplacian: L·1 = 0, symmetric, PSD") {
     }
   }
   // Dense eigenvalue check on small meshes: λ_min ≥ −1e-10·λ_max (rounding of an O(n³) solve).
-  for (const TriangleMesh& tm : {icosphere(1), flat_disk(3), test::torus(2.0, 0.3, 12, 6),
-                                 degenerate_mesh()}) {
+  for (const TriangleMesh& tm :
+       {icosphere(1), flat_disk(3), test::torus(2.0, 0.3, 12, 6), degenerate_mesh()}) {
     const SparseMatrix L = cotan_laplacian(tm);
-    const double lmax = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(L))
-                            .eigenvalues()
-                            .maxCoeff();
+    const double lmax =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(L)).eigenvalues().maxCoeff();
     CHECK(min_eigenvalue(L) >= -1e-10 * lmax);
   }
 }
@@ -340,7 +338,8 @@ TEST_CASE("poisson: −Δu = f on the flat disk converges at second order") {
     REQUIRE(solver.info() == Eigen::Success);
     const Eigen::VectorXd u = solver.solve(f);
     double e = 0;
-    for (int k = 0; k < ni; ++k) e = std::max(e, std::abs(u[k] - exact(d.V.row(interior[k]).norm())));
+    for (int k = 0; k < ni; ++k)
+      e = std::max(e, std::abs(u[k] - exact(d.V.row(interior[k]).norm())));
     h.push_back(1.0 / rings);
     err.push_back(e);
   }
@@ -374,16 +373,22 @@ TEST_CASE("curvature: Gauss–Bonnet on generated meshes") {
 TEST_CASE("curvature: Gauss–Bonnet on the clean shared meshes" * doctest::test_suite("slow")) {
   // χ as listed in ../shared/meshes/MANIFEST.md (independent checker), so a loader that
   // changed the topology would fail here too.
-  const std::vector<std::pair<std::string, int>> meshes = {
-      {"spot.obj", 2},           {"bob_torus.ply", 0},         {"fertility.off", -6},
-      {"hand.off", 2},           {"sphere966.off", 2},         {"decimated_knight.off", 2},
-      {"trefoil.obj", 0},        {"feline_half.obj", -2},      {"face_bff.obj", 1},
-      {"hemisphere.obj", 1},     {"male_body_f10000.obj", 1},  {"hand_yaron_f10000.obj", 1},
-      {"punctured_torus.obj", -1}};
+  const std::vector<std::pair<std::string, int>> meshes = {{"spot.obj", 2},
+                                                           {"bob_torus.ply", 0},
+                                                           {"fertility.off", -6},
+                                                           {"hand.off", 2},
+                                                           {"sphere966.off", 2},
+                                                           {"decimated_knight.off", 2},
+                                                           {"trefoil.obj", 0},
+                                                           {"feline_half.obj", -2},
+                                                           {"face_bff.obj", 1},
+                                                           {"hemisphere.obj", 1},
+                                                           {"male_body_f10000.obj", 1},
+                                                           {"hand_yaron_f10000.obj", 1},
+                                                           {"punctured_torus.obj", -1}};
   for (const auto& [file, chi] : meshes) {
     CAPTURE(file);
-    const TriangleMesh tm =
-        to_triangle_mesh(load_mesh(cutflow::test::shared_mesh(file)).mesh);
+    const TriangleMesh tm = to_triangle_mesh(load_mesh(cutflow::test::shared_mesh(file)).mesh);
     CHECK(euler_characteristic(tm) == chi);
     check_gauss_bonnet(tm, file);
     const SparseMatrix L = cotan_laplacian(tm);
@@ -465,9 +470,8 @@ TEST_CASE("operators: needle at and beyond kMaxCotan keeps L PSD") {
     cap.F << 0, 1, 2;
     const SparseMatrix L = cotan_laplacian(cap);
     CHECK(Eigen::MatrixXd(L).allFinite());
-    const double lmax = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(L))
-                            .eigenvalues()
-                            .maxCoeff();
+    const double lmax =
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(L)).eigenvalues().maxCoeff();
     CHECK(min_eigenvalue(L) >= -1e-10 * std::max(lmax, 1.0));  // rounding of the 3×3 solve
     CHECK(corner_cotans(cap).cwiseAbs().maxCoeff() <= kMaxCotan);
   }

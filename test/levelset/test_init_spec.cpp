@@ -64,10 +64,12 @@ TEST_CASE("parse_init_spec refuses malformed specs with a message naming them") 
     }
     return std::string("(accepted)");
   };
-  CHECK(message("voronoi:3").find("--init voronoi:3: unknown initialization (supported: plane:") == 0);
+  CHECK(message("voronoi:3").find("--init voronoi:3: unknown initialization (supported: plane:") ==
+        0);
   CHECK(message("normals").find("unknown initialization") != std::string::npos);
   CHECK(message("plane:1,0,0") == "--init plane:1,0,0: expected plane:NX,NY,NZ,D");
-  CHECK(message("plane:0,0,0,1") == "--init plane:0,0,0,1: the normal must be a finite nonzero vector");
+  CHECK(message("plane:0,0,0,1") ==
+        "--init plane:0,0,0,1: the normal must be a finite nonzero vector");
   CHECK(message("plane:1,0,nan,0") == "--init plane:1,0,nan,0: 'nan' is not a number");
   CHECK(message("normals:1") == "--init normals:1: the region count must be in [2, 256], got 1");
   CHECK(message("normals:2.5") == "--init normals:2.5: '2.5' is not an integer");

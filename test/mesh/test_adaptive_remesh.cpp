@@ -9,8 +9,8 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/cutflow.h"
-#include "cutflow/geometry/transfer_fields.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/geometry/transfer_fields.h"
 #include "cutflow/mesh/adaptive_remesh.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
@@ -43,8 +43,8 @@ TriangleMesh cad_cylinder(int n) {
     F.emplace_back(i, n + j, n + i);
   }
   for (int i = 1; i + 1 < n; ++i) {
-    F.emplace_back(0, i + 1, i);              // bottom, facing -z
-    F.emplace_back(n, n + i, n + i + 1);      // top, facing +z
+    F.emplace_back(0, i + 1, i);          // bottom, facing -z
+    F.emplace_back(n, n + i, n + i + 1);  // top, facing +z
   }
   tm.F.resize(static_cast<Eigen::Index>(F.size()), 3);
   for (size_t f = 0; f < F.size(); ++f) tm.F.row(static_cast<Eigen::Index>(f)) = F[f];
@@ -61,8 +61,8 @@ TEST_CASE("adaptive remesh: a CAD cylinder of slivers becomes good triangles, ri
   const TriangleMesh in = cad_cylinder(64);
   const MeshQualityReport q0 = assess_mesh_quality(in);
   REQUIRE(q0.slivers > in.num_faces() / 2);
-  for (auto method : {AdaptiveRemeshOptions::Method::SizingField,
-                      AdaptiveRemeshOptions::Method::SizeClasses}) {
+  for (auto method :
+       {AdaptiveRemeshOptions::Method::SizingField, AdaptiveRemeshOptions::Method::SizeClasses}) {
     AdaptiveRemeshOptions o;
     o.method = method;
     const AdaptiveRemeshResult r = remesh_adaptive(to_surface_mesh(in), o);
@@ -73,9 +73,9 @@ TEST_CASE("adaptive remesh: a CAD cylinder of slivers becomes good triangles, ri
     CAPTURE(out.num_faces());
     CAPTURE(q1.max_aspect_ratio);
     CAPTURE(q1.slivers);
-    MESSAGE((field ? "sizing field: " : "size classes: ") << out.num_faces() << " faces, max aspect "
-            << q1.max_aspect_ratio << ", median " << q1.median_aspect_ratio << ", slivers "
-            << q1.slivers << ", " << r.seconds << " s");
+    MESSAGE((field ? "sizing field: " : "size classes: ")
+            << out.num_faces() << " faces, max aspect " << q1.max_aspect_ratio << ", median "
+            << q1.median_aspect_ratio << ", slivers " << q1.slivers << ", " << r.seconds << " s");
     CHECK(r.feature_edges_before == 128);  // the two rims
     CHECK(r.faces_after == out.num_faces());
     CHECK(euler(out) == 2);
@@ -124,8 +124,10 @@ TEST_CASE("adaptive remesh: the size follows curvature (small sphere finer than 
   for (int f = 0; f < out.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) {
       const double l = (out.V.row(out.F(f, k)) - out.V.row(out.F(f, (k + 1) % 3))).norm();
-      if (out.V(out.F(f, k), 0) < 6) len_small += l, ++n_small;
-      else len_big += l, ++n_big;
+      if (out.V(out.F(f, k), 0) < 6)
+        len_small += l, ++n_small;
+      else
+        len_big += l, ++n_big;
     }
   len_small /= n_small;
   len_big /= n_big;
@@ -158,23 +160,27 @@ TEST_CASE("cli flow: --remesh auto remeshes a CAD mesh of slivers and says why -
   const std::string mesh = test::cli_scratch("cad_cylinder.off");
   test::write_off(cad_cylinder(48), mesh);  // 188 faces, nearly all slivers
   const std::string out = test::cli_scratch("flow_remesh_auto");
-  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
-                                          test::shell_quote(out) + " --remesh auto --iters 2 --no-flatten");
+  const test::RunResult r =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+                    " --remesh auto --iters 2 --no-flatten");
   CAPTURE(r.err);
   REQUIRE(r.status == 0);
   CHECK(r.err.find("--remesh auto: remeshed adaptively") != std::string::npos);
   const std::string report = test::slurp(out + "/report.json");
-  CHECK(report.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":true") != std::string::npos);
+  CHECK(report.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":true") !=
+        std::string::npos);
   CHECK(report.find("\"adaptive\":{\"mode\":\"auto\",\"tolerance\":0.001") != std::string::npos);
   CHECK(report.find("\"feature_edges_before\":96") != std::string::npos);
   CHECK(report.find("\"slivers\":0,") != std::string::npos);
   CHECK(report.find("\"remesh\":\"auto\"") != std::string::npos);  // options.preprocessing
   CHECK(report.find("\"output_on\":\"input\"") != std::string::npos);
-  CHECK(test::slurp(out + "/fields.ply").find("element vertex 96\n") != std::string::npos);  // on the input
+  CHECK(test::slurp(out + "/fields.ply").find("element vertex 96\n") !=
+        std::string::npos);  // on the input
 
   const std::string kept = test::cli_scratch("flow_remesh_none");
-  const test::RunResult n = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
-                                          test::shell_quote(kept) + " --remesh none --iters 1 --no-flatten --quiet");
+  const test::RunResult n =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(kept) +
+                    " --remesh none --iters 1 --no-flatten --quiet");
   REQUIRE(n.status == 0);
   CHECK(test::slurp(kept + "/fields.ply").find("element vertex 96\n") != std::string::npos);
   CHECK(test::slurp(kept + "/report.json").find("\"remeshed\":") == std::string::npos);
@@ -183,11 +189,13 @@ TEST_CASE("cli flow: --remesh auto remeshes a CAD mesh of slivers and says why -
   const std::string ico = test::cli_scratch("ico_clean.off");
   test::write_off(test::icosphere(2), ico);
   const std::string clean = test::cli_scratch("flow_remesh_clean");
-  const test::RunResult c = test::run_cli("flow " + test::shell_quote(ico) + " -o " +
-                                          test::shell_quote(clean) + " --remesh auto --iters 1 --no-flatten --quiet");
+  const test::RunResult c =
+      test::run_cli("flow " + test::shell_quote(ico) + " -o " + test::shell_quote(clean) +
+                    " --remesh auto --iters 1 --no-flatten --quiet");
   REQUIRE(c.status == 0);
   const std::string cr = test::slurp(clean + "/report.json");
-  CHECK(cr.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":false,\"slivers\":0") != std::string::npos);
+  CHECK(cr.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":false,\"slivers\":0") !=
+        std::string::npos);
   CHECK(cr.find("\"remeshed\":{") == std::string::npos);
   CHECK(test::slurp(clean + "/fields.ply").find("element vertex 162\n") != std::string::npos);
 }
@@ -219,13 +227,15 @@ TEST_CASE("remesh auto: spot, bunny and armadillo of the shared set are left as 
           doctest::test_suite("slow")) {
   for (const char* name : {"spot.obj", "bunny_watertight.obj", "armadillo.obj"}) {
     const std::string out = test::cli_scratch(std::string("flow_auto_") + name);
-    const test::RunResult r = test::run_cli("flow " + test::shell_quote(test::shared_mesh(name)) + " -o " +
-                                            test::shell_quote(out) + " --remesh auto --iters 0 --no-flatten --quiet");
+    const test::RunResult r =
+        test::run_cli("flow " + test::shell_quote(test::shared_mesh(name)) + " -o " +
+                      test::shell_quote(out) + " --remesh auto --iters 0 --no-flatten --quiet");
     CAPTURE(name);
     CAPTURE(r.err);
     REQUIRE(r.status == 0);
     const std::string report = test::slurp(out + "/report.json");
-    CHECK(report.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":false") != std::string::npos);
+    CHECK(report.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":false") !=
+          std::string::npos);
     CHECK(report.find("\"remeshed\":{") == std::string::npos);
   }
 }
@@ -245,7 +255,8 @@ TEST_CASE("adaptive remesh: oak_chair (17% slivers) ends with every face at aspe
 
 // --- Results on the user's mesh (Options::output_on, issue 21) ---
 
-TEST_CASE("transfer_vertex_fields: a linear field between two triangulations of a square is exact") {
+TEST_CASE(
+    "transfer_vertex_fields: a linear field between two triangulations of a square is exact") {
   auto grid = [](int n, bool flip) {  // [0,1]^2 in n x n cells, diagonals one way or the other
     TriangleMesh tm;
     tm.V.resize((n + 1) * (n + 1), 3);
@@ -256,8 +267,10 @@ TEST_CASE("transfer_vertex_fields: a linear field between two triangulations of 
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-        if (flip) tm.F.row(f++) << a, b, c, tm.F.row(f++) << b, d, c;
-        else tm.F.row(f++) << a, b, d, tm.F.row(f++) << a, d, c;
+        if (flip)
+          tm.F.row(f++) << a, b, c, tm.F.row(f++) << b, d, c;
+        else
+          tm.F.row(f++) << a, b, d, tm.F.row(f++) << a, d, c;
       }
     return tm;
   };
@@ -305,7 +318,8 @@ void check_on_input(const cutflow::Result& r, const TriangleMesh& in) {
 
 }  // namespace
 
-TEST_CASE("output on the input: a remeshed CAD cylinder's cut and charts come back on its own vertices") {
+TEST_CASE(
+    "output on the input: a remeshed CAD cylinder's cut and charts come back on its own vertices") {
   const TriangleMesh in = cad_cylinder(48);  // 96 vertices, 188 slivers
   cutflow::Options o;
   o.preprocessing.remesh = "adaptive";
@@ -336,13 +350,16 @@ TEST_CASE("output on the input: a remeshed CAD cylinder's cut and charts come ba
   }
 }
 
-TEST_CASE("cli flow: --output-on input writes cut_mesh.obj over the input's vertices and face_parent.txt") {
+TEST_CASE(
+    "cli flow: --output-on input writes cut_mesh.obj over the input's vertices and "
+    "face_parent.txt") {
   const TriangleMesh in = cad_cylinder(48);
   const std::string mesh = test::cli_scratch("cad_cylinder_on_input.off");
   test::write_off(in, mesh);
   const std::string out = test::cli_scratch("flow_output_on_input");
-  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
-                                          " --remesh adaptive --remesh-size 0.02:0.06 --iters 2 --length 1 --quiet");
+  const test::RunResult r =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+                    " --remesh adaptive --remesh-size 0.02:0.06 --iters 2 --length 1 --quiet");
   CAPTURE(r.err);
   REQUIRE(r.status == 0);
   std::ifstream obj(out + "/cut_mesh.obj");
@@ -374,17 +391,20 @@ TEST_CASE("cli flow: --output-on input writes cut_mesh.obj over the input's vert
   CHECK(report.find("face_parent") == std::string::npos);  // kept out of report.json
 
   const std::string kept = test::cli_scratch("flow_output_on_remeshed");
-  const test::RunResult k = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(kept) +
-                                          " --remesh adaptive --remesh-size 0.02:0.06 --iters 2 --length 1 --quiet"
-                                          " --output-on remeshed");
+  const test::RunResult k =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(kept) +
+                    " --remesh adaptive --remesh-size 0.02:0.06 --iters 2 --length 1 --quiet"
+                    " --output-on remeshed");
   REQUIRE(k.status == 0);
   CHECK(test::slurp(kept + "/report.json").find("\"output_on\":\"remeshed\"") != std::string::npos);
   CHECK(!std::ifstream(kept + "/face_parent.txt"));
 
-  const test::RunResult bad_flag = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
-                                                 test::shell_quote(kept) + " --output-on sideways --quiet");
+  const test::RunResult bad_flag =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(kept) +
+                    " --output-on sideways --quiet");
   CHECK(bad_flag.status == 2);
-  CHECK(bad_flag.err.find("output_on (--output-on) must be input or remeshed") != std::string::npos);
+  CHECK(bad_flag.err.find("output_on (--output-on) must be input or remeshed") !=
+        std::string::npos);
 }
 
 TEST_CASE("cli flow: a --penalty file is carried onto the remeshed surface (no exit 3)") {
@@ -397,9 +417,11 @@ TEST_CASE("cli flow: a --penalty file is carried onto the remeshed surface (no e
     for (int v = 0; v < in.num_vertices(); ++v) f << (in.V(v, 0) > 0 ? 20 : 0) << "\n";
   }
   const std::string out = test::cli_scratch("flow_penalty_remeshed");
-  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
-                                          " --remesh adaptive --remesh-size 0.02:0.06 --iters 1 --length 1 "
-                                          "--no-flatten --penalty " + test::shell_quote(eta));
+  const test::RunResult r =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+                    " --remesh adaptive --remesh-size 0.02:0.06 --iters 1 --length 1 "
+                    "--no-flatten --penalty " +
+                    test::shell_quote(eta));
   CAPTURE(r.err);
   REQUIRE(r.status == 0);
   CHECK(r.err.find("penalty: carried from the 96 loaded vertices") != std::string::npos);

@@ -13,6 +13,7 @@
 
 #include <zlib.h>
 
+#include <unistd.h>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -21,20 +22,18 @@
 #include <numeric>
 #include <random>
 #include <string>
-#include <unistd.h>
 
 using namespace cutflow;
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string shared_mesh(const std::string& name) {
-  return cutflow::test::shared_mesh(name);
-}
+std::string shared_mesh(const std::string& name) { return cutflow::test::shared_mesh(name); }
 
 /// A per-process scratch directory for written test files.
 std::string scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("cutflow_loader_test_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("cutflow_loader_test_" + std::to_string(getpid()));
   fs::create_directories(dir);
   return (dir / name).string();
 }
@@ -118,7 +117,8 @@ std::string tet_ply_ascii() {
   for (const auto& v : kTetV)
     s += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + " 255\n";
   for (const auto& f : kTetF)
-    s += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + "\n";
+    s += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) +
+         "\n";
   return s;
 }
 
@@ -140,8 +140,8 @@ std::string tet_stl_ascii() {
   for (const auto& f : kTetF) {
     s += "  facet normal 0 0 0\n    outer loop\n";
     for (int c : f)
-      s += "      vertex " + std::to_string(kTetV[c][0]) + " " + std::to_string(kTetV[c][1]) +
-           " " + std::to_string(kTetV[c][2]) + "\n";
+      s += "      vertex " + std::to_string(kTetV[c][0]) + " " + std::to_string(kTetV[c][1]) + " " +
+           std::to_string(kTetV[c][2]) + "\n";
     s += "    endloop\n  endfacet\n";
   }
   return s + "endsolid tet\n";
@@ -191,15 +191,14 @@ void check_refused(const std::string& path, const std::string& what,
 
 }  // namespace
 
-
 // === the shared mesh collection ===========================================================
 
 namespace {
 
 struct Expected {
   const char* file;
-  long V, F;         // -1: not checked (repairs change the counts)
-  int genus;         // -1: not checked
+  long V, F;  // -1: not checked (repairs change the counts)
+  int genus;  // -1: not checked
   int boundary_loops;
   const char* repair;  // a repair that must be reported (nullptr: none at all)
 };
@@ -264,8 +263,10 @@ void check_shared_mesh(const Expected& e) {
   if (e.F >= 0) CHECK(rep.faces == e.F);
   if (e.genus >= 0) CHECK(total_genus(rep) == e.genus);
   if (e.boundary_loops >= 0) CHECK(rep.boundary_loops == e.boundary_loops);
-  if (e.repair) CHECK(rep.repairs.count(e.repair) == 1);
-  else CHECK(rep.total_repairs() == 0);
+  if (e.repair)
+    CHECK(rep.repairs.count(e.repair) == 1);
+  else
+    CHECK(rep.total_repairs() == 0);
   // The report's JSON must at least be one object.
   const std::string json = rep.to_json();
   CHECK(json.front() == '{');
@@ -274,7 +275,8 @@ void check_shared_mesh(const Expected& e) {
 
 }  // namespace
 
-TEST_CASE("load_mesh: every shared mesh up to 5 MB loads with its repairs reported" * doctest::test_suite("slow")) {
+TEST_CASE("load_mesh: every shared mesh up to 5 MB loads with its repairs reported" *
+          doctest::test_suite("slow")) {
   for (const Expected& e : kExpected) {
     const std::string path = shared_mesh(e.file);
     REQUIRE_MESSAGE(fs::exists(path), path);
@@ -309,7 +311,8 @@ TEST_CASE("load_mesh: moebius.obj is refused as non-orientable") {
   check_refused(cutflow::test::bundled_mesh("moebius.obj"), "non-orientable");
 }
 
-TEST_CASE("load_mesh: stanford bunny scan reports its unreferenced vertices" * doctest::test_suite("slow")) {
+TEST_CASE("load_mesh: stanford bunny scan reports its unreferenced vertices" *
+          doctest::test_suite("slow")) {
   const LoadResult r = load_mesh(shared_mesh("stanford_bunny_scan.obj"));
   CHECK(r.report.repairs.at("removed_unreferenced_vertices") == 1113);
   CHECK(r.report.input_vertices == 35947);
@@ -419,12 +422,14 @@ TEST_CASE("load_mesh: small components are removed on request") {
   std::string off = "OFF\n" + std::to_string(4 + oct.num_vertices()) + " " +
                     std::to_string(4 + oct.num_faces()) + " 0\n";
   for (const auto& v : kTetV)
-    off += std::to_string(v[0] + 10) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+    off +=
+        std::to_string(v[0] + 10) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
   for (int i = 0; i < oct.num_vertices(); ++i)
     off += std::to_string(oct.V(i, 0)) + " " + std::to_string(oct.V(i, 1)) + " " +
            std::to_string(oct.V(i, 2)) + "\n";
   for (const auto& f : kTetF)
-    off += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + "\n";
+    off += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) +
+           "\n";
   for (int f = 0; f < oct.num_faces(); ++f)
     off += "3 " + std::to_string(oct.F(f, 0) + 4) + " " + std::to_string(oct.F(f, 1) + 4) + " " +
            std::to_string(oct.F(f, 2) + 4) + "\n";
@@ -500,8 +505,9 @@ TEST_CASE("load_mesh: random bytes and one-byte files are refused quickly") {
 }
 
 TEST_CASE("load_mesh: lying headers are refused before allocating") {
-  check_refused(write_bytes("lying.off", "OFF\n2000000000 2000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
-                "lying header");
+  check_refused(
+      write_bytes("lying.off", "OFF\n2000000000 2000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+      "lying header");
   check_refused(write_bytes("short.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n"),
                 "lying header or truncated file");
   // Within the byte bound but still short of the promised faces.
@@ -519,7 +525,8 @@ TEST_CASE("load_mesh: lying headers are refused before allocating") {
   ascii.replace(ascii.find("element face 4"), 14, "element face 5");
   check_refused(write_bytes("lying_face_ascii.ply", ascii), "truncated ascii PLY");
   std::string list = tet_ply_binary(false);
-  list[list.find("end_header\n") + 11 + 4 * 24 + 2 * 9] = static_cast<char>(250);  // face list length
+  list[list.find("end_header\n") + 11 + 4 * 24 + 2 * 9] =
+      static_cast<char>(250);  // face list length
   check_refused(write_bytes("lying_list.ply", list), "");
 }
 
@@ -533,7 +540,8 @@ TEST_CASE("load_mesh: truncated gzip is refused" * doctest::test_suite("slow")) 
 
 TEST_CASE("load_mesh: truncated text files are refused") {
   std::string stl = tet_stl_ascii();
-  check_refused(write_bytes("trunc_ascii.stl", stl.substr(0, stl.size() / 2)), "truncated ASCII STL");
+  check_refused(write_bytes("trunc_ascii.stl", stl.substr(0, stl.size() / 2)),
+                "truncated ASCII STL");
   check_refused(write_bytes("no_endsolid.stl", stl.substr(0, stl.find("endsolid"))), "endsolid");
   check_refused(write_bytes("no_end_header.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"),
                 "end_header");
@@ -578,8 +586,6 @@ TEST_CASE("mesh_conversion: to_triangle_mesh and to_surface_mesh round-trip") {
   CHECK_THROWS_AS(to_surface_mesh(fin), InvalidInputError);
 }
 
-
-
 TEST_CASE("load_mesh: the malformed files in test/data are refused") {
   const std::string dir = CUTFLOW_TEST_DATA_DIR;
   check_refused(dir + "/bad_index_zero.obj", "face index 0");
@@ -593,4 +599,3 @@ TEST_CASE("load_mesh: the malformed files in test/data are refused") {
   const LoadResult r = load_mesh(dir + "/bowtie_nonmanifold_vertex.off");
   CHECK(r.report.repairs.at("split_nonmanifold_vertices") == 1);
 }
-

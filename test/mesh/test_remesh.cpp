@@ -40,7 +40,6 @@ TriangleMesh disjoint_union(const TriangleMesh& a, const TriangleMesh& b,
 
 }  // namespace
 
-
 TEST_CASE("remesh: spot at target 1.0 keeps area and genus, makes edge lengths more uniform") {
   const LoadResult loaded = load_mesh(cutflow::test::bundled_spot());
   const TriangleMesh before = to_triangle_mesh(loaded.mesh);
@@ -105,7 +104,7 @@ TEST_CASE("refine_curvature: a coarse icosphere ends below the bound, same surfa
   const Eigen::VectorXd K = face_gaussian_curvature(r.mesh);
   CHECK(K.cwiseAbs().maxCoeff() < bound);
   CHECK(r.max_abs_curvature_after == doctest::Approx(K.cwiseAbs().maxCoeff()));
-  CHECK(K.sum() == doctest::Approx(4 * M_PI));                 // Gauss–Bonnet still holds
+  CHECK(K.sum() == doctest::Approx(4 * M_PI));                    // Gauss–Bonnet still holds
   CHECK(total_area(r.mesh) == doctest::Approx(total_area(ico)));  // points on straight edges
   CHECK(euler_characteristic(r.mesh) == 2);
   CHECK(r.faces_after > ico.num_faces());
@@ -177,9 +176,9 @@ TEST_CASE("cli flow: --remesh and --refine-curvature run on the preprocessed sur
   const std::string mesh = test::cli_scratch("pancake.off");
   test::write_off(tm, mesh);
   const std::string out = test::cli_scratch("flow_remesh");
-  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " +
-                                          test::shell_quote(out) +
-                                          " --remesh 1 --refine-curvature 0.25 --iters 1 --no-flatten");
+  const test::RunResult r =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+                    " --remesh 1 --refine-curvature 0.25 --iters 1 --no-flatten");
   CAPTURE(r.err);
   REQUIRE(r.status == 0);
   CHECK(r.err.find("warning:") != std::string::npos);  // not --quiet: warnings on stderr
@@ -193,9 +192,10 @@ TEST_CASE("cli flow: --remesh and --refine-curvature run on the preprocessed sur
   // --output-on remeshed it stays on the preprocessed surface.
   CHECK(test::slurp(out + "/fields.ply").find("element vertex 162\n") != std::string::npos);
   const std::string kept = test::cli_scratch("flow_remesh_kept");
-  const test::RunResult k = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(kept) +
-                                          " --remesh 1 --refine-curvature 0.25 --iters 1 --no-flatten"
-                                          " --output-on remeshed --quiet");
+  const test::RunResult k =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(kept) +
+                    " --remesh 1 --refine-curvature 0.25 --iters 1 --no-flatten"
+                    " --output-on remeshed --quiet");
   REQUIRE(k.status == 0);
   CHECK(test::slurp(kept + "/fields.ply").find("element vertex 162\n") == std::string::npos);
 
@@ -203,4 +203,3 @@ TEST_CASE("cli flow: --remesh and --refine-curvature run on the preprocessed sur
                                             test::shell_quote(out) + " --remesh 0 --quiet");
   CHECK(bad.status == 2);
 }
-

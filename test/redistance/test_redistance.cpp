@@ -13,7 +13,6 @@ using namespace cutflow;
 
 namespace {
 
-
 /// Equilateral-lattice strip: `rows` horizontal rows of `cols` unit-spaced vertices, odd rows
 /// shifted by 1/2 and closed by an extra vertex at x = 0 (and x = cols−1) so the left and right
 /// sides are straight. Every triangle is acute except the 30-60-90 halves on the sides. The
@@ -45,9 +44,8 @@ TriangleMesh lattice_strip(int rows, int cols, double angle) {
     std::size_t a = 0, b = 0;
     while (a + 1 < lo.size() || b + 1 < hi.size()) {
       const bool advance_lo =
-          b + 1 >= hi.size() ||
-          (a + 1 < lo.size() &&
-           (pts[lo[a + 1]] - pts[hi[b]]).norm() <= (pts[lo[a]] - pts[hi[b + 1]]).norm());
+          b + 1 >= hi.size() || (a + 1 < lo.size() && (pts[lo[a + 1]] - pts[hi[b]]).norm() <=
+                                                          (pts[lo[a]] - pts[hi[b + 1]]).norm());
       if (advance_lo) {
         faces.emplace_back(lo[a], lo[a + 1], hi[b]);
         ++a;
@@ -283,9 +281,9 @@ TEST_CASE("fast_marching_distance: zero-area faces and zero-length edges give no
   tm.V.row(nv) = tm.V.row(1);
   tm.V.row(nv + 1) = 0.5 * (tm.V.row(0) + tm.V.row(1));
   tm.F.conservativeResize(nf + 3, 3);
-  tm.F.row(nf) << 0, 1, nv;       // zero-length edge 1–nv, zero area
+  tm.F.row(nf) << 0, 1, nv;          // zero-length edge 1–nv, zero area
   tm.F.row(nf + 1) << 0, nv + 1, 1;  // collinear
-  tm.F.row(nf + 2) << 2, 2, nv;   // repeated index
+  tm.F.row(nf + 2) << 2, 2, nv;      // repeated index
   const Eigen::VectorXd d = fast_marching_distance(tm, {0}, {0.0});
   CHECK(d.allFinite());
   CHECK(d[nv] == doctest::Approx(d[1]));  // coincident vertices are at the same distance

@@ -45,7 +45,8 @@ struct BrowserRun {
 };
 
 // Two runs of a fresh headless Chromium: --dump-dom, then --screenshot (1400 x 1000).
-BrowserRun load_in_chromium(const fs::path& html, const fs::path& dir, const std::string& extra = "") {
+BrowserRun load_in_chromium(const fs::path& html, const fs::path& dir,
+                            const std::string& extra = "") {
   const std::string chromium = chromium_path();
   REQUIRE_MESSAGE(!chromium.empty(), "chromium not found (scripts/setup.sh installs it)");
   auto flags = [&](const std::string& profile) {
@@ -53,16 +54,20 @@ BrowserRun load_in_chromium(const fs::path& html, const fs::path& dir, const std
            " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
            " --disable-background-networking --disable-component-update --disable-sync"
            " --use-angle=swiftshader --enable-unsafe-swiftshader --enable-logging=stderr --v=0"
-           " --user-data-dir=" + test::shell_quote((dir / profile).string()) + " " + extra;
+           " --user-data-dir=" +
+           test::shell_quote((dir / profile).string()) + " " + extra;
   };
   const std::string url = test::shell_quote("file://" + fs::absolute(html).string());
   const std::string dom = (dir / "dom.html").string(), log = (dir / "chromium.log").string();
   const std::string shot = (dir / "screenshot.png").string();
   const int rc1 = std::system(("timeout 120 " + flags("profile1") + " --dump-dom " + url + " > " +
-                               test::shell_quote(dom) + " 2> " + test::shell_quote(log)).c_str());
-  const int rc2 = std::system(("cd " + test::shell_quote(dir.string()) + " && timeout 120 " + flags("profile2") +
-                               " --window-size=1400,1000 --screenshot=" + test::shell_quote(shot) + " " + url +
-                               " 2>> " + test::shell_quote(log) + " > /dev/null").c_str());
+                               test::shell_quote(dom) + " 2> " + test::shell_quote(log))
+                                  .c_str());
+  const int rc2 = std::system(("cd " + test::shell_quote(dir.string()) + " && timeout 120 " +
+                               flags("profile2") +
+                               " --window-size=1400,1000 --screenshot=" + test::shell_quote(shot) +
+                               " " + url + " 2>> " + test::shell_quote(log) + " > /dev/null")
+                                  .c_str());
   CHECK_MESSAGE(rc1 == 0, "chromium --dump-dom failed; see ", log);
   CHECK_MESSAGE(rc2 == 0, "chromium --screenshot failed; see ", log);
   BrowserRun run;
@@ -72,7 +77,8 @@ BrowserRun load_in_chromium(const fs::path& html, const fs::path& dir, const std
   if (b != std::string::npos) {
     const std::string tag = run.dom.substr(b, run.dom.find('>', b) - b);
     const std::regex attr(R"re(([a-z-]+)="([^"]*)")re");
-    for (auto it = std::sregex_iterator(tag.begin(), tag.end(), attr); it != std::sregex_iterator(); ++it)
+    for (auto it = std::sregex_iterator(tag.begin(), tag.end(), attr); it != std::sregex_iterator();
+         ++it)
       run.body[(*it)[1]] = (*it)[2];
   }
   run.shot = test::read_png(shot);
@@ -84,8 +90,9 @@ BrowserRun load_in_chromium(const fs::path& html, const fs::path& dir, const std
 // Spot through the whole pipeline, as a user runs it: `cutflow flow spot.obj --init normals:8`.
 fs::path spot_page(const fs::path& dir) {
   const std::string mesh = std::string(CUTFLOW_EXAMPLES_DATA_DIR) + "/spot.obj";
-  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(dir.string()) +
-                                          " --init normals:8 --iters 5 --quiet");
+  const test::RunResult r =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(dir.string()) +
+                    " --init normals:8 --iters 5 --quiet");
   REQUIRE_MESSAGE(r.status == 0, r.err);
   REQUIRE(fs::exists(dir / "report.html"));
   return dir / "report.html";
@@ -120,7 +127,8 @@ TEST_CASE("report.html in Chromium: spot's 3D view draws, no script error, scree
   CHECK(run.body["data-status"] == "ready");
   CHECK(run.body["data-console-errors"] == "0");
   CHECK(run.log.find("Uncaught") == std::string::npos);
-  CHECK(std::stod(run.body.count("data-view-coverage") ? run.body["data-view-coverage"] : "0") > 0.05);
+  CHECK(std::stod(run.body.count("data-view-coverage") ? run.body["data-view-coverage"] : "0") >
+        0.05);
   REQUIRE_MESSAGE(run.shot.error.empty(), run.shot.error);
   CHECK(run.shot.width == 1400);
   // The 3D view is the left half of the first row (below the 50 px header): drawn, not blank.
@@ -132,8 +140,9 @@ TEST_CASE("report.html in Chromium: spot's 3D view draws, no script error, scree
   CHECK(pattern.share > 0.02);
 }
 
-TEST_CASE("report.html in Chromium without WebGL: an error status, the summary and pattern still shown" *
-          doctest::test_suite("slow")) {
+TEST_CASE(
+    "report.html in Chromium without WebGL: an error status, the summary and pattern still shown" *
+    doctest::test_suite("slow")) {
   const fs::path dir = artifact_dir("report_browser_no_webgl");
   const fs::path page = spot_page(dir);
   BrowserRun run = load_in_chromium(page, dir, "--disable-webgl --disable-3d-apis");

@@ -137,19 +137,23 @@ TEST_CASE("report.html: self-contained page with summary, plots, options, stages
   CHECK(html.find("data-console-errors=\"0\"") != std::string::npos);
   // Static summary: status, the warning (escaped), metrics with units, input.
   CHECK(html.find("class=\"cf-badge cf-badge-warning\">warning</span>") != std::string::npos);
-  CHECK(html.find("<li class=\"cf-warning\">chart 3 &lt;tutte&gt; fell back</li>") != std::string::npos);
+  CHECK(html.find("<li class=\"cf-warning\">chart 3 &lt;tutte&gt; fell back</li>") !=
+        std::string::npos);
   CHECK(html.find("<tr><th>flatten_fallbacks</th><td>1</td>") != std::string::npos);
-  CHECK(html.find("<tr><th>seam_length</th><td>12.5</td><td>input units</td></tr>") != std::string::npos);
+  CHECK(html.find("<tr><th>seam_length</th><td>12.5</td><td>input units</td></tr>") !=
+        std::string::npos);
   CHECK(html.find("<tr><th>input.faces</th><td>1920</td>") != std::string::npos);
   // Plots over the three iterations.
   for (const char* id : {"plot-E_total", "plot-E_distortion", "plot-cut_length"})
-    CHECK_MESSAGE(html.find(std::string("id=\"") + id + "\" data-points=\"3\"") != std::string::npos, id);
+    CHECK_MESSAGE(
+        html.find(std::string("id=\"") + id + "\" data-points=\"3\"") != std::string::npos, id);
   CHECK(count(html, "<polyline class=\"cf-plot-line\"") == 3);
   // Options, nested as a.b; time per stage summed over iterations.
   CHECK(html.find("<tr><th>energy</th><td>dirichlet</td>") != std::string::npos);
   CHECK(html.find("<tr><th>line_search.max_move</th><td>2</td>") != std::string::npos);
   CHECK(html.find("<tr><th>flow: yamabe</th><td>0.3</td><td>s</td></tr>") != std::string::npos);
-  CHECK(html.find("<tr><th>flow: redistance</th><td>0.04</td><td>s</td></tr>") != std::string::npos);
+  CHECK(html.find("<tr><th>flow: redistance</th><td>0.04</td><td>s</td></tr>") !=
+        std::string::npos);
   CHECK(html.find("<tr><th>flattening</th><td>0.031</td><td>s</td></tr>") != std::string::npos);
   // The pattern is inlined (no XML prolog), each panel filled in its chart's colour.
   CHECK(html.find("<?xml") == std::string::npos);
@@ -227,13 +231,14 @@ TEST_CASE("report.html: a large mesh is decimated for display, and the page says
   CHECK(s.faces_shown <= 400);
   CHECK(s.faces_shown > 100);
   CHECK(html.find("data-decimated=\"true\"") != std::string::npos);
-  CHECK(html.find("Decimated for display: " + std::to_string(s.faces_shown) + " of " + std::to_string(s.faces)) !=
-        std::string::npos);
+  CHECK(html.find("Decimated for display: " + std::to_string(s.faces_shown) + " of " +
+                  std::to_string(s.faces)) != std::string::npos);
   REQUIRE(s.warnings.size() == 1);
   CHECK(html.find(s.warnings[0]) != std::string::npos);  // in the page's warning list too
   const pt::ptree data = mesh_data(html);
   CHECK(data.get<long>("faces_shown") == s.faces_shown);
-  CHECK(base64_decode(data.get<std::string>("faces_u32")).size() == 12u * static_cast<size_t>(s.faces_shown));
+  CHECK(base64_decode(data.get<std::string>("faces_u32")).size() ==
+        12u * static_cast<size_t>(s.faces_shown));
   // Smaller than the full page by the faces left out.
   const std::string full = report_html(in);
   CHECK(html.size() < full.size());
@@ -256,8 +261,9 @@ TEST_CASE("report.html: without charts the page still has the summary, and bad J
 TEST_CASE("cli report.html: written beside report.json and listed among its files") {
   const std::string mesh = std::string(CUTFLOW_EXAMPLES_DATA_DIR) + "/spot.obj";
   const std::string out = test::cli_scratch("report_html_spot");
-  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
-                                          " --init normals:4 --iters 2 --length 1 --quiet");  // one flow
+  const test::RunResult r =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+                    " --init normals:4 --iters 2 --length 1 --quiet");  // one flow
   REQUIRE_MESSAGE(r.status == 0, r.err);
   const std::string html = test::slurp(out + "/report.html");
   const std::string report = test::slurp(out + "/report.json");
@@ -276,19 +282,23 @@ TEST_CASE("cli report.html: written beside report.json and listed among its file
   const std::string pdf = test::slurp(out + "/pattern.pdf");
   CHECK(pdf.rfind("%PDF-", 0) == 0);
   CHECK(report.find("\"pattern.pdf\"") != std::string::npos);
-  const std::regex page(R"(/Type\s*/Page[^s])"), a4(R"(/MediaBox\s*\[\s*0\s+0\s+595\.2\d*\s+841\.8\d*\s*\])");
-  const auto pages = std::distance(std::sregex_iterator(pdf.begin(), pdf.end(), page), std::sregex_iterator());
+  const std::regex page(R"(/Type\s*/Page[^s])"),
+      a4(R"(/MediaBox\s*\[\s*0\s+0\s+595\.2\d*\s+841\.8\d*\s*\])");
+  const auto pages =
+      std::distance(std::sregex_iterator(pdf.begin(), pdf.end(), page), std::sregex_iterator());
   const size_t sheets_at = report.find("\"sheets\":");
   REQUIRE(sheets_at != std::string::npos);
   CHECK(pages == std::stol(report.substr(sheets_at + 9)));
   CHECK(std::regex_search(pdf, a4));
 }
 
-TEST_CASE("cli report.html: a 100k-face mesh (kitten) stays under 5 MB" * doctest::test_suite("slow")) {
+TEST_CASE("cli report.html: a 100k-face mesh (kitten) stays under 5 MB" *
+          doctest::test_suite("slow")) {
   const std::string mesh = std::string(CUTFLOW_SHARED_DIR) + "/meshes/kitten.obj";
   const std::string out = test::cli_scratch("report_html_kitten");
-  const test::RunResult r = test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
-                                          " --iters 0 --quiet --init plane-per-component");
+  const test::RunResult r =
+      test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(out) +
+                    " --iters 0 --quiet --init plane-per-component");
   // (A plane's cut: the default normals:8 start's jagged cut splits kitten into 120,600 faces,
   // over max_display_faces, and the view is decimated; that case is tested on its own.)
   REQUIRE_MESSAGE(r.status == 0, r.err);

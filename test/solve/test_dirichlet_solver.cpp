@@ -103,8 +103,10 @@ TEST_CASE("dirichlet solver: blocks of a cut mesh solve exactly like the assembl
     CHECK((xb - xg).cwiseAbs().maxCoeff() < 1e-10 * xg.cwiseAbs().maxCoeff());
     for (int v = 0; v < n0; ++v)
       for (int c = 0; c < 3; ++c) {
-        if (c == cut.vertex_region[v]) CHECK(xb(v, c) > 0.0);  // L is PSD: a positive source
-        else CHECK(xb(v, c) == 0.0);
+        if (c == cut.vertex_region[v])
+          CHECK(xb(v, c) > 0.0);  // L is PSD: a positive source
+        else
+          CHECK(xb(v, c) == 0.0);
       }
 
     // solve_entries: each vertex's own region's column, with data on every cut vertex in

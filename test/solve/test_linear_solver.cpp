@@ -34,7 +34,7 @@ std::vector<SolverBackend> available_backends() {
 TEST_CASE("solver: backend selection") {
   PositiveDefiniteSolver automatic;
   CHECK(automatic.backend() == (PositiveDefiniteSolver::has_cholmod() ? SolverBackend::Cholmod
-                                                                       : SolverBackend::EigenLDLT));
+                                                                      : SolverBackend::EigenLDLT));
   CHECK(automatic.rows() == 0);
   CHECK(PositiveDefiniteSolver(SolverBackend::EigenLDLT).backend() == SolverBackend::EigenLDLT);
   if (!PositiveDefiniteSolver::has_cholmod())
@@ -159,7 +159,8 @@ TEST_CASE("solver: failures throw SolverError") {
     CHECK_THROWS_AS(solver.solve(bad), SolverError);
     bad[5] = std::numeric_limits<double>::infinity();
     CHECK_THROWS_AS(solver.solve(bad), SolverError);
-    CHECK_THROWS_AS(solver.solve(Eigen::VectorXd(Eigen::VectorXd::Ones(A.rows() + 1))), SolverError);
+    CHECK_THROWS_AS(solver.solve(Eigen::VectorXd(Eigen::VectorXd::Ones(A.rows() + 1))),
+                    SolverError);
     CHECK_NOTHROW(solver.solve(b));
   }
 }

@@ -24,9 +24,9 @@ double cap_energy(double c) { return 2 * M_PI * (2 * std::log(2 / (1 + c)) - (1 
 double cap_rim_derivative(double c) { return std::tan(std::acos(c) / 2); }
 
 struct CapErrors {
-  double energy_rel[2];       // per side: |E − E_exact| / E_exact
-  double derivative_rel[2];   // per side: |Σ v − ℓ·exact| / (Σ ℓ·exact), the mean over the rim
-  double derivative_rms[2];   // per side: length-weighted RMS of (v/ℓ − exact) / exact
+  double energy_rel[2];      // per side: |E − E_exact| / E_exact
+  double derivative_rel[2];  // per side: |Σ v − ℓ·exact| / (Σ ℓ·exact), the mean over the rim
+  double derivative_rms[2];  // per side: length-weighted RMS of (v/ℓ − exact) / exact
 };
 
 CapErrors sphere_cap_errors(int level, double c) {
@@ -58,14 +58,15 @@ CapErrors sphere_cap_errors(int level, double c) {
 TEST_CASE("yamabe: sphere cap matches the analytic energy and rim derivative at 10k vertices") {
   const double c = 0.3;
   const CapErrors e = sphere_cap_errors(5, c);  // 10242 vertices
-  MESSAGE("cap errors at 10242 vertices: energy " << e.energy_rel[0] << ", " << e.energy_rel[1]
-          << "; mean rim derivative " << e.derivative_rel[0] << ", " << e.derivative_rel[1]
-          << "; RMS " << e.derivative_rms[0] << ", " << e.derivative_rms[1]);
+  MESSAGE("cap errors at 10242 vertices: energy "
+          << e.energy_rel[0] << ", " << e.energy_rel[1] << "; mean rim derivative "
+          << e.derivative_rel[0] << ", " << e.derivative_rel[1] << "; RMS " << e.derivative_rms[0]
+          << ", " << e.derivative_rms[1]);
   for (int s = 0; s < 2; ++s) {
     CAPTURE(s);
-    CHECK(e.energy_rel[s] < 0.005);      // the issue's bound: 0.5% at about 10k vertices
+    CHECK(e.energy_rel[s] < 0.005);  // the issue's bound: 0.5% at about 10k vertices
     CAPTURE(e.derivative_rms[s]);
-    CHECK(e.derivative_rel[s] < 0.02);   // the issue's bound: 2% at the rim (its mean)
+    CHECK(e.derivative_rel[s] < 0.02);  // the issue's bound: 2% at the rim (its mean)
     // Pointwise the Neumann data of linear elements is O(h) noisy where the cut makes thin
     // sub-triangles; its RMS stays a few percent at this resolution.
     CHECK(e.derivative_rms[s] < 0.05);
@@ -88,13 +89,14 @@ TEST_CASE("yamabe: signs — u is non-positive on a sphere and the rim derivativ
   const CutMesh cut = extract_cut_mesh(tm, phi);
   DirichletSolver solver;
   const YamabeResult y = solve_yamabe(cut, pointwise_face_curvature(tm), solver);
-  CHECK(y.u.maxCoeff() <= 1e-14);   // u ≤ 0: the flattening shrinks a positively curved cap
-  CHECK(y.u.minCoeff() < -0.1);     // and the effect is not negligible
+  CHECK(y.u.maxCoeff() <= 1e-14);  // u ≤ 0: the flattening shrinks a positively curved cap
+  CHECK(y.u.minCoeff() < -0.1);    // and the effect is not negligible
   CHECK(y.v[0].minCoeff() > 0);
   CHECK(y.v[1].minCoeff() > 0);
   // The larger cap (side 0, z < 0.1) is harder to flatten: σ = g0² − g1² > 0 pushes φ up,
   // shrinking side 0, so the cut moves toward the equator.
-  const Eigen::VectorXd sigma = distortion_shape_gradient(DistortionEnergy::Dirichlet, cut, y, solver, {});
+  const Eigen::VectorXd sigma =
+      distortion_shape_gradient(DistortionEnergy::Dirichlet, cut, y, solver, {});
   CHECK(sigma.minCoeff() > 0);
 }
 

@@ -32,9 +32,9 @@ TriangleMesh from_lists(const std::vector<Eigen::Vector3d>& verts,
 
 TriangleMesh icosphere(int levels) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> V = {{-1, t, 0}, {1, t, 0},  {-1, -t, 0}, {1, -t, 0},
-                                    {0, -1, t}, {0, 1, t},  {0, -1, -t}, {0, 1, -t},
-                                    {t, 0, -1}, {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Eigen::Vector3d> V = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
   for (auto& v : V) v.normalize();
   // Outward-oriented (counter-clockwise seen from outside) icosahedron faces.
   std::vector<Eigen::Vector3i> F = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
@@ -121,8 +121,8 @@ TriangleMesh tetrahedron() {
 }
 
 TriangleMesh octahedron() {
-  std::vector<Eigen::Vector3d> V = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},
-                                    {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  std::vector<Eigen::Vector3d> V = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                                    {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
   std::vector<Eigen::Vector3i> F = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
                                     {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
   return from_lists(V, F);
@@ -188,8 +188,7 @@ Eigen::MatrixXd three_sectors(const TriangleMesh& tm) {
   for (int k = 0; k < 3; ++k) {
     const double a = 2.0 * kPi * k / 3.0 + 0.1;
     const Eigen::Vector3d d(std::cos(a), std::sin(a), 0.0), c(0.05, 0.03, 0.0);
-    for (int v = 0; v < tm.num_vertices(); ++v)
-      phi(v, k) = -d.dot(tm.V.row(v).transpose() - c);
+    for (int v = 0; v < tm.num_vertices(); ++v) phi(v, k) = -d.dot(tm.V.row(v).transpose() - c);
   }
   return phi;
 }

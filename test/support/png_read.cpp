@@ -19,7 +19,8 @@ PngImage read_png(const std::string& path) {
     return img;
   }
   auto be32 = [&](size_t i) {
-    return (std::uint32_t(std::uint8_t(png[i])) << 24) | (std::uint32_t(std::uint8_t(png[i + 1])) << 16) |
+    return (std::uint32_t(std::uint8_t(png[i])) << 24) |
+           (std::uint32_t(std::uint8_t(png[i + 1])) << 16) |
            (std::uint32_t(std::uint8_t(png[i + 2])) << 8) | std::uint32_t(std::uint8_t(png[i + 3]));
   };
   int depth = 0, colour = 0, interlace = 0;
@@ -32,7 +33,8 @@ PngImage read_png(const std::string& path) {
     if (type == "IHDR" && len >= 13) {
       img.width = static_cast<int>(be32(at + 8));
       img.height = static_cast<int>(be32(at + 12));
-      depth = std::uint8_t(data[8]), colour = std::uint8_t(data[9]), interlace = std::uint8_t(data[12]);
+      depth = std::uint8_t(data[8]), colour = std::uint8_t(data[9]),
+      interlace = std::uint8_t(data[12]);
     } else if (type == "IDAT") {
       z += data;
     } else if (type == "IEND") {
@@ -50,7 +52,8 @@ PngImage read_png(const std::string& path) {
   std::string raw((stride + 1) * img.height, '\0');
   uLongf size = static_cast<uLongf>(raw.size());
   if (uncompress(reinterpret_cast<Bytef*>(&raw[0]), &size, reinterpret_cast<const Bytef*>(z.data()),
-                 static_cast<uLong>(z.size())) != Z_OK || size != raw.size()) {
+                 static_cast<uLong>(z.size())) != Z_OK ||
+      size != raw.size()) {
     img.error = path + ": bad image data";
     return img;
   }
@@ -64,21 +67,29 @@ PngImage read_png(const std::string& path) {
                 c = i >= static_cast<size_t>(channels) ? prev[i - channels] : 0;
       int pred = 0;
       switch (filter) {
-        case 1: pred = a; break;
-        case 2: pred = b; break;
-        case 3: pred = (a + b) / 2; break;
+        case 1:
+          pred = a;
+          break;
+        case 2:
+          pred = b;
+          break;
+        case 3:
+          pred = (a + b) / 2;
+          break;
         case 4: {
           const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
           pred = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
           break;
         }
-        default: pred = 0;
+        default:
+          pred = 0;
       }
       cur[i] = static_cast<std::uint8_t>(row[1 + i] + pred);
     }
     for (int x = 0; x < img.width; ++x)
       for (int k = 0; k < 3; ++k)
-        img.rgb[3 * (static_cast<size_t>(y) * img.width + x) + k] = cur[x * channels + (channels >= 3 ? k : 0)];
+        img.rgb[3 * (static_cast<size_t>(y) * img.width + x) + k] =
+            cur[x * channels + (channels >= 3 ? k : 0)];
     prev.swap(cur);
   }
   return img;

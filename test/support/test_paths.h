@@ -3,7 +3,8 @@
 /// \brief Where the tests find their meshes, resolved relative to the repository (no machine's
 /// absolute folder is ever compiled in).
 ///
-/// - Bundled meshes (examples/data, test/data) are inside the repository: fast tests use only these.
+/// - Bundled meshes (examples/data, test/data) are inside the repository: fast tests use only
+/// these.
 /// - The shared real meshes live in `../shared/meshes` beside the repository root, as CI lays it
 ///   out; the environment variable CUTFLOW_MESH_DIR overrides that folder. Tests that read them are
 ///   in the `slow` suite.

@@ -14,8 +14,8 @@ enum class ExitCode : int {
   BadArguments = 2,
   InvalidInput = 3,
   NumericalFailure = 4,
-  OutputFailure = 5,   ///< an output cannot be written
-  Interrupted = 130,   ///< stopped by SIGINT/SIGTERM (128 + SIGINT, the shell convention)
+  OutputFailure = 5,  ///< an output cannot be written
+  Interrupted = 130,  ///< stopped by SIGINT/SIGTERM (128 + SIGINT, the shell convention)
 };
 
 /// Base of all cutflow errors.
@@ -66,7 +66,7 @@ ExitCode exit_code_for(const std::exception& e);
 }  // namespace cutflow
 
 /// Always-on precondition check at public boundaries: throws InvalidInputError.
-#define CUTFLOW_CHECK(cond, msg)                                  \
-  do {                                                            \
-    if (!(cond)) throw ::cutflow::InvalidInputError(msg);         \
+#define CUTFLOW_CHECK(cond, msg)                          \
+  do {                                                    \
+    if (!(cond)) throw ::cutflow::InvalidInputError(msg); \
   } while (0)

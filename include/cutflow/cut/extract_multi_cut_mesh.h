@@ -38,15 +38,15 @@ struct MultiCutMesh {
   /// parent face are consecutive and in parent order.
   TriangleMesh tm;
   int num_parent_vertices = 0;
-  int num_regions = 0;                                ///< N, columns of φ
-  std::vector<std::array<int, 2>> crossing_edges;     ///< per crossing: parent edge (a, b)
-  std::vector<double> crossing_t;                     ///< per crossing: at (1−t)·a + t·b
-  std::vector<std::array<int, 2>> crossing_regions;   ///< per crossing: (label a, label b), a < b
-  std::vector<int> triple_point_face;                 ///< per triple point: its parent face
+  int num_regions = 0;                               ///< N, columns of φ
+  std::vector<std::array<int, 2>> crossing_edges;    ///< per crossing: parent edge (a, b)
+  std::vector<double> crossing_t;                    ///< per crossing: at (1−t)·a + t·b
+  std::vector<std::array<int, 2>> crossing_regions;  ///< per crossing: (label a, label b), a < b
+  std::vector<int> triple_point_face;                ///< per triple point: its parent face
   std::vector<std::array<int, 3>> triple_point_regions;  ///< per triple point: corner labels
-  std::vector<int> face_parent;                       ///< per cut-mesh face: parent face
-  std::vector<int> face_region;                       ///< per cut-mesh face: region in [0, N)
-  std::vector<int> vertex_region;                     ///< per parent vertex: its label
+  std::vector<int> face_parent;                          ///< per cut-mesh face: parent face
+  std::vector<int> face_region;                          ///< per cut-mesh face: region in [0, N)
+  std::vector<int> vertex_region;                        ///< per parent vertex: its label
   /// Cut segments (p, q) of cut-mesh vertices, one per region boundary piece inside a face;
   /// segment_regions gives (left, right): walking p → q with the face normal up, `left` lies
   /// on the left.
@@ -60,7 +60,8 @@ struct MultiCutMesh {
   bool is_cut_vertex(int v) const { return v >= num_parent_vertices; }
   /// Cut-mesh vertex index of triple point t.
   int triple_point_vertex(int t) const { return num_parent_vertices + num_crossings() + t; }
-  /// The regions meeting at cut vertex c (index c = v − n₀): 2 for a crossing, 3 for a triple point.
+  /// The regions meeting at cut vertex c (index c = v − n₀): 2 for a crossing, 3 for a triple
+  /// point.
   std::vector<int> cut_vertex_regions(int c) const;
 };
 
@@ -89,7 +90,8 @@ Eigen::MatrixXd cut_vertex_region_dual_lengths(const MultiCutMesh& cut);
 /// \brief Per region: the number of patches, the connected components of its cut-mesh faces
 /// (faces joined across shared edges). Optionally the patch index of every cut-mesh face
 /// (patches numbered 0.. over all regions).
-std::vector<int> region_patch_counts(const MultiCutMesh& cut, std::vector<int>* face_patch = nullptr);
+std::vector<int> region_patch_counts(const MultiCutMesh& cut,
+                                     std::vector<int>* face_patch = nullptr);
 
 /// \brief The cut network as polylines of cut-mesh vertex indices (chain_cut_segments() of
 /// cut.segments): chains between triple points / boundary ends, and closed loops.

@@ -25,19 +25,21 @@ namespace cutflow {
 
 /// \brief Parameters of discrete_conformal_map().
 struct DiscreteConformalOptions {
-  int max_iterations = 12;     ///< Newton iterations at most (from the linear u it takes 3–7)
-  double tolerance = 1e-11;    ///< converged when every interior angle sum is within this of 2π (radians)
+  int max_iterations = 12;  ///< Newton iterations at most (from the linear u it takes 3–7)
+  double tolerance =
+      1e-11;  ///< converged when every interior angle sum is within this of 2π (radians)
 };
 
 /// \brief Result of discrete_conformal_map().
 struct DiscreteConformalResult {
-  bool converged = false;      ///< Newton reached the tolerance with every triangle valid
-  Eigen::VectorXd u;           ///< #V log scale factors (the start's on fixed vertices)
-  Eigen::MatrixX2d uv;         ///< #V×2 layout of the new metric (valid only if converged)
-  int iterations = 0;          ///< Newton iterations run
-  double max_angle_defect = 0; ///< max |Σ angles − 2π| over interior vertices at the end
-  Eigen::VectorXd face_log_area;  ///< #F log(Ã/A) of the new metric's triangles (valid only if converged)
-  std::string note;            ///< why it did not converge (empty if it did)
+  bool converged = false;       ///< Newton reached the tolerance with every triangle valid
+  Eigen::VectorXd u;            ///< #V log scale factors (the start's on fixed vertices)
+  Eigen::MatrixX2d uv;          ///< #V×2 layout of the new metric (valid only if converged)
+  int iterations = 0;           ///< Newton iterations run
+  double max_angle_defect = 0;  ///< max |Σ angles − 2π| over interior vertices at the end
+  Eigen::VectorXd
+      face_log_area;  ///< #F log(Ã/A) of the new metric's triangles (valid only if converged)
+  std::string note;   ///< why it did not converge (empty if it did)
 };
 
 /// \brief The conformally equivalent flat metric with u fixed where fixed[i] != 0, from `u0`
@@ -45,7 +47,8 @@ struct DiscreteConformalResult {
 /// \param disk a topological disk (one boundary loop), faces consistently oriented
 /// \param fixed #V flags: 1 = keep u0 (the boundary), 0 = solve
 /// \param u0 #V start; its fixed entries are kept
-DiscreteConformalResult discrete_conformal_map(const TriangleMesh& disk, const std::vector<char>& fixed,
+DiscreteConformalResult discrete_conformal_map(const TriangleMesh& disk,
+                                               const std::vector<char>& fixed,
                                                const Eigen::VectorXd& u0,
                                                const DiscreteConformalOptions& options = {});
 

@@ -31,36 +31,36 @@ enum class FlattenMap {
 struct FlattenOptions {
   FlattenMap map = FlattenMap::Conformal;  ///< see FlattenMap
   IsometricMapOptions isometric;           ///< FlattenMap::Isometric: isometric_map()
-  DiskCutOptions disk;        ///< cut_to_disk()
-  FlattenDiskOptions flatten; ///< flatten_disk()
-  LayoutOptions layout;       ///< layout_charts()
+  DiskCutOptions disk;                     ///< cut_to_disk()
+  FlattenDiskOptions flatten;              ///< flatten_disk()
+  LayoutOptions layout;                    ///< layout_charts()
   /// Patches with fewer faces than this are skipped (reported), e.g. slivers at the mesh boundary.
   int min_patch_faces = 1;
   /// Split a disk whose conformal map flips or overlaps itself (flatten_disk_split()); off: one
   /// chart per patch, flatten_disk()'s Tutte fallback directly.
   bool split_charts = true;
-  int max_split_depth = 8;   ///< SplitFlattenOptions::max_depth
+  int max_split_depth = 8;  ///< SplitFlattenOptions::max_depth
 };
 
 /// \brief One flattened chart (a patch, or a piece of it).
 struct Chart {
-  int side = 0;                      ///< side of the cut its faces are on (region id for N regions)
-  int patch = -1;                    ///< the patch it belongs to (split_patches() order)
-  TriangleMesh disk;                 ///< the disk in 3D (input units)
-  std::vector<int> vertex_to_cut;    ///< #V_disk: disk vertex → cut-mesh vertex
-  std::vector<int> face_to_cut;      ///< #F_disk: disk face → cut-mesh face
-  Eigen::MatrixX2d uv;               ///< #V_disk×2 laid-out positions (input units)
-  std::vector<int> boundary;         ///< the boundary loop (disk vertices, counter-clockwise)
-  DiskCutResult topology;            ///< what cut_to_disk() did (its disk is `disk`)
+  int side = 0;                    ///< side of the cut its faces are on (region id for N regions)
+  int patch = -1;                  ///< the patch it belongs to (split_patches() order)
+  TriangleMesh disk;               ///< the disk in 3D (input units)
+  std::vector<int> vertex_to_cut;  ///< #V_disk: disk vertex → cut-mesh vertex
+  std::vector<int> face_to_cut;    ///< #F_disk: disk face → cut-mesh face
+  Eigen::MatrixX2d uv;             ///< #V_disk×2 laid-out positions (input units)
+  std::vector<int> boundary;       ///< the boundary loop (disk vertices, counter-clockwise)
+  DiskCutResult topology;          ///< what cut_to_disk() did (its disk is `disk`)
   FlattenMethod method = FlattenMethod::Harmonic;
-  int flipped_triangles = 0;         ///< in the returned map (face_is_flipped())
-  int harmonic_flipped_triangles = 0;  ///< of the harmonic map, before any fallback
+  int flipped_triangles = 0;             ///< in the returned map (face_is_flipped())
+  int harmonic_flipped_triangles = 0;    ///< of the harmonic map, before any fallback
   bool harmonic_boundary_simple = true;  ///< the conformal boundary polygon did not self-intersect
-  double closure_error = 0;          ///< boundary polygon closure error before closing
-  DistortionMetrics metrics;         ///< of this chart alone
-  int split_depth = 0;               ///< splits of its patch above it (0: the patch's whole disk)
-  bool boundary_simple = true;       ///< the returned map's boundary polygon does not cross itself
-  double boundary_length = 0;        ///< 3D length of its boundary loop
+  double closure_error = 0;              ///< boundary polygon closure error before closing
+  DistortionMetrics metrics;             ///< of this chart alone
+  int split_depth = 0;          ///< splits of its patch above it (0: the patch's whole disk)
+  bool boundary_simple = true;  ///< the returned map's boundary polygon does not cross itself
+  double boundary_length = 0;   ///< 3D length of its boundary loop
   /// Largest relative change of a boundary edge's length in the plane (the closure of the
   /// boundary polygon may change lengths; seams then no longer match their partners).
   double boundary_length_error = 0;
@@ -77,8 +77,9 @@ struct Chart {
   /// piecewise-linear quadrature ∫e^{2u} behind predicted_mean_abs_log_area underestimates it on
   /// small charts along a cut, whose vertices are nearly all boundary vertices (u = 0 there).
   double boundary_log_area = 0;
-  double max_angle_change = 0;       ///< turn of the boundary closure (radians; FlattenDiskResult)
-  bool discrete_conformal = false;   ///< the conformal map is the exact discrete one (FlattenDiskResult)
+  double max_angle_change = 0;  ///< turn of the boundary closure (radians; FlattenDiskResult)
+  bool discrete_conformal =
+      false;  ///< the conformal map is the exact discrete one (FlattenDiskResult)
   /// The exact discrete conformal metric's mean |log area| (FlattenDiskResult's; NaN if it did
   /// not converge).
   double discrete_mean_abs_log_area = std::numeric_limits<double>::quiet_NaN();
@@ -110,16 +111,16 @@ struct Chart {
 /// \brief The flat pattern of a cut.
 struct FlattenResult {
   std::vector<Chart> charts;
-  Eigen::MatrixXd corner_uv;         ///< #F_cut·3×2: row 3f+k the UV of corner k of cut face f
-  std::vector<int> face_chart;       ///< #F_cut: chart of each face, −1 if skipped
-  DistortionMetrics metrics;         ///< over all charts; seam_length = cut + extra cuts
-  double cut_length = 0;             ///< Σ cut segment lengths (input cut)
-  double extra_cut_length = 0;       ///< added by cut_to_disk() and by splitting
-  double split_length = 0;           ///< of that, the split paths
-  int split_patches = 0;             ///< patches flattened in more than one part
-  int fallbacks = 0;                 ///< charts flattened by a Tutte fallback (method ≠ Harmonic)
-  int harmonic_flipped_triangles = 0;  ///< Σ flips of the harmonic maps before the fallbacks
-  int self_overlapping_boundaries = 0; ///< charts whose conformal polygon self-intersected
+  Eigen::MatrixXd corner_uv;    ///< #F_cut·3×2: row 3f+k the UV of corner k of cut face f
+  std::vector<int> face_chart;  ///< #F_cut: chart of each face, −1 if skipped
+  DistortionMetrics metrics;    ///< over all charts; seam_length = cut + extra cuts
+  double cut_length = 0;        ///< Σ cut segment lengths (input cut)
+  double extra_cut_length = 0;  ///< added by cut_to_disk() and by splitting
+  double split_length = 0;      ///< of that, the split paths
+  int split_patches = 0;        ///< patches flattened in more than one part
+  int fallbacks = 0;            ///< charts flattened by a Tutte fallback (method ≠ Harmonic)
+  int harmonic_flipped_triangles = 0;   ///< Σ flips of the harmonic maps before the fallbacks
+  int self_overlapping_boundaries = 0;  ///< charts whose conformal polygon self-intersected
   int skipped_patches = 0;
   /// Seams: a seam is the shared boundary of a pair of charts (or of one chart with itself,
   /// along an extra cut), its two sides the flat boundary edges over the same cut-mesh edges.
@@ -137,7 +138,8 @@ struct FlattenResult {
 };
 
 /// \brief Flattens every patch of `cut`.
-/// \param cut the cut mesh in the units the pattern should have (e.g. CutFlow::cut_mesh_input_units()
+/// \param cut the cut mesh in the units the pattern should have (e.g.
+/// CutFlow::cut_mesh_input_units()
 ///        positions with CutFlow::cut() topology).
 /// \param flow_u optional, per cut-mesh vertex: the flow's scale factor u (e.g.
 ///        CutFlow::yamabe().u) for Chart::predicted_mean_abs_log_area; empty: no predictions.

@@ -9,10 +9,10 @@
 /// curvature becomes k̃ ds̃ = (k + ∂u/∂n) ds and ds̃ = ds where u = 0; Σ κ̃_i = 2π by
 /// Gauss–Bonnet; (4) the boundary polygon from the kept lengths and these turning angles, closed
 /// by the smallest turn of the edge directions Σ ℓ δφ² that keeps every length (default), or by
-/// the smallest length change Σ (ℓ̃ − ℓ)²/ℓ (BFF's closure; see BoundaryClosure); (5) the interior as the cotan-
-/// harmonic extension of both coordinates, which with a fixed boundary is also the LSCM
-/// minimiser (the signed area depends on the boundary only); (6) the interior moved towards the
-/// target metric e^{2u} g by local–global iterations (per face the closest similarity of scale
+/// the smallest length change Σ (ℓ̃ − ℓ)²/ℓ (BFF's closure; see BoundaryClosure); (5) the interior
+/// as the cotan- harmonic extension of both coordinates, which with a fixed boundary is also the
+/// LSCM minimiser (the signed area depends on the boundary only); (6) the interior moved towards
+/// the target metric e^{2u} g by local–global iterations (per face the closest similarity of scale
 /// e^{u_f}): on a coarse mesh the harmonic map's face areas scatter around e^{2u}, since every
 /// interior vertex's angle defect has to be absorbed by the angles of its triangles.
 ///
@@ -80,34 +80,41 @@ std::string to_string(FlattenMethod m);
 
 /// \brief A flattened disk.
 struct FlattenDiskResult {
-  Eigen::MatrixX2d uv;             ///< #V×2 positions in the plane (input length units)
-  Eigen::VectorXd u;               ///< #V Yamabe scale factor (0 on the boundary)
-  std::vector<int> boundary;       ///< the boundary loop, counter-clockwise in the plane
-  Eigen::VectorXd target_angles;   ///< per boundary vertex (loop order): κ̃_i (radians)
-  double closure_error = 0;        ///< |Σ ℓ_i T_i| before closing, input units
-  double max_length_change = 0;    ///< max |ℓ̃ − ℓ|/ℓ of the closed polygon (0 when closed by angles)
-  double max_angle_change = 0;     ///< max |δφ| of the edge directions (radians; 0 when closed by lengths)
-  int flipped_triangles = 0;       ///< faces with face_is_flipped() in the returned map
+  Eigen::MatrixX2d uv;            ///< #V×2 positions in the plane (input length units)
+  Eigen::VectorXd u;              ///< #V Yamabe scale factor (0 on the boundary)
+  std::vector<int> boundary;      ///< the boundary loop, counter-clockwise in the plane
+  Eigen::VectorXd target_angles;  ///< per boundary vertex (loop order): κ̃_i (radians)
+  double closure_error = 0;       ///< |Σ ℓ_i T_i| before closing, input units
+  double max_length_change = 0;  ///< max |ℓ̃ − ℓ|/ℓ of the closed polygon (0 when closed by angles)
+  double max_angle_change =
+      0;  ///< max |δφ| of the edge directions (radians; 0 when closed by lengths)
+  int flipped_triangles = 0;  ///< faces with face_is_flipped() in the returned map
   FlattenMethod method = FlattenMethod::Harmonic;
-  int harmonic_flipped_triangles = 0;  ///< flips of the harmonic map (before step (6) and any fallback)
-  int metric_iterations = 0;       ///< iterations of step (6) run
-  bool discrete_conformal = false; ///< the map is the exact discrete conformal one (step (0))
-  int discrete_conformal_iterations = 0;  ///< Newton iterations of steps (0) and (0b), whether kept or not
-  int discrete_conformal_flips = 0;       ///< edges flipped in the kept map of step (0b) (0 for step (0))
-  std::string discrete_conformal_note;    ///< why step (0) was not kept (empty if it was, or not tried)
+  int harmonic_flipped_triangles =
+      0;                      ///< flips of the harmonic map (before step (6) and any fallback)
+  int metric_iterations = 0;  ///< iterations of step (6) run
+  bool discrete_conformal = false;  ///< the map is the exact discrete conformal one (step (0))
+  int discrete_conformal_iterations =
+      0;  ///< Newton iterations of steps (0) and (0b), whether kept or not
+  int discrete_conformal_flips =
+      0;  ///< edges flipped in the kept map of step (0b) (0 for step (0))
+  std::string
+      discrete_conformal_note;  ///< why step (0) was not kept (empty if it was, or not tried)
   /// Area-weighted mean |log(Ã/A)| of the exact discrete conformal metric's triangles (what a
   /// conformal map with u = 0 on this boundary must give on this mesh), whether its layout was
   /// kept or not; NaN if step (0) did not converge or was not tried.
   double discrete_mean_abs_log_area = std::numeric_limits<double>::quiet_NaN();
   bool harmonic_boundary_simple = true;  ///< the conformal boundary polygon does not self-intersect
-  bool boundary_simple = true;     ///< the returned map's boundary polygon does not self-intersect
-  std::string weights;             ///< fallback weights used: "cotan+" (clamped cotan) or "uniform"; empty for Harmonic
+  bool boundary_simple = true;  ///< the returned map's boundary polygon does not self-intersect
+  std::string weights;  ///< fallback weights used: "cotan+" (clamped cotan) or "uniform"; empty for
+                        ///< Harmonic
   std::vector<std::string> warnings;
 };
 
 /// \brief Flattens a topological disk.
 /// \param disk a connected mesh with χ = 1 and one boundary loop (see cut_to_disk()).
-/// \throws TopologyError if it is not a disk; SolverError if a solve fails or gives non-finite values.
+/// \throws TopologyError if it is not a disk; SolverError if a solve fails or gives non-finite
+/// values.
 FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOptions& options = {});
 
 /// \brief True if the closed polygon (rows in order, last joined to first) does not touch
@@ -121,7 +128,8 @@ bool polygon_is_simple(const Eigen::MatrixX2d& polygon);
 /// (edge i runs from row i to row i+1): a zero-length edge gives (i, i), two adjacent edges
 /// folding back onto each other (i−1, i), any other two edges that meet (i, j). Empty exactly
 /// when polygon_is_simple() (for ≥ 3 vertices).
-std::vector<std::array<int, 2>> polygon_self_intersections(const Eigen::MatrixX2d& polygon, int max_pairs);
+std::vector<std::array<int, 2>> polygon_self_intersections(const Eigen::MatrixX2d& polygon,
+                                                           int max_pairs);
 
 /// \brief #F signed areas of the faces of `tm` mapped to `uv` (positive = counter-clockwise).
 Eigen::VectorXd signed_uv_areas(const TriangleMesh& tm, const Eigen::MatrixX2d& uv);

@@ -32,23 +32,24 @@ namespace cutflow {
 
 /// \brief Parameters of intrinsic_conformal_map().
 struct IntrinsicConformalOptions {
-  int max_iterations = 30;   ///< Newton iterations at most
-  double tolerance = 1e-11;  ///< converged when every interior angle sum is within this of 2π (radians)
-  int max_halvings = 20;     ///< step halvings per Newton iteration
+  int max_iterations = 30;  ///< Newton iterations at most
+  double tolerance =
+      1e-11;  ///< converged when every interior angle sum is within this of 2π (radians)
+  int max_halvings = 20;  ///< step halvings per Newton iteration
 };
 
 /// \brief Result of intrinsic_conformal_map().
 struct IntrinsicConformalResult {
-  bool converged = false;         ///< Newton reached the tolerance and the layout reached every face
-  Eigen::VectorXd u;              ///< #V log scale factors (the start's on fixed vertices)
-  Eigen::MatrixX2d uv;            ///< #V×2 layout of the flat metric (valid only if converged)
-  int iterations = 0;             ///< Newton iterations run
-  int flipped_edges = 0;          ///< edges of the final triangulation that are not mesh edges
-  double max_angle_defect = 0;    ///< max |Σ angles − 2π| over interior vertices at the end
+  bool converged = false;       ///< Newton reached the tolerance and the layout reached every face
+  Eigen::VectorXd u;            ///< #V log scale factors (the start's on fixed vertices)
+  Eigen::MatrixX2d uv;          ///< #V×2 layout of the flat metric (valid only if converged)
+  int iterations = 0;           ///< Newton iterations run
+  int flipped_edges = 0;        ///< edges of the final triangulation that are not mesh edges
+  double max_angle_defect = 0;  ///< max |Σ angles − 2π| over interior vertices at the end
   /// #F log(Ã/A) of the mesh's faces mapped straight between the laid-out vertices (NaN for a
   /// face that is flipped or degenerate there); valid only if converged.
   Eigen::VectorXd face_log_area;
-  std::string note;               ///< why it did not converge (empty if it did)
+  std::string note;  ///< why it did not converge (empty if it did)
 };
 
 /// \brief The flat metric conformally equivalent (with flips) to the disk's, u fixed where
@@ -57,7 +58,8 @@ struct IntrinsicConformalResult {
 /// \param fixed #V flags: 1 = keep u0 (the boundary), 0 = solve
 /// \param u0 #V start; its fixed entries are kept (boundary edges with both ends fixed keep
 ///        ℓ e^{(u_i+u_j)/2})
-IntrinsicConformalResult intrinsic_conformal_map(const TriangleMesh& disk, const std::vector<char>& fixed,
+IntrinsicConformalResult intrinsic_conformal_map(const TriangleMesh& disk,
+                                                 const std::vector<char>& fixed,
                                                  const Eigen::VectorXd& u0,
                                                  const IntrinsicConformalOptions& options = {});
 

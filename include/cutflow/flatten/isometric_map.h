@@ -16,14 +16,14 @@
 /// Method: projected Newton. Per face the 4×4 Hessian of |J|²(1 + det J⁻²) in J is made positive
 /// semi-definite by clamping its eigenvalues (Teran et al. 2005; in closed form,
 /// symmetric_dirichlet_projected_hessian()), mapped to the face's 6 coordinates and written into
-/// a lower-triangle pattern fixed once (one CHOLMOD analysis per chart); the barrier contributes its Gauss–Newton term b''(d) ∇d∇dᵀ on
-/// each vertex's own 2×2 block (so the sparsity pattern, and CHOLMOD's analysis, stays that of
-/// the mesh). The boundary is free. Line search: the step is capped at 0.8 × the first step at
-/// which a triangle's signed area reaches zero (a quadratic per face), then halved until the
-/// energy decreases (Armijo) AND the trial map is flip-free (face_is_flipped(), exact) AND its
-/// boundary polygon is simple (polygon_is_simple(), exact predicates). A flip-free map of a disk
-/// with a simple boundary polygon is injective, so every accepted iterate is injective, whatever
-/// the barrier did.
+/// a lower-triangle pattern fixed once (one CHOLMOD analysis per chart); the barrier contributes
+/// its Gauss–Newton term b''(d) ∇d∇dᵀ on each vertex's own 2×2 block (so the sparsity pattern, and
+/// CHOLMOD's analysis, stays that of the mesh). The boundary is free. Line search: the step is
+/// capped at 0.8 × the first step at which a triangle's signed area reaches zero (a quadratic per
+/// face), then halved until the energy decreases (Armijo) AND the trial map is flip-free
+/// (face_is_flipped(), exact) AND its boundary polygon is simple (polygon_is_simple(), exact
+/// predicates). A flip-free map of a disk with a simple boundary polygon is injective, so every
+/// accepted iterate is injective, whatever the barrier did.
 ///
 /// The boundary is not held at its 3D lengths: seams no longer match their partners edge for
 /// edge (flatten_cut() reports the mismatch).
@@ -49,14 +49,14 @@ struct IsometricMapOptions {
 
 /// \brief What isometric_map() did.
 struct IsometricMapResult {
-  Eigen::MatrixX2d uv;            ///< #V×2 the map (the start if it was not injective)
-  double energy_start = 4;        ///< area-weighted mean symmetric Dirichlet of the start map
-  double energy = 4;              ///< of the returned map
-  int iterations = 0;             ///< Newton steps taken
-  bool converged = false;         ///< stopped by the tolerance (not by max_iterations or a stall)
-  bool started = false;           ///< the start map was injective, so the optimization ran
-  int barrier_pairs = 0;          ///< active barrier pairs at the returned map
-  std::string note;               ///< why it did not run or stopped early ("" otherwise)
+  Eigen::MatrixX2d uv;      ///< #V×2 the map (the start if it was not injective)
+  double energy_start = 4;  ///< area-weighted mean symmetric Dirichlet of the start map
+  double energy = 4;        ///< of the returned map
+  int iterations = 0;       ///< Newton steps taken
+  bool converged = false;   ///< stopped by the tolerance (not by max_iterations or a stall)
+  bool started = false;     ///< the start map was injective, so the optimization ran
+  int barrier_pairs = 0;    ///< active barrier pairs at the returned map
+  std::string note;         ///< why it did not run or stopped early ("" otherwise)
   /// Where the time went (seconds): the gradient and Hessian, the factorizations and solves,
   /// and the line searches (energies, flip and overlap checks); trials: energies evaluated.
   double assembly_seconds = 0, solve_seconds = 0, line_search_seconds = 0;
@@ -75,6 +75,7 @@ Eigen::Matrix4d symmetric_dirichlet_projected_hessian(const Eigen::Matrix2d& J);
 /// \param boundary the boundary loop (disk vertices in order), e.g. FlattenDiskResult::boundary.
 /// \throws SolverError if a Newton system cannot be factored even with a strong shift.
 IsometricMapResult isometric_map(const TriangleMesh& disk, const Eigen::MatrixX2d& start,
-                                 const std::vector<int>& boundary, const IsometricMapOptions& options = {});
+                                 const std::vector<int>& boundary,
+                                 const IsometricMapOptions& options = {});
 
 }  // namespace cutflow

@@ -30,7 +30,8 @@ struct LayoutResult {
 
 /// \brief Packs charts given by their point sets (all vertices of a chart, any units).
 /// \param charts per chart a #V×2 matrix of points; empty charts are allowed (identity).
-LayoutResult layout_charts(const std::vector<Eigen::MatrixX2d>& charts, const LayoutOptions& options = {});
+LayoutResult layout_charts(const std::vector<Eigen::MatrixX2d>& charts,
+                           const LayoutOptions& options = {});
 
 /// \brief Applies chart i's motion to the points `p` (#V×2).
 Eigen::MatrixX2d apply_layout(const LayoutResult& layout, int chart, const Eigen::MatrixX2d& p);

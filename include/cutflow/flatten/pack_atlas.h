@@ -20,9 +20,9 @@ struct AtlasOptions {
 /// \brief Where each chart went.
 struct Atlas {
   std::vector<Eigen::MatrixX2d> chart_uv;  ///< per chart, per disk vertex, in [0, 1]²
-  Eigen::MatrixXd corner_uv;               ///< like FlattenResult::corner_uv, atlas UVs (0 for skipped faces)
-  double texels_per_unit = 0;              ///< the common scale: texels per input length unit
-  double utilization = 0;                  ///< Σ chart area in the atlas / atlas area
+  Eigen::MatrixXd corner_uv;   ///< like FlattenResult::corner_uv, atlas UVs (0 for skipped faces)
+  double texels_per_unit = 0;  ///< the common scale: texels per input length unit
+  double utilization = 0;      ///< Σ chart area in the atlas / atlas area
   int resolution = 0, padding = 0;
 };
 

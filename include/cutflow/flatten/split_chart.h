@@ -34,11 +34,11 @@ struct SplitFlattenOptions {
 
 /// \brief One part of the split disk and its flattening.
 struct FlatPiece {
-  TriangleMesh disk;                  ///< the part (its own vertex numbering)
-  std::vector<int> vertex_to_input;   ///< #V_part: part vertex → input disk vertex
-  std::vector<int> face_to_input;     ///< #F_part: part face → input disk face
-  FlattenDiskResult flat;             ///< flatten_disk() of the part
-  int depth = 0;                      ///< splits above it (0: the input was not split)
+  TriangleMesh disk;                 ///< the part (its own vertex numbering)
+  std::vector<int> vertex_to_input;  ///< #V_part: part vertex → input disk vertex
+  std::vector<int> face_to_input;    ///< #F_part: part face → input disk face
+  FlattenDiskResult flat;            ///< flatten_disk() of the part
+  int depth = 0;                     ///< splits above it (0: the input was not split)
 };
 
 /// \brief The parts of a disk and the paths it was split along.
@@ -51,7 +51,8 @@ struct SplitFlattenResult {
 
 /// \brief Flattens a disk injectively at true scale, splitting it where needed (file comment).
 /// \throws TopologyError if `disk` is not a disk; SolverError as flatten_disk().
-SplitFlattenResult flatten_disk_split(const TriangleMesh& disk, const SplitFlattenOptions& options = {});
+SplitFlattenResult flatten_disk_split(const TriangleMesh& disk,
+                                      const SplitFlattenOptions& options = {});
 
 /// \brief The split path for a failed conformal map `failed` of `disk` (see the file comment):
 /// a simple edge path between two distinct boundary vertices through the interior (its inner

@@ -11,7 +11,7 @@ namespace cutflow {
 
 /// \brief A paper size in millimetres (portrait: width ≤ height is not required).
 struct SheetSize {
-  std::string name = "A4";   ///< "A4", "letter", or "210x297mm" as given
+  std::string name = "A4";  ///< "A4", "letter", or "210x297mm" as given
   double width = 210, height = 297;
 };
 
@@ -25,30 +25,33 @@ double parse_length_unit(const std::string& text);
 /// \brief Parameters of the pattern writers.
 struct PatternSvgOptions {
   /// millimetres on paper per mesh unit; 0 (or less): fit the whole pattern onto one sheet at
-  /// the largest round scale (1, 1.2, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5, 6, 7, 8, 9 × 10^k mm per unit)
+  /// the largest round scale (1, 1.2, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5, 6, 7, 8, 9 × 10^k mm per
+  /// unit)
   double mm_per_unit = 1000.0;
-  std::string unit;                ///< declared input unit ("mm", "cm", "m", "in") or "" (unknown)
-  double unit_mm = 0;              ///< millimetres per input unit when `unit` is declared, else 0
-  SheetSize sheet;                 ///< the printed page
-  double seam_allowance = 0.0;     ///< offset of the cutting line, in mm on paper (0: none drawn)
-  double seam_allowance_units = 0; ///< the same in input units; used instead when > 0
-  double margin = 10.0;            ///< sheet margin, mm (the footer with the scale bar sits in it)
-  double gutter = 4.0;             ///< gap between panels on a page, mm (plus the allowance)
-  bool seam_labels = true;         ///< label both sides of every seam ("A1", "A2", …) with notches
-  double label_size = 4.0;         ///< largest seam-label font size, mm
-  double min_label_size = 1.2;     ///< smallest seam-label font size, mm (below it a label is skipped)
-  double repeat_spacing = 120.0;   ///< seams longer than this (mm on paper) repeat label and notch
+  std::string unit;                 ///< declared input unit ("mm", "cm", "m", "in") or "" (unknown)
+  double unit_mm = 0;               ///< millimetres per input unit when `unit` is declared, else 0
+  SheetSize sheet;                  ///< the printed page
+  double seam_allowance = 0.0;      ///< offset of the cutting line, in mm on paper (0: none drawn)
+  double seam_allowance_units = 0;  ///< the same in input units; used instead when > 0
+  double margin = 10.0;             ///< sheet margin, mm (the footer with the scale bar sits in it)
+  double gutter = 4.0;              ///< gap between panels on a page, mm (plus the allowance)
+  bool seam_labels = true;      ///< label both sides of every seam ("A1", "A2", …) with notches
+  double label_size = 4.0;      ///< largest seam-label font size, mm
+  double min_label_size = 1.2;  ///< smallest seam-label font size, mm (below it a label is skipped)
+  double repeat_spacing = 120.0;  ///< seams longer than this (mm on paper) repeat label and notch
 };
 
 /// \brief A seam between two chart boundary runs: the same cut-mesh edges on both panels.
 struct SeamLabel {
   std::string label;
-  int chart[2] = {-1, -1};         ///< the two charts (may be equal for an extra cut)
-  Eigen::Vector2d position[2];     ///< label anchor on each chart: midpoint of the same seam edge (laid-out UV units)
-  Eigen::Vector2d inward[2];       ///< unit normal into each chart at the anchor
-  double length = 0;               ///< 3D length of the seam
-  /// Per side, the boundary edges of the run (edge j joins boundary[j] and boundary[j+1]); edges[1][i]
-  /// is the same cut-mesh edge as edges[0][i], so side 1 is walked against its own boundary order.
+  int chart[2] = {-1, -1};      ///< the two charts (may be equal for an extra cut)
+  Eigen::Vector2d position[2];  ///< label anchor on each chart: midpoint of the same seam edge
+                                ///< (laid-out UV units)
+  Eigen::Vector2d inward[2];    ///< unit normal into each chart at the anchor
+  double length = 0;            ///< 3D length of the seam
+  /// Per side, the boundary edges of the run (edge j joins boundary[j] and boundary[j+1]);
+  /// edges[1][i] is the same cut-mesh edge as edges[0][i], so side 1 is walked against its own
+  /// boundary order.
   std::vector<int> edges[2];
 };
 
@@ -67,15 +70,15 @@ void write_pattern_obj(const std::string& path, const FlattenResult& result,
 
 /// \brief What write_pattern_files() laid out and wrote.
 struct PatternSummary {
-  double mm_per_unit = 0;          ///< the scale used (mm on paper per input unit)
-  std::string scale_text;          ///< as stated on the scale bar, e.g. "1:1" or "1 unit = 50 mm"
-  int pages = 0;                   ///< sheets (pattern-1.svg … when more than one)
+  double mm_per_unit = 0;  ///< the scale used (mm on paper per input unit)
+  std::string scale_text;  ///< as stated on the scale bar, e.g. "1:1" or "1 unit = 50 mm"
+  int pages = 0;           ///< sheets (pattern-1.svg … when more than one)
   int panels = 0;
   int seams = 0;
-  int labels_placed = 0;           ///< seam-label instances drawn (both sides, all repeats)
-  int labels_skipped = 0;          ///< instances that fit neither inside their panel nor just outside it
-  int notches = 0;                 ///< notch marks drawn (both sides)
-  std::vector<std::string> files;  ///< written file names (no directory)
+  int labels_placed = 0;   ///< seam-label instances drawn (both sides, all repeats)
+  int labels_skipped = 0;  ///< instances that fit neither inside their panel nor just outside it
+  int notches = 0;         ///< notch marks drawn (both sides)
+  std::vector<std::string> files;     ///< written file names (no directory)
   std::vector<std::string> warnings;  ///< degraded output, one line each (e.g. skipped labels)
 };
 

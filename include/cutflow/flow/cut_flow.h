@@ -6,8 +6,8 @@
 /// Normalization: the flow runs on a copy of the mesh scaled to unit total area, so every weight
 /// is dimensionless: E_total = E_D + α_L · ℓ/√A, with E_D = ∫|∇u|² (scale invariant) and ℓ/√A the
 /// cut length measured against the square root of the surface area A. The time step τ is in
-/// these units too (it has dimension length³ in general). E_hencky = ∫u² dA / A. Lengths in reports are converted
-/// back to input units.
+/// these units too (it has dimension length³ in general). E_hencky = ∫u² dA / A. Lengths in reports
+/// are converted back to input units.
 ///
 /// Each step: (1) extract the cut mesh from φ; (2) Yamabe solve on both sides; (3) velocity
 /// σ = (v⁰/ℓ)² − (v¹/ℓ)² on the cut, where side 0 is φ < 0 (derived in cut_flow.cpp), sliver
@@ -18,8 +18,8 @@
 #include "cutflow/flow/density.h"
 #include "cutflow/flow/distortion_energy.h"
 #include "cutflow/flow/length_smoothing.h"
-#include "cutflow/flow/step_control.h"
 #include "cutflow/flow/one_sided_patch.h"
+#include "cutflow/flow/step_control.h"
 #include "cutflow/redistance/redistance.h"
 #include "cutflow/solve/yamabe.h"
 
@@ -36,12 +36,12 @@ class LevelSetSymmetrizer;
 struct CutFlowOptions {
   DistortionEnergy energy = DistortionEnergy::Dirichlet;  ///< the distortion term E_distortion
   FeatureSizeOptions feature_size;  ///< rescaling a = r³ of the rescaled Dirichlet energy
-  double length_weight = 1.0;   ///< α_L, weight of ℓ/√A against E_distortion (dimensionless)
+  double length_weight = 1.0;  ///< α_L, weight of ℓ/√A against E_distortion (dimensionless)
   /// Largest τ, in unit-area units (the τ of StepControl::Fixed). 1/16: at the former 1e-3 the
   /// length step diffused φ by √(τα) ≈ 1/6 edge per step (Hencky, α 0.01, spot), so short seams
   /// took thousands of steps; the line search then reports "converged" while E_total still falls.
   double time_step = 0.0625;
-  int max_iterations = 100;     ///< iterations (steps) at most
+  int max_iterations = 100;  ///< iterations (steps) at most
   /// How τ is chosen. Line search is the default: it reaches a given energy in fewer iterations
   /// and less time than the adaptive step (benchmarks/bench_convergence.cpp) and never accepts
   /// an energy increase unless its retries run out. MultiRegionFlow supports Adaptive and
@@ -59,7 +59,7 @@ struct CutFlowOptions {
     /// Armijo constant c: accept E ≤ E_prev − c·τ·Σ_k ℓ_k σ̂_k² (+ round-off slack). Measured
     /// decreases are 0.1–60% of the prediction τD, so c = 1e-4 is near a non-increase test.
     double armijo = 1e-4;
-    int max_retries = 4;        ///< halvings of τ per step; then the smallest trial is accepted
+    int max_retries = 4;  ///< halvings of τ per step; then the smallest trial is accepted
     /// M > 0: nonmonotone test (Grippo–Lampariello–Lucidi), against the largest E_total of the
     /// last M + 1 iterations instead of the previous one. 0: monotone.
     /// Default 10: the cut's discrete length is rough along a step (crossings jump between
@@ -68,10 +68,11 @@ struct CutFlowOptions {
   } line_search;
   /// Converged when the lowest E_total so far fell by at most stop_tolerance·stop_window
   /// (relative) over the last stop_window iterations AND at most a quarter of them backtracked
-  /// (a healthy step: a stall from rejected trials is not convergence); stop_test_converged. 0: off.
+  /// (a healthy step: a stall from rejected trials is not convergence); stop_test_converged. 0:
+  /// off.
   int stop_window = 30;
-  double stop_tolerance = 1e-5;   ///< per iteration, relative (see stop_window)
-  double sliver_aspect = 5.0;     ///< ρ₀ of Sec. 6.2: smooth σ at vertices of such sub-triangles
+  double stop_tolerance = 1e-5;  ///< per iteration, relative (see stop_window)
+  double sliver_aspect = 5.0;    ///< ρ₀ of Sec. 6.2: smooth σ at vertices of such sub-triangles
   /// Sobolev smoothing of σ along the cut over this many mean edge lengths (0: off), before the
   /// extension (sobolev_smooth_along_cut). The raw σ oscillates from cut vertex to cut vertex;
   /// moved by it the cut zigzags, which lengthened it at first order 4x faster than the move
@@ -81,11 +82,11 @@ struct CutFlowOptions {
   /// spot: the two-region flow, and the N-region flow at Dirichlet's α 1, reach a lower E_total
   /// with the raw σ, whose zigzag the stronger length step removes).
   double velocity_smoothing = -1;
-  bool redistance = true;         ///< redistance after each step (Sec. 6.4)
+  bool redistance = true;  ///< redistance after each step (Sec. 6.4)
   /// Narrow band of the redistancing, in mean edge lengths (0: everywhere). Beyond it φ is
   /// clamped to ±band: only the zero set matters, and a step moves it by at most max_move.
   double redistance_band = 8.0;
-  CutMeshOptions cut;             ///< cut extraction
+  CutMeshOptions cut;  ///< cut extraction
   /// η ≥ 0 per vertex (Sec. 7.1; empty: none): E_total gains E_η = ∫_γ η ds (normalized units,
   /// like α_L ℓ/√A) and the implicit length step's weight becomes α_L + η_i (vertex_penalty.h).
   Eigen::VectorXd length_penalty;
@@ -113,22 +114,22 @@ struct CutFlowOptions {
 /// \brief What one evaluation of the current cut gives (an entry of report.json "iterations").
 struct IterationRecord {
   int iter = 0;
-  double E_dirichlet = 0;       ///< ∫|∇u|² over both sides
-  double E_hencky = 0;          ///< ∫u² over both sides, divided by the area (dimensionless)
-  double cut_length = 0;        ///< in input units
+  double E_dirichlet = 0;  ///< ∫|∇u|² over both sides
+  double E_hencky = 0;     ///< ∫u² over both sides, divided by the area (dimensionless)
+  double cut_length = 0;   ///< in input units
   double cut_length_normalized = 0;  ///< ℓ/√A
-  double E_distortion = 0;      ///< the chosen energy (rescaled: ∫a|∇u|², a of mean 1)
-  double E_total = 0;           ///< E_distortion + α_L ℓ/√A + E_penalty
-  double E_penalty = 0;         ///< ∫_γ η ds of CutFlowOptions::length_penalty (0 without one)
-  int regions = 0;              ///< non-empty sides
-  int crossings = 0;            ///< cut vertices
-  int cut_loops = 0;            ///< closed cut polylines
-  int cut_open_chains = 0;      ///< open cut polylines (ending on the mesh boundary)
-  double tau = 0;               ///< step size of the step that led here (0 for the initial cut)
-  double length_weight = 0;     ///< α_L of E_total (varies under a length schedule)
-  double patch_area = 0;        ///< one-sided: area of side 0, input units²
-  double E_area = 0;            ///< one-sided: the area term (in E_total)
-  bool patch_is_disk = true;    ///< one-sided: side 0 is one disk
+  double E_distortion = 0;           ///< the chosen energy (rescaled: ∫a|∇u|², a of mean 1)
+  double E_total = 0;                ///< E_distortion + α_L ℓ/√A + E_penalty
+  double E_penalty = 0;       ///< ∫_γ η ds of CutFlowOptions::length_penalty (0 without one)
+  int regions = 0;            ///< non-empty sides
+  int crossings = 0;          ///< cut vertices
+  int cut_loops = 0;          ///< closed cut polylines
+  int cut_open_chains = 0;    ///< open cut polylines (ending on the mesh boundary)
+  double tau = 0;             ///< step size of the step that led here (0 for the initial cut)
+  double length_weight = 0;   ///< α_L of E_total (varies under a length schedule)
+  double patch_area = 0;      ///< one-sided: area of side 0, input units²
+  double E_area = 0;          ///< one-sided: the area term (in E_total)
+  bool patch_is_disk = true;  ///< one-sided: side 0 is one disk
   /// Line search: trial steps rejected before this one (each cost an extra evaluation).
   int rejected_steps = 0;
   /// Line search: this step did not pass the decrease test, but the retries were exhausted and
@@ -192,10 +193,10 @@ class CutFlow {
   StopReason run(const std::function<void(const IterationRecord&)>& on_iteration = {});
 
   const std::vector<IterationRecord>& history() const { return history_; }
-  Eigen::VectorXd phi() const;                  ///< #V level set, input units
-  const CutMesh& cut() const { return cut_; }   ///< normalized coordinates
+  Eigen::VectorXd phi() const;                 ///< #V level set, input units
+  const CutMesh& cut() const { return cut_; }  ///< normalized coordinates
   const YamabeResult& yamabe() const { return yamabe_; }
-  double scale() const { return scale_; }       ///< √A: input units per normalized unit
+  double scale() const { return scale_; }  ///< √A: input units per normalized unit
   const CutFlowOptions& options() const { return options_; }
   /// \brief The cut mesh in input units.
   TriangleMesh cut_mesh_input_units() const;
@@ -211,7 +212,7 @@ class CutFlow {
   double final_length_weight_ = 0;  // the length schedule's end (options.length_weight)
   void schedule_length_weight();    // before a step: α_L of the length schedule
   double total_at_current_weight(const IterationRecord& r) const;  // r's E_total at today's α_L
-  FastMarchingOptions band_;        // the redistancing band (normalized units)
+  FastMarchingOptions band_;                        // the redistancing band (normalized units)
   std::unique_ptr<const Redistancer> redistancer_;  // adjacency of tm_, built once
   void widen_band(double tau);      // before a step: the band this τ's length step needs
   Eigen::VectorXd phi_;             // normalized units
@@ -223,8 +224,8 @@ class CutFlow {
   double last_tau_ = 0;
   CutMesh cut_;
   YamabeResult yamabe_;
-  DirichletSolver dirichlet_;       // L_II of the current cut mesh (Yamabe), parent pattern
-  DirichletSolver extension_;       // harmonic extension when its Dirichlet set differs (boundary)
+  DirichletSolver dirichlet_;  // L_II of the current cut mesh (Yamabe), parent pattern
+  DirichletSolver extension_;  // harmonic extension when its Dirichlet set differs (boundary)
   Eigen::VectorXd sigma_;
   std::vector<IterationRecord> history_;
   std::map<std::string, double> pending_stages_;  // step stages, reported with the next record
@@ -232,11 +233,11 @@ class CutFlow {
   // Line search (StepControl::LineSearch): the state step() leaves for the retries in run().
   void advance(double tau, const Eigen::VectorXd& velocity);  // steps (5)–(7) from phi_
   bool line_search_accepts(size_t k) const;  // whether history_[k] passes the decrease test
-  void line_search();               // backtracks until the last record is accepted
-  double ls_tau_ = 0;               // next trial τ (0: time_step)
-  double ls_rate_ = 0;              // D = Σ ℓ σ̂² of the last step
-  Eigen::VectorXd ls_phi_before_;   // φ before the last step
-  Eigen::VectorXd ls_velocity_;     // extended (clipped) velocity of the last step
+  void line_search();                        // backtracks until the last record is accepted
+  double ls_tau_ = 0;                        // next trial τ (0: time_step)
+  double ls_rate_ = 0;                       // D = Σ ℓ σ̂² of the last step
+  Eigen::VectorXd ls_phi_before_;            // φ before the last step
+  Eigen::VectorXd ls_velocity_;              // extended (clipped) velocity of the last step
   std::map<std::string, double> ls_direction_stages_;  // gradient + extension seconds
 };
 

@@ -47,7 +47,7 @@ double scheduled_length_weight(double from, double to, int span, int k);
 struct CurveSpacing {
   double mean_distance = 0;
   double std_distance = 0;
-  double cv = 0;           ///< std / mean, the coefficient of variation (0: no curve or mean 0)
+  double cv = 0;  ///< std / mean, the coefficient of variation (0: no curve or mean 0)
   double max_distance = 0;
   double curve_length = 0;
 };

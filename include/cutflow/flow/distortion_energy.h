@@ -34,13 +34,15 @@ struct FeatureSizeOptions {
 /// \brief The rescaling a = r³ per vertex (Sec. 3.5.1 and 5.6), divided by its area-weighted
 /// mean so that the rescaled energy is comparable to E_D and weights stay dimensionless.
 /// \param tm the surface scaled to unit area
-Eigen::VectorXd feature_size_weights(const TriangleMesh& tm, const FeatureSizeOptions& options = {});
+Eigen::VectorXd feature_size_weights(const TriangleMesh& tm,
+                                     const FeatureSizeOptions& options = {});
 
 /// \brief Values at every cut-mesh vertex: the parent's at parent vertices, linear along the
 /// crossed edge at crossings.
 Eigen::VectorXd interpolate_to_cut(const CutMesh& cut, const Eigen::VectorXd& parent_values);
 
-/// \brief ∫a|∇u|² per side (or region id in face_side): Σ_faces Σ_edges ½cot·(a_i + a_j)/2·(u_i − u_j)².
+/// \brief ∫a|∇u|² per side (or region id in face_side): Σ_faces Σ_edges ½cot·(a_i + a_j)/2·(u_i −
+/// u_j)².
 Eigen::VectorXd weighted_dirichlet_energy(const CutMesh& cut, const Eigen::VectorXd& u,
                                           const Eigen::VectorXd& a_cut);
 /// \brief The same with the cut mesh's cotangents given (YamabeResult::faces.cotan).

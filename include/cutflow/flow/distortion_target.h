@@ -37,11 +37,11 @@ struct DistortionTargetOptions {
   double max_distortion = 0.1;  ///< D, mean |log area ratio| of the final flattening (> 0)
   /// The bound the prediction is held to (0: max_distortion). retarget() lowers it.
   double predicted_target = 0;
-  double alpha_start = 0;       ///< first α (0: the energy's default length weight)
-  int stage_iterations = 40;    ///< iteration budget of every stage after the first
-  int max_stages = 7;           ///< stages at most, the first included
-  double growth = 4.0;          ///< α factor while the bracket is open (> 1)
-  double bracket_ratio = 1.5;   ///< stop when α_fail / α_meet < this (> 1)
+  double alpha_start = 0;      ///< first α (0: the energy's default length weight)
+  int stage_iterations = 40;   ///< iteration budget of every stage after the first
+  int max_stages = 7;          ///< stages at most, the first included
+  double growth = 4.0;         ///< α factor while the bracket is open (> 1)
+  double bracket_ratio = 1.5;  ///< stop when α_fail / α_meet < this (> 1)
 };
 
 /// \brief One stage of the α search.
@@ -55,7 +55,7 @@ struct AlphaStage {
   /// The record (index in the stage flow's history) of the state the stage ended on: the
   /// N-region flow's lowest E_total, the two-region flow's last; the fields above are its
   int iteration_written = 0;
-  bool meets = false;                ///< predicted_distortion ≤ the predicted target
+  bool meets = false;  ///< predicted_distortion ≤ the predicted target
 };
 
 struct DistortionTargetResult {

@@ -4,8 +4,8 @@
 /// sides): (W_V + τα_L L) φ⁺ = W_V φ̃, backward Euler for φ_t = −α_L Δφ, i.e. curve-shortening
 /// of the level sets of a distance function.
 
-#include "cutflow/solve/linear_solver.h"
 #include "cutflow/geometry/triangle_mesh.h"
+#include "cutflow/solve/linear_solver.h"
 
 #include <map>
 #include <memory>
@@ -76,8 +76,8 @@ class LengthSmootherCache {
  private:
   const TriangleMesh& tm_;
   double alpha_;
-  Eigen::VectorXd penalty_;          // η per vertex, or empty
-  SparseMatrix mass_, laplacian_;    // built on the first at()
+  Eigen::VectorXd penalty_;        // η per vertex, or empty
+  SparseMatrix mass_, laplacian_;  // built on the first at()
   // With a penalty: W_V · max(D) D⁻¹ and max(D) = max_i (α_L + η_i) for the α_L `weighted_for_`.
   SparseMatrix weighted_mass_;
   double weight_ = 0, weighted_for_ = -1;

@@ -47,27 +47,27 @@ namespace cutflow {
 /// \brief One evaluation of an N-region cut.
 struct MultiRegionRecord {
   int iter = 0;
-  double E_dirichlet = 0;             ///< ∫|∇u|² over all regions
-  double E_hencky = 0;                ///< ∫u² over all regions (unit area)
-  double cut_length = 0;              ///< input units
-  double cut_length_normalized = 0;   ///< ℓ/√A
-  double E_distortion = 0;            ///< the chosen energy (options.energy)
-  double E_total = 0;                 ///< E_distortion + α_L ℓ/√A + E_penalty
-  double E_penalty = 0;               ///< ∫_γ η ds (CutFlowOptions::length_penalty)
-  int regions = 0;                    ///< non-empty regions
-  int patches = 0;                    ///< patches over all regions
-  std::vector<int> region_patches;    ///< N: patches per region (0 = empty)
+  double E_dirichlet = 0;            ///< ∫|∇u|² over all regions
+  double E_hencky = 0;               ///< ∫u² over all regions (unit area)
+  double cut_length = 0;             ///< input units
+  double cut_length_normalized = 0;  ///< ℓ/√A
+  double E_distortion = 0;           ///< the chosen energy (options.energy)
+  double E_total = 0;                ///< E_distortion + α_L ℓ/√A + E_penalty
+  double E_penalty = 0;              ///< ∫_γ η ds (CutFlowOptions::length_penalty)
+  int regions = 0;                   ///< non-empty regions
+  int patches = 0;                   ///< patches over all regions
+  std::vector<int> region_patches;   ///< N: patches per region (0 = empty)
   int triple_points = 0;
   int crossings = 0;
-  int topology_events = 0;            ///< regions whose patch count changed since the last record
-  int total_topology_events = 0;      ///< cumulative
-  int islands_removed = 0;            ///< sub-resolution islands removed by the step (advance)
-  int rejected_steps = 0;             ///< trial steps rejected by the energy guard
+  int topology_events = 0;        ///< regions whose patch count changed since the last record
+  int total_topology_events = 0;  ///< cumulative
+  int islands_removed = 0;        ///< sub-resolution islands removed by the step (advance)
+  int rejected_steps = 0;         ///< trial steps rejected by the energy guard
   /// Every trial failed the guard (line_search.max_retries halvings) and the smallest was kept:
   /// E_total may have risen above the reference (report.json: this field and a note).
   bool line_search_exhausted = false;
-  double tau = 0;                     ///< step leading here (0 for the initial cut)
-  double seconds = 0;                 ///< wall time of the evaluation and the step before it
+  double tau = 0;                        ///< step leading here (0 for the initial cut)
+  double seconds = 0;                    ///< wall time of the evaluation and the step before it
   std::map<std::string, double> stages;  ///< seconds per stage
 };
 
@@ -99,41 +99,41 @@ class MultiRegionFlow {
 
   const std::vector<MultiRegionRecord>& history() const { return history_; }
   int num_regions() const { return static_cast<int>(phi_.cols()); }
-  Eigen::MatrixXd phi() const { return phi_ * scale_; }    ///< #V×N, input units
+  Eigen::MatrixXd phi() const { return phi_ * scale_; }                    ///< #V×N, input units
   std::vector<int> vertex_regions() const { return region_labels(phi_); }  ///< #V labels
-  const MultiCutMesh& cut() const { return cut_; }       ///< normalized coordinates
+  const MultiCutMesh& cut() const { return cut_; }  ///< normalized coordinates
   TriangleMesh cut_mesh_input_units() const;
   const MultiYamabeResult& yamabe() const { return yamabe_; }
-  double scale() const { return scale_; }                 ///< √A: input units per normalized unit
+  double scale() const { return scale_; }  ///< √A: input units per normalized unit
   const CutFlowOptions& options() const { return options_; }
 
  private:
   CutFlowOptions options_;
-  TriangleMesh tm_;                  // unit area
+  TriangleMesh tm_;  // unit area
   double scale_ = 1;
   double mean_edge_ = 0;
-  Eigen::MatrixXd phi_;              // normalized units
-  Eigen::VectorXd face_curvature_;   // pointwise K_f per parent face
-  Eigen::VectorXd rescaling_;        // a per parent vertex (rescaled energy only)
-  FastMarchingOptions band_;         // the redistancing band (normalized units)
+  Eigen::MatrixXd phi_;                             // normalized units
+  Eigen::VectorXd face_curvature_;                  // pointwise K_f per parent face
+  Eigen::VectorXd rescaling_;                       // a per parent vertex (rescaled energy only)
+  FastMarchingOptions band_;                        // the redistancing band (normalized units)
   std::unique_ptr<const Redistancer> redistancer_;  // adjacency of tm_, built once
-  std::unique_ptr<const IslandRemover> islands_;     // adjacency and areas of tm_
-  std::unique_ptr<const YamabeParent> parent_;  // cached parent geometry/topology
+  std::unique_ptr<const IslandRemover> islands_;    // adjacency and areas of tm_
+  std::unique_ptr<const YamabeParent> parent_;      // cached parent geometry/topology
   LengthSmootherCache length_smoothers_{tm_, options_.length_weight, options_.length_penalty,
                                         options_.penalty_form};  // W_V + τ D L per τ
   double last_tau_ = 0;
   MultiCutMesh cut_;
   MultiYamabeResult yamabe_;
-  DirichletSolver dirichlet_;        // Yamabe's L_II
-  DirichletSolver extension_;        // when the extension's Dirichlet set differs
+  DirichletSolver dirichlet_;  // Yamabe's L_II
+  DirichletSolver extension_;  // when the extension's Dirichlet set differs
   Eigen::MatrixXd sigma_;
   std::vector<MultiRegionRecord> history_;
-  Eigen::MatrixXd step_origin_;     // φ before the step (a retry restarts from it)
-  Eigen::MatrixXd step_velocity_;   // #V×N extended, clipped velocity of the step
-  std::vector<char> step_frozen_;   // per region: empty at the step's origin
+  Eigen::MatrixXd step_origin_;    // φ before the step (a retry restarts from it)
+  Eigen::MatrixXd step_velocity_;  // #V×N extended, clipped velocity of the step
+  std::vector<char> step_frozen_;  // per region: empty at the step's origin
   int pending_islands_ = 0;
-  int written_record_ = -1;         // iteration_written()
-  int best_record_ = -1;            // run(): the lowest E_total so far, and its φ
+  int written_record_ = -1;  // iteration_written()
+  int best_record_ = -1;     // run(): the lowest E_total so far, and its φ
   Eigen::MatrixXd best_phi_;
   void keep_if_best();
   void restore_best();

@@ -16,8 +16,9 @@
 /// The step caps that constant so a step's uniform move reaches A_t at most (CutFlow::step()):
 /// uncapped, the patch zig-zags around its target. At equilibrium the inside's distortion
 /// pressure P balances the term short of A_t by about P·A_t/(2W) (relative), hence W = 30 by
-/// default: measured 0.6% short on a unit-sphere cap (target 1.5, 60 steps; W = 10: 1.6%, 100 steps)
-/// and 0.7% on male_body_f10000 (target 0.1, Hencky; W = 100 gives 0.3% but 1.3% on the sphere).
+/// default: measured 0.6% short on a unit-sphere cap (target 1.5, 60 steps; W = 10: 1.6%, 100
+/// steps) and 0.7% on male_body_f10000 (target 0.1, Hencky; W = 100 gives 0.3% but 1.3% on the
+/// sphere).
 
 #include "cutflow/cut/extract_cut_mesh.h"
 

@@ -34,10 +34,9 @@ namespace cutflow {
 /// direction stays one, while oscillations shorter than `s` are damped (they lengthen the cut
 /// at first order far more than they lower the distortion; see CutFlowOptions::velocity_smoothing).
 /// s ≤ 0 returns `values`.
-Eigen::MatrixXd sobolev_smooth_along_cut(const TriangleMesh& tm, int num_parent_vertices,
-                                         const std::vector<std::array<int, 2>>& segments,
-                                         const Eigen::MatrixXd& values,
-                                         const Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>& active,
-                                         double s);
+Eigen::MatrixXd sobolev_smooth_along_cut(
+    const TriangleMesh& tm, int num_parent_vertices,
+    const std::vector<std::array<int, 2>>& segments, const Eigen::MatrixXd& values,
+    const Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>& active, double s);
 
 }  // namespace cutflow

@@ -30,7 +30,7 @@ bool window_converged(double E_before, double E_now, int window, double toleranc
 /// (E[0] the initial cut's E_total, rejected[i] the trials record i rejected), the lowest E_total
 /// so far fell by at most tolerance·window relative, and at most the fraction `max_backtracked`
 /// of those iterations backtracked (a healthy step: a run stalled by rejections has not converged).
-bool stop_test_converged(const std::vector<double>& E, const std::vector<int>& rejected,
-                         int window, double tolerance, double max_backtracked = 0.25);
+bool stop_test_converged(const std::vector<double>& E, const std::vector<int>& rejected, int window,
+                         double tolerance, double max_backtracked = 0.25);
 
 }  // namespace cutflow

@@ -49,7 +49,8 @@ void check_symmetry_spec(const std::string& spec);
 /// centroid); "auto" detects the best reflection plane (detect_reflection_plane). Fills residual.
 /// \throws InvalidInputError for auto when the best residual exceeds `tolerance` (in mean edge
 ///         lengths), with that residual in the message.
-SymmetryTransform symmetry_transform(const std::string& spec, const TriangleMesh& tm, double tolerance);
+SymmetryTransform symmetry_transform(const std::string& spec, const TriangleMesh& tm,
+                                     double tolerance);
 
 /// \brief Candidate planes through the area centroid normal to the principal axes, each refined
 /// ICP-style (mirror the vertices, match them to their closest surface points, refit the plane
@@ -80,9 +81,9 @@ class LevelSetSymmetrizer {
   const std::vector<std::vector<int>>& permutations() const { return perms_; }
 
  private:
-  std::vector<SparseMatrix> images_;        // S_j: #V×#V interpolation at g_j(x_i)'s closest point
-  std::vector<std::vector<int>> perms_;      // per map
-  Eigen::VectorXd area_;                     // vertex areas (overlap weights)
+  std::vector<SparseMatrix> images_;     // S_j: #V×#V interpolation at g_j(x_i)'s closest point
+  std::vector<std::vector<int>> perms_;  // per map
+  Eigen::VectorXd area_;                 // vertex areas (overlap weights)
 };
 
 }  // namespace cutflow

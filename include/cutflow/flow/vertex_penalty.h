@@ -54,7 +54,8 @@ Eigen::VectorXd load_vertex_penalty(const std::string& spec, const Eigen::Matrix
 /// \brief ∫_γ η ds over the cut segments, η interpolated linearly inside each parent face (by
 /// the barycentric coordinates of the segment ends); exact for the piecewise-linear η. `parent`
 /// is the mesh the cut was extracted from, in the same coordinates as cut.tm.
-double penalized_cut_length(const TriangleMesh& parent, const CutMesh& cut, const Eigen::VectorXd& eta);
+double penalized_cut_length(const TriangleMesh& parent, const CutMesh& cut,
+                            const Eigen::VectorXd& eta);
 double penalized_cut_length(const TriangleMesh& parent, const MultiCutMesh& cut,
                             const Eigen::VectorXd& eta);
 

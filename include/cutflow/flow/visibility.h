@@ -39,8 +39,9 @@ struct VisibilityPenalty {
 /// (W_V + t L) v_s = W_V v with t = (smoothing·√A)². The default 0.04√A is two mean edge lengths
 /// on spot (5856 faces); a length of the surface, so the same on any triangulation of it.
 /// \throws InvalidInputError if no camera sees any vertex.
-VisibilityPenalty visibility_penalty(const TriangleMesh& tm, const std::vector<Eigen::Vector3d>& cameras,
-                                     double weight, double smoothing = 0.04);
+VisibilityPenalty visibility_penalty(const TriangleMesh& tm,
+                                     const std::vector<Eigen::Vector3d>& cameras, double weight,
+                                     double smoothing = 0.04);
 
 /// \brief Length of the polylines (input units) visible from `camera`: each segment is sampled
 /// at `samples` points, a sample is visible when the segment from it (moved 1e-2 mean edge

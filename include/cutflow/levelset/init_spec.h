@@ -17,13 +17,22 @@
 namespace cutflow {
 
 struct InitSpec {
-  enum class Kind { Default, Plane, PlanePerComponent, Normals, MeanCurvature, Random, Patch, Labels };
+  enum class Kind {
+    Default,
+    Plane,
+    PlanePerComponent,
+    Normals,
+    MeanCurvature,
+    Random,
+    Patch,
+    Labels
+  };
   Kind kind = Kind::Default;
-  std::string text;              ///< as given, for messages
-  std::vector<double> numbers;   ///< Plane: NX,NY,NZ,D; Patch: X,Y,Z,R
-  int regions = 0;               ///< Normals, MeanCurvature, Random: K (2..256)
-  unsigned seed = 0;             ///< Random
-  std::string file;              ///< Labels
+  std::string text;             ///< as given, for messages
+  std::vector<double> numbers;  ///< Plane: NX,NY,NZ,D; Patch: X,Y,Z,R
+  int regions = 0;              ///< Normals, MeanCurvature, Random: K (2..256)
+  unsigned seed = 0;            ///< Random
+  std::string file;             ///< Labels
 
   /// \brief True when the spec starts the N-region flow (region labels, not a plane).
   bool multi_region() const;

@@ -61,8 +61,8 @@ class IslandRemover {
   int remove(Eigen::MatrixXd& phi, double min_area) const;
 
  private:
-  Eigen::VectorXd area_;              // vertex dual areas
-  std::vector<int> start_, nbr_;      // vertex adjacency, CSR
+  Eigen::VectorXd area_;          // vertex dual areas
+  std::vector<int> start_, nbr_;  // vertex adjacency, CSR
 };
 
 /// \brief Parses a multi-region initialization spec and evaluates it on `tm` (input units).

@@ -21,13 +21,13 @@ namespace cutflow {
 
 /// \brief Options of remesh_adaptive. Lengths are fractions of the bounding-box diagonal.
 struct AdaptiveRemeshOptions {
-  double tolerance = 1e-3;   ///< chord error eps as a fraction of the diagonal
-  double size_min = 2e-3;    ///< smallest target edge length
-  double size_max = 3e-2;    ///< largest target edge length
+  double tolerance = 1e-3;    ///< chord error eps as a fraction of the diagonal
+  double size_min = 2e-3;     ///< smallest target edge length
+  double size_max = 3e-2;     ///< largest target edge length
   double feature_angle = 60;  ///< degrees: an edge whose dihedral angle exceeds it is kept
-  double gradation = 0.3;    ///< |grad h| bound, so the sizes change gradually
-  int iterations = 6;        ///< split / collapse / flip / relax rounds
-  double max_aspect = 10;    ///< repair rounds aim below this (longest edge / shortest altitude)
+  double gradation = 0.3;     ///< |grad h| bound, so the sizes change gradually
+  int iterations = 6;         ///< split / collapse / flip / relax rounds
+  double max_aspect = 10;     ///< repair rounds aim below this (longest edge / shortest altitude)
   enum class Method { SizingField, SizeClasses } method = Method::SizingField;
 };
 
@@ -37,16 +37,16 @@ struct AdaptiveRemeshResult {
   long vertices_before = 0, faces_before = 0, vertices_after = 0, faces_after = 0;
   long slivers_before = 0, slivers_after = 0;  ///< aspect ratio > 20
   double max_aspect_before = 0, max_aspect_after = 0;
-  double diagonal = 0;          ///< bounding-box diagonal of the input
-  double chord_error = 0;       ///< eps in input units
-  double size_min = 0, size_max = 0;  ///< the clamp, input units
+  double diagonal = 0;                    ///< bounding-box diagonal of the input
+  double chord_error = 0;                 ///< eps in input units
+  double size_min = 0, size_max = 0;      ///< the clamp, input units
   double sizing_min = 0, sizing_max = 0;  ///< the sizing field's range on the input, input units
-  long feature_edges_before = 0;  ///< sharp (non-boundary) edges detected on the input
-  long feature_edges_after = 0;   ///< constrained non-boundary edges of the output
+  long feature_edges_before = 0;          ///< sharp (non-boundary) edges detected on the input
+  long feature_edges_after = 0;           ///< constrained non-boundary edges of the output
   long boundary_edges_before = 0, boundary_edges_after = 0;
   double size_scale = 1;  ///< > 1: the sizes were scaled up to keep the face count under budget
   long faces_above_max_aspect = 0;  ///< output faces above options.max_aspect (narrow strips)
-  bool face_limit_hit = false;  ///< splitting stopped at 4 x the face budget (a safety stop)
+  bool face_limit_hit = false;      ///< splitting stopped at 4 x the face budget (a safety stop)
   double seconds = 0;
 };
 

@@ -27,19 +27,19 @@ struct LoadOptions {
 /// (e.g. "merged_duplicate_vertices", "removed_degenerate_faces", "split_nonmanifold_vertices").
 struct MeshReport {
   std::string path;
-  std::string format;          ///< "obj", "off", "ply", "stl" (+ ".gz" when compressed)
-  long input_vertices = 0;     ///< as stored in the file
-  long input_faces = 0;        ///< polygons as stored in the file
+  std::string format;              ///< "obj", "off", "ply", "stl" (+ ".gz" when compressed)
+  long input_vertices = 0;         ///< as stored in the file
+  long input_faces = 0;            ///< polygons as stored in the file
   long triangulated_polygons = 0;  ///< input polygons with more than 3 corners (not a repair)
-  long vertices = 0;           ///< of the final mesh
+  long vertices = 0;               ///< of the final mesh
   long faces = 0;
   long edges = 0;
   int components = 0;
   int boundary_loops = 0;
   int euler_characteristic = 0;
-  std::vector<int> genus_per_component;           ///< (2 − χ_c − b_c)/2 per component
+  std::vector<int> genus_per_component;  ///< (2 − χ_c − b_c)/2 per component
   std::vector<int> boundary_loops_per_component;
-  std::map<std::string, long> repairs;            ///< repair name → count (only nonzero ones)
+  std::map<std::string, long> repairs;  ///< repair name → count (only nonzero ones)
   std::array<double, 3> bbox_min{{0, 0, 0}};
   std::array<double, 3> bbox_max{{0, 0, 0}};
   double mean_edge_length = 0;

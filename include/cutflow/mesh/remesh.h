@@ -10,14 +10,14 @@ namespace cutflow {
 
 /// \brief Options of remesh_isotropic.
 struct RemeshOptions {
-  double target_factor = 1.0;  ///< target edge length = target_factor × mean input edge length
-  int iterations = 3;          ///< split/collapse/flip/relax/project rounds
+  double target_factor = 1.0;    ///< target edge length = target_factor × mean input edge length
+  int iterations = 3;            ///< split/collapse/flip/relax/project rounds
   bool protect_boundary = true;  ///< boundary vertices stay put (boundary edges only split)
 };
 
 /// \brief What remesh_isotropic did.
 struct RemeshResult {
-  Mesh mesh;                    ///< the remeshed surface (no garbage)
+  Mesh mesh;                      ///< the remeshed surface (no garbage)
   double target_edge_length = 0;  ///< in input units
   long vertices_before = 0, faces_before = 0;
   long vertices_after = 0, faces_after = 0;
@@ -45,7 +45,7 @@ struct CurvatureRefineResult {
   double max_abs_curvature_before = 0, max_abs_curvature_after = 0;
   int rounds = 0;
   long splits = 0;
-  bool cap_hit = false;   ///< stopped by max_faces (or max_rounds) before reaching the bound
+  bool cap_hit = false;    ///< stopped by max_faces (or max_rounds) before reaching the bound
   bool converged = false;  ///< every face is below the bound
 };
 

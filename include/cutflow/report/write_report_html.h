@@ -29,10 +29,10 @@ struct ReportHtmlOptions {
 
 /// \brief What the page shows.
 struct ReportHtmlInput {
-  std::string title;                  ///< e.g. the input mesh's file name
-  std::string report_json;            ///< the text of report.json (summary, options, iterations...)
+  std::string title;        ///< e.g. the input mesh's file name
+  std::string report_json;  ///< the text of report.json (summary, options, iterations...)
   const FlattenResult* flat = nullptr;  ///< the charts; nullptr: no 3D view (e.g. --no-flatten)
-  std::string pattern_svg;            ///< the text of pattern.svg, inlined; "" for none
+  std::string pattern_svg;              ///< the text of pattern.svg, inlined; "" for none
 };
 
 /// \brief What report_html() produced.
@@ -41,8 +41,8 @@ struct ReportHtmlSummary {
   long faces = 0;        ///< faces of the charts
   long faces_shown = 0;  ///< in the 3D view (< faces when decimated)
   bool decimated = false;
-  bool viewer_built_in = false;        ///< three.js was compiled in (report_viewer_built_in())
-  std::vector<std::string> warnings;   ///< degraded page (no viewer, decimated view)
+  bool viewer_built_in = false;       ///< three.js was compiled in (report_viewer_built_in())
+  std::vector<std::string> warnings;  ///< degraded page (no viewer, decimated view)
 };
 
 /// \brief True when this build carries three.js (cmake/vendor_three_js.cmake found it).
@@ -50,7 +50,8 @@ bool report_viewer_built_in();
 
 /// \brief What the page for \p flat will say it lacks (report_html() lists the same lines in
 /// ReportHtmlSummary::warnings): no viewer built in, a view decimated for display.
-std::vector<std::string> report_html_warnings(const FlattenResult* flat, const ReportHtmlOptions& options = {});
+std::vector<std::string> report_html_warnings(const FlattenResult* flat,
+                                              const ReportHtmlOptions& options = {});
 
 /// \brief The page. \throws InvalidInputError if report_json is not valid JSON.
 std::string report_html(const ReportHtmlInput& input, const ReportHtmlOptions& options = {},

@@ -102,22 +102,22 @@ class DirichletSolver {
 
   std::vector<char> fixed_;
   int num_interior_ = 0;
-  std::vector<int> interior_;       // general mode: interior index → vertex
-  std::vector<int> interior_of_;    // general mode: vertex → interior index or −1
+  std::vector<int> interior_;     // general mode: interior index → vertex
+  std::vector<int> interior_of_;  // general mode: vertex → interior index or −1
   // Rows: interior index (general mode) or parent vertex (parent mode); columns: every vertex,
   // only fixed ones non-zero.
   SparseMatrix L_IB_;
-  PositiveDefiniteSolver solver_;   // general mode
+  PositiveDefiniteSolver solver_;  // general mode
   bool factored_ = false;
   // Parent-pattern mode.
-  int parent_n_ = -1;               // n₀, −1 without set_parent()
-  SparseMatrix parent_A_;           // n₀×n₀ lower triangle, fixed pattern, values per factor()
-  std::vector<char> coupled_;       // per entry of parent_A_: a free–free coupling of this cut
-  std::vector<int> block_root_;     // union–find over free parent vertices (−1: fixed)
-  std::vector<int> parent_rank_;    // position of each parent vertex in the whole's fill order
-  std::vector<Block> blocks_;       // the current factorization, largest block first
+  int parent_n_ = -1;             // n₀, −1 without set_parent()
+  SparseMatrix parent_A_;         // n₀×n₀ lower triangle, fixed pattern, values per factor()
+  std::vector<char> coupled_;     // per entry of parent_A_: a free–free coupling of this cut
+  std::vector<int> block_root_;   // union–find over free parent vertices (−1: fixed)
+  std::vector<int> parent_rank_;  // position of each parent vertex in the whole's fill order
+  std::vector<Block> blocks_;     // the current factorization, largest block first
   int block_analyses_ = 0;
-  bool use_parent_ = false;         // the current factorization is in parent mode
+  bool use_parent_ = false;  // the current factorization is in parent mode
 };
 
 }  // namespace cutflow

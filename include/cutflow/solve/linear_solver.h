@@ -33,7 +33,8 @@ class PositiveDefiniteSolver {
   PositiveDefiniteSolver(PositiveDefiniteSolver&&) noexcept;
   PositiveDefiniteSolver& operator=(PositiveDefiniteSolver&&) noexcept;
 
-  /// \brief Symbolic analysis (ordering, elimination tree) of the pattern of `A` (lower triangle read).
+  /// \brief Symbolic analysis (ordering, elimination tree) of the pattern of `A` (lower triangle
+  /// read).
   void analyze(const SparseMatrix& A);
   /// \brief analyze() with a given fill-reducing order (order[k] = the row eliminated k-th),
   /// skipping the ordering step (CHOLMOD; the Eigen backend orders by itself).

@@ -14,13 +14,13 @@ namespace cutflow {
 
 /// \brief Scale factors and Neumann data of an N-region cut.
 struct MultiYamabeResult {
-  Eigen::VectorXd u;                  ///< per cut-mesh vertex; 0 on the cut and mesh boundary
-  Eigen::MatrixXd v;                  ///< #cut-vertices × N integrated outward ∂u/∂n per region
-  Eigen::VectorXd dirichlet_energy;   ///< N: ∫|∇u|² over each region
-  Eigen::VectorXd hencky_energy;      ///< N: ∫u² over each region (vertex-lumped)
-  int uncut_closed_components = 0;    ///< components with no Dirichlet vertex (pinned, u = 0)
-  std::vector<char> fixed;            ///< per cut-mesh vertex: Dirichlet
-  FaceOperators faces;                ///< cotangents and areas of the cut mesh's faces
+  Eigen::VectorXd u;                 ///< per cut-mesh vertex; 0 on the cut and mesh boundary
+  Eigen::MatrixXd v;                 ///< #cut-vertices × N integrated outward ∂u/∂n per region
+  Eigen::VectorXd dirichlet_energy;  ///< N: ∫|∇u|² over each region
+  Eigen::VectorXd hencky_energy;     ///< N: ∫u² over each region (vertex-lumped)
+  int uncut_closed_components = 0;   ///< components with no Dirichlet vertex (pinned, u = 0)
+  std::vector<char> fixed;           ///< per cut-mesh vertex: Dirichlet
+  FaceOperators faces;               ///< cotangents and areas of the cut mesh's faces
 };
 
 /// \brief Solves L_II u_I = −(W_F K)_I on the cut mesh (sign conventions of yamabe.h) and the

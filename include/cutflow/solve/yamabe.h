@@ -8,7 +8,8 @@
 ///  - Discretely L_II u_I = −(W_F K)_I with u = 0 on the cut and on the mesh boundary.
 ///  - The integrated outward normal derivative at a cut vertex k of side s is
 ///    v_k^s = (L^s u)_k + (W_F^s K)_k, where L^s, W_F^s are assembled from the faces of side s;
-///    it is positive where the side needs to shrink along the cut (the rim of a positively curved cap).
+///    it is positive where the side needs to shrink along the cut (the rim of a positively curved
+///    cap).
 
 #include "cutflow/cut/extract_cut_mesh.h"
 #include "cutflow/solve/dirichlet_solver.h"
@@ -22,22 +23,22 @@ namespace cutflow {
 /// boundary and its components (a cut mesh has the parent's: cut vertices lie on parent faces).
 struct YamabeParent {
   explicit YamabeParent(const TriangleMesh& parent);
-  Eigen::MatrixX3i F;               ///< the parent's faces
-  FaceOperators faces;              ///< face_operators(parent)
-  std::vector<char> boundary;       ///< per parent vertex: on the mesh boundary
-  std::vector<int> component;       ///< per parent vertex: connected component
+  Eigen::MatrixX3i F;          ///< the parent's faces
+  FaceOperators faces;         ///< face_operators(parent)
+  std::vector<char> boundary;  ///< per parent vertex: on the mesh boundary
+  std::vector<int> component;  ///< per parent vertex: connected component
   int num_components = 0;
 };
 
 /// \brief Scale factors and Neumann data of one cut.
 struct YamabeResult {
-  Eigen::VectorXd u;                          ///< per cut-mesh vertex; 0 on cut and boundary
-  std::array<Eigen::VectorXd, 2> v;           ///< per crossing k, side s: v_k^s (integrated)
-  std::array<double, 2> dirichlet_energy{};   ///< ∫|∇u|² over each side
-  std::array<double, 2> hencky_energy{};      ///< ∫u² over each side (vertex-lumped)
-  int uncut_closed_components = 0;            ///< components with no Dirichlet vertex (u = 0)
-  std::vector<char> fixed;                    ///< per cut-mesh vertex: Dirichlet (cut/boundary)
-  FaceOperators faces;                        ///< cotangents and areas of the cut mesh's faces
+  Eigen::VectorXd u;                         ///< per cut-mesh vertex; 0 on cut and boundary
+  std::array<Eigen::VectorXd, 2> v;          ///< per crossing k, side s: v_k^s (integrated)
+  std::array<double, 2> dirichlet_energy{};  ///< ∫|∇u|² over each side
+  std::array<double, 2> hencky_energy{};     ///< ∫u² over each side (vertex-lumped)
+  int uncut_closed_components = 0;           ///< components with no Dirichlet vertex (u = 0)
+  std::vector<char> fixed;                   ///< per cut-mesh vertex: Dirichlet (cut/boundary)
+  FaceOperators faces;                       ///< cotangents and areas of the cut mesh's faces
 
   double total_dirichlet_energy() const { return dirichlet_energy[0] + dirichlet_energy[1]; }
 };
@@ -57,7 +58,6 @@ std::vector<char> yamabe_dirichlet_set(const TriangleMesh& tm, int num_parent_ve
                                        const std::vector<int>& face_parent,
                                        const YamabeParent& parent, int* uncut_closed_components,
                                        bool fix_boundary = true);
-
 
 /// \brief Solves the Yamabe equation on both sides of `cut`.
 /// \param parent_face_curvature #F_parent pointwise curvature K_f
@@ -79,14 +79,16 @@ YamabeResult solve_yamabe(const CutMesh& cut, const Eigen::VectorXd& parent_face
 std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut, const Eigen::VectorXd& x,
                                                      const Eigen::VectorXd& a = {});
 /// \brief The same with the cut mesh's cotangents given (corner_cotans(cut.tm)).
-std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut, const Eigen::MatrixX3d& cot,
+std::array<Eigen::VectorXd, 2> side_stiffness_at_cut(const CutMesh& cut,
+                                                     const Eigen::MatrixX3d& cot,
                                                      const Eigen::VectorXd& x,
                                                      const Eigen::VectorXd& a = {});
 
 /// \brief Integrated outward normal derivatives v_k^s of x with ∇·∇x = source, where `face_source`
 /// holds the source integrated per cut-mesh face: v = L^s x + W_F^s source.
 /// \param cot corner_cotans(cut.tm)
-std::array<Eigen::VectorXd, 2> cut_normal_derivatives(const CutMesh& cut, const Eigen::MatrixX3d& cot,
+std::array<Eigen::VectorXd, 2> cut_normal_derivatives(const CutMesh& cut,
+                                                      const Eigen::MatrixX3d& cot,
                                                       const Eigen::VectorXd& x,
                                                       const Eigen::VectorXd& face_source);
 
