@@ -103,6 +103,7 @@ add_library(cutflow
   src/flow/density.cpp
   src/flow/one_sided_patch.cpp
   src/flow/cut_flow.cpp
+  src/flow/flow_options.cpp
   src/levelset/init_spec.cpp
   src/levelset/multi_level_set.cpp
   src/cut/extract_multi_cut_mesh.cpp
@@ -189,6 +190,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_vertex_penalty.cpp
     test/flow/test_seam_control.cpp
     test/flow/test_multi_region_flow.cpp
+    test/flow/test_two_region_descent.cpp
     test/flow/test_distortion_energy.cpp
     test/flow/test_step_control.cpp
     test/flow/test_step_progress.cpp

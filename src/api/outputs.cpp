@@ -41,7 +41,9 @@ void optional_field(JsonWriter& j, const char* key, const std::optional<T>& v) {
 // "options": the effective Options by field name, and the flow's fixed internals.
 void write_options(JsonWriter& j, const Result& r) {
   const Options& o = r.options;
-  const CutFlowOptions internals;
+  // The line search of the plane/two-region inits differs (two_region_descent()).
+  const CutFlowOptions internals =
+      r.multi_region ? CutFlowOptions{} : two_region_descent(CutFlowOptions{});
   j.key("options").begin_object();
   j.field("init", o.init).field("regions_mode", r.multi_region ? "multi" : "two");
   j.field("energy", o.energy);
@@ -51,7 +53,8 @@ void write_options(JsonWriter& j, const Result& r) {
   j.field("step_control", o.step_control);
   if (o.step_control == "line-search" || o.step_control == "line_search") {
     j.key("line_search").begin_object();
-    j.field("max_move", internals.line_search.max_move);
+    j.field("max_move",
+            internals.line_search.max_move > 0 ? internals.line_search.max_move : o.max_move);
     j.field("armijo", internals.line_search.armijo);
     j.field("max_retries", internals.line_search.max_retries);
     j.end_object();

@@ -353,6 +353,18 @@ CutMesh as_cut_mesh(const MultiCutMesh& cut) {
   return out;
 }
 
+CutMesh two_region_cut_mesh(const MultiCutMesh& cut) {
+  CUTFLOW_CHECK(cut.num_regions <= 2 && cut.num_triple_points() == 0,
+                "two-region cut mesh: the cut has " + std::to_string(cut.num_regions) +
+                    " regions and " + std::to_string(cut.num_triple_points()) + " triple points");
+  CutMesh out = as_cut_mesh(cut);
+  out.crossing_edges = cut.crossing_edges;  // (a, b) with a the lower label: side(a) = 0
+  out.crossing_t = cut.crossing_t;
+  for (size_t s = 0; s < out.segments.size(); ++s)
+    if (cut.segment_regions[s][0] != 0) std::swap(out.segments[s][0], out.segments[s][1]);
+  return out;
+}
+
 std::vector<std::vector<int>> cut_polylines(const MultiCutMesh& cut) {
   return chain_cut_segments(cut.segments);
 }

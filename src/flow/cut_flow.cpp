@@ -23,33 +23,14 @@ namespace cutflow {
 // flatten gives up area. The length term αℓ has gradient ακ with κ = ∇·n = −Δφ, so
 // φ_t = −αΔφ, integrated implicitly. test/flow/test_cut_flow.cpp checks both signs numerically.
 
-std::string to_string(StopReason r) {
-  switch (r) {
-    case StopReason::MaxIterations:
-      return "max_iterations";
-    case StopReason::Converged:
-      return "converged";
-    case StopReason::CutVanished:
-      return "cut_vanished";
-    case StopReason::Interrupted:
-      return "interrupted";
-    case StopReason::Stalled:
-      return "stalled";
-  }
-  return "unknown";
-}
-
-double redistance_band_width(const CutFlowOptions& options, double mean_edge, double tau) {
-  if (!(options.redistance_band > 0)) return std::numeric_limits<double>::infinity();
-  return std::max(options.redistance_band * mean_edge,
-                  4.0 * std::sqrt(tau * internal::max_length_weight(options)));
-}
-
 using internal::Clock;
 using internal::seconds_since;
 
 CutFlow::CutFlow(const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFlowOptions& options)
     : options_(options), tm_(tm) {
+  // The two-region flow's own rule where the options leave the line search to the N-region one.
+  if (!(options_.line_search.max_move > 0)) options_.line_search.max_move = 2.0;
+  if (options_.line_search.armijo == 0) options_.line_search.armijo = 1e-4;
   CUTFLOW_CHECK(phi.size() == tm.num_vertices(),
                 "cut flow: level set has " + std::to_string(phi.size()) + " values for " +
                     std::to_string(tm.num_vertices()) + " vertices");

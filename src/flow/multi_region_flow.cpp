@@ -1,6 +1,7 @@
 #include "cutflow/flow/multi_region_flow.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/flow/one_sided_patch.h"
 #include "cutflow/flow/smooth_along_cut.h"
 #include "cutflow/flow/symmetry.h"
 #include "cutflow/flow/vertex_penalty.h"
@@ -10,12 +11,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace cutflow {
 namespace {
-
-// Islands below this many mean vertex areas are removed after each step (advance()).
-constexpr double kIslandVertexAreas = 1.0;
 
 using internal::Clock;
 using internal::seconds_since;
@@ -167,6 +166,15 @@ int retire_empty_regions(Eigen::MatrixXd& phi) {
   return retired;
 }
 
+// The smallest positive edge length of `tm` (min_edge_move).
+double smallest_edge_length(const TriangleMesh& tm) {
+  const Eigen::MatrixX3d lengths = face_edge_lengths(tm);
+  double out = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < lengths.size(); ++i)
+    if (lengths.data()[i] > 0) out = std::min(out, lengths.data()[i]);
+  return out;
+}
+
 }  // namespace
 
 // === the flow ====================================================================================
@@ -179,9 +187,18 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
                     std::to_string(tm.num_vertices()) + " vertices");
   CUTFLOW_CHECK(phi.cols() >= 2, "multi-region flow: need at least two regions");
   CUTFLOW_CHECK(phi.allFinite(), "multi-region flow: level set has non-finite values");
+  CUTFLOW_CHECK(!options_.one_sided.enabled || phi.cols() == 2,
+                "multi-region flow: a one-sided patch needs two regions");
   scale_ = internal::scale_to_unit_area(tm_, options_, "multi-region flow");
   phi_ = phi / scale_;
   mean_edge_ = mean_edge_length(tm_);
+  final_length_weight_ = options_.length_weight;
+  if (options_.length_weight_start > 0 && options_.length_schedule_span > 0) {
+    options_.length_weight = scheduled_length_weight(
+        options_.length_weight_start, final_length_weight_, options_.length_schedule_span, 0);
+    length_smoothers_.set_alpha(options_.length_weight);
+  }
+  if (options_.min_edge_move > 0) min_edge_ = smallest_edge_length(tm_);
   face_curvature_ = yamabe_face_source(tm_, options_.density);  // K, or the density (Sec. 7.4)
 
   band_.max_distance = redistance_band_width(options_, mean_edge_, 0.0);
@@ -242,8 +259,12 @@ const MultiRegionRecord& MultiRegionFlow::evaluate() {
   }
   if (options_.length_penalty.size() > 0)
     rec.E_penalty = penalized_cut_length(tm_, cut_, options_.length_penalty);
-  rec.E_total =
-      rec.E_distortion + options_.length_weight * rec.cut_length_normalized + rec.E_penalty;
+  if (options_.one_sided.enabled) one_sided_terms(rec);
+  rec.E_total = rec.E_distortion + options_.length_weight * rec.cut_length_normalized +
+                rec.E_penalty + rec.E_area;
+  rec.length_weight = options_.length_weight;
+  for (const auto& line : cut_polylines(cut_))
+    ++(line.size() > 1 && line.front() == line.back() ? rec.cut_loops : rec.cut_open_chains);
   rec.region_patches = region_patch_counts(cut_);
   for (int p : rec.region_patches) rec.regions += p > 0, rec.patches += p;
   rec.triple_points = cut_.num_triple_points();
@@ -269,9 +290,16 @@ void MultiRegionFlow::step() {
   const Eigen::VectorXd a_cut = options_.energy == DistortionEnergy::RescaledDirichlet
                                     ? multi_cut_values(cut_, tm_, rescaling_)
                                     : Eigen::VectorXd();
-  const Eigen::MatrixXd density =
-      gradient_density(options_.energy, cut_, yamabe_, dirichlet_, a_cut);
+  Eigen::MatrixXd density = gradient_density(options_.energy, cut_, yamabe_, dirichlet_, a_cut);
+  const bool one_sided = options_.one_sided.enabled;
+  if (one_sided) density.col(1).setZero();  // the distortion of region 0 only
   sigma_ = smooth_multi_slivers(cut_, multi_shape_gradient(cut_, density), options_.sliver_aspect);
+  const double patch_area = one_sided ? side_area(as_cut_mesh(cut_), yamabe_.faces.area, 0) : 0.0;
+  const double area_speed = one_sided ? area_gradient(options_.one_sided, patch_area) : 0.0;
+  if (one_sided) {  // dE_area/dA along the whole rim (one_sided_patch.h)
+    sigma_.col(0).array() += area_speed;
+    sigma_.col(1).array() -= area_speed;
+  }
   const double smoothing = options_.velocity_smoothing >= 0 ? options_.velocity_smoothing
                            : options_.length_weight <= 0.1  ? 2.0
                                                             : 0.0;
@@ -283,14 +311,33 @@ void MultiRegionFlow::step() {
     sigma_ = sobolev_smooth_along_cut(cut_.tm, n0, cut_.segments, sigma_, active,
                                       smoothing * mean_edge_);
   }
-  // One speed per cut vertex: on a crossing both regions' rates have the same magnitude, so
-  // this matches CutFlow's per-crossing |σ| for two regions.
-  std::vector<double> speeds(static_cast<size_t>(sigma_.rows()));
-  for (Eigen::Index c = 0; c < sigma_.rows(); ++c) speeds[c] = sigma_.row(c).cwiseAbs().maxCoeff();
-  const double tau = adaptive_time_step(speeds, internal::length_step_cap(options_, mean_edge_),
-                                        options_.max_move * mean_edge_);
-  const double limit = options_.max_move * mean_edge_ / tau;  // clip outliers, as CutFlow
-  const Eigen::MatrixXd sigma_step = sigma_.cwiseMax(-limit).cwiseMin(limit);
+  Eigen::MatrixXd sigma_step = sigma_;
+  double speed_limit = std::numeric_limits<double>::infinity();
+  const double tau = step_size(sigma_step, speed_limit);
+  // One-sided area term: its part of σ moves the whole rim by τc, which changes A by about −τcℓ
+  // (ℓ the rim length). Beyond |A − A_t| that overshoots the target, and the flow zig-zags
+  // around it (measured on a unit-sphere cap, target 1.5, W = 10: 0.73 → 1.81 → 0.82 → 1.80 …,
+  // every step accepted by the nonmonotone line search). So c is capped to reach A_t in one
+  // step at this τ (the Newton step of E_area along a uniform move); the line search only
+  // lowers τ, so the cap holds for every trial.
+  if (one_sided && area_speed != 0) {
+    const double rim = cut_length(cut_);
+    const double cap =
+        rim > 0 ? std::abs(patch_area - options_.one_sided.target_area) / (tau * rim) : 0;
+    if (std::abs(area_speed) > cap) {
+      Eigen::MatrixXd capped = sigma_;
+      capped.col(0).array() += std::copysign(cap, area_speed) - area_speed;
+      capped.col(1) = -capped.col(0);
+      sigma_step = capped.cwiseMax(-speed_limit).cwiseMin(speed_limit);
+    }
+  }
+  if (options_.line_search.armijo > 0) {
+    // The predicted rate of decrease D = Σ_c ½ Σ_r ℓ_{c,r} σ̂_{c,r}² of E_distortion (for two
+    // regions Σ_k ℓ_k σ̂_k²: the cut moves by τσ̂, so dE/dτ = −Σ ℓ_k σ_k σ̂_k at τ = 0, and
+    // σσ̂ ≥ σ̂²; σ̂² ignores the clipped outliers, whose σ is least accurate).
+    const Eigen::MatrixXd ell = cut_vertex_region_dual_lengths(cut_);
+    ls_rate_ = 0.5 * (ell.array() * sigma_step.array().square()).sum();
+  }
   pending_stages_["gradient"] = seconds_since(t0);
 
   // Extension (App. A.3): N columns, Dirichlet on every cut vertex (and on components without a
@@ -361,7 +408,9 @@ void MultiRegionFlow::advance(double tau) {
   // tiny and their σ are the flow's worst outliers (measured up to 10⁵× the clip limit); left
   // alone they flicker in and out every other step (see issue 4). Hand them to their
   // neighbours and redistance again.
-  pending_islands_ = islands_->remove(phi_, kIslandVertexAreas / tm_.num_vertices());
+  pending_islands_ = options_.island_area > 0
+                         ? islands_->remove(phi_, options_.island_area / tm_.num_vertices())
+                         : 0;
   if (pending_islands_ > 0 && options_.redistance)
     phi_ = redistance_multi(*redistancer_, phi_, band_);
   pending_stages_["redistance"] = seconds_since(t0);
@@ -379,14 +428,22 @@ void MultiRegionFlow::guard_step() {
   // and the M records before it (M = line_search.nonmonotone_window; 0: the origin's).
   const size_t k = history_.size() - 1;
   const MultiRegionRecord origin = history_[k - 1];  // a copy: the retries push to history_
-  double E_ref = origin.E_total;
+  double E_ref = total_at_current_weight(origin);
   {
     const size_t M = static_cast<size_t>(std::max(0, options_.line_search.nonmonotone_window));
     for (size_t i = k - 1 > M ? k - 1 - M : 0; i < k - 1; ++i)
-      E_ref = std::max(E_ref, history_[i].E_total);
+      E_ref = std::max(E_ref, total_at_current_weight(history_[i]));
   }
+  // Under a length schedule the earlier records are compared at the current α_L (for a fixed
+  // α_L this is E_total itself). Armijo (line_search.armijo > 0): the bound is lowered by
+  // c·τ·D, D the step's predicted rate (step()); the slack only absorbs round-off. A vanished
+  // cut, or a one-sided patch that is no longer a disk, is never accepted.
   const auto accepts = [&](const MultiRegionRecord& r) {
-    return std::isfinite(r.E_total) && r.E_total <= E_ref + 1e-12 * std::abs(E_ref);
+    if (options_.one_sided.enabled && !r.patch_is_disk) return false;
+    const double armijo =
+        options_.line_search.armijo > 0 ? options_.line_search.armijo * r.tau * ls_rate_ : 0.0;
+    return std::isfinite(r.E_total) && r.crossings > 0 &&
+           r.E_total <= E_ref - armijo + 1e-12 * std::abs(E_ref);
   };
   double tau = history_.back().tau;
   int rejected = 0;
@@ -417,6 +474,124 @@ void MultiRegionFlow::guard_step() {
     r.stages["rejected_trials"] = rejected_seconds;
     r.seconds += rejected_seconds;
   }
+  const bool restored = exhausted && restore_origin(origin, tau);
+  if (restored) history_[k].line_search_exhausted = !accepts(history_[k]);
+  if (options_.line_search.carry_tau) carry_trial_tau(history_[k], tau, restored);
+}
+
+// An exhausted search's kept trial is undone when E_total rose by more than
+// line_search.restore_rise over the step's origin, or a one-sided patch stopped being a disk:
+// φ goes back to the origin and is re-evaluated (one more evaluation; the record counts the
+// undone trial as rejected). Returns whether it did.
+bool MultiRegionFlow::restore_origin(const MultiRegionRecord& origin, double tau) {
+  const size_t k = history_.size() - 1;
+  const double E_origin = total_at_current_weight(origin);
+  const double rise = options_.line_search.restore_rise;
+  const bool lost_disk =
+      options_.one_sided.enabled && !history_[k].patch_is_disk && origin.patch_is_disk;
+  if (!lost_disk &&
+      !(std::isfinite(rise) && !(history_[k].E_total <= E_origin + rise * std::abs(E_origin))))
+    return false;
+  const MultiRegionRecord tried = history_[k];
+  history_.pop_back();
+  phi_ = step_origin_;
+  pending_stages_ = {};
+  pending_islands_ = 0;
+  last_tau_ = tau;
+  evaluate();
+  MultiRegionRecord& back = history_[k];
+  back.rejected_steps = tried.rejected_steps + 1;
+  back.stages["rejected_trials"] = tried.seconds;
+  back.seconds += tried.seconds;
+  return true;
+}
+
+// line_search.carry_tau: the next first trial τ grows after a first-try acceptance and stays
+// after a backtrack (so that a step which needed τ/2 does not alternate between rejected and
+// accepted), all capped by time_step. After an exhausted search it restarts from time_step (the
+// move bound then decides): otherwise τ only ratchets down where the discrete energy is noisy.
+// After a restore φ is unchanged, so is the direction: continue down the ladder instead.
+void MultiRegionFlow::carry_trial_tau(const MultiRegionRecord& r, double tau, bool restored) {
+  if (restored)
+    ls_tau_ = std::max(tau / 2, options_.time_step * std::ldexp(1.0, -30));
+  else if (r.line_search_exhausted)
+    ls_tau_ = options_.time_step;
+  else
+    ls_tau_ = r.rejected_steps == 0 ? std::min(2 * tau, options_.time_step) : tau;
+}
+
+// The first trial's τ (time_step·2^−k, so the length step's factorizations are cached) and the
+// clipped velocity `sigma_step` it moves with (|σ̂| ≤ speed_limit). Adaptive: τ is halved until
+// the cut moves at most max_move mean edge lengths at the 95th percentile of |σ| (outliers
+// beyond are clipped, which keeps a descent direction). Line search: the same with
+// line_search.max_move (0: max_move), from the carried trial τ (line_search.carry_tau). Fixed:
+// τ = time_step, no clipping. Then min_edge_move (Sec. 7.4): no cut vertex moves more than that
+// many smallest edges (τ and the clipping as for max_move).
+double MultiRegionFlow::step_size(Eigen::MatrixXd& sigma_step, double& speed_limit) const {
+  const StepControl control = options_.step_control;
+  double tau = options_.time_step;
+  // One speed per cut vertex: on a crossing both regions' rates have the same magnitude.
+  auto speeds = [&] {
+    std::vector<double> out(static_cast<size_t>(sigma_step.rows()));
+    for (Eigen::Index c = 0; c < sigma_step.rows(); ++c)
+      out[c] = sigma_step.row(c).cwiseAbs().maxCoeff();
+    return out;
+  };
+  if (control != StepControl::Fixed) {
+    const bool ls = control == StepControl::LineSearch;
+    const double bound =
+        ls && options_.line_search.max_move > 0 ? options_.line_search.max_move : options_.max_move;
+    const double move = bound * mean_edge_;
+    const double cap = internal::length_step_cap(options_, mean_edge_);
+    const double tau_max = std::min(ls && ls_tau_ > 0 ? ls_tau_ : options_.time_step, cap);
+    tau = adaptive_time_step(speeds(), tau_max, move);
+    speed_limit = move / tau;
+    sigma_step = sigma_step.cwiseMax(-speed_limit).cwiseMin(speed_limit);
+  }
+  if (options_.min_edge_move > 0 && sigma_step.rows() > 0) {
+    const double bound = options_.min_edge_move * min_edge_;
+    tau = adaptive_time_step(speeds(), tau, bound);
+    speed_limit = std::min(speed_limit, bound / tau);
+    sigma_step = sigma_step.cwiseMax(-speed_limit).cwiseMin(speed_limit);
+  }
+  return tau;
+}
+
+// evaluate() with a one-sided patch: E_distortion of region 0 only, its area and area term, and
+// whether it is one disk (one_sided_patch.h).
+void MultiRegionFlow::one_sided_terms(MultiRegionRecord& rec) const {
+  const CutMesh patch = as_cut_mesh(cut_);
+  switch (options_.energy) {
+    case DistortionEnergy::Dirichlet:
+      rec.E_distortion = yamabe_.dirichlet_energy[0];
+      break;
+    case DistortionEnergy::Hencky:
+      rec.E_distortion = yamabe_.hencky_energy[0];
+      break;
+    case DistortionEnergy::RescaledDirichlet:
+      rec.E_distortion = weighted_dirichlet_energy(patch, yamabe_.faces.cotan, yamabe_.u,
+                                                   multi_cut_values(cut_, tm_, rescaling_))[0];
+      break;
+  }
+  const double A = side_area(patch, yamabe_.faces.area, 0);
+  rec.patch_area = A * scale_ * scale_;
+  rec.E_area = area_energy(options_.one_sided, A);
+  rec.patch_is_disk = side_topology(patch, 0).is_disk();
+}
+
+double MultiRegionFlow::total_at_current_weight(const MultiRegionRecord& r) const {
+  return r.E_total + (options_.length_weight - r.length_weight) * r.cut_length_normalized;
+}
+
+// Length schedule (CutFlowOptions::length_weight_start): α_L before the next step.
+void MultiRegionFlow::schedule_length_weight() {
+  if (!(options_.length_weight_start > 0) || options_.length_schedule_span <= 0) return;
+  const double alpha =
+      scheduled_length_weight(options_.length_weight_start, final_length_weight_,
+                              options_.length_schedule_span, static_cast<int>(history_.size()));
+  if (alpha == options_.length_weight) return;
+  options_.length_weight = alpha;
+  length_smoothers_.set_alpha(alpha);
 }
 
 // run(): remembers φ when the last record has the lowest finite E_total of the run.
@@ -432,7 +607,7 @@ void MultiRegionFlow::keep_if_best() {
 // same E_total); the re-evaluation's record is dropped.
 void MultiRegionFlow::restore_best() {
   const int last = static_cast<int>(history_.size()) - 1;
-  if (best_record_ < 0 || best_record_ == last) return;
+  if (!options_.keep_best || best_record_ < 0 || best_record_ == last) return;
   phi_ = best_phi_;
   evaluate();
   history_.pop_back();
@@ -447,6 +622,7 @@ StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord
     why = internal::run_iterations(
         options_, history_, [&] { evaluate(); },
         [&] {
+          schedule_length_weight();
           step();
           evaluate();
           if (options_.step_control == StepControl::LineSearch) guard_step();
@@ -454,7 +630,8 @@ StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord
         [&](const MultiRegionRecord& r) {
           keep_if_best();
           if (on_iteration) on_iteration(r);
-        });
+        },
+        options_.length_weight_start > 0 ? options_.length_schedule_span : 0);
   } catch (...) {  // an interrupting callback: the best state is still the one to write
     try {
       restore_best();

@@ -341,6 +341,12 @@ std::vector<int> file_labels(const TriangleMesh& tm, const InitSpec& spec, int* 
 
 }  // namespace
 
+Eigen::MatrixXd two_region_level_sets(const Eigen::VectorXd& phi) {
+  Eigen::MatrixXd out(phi.size(), 2);
+  out << phi, -phi;
+  return out;
+}
+
 Eigen::MatrixXd initial_multi_level_set(const TriangleMesh& tm, const std::string& text) {
   const InitSpec spec = parse_init_spec(text);
   if (tm.num_vertices() < 2 || tm.num_faces() < 1) bad_spec(spec, "the mesh is empty");

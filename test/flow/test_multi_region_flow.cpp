@@ -6,6 +6,7 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/cut/extract_multi_cut_mesh.h"
+#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/levelset/multi_level_set.h"

@@ -70,6 +70,12 @@ struct MultiCutMesh {
 /// carried over.
 CutMesh as_cut_mesh(const MultiCutMesh& cut);
 
+/// \brief A two-region cut (regions 0 and 1, no triple points) as the two-region CutMesh,
+/// crossings included and every segment with region 0 on its left: from φ = [φ₀, −φ₀] this is
+/// extract_cut_mesh(φ₀).
+/// \throws InvalidInputError if `cut` has more than two regions or a triple point.
+CutMesh two_region_cut_mesh(const MultiCutMesh& cut);
+
 /// \brief Splits `parent` along the region boundaries of `phi`.
 /// \param phi #V×N level sets (N ≥ 1, finite); the region of a vertex is its argmin.
 /// \param options δ = options.min_edge_fraction as in extract_cut_mesh().

@@ -14,12 +14,7 @@
 /// smoothing; (4) harmonic extension; (5) explicit step φ̃ = φ + τσ; (6) implicit length step
 /// (W_V + τα_L L)φ = W_V φ̃ (Eq. 29); (7) redistancing.
 
-#include "cutflow/cut/extract_cut_mesh.h"
-#include "cutflow/flow/density.h"
-#include "cutflow/flow/distortion_energy.h"
-#include "cutflow/flow/length_smoothing.h"
-#include "cutflow/flow/one_sided_patch.h"
-#include "cutflow/flow/step_control.h"
+#include "cutflow/flow/flow_options.h"
 #include "cutflow/redistance/redistance.h"
 #include "cutflow/solve/yamabe.h"
 
@@ -30,86 +25,6 @@
 #include <vector>
 
 namespace cutflow {
-
-class LevelSetSymmetrizer;
-
-struct CutFlowOptions {
-  DistortionEnergy energy = DistortionEnergy::Dirichlet;  ///< the distortion term E_distortion
-  FeatureSizeOptions feature_size;  ///< rescaling a = r³ of the rescaled Dirichlet energy
-  double length_weight = 1.0;  ///< α_L, weight of ℓ/√A against E_distortion (dimensionless)
-  /// Largest τ, in unit-area units (the τ of StepControl::Fixed). 1/16: at the former 1e-3 the
-  /// length step diffused φ by √(τα) ≈ 1/6 edge per step (Hencky, α 0.01, spot), so short seams
-  /// took thousands of steps; the line search then reports "converged" while E_total still falls.
-  double time_step = 0.0625;
-  int max_iterations = 100;  ///< iterations (steps) at most
-  /// How τ is chosen. Line search is the default: it reaches a given energy in fewer iterations
-  /// and less time than the adaptive step (benchmarks/bench_convergence.cpp) and never accepts
-  /// an energy increase unless its retries run out. MultiRegionFlow supports Adaptive and
-  /// LineSearch (its energy guard, multi_region_flow.h).
-  StepControl step_control = StepControl::LineSearch;
-  /// Adaptive step: τ is halved (τ·2^−k) until the explicit step moves the cut at most this
-  /// many mean edge lengths (95th percentile of |σ|; faster outliers are clipped).
-  double max_move = 0.5;
-  /// StepControl::LineSearch (see CutFlow::run()). τ stays time_step·2^−k, so the length step's
-  /// factorizations are shared across steps (LengthSmootherCache).
-  struct LineSearch {
-    /// Safety bound, as max_move of the adaptive step but looser: the first trial τ moves the cut
-    /// at most this many mean edge lengths (95th percentile; faster outliers clipped).
-    double max_move = 2.0;
-    /// Armijo constant c: accept E ≤ E_prev − c·τ·Σ_k ℓ_k σ̂_k² (+ round-off slack). Measured
-    /// decreases are 0.1–60% of the prediction τD, so c = 1e-4 is near a non-increase test.
-    double armijo = 1e-4;
-    int max_retries = 4;  ///< halvings of τ per step; then the smallest trial is accepted
-    /// M > 0: nonmonotone test (Grippo–Lampariello–Lucidi), against the largest E_total of the
-    /// last M + 1 iterations instead of the previous one. 0: monotone.
-    /// Default 10: the cut's discrete length is rough along a step (crossings jump between
-    /// edges), so a monotone test rejected 50–70% of the trials on real meshes; with M = 10 ≤ 10%.
-    int nonmonotone_window = 10;
-  } line_search;
-  /// Converged when the lowest E_total so far fell by at most stop_tolerance·stop_window
-  /// (relative) over the last stop_window iterations AND at most a quarter of them backtracked
-  /// (a healthy step: a stall from rejected trials is not convergence); stop_test_converged. 0:
-  /// off.
-  int stop_window = 30;
-  double stop_tolerance = 1e-5;  ///< per iteration, relative (see stop_window)
-  double sliver_aspect = 5.0;    ///< ρ₀ of Sec. 6.2: smooth σ at vertices of such sub-triangles
-  /// Sobolev smoothing of σ along the cut over this many mean edge lengths (0: off), before the
-  /// extension (sobolev_smooth_along_cut). The raw σ oscillates from cut vertex to cut vertex;
-  /// moved by it the cut zigzags, which lengthened it at first order 4x faster than the move
-  /// lowered the distortion (measured on spot, Hencky, 10 regions, α 0.01): the flow stalled where
-  /// the implicit length step just undid that zigzag, and most trials were rejected.
-  /// Negative (default): automatic, 2 for MultiRegionFlow with α_L ≤ 0.1, else 0 (measured on
-  /// spot: the two-region flow, and the N-region flow at Dirichlet's α 1, reach a lower E_total
-  /// with the raw σ, whose zigzag the stronger length step removes).
-  double velocity_smoothing = -1;
-  bool redistance = true;  ///< redistance after each step (Sec. 6.4)
-  /// Narrow band of the redistancing, in mean edge lengths (0: everywhere). Beyond it φ is
-  /// clamped to ±band: only the zero set matters, and a step moves it by at most max_move.
-  double redistance_band = 8.0;
-  CutMeshOptions cut;  ///< cut extraction
-  /// η ≥ 0 per vertex (Sec. 7.1; empty: none): E_total gains E_η = ∫_γ η ds (normalized units,
-  /// like α_L ℓ/√A) and the implicit length step's weight becomes α_L + η_i (vertex_penalty.h).
-  Eigen::VectorXd length_penalty;
-  PenaltyForm penalty_form = PenaltyForm::Divergence;  ///< how η enters the length step
-  /// Symmetry (symmetry.h; null: none): φ is replaced by the mean of φ and its mapped images
-  /// after every step (and once at the start), so the cut stays symmetric.
-  std::shared_ptr<const LevelSetSymmetrizer> symmetry;
-  /// The Yamabe source: Gaussian curvature (default), or a uniform or painted density with the
-  /// same total 4π (space-filling curves, Sec. 7.4; density.h).
-  DensityOptions density;
-  /// Length schedule (Sec. 7.4): > 0 starts α_L here and lowers it to length_weight over the
-  /// first length_schedule_span iterations (scheduled_length_weight); the stopping test only
-  /// looks at the iterations after it. 0: off.
-  double length_weight_start = 0;
-  int length_schedule_span = 0;
-  /// > 0: the explicit step also moves the cut by at most this fraction of the smallest edge
-  /// length (τ from the 95th percentile of |σ|, faster cut vertices clipped to the bound), so
-  /// the cut cannot jump over a vertex and merge spuriously (Sec. 7.4). 0: off.
-  double min_edge_move = 0;
-  /// One-sided patch (Fig. 14; one_sided_patch.h): E_distortion of side 0 only plus the area
-  /// term; with the line search a trial that makes the patch other than a disk is rejected.
-  OneSidedOptions one_sided;
-};
 
 /// \brief What one evaluation of the current cut gives (an entry of report.json "iterations").
 struct IterationRecord {
@@ -140,18 +55,6 @@ struct IterationRecord {
   double seconds = 0;
   std::map<std::string, double> stages;  ///< seconds per stage
 };
-
-/// \brief The redistancing band for a step τ, in normalized units: redistance_band mean edge
-/// lengths, and at least 4√(τ α_L), four diffusion lengths of the implicit length step, so that
-/// the clamped plateau never reaches the cut through the smoothing. Infinite when
-/// redistance_band is 0.
-double redistance_band_width(const CutFlowOptions& options, double mean_edge, double tau);
-
-/// Interrupted: flow_interrupt_requested (flow/interrupt.h) was set. Converged: the stopping test
-/// (CutFlowOptions::stop_window) at a healthy step; Stalled: trials backtracked often, and over
-/// three stop windows the lowest E_total fell by less than the same tolerance.
-enum class StopReason { MaxIterations, Converged, CutVanished, Interrupted, Stalled };
-std::string to_string(StopReason r);
 
 /// \brief A flow in progress: owns the normalized mesh, the level set and the factorizations
 /// that persist across iterations (the length step's, once per (τ, α_L)).

@@ -21,12 +21,15 @@
 ///  (6) redistance_multi(): fast marching per column with the Losasso projection; then
 ///      remove_small_islands() hands islands smaller than one mean vertex area to their
 ///      neighbours (and redistances again if any was removed);
-///  (7) run() only, with StepControl::LineSearch (the default; Adaptive skips it, Fixed is not
-///      supported): an energy guard. If E_total rose, the step is retried from the same φ along
-///      the same (clipped) velocity with τ halved, up to line_search.max_retries (4) times; the
-///      last trial is kept. The direction (Yamabe, σ, extension) is not recomputed, so the
+///  (7) run() only, with StepControl::LineSearch (the default; Adaptive and Fixed skip it): an
+///      energy guard. If E_total rose (Armijo with line_search.armijo > 0), the step is retried
+///      from the same φ along the same (clipped) velocity with τ halved, up to
+///      line_search.max_retries (4) times; the last trial is kept (or undone, see
+///      line_search.restore_rise). The direction (Yamabe, σ, extension) is not recomputed, so the
 ///      extension still costs one factorization per iteration; each retry costs one extraction
 ///      and one Yamabe solve.
+/// With N = 2 from [φ, −φ] and two_region_descent() options this is the two-region flow (Fig. 9),
+/// including its length schedule, min_edge_move and one-sided patch (region 0 is the patch).
 /// Why (7): σ is heavy-tailed on small patches (95th percentile ≈ 40× the median on spot
 /// normals:8), so τ is set by them and their clipped outliers move a full max_move each step;
 /// without the guard such patches pulse and E_D jumps by up to 30% between iterations.
@@ -36,11 +39,17 @@
 /// (a region's patch count changing, including vanishing) are counted per evaluation.
 
 #include "cutflow/cut/extract_multi_cut_mesh.h"
-#include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/flow_options.h"
 #include "cutflow/levelset/multi_level_set.h"
+#include "cutflow/redistance/redistance.h"
 #include "cutflow/solve/multi_yamabe.h"
+#include "cutflow/solve/yamabe.h"
 
+#include <functional>
+#include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace cutflow {
 
@@ -66,8 +75,14 @@ struct MultiRegionRecord {
   /// Every trial failed the guard (line_search.max_retries halvings) and the smallest was kept:
   /// E_total may have risen above the reference (report.json: this field and a note).
   bool line_search_exhausted = false;
-  double tau = 0;                        ///< step leading here (0 for the initial cut)
-  double seconds = 0;                    ///< wall time of the evaluation and the step before it
+  double tau = 0;             ///< step leading here (0 for the initial cut)
+  int cut_loops = 0;          ///< closed cut polylines
+  int cut_open_chains = 0;    ///< open cut polylines (between triple points or boundary ends)
+  double length_weight = 0;   ///< α_L of E_total (varies under a length schedule)
+  double patch_area = 0;      ///< one-sided: area of region 0, input units²
+  double E_area = 0;          ///< one-sided: the area term (in E_total)
+  bool patch_is_disk = true;  ///< one-sided: region 0 is one disk
+  double seconds = 0;         ///< wall time of the evaluation and the step before it
   std::map<std::string, double> stages;  ///< seconds per stage
 };
 
@@ -106,19 +121,29 @@ class MultiRegionFlow {
   const MultiYamabeResult& yamabe() const { return yamabe_; }
   double scale() const { return scale_; }  ///< √A: input units per normalized unit
   const CutFlowOptions& options() const { return options_; }
+  /// \brief u at the parent's vertices.
+  Eigen::VectorXd parent_u() const { return yamabe_.u.head(cut_.num_parent_vertices); }
 
  private:
   CutFlowOptions options_;
   TriangleMesh tm_;  // unit area
   double scale_ = 1;
   double mean_edge_ = 0;
-  Eigen::MatrixXd phi_;                             // normalized units
-  Eigen::VectorXd face_curvature_;                  // pointwise K_f per parent face
-  Eigen::VectorXd rescaling_;                       // a per parent vertex (rescaled energy only)
-  FastMarchingOptions band_;                        // the redistancing band (normalized units)
-  std::unique_ptr<const Redistancer> redistancer_;  // adjacency of tm_, built once
-  std::unique_ptr<const IslandRemover> islands_;    // adjacency and areas of tm_
-  std::unique_ptr<const YamabeParent> parent_;      // cached parent geometry/topology
+  double min_edge_ = 0;             // smallest positive edge length (min_edge_move), normalized
+  double final_length_weight_ = 0;  // the length schedule's end (options.length_weight)
+  double ls_tau_ = 0;               // line_search.carry_tau: the next first trial τ (0: none)
+  double ls_rate_ = 0;              // line_search.armijo: the step's predicted rate D
+  void schedule_length_weight();    // before a step: α_L of the length schedule
+  double total_at_current_weight(const MultiRegionRecord& r) const;  // E_total at today's α_L
+  double step_size(Eigen::MatrixXd& sigma_step, double& speed_limit) const;  // τ; clips σ
+  void one_sided_terms(MultiRegionRecord& rec) const;  // evaluate(): region 0 and the area term
+  Eigen::MatrixXd phi_;                                // normalized units
+  Eigen::VectorXd face_curvature_;                     // pointwise K_f per parent face
+  Eigen::VectorXd rescaling_;                          // a per parent vertex (rescaled energy only)
+  FastMarchingOptions band_;                           // the redistancing band (normalized units)
+  std::unique_ptr<const Redistancer> redistancer_;     // adjacency of tm_, built once
+  std::unique_ptr<const IslandRemover> islands_;       // adjacency and areas of tm_
+  std::unique_ptr<const YamabeParent> parent_;         // cached parent geometry/topology
   LengthSmootherCache length_smoothers_{tm_, options_.length_weight, options_.length_penalty,
                                         options_.penalty_form};  // W_V + τ D L per τ
   double last_tau_ = 0;
@@ -139,6 +164,8 @@ class MultiRegionFlow {
   void restore_best();
   void advance(double tau);
   void guard_step();
+  bool restore_origin(const MultiRegionRecord& origin, double tau);  // line_search.restore_rise
+  void carry_trial_tau(const MultiRegionRecord& r, double tau, bool restored);
   std::map<std::string, double> pending_stages_;
 };
 

@@ -85,4 +85,8 @@ class IslandRemover {
 /// \throws ArgumentError on an unknown or malformed spec; IoError if a labels file cannot be read.
 Eigen::MatrixXd initial_multi_level_set(const TriangleMesh& tm, const std::string& spec);
 
+/// \brief The two-region level set φ (region 0 where φ < 0) as the #V×2 pair [φ, −φ] the flow
+/// takes (the plane inits, initial_level_set()).
+Eigen::MatrixXd two_region_level_sets(const Eigen::VectorXd& phi);
+
 }  // namespace cutflow
