@@ -104,25 +104,24 @@ void write_stages(JsonWriter& j, const std::map<std::string, double>& stages) {
   j.end_object();
 }
 
-std::string record_json(const IterationRecord& r) {
+// Two-region runs (plane inits, one-sided) report their loops, α_L and patch instead of the
+// N-region topology.
+std::string record_json(const MultiRegionRecord& r, bool two_region) {
   JsonWriter j;
   write_common(j, r);
-  j.field("cut_loops", r.cut_loops).field("cut_open_chains", r.cut_open_chains);
-  j.field("tau", r.tau)
-      .field("length_weight", r.length_weight)
-      .field("rejected_steps", r.rejected_steps);
-  if (r.patch_area > 0)
-    j.field("patch_area", r.patch_area)
-        .field("E_area", r.E_area)
-        .field("patch_is_disk", r.patch_is_disk);
-  j.field("line_search_exhausted", r.line_search_exhausted).field("seconds", r.seconds);
-  write_stages(j, r.stages);
-  return j.str();
-}
-
-std::string record_json(const MultiRegionRecord& r) {
-  JsonWriter j;
-  write_common(j, r);
+  if (two_region) {
+    j.field("cut_loops", r.cut_loops).field("cut_open_chains", r.cut_open_chains);
+    j.field("tau", r.tau)
+        .field("length_weight", r.length_weight)
+        .field("rejected_steps", r.rejected_steps);
+    if (r.patch_area > 0)
+      j.field("patch_area", r.patch_area)
+          .field("E_area", r.E_area)
+          .field("patch_is_disk", r.patch_is_disk);
+    j.field("line_search_exhausted", r.line_search_exhausted).field("seconds", r.seconds);
+    write_stages(j, r.stages);
+    return j.str();
+  }
   j.field("patches", r.patches).field("triple_points", r.triple_points);
   j.field("topology_events", r.topology_events);
   j.field("total_topology_events", r.total_topology_events);
@@ -136,16 +135,15 @@ std::string record_json(const MultiRegionRecord& r) {
   return j.str();
 }
 
-template <class Record>
-Iteration iteration_of(const Record& r) {
-  return {r.iter,      r.E_total, r.E_distortion, r.cut_length,  r.regions,
-          r.crossings, r.tau,     r.seconds,      record_json(r)};
+Iteration iteration_of(const MultiRegionRecord& r, bool two_region) {
+  return {r.iter,       r.E_total, r.E_distortion,
+          r.cut_length, r.regions, r.crossings,
+          r.tau,        r.seconds, record_json(r, two_region)};
 }
 
-// The record (index in flow.history()) whose state the flow holds: the N-region flow's lowest
-// E_total after run(); the two-region flow's last.
+// The record (index in flow.history()) whose state the flow holds: the lowest E_total after
+// run(), the last with CutFlowOptions::keep_best false (two-region inits).
 int written_record(const MultiRegionFlow& flow) { return flow.iteration_written(); }
-int written_record(const CutFlow& flow) { return static_cast<int>(flow.history().size()) - 1; }
 
 // Runs `flow` to its stop, the callback seeing every record; a false from it stops the flow.
 template <class Flow, class Record>
@@ -160,7 +158,7 @@ void run_flow(Flow& flow, Result& result, const IterationCallback& on_iteration)
   } written{result, flow, first};
   try {
     result.stop_reason = to_string(flow.run([&](const Record& r) {
-      result.iterations.push_back(iteration_of(r));
+      result.iterations.push_back(iteration_of(r, !result.multi_region));
       if (on_iteration && !on_iteration(result.iterations.back())) throw Cancelled{};
     }));
   } catch (const Cancelled&) {
@@ -231,9 +229,10 @@ void finish_on(Result& result, const TriangleMesh* input, const Eigen::MatrixXd&
 
 // Options::one_sided: only the patch (side 0) is kept, flattened and written; it must be one
 // disk (the line search keeps it one; otherwise a warning says what it became).
-void finish_one_sided(Result& result, const CutFlow& flow) {
+void finish_one_sided(Result& result, const MultiRegionFlow& flow) {
   std::vector<int> old;
-  CutMesh patch = restrict_to_side(flow.cut(), 0, &old);
+  const CutMesh cut = two_region_cut_mesh(flow.cut());
+  CutMesh patch = restrict_to_side(cut, 0, &old);
   const TriangleMesh full = flow.cut_mesh_input_units();
   TriangleMesh positions = patch.tm;
   Eigen::VectorXd u(static_cast<Eigen::Index>(old.size()));
@@ -242,7 +241,7 @@ void finish_one_sided(Result& result, const CutFlow& flow) {
     u[static_cast<Eigen::Index>(i)] = flow.yamabe().u[old[i]];
   }
   result.cut_parent_vertex.assign(old.begin(), old.begin() + patch.num_parent_vertices);
-  const PatchTopology topo = side_topology(flow.cut(), 0);
+  const PatchTopology topo = side_topology(cut, 0);
   const double area = face_areas(positions).sum();
   const Options& o = result.options;
   JsonWriter j;
@@ -272,6 +271,17 @@ void finish_one_sided(Result& result, const CutFlow& flow) {
   }
   const std::vector<std::vector<int>> lines = cut_polylines(patch);
   finish(result, std::move(patch), std::move(positions), u, lines);
+}
+
+// A two-region run's outputs: fields phi (region 0 is φ < 0) and u, the two-region cut mesh.
+void finish_two_region(Result& result, const TriangleMesh& tm, const TriangleMesh* on_input,
+                       const MultiRegionFlow& flow) {
+  const Eigen::VectorXd phi = flow.phi().col(0);
+  result.fields = {{"phi", phi}, {"u", flow.parent_u()}};
+  result.surface = tm;
+  const CutMesh cut = two_region_cut_mesh(flow.cut());
+  finish_on(result, on_input, phi, cut, flow.cut_mesh_input_units(), flow.yamabe().u,
+            cut_polylines(cut));
 }
 
 // Options::flow false: the initial regions cut and flattened as they are, with no flow step and no
@@ -316,7 +326,7 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   std::vector<int> stage_written;  // per stage of this search: its state's index in iterations
   size_t stage_start = 0;
   auto on_record = [&](const Record& r) {
-    result.iterations.push_back(iteration_of(r));
+    result.iterations.push_back(iteration_of(r, !result.multi_region));
     if (on_iteration && !on_iteration(result.iterations.back())) throw Cancelled{};
   };
   auto written = [&] {
@@ -573,14 +583,10 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
           });
     } else {
       options.init = effective_init_spec(tm, options.init);
-      run_to_target<CutFlow, IterationRecord, Eigen::VectorXd>(
-          result, tm, symmetric_start(initial_level_set(tm, options.init)), flow_opt, on_iteration,
-          [&](CutFlow& flow) {
-            result.fields = {{"phi", flow.phi()}, {"u", flow.parent_u()}};
-            result.surface = tm;
-            finish_on(result, on_input, flow.phi(), flow.cut(), flow.cut_mesh_input_units(),
-                      flow.yamabe().u, cut_polylines(flow.cut()));
-          });
+      run_to_target<MultiRegionFlow, MultiRegionRecord, Eigen::MatrixXd>(
+          result, tm, symmetric_start(two_region_level_sets(initial_level_set(tm, options.init))),
+          two_region_descent(flow_opt), on_iteration,
+          [&](MultiRegionFlow& flow) { finish_two_region(result, tm, on_input, flow); });
     }
     if (symmetry) record_symmetry(result, tm, *symmetry);
     if (result.stop_reason == "interrupted")
@@ -613,23 +619,22 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     if (options.target_area)
       flow_opt.one_sided.target_area = *options.target_area / face_areas(tm).sum();
     options.area_weight = flow_opt.one_sided.area_weight;
-    CutFlow flow(tm, phi0, flow_opt);
-    run_flow<CutFlow, IterationRecord>(flow, result, on_iteration);
-    result.fields = {{"phi", flow.phi()}, {"u", flow.parent_u()}};
+    MultiRegionFlow flow(tm, two_region_level_sets(phi0), two_region_descent(flow_opt));
+    run_flow<MultiRegionFlow, MultiRegionRecord>(flow, result, on_iteration);
+    result.fields = {{"phi", flow.phi().col(0)}, {"u", flow.parent_u()}};
     result.surface = tm;
     finish_one_sided(result, flow);
   } else {
     options.init = effective_init_spec(tm, options.init);
-    CutFlow flow(tm,
-                 placed_without_penalty<CutFlow, IterationRecord>(
-                     result, tm, symmetric_start(initial_level_set(tm, options.init)), flow_opt,
-                     on_iteration),
-                 flow_opt);
-    run_flow<CutFlow, IterationRecord>(flow, result, on_iteration);
-    result.fields = {{"phi", flow.phi()}, {"u", flow.parent_u()}};
-    result.surface = tm;
-    finish_on(result, on_input, flow.phi(), flow.cut(), flow.cut_mesh_input_units(),
-              flow.yamabe().u, cut_polylines(flow.cut()));
+    const CutFlowOptions two = two_region_descent(flow_opt);
+    const Eigen::MatrixXd phi0 =
+        symmetric_start(two_region_level_sets(initial_level_set(tm, options.init)));
+    MultiRegionFlow flow(tm,
+                         placed_without_penalty<MultiRegionFlow, MultiRegionRecord>(
+                             result, tm, phi0, two, on_iteration),
+                         two);
+    run_flow<MultiRegionFlow, MultiRegionRecord>(flow, result, on_iteration);
+    finish_two_region(result, tm, on_input, flow);
   }
   if (symmetry) record_symmetry(result, tm, *symmetry);
   if (result.stop_reason == "interrupted")

@@ -6,6 +6,7 @@
 #include "support/mesh_generators.h"
 #include "support/test_paths.h"
 
+#include "cutflow/core/errors.h"
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
@@ -124,4 +125,21 @@ TEST_CASE("one flow: two regions reproduce the one-sided patch") {
   opt.one_sided.enabled = true;
   opt.one_sided.target_area = 0.3;  // of the unit-area copy: the patch grows
   check_same_run(tm, phi, opt);
+}
+
+TEST_CASE("one flow: the two-region cut mesh of [phi, -phi] is extract_cut_mesh(phi)") {
+  const TriangleMesh tm = test::icosphere(3);
+  const Eigen::VectorXd phi = tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array();
+  const CutMesh a = extract_cut_mesh(tm, phi);
+  const CutMesh b = two_region_cut_mesh(extract_multi_cut_mesh(tm, two_region_level_sets(phi)));
+  CHECK(b.tm.V == a.tm.V);
+  CHECK(b.tm.F == a.tm.F);
+  CHECK(b.crossing_edges == a.crossing_edges);
+  CHECK(b.crossing_t == a.crossing_t);
+  CHECK(b.face_side == a.face_side);
+  CHECK(b.vertex_side == a.vertex_side);
+  CHECK(b.segments == a.segments);  // region 0 on the left, as side 0
+  CHECK(cut_polylines(b) == cut_polylines(a));
+  CHECK_THROWS_AS(two_region_cut_mesh(extract_multi_cut_mesh(tm, test::three_sectors(tm))),
+                  InvalidInputError);
 }
