@@ -140,6 +140,8 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
     j.field("max_aspect_before", r.max_aspect_before).field("max_aspect", r.max_aspect_after);
     j.field("faces_above_aspect_10", r.faces_above_max_aspect).field("size_scale", r.size_scale);
     j.field("face_limit_hit", r.face_limit_hit);
+    j.key("cleanup").begin_object().field("collapses", r.cleanup_collapses);
+    j.field("flips", r.cleanup_flips).field("splits", r.cleanup_splits).end_object();
     j.field("seconds", r.seconds);
     j.end_object();
     char buf[300];

@@ -163,7 +163,9 @@ class SizingRemesher {
     }
     // Repair rounds: faces still above max_aspect whose corners are all constrained cannot be
     // fixed by moving vertices (a narrow face between two feature lines): the sizing there drops
-    // to the face's width, and the loop runs again.
+    // to the face's width, and the loop runs again. Faces with a free corner are left to the
+    // cleanup, as are lines closer than the chord error (zipped there): on peterbilt_truck the
+    // shrinking on every bad face is what ran into the face limit (see run()'s measurements).
     for (int round = 0; round < 4; ++round) {
       flip_for_quality();
       long bad = 0;
@@ -172,9 +174,12 @@ class SizingRemesher {
         const VertexIndex a = m_.source(h), b = m_.target(h), c = m_.target(m_.next(h));
         const Vec pa = vec(m_.point(a)), pb = vec(m_.point(b)), pc = vec(m_.point(c));
         if (aspect(pa, pb, pc) <= max_aspect) continue;
-        ++bad;
         const double lmax = std::max({(pb - pa).norm(), (pc - pb).norm(), (pa - pc).norm()});
         const double width = (pb - pa).cross(pc - pa).norm() / lmax;
+        // Only between lines: a free corner can move (relax, cleanup), and lines closer than
+        // the chord error are zipped by the cleanup.
+        if (kind_[a] == 0 || kind_[b] == 0 || kind_[c] == 0 || !(width >= eps_)) continue;
+        ++bad;
         for (VertexIndex v : {a, b, c}) h_[v] = std::max(hmin_, std::min(h_[v], 2.5 * width));
       }
 
@@ -185,7 +190,12 @@ class SizingRemesher {
       relax();
       flip_for_quality();
     }
+    cleanup(max_aspect);
   }
+
+  long cleanup_collapses() const { return cleanup_collapses_; }
+  long cleanup_flips() const { return cleanup_flips_; }
+  long cleanup_splits() const { return cleanup_splits_; }
 
   bool face_limit_hit() const { return face_limit_hit_; }
 
@@ -214,11 +224,13 @@ class SizingRemesher {
   int valence(VertexIndex v) const { return static_cast<int>(m_.degree(v)); }
   bool on_border(VertexIndex v) const { return m_.is_border(v, /*check_all_incident=*/true); }
 
-  void split(HalfedgeIndex h) {
+  // Splits h's edge at (1 - t) a + t b (a -> b the halfedge), both faces too; returns the new
+  // vertex.
+  VertexIndex split(HalfedgeIndex h, double t = 0.5) {
     const VertexIndex a = m_.source(h), b = m_.target(h);
     const bool was_fixed = fixed_[m_.edge(h)];
-    const Vec mid = 0.5 * (p(a) + p(b));
-    const double hm = 0.5 * (h_[a] + h_[b]);
+    const Vec mid = (1 - t) * p(a) + t * p(b);
+    const double hm = (1 - t) * h_[a] + t * h_[b];
     const HalfedgeIndex hnew = CGAL::Euler::split_edge(h, m_);  // hnew: a -> m, h: m -> b
     const VertexIndex mv = m_.target(hnew);
     m_.point(mv) = point(mid);
@@ -234,6 +246,7 @@ class SizingRemesher {
       const HalfedgeIndex d = CGAL::Euler::split_face(oh, m_.next(m_.opposite(hnew)), m_);
       fixed_[m_.edge(d)] = false;
     }
+    return mv;
   }
 
   // Longest edge first (Rivara's bisection): an edge is split only while it is the longest edge
@@ -252,6 +265,13 @@ class SizingRemesher {
     return false;
   }
 
+  //
+  // Measured on peterbilt_truck (113k faces, 29k of them above aspect 10, CAD panels tessellated
+  // as fans of long slivers): the first split round goes 113k -> 907k faces (the limit), 658k of
+  // them above aspect 10 and only 6.5k with all three corners on feature lines or the boundary.
+  // So the growth is slivers bisected into slivers (each one's longest edge propagating into its
+  // sliver neighbours), not feature lines closer than the minimum size. Quality flips before
+  // every pass did not stop it (still at the limit, 288 s against 84 s), so they are not done.
   void split_long_edges() {
     for (int pass = 0; pass < 40; ++pass) {
       std::vector<std::pair<double, HalfedgeIndex>> todo;
@@ -278,7 +298,9 @@ class SizingRemesher {
   }
 
   // Collapse v0 into v1 along halfedge h (v0 -> v1), if allowed; returns whether done.
-  bool try_collapse(HalfedgeIndex h) {
+  // `stretch`: the longest new edge allowed, x the target (4/3 in the loop; more in the cleanup,
+  // where a needle's short edge goes whatever the sizes say).
+  bool try_collapse(HalfedgeIndex h, double stretch = 4.0 / 3.0) {
     const VertexIndex v0 = m_.source(h), v1 = m_.target(h);
     const EdgeIndex e = m_.edge(h);
     const int k0 = kind_[v0];
@@ -288,13 +310,16 @@ class SizingRemesher {
     // (two nearly coincident creases, as in doubled CAD surfaces).
     const bool across = k0 == 1 && !fixed_[e] && (p1 - p0).norm() < eps_;
     if (fixed_[e] != (k0 == 1) && !across) return false;
-    // The side edges (v0, top) and (v0, bottom) disappear: they must not be constrained.
+    // The side edges (v0, top) and (v0, bottom) disappear: they must not be constrained, except
+    // when two lines are joined (`across`): then the edge they merge into is constrained.
     VertexIndex top, bottom;
     bool has_top = !m_.is_border(h), has_bottom = !m_.is_border(m_.opposite(h));
     if (has_top) top = m_.target(m_.next(h));
     if (has_bottom) bottom = m_.target(m_.next(m_.opposite(h)));
-    if (has_top && fixed_[m_.edge(m_.prev(h))]) return false;
-    if (has_bottom && fixed_[m_.edge(m_.next(m_.opposite(h)))]) return false;
+    const bool top_side_fixed = has_top && fixed_[m_.edge(m_.prev(h))];
+    const bool bottom_side_fixed = has_bottom && fixed_[m_.edge(m_.next(m_.opposite(h)))];
+    if (top_side_fixed && !across) return false;
+    if (bottom_side_fixed && !across) return false;
     if (m_.number_of_faces() <= 4) return false;
     if (!CGAL::Euler::does_satisfy_link_condition(e, m_)) return false;
     // A line vertex: its other line neighbour w; the new line segment v1-w must stay within the
@@ -312,7 +337,7 @@ class SizingRemesher {
     for (HalfedgeIndex hh : CGAL::halfedges_around_target(v0, m_)) {
       const VertexIndex n = m_.source(hh);
       if (n == v1) continue;
-      if ((p(n) - p1).norm() > 4.0 / 3.0 * target(n, v1)) return false;
+      if ((p(n) - p1).norm() > stretch * target(n, v1)) return false;
       if (m_.is_border(hh)) continue;
       const FaceIndex f = m_.face(hh);
       const HalfedgeIndex g = m_.halfedge(f);
@@ -330,8 +355,9 @@ class SizingRemesher {
           n_new.dot(n_old) < 0.5 * n_new.norm() * n_old.norm())
         return false;
     }
-    const bool top_fixed = has_top && (fixed_[m_.edge(m_.next(h))]);
-    const bool bottom_fixed = has_bottom && fixed_[m_.edge(m_.prev(m_.opposite(h)))];
+    const bool top_fixed = has_top && (fixed_[m_.edge(m_.next(h))] || top_side_fixed);
+    const bool bottom_fixed =
+        has_bottom && (fixed_[m_.edge(m_.prev(m_.opposite(h)))] || bottom_side_fixed);
     const double h1 = h_[v1];
     const int k1 = kind_[v1];
     const VertexIndex kept = CGAL::Euler::collapse_edge(e, m_);
@@ -437,6 +463,134 @@ class SizingRemesher {
     }
   }
 
+  // The cleanup after the loop (issue 21: aspect ratio <= max_aspect on every face): each face
+  // still above it, worst first, gets the local operation its shape asks for.
+  // - A needle (its shortest edge under half the middle one): that edge collapses, whatever the
+  //   sizing (new edges up to 3 x the target).
+  // - A cap (an angle near 180 degrees), or a needle that would not collapse: the longest edge is
+  //   flipped if it is free and the flip lowers the worse aspect of its two faces; else, with the
+  //   opposite vertex free, the longest edge is split at that vertex's foot and the vertex
+  //   collapsed onto the foot (the vertex leaves; a feature line or boundary stays straight).
+  //   With the opposite vertex on a line or a corner and the long edge constrained, closer than
+  //   the chord error: the foot is collapsed onto that vertex (the two lines zipped there).
+  // Quality flips follow each round. Left as they are: needles between two corners, and faces
+  // between lines farther apart than the chord error but closer than their size.
+  // Measured (--remesh adaptive, faces above aspect 10 before -> after the cleanup): ogre 44 -> 12
+  // (max 186 -> 85), chair.off 66 -> 43; CAD cylinder and oak_chair had none.
+  void cleanup(double max_aspect) {
+    constexpr double kStretch = 3;
+    for (int round = 0; round < 6; ++round) {
+      std::vector<std::pair<double, FaceIndex>> bad;
+      for (FaceIndex f : m_.faces()) {
+        const double r = face_aspect(f);
+        if (r > max_aspect) bad.emplace_back(r, f);
+      }
+      if (bad.empty()) return;
+      std::sort(bad.begin(), bad.end(),
+                [](const auto& a, const auto& b) { return a.first > b.first; });
+      long mended = 0;
+      for (const auto& item : bad) {
+        const FaceIndex f = item.second;
+        if (m_.is_removed(f) || face_aspect(f) <= max_aspect) continue;
+        HalfedgeIndex hs[3];  // by increasing length
+        hs[0] = m_.halfedge(f), hs[1] = m_.next(hs[0]), hs[2] = m_.next(hs[1]);
+        std::sort(hs, hs + 3, [&](HalfedgeIndex a, HalfedgeIndex b) {
+          return length(m_.edge(a)) < length(m_.edge(b));
+        });
+        if (length(m_.edge(hs[0])) < 0.5 * length(m_.edge(hs[1]))) {
+          const HalfedgeIndex h = hs[0];
+          const HalfedgeIndex first =
+              kind_[m_.source(h)] <= kind_[m_.target(h)] ? h : m_.opposite(h);
+          if (try_collapse(first, kStretch) || try_collapse(m_.opposite(first), kStretch)) {
+            ++cleanup_collapses_, ++mended;
+            continue;
+          }
+        }
+        if (mend_cap(hs[2], kStretch)) ++mended;
+      }
+      flip_for_quality();
+      if (mended == 0) return;
+    }
+  }
+
+  double face_aspect(FaceIndex f) const {
+    const HalfedgeIndex h = m_.halfedge(f);
+    return aspect(p(m_.source(h)), p(m_.target(h)), p(m_.target(m_.next(h))));
+  }
+
+  // h: the longest edge of a bad face, seen from that face.
+  bool mend_cap(HalfedgeIndex h, double stretch) {
+    const EdgeIndex e = m_.edge(h);
+    const VertexIndex a = m_.source(h), b = m_.target(h), apex = m_.target(m_.next(h));
+    if (!fixed_[e] && !m_.is_border(e)) {
+      const HalfedgeIndex o = m_.opposite(h);
+      const VertexIndex d = m_.target(m_.next(o));
+      const Vec pa = p(a), pb = p(b), pc = p(apex), pd = p(d);
+      const double worst_before = std::max(aspect(pa, pb, pc), aspect(pb, pa, pd));
+      const double worst_after = std::max(aspect(pc, pa, pd), aspect(pd, pb, pc));
+      Vec m1, m2;
+      if (worst_after < worst_before &&
+          flip_allowed(h, normal(m_.face(h)), normal(m_.face(o)), &m1, &m2)) {
+        CGAL::Euler::flip_edge(h, m_);
+        ++cleanup_flips_;
+        return true;
+      }
+    }
+    const Vec pa = p(a), pb = p(b), pc = p(apex);
+    const double t =
+        std::clamp((pc - pa).dot(pb - pa) / std::max((pb - pa).squaredNorm(), 1e-300), 0.1, 0.9);
+    const Vec foot = (1 - t) * pa + t * pb;
+    if (kind_[apex] != 0) {
+      // An apex on a feature line, boundary or corner: the long edge's line joins it when closer
+      // than the chord error (a strip between two lines narrower than that is zipped into one
+      // line): split at the foot, the new line vertex collapsed onto the apex (`across`).
+      if (!fixed_[e] || !((pc - foot).norm() < eps_)) return false;
+      const VertexIndex mv = split(h, t);
+      ++cleanup_splits_;
+      const auto [onto, found] = CGAL::halfedge(mv, apex, m_);
+      if (found && try_collapse(onto, stretch)) {
+        ++cleanup_collapses_;
+        return true;
+      }
+      for (VertexIndex end : {a, b}) {
+        const auto [back, ok] = CGAL::halfedge(mv, end, m_);
+        if (ok && try_collapse(back, stretch)) break;
+      }
+      return false;
+    }
+    // The split and the collapse that follows must be possible: the apex not already joined to
+    // the vertex across the edge, and the apex's other faces not turned over by the move.
+    if (!m_.is_border(m_.opposite(h)) &&
+        CGAL::halfedge(apex, m_.target(m_.next(m_.opposite(h))), m_).second)
+      return false;
+    for (HalfedgeIndex hh : CGAL::halfedges_around_target(apex, m_)) {
+      if (m_.is_border(hh)) continue;
+      const FaceIndex g = m_.face(hh);
+      if (g == m_.face(h)) continue;
+      Vec q[3];
+      HalfedgeIndex x = m_.halfedge(g);
+      for (int i = 0; i < 3; ++i, x = m_.next(x))
+        q[i] = m_.target(x) == apex ? foot : p(m_.target(x));
+      const Vec n_old = normal(g), n_new = (q[1] - q[0]).cross(q[2] - q[0]);
+      if (!(n_new.norm() > 1e-12 * n_old.norm()) ||
+          n_new.dot(n_old) < 0.5 * n_new.norm() * n_old.norm())
+        return false;
+    }
+    const VertexIndex mv = split(h, t);
+    ++cleanup_splits_;
+    const auto [into, found] = CGAL::halfedge(apex, mv, m_);  // apex -> foot
+    if (found && try_collapse(into, stretch)) {
+      ++cleanup_collapses_;
+      return true;
+    }
+    // Undone: the new vertex goes back into an end of its edge (it lies on the segment).
+    for (VertexIndex end : {a, b}) {
+      const auto [back, ok] = CGAL::halfedge(mv, end, m_);
+      if (ok && try_collapse(back, stretch)) break;
+    }
+    return false;
+  }
+
   // Tangential relaxation of the free vertices towards the area-weighted centroid of their faces,
   // projected back onto the input; a move that would turn a face over is skipped.
   void relax() {
@@ -482,6 +636,7 @@ class SizingRemesher {
   double eps_, hmin_;
   long face_limit_;
   bool face_limit_hit_ = false;
+  long cleanup_collapses_ = 0, cleanup_flips_ = 0, cleanup_splits_ = 0;
   Mesh::Property_map<VertexIndex, double> h_;
   Mesh::Property_map<EdgeIndex, bool> fixed_;
   Mesh::Property_map<VertexIndex, int> kind_;
@@ -572,6 +727,7 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
     throw ArgumentError("adaptive remesh: the sizes must satisfy 0 < min <= max <= 1");
   if (!(o.feature_angle > 0) || !(o.feature_angle <= 180))
     throw ArgumentError("adaptive remesh: the feature angle must be in (0, 180] degrees");
+  if (o.max_faces < 0) throw ArgumentError("adaptive remesh: max_faces must be >= 0");
   const auto t0 = std::chrono::steady_clock::now();
   AdaptiveRemeshResult out;
   out.mesh = input;
@@ -630,9 +786,13 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
     Tree tree(faces(reference).first, faces(reference).second, reference);
     tree.accelerate_distance_queries();
     // A safety stop: splitting never goes past 4 x the face budget (a hang otherwise).
-    SizingRemesher remesher(m, tree, eps, hmin, static_cast<long>(4 * face_cap));
+    const long limit = o.max_faces > 0 ? o.max_faces : static_cast<long>(4 * face_cap);
+    SizingRemesher remesher(m, tree, eps, hmin, limit);
     remesher.run(o.iterations, o.max_aspect);
     out.face_limit_hit = remesher.face_limit_hit();
+    out.cleanup_collapses = remesher.cleanup_collapses();
+    out.cleanup_flips = remesher.cleanup_flips();
+    out.cleanup_splits = remesher.cleanup_splits();
   } else {
     remesh_by_classes(m, hmin, std::max(1, o.iterations / 2));
   }

@@ -16,6 +16,10 @@
 #include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/mesh/mesh_quality.h"
 
+// Internal to src/api (not installed), reached through the test include directory: the level-set
+// transfer onto the input is tested on its own below.
+#include "../src/api/output_on_input.h"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -251,6 +255,86 @@ TEST_CASE("adaptive remesh: oak_chair (17% slivers) ends with every face at aspe
   CHECK(r.max_aspect_after <= 10);
   CHECK(r.faces_above_max_aspect == 0);
   CHECK(r.feature_edges_after > 0);
+}
+
+TEST_CASE("adaptive remesh: splitting stops at max_faces and says so, the surface stays closed") {
+  // A unit sphere asked for edges of 0.02 x the diagonal: about 6000 faces.
+  const Mesh sphere = to_surface_mesh(test::icosphere(2));
+  AdaptiveRemeshOptions o;
+  o.size_min = o.size_max = 0.02;
+  const AdaptiveRemeshResult free_run = remesh_adaptive(sphere, o);
+  CAPTURE(free_run.faces_after);
+  CHECK(!free_run.face_limit_hit);
+  CHECK(free_run.faces_after > 4000);
+  o.max_faces = 2000;
+  const AdaptiveRemeshResult r = remesh_adaptive(sphere, o);
+  CAPTURE(r.faces_after);
+  CHECK(r.face_limit_hit);
+  CHECK(r.faces_after <= 2002);  // a split adds two faces; the check comes before each
+  CHECK(r.faces_after > 320);
+  const TriangleMesh out = to_triangle_mesh(r.mesh);
+  CHECK(euler(out) == 2);
+  CHECK(boundary_vertex_flags(out) == std::vector<char>(out.num_vertices(), 0));
+  o.max_faces = -1;
+  CHECK_THROWS_AS(remesh_adaptive(sphere, o), ArgumentError);
+}
+
+TEST_CASE("output on the input: region islands of at most 3 input vertices join their neighbours") {
+  // [0,1]^2: the input an 4 x 4 grid (spacing 0.25), the flow's surface a 40 x 40 grid over it,
+  // so every input vertex is a surface vertex and the transfer is exact there. Regions on the
+  // surface: 0 left of x = 0.5, 1 right of it, and 2 in two discs: one of radius 0.08 around
+  // the input vertex (0.25, 0.75), which only that input vertex sees (an island of one among 0s
+  // and 1s), and one of radius 0.3 around (0.75, 0.5), which holds 5 input vertices and stays.
+  auto grid = [](int n) {
+    TriangleMesh tm;
+    tm.V.resize((n + 1) * (n + 1), 3);
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) tm.V.row(j * (n + 1) + i) << double(i) / n, double(j) / n, 0;
+    tm.F.resize(2 * n * n, 3);
+    int f = 0;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+        tm.F.row(f++) << a, b, d;
+        tm.F.row(f++) << a, d, c;
+      }
+    return tm;
+  };
+  const TriangleMesh input = grid(4), surface = grid(40);
+  auto region_at = [](double x, double y) {
+    if (std::hypot(x - 0.25, y - 0.75) < 0.08 || std::hypot(x - 0.75, y - 0.5) < 0.3) return 2;
+    return x < 0.5 ? 0 : 1;
+  };
+  Eigen::MatrixXd phi = Eigen::MatrixXd::Constant(surface.num_vertices(), 3, 1.0);
+  for (int v = 0; v < surface.num_vertices(); ++v)
+    phi(v, region_at(surface.V(v, 0), surface.V(v, 1))) = -1;
+  const api::InputSurfaceCut c =
+      api::cut_on_input(input, surface, phi, /*multi_region=*/true, TriangleMesh{}, {});
+  CAPTURE(c.json);
+  CHECK(c.json.find("\"island_vertices_relabelled\":1,") != std::string::npos);
+  REQUIRE(c.fields.front().first == "region");
+  const Eigen::VectorXd& region = c.fields.front().second;
+  REQUIRE(region.size() == input.num_vertices());
+  long in_two = 0;
+  for (int v = 0; v < input.num_vertices(); ++v) {
+    const double x = input.V(v, 0), y = input.V(v, 1);
+    CAPTURE(v);
+    if (x == 0.25 && y == 0.75)
+      CHECK(region(v) == 0);  // was 2, alone among 0s and 1s (0s the most)
+    else
+      CHECK(region(v) == region_at(x, y));
+    in_two += region(v) == 2;
+  }
+  CHECK(in_two == 5);
+  // The cut mesh holds the input's vertices first; no crossing left of x = 0.25 any more.
+  CHECK(c.cut.num_parent_vertices == input.num_vertices());
+  CHECK(c.cut.tm.V.topRows(input.num_vertices()) == input.V);
+  for (int v = c.cut.num_parent_vertices; v < c.cut.tm.num_vertices(); ++v)
+    CHECK(c.cut.tm.V(v, 0) > 0.25);
+  // Two regions: no relabelling.
+  const api::InputSurfaceCut two =
+      api::cut_on_input(input, surface, phi.col(0), /*multi_region=*/false, TriangleMesh{}, {});
+  CHECK(two.json.find("\"island_vertices_relabelled\":0,") != std::string::npos);
 }
 
 // --- Results on the user's mesh (Options::output_on, issue 21) ---

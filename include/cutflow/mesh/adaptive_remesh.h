@@ -28,6 +28,9 @@ struct AdaptiveRemeshOptions {
   double gradation = 0.3;     ///< |grad h| bound, so the sizes change gradually
   int iterations = 6;         ///< split / collapse / flip / relax rounds
   double max_aspect = 10;     ///< repair rounds aim below this (longest edge / shortest altitude)
+  /// Safety stop: splitting stops above this many faces (face_limit_hit); 0: 4 x the face budget
+  /// max(2 x the input's faces, 50000)
+  long max_faces = 0;
   enum class Method { SizingField, SizeClasses } method = Method::SizingField;
 };
 
@@ -47,6 +50,9 @@ struct AdaptiveRemeshResult {
   double size_scale = 1;  ///< > 1: the sizes were scaled up to keep the face count under budget
   long faces_above_max_aspect = 0;  ///< output faces above options.max_aspect (narrow strips)
   bool face_limit_hit = false;      ///< splitting stopped at 4 x the face budget (a safety stop)
+  /// The cleanup after the loop (faces above max_aspect): needle edges collapsed (with the caps'
+  /// apexes moved onto their feet), long edges flipped, long edges split at a cap's foot
+  long cleanup_collapses = 0, cleanup_flips = 0, cleanup_splits = 0;
   double seconds = 0;
 };
 
