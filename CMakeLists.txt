@@ -116,6 +116,8 @@ add_library(cutflow
   src/flatten/flatten_disk.cpp
   src/flatten/discrete_conformal.cpp
   src/flatten/intrinsic_conformal.cpp
+  src/flatten/untangle_map.cpp
+  src/flatten/conformal_newton.cpp
   src/flatten/layout_charts.cpp
   src/flatten/distortion_metrics.cpp
   src/flatten/flatten_cut.cpp

@@ -26,6 +26,9 @@ std::string per_chart_json(const FlattenResult& result) {
     j.field("as_predicted", ch.as_predicted()).field("method", ch.method_name());
     j.field("discrete_conformal", ch.discrete_conformal);
     j.field("discrete_mean_abs_log_area", ch.discrete_mean_abs_log_area);  // NaN → null
+    j.field("discrete_conformal_flips", ch.discrete_conformal_flips);
+    j.field("untangled_triangles", ch.untangled_triangles)
+        .field("untangled_vertices", ch.untangled_vertices);
     if (ch.isometric) j.field("isometric_iterations", ch.isometric_iterations);
     j.end_object();
   }

@@ -217,6 +217,9 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
         c.max_angle_change = flat.max_angle_change;
         c.discrete_conformal = flat.discrete_conformal;
         c.discrete_mean_abs_log_area = flat.discrete_mean_abs_log_area;
+        c.discrete_conformal_flips = flat.discrete_conformal_flips;
+        c.untangled_triangles = flat.untangled_triangles;
+        c.untangled_vertices = flat.untangled_vertices;
         if (!flat.discrete_conformal_note.empty())
           res.report.push_back("chart " + std::to_string(res.charts.size()) + ": " +
                                flat.discrete_conformal_note +

@@ -5,6 +5,7 @@
 #include "cutflow/flatten/discrete_conformal.h"
 #include "cutflow/flatten/distortion_metrics.h"
 #include "cutflow/flatten/intrinsic_conformal.h"
+#include "cutflow/flatten/untangle_map.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/solve/dirichlet_solver.h"
@@ -14,7 +15,10 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <numeric>
+#include <optional>
 
 namespace cutflow {
 
@@ -43,6 +47,18 @@ namespace {
 
 double cross2(const Eigen::RowVector2d& a, const Eigen::RowVector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
+}
+
+// Σ A₃ |log(A₂/A₃)| / Σ A₃ over the faces with A₃ > 0 (a flipped face counts its |A₂|).
+double mean_abs_log_area(const TriangleMesh& disk, const Eigen::MatrixX2d& uv) {
+  const Eigen::VectorXd a2 = signed_uv_areas(disk, uv), a3 = face_areas(disk);
+  double sum = 0, total = 0;
+  for (int f = 0; f < disk.num_faces(); ++f)
+    if (a3[f] > 0 && a2[f] != 0) {
+      sum += a3[f] * std::abs(std::log(std::abs(a2[f]) / a3[f]));
+      total += a3[f];
+    }
+  return total > 0 ? sum / total : 0.0;
 }
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -223,6 +239,7 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
   // (0) The exact discrete conformal map for these boundary values, from the linear u: its
   // triangles have the lengths ℓ e^{(u_i+u_j)/2}, so their areas follow the scale factors face by
   // face; boundary lengths are kept exactly. Kept only if injective (no flip, simple boundary).
+  const Eigen::VectorXd u_linear = r.u, angles_linear = r.target_angles;
   if (options.discrete_conformal) {
     const auto ell0 = [&](int i) {
       return (disk.V.row(b[(i + 1) % nb]) - disk.V.row(b[i])).norm();
@@ -271,7 +288,6 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
     if (dc.converged) {
       r.discrete_mean_abs_log_area = mean_abs(dc.face_log_area);
       r.discrete_conformal_note = try_keep(dc.uv, dc.u, "discrete conformal map");
-      if (r.discrete_conformal) return r;
     } else {
       r.discrete_conformal_note = "discrete conformal map: " + dc.note;
     }
@@ -284,20 +300,42 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
       IntrinsicConformalResult ic = intrinsic_conformal_map(disk, fixed, r.u);
       r.discrete_conformal_iterations += ic.iterations;
       if (ic.converged) {
+        // The mesh's faces drawn straight between the laid-out vertices can flip a few
+        // triangles where edges were flipped: move those few interior vertices into their
+        // 1-ring's kernel, the exact map kept everywhere else (untangle_map.h).
+        const UntangleResult untangled = untangle_map(disk, fixed, ic.uv);
+        if (untangled.moved_vertices > 0) {
+          const Eigen::VectorXd a2 = signed_uv_areas(disk, ic.uv), a3 = face_areas(disk);
+          for (int f = 0; f < disk.num_faces(); ++f)
+            ic.face_log_area[f] = a2[f] > 0 && a3[f] > 0 ? std::log(a2[f] / a3[f])
+                                                         : std::numeric_limits<double>::quiet_NaN();
+        }
         const bool all_faces = ic.face_log_area.allFinite();
         const std::string why = try_keep(ic.uv, ic.u, "with flips, the map");
         if (r.discrete_conformal) {
           r.discrete_conformal_flips = ic.flipped_edges;
+          r.untangled_vertices = untangled.moved_vertices;
+          r.untangled_triangles = untangled.flipped_before;
           r.discrete_conformal_note.clear();
           if (all_faces) r.discrete_mean_abs_log_area = mean_abs(ic.face_log_area);
-          return r;
+        } else {
+          r.discrete_conformal_note += "; " + why;
         }
-        r.discrete_conformal_note += "; " + why;
         if (all_faces) r.discrete_mean_abs_log_area = mean_abs(ic.face_log_area);
       } else {
         r.discrete_conformal_note += "; with flips: " + ic.note;
       }
     }
+  }
+  // (0c) An exact map was kept: with compare_harmonic, steps (4)–(6) run too and the lower mean
+  // |log area| wins (below); the harmonic map starts from the linear u again.
+  std::optional<FlattenDiskResult> exact;
+  if (r.discrete_conformal) {
+    if (!options.compare_harmonic) return r;
+    exact = r;
+    r.u = u_linear;
+    r.target_angles = angles_linear;
+    r.discrete_conformal = false;
   }
 
   // (4) Boundary polygon: edge i runs b[i] → b[i+1]; the tangent turns by κ̃_i at b[i].
@@ -387,6 +425,25 @@ FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOption
   if (options.metric_iterations > 0 && r.boundary_simple)
     r.metric_iterations = refine_towards_metric(disk, r.u, solver, g, options.metric_iterations,
                                                 r.uv, r.flipped_triangles);
+  if (exact) {
+    // (0c) Both maps keep every boundary length (u = 0 there; the closure turned angles only).
+    // The exact one realises the vertex angle defects, the harmonic one the face-spread linear
+    // u the flow measured: on hand (defaults) a 641-face chart's exact map measured 0.132
+    // against the linear prediction 0.074.
+    const double exact_mal = mean_abs_log_area(disk, exact->uv);
+    const bool injective = r.flipped_triangles == 0 && r.boundary_simple &&
+                           r.max_length_change == 0 && r.uv.allFinite() && r.u.allFinite();
+    const double harmonic_mal = injective ? mean_abs_log_area(disk, r.uv) : 0.0;
+    if (!injective || !(harmonic_mal < exact_mal)) return *exact;
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "the exact discrete conformal map's mean |log area| %.4g is above the "
+                  "harmonic map's %.4g",
+                  exact_mal, harmonic_mal);
+    r.discrete_conformal_note = buf;
+    r.discrete_conformal_flips = r.untangled_triangles = r.untangled_vertices = 0;
+    return r;
+  }
   if ((r.flipped_triangles == 0 && r.boundary_simple) || !options.tutte_fallback) {
     if (r.flipped_triangles > 0 || !r.boundary_simple)
       r.warnings.push_back("harmonic map flips " + std::to_string(r.flipped_triangles) +

@@ -1,6 +1,6 @@
 #include "cutflow/flatten/intrinsic_conformal.h"
 
-#include "cutflow/solve/linear_solver.h"
+#include "conformal_newton.h"
 
 #include <Eigen/Geometry>
 
@@ -8,7 +8,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <deque>
 #include <limits>
 #include <unordered_map>
 
@@ -149,119 +148,29 @@ bool make_delaunay(Triangulation& t, const Eigen::VectorXd& u, std::vector<doubl
   return true;
 }
 
-// The angle at corner k from side lengths l[] (half-angle formula); NaN if not a triangle.
-double length_angle(const double l[3], int k) {
-  const double s = 0.5 * (l[0] + l[1] + l[2]);
-  const double d[3] = {s - l[0], s - l[1], s - l[2]};
-  return 2 * std::atan(std::sqrt(d[(k + 1) % 3] * d[(k + 2) % 3] / (s * d[k])));
-}
-
-// Per mesh face and corner: the 3D angle (atan2) minus the length-based one, added while the face
-// is still the mesh's own, so at u = 0 the angles are exactly the 3D ones (see
-// discrete_conformal.cpp).
-std::vector<std::array<double, 3>> angle_corrections(const TriangleMesh& tm) {
-  std::vector<std::array<double, 3>> c(tm.num_faces());
-  for (int f = 0; f < tm.num_faces(); ++f) {
-    double l[3];
-    for (int k = 0; k < 3; ++k)
-      l[k] = (tm.V.row(tm.F(f, (k + 1) % 3)) - tm.V.row(tm.F(f, (k + 2) % 3))).norm();
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d p = tm.V.row(tm.F(f, k));
-      const Eigen::Vector3d a = Eigen::Vector3d(tm.V.row(tm.F(f, (k + 1) % 3))) - p;
-      const Eigen::Vector3d b = Eigen::Vector3d(tm.V.row(tm.F(f, (k + 2) % 3))) - p;
-      const double by_length = length_angle(l, k);
-      c[f][k] = by_length == by_length ? std::atan2(a.cross(b).norm(), a.dot(b)) - by_length : 0.0;
-    }
-  }
-  return c;
-}
-
-// The state at one u: the Delaunay triangulation, its scaled lengths, angles and cotangents.
+// The state at one u: the Delaunay triangulation, its scaled lengths, its faces' angles and
+// cotangents, and the edge flips made so far.
 struct State {
   Triangulation tri;
   std::vector<double> L;
-  std::vector<std::array<double, 3>> angle, cot;
+  conformal::Faces m;
   Eigen::VectorXd defect;  // Σα − 2π at free vertices, 0 at fixed ones
+  int flips = 0;
 };
 
 // Flips tri to Delaunay for u and measures it; false if the flips do not end or a triangle
-// inequality fails.
+// inequality fails. The 3D angle correction applies to faces that are still the mesh's own.
 bool evaluate(State& s, const Eigen::VectorXd& u, const std::vector<char>& fixed,
-              const std::vector<std::array<double, 3>>& correction, int& flips) {
-  if (!make_delaunay(s.tri, u, s.L, flips)) return false;
+              const std::vector<std::array<double, 3>>& correction) {
+  if (!make_delaunay(s.tri, u, s.L, s.flips)) return false;
   const int nf = s.tri.num_faces();
-  s.angle.resize(nf);
-  s.cot.resize(nf);
-  s.defect = Eigen::VectorXd::Zero(u.size());
-  for (int f = 0; f < nf; ++f) {
-    double l[3];
-    for (int k = 0; k < 3; ++k) l[k] = s.L[s.tri.fe[f][k]];
-    const double h = 0.5 * (l[0] + l[1] + l[2]);
-    const double d[3] = {h - l[0], h - l[1], h - l[2]};
-    if (!(d[0] > 0 && d[1] > 0 && d[2] > 0)) return false;
-    const double area = std::sqrt(h * d[0] * d[1] * d[2]);
-    if (!(area > 0)) return false;
-    for (int k = 0; k < 3; ++k) {
-      s.angle[f][k] = length_angle(l, k) + (s.tri.original[f] ? correction[f][k] : 0.0);
-      const double b = l[(k + 1) % 3], c = l[(k + 2) % 3];
-      s.cot[f][k] = (b * b + c * c - l[k] * l[k]) / (4 * area);
-      s.defect[s.tri.fv[f][k]] += s.angle[f][k];
-    }
-  }
-  for (int i = 0; i < s.defect.size(); ++i) s.defect[i] = fixed[i] ? 0.0 : s.defect[i] - 2 * M_PI;
+  s.m.fv = s.tri.fv;
+  s.m.length.resize(nf);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) s.m.length[f][k] = s.L[s.tri.fe[f][k]];
+  if (!conformal::measure(s.m, correction, s.tri.original)) return false;
+  s.defect = conformal::angle_defect(s.m, fixed);
   return true;
-}
-
-// Lays the flat metric out face by face across interior edges (breadth first); each vertex is
-// placed once, from the first face that reaches it. False if a face is not reached.
-bool lay_out(const State& s, int n, Eigen::MatrixX2d& uv) {
-  const Triangulation& t = s.tri;
-  const int nf = t.num_faces();
-  uv = Eigen::MatrixX2d::Zero(n, 2);
-  if (nf == 0) return true;
-  std::vector<char> placed(n, 0), done(nf, 0);
-  {
-    const int a = t.fv[0][0], b = t.fv[0][1];
-    if (a == b) return false;
-    uv.row(a) << 0, 0;
-    uv.row(b) << s.L[t.fe[0][2]], 0;
-    placed[a] = placed[b] = 1;
-  }
-  std::deque<int> queue = {0};
-  done[0] = 1;
-  int reached = 1;
-  while (!queue.empty()) {
-    const int f = queue.front();
-    queue.pop_front();
-    for (int k = 0; k < 3; ++k) {
-      const int vk = t.fv[f][k];
-      if (placed[vk]) continue;
-      const int vi = t.fv[f][(k + 1) % 3], vj = t.fv[f][(k + 2) % 3];
-      if (!placed[vi] || !placed[vj]) continue;
-      const Eigen::RowVector2d e = uv.row(vj) - uv.row(vi);
-      const double len = e.norm();
-      if (!(len > 0)) return false;
-      // Circles of radius ℓ_ik about vi and ℓ_jk about vj, on the left of vi→vj.
-      const double lik = s.L[t.fe[f][(k + 2) % 3]], ljk = s.L[t.fe[f][(k + 1) % 3]];
-      const double a = (lik * lik - ljk * ljk + len * len) / (2 * len);
-      const double h = std::sqrt(std::max(lik * lik - a * a, 0.0));
-      const Eigen::RowVector2d d = e / len;
-      uv.row(vk) = uv.row(vi) + a * d + h * Eigen::RowVector2d(-d.y(), d.x());
-      placed[vk] = 1;
-    }
-    for (int k = 0; k < 3; ++k) {
-      const int e = t.fe[f][k];
-      for (int side = 0; side < 2; ++side) {
-        const int g = t.side_face[e][side];
-        if (g >= 0 && !done[g]) {
-          done[g] = 1;
-          ++reached;
-          queue.push_back(g);
-        }
-      }
-    }
-  }
-  return reached == nf;
 }
 
 }  // namespace
@@ -273,97 +182,42 @@ IntrinsicConformalResult intrinsic_conformal_map(const TriangleMesh& tm,
   IntrinsicConformalResult r;
   const int n = tm.num_vertices(), nf = tm.num_faces();
   r.u = u0;
-  std::vector<int> index(n, -1);
-  int ni = 0;
-  for (int i = 0; i < n; ++i)
-    if (!fixed[i]) index[i] = ni++;
-  const std::vector<std::array<double, 3>> correction = angle_corrections(tm);
-  int flips = 0;
+  const std::vector<std::array<double, 3>> correction = conformal::angle_corrections(tm);
   State s;
   s.tri = from_mesh(tm);
-  if (!evaluate(s, r.u, fixed, correction, flips)) {
+  if (!evaluate(s, r.u, fixed, correction)) {
     // As in discrete_conformal_map(): u = 0 inside is the 3D metric, valid whenever the fixed
     // values are.
     for (int i = 0; i < n; ++i)
       if (!fixed[i]) r.u[i] = 0;
+    s = State{};
     s.tri = from_mesh(tm);
-    if (!evaluate(s, r.u, fixed, correction, flips)) {
+    if (!evaluate(s, r.u, fixed, correction)) {
       r.note = "the start violates a triangle inequality at the boundary";
       return r;
     }
   }
-  r.max_angle_defect = s.defect.cwiseAbs().maxCoeff();
-  PositiveDefiniteSolver solver;
-  solver.set_context("intrinsic discrete conformal map");
-  solver.set_simplicial(true);
-  std::vector<Triplet> trip;
-  while (r.max_angle_defect > options.tolerance && ni > 0) {
-    if (r.iterations >= options.max_iterations) {
-      r.note = "Newton with flips did not converge in " + std::to_string(options.max_iterations) +
-               " iterations (angle defect " + std::to_string(r.max_angle_defect) + ")";
-      return r;
-    }
-    ++r.iterations;
-    // Hessian: the cotan Laplacian of the current triangulation on the free vertices. Its
-    // pattern changes with the flips; factorize() analyzes again when it does.
-    trip.clear();
-    for (int f = 0; f < s.tri.num_faces(); ++f)
-      for (int k = 0; k < 3; ++k) {
-        const int a = index[s.tri.fv[f][(k + 1) % 3]], b = index[s.tri.fv[f][(k + 2) % 3]];
-        const double w = 0.5 * s.cot[f][k];
-        if (a >= 0) trip.emplace_back(a, a, w);
-        if (b >= 0) trip.emplace_back(b, b, w);
-        if (a >= 0 && b >= 0) {
-          trip.emplace_back(a, b, -w);
-          trip.emplace_back(b, a, -w);
-        }
-      }
-    SparseMatrix H(ni, ni);
-    H.setFromTriplets(trip.begin(), trip.end());
-    Eigen::VectorXd rhs(ni);
-    for (int i = 0; i < n; ++i)
-      if (index[i] >= 0) rhs[index[i]] = s.defect[i];
-    Eigen::VectorXd step;
-    try {
-      solver.factorize(H);
-      step = solver.solve(rhs);
-    } catch (const std::exception& e) {
-      r.note = std::string("Newton system failed: ") + e.what();
-      return r;
-    }
-    // The same backtracking as discrete_conformal_map(): a step is taken when the energy still
-    // falls at its end (slope ≤ 0) or the largest defect fell.
-    const double slope0 = -rhs.dot(step);
-    double tstep = 1;
-    bool taken = false;
-    for (int tries = 0; tries < options.max_halvings && !taken; ++tries, tstep *= 0.5) {
-      Eigen::VectorXd u = r.u;
-      for (int i = 0; i < n; ++i)
-        if (index[i] >= 0) u[i] += tstep * step[index[i]];
-      State trial;
-      trial.tri = s.tri;
-      int trial_flips = 0;
-      if (!evaluate(trial, u, fixed, correction, trial_flips)) continue;
-      double slope = 0;
-      for (int i = 0; i < n; ++i)
-        if (index[i] >= 0) slope -= trial.defect[i] * step[index[i]];
-      const double worst = trial.defect.cwiseAbs().maxCoeff();
-      if ((slope <= 0 && slope0 < 0) || worst < r.max_angle_defect) {
-        r.u = std::move(u);
-        s = std::move(trial);
-        flips += trial_flips;
-        r.max_angle_defect = worst;
-        taken = true;
-      }
-    }
-    if (!taken) {
-      r.note = "Newton with flips: line search failed (angle defect " +
-               std::to_string(r.max_angle_defect) + ")";
-      return r;
-    }
-  }
+  // The Hessian's pattern changes with the flips; factorize() analyzes again when it does.
+  conformal::NewtonSettings settings;
+  settings.max_iterations = options.max_iterations;
+  settings.tolerance = options.tolerance;
+  settings.max_halvings = options.max_halvings;
+  settings.name = "Newton with flips";
+  const auto trial = [&](const Eigen::VectorXd& u, State& t) {
+    return evaluate(t, u, fixed, correction);
+  };
+  if (!conformal::take_outcome(
+          conformal::newton(fixed, r.u, s, trial, settings, "intrinsic discrete conformal map"), r))
+    return r;
   for (int e = 0; e < s.tri.num_edges(); ++e) r.flipped_edges += !s.tri.mesh_edge[e];
-  if (!lay_out(s, n, r.uv) || !r.uv.allFinite()) {
+  std::vector<std::array<int, 3>> across(s.tri.num_faces());
+  for (int f = 0; f < s.tri.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int e = s.tri.fe[f][k];
+      const int side = s.tri.side_face[e][0] == f && s.tri.side_corner[e][0] == k ? 1 : 0;
+      across[f][k] = s.tri.side_face[e][side];
+    }
+  if (!conformal::lay_out(s.m, across, n, r.uv) || !r.uv.allFinite()) {
     r.note = "layout of the intrinsic triangulation did not reach every face";
     return r;
   }

@@ -9,6 +9,7 @@
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/flatten_disk.h"
 #include "cutflow/flatten/intrinsic_conformal.h"
+#include "cutflow/flatten/untangle_map.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/geometry/topology.h"
 
@@ -58,7 +59,9 @@ TEST_CASE(
     "discrete conformal: a spherical cap gets exactly the lengths l e^((ui+uj)/2), its rim exactly "
     "its own") {
   const TriangleMesh cap = sphere_cap();
-  const FlattenDiskResult r = flatten_disk(cap);
+  FlattenDiskOptions exact_only;
+  exact_only.compare_harmonic = false;
+  const FlattenDiskResult r = flatten_disk(cap, exact_only);
   REQUIRE(r.discrete_conformal);
   CAPTURE(r.discrete_conformal_iterations);
   CHECK(r.discrete_conformal_iterations >= 2);   // nonlinear: the linear u is only the start
@@ -91,6 +94,25 @@ TEST_CASE(
   const FlattenDiskResult h = flatten_disk(cap, harmonic);
   CHECK_FALSE(h.discrete_conformal);
   CHECK(h.flipped_triangles == 0);
+  // By default both are computed and the lower mean |log area| is returned, flip-free, with every
+  // rim edge at its 3D length.
+  const auto mean_abs = [&](const FlattenDiskResult& x) {
+    for (int f = 0; f < cap.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) corners.row(3 * f + k) = x.uv.row(cap.F(f, k));
+    return distortion_metrics(cap, corners).area_distortion_mean_abs_log;
+  };
+  const FlattenDiskResult best = flatten_disk(cap);
+  CAPTURE(mean_abs(r));
+  CAPTURE(mean_abs(h));
+  CHECK(mean_abs(best) <= std::min(mean_abs(r), mean_abs(h)) + 1e-12);
+  CHECK(best.discrete_conformal == (mean_abs(r) <= mean_abs(h)));
+  CHECK(best.flipped_triangles == 0);
+  CHECK(best.boundary_simple);
+  for (size_t i = 0; i < best.boundary.size(); ++i) {
+    const int a = best.boundary[i], b = best.boundary[(i + 1) % best.boundary.size()];
+    const double l3 = (cap.V.row(a) - cap.V.row(b)).norm();
+    CHECK(std::abs((best.uv.row(a) - best.uv.row(b)).norm() - l3) < 1e-9 * l3);
+  }
 }
 
 TEST_CASE(
@@ -150,4 +172,77 @@ TEST_CASE("intrinsic conformal: a flat disk needs no flip and is its own layout"
       const double l3 = (d.V.row(i) - d.V.row(j)).norm();
       CHECK(std::abs((r.uv.row(i) - r.uv.row(j)).norm() - l3) < 1e-9 * (1 + l3));
     }
+}
+
+namespace {
+
+// untangle_map() of `uv` on a flat disk: the map before and after, and what it reported.
+struct Untangled {
+  Eigen::MatrixX2d before, after;
+  int flips = 0;  // count_flipped_faces() before
+  UntangleResult result;
+  int changed = 0;  // vertices whose position changed
+};
+
+Untangled untangle(const TriangleMesh& d, const std::vector<char>& fixed, Eigen::MatrixX2d uv) {
+  Untangled u;
+  u.before = uv;
+  u.flips = count_flipped_faces(d, uv);
+  u.result = untangle_map(d, fixed, uv);
+  u.after = uv;
+  for (int i = 0; i < uv.rows(); ++i) u.changed += u.before.row(i) != u.after.row(i);
+  return u;
+}
+
+}  // namespace
+
+TEST_CASE("untangle: one interior vertex dragged across its neighbours goes back inside its ring") {
+  const TriangleMesh d = test::flat_disk(6);
+  Eigen::MatrixX2d uv = d.V.leftCols(2);
+  uv.row(1) << 0.45, 0.05;  // vertex 1 (ring 1, at (1/6, 0)) beyond its ring-2 neighbours
+  const Untangled u = untangle(d, boundary_flags(d), uv);
+  REQUIRE(u.flips > 0);
+  CHECK(u.result.flipped_before == u.flips);
+  CHECK(u.result.flipped_after == 0);
+  CHECK(count_flipped_faces(d, u.after) == 0);
+  CHECK(u.result.moved_vertices == 1);  // its ring was not tangled: it alone moves
+  CHECK(u.changed == 1);                // every other vertex exactly where it was
+  CHECK((u.after.row(1) - u.before.row(1)).norm() > 0.1);
+  CHECK(u.after.row(1).norm() < 2.0 / 6);  // inside its ring (radius 1/3 about the centre)
+}
+
+TEST_CASE("untangle: two swapped interior neighbours are untangled, the boundary kept") {
+  const TriangleMesh d = test::flat_disk(6);
+  const std::vector<char> fixed = boundary_flags(d);
+  Eigen::MatrixX2d uv = d.V.leftCols(2);
+  // The centre and vertex 1 swap places: each one's ring contains the other.
+  uv.row(0) = d.V.row(1).leftCols(2);
+  uv.row(1) << 0, 0;
+  const Untangled u = untangle(d, fixed, uv);
+  REQUIRE(u.flips > 0);
+  CHECK(u.result.flipped_after == 0);
+  CHECK(count_flipped_faces(d, u.after) == 0);
+  for (int v = 0; v < d.num_vertices(); ++v)
+    if (fixed[v]) CHECK(u.after.row(v) == u.before.row(v));
+  CHECK(u.result.moved_vertices >= 1);
+  CHECK(u.changed <= 20);  // local: the two and their rings at most (127 vertices)
+}
+
+TEST_CASE("untangle: a flipped face of fixed vertices stays flipped and is reported") {
+  const TriangleMesh d = test::flat_disk(2);
+  Eigen::MatrixX2d uv = d.V.leftCols(2);
+  uv.row(0) << 0.9, 0.9;  // the centre, fixed, out beyond the rim
+  const Untangled u = untangle(d, std::vector<char>(d.num_vertices(), 1), uv);
+  REQUIRE(u.flips > 0);
+  CHECK(u.result.flipped_after == u.flips);
+  CHECK(u.result.moved_vertices == 0);
+  CHECK(u.changed == 0);
+}
+
+TEST_CASE("untangle: a map without flips is returned unchanged") {
+  const TriangleMesh d = test::flat_disk(4);
+  const Untangled u = untangle(d, boundary_flags(d), d.V.leftCols(2));
+  CHECK(u.flips == 0);
+  CHECK(u.result.passes == 0);
+  CHECK(u.changed == 0);
 }

@@ -83,6 +83,12 @@ struct Chart {
   /// The exact discrete conformal metric's mean |log area| (FlattenDiskResult's; NaN if it did
   /// not converge).
   double discrete_mean_abs_log_area = std::numeric_limits<double>::quiet_NaN();
+  /// The exact map on an intrinsic Delaunay triangulation was kept: the edges it flipped, and the
+  /// flipped straight-drawn faces untangle_map() removed by moving untangled_vertices interior
+  /// vertices (FlattenDiskResult's; 0 otherwise).
+  int discrete_conformal_flips = 0;
+  int untangled_triangles = 0;
+  int untangled_vertices = 0;
   /// FlattenMap::Isometric: isometric_map() replaced the conformal (or fallback) map; `metrics`
   /// and the flags are those of the isometric map, conformal_metrics those of its start.
   bool isometric = false;

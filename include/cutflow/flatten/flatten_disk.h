@@ -66,8 +66,14 @@ struct FlattenDiskOptions {
   /// (0b) If that Newton does not converge (it stops at a triangle inequality, as a rule), solve
   /// again on an intrinsic Delaunay triangulation (intrinsic_conformal.h: edge flips, so it
   /// cannot stop there), kept under the same tests with the mesh's faces straight between the
-  /// laid-out vertices.
+  /// laid-out vertices, after untangle_map() moved the interior vertices of any of those faces
+  /// that flip (untangle_map.h).
   bool intrinsic_flips = true;
+  /// (0c) When an exact map of (0) or (0b) is kept, steps (4)–(6) run as well and the map with
+  /// the lower mean |log area| is returned (both keep every boundary length): the exact map
+  /// realises each vertex's angle defect, the harmonic one the flow's face-spread linear u,
+  /// which on coarse charts is up to 1.8× lower. Off: the exact map whenever it is kept.
+  bool compare_harmonic = true;
 };
 
 /// \brief How the interior was placed.
@@ -98,6 +104,10 @@ struct FlattenDiskResult {
       0;  ///< Newton iterations of steps (0) and (0b), whether kept or not
   int discrete_conformal_flips =
       0;  ///< edges flipped in the kept map of step (0b) (0 for step (0))
+  /// Step (0b) kept: flipped faces of its straight-drawn mesh that untangle_map() removed, and
+  /// the interior vertices it moved to do so (0 when none flipped).
+  int untangled_triangles = 0;
+  int untangled_vertices = 0;
   std::string
       discrete_conformal_note;  ///< why step (0) was not kept (empty if it was, or not tried)
   /// Area-weighted mean |log(Ã/A)| of the exact discrete conformal metric's triangles (what a
