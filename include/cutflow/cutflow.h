@@ -80,7 +80,10 @@ struct Options {
   /// order, carried through the loader's repairs: merged vertices take the maximum), or
   /// "PATH.ply:NAME", the scalar vertex property NAME of a PLY (the input itself, or one with
   /// its vertices in its order; vertex_penalty.h), added to
-  /// α_L in the cut's length term: E_total gains ∫_γ η ds/√A. "": none. After preprocessing,
+  /// α_L in the cut's length term: E_total gains ∫_γ η ds/√A. Under max_distortion it is
+  /// relative: the weight is α_L + max(α_L, α_min) η at every α_L the search tries, α_min 0.001
+  /// for Hencky (distortion_target.h), so η = 10 makes a seam there cost 11 times as much.
+  /// "": none. After preprocessing,
   /// carried onto the preprocessed surface by closest point (transfer_fields.h).
   std::string penalty;
   /// How the penalty enters the length step (length_smoothing.h, PenaltyForm): "divergence"

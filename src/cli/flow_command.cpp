@@ -105,8 +105,10 @@ const std::vector<CliOption> kFlowOptions = with_output_options({
     {"--penalty", "FILE",
      "seam control: one penalty >= 0 per input vertex, a number a line in "
      "the mesh file's vertex order, or PLY.ply:NAME (the vertex property "
-     "NAME of a PLY, e.g. the input's), added to --length where the cut "
-     "runs (seams avoid high values; carried onto a remeshed surface)"},
+     "NAME of a PLY, e.g. the input's): where the cut runs its weight is "
+     "W + eta with --length W, alpha_L + max(alpha_L, 0.001) eta under the "
+     "distortion target (Hencky; seams avoid high values; carried onto a "
+     "remeshed surface)"},
     {"--penalty-form", "F",
      "how the penalty enters the length step: divergence (default: "
      "seams also pushed down its gradient) | diagonal (the paper's Eq. 29 "

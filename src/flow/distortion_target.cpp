@@ -25,6 +25,8 @@ double predicted_mean_abs_log_area(const Eigen::VectorXd& u, const TriangleMesh&
   return area > 0 ? weighted / area : 0.0;
 }
 
+double penalty_alpha_floor(DistortionEnergy energy) { return default_length_weight(energy) / 50; }
+
 double retarget(double predicted_target, double predicted, double flattened) {
   CUTFLOW_CHECK(predicted_target > 0, "distortion target: the predicted target must be positive");
   if (!(flattened > 0) || !(predicted > 0)) return predicted_target;
@@ -38,6 +40,22 @@ const TriangleMesh& cut_mesh_of(const MultiRegionFlow& f) { return f.cut().tm; }
 // The record whose state the flow holds after run() (MultiRegionFlow: its lowest E_total).
 int written_record(const CutFlow& f) { return static_cast<int>(f.history().size()) - 1; }
 int written_record(const MultiRegionFlow& f) { return f.iteration_written(); }
+
+// A stage's options at length weight α. A seam penalty η (--penalty, --hide-from) is relative
+// here: the length step's weight is α + max(α, α_min) η and E_penalty is max(α, α_min) ∫_γ η ds,
+// α_min = 1/50 of the energy's default weight (0.001 for Hencky), so the penalty keeps its share
+// of the length term while the search moves α, down to α_min. Added as in the paper (α + η), a
+// fixed η took over as the search lowered α; fully relative (α(1 + η)) it vanished with α.
+// Example 04's camera, W 10, normals:8, Hencky, D 0.1, visible cut and flattened mean |log area|
+// against the free run: spot 15% at 2.67x (α + η), 80% at 1.13x (α(1 + η)), 43% at 1.27x (this);
+// decimated_knight 17% at 3.94x, 60% at 1.32x, 44% at 1.36x.
+CutFlowOptions with_length_weight(const CutFlowOptions& options, double alpha) {
+  CutFlowOptions o = options;
+  o.length_weight = alpha;
+  if (o.length_penalty.size() > 0)
+    o.length_penalty *= std::max(alpha, penalty_alpha_floor(options.energy));
+  return o;
+}
 
 template <class Flow, class Phi, class Record>
 DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
@@ -61,8 +79,7 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
   double alpha_meet = 0, alpha_fail = std::numeric_limits<double>::infinity();
   Phi start = phi0;
   for (int stage = 0; stage < target.max_stages; ++stage) {
-    CutFlowOptions o = options;
-    o.length_weight = alpha;
+    CutFlowOptions o = with_length_weight(options, alpha);
     if (stage > 0) o.max_iterations = std::min(options.max_iterations, target.stage_iterations);
     out = std::make_unique<Flow>(tm, start, o);
     const StopReason why = out->run(on_iteration);
@@ -138,9 +155,7 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
   if (chosen != static_cast<int>(result.path.size()) - 1) {
     // Rebuild the chosen stage's state: its level set is a redistanced distance function, so
     // the constructor's redistancing keeps its zero set.
-    CutFlowOptions o = options;
-    o.length_weight = result.final_alpha;
-    out = std::make_unique<Flow>(tm, ends[chosen], o);
+    out = std::make_unique<Flow>(tm, ends[chosen], with_length_weight(options, result.final_alpha));
     out->evaluate();
   }
   return result;

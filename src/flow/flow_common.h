@@ -75,13 +75,15 @@ inline bool has_length_step(const CutFlowOptions& options) {
 }
 
 // Trust region on the implicit length step: the largest τ = time_step·2^−k whose diffusion
-// length √(τα) is at most 1.5 mean edge lengths. At α 0.01 on spot this is time_step itself;
-// at α 1 (Dirichlet's default) the length step alone would otherwise shrink the seams by a
-// quarter of the surface's size per step.
+// length √(τw) is at most 1.5 mean edge lengths, w the step's largest weight (α_L, or
+// max(α_L + η) with a seam penalty). At α 0.01 on spot this is time_step itself; at α 1
+// (Dirichlet's default) the length step alone would otherwise shrink the seams by a quarter of
+// the surface's size per step.
 inline double length_step_cap(const CutFlowOptions& options, double mean_edge) {
   double tau = options.time_step;
   const double bound = (1.5 * mean_edge) * (1.5 * mean_edge);
-  for (int k = 0; k < 30 && tau * options.length_weight > bound; ++k) tau *= 0.5;
+  const double w = max_length_weight(options);
+  for (int k = 0; k < 30 && tau * w > bound; ++k) tau *= 0.5;
   return tau;
 }
 

@@ -10,10 +10,12 @@
 #include "cutflow/cut/extract_cut_mesh.h"
 #include "cutflow/cutflow.h"
 #include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/distortion_target.h"
 #include "cutflow/flow/symmetry.h"
 #include "cutflow/flow/visibility.h"
 #include "cutflow/geometry/closest_point.h"
 #include "cutflow/geometry/operators.h"
+#include "cutflow/levelset/multi_level_set.h"
 
 #include <Eigen/Geometry>
 
@@ -392,8 +394,92 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "hide from a camera: decimated_knight keeps half the visible cut or less at no more "
-    "distortion" *
+    "penalty under the alpha search: relative, the length weight is alpha + max(alpha, "
+    "alpha_min) eta") {
+  // With a constant η = c the penalty is c max(α, α_min) ℓ at every stage of the search, whatever
+  // its α: relative above α_min = 0.001 (Hencky), fixed below. Added to α (the paper's α + η) it
+  // was c ℓ, and took over as the search lowered α.
+  const TriangleMesh s = test::icosphere(3);
+  const double c = 3, floor = penalty_alpha_floor(DistortionEnergy::Hencky);
+  CHECK(floor == doctest::Approx(0.001));
+  CutFlowOptions opt;
+  opt.energy = DistortionEnergy::Hencky;
+  opt.max_iterations = 4;
+  opt.length_penalty = Eigen::VectorXd::Constant(s.num_vertices(), c);
+  DistortionTargetOptions target;
+  target.max_distortion = 10;  // always met: α grows every stage, 2.5e-4, 1e-3, 4e-3
+  target.alpha_start = 2.5e-4;
+  target.stage_iterations = 3;
+  target.max_stages = 3;
+  std::unique_ptr<MultiRegionFlow> flow;
+  std::vector<MultiRegionRecord> records;
+  std::vector<double> alphas;
+  const DistortionTargetResult r = cut_to_distortion_target(
+      s, initial_multi_level_set(s, "normals:4"), opt, target, flow,
+      [&](const MultiRegionRecord& rec) { records.push_back(rec); },
+      [&](const AlphaStage& st) { alphas.push_back(st.alpha); });
+  REQUIRE(alphas.size() == 3);
+  CHECK(alphas[2] == doctest::Approx(16 * alphas[0]));
+  REQUIRE(records.size() >= 6);
+  int below = 0, above = 0;
+  for (const MultiRegionRecord& rec : records) {
+    const double l = rec.cut_length_normalized;
+    REQUIRE(l > 0);
+    const double alpha = (rec.E_total - rec.E_distortion - rec.E_penalty) / l;
+    CAPTURE(alpha);
+    CHECK(rec.E_penalty == doctest::Approx(c * std::max(alpha, floor) * l).epsilon(1e-6));
+    below += alpha < 0.5 * floor;
+    above += alpha > 2 * floor;
+  }
+  CHECK(below > 0);
+  CHECK(above > 0);
+  // The returned flow holds the chosen stage's α and its penalty.
+  REQUIRE(flow);
+  CHECK(flow->options().length_weight == r.final_alpha);
+  CHECK(flow->options().length_penalty.maxCoeff() ==
+        doctest::Approx(c * std::max(r.final_alpha, floor)));
+}
+
+TEST_CASE(
+    "hide from a camera at the defaults: hand.off keeps half the visible cut or less at no more "
+    "than 1.3x the flattened distortion" *
+    doctest::test_suite("slow")) {
+  // What users run: normals:8, Hencky, the distortion target 0.1 (the alpha search). With the
+  // penalty added to alpha_L (alpha_L + eta) the search lowered alpha_L under a fixed eta:
+  // decimated_knight ended with 17% of the free run's visible cut at 3.9x its flattened mean
+  // |log area| (0.608 against 0.154), hand.off 0% at 2.56x.
+  // Relative, alpha_L + max(alpha_L, 0.001) eta (distortion_target.h): on hand.off 42% at 1.02x
+  // (was 0% at 2.56x); decimated_knight 44% at 1.36x, still above the bound (example 04).
+  const std::string mesh = test::shared_mesh("hand.off");
+  Options opt;
+  opt.init = "normals:8";
+  opt.energy = "hencky";
+  opt.max_distortion = 0.1;
+  const Result plain = cut_file(mesh, opt);
+  REQUIRE(plain.flattening);
+  const Eigen::Vector3d c = plain.surface.V.colwise().mean();
+  const double radius = (plain.surface.V.rowwise() - c.transpose()).rowwise().norm().maxCoeff();
+  const Eigen::Vector3d camera = c + 3 * radius * Eigen::Vector3d(1, 0.4, 1).normalized();
+  opt.hide_from = {std::to_string(camera.x()) + "," + std::to_string(camera.y()) + "," +
+                   std::to_string(camera.z())};
+  const Result hidden = cut_file(mesh, opt);
+  REQUIRE(hidden.status != "error");
+  REQUIRE(hidden.flattening);
+  const double v0 = visible_length(plain.surface, plain.cut_polylines, camera);
+  const double v1 = visible_length(plain.surface, hidden.cut_polylines, camera);
+  const double d0 = plain.flattening->metrics.area_distortion_mean_abs_log;
+  const double d1 = hidden.flattening->metrics.area_distortion_mean_abs_log;
+  CAPTURE(v0);
+  CAPTURE(v1);
+  CAPTURE(d0);
+  CAPTURE(d1);
+  CHECK(v1 <= 0.5 * v0);
+  CHECK(d1 <= 1.3 * d0);
+}
+
+TEST_CASE(
+    "hide from a camera at a fixed weight: decimated_knight keeps half the visible cut or less "
+    "at no more distortion" *
     doctest::test_suite("slow")) {
   // The target on a mesh where the penalized flow from the initial plane stalled: the
   // penalty blocked the seams' growth (E_distortion 38.9 against the free run's 9.1; visible cut

@@ -22,6 +22,11 @@
 ///   3e-9 lowered it from 0.070 to 0.063 only).
 /// The result is the stage that met the target with the shortest seams; when none did, the
 /// stage with the lowest predicted distortion, and `reached` is false.
+///
+/// A seam penalty η (CutFlowOptions::length_penalty) is relative during the search: every stage
+/// runs with the weight α + max(α, α_min) η, i.e. length_penalty scaled by max(α, α_min), with
+/// α_min = penalty_alpha_floor(): the penalty keeps its share of the length term as α moves (a
+/// fixed α + η took over as the search lowered α), and does not vanish with a tiny α.
 
 #include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/multi_region_flow.h"
@@ -65,6 +70,10 @@ struct DistortionTargetResult {
   bool reached = false;          ///< whether the chosen stage meets the predicted target
   StopReason last_stop = StopReason::MaxIterations;  ///< Interrupted ends the search at once
 };
+
+/// \brief The smallest scale of a seam penalty during the search: 1/50 of the energy's default
+/// length weight (0.001 for Hencky, 0.02 for Dirichlet).
+double penalty_alpha_floor(DistortionEnergy energy);
 
 /// \brief The flow's predicted distortion: Σ_f A_f·(|2u_a|+|2u_b|+|2u_c|)/3 / Σ_f A_f over the
 /// cut mesh's faces (u of the last evaluation).
