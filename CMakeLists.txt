@@ -102,7 +102,6 @@ add_library(cutflow
   src/geometry/transfer_fields.cpp
   src/flow/density.cpp
   src/flow/one_sided_patch.cpp
-  src/flow/cut_flow.cpp
   src/flow/flow_options.cpp
   src/levelset/init_spec.cpp
   src/levelset/multi_level_set.cpp

@@ -30,8 +30,8 @@
 // null when never reached. Prints one JSON object per mesh per line.
 
 #include "cutflow/core/json_writer.h"
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 
@@ -82,11 +82,11 @@ Run run_flow(const TriangleMesh& tm, const Eigen::VectorXd& phi0, const std::str
   opt.time_step = tau;
   auto t0 = Clock::now();
   try {
-    CutFlow flow(tm, phi0, opt);
+    MultiRegionFlow flow(tm, two_region_level_sets(phi0), two_region_descent(opt));
     r.setup_seconds = since(t0);
     double E0 = 0;
     t0 = Clock::now();
-    const StopReason stop = flow.run([&](const IterationRecord& rec) {
+    const StopReason stop = flow.run([&](const MultiRegionRecord& rec) {
       r.E.push_back(rec.E_total);
       r.t.push_back(since(t0));
       r.tau_used.push_back(rec.tau);

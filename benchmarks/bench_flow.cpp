@@ -30,7 +30,6 @@
 // (benchmarks/run_benchmarks.sh does).
 
 #include "cutflow/core/json_writer.h"
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/operators.h"
@@ -277,7 +276,8 @@ int main(int argc, char** argv) {
         if (multi.empty()) {
           r.field("flow", "two_region");
           const auto t0 = Clock::now();
-          CutFlow flow(tm, initial_level_set(tm, ""), opt);
+          MultiRegionFlow flow(tm, two_region_level_sets(initial_level_set(tm, "")),
+                               two_region_descent(opt));
           r.field("setup_seconds", since(t0));
           run_flow(flow);
         } else {

@@ -4,7 +4,7 @@
 
 #include "example_args.h"
 
-#include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/flow/write_outputs.h"
 
 #include <cmath>
@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
     CutFlowOptions options;
     options.length_weight = alpha;
     options.max_iterations = 150;
-    CutFlow flow(sphere, phi, options);
+    MultiRegionFlow flow(sphere, two_region_level_sets(phi), two_region_descent(options));
     const StopReason stop = flow.run();
     const auto& first = flow.history().front();
     const auto& last = flow.history().back();
@@ -42,8 +42,9 @@ int main(int argc, char** argv) {
     std::snprintf(name, sizeof name, "tennis_alpha_%.2f", alpha);
     std::filesystem::create_directories(out / name);
     const TriangleMesh positions = flow.cut_mesh_input_units();
-    write_cut_polylines_obj((out / name / "cut.obj").string(), flow.cut(), positions);
-    write_cut_mesh_obj((out / name / "cut_mesh.obj").string(), flow.cut(), positions);
+    const CutMesh cut = two_region_cut_mesh(flow.cut());
+    write_cut_polylines_obj((out / name / "cut.obj").string(), cut, positions);
+    write_cut_mesh_obj((out / name / "cut_mesh.obj").string(), cut, positions);
   }
   return 0;
 }

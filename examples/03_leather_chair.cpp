@@ -8,8 +8,8 @@
 
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/write_pattern.h"
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 
@@ -40,7 +40,8 @@ int main(int argc, char** argv) {
     options.energy = DistortionEnergy::Hencky;
     options.length_weight = default_length_weight(options.energy);
     options.max_iterations = 60;
-    CutFlow flow(tm, initial_level_set(tm, ""), options);
+    MultiRegionFlow flow(tm, two_region_level_sets(initial_level_set(tm, "")),
+                         two_region_descent(options));
     const StopReason stop = flow.run();
     const auto& first = flow.history().front();
     const auto& last = flow.history().back();
@@ -48,7 +49,7 @@ int main(int argc, char** argv) {
                 to_string(stop).c_str(), last.iter, first.E_hencky, last.E_hencky, first.cut_length,
                 last.cut_length);
 
-    CutMesh cut = flow.cut();
+    CutMesh cut = two_region_cut_mesh(flow.cut());
     cut.tm = flow.cut_mesh_input_units();  // flatten at true scale
     const FlattenResult flat = flatten_cut(cut);
     PatternSvgOptions svg;

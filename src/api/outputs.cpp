@@ -8,7 +8,7 @@
 #include "cutflow/flatten/chart_report.h"
 #include "cutflow/flatten/write_pattern_pdf.h"
 #include "cutflow/flatten/write_preview.h"
-#include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/flow_options.h"
 #include "cutflow/flow/write_outputs.h"
 #include "cutflow/report/write_report_html.h"
 

@@ -13,7 +13,6 @@
 #include "cutflow/core/vertex_values_file.h"
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/flatten/write_pattern.h"
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/distortion_target.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"

@@ -35,10 +35,8 @@ double retarget(double predicted_target, double predicted, double flattened) {
 
 namespace {
 
-const TriangleMesh& cut_mesh_of(const CutFlow& f) { return f.cut().tm; }
 const TriangleMesh& cut_mesh_of(const MultiRegionFlow& f) { return f.cut().tm; }
 // The record whose state the flow holds after run() (MultiRegionFlow: its lowest E_total).
-int written_record(const CutFlow& f) { return static_cast<int>(f.history().size()) - 1; }
 int written_record(const MultiRegionFlow& f) { return f.iteration_written(); }
 
 // A stage's options at length weight α. A seam penalty η (--penalty, --hide-from) is relative
@@ -162,15 +160,6 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
 }
 
 }  // namespace
-
-DistortionTargetResult cut_to_distortion_target(
-    const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFlowOptions& options,
-    const DistortionTargetOptions& target, std::unique_ptr<CutFlow>& flow,
-    const std::function<void(const IterationRecord&)>& on_iteration,
-    const std::function<void(const AlphaStage&)>& on_stage) {
-  return search<CutFlow, Eigen::VectorXd, IterationRecord>(tm, phi, options, target, flow,
-                                                           on_iteration, on_stage);
-}
 
 DistortionTargetResult cut_to_distortion_target(
     const TriangleMesh& tm, const Eigen::MatrixXd& phi, const CutFlowOptions& options,

@@ -1,8 +1,8 @@
 #pragma once
-// Internal: what both flows (CutFlow, MultiRegionFlow) share: their setup and iteration loop.
+// Internal: the flow's (MultiRegionFlow) setup and iteration loop, and the options it checks.
 
 #include "cutflow/core/errors.h"
-#include "cutflow/flow/cut_flow.h"
+#include "cutflow/flow/flow_options.h"
 #include "cutflow/flow/interrupt.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
@@ -97,34 +97,6 @@ inline bool widen_band_for_step(const CutFlowOptions& options, double mean_edge,
   if (!options.redistance || !(width > band.max_distance)) return false;
   band.max_distance = width;
   return true;
-}
-
-// The backtracking of both flows' step controls: while the last record (the trial) fails
-// `accepts` and retries remain, the trial is dropped, τ halved (it stays time_step·2^−k, so the
-// length step's cache hits) and `retry(τ)` redoes the step from its origin and evaluates it. The
-// kept record gets rejected_steps and, as stage "rejected_trials", the seconds of the dropped
-// trials minus `kept_seconds` each (work the retries reuse, already counted in the kept record).
-// Returns the τ of the kept trial.
-template <class Record, class Accepts, class Retry>
-double backtrack(std::vector<Record>& history, double tau, int max_retries, double kept_seconds,
-                 Accepts accepts, Retry retry) {
-  const size_t k = history.size() - 1;
-  int rejected = 0;
-  double rejected_seconds = 0;
-  while (rejected < max_retries && !accepts(history[k])) {
-    rejected_seconds += history[k].seconds - kept_seconds;
-    history.pop_back();
-    ++rejected;
-    tau *= 0.5;
-    retry(tau);
-  }
-  Record& r = history[k];
-  r.rejected_steps = rejected;
-  if (rejected > 0) {
-    r.stages["rejected_trials"] = rejected_seconds;
-    r.seconds += rejected_seconds;
-  }
-  return tau;
 }
 
 // Evaluates the initial cut if nothing is evaluated yet, then iterates (a step, its evaluation

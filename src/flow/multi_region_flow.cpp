@@ -118,33 +118,6 @@ Eigen::MatrixXd multi_shape_gradient(const MultiCutMesh& cut, const Eigen::Matri
   return sigma;
 }
 
-// Sliver smoothing (Sec. 6.2) per region: at cut vertices of sub-triangles with aspect ratio
-// above max_aspect, σ_{·,k} becomes the mean over its cut neighbours that also meet region k.
-Eigen::MatrixXd smooth_multi_slivers(const MultiCutMesh& cut, const Eigen::MatrixXd& sigma,
-                                     double max_aspect) {
-  const int m = cut.num_cut_vertices(), n0 = cut.num_parent_vertices;
-  const std::vector<char> sliver = sliver_cut_vertices(cut.tm, n0, m, max_aspect);
-  std::vector<std::vector<int>> nbr(m);
-  for (const auto& s : cut.segments) {
-    nbr[s[0] - n0].push_back(s[1] - n0);
-    nbr[s[1] - n0].push_back(s[0] - n0);
-  }
-  Eigen::MatrixXd out = sigma;
-  for (int c = 0; c < m; ++c) {
-    if (!sliver[c]) continue;
-    for (int k : cut.cut_vertex_regions(c)) {
-      double sum = 0;
-      int count = 0;
-      for (int j : nbr[c]) {
-        const auto R = cut.cut_vertex_regions(j);
-        if (std::find(R.begin(), R.end(), k) != R.end()) sum += sigma(j, k), ++count;
-      }
-      if (count > 0) out(c, k) = sum / count;
-    }
-  }
-  return out;
-}
-
 // A region that owns no vertex is gone for good: its column is set to a constant far above every
 // other value, so that neither the projection's row shifts nor the other columns' moves (the
 // redistancing clamps them to the band) let it win a vertex again. Without this, such columns
@@ -293,7 +266,7 @@ void MultiRegionFlow::step() {
   Eigen::MatrixXd density = gradient_density(options_.energy, cut_, yamabe_, dirichlet_, a_cut);
   const bool one_sided = options_.one_sided.enabled;
   if (one_sided) density.col(1).setZero();  // the distortion of region 0 only
-  sigma_ = smooth_multi_slivers(cut_, multi_shape_gradient(cut_, density), options_.sliver_aspect);
+  sigma_ = smooth_sliver_values(cut_, multi_shape_gradient(cut_, density), options_.sliver_aspect);
   const double patch_area = one_sided ? side_area(as_cut_mesh(cut_), yamabe_.faces.area, 0) : 0.0;
   const double area_speed = one_sided ? area_gradient(options_.one_sided, patch_area) : 0.0;
   if (one_sided) {  // dE_area/dA along the whole rim (one_sided_patch.h)

@@ -4,6 +4,7 @@
 
 #include <Eigen/SparseCholesky>
 
+#include <algorithm>
 #include <array>
 
 namespace cutflow {
@@ -21,25 +22,28 @@ std::vector<char> sliver_cut_vertices(const TriangleMesh& tm, int num_parent_ver
   return sliver;
 }
 
-Eigen::VectorXd smooth_sliver_values(const CutMesh& cut, const Eigen::VectorXd& sigma,
+Eigen::MatrixXd smooth_sliver_values(const MultiCutMesh& cut, const Eigen::MatrixXd& sigma,
                                      double max_aspect) {
   // Neumann data next to a sliver sub-triangle is unreliable; its neighbours along the cut are not.
-  const int m = cut.num_crossings(), n0 = cut.num_parent_vertices;
+  const int m = cut.num_cut_vertices(), n0 = cut.num_parent_vertices;
   const std::vector<char> sliver = sliver_cut_vertices(cut.tm, n0, m, max_aspect);
-  std::vector<std::array<int, 2>> nbr(m, {-1, -1});
-  for (const auto& seg : cut.segments) {
-    const int a = seg[0] - n0, b = seg[1] - n0;
-    (nbr[a][0] < 0 ? nbr[a][0] : nbr[a][1]) = b;
-    (nbr[b][0] < 0 ? nbr[b][0] : nbr[b][1]) = a;
+  std::vector<std::vector<int>> nbr(m);
+  for (const auto& s : cut.segments) {
+    nbr[s[0] - n0].push_back(s[1] - n0);
+    nbr[s[1] - n0].push_back(s[0] - n0);
   }
-  Eigen::VectorXd out = sigma;
-  for (int k = 0; k < m; ++k) {
-    if (!sliver[k]) continue;
-    double sum = 0;
-    int count = 0;
-    for (int j : nbr[k])
-      if (j >= 0) sum += sigma[j], ++count;
-    if (count > 0) out[k] = sum / count;
+  Eigen::MatrixXd out = sigma;
+  for (int c = 0; c < m; ++c) {
+    if (!sliver[c]) continue;
+    for (int k : cut.cut_vertex_regions(c)) {
+      double sum = 0;
+      int count = 0;
+      for (int j : nbr[c]) {
+        const auto R = cut.cut_vertex_regions(j);
+        if (std::find(R.begin(), R.end(), k) != R.end()) sum += sigma(j, k), ++count;
+      }
+      if (count > 0) out(c, k) = sum / count;
+    }
   }
   return out;
 }

@@ -7,7 +7,6 @@
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/flatten/split_chart.h"
 #include "cutflow/flatten/write_pattern.h"
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/curvature.h"
@@ -279,10 +278,10 @@ TEST_CASE(
 // case passes with the old candidate rule too): it guards the default path against fallbacks.
 TEST_CASE("flatten split: spot after the default two-region flow has no fallback") {
   const TriangleMesh tm = to_triangle_mesh(load_mesh(cutflow::test::bundled_spot()).mesh);
-  CutFlow flow(tm, initial_level_set(tm, ""), CutFlowOptions{});
+  MultiRegionFlow flow(tm, two_region_level_sets(initial_level_set(tm, "")),
+                       two_region_descent(CutFlowOptions{}));
   flow.run();
-  const CutMesh& cut_topology = flow.cut();
-  CutMesh cut = cut_topology;
+  CutMesh cut = two_region_cut_mesh(flow.cut());
   cut.tm = flow.cut_mesh_input_units();
   const FlattenResult fr = flatten_cut(cut, FlattenOptions{}, flow.yamabe().u);
   check_injective(fr);

@@ -4,9 +4,9 @@
 
 #include "support/mesh_generators.h"
 
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/distortion_energy.h"
 #include "cutflow/flow/initialize.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/mesh/load_mesh.h"
@@ -30,7 +30,7 @@ double dirichlet_energy_of(const TriangleMesh& tm, const Eigen::VectorXd& phi) {
 }
 
 // Spread of the cut's vertices away from the plane z = 0.
-double cut_height_range(const CutMesh& cut) {
+double cut_height_range(const MultiCutMesh& cut) {
   const auto z = cut.tm.V.col(2).tail(cut.num_crossings());
   return z.maxCoeff() - z.minCoeff();
 }
@@ -78,7 +78,7 @@ TEST_CASE("cut flow: one small step lowers E_total (sign of the flow)") {
     CutFlowOptions opt;
     opt.length_weight = alpha;
     opt.time_step = 5e-4;
-    CutFlow flow(tm, phi, opt);
+    MultiRegionFlow flow(tm, two_region_level_sets(phi), two_region_descent(opt));
     const double before = flow.evaluate().E_total;
     flow.step();
     const double after = flow.evaluate().E_total;
@@ -114,7 +114,7 @@ TEST_CASE("cut flow: a perturbed equator leaves the plane and lowers its energy 
   opt.length_weight = 0.5;
   opt.max_iterations = 60;
   opt.stop_window = 0;  // run all iterations
-  CutFlow flow(tm, phi, opt);
+  MultiRegionFlow flow(tm, two_region_level_sets(phi), two_region_descent(opt));
   flow.evaluate();
   const double height0 = cut_height_range(flow.cut());
   flow.run();
@@ -132,7 +132,8 @@ TEST_CASE("cut flow: spot from a plane cut lowers E_total over 50 iterations, cu
   CutFlowOptions opt;
   opt.max_iterations = 50;
   opt.stop_window = 0;
-  CutFlow flow(tm, initial_level_set(tm, ""), opt);
+  MultiRegionFlow flow(tm, two_region_level_sets(initial_level_set(tm, "")),
+                       two_region_descent(opt));
   flow.run();
   const auto& h = flow.history();
   REQUIRE(h.size() == 51);

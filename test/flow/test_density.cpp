@@ -10,8 +10,8 @@
 #include "cutflow/core/vertex_values_file.h"
 #include "cutflow/cut/extract_cut_mesh.h"
 #include "cutflow/cutflow.h"
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/density.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/operators.h"
 
 #include <cmath>
@@ -30,7 +30,7 @@ TriangleMesh ellipsoid(int levels) {
   return tm;
 }
 
-std::vector<Eigen::MatrixX3d> polylines_of(const CutMesh& cut, double scale) {
+std::vector<Eigen::MatrixX3d> polylines_of(const MultiCutMesh& cut, double scale) {
   std::vector<Eigen::MatrixX3d> out;
   for (const auto& line : cut_polylines(cut)) {
     Eigen::MatrixX3d p(line.size(), 3);
@@ -92,11 +92,11 @@ TEST_CASE(
   disk.V.rowwise().squaredNorm().minCoeff(&centre);
   CutFlowOptions opt;
   opt.max_iterations = 0;
-  CutFlow curvature(disk, phi, opt);
+  MultiRegionFlow curvature(disk, two_region_level_sets(phi), two_region_descent(opt));
   curvature.evaluate();
   CHECK(std::abs(curvature.parent_u()[centre]) < 1e-9);
   opt.density.kind = DensityOptions::Kind::Uniform;
-  CutFlow uniform(disk, phi, opt);
+  MultiRegionFlow uniform(disk, two_region_level_sets(phi), two_region_descent(opt));
   uniform.evaluate();
   const double area = face_areas(disk).sum();                 // ≈ π
   const double R_unit = R / std::sqrt(area);                  // the flow's unit-area radius
@@ -171,7 +171,7 @@ TEST_CASE("cut flow: a length schedule sets alpha per record, E_total at that al
   opt.max_iterations = 14;
   opt.stop_window = 2;  // the stop test may only end the run after the schedule
   const Eigen::VectorXd phi = tm.V.col(0).array() - 1.2;  // a small circle near the +x tip
-  CutFlow flow(tm, phi, opt);
+  MultiRegionFlow flow(tm, two_region_level_sets(phi), two_region_descent(opt));
   flow.run();
   const auto& h = flow.history();
   REQUIRE(h.size() >= 11);
@@ -193,7 +193,7 @@ TEST_CASE(
   opt.length_weight = 0;  // no length step: the explicit step is the only move
   opt.min_edge_move = 0.25;
   const Eigen::VectorXd phi = tm.V.col(0).array() - 1.2;
-  CutFlow flow(tm, phi, opt);
+  MultiRegionFlow flow(tm, two_region_level_sets(phi), two_region_descent(opt));
   flow.evaluate();
   const double min_edge = face_edge_lengths(tm).minCoeff();
   const double bound = opt.min_edge_move * min_edge;

@@ -4,9 +4,9 @@
 
 #include "support/mesh_generators.h"
 
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/distortion_energy.h"
 #include "cutflow/flow/initialize.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/mesh/load_mesh.h"
@@ -35,7 +35,7 @@ double distortion_of(const TriangleMesh& tm, const Eigen::VectorXd& phi, Distort
   opt.energy = energy;
   opt.length_weight = 0;
   opt.redistance = false;  // evaluate exactly this φ
-  CutFlow flow(tm, phi, opt);
+  MultiRegionFlow flow(tm, two_region_level_sets(phi), two_region_descent(opt));
   return flow.evaluate().E_distortion;
 }
 
@@ -156,7 +156,8 @@ TEST_CASE("distortion energies: each energy decreases over 40 iterations (spot, 
       opt.length_weight = default_length_weight(e);
       opt.max_iterations = 40;
       opt.stop_window = 0;
-      CutFlow flow(tm, initial_level_set(tm, ""), opt);
+      MultiRegionFlow flow(tm, two_region_level_sets(initial_level_set(tm, "")),
+                           two_region_descent(opt));
       flow.run();
       const auto& h = flow.history();
       CAPTURE(h.front().E_total);

@@ -6,7 +6,6 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/cut/extract_multi_cut_mesh.h"
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/levelset/multi_level_set.h"
@@ -169,73 +168,7 @@ TEST_CASE("multi cut: three regions on a sphere meet at triple points, valid sub
   CHECK_THROWS_AS(extract_multi_cut_mesh(tm, Eigen::MatrixXd::Zero(3, 3)), InvalidInputError);
 }
 
-TEST_CASE("multi flow: two regions reproduce CutFlow's rescaled and Hencky flows") {
-  const TriangleMesh tm = test::icosphere(3);
-  const Eigen::VectorXd phi = (tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array()).matrix();
-  Eigen::MatrixXd phi2(tm.num_vertices(), 2);
-  phi2 << phi, -phi;
-  for (auto energy : {DistortionEnergy::RescaledDirichlet, DistortionEnergy::Hencky}) {
-    CAPTURE(to_string(energy));
-    CutFlowOptions opt;
-    opt.energy = energy;
-    opt.length_weight = default_length_weight(energy);
-    opt.max_iterations = 4;
-    opt.stop_window = 0;
-    opt.velocity_smoothing = 0;  // the same σ in both flows (their automatic defaults differ)
-    opt.time_step = 1e-3;        // and the same τ: unclipped by either flow's move bound here
-    CutFlow two(tm, phi, opt);
-    MultiRegionFlow multi(tm, phi2, opt);
-    two.run();
-    multi.run();
-    REQUIRE(multi.history().size() == two.history().size());
-    for (size_t i = 0; i < two.history().size(); ++i) {
-      CAPTURE(i);
-      // Round-off only: the same cut, solves and adjoints, assembled in a different order.
-      CHECK(multi.history()[i].E_distortion ==
-            doctest::Approx(two.history()[i].E_distortion).epsilon(1e-9));
-      CHECK(multi.history()[i].E_total == doctest::Approx(two.history()[i].E_total).epsilon(1e-9));
-    }
-    CHECK(multi.history().back().E_total < multi.history().front().E_total);
-  }
-}
-
-TEST_CASE("multi flow: two regions reproduce CutFlow's energies over five iterations") {
-  const TriangleMesh tm = test::icosphere(3);
-  const Eigen::VectorXd phi = (tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array()).matrix();
-  Eigen::MatrixXd phi2(tm.num_vertices(), 2);
-  phi2 << phi, -phi;
-  CutFlowOptions opt;
-  opt.max_iterations = 5;
-  opt.stop_window = 0;
-  opt.velocity_smoothing = 0;  // the same σ in both flows (their automatic defaults differ)
-  opt.time_step = 1e-3;        // and the same τ: unclipped by either flow's move bound here
-  CutFlow two(tm, phi, opt);
-  MultiRegionFlow multi(tm, phi2, opt);
-  two.run();
-  multi.run();
-  REQUIRE(two.history().size() == 6);
-  REQUIRE(multi.history().size() == 6);
-  double worst = 0;
-  for (size_t i = 0; i < 6; ++i)
-    worst = std::max(worst, std::abs(multi.history()[i].E_total - two.history()[i].E_total) /
-                                two.history()[i].E_total);
-  MESSAGE("largest relative E_total difference over 6 evaluations: " << worst);
-  for (size_t i = 0; i < 6; ++i) {
-    const auto& a = two.history()[i];
-    const auto& b = multi.history()[i];
-    CAPTURE(i);
-    // Same cut meshes, same factorizations, same arithmetic up to summation order: round-off.
-    CHECK(b.E_dirichlet == doctest::Approx(a.E_dirichlet).epsilon(1e-9));
-    CHECK(b.cut_length == doctest::Approx(a.cut_length).epsilon(1e-9));
-    CHECK(b.E_total == doctest::Approx(a.E_total).epsilon(1e-9));
-    CHECK(b.tau == a.tau);
-    CHECK(b.crossings == a.crossings);
-    CHECK(b.triple_points == 0);
-  }
-  // and the level sets stay antisymmetric copies of CutFlow's φ (relative to the mesh size 1)
-  CHECK((multi.phi().col(0) - two.phi()).cwiseAbs().maxCoeff() < 1e-9);
-  CHECK((multi.phi().col(1) + two.phi()).cwiseAbs().maxCoeff() < 1e-9);
-}
+// Two regions from [φ, −φ] reproduce the former two-region flow: test_two_region_descent.cpp.
 
 TEST_CASE("multi flow: three regions on a sphere, one region per vertex after every step") {
   const TriangleMesh tm = test::icosphere(4);

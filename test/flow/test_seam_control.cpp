@@ -9,8 +9,8 @@
 #include "cutflow/core/errors.h"
 #include "cutflow/cut/extract_cut_mesh.h"
 #include "cutflow/cutflow.h"
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/distortion_target.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/flow/symmetry.h"
 #include "cutflow/flow/visibility.h"
 #include "cutflow/geometry/closest_point.h"
@@ -330,15 +330,16 @@ TEST_CASE("symmetry: a two-region flow from an off-centre plane keeps a mirror-s
   const TriangleMesh tm = test::icosphere(4);
   const SymmetryTransform t = symmetry_transform("plane:1,0,0,0", tm, 1.0);
   auto sym = std::make_shared<LevelSetSymmetrizer>(tm, t);
-  Eigen::VectorXd phi = tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array() +
-                        0.05 * (tm.V.col(0).array() * 5).sin();
+  Eigen::MatrixXd phi =
+      two_region_level_sets(tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array() +
+                            0.05 * (tm.V.col(0).array() * 5).sin());
   sym->choose_permutations(phi);
   sym->apply(phi);
   CutFlowOptions opt;
   opt.length_weight = 0.5;
   opt.max_iterations = 15;
   opt.symmetry = sym;
-  CutFlow flow(tm, phi, opt);
+  MultiRegionFlow flow(tm, phi, two_region_descent(opt));
   flow.run();
   std::vector<Eigen::MatrixX3d> lines;
   const TriangleMesh pos = flow.cut_mesh_input_units();
@@ -356,7 +357,7 @@ TEST_CASE("symmetry: a two-region flow from an off-centre plane keeps a mirror-s
   free_opt.symmetry = nullptr;
   const Eigen::VectorXd raw = tm.V.col(2).array() - 0.2 + 0.3 * tm.V.col(0).array() +
                               0.05 * (tm.V.col(0).array() * 5).sin();
-  CutFlow free_flow(tm, raw, free_opt);
+  MultiRegionFlow free_flow(tm, two_region_level_sets(raw), two_region_descent(free_opt));
   free_flow.run();
   std::vector<Eigen::MatrixX3d> free_lines;
   const TriangleMesh fpos = free_flow.cut_mesh_input_units();

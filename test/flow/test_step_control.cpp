@@ -1,5 +1,6 @@
-// Step controls of the two-region cut flow (CutFlowOptions::step_control): fixed, adaptive (the
-// pinned) and the line search on E_total (the default); and the CLI's --step flag.
+// Step controls of the cut flow from a plane (two regions, two_region_descent())
+// (CutFlowOptions::step_control): fixed, adaptive (the pinned) and the line search on E_total (the
+// default); and the CLI's --step flag.
 
 #include <doctest/doctest.h>
 
@@ -9,8 +10,8 @@
 #include "support/mesh_generators.h"
 
 #include "cutflow/core/errors.h"
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 
@@ -28,14 +29,15 @@ const TriangleMesh& spot_mesh() {
 }
 
 // The flow on spot from the default plane cut, `iters` iterations, no stopping test.
-std::vector<IterationRecord> spot_history(StepControl control, int iters, int nonmonotone = -1) {
+std::vector<MultiRegionRecord> spot_history(StepControl control, int iters, int nonmonotone = -1) {
   const TriangleMesh& tm = spot_mesh();
   CutFlowOptions opt;
   if (nonmonotone >= 0) opt.line_search.nonmonotone_window = nonmonotone;
   opt.step_control = control;
   opt.max_iterations = iters;
   opt.stop_window = 0;
-  CutFlow flow(tm, initial_level_set(tm, ""), opt);
+  MultiRegionFlow flow(tm, two_region_level_sets(initial_level_set(tm, "")),
+                       two_region_descent(opt));
   flow.run();
   return flow.history();
 }
@@ -71,7 +73,8 @@ TEST_CASE("step control: adaptive is unchanged on spot") {
   opt.max_iterations = 4;
   opt.time_step = 1e-3;  // the defaults of the time of the pin
   opt.velocity_smoothing = 0;
-  CutFlow flow(tm, initial_level_set(tm, ""), opt);
+  MultiRegionFlow flow(tm, two_region_level_sets(initial_level_set(tm, "")),
+                       two_region_descent(opt));
   flow.run();
   const auto& h = flow.history();
   REQUIRE(h.size() == 5);
@@ -92,7 +95,7 @@ TEST_CASE("step control: fixed takes tau = time_step every step") {
   opt.time_step = 2e-5;
   opt.max_iterations = 3;
   opt.stop_window = 0;
-  CutFlow flow(tm, phi, opt);
+  MultiRegionFlow flow(tm, two_region_level_sets(phi), two_region_descent(opt));
   flow.run();
   const auto& h = flow.history();
   REQUIRE(h.size() == 4);
@@ -109,7 +112,7 @@ TEST_CASE(
   const int iters = 70;  // long enough to backtrack with the monotone test
   for (const int M : {0, CutFlowOptions{}.line_search.nonmonotone_window}) {
     CAPTURE(M);
-    const std::vector<IterationRecord> h = spot_history(StepControl::LineSearch, iters, M);
+    const std::vector<MultiRegionRecord> h = spot_history(StepControl::LineSearch, iters, M);
     REQUIRE(h.size() == static_cast<size_t>(iters) + 1);  // rejected trials leave no record
     CutFlowOptions defaults;
     defaults.line_search.nonmonotone_window = M;

@@ -10,7 +10,6 @@
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/flow/smooth_along_cut.h"

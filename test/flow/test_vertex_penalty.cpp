@@ -8,8 +8,8 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/cut/extract_cut_mesh.h"
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/length_smoothing.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/flow/vertex_penalty.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/mesh/load_mesh.h"

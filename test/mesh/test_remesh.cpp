@@ -5,8 +5,8 @@
 
 #include "support/test_paths.h"
 
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/initialize.h"
+#include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/geometry/topology.h"
@@ -158,13 +158,13 @@ TEST_CASE("init: the default cuts each of two far-apart spheres") {
   CutFlowOptions opt;
   opt.max_iterations = 3;
   opt.stop_window = 0;
-  CutFlow flow(tm, phi, opt);
+  MultiRegionFlow flow(tm, two_region_level_sets(phi), two_region_descent(opt));
   flow.run();
   for (const auto& rec : flow.history()) {
     CAPTURE(rec.iter);
     CHECK(rec.cut_loops == 2);  // one seam per sphere, kept by the flow
   }
-  const Eigen::VectorXd phi_end = flow.phi();
+  const Eigen::VectorXd phi_end = flow.phi().col(0);
   CHECK(phi_end.tail(b.num_vertices()).minCoeff() < 0);
   CHECK(phi_end.tail(b.num_vertices()).maxCoeff() > 0);
 }

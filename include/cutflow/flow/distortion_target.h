@@ -28,7 +28,6 @@
 /// α_min = penalty_alpha_floor(): the penalty keeps its share of the length term as α moves (a
 /// fixed α + η took over as the search lowered α), and does not vanish with a tiny α.
 
-#include "cutflow/flow/cut_flow.h"
 #include "cutflow/flow/multi_region_flow.h"
 
 #include <functional>
@@ -84,12 +83,7 @@ double predicted_mean_abs_log_area(const Eigen::VectorXd& u, const TriangleMesh&
 /// replaced per stage). `flow` receives the chosen stage's flow, evaluated, ready for the
 /// outputs. `on_iteration` sees every record of every stage, `on_stage` every finished stage.
 /// \throws InvalidInputError on bad target options.
-DistortionTargetResult cut_to_distortion_target(
-    const TriangleMesh& tm, const Eigen::VectorXd& phi, const CutFlowOptions& options,
-    const DistortionTargetOptions& target, std::unique_ptr<CutFlow>& flow,
-    const std::function<void(const IterationRecord&)>& on_iteration = {},
-    const std::function<void(const AlphaStage&)>& on_stage = {});
-/// \brief The same for the N-region flow.
+/// The plane inits pass [φ, −φ] and two_region_descent() options.
 DistortionTargetResult cut_to_distortion_target(
     const TriangleMesh& tm, const Eigen::MatrixXd& phi, const CutFlowOptions& options,
     const DistortionTargetOptions& target, std::unique_ptr<MultiRegionFlow>& flow,

@@ -41,7 +41,7 @@ struct CutFlowOptions {
   /// Adaptive step: τ is halved (τ·2^−k) until the explicit step moves the cut at most this
   /// many mean edge lengths (95th percentile of |σ|; faster outliers are clipped).
   double max_move = 0.5;
-  /// StepControl::LineSearch (see CutFlow::run()). τ stays time_step·2^−k, so the length step's
+  /// StepControl::LineSearch (see MultiRegionFlow::run()). τ stays time_step·2^−k, so the length step's
   /// factorizations are shared across steps (LengthSmootherCache).
   struct LineSearch {
     /// Safety bound, as max_move of the adaptive step: the first trial τ moves the cut at most

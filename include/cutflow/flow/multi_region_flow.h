@@ -1,9 +1,10 @@
 #pragma once
 /// \file multi_region_flow.h
-/// \brief The conformal cut flow for N regions with the Dirichlet energy (paper App. A).
+/// \brief The conformal cut flow for N ≥ 2 regions (paper Fig. 9 and App. A) with the Dirichlet,
+/// rescaled Dirichlet or Hencky energy; two regions (the plane inits) are N = 2 from [φ, −φ].
 ///
-/// Same normalization and step as CutFlow (unit-area copy of the mesh, E_total = E_D + α ℓ/√A,
-/// adaptive τ, implicit length step, redistancing); per iteration:
+/// Normalization (flow_options.h): a unit-area copy of the mesh, E_total = E_D + α ℓ/√A; per
+/// iteration:
 ///  (1) extract_multi_cut_mesh() from the #V×N matrix φ;
 ///  (2) one Yamabe solve on the whole cut mesh, u = 0 on every cut vertex and on the mesh
 ///      boundary: the patches (components of one region's faces) decouple, so one factorization
@@ -91,7 +92,7 @@ class MultiRegionFlow {
   /// \param tm the input mesh (input units)
   /// \param phi #V×N initial level sets in input units (N ≥ 2), negative inside each region;
   ///        need not be distances (they are projected and redistanced)
-  /// \param options as for CutFlow (same meaning and units)
+  /// \param options see flow_options.h (units: the unit-area copy)
   /// \throws InvalidInputError if phi has the wrong shape or is not finite, or bad options.
   MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& phi,
                   const CutFlowOptions& options = {});
@@ -103,10 +104,11 @@ class MultiRegionFlow {
   /// \throws Error if evaluate() was not called.
   void step();
   /// \brief evaluate(); then up to max_iterations × (step(); evaluate(); energy guard, see (7))
-  /// with CutFlow's stopping test; CutVanished when a single region is left. At the end (also
-  /// when on_iteration throws) the flow goes back to the record of lowest E_total seen by this
-  /// run (φ restored, cut and Yamabe re-evaluated, no record added): the line search's
-  /// nonmonotone acceptance and kept exhausted trials leave the last record up to ~2% above it.
+  /// with the stopping test (CutFlowOptions::stop_window); CutVanished when a single region is
+  /// left. At the end (also when on_iteration throws) the flow goes back to the record of lowest
+  /// E_total seen by this run (φ restored, cut and Yamabe re-evaluated, no record added): the line
+  /// search's nonmonotone acceptance and kept exhausted trials leave the last record up to ~2%
+  /// above it.
   StopReason run(const std::function<void(const MultiRegionRecord&)>& on_iteration = {});
   /// \brief The index in history() of the record whose state φ, cut() and yamabe() hold: after
   /// run() the lowest E_total, else the last evaluation.

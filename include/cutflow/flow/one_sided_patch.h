@@ -13,7 +13,7 @@
 /// cut_flow.cpp). Without a target (A_t = 0) there is no area term, and the one-sided distortion
 /// alone shrinks the patch.
 ///
-/// The step caps that constant so a step's uniform move reaches A_t at most (CutFlow::step()):
+/// The step caps that constant so a step's uniform move reaches A_t at most (MultiRegionFlow::step()):
 /// uncapped, the patch zig-zags around its target. At equilibrium the inside's distortion
 /// pressure P balances the term short of A_t by about P·A_t/(2W) (relative), hence W = 30 by
 /// default: measured 0.6% short on a unit-sphere cap (target 1.5, 60 steps; W = 10: 1.6%, 100

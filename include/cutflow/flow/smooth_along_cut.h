@@ -3,6 +3,7 @@
 /// \brief Smoothing of the velocity σ along the cut: sliver smoothing (paper Sec. 6.2) and
 /// Sobolev smoothing (CutFlowOptions::velocity_smoothing).
 
+#include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/solve/yamabe.h"
 
 #include <array>
@@ -15,9 +16,10 @@ namespace cutflow {
 std::vector<char> sliver_cut_vertices(const TriangleMesh& tm, int num_parent_vertices, int count,
                                       double max_aspect);
 
-/// \brief 1D Laplacian smoothing along the cut (Sec. 6.2): at cut vertices of sub-triangles whose
-/// aspect ratio exceeds `max_aspect`, σ is replaced by the mean of its neighbours on the cut.
-Eigen::VectorXd smooth_sliver_values(const CutMesh& cut, const Eigen::VectorXd& sigma,
+/// \brief 1D Laplacian smoothing along the cut (Sec. 6.2), per region: at cut vertices of
+/// sub-triangles whose aspect ratio exceeds `max_aspect`, σ_{·,k} (#cut vertices × N) becomes the
+/// mean over its cut neighbours that also meet region k.
+Eigen::MatrixXd smooth_sliver_values(const MultiCutMesh& cut, const Eigen::MatrixXd& sigma,
                                      double max_aspect);
 
 }  // namespace cutflow

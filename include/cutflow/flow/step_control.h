@@ -11,7 +11,7 @@ namespace cutflow {
 /// - Fixed: τ = time_step every step, σ not clipped (the paper's plain explicit scheme, Sec. 6).
 /// - Adaptive: τ = time_step·2^−k, halved until the cut moves ≤ max_move mean edge lengths at the
 ///   95th percentile of |σ| (faster outliers clipped). The default.
-/// - LineSearch: backtracking on E_total (a true objective), see CutFlow::run().
+/// - LineSearch: backtracking on E_total (a true objective), see MultiRegionFlow::run().
 enum class StepControl { Fixed, Adaptive, LineSearch };
 /// "fixed", "adaptive", "line-search".
 std::string to_string(StepControl c);

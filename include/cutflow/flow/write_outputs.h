@@ -14,7 +14,7 @@
 namespace cutflow {
 
 /// \brief OBJ with `v` lines for the cut vertices and one `l` line per polyline.
-/// \param positions the cut mesh in output units (usually CutFlow::cut_mesh_input_units()).
+/// \param positions the cut mesh in output units (usually MultiRegionFlow::cut_mesh_input_units()).
 void write_cut_polylines_obj(const std::string& path, const CutMesh& cut,
                              const TriangleMesh& positions);
 
