@@ -145,10 +145,10 @@ struct FlattenResult {
 
 /// \brief Flattens every patch of `cut`.
 /// \param cut the cut mesh in the units the pattern should have (e.g.
-/// CutFlow::cut_mesh_input_units()
-///        positions with CutFlow::cut() topology).
+/// MultiRegionFlow::cut_mesh_input_units()
+///        positions with two_region_cut_mesh(MultiRegionFlow::cut()) topology).
 /// \param flow_u optional, per cut-mesh vertex: the flow's scale factor u (e.g.
-///        CutFlow::yamabe().u) for Chart::predicted_mean_abs_log_area; empty: no predictions.
+///        MultiRegionFlow::yamabe().u) for Chart::predicted_mean_abs_log_area; empty: none.
 /// \throws TopologyError if a patch cannot be cut into a disk; SolverError on a failed solve.
 FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options = {},
                           const Eigen::VectorXd& flow_u = Eigen::VectorXd());
