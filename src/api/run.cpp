@@ -130,6 +130,7 @@ std::string record_json(const MultiRegionRecord& r, bool two_region) {
   j.field("islands_removed", r.islands_removed);
   j.field("tau", r.tau).field("rejected_steps", r.rejected_steps).field("seconds", r.seconds);
   j.field("line_search_exhausted", r.line_search_exhausted);
+  if (r.patches_absorbed > 0) j.field("patches_absorbed", r.patches_absorbed);
   write_stages(j, r.stages);
   return j.str();
 }

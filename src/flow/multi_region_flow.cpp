@@ -587,6 +587,98 @@ void MultiRegionFlow::restore_best() {
   written_record_ = best_record_;
 }
 
+// run(), at the end: patches (components of one region) covering less than min_patch_area() of
+// the surface go to their neighbours one at a time, smallest first (each vertex to its
+// second-lowest level set, as the islands after a step). A hand-over is kept when E_total stays
+// within (1 + min_patch_rise()) of the written state's, else undone, so a small patch that
+// relieves much distortion stays (spot, α 0.00055, normals:8: handing over all 11 small patches
+// at once raised E_total by 34%). Such patches become charts nobody would cut out (spot, default
+// run: two charts of 0.09% and 0.10% of the area). One evaluation per small patch, and one more
+// if the last is undone; the kept state is a new record. Not for two regions (the plane inits
+// keep the two-region flow's behaviour). Returns whether it kept a hand-over.
+bool MultiRegionFlow::absorb_small_patches() {
+  const int before = written_record_;
+  if (!(min_patch_area_ > 0) || before < 0 || num_regions() <= 2) return false;
+  const double E_bound = history_[static_cast<size_t>(before)].E_total +
+                         min_patch_rise_ * std::abs(history_[static_cast<size_t>(before)].E_total);
+  const Eigen::VectorXd area = vertex_dual_areas(tm_);  // unit total
+  std::vector<std::vector<int>> nbr(static_cast<size_t>(tm_.num_vertices()));
+  for (int f = 0; f < tm_.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) nbr[tm_.F(f, c)].push_back(tm_.F(f, (c + 1) % 3));
+  std::vector<std::pair<int, int>> tried;  // (vertex, region) of patches whose hand-over failed
+  Eigen::MatrixXd accepted = phi_;
+  MultiRegionRecord kept;
+  int absorbed = 0, tries = 0;
+  bool last_kept = false;
+  for (;;) {
+    // The smallest untried patch under the bound that touches another region.
+    const std::vector<int> label = region_labels(accepted);
+    std::vector<int> comp(label.size(), -1), best;
+    double best_area = min_patch_area_;
+    for (int s = 0; s < static_cast<int>(label.size()); ++s) {
+      if (comp[s] >= 0) continue;
+      std::vector<int> queue{s};
+      comp[s] = s;
+      bool touches_other = false, untried = true;
+      double sum = 0;
+      for (size_t h = 0; h < queue.size(); ++h) {
+        const int v = queue[h];
+        sum += area[v];
+        for (const auto& t : tried) untried = untried && !(t.first == v && t.second == label[v]);
+        for (int u : nbr[v]) {
+          if (label[u] != label[s])
+            touches_other = true;
+          else if (comp[u] < 0)
+            comp[u] = s, queue.push_back(u);
+        }
+      }
+      if (touches_other && untried && sum < best_area) best_area = sum, best = queue;
+    }
+    if (best.empty()) break;
+    Eigen::MatrixXd phi = accepted;
+    const int k = label[best[0]];
+    for (int v : best) {
+      double second = std::numeric_limits<double>::infinity();
+      for (int r = 0; r < phi.cols(); ++r)
+        if (r != k) second = std::min(second, phi(v, r));
+      phi(v, k) = second + std::abs(second) + 1e-12;
+    }
+    project_level_set(phi);
+    if (options_.redistance) phi = redistance_multi(*redistancer_, phi, band_);
+    if (options_.symmetry) options_.symmetry->apply(phi);
+    retire_empty_regions(phi);
+    phi_ = phi;
+    pending_stages_.clear();
+    pending_islands_ = 0;
+    last_tau_ = 0;
+    evaluate();
+    ++tries;
+    const MultiRegionRecord r = history_.back();
+    history_.pop_back();
+    last_kept = std::isfinite(r.E_total) && r.crossings > 0 && r.E_total <= E_bound;
+    if (last_kept)
+      accepted = phi, kept = r, ++absorbed;
+    else
+      tried.emplace_back(best[0], k);
+  }
+  if (tries == 0) return false;
+  if (absorbed > 0 && last_kept) {  // the state held is the kept record's
+    history_.push_back(kept);
+  } else {  // the last try was undone: back to the accepted state
+    phi_ = accepted;
+    pending_stages_.clear();
+    evaluate();
+    if (absorbed == 0) {  // the written state itself
+      history_.pop_back();
+      written_record_ = before;
+      return false;
+    }
+  }
+  written_record_ = static_cast<int>(history_.size()) - 1;
+  history_.back().patches_absorbed = absorbed;
+  return true;
+}
+
 StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord&)>& on_iteration) {
   best_record_ = -1;
   keep_if_best();  // a state evaluated before run()
@@ -613,6 +705,7 @@ StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord
     throw;
   }
   restore_best();
+  if (absorb_small_patches() && on_iteration) on_iteration(history_.back());
   return why;
 }
 

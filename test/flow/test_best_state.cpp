@@ -6,11 +6,13 @@
 
 #include <doctest/doctest.h>
 
+#include "support/mesh_generators.h"
 #include "support/test_paths.h"
 
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/cutflow.h"
 #include "cutflow/flow/multi_region_flow.h"
+#include "cutflow/geometry/operators.h"
 #include "cutflow/levelset/multi_level_set.h"
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
@@ -86,4 +88,64 @@ TEST_CASE("api: report.json final is the written (lowest E_total) record and say
   for (const auto& p : r.cut_polylines)
     for (Eigen::Index k = 1; k < p.rows(); ++k) length += (p.row(k) - p.row(k - 1)).norm();
   CHECK(length == doctest::Approx(r.iterations[best].cut_length).epsilon(1e-6));
+}
+
+TEST_CASE("multi flow: a patch under min_patch_area goes to its neighbours when E_total allows") {
+  // Unit icosphere, three regions: north (z > 0.05), south, and a small cap of region 2 on the
+  // line between them (0.3% of the area, under the default 0.5%). With no iterations run() ends
+  // on the initial cut, then hands the cap to its neighbours (the line between north and south
+  // is whole again; measured: E_total 0.2035 -> 0.2066, within the default 2%).
+  const TriangleMesh tm = test::icosphere(4);
+  const Eigen::Vector3d centre = Eigen::Vector3d(1.0, 0.2, 0.05).normalized();
+  std::vector<int> labels(static_cast<size_t>(tm.num_vertices()));
+  for (int v = 0; v < tm.num_vertices(); ++v) {
+    const Eigen::Vector3d x = tm.V.row(v).transpose();
+    labels[v] = (x - centre).norm() < 0.12 ? 2 : x.z() > 0.05 ? 0 : 1;
+  }
+  const Eigen::VectorXd area = vertex_dual_areas(tm);
+  double cap = 0;
+  for (int v = 0; v < tm.num_vertices(); ++v) cap += labels[v] == 2 ? area[v] : 0.0;
+  const double fraction = cap / area.sum();
+  CAPTURE(fraction);
+  REQUIRE(fraction > 0.001);
+  REQUIRE(fraction < 0.005);
+  const Eigen::MatrixXd phi = level_set_from_labels(tm, labels, 3);
+  CutFlowOptions opt;
+  opt.energy = DistortionEnergy::Hencky;
+  opt.length_weight = 0.01;
+  opt.max_iterations = 0;
+  opt.stop_window = 0;
+  MultiRegionFlow absorbed(tm, phi, opt);
+  REQUIRE(absorbed.min_patch_area() == 0.005);  // the defaults
+  REQUIRE(absorbed.min_patch_rise() == 0.02);
+  absorbed.run();
+  const auto& h = absorbed.history();
+  REQUIRE(h.size() == 2);  // the initial cut, then the state without the cap
+  CHECK(absorbed.iteration_written() == 1);
+  CHECK(h[0].region_patches[2] == 1);
+  CHECK(h[1].region_patches[2] == 0);
+  CHECK(h[1].patches_absorbed == 1);
+  MESSAGE("cap " << fraction << " of the area: E_total " << h[0].E_total << " -> " << h[1].E_total
+                 << ", triple points " << h[0].triple_points << " -> " << h[1].triple_points);
+  CHECK(h[1].E_total <= h[0].E_total * (1 + absorbed.min_patch_rise()));
+  const double E_held =
+      absorbed.yamabe().hencky_energy.sum() + opt.length_weight * cut_length(absorbed.cut());
+  CHECK(E_held == doctest::Approx(h[1].E_total).epsilon(1e-12));  // the state held is the record's
+
+  MultiRegionFlow kept(tm, phi, opt);
+  kept.set_min_patch_area(0, 0.02);  // off
+  kept.run();
+  REQUIRE(kept.history().size() == 1);
+  CHECK(kept.history()[0].region_patches[2] == 1);
+
+  // A rise bound no state can meet: φ goes back, the written record is the initial one and the
+  // state held is its own (same E_total).
+  MultiRegionFlow back(tm, phi, opt);
+  back.set_min_patch_area(0.005, -0.5);
+  back.run();
+  REQUIRE(back.history().size() == 1);
+  CHECK(back.iteration_written() == 0);
+  const double E_state =
+      back.yamabe().hencky_energy.sum() + opt.length_weight * cut_length(back.cut());
+  CHECK(E_state == doctest::Approx(back.history()[0].E_total).epsilon(1e-12));
 }

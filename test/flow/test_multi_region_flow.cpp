@@ -349,6 +349,7 @@ TEST_CASE(
   opt.max_iterations = 30;
   opt.stop_window = 0;
   MultiRegionFlow flow(tm, initial_multi_level_set(tm, "normals:8"), opt);
+  flow.set_min_patch_area(0, 0);  // the steps only: no record after the last one
   flow.run();
   const auto& h = flow.history();
   REQUIRE(h.size() == 31);

@@ -76,6 +76,8 @@ struct MultiRegionRecord {
   /// Every trial failed the guard (line_search.max_retries halvings) and the smallest was kept:
   /// E_total may have risen above the reference (report.json: this field and a note).
   bool line_search_exhausted = false;
+  /// run()'s last record only: patches under min_patch_area() given to their neighbours.
+  int patches_absorbed = 0;
   double tau = 0;             ///< step leading here (0 for the initial cut)
   int cut_loops = 0;          ///< closed cut polylines
   int cut_open_chains = 0;    ///< open cut polylines (between triple points or boundary ends)
@@ -113,6 +115,16 @@ class MultiRegionFlow {
   /// \brief The index in history() of the record whose state φ, cut() and yamabe() hold: after
   /// run() the lowest E_total, else the last evaluation.
   int iteration_written() const { return written_record_; }
+  /// \brief At the end of run(), patches (components of one region) covering less than
+  /// `fraction` of the surface go to their neighbours one at a time, smallest first; each
+  /// hand-over is kept while E_total stays within (1 + rise) of the written state's, else undone.
+  /// The result is a new record (on_iteration sees it). Default 0.005 and 0.02; 0: off. Only with
+  /// three or more regions.
+  void set_min_patch_area(double fraction, double rise) {
+    min_patch_area_ = fraction, min_patch_rise_ = rise;
+  }
+  double min_patch_area() const { return min_patch_area_; }
+  double min_patch_rise() const { return min_patch_rise_; }
 
   const std::vector<MultiRegionRecord>& history() const { return history_; }
   int num_regions() const { return static_cast<int>(phi_.cols()); }
@@ -164,6 +176,8 @@ class MultiRegionFlow {
   Eigen::MatrixXd best_phi_;
   void keep_if_best();
   void restore_best();
+  double min_patch_area_ = 0.005, min_patch_rise_ = 0.02;  // set_min_patch_area()
+  bool absorb_small_patches();
   void advance(double tau);
   void guard_step();
   bool restore_origin(const MultiRegionRecord& origin, double tau);  // line_search.restore_rise
