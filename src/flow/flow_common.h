@@ -75,15 +75,15 @@ inline bool has_length_step(const CutFlowOptions& options) {
 }
 
 // Trust region on the implicit length step: the largest τ = time_step·2^−k whose diffusion
-// length √(τw) is at most 1.5 mean edge lengths, w the step's largest weight (α_L, or
-// max(α_L + η) with a seam penalty). At α 0.01 on spot this is time_step itself; at α 1
-// (Dirichlet's default) the length step alone would otherwise shrink the seams by a quarter of
-// the surface's size per step.
+// length √(τα) is at most 1.5 mean edge lengths. At α 0.01 on spot this is time_step itself;
+// at α 1 (Dirichlet's default) the length step alone would otherwise shrink the seams by a
+// quarter of the surface's size per step. It stays α_L with a seam penalty: max(α_L + η) here
+// cut τ 16-fold on decimated_knight (W 10, --length 1) and moved its hidden cut from 47% to 56%
+// of the free run's visible length, at 1.27x its distortion instead of 1.01x (issue 19).
 inline double length_step_cap(const CutFlowOptions& options, double mean_edge) {
   double tau = options.time_step;
   const double bound = (1.5 * mean_edge) * (1.5 * mean_edge);
-  const double w = max_length_weight(options);
-  for (int k = 0; k < 30 && tau * w > bound; ++k) tau *= 0.5;
+  for (int k = 0; k < 30 && tau * options.length_weight > bound; ++k) tau *= 0.5;
   return tau;
 }
 
