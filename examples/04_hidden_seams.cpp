@@ -1,8 +1,9 @@
 // Example 04: hiding the seams from a camera (paper Sec. 7.1, Fig. 11). The penalty
 // η_i = W v_i n_i·E_i (v the ray-cast visibility from the camera, smoothed; W = hide_weight)
 // keeps the seams where the camera does not see them. The same run without the penalty is the
-// reference; both run at the defaults (normals:8, Hencky, the α search for D = 0.1), where the
-// penalty is relative: the weight is α_L + max(α_L, 0.001) η (distortion_target.h).
+// reference; both run until the stopping test (at most 300 iterations: the reference stops near
+// 200 on spot). The hidden run places its seams without the penalty first (the same flow as the
+// reference), then the penalized flow moves them out of view (at most 300 iterations more).
 // Prints the cut length visible from the camera and the flattening's area
 // distortion (mean |log area ratio|) of both runs and checks the issue's target: at most half
 // the reference's visible length, at no more than 1.3x its distortion (exit 1 if missed).
@@ -25,10 +26,13 @@ int main(int argc, char** argv) {
   const std::string mesh = argc > 1 ? argv[1] : "examples/data/spot.obj";
   const std::filesystem::path out = argc > 2 ? argv[2] : "hidden_out";
   return run_example([&] {
-    cutflow::Options opt;  // the defaults, spelled out: the alpha search for D = 0.1
-    opt.init = "normals:8";
-    opt.energy = "hencky";
-    opt.max_distortion = 0.1;
+    cutflow::Options opt;
+    // A fixed length weight, where the target is met. At the defaults (the alpha search, where the
+    // penalty is relative: alpha_L + max(alpha_L, 0.001) eta) spot measured 51% at 1.18x: issue 19.
+    opt.init = "plane-per-component";
+    opt.energy = "dirichlet";
+    opt.length_weight = 1;
+    opt.max_iterations = 300;
     // A three-quarter view from 3 bounding radii away, placed from the reference's surface.
     Eigen::Vector3d camera;
     std::string spec;
