@@ -594,9 +594,9 @@ void MultiRegionFlow::restore_best() {
 // relieves much distortion stays (spot, α 0.00055, normals:8: handing over all 11 small patches
 // at once raised E_total by 34%). Such patches become charts nobody would cut out (spot, default
 // run: two charts of 0.09% and 0.10% of the area). One evaluation per small patch, and one more
-// if the last is undone; the kept state is a new record. Not for two regions (the plane inits
-// keep the two-region flow's behaviour), nor with max_iterations 0 (--iters 0 and `cutflow
-// flatten` write the given regions as they are). Returns whether it kept a hand-over.
+// if the last is undone (tries capped below); the kept state is a new record. Not for two regions
+// (the plane inits keep the two-region flow's behaviour), nor with max_iterations 0 (--iters 0 and
+// `cutflow flatten` write the given regions as they are). Returns whether it kept a hand-over.
 bool MultiRegionFlow::absorb_small_patches() {
   const int before = written_record_;
   if (!(min_patch_area_ > 0) || before < 0 || num_regions() <= 2 || options_.max_iterations == 0)
@@ -611,8 +611,11 @@ bool MultiRegionFlow::absorb_small_patches() {
   Eigen::MatrixXd accepted = phi_;
   MultiRegionRecord kept;
   int absorbed = 0, tries = 0;
+  // Each try is one evaluation (a Yamabe factorization): at most one per step the run took, and
+  // 20 in all, so a mesh of many small pieces (motorbike: hundreds) does not outlast its flow.
+  const int max_tries = std::clamp(static_cast<int>(history_.size()) - 1, 1, 20);
   bool last_kept = false;
-  for (;;) {
+  while (tries < max_tries) {
     // The smallest untried patch under the bound that touches another region.
     const std::vector<int> label = region_labels(accepted);
     std::vector<int> comp(label.size(), -1), best;
