@@ -595,12 +595,11 @@ void MultiRegionFlow::restore_best() {
 // at once raised E_total by 34%). Such patches become charts nobody would cut out (spot, default
 // run: two charts of 0.09% and 0.10% of the area). One evaluation per small patch, and one more
 // if the last is undone (tries capped below); the kept state is a new record. Not for two regions
-// (the plane inits keep the two-region flow's behaviour), nor with max_iterations 0 (--iters 0 and
-// `cutflow flatten` write the given regions as they are). Returns whether it kept a hand-over.
+// (the plane inits keep the two-region flow's behaviour). Off unless set_min_patch_area() turns it
+// on: every caller counting records would see one more. Returns whether it kept a hand-over.
 bool MultiRegionFlow::absorb_small_patches() {
   const int before = written_record_;
-  if (!(min_patch_area_ > 0) || before < 0 || num_regions() <= 2 || options_.max_iterations == 0)
-    return false;
+  if (!(min_patch_area_ > 0) || before < 0 || num_regions() <= 2) return false;
   const double E_bound = history_[static_cast<size_t>(before)].E_total +
                          min_patch_rise_ * std::abs(history_[static_cast<size_t>(before)].E_total);
   const Eigen::VectorXd area = vertex_dual_areas(tm_);  // unit total

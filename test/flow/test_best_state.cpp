@@ -116,8 +116,8 @@ TEST_CASE("multi flow: a patch under min_patch_area goes to its neighbours when 
   opt.max_iterations = 0;
   opt.stop_window = 0;
   MultiRegionFlow absorbed(tm, phi, opt);
-  REQUIRE(absorbed.min_patch_area() == 0.005);  // the defaults
-  REQUIRE(absorbed.min_patch_rise() == 0.02);
+  REQUIRE(absorbed.min_patch_area() == 0);  // off by default
+  absorbed.set_min_patch_area(0.005, 0.02);
   absorbed.run();
   const auto& h = absorbed.history();
   REQUIRE(h.size() == 2);  // the initial cut, then the state without the cap

@@ -176,7 +176,7 @@ class MultiRegionFlow {
   Eigen::MatrixXd best_phi_;
   void keep_if_best();
   void restore_best();
-  double min_patch_area_ = 0.005, min_patch_rise_ = 0.02;  // set_min_patch_area()
+  double min_patch_area_ = 0, min_patch_rise_ = 0.02;  // set_min_patch_area(); off by default
   bool absorb_small_patches();
   void advance(double tau);
   void guard_step();
