@@ -545,18 +545,7 @@ class SizingRemesher {
       // than the chord error (a strip between two lines narrower than that is zipped into one
       // line): split at the foot, the new line vertex collapsed onto the apex (`across`).
       if (!fixed_[e] || !((pc - foot).norm() < eps_)) return false;
-      const VertexIndex mv = split(h, t);
-      ++cleanup_splits_;
-      const auto [onto, found] = CGAL::halfedge(mv, apex, m_);
-      if (found && try_collapse(onto, stretch)) {
-        ++cleanup_collapses_;
-        return true;
-      }
-      for (VertexIndex end : {a, b}) {
-        const auto [back, ok] = CGAL::halfedge(mv, end, m_);
-        if (ok && try_collapse(back, stretch)) break;
-      }
-      return false;
+      return split_and_join(h, t, apex, /*new_vertex_moves=*/true, stretch);
     }
     // The split and the collapse that follows must be possible: the apex not already joined to
     // the vertex across the edge, and the apex's other faces not turned over by the move.
@@ -576,14 +565,23 @@ class SizingRemesher {
           n_new.dot(n_old) < 0.5 * n_new.norm() * n_old.norm())
         return false;
     }
+    return split_and_join(h, t, apex, /*new_vertex_moves=*/false, stretch);
+  }
+
+  // mend_cap()'s move: split h at t, then collapse the new vertex and the apex into one (the new
+  // vertex onto the apex when new_vertex_moves, else the apex onto the foot). Undone when that
+  // collapse fails: the new vertex goes back into an end of its edge (it lies on the segment).
+  bool split_and_join(HalfedgeIndex h, double t, VertexIndex apex, bool new_vertex_moves,
+                      double stretch) {
+    const VertexIndex a = m_.source(h), b = m_.target(h);
     const VertexIndex mv = split(h, t);
     ++cleanup_splits_;
-    const auto [into, found] = CGAL::halfedge(apex, mv, m_);  // apex -> foot
-    if (found && try_collapse(into, stretch)) {
+    const auto [join, found] =
+        new_vertex_moves ? CGAL::halfedge(mv, apex, m_) : CGAL::halfedge(apex, mv, m_);
+    if (found && try_collapse(join, stretch)) {
       ++cleanup_collapses_;
       return true;
     }
-    // Undone: the new vertex goes back into an end of its edge (it lies on the segment).
     for (VertexIndex end : {a, b}) {
       const auto [back, ok] = CGAL::halfedge(mv, end, m_);
       if (ok && try_collapse(back, stretch)) break;
