@@ -299,17 +299,12 @@ if(CUTFLOW_BUILD_EXAMPLES)
     # target on its outputs; all slow.
     add_test(NAME example_07_bandage COMMAND 07_bandage
              ${PROJECT_SOURCE_DIR}/../shared/meshes/male_body_f10000.obj ${CMAKE_BINARY_DIR}/example_07_out)
-    # example_08 is disabled (issue 20's regression guard, see the note of 2026-12-17): since the one
-    # flow (issue 18) its curvature-driven reference follows another round-off trajectory (cv 0.999
-    # -> 0.712), so the ratio reads 0.83 against its bound 0.8; the uniform curve itself is unchanged
-    # in kind (test_density's ellipsoid still meets 0.7).
     add_test(NAME example_08_space_filling COMMAND 08_space_filling
              ${PROJECT_SOURCE_DIR}/examples/data/spot.obj ${CMAKE_BINARY_DIR}/example_08_out)
     add_test(NAME example_09_cooling_channel COMMAND 09_cooling_channel
              ${PROJECT_SOURCE_DIR}/../shared/meshes/hemisphere.obj ${CMAKE_BINARY_DIR}/example_09_out)
     set_tests_properties(example_07_bandage example_08_space_filling example_09_cooling_channel
                          PROPERTIES LABELS slow TIMEOUT 600)
-    set_tests_properties(example_08_space_filling PROPERTIES DISABLED TRUE)
   endif()
 endif()
 

@@ -3,10 +3,16 @@
 // length weight, grows into a curve that spaces itself evenly over the surface instead of
 // crowding where |K| is large. The same run with the curvature source is the reference.
 // Prints the spacing of both curves (the distance from every vertex to the curve: mean and
-// coefficient of variation) and the issue's target: the uniform curve's cv at most 0.7x the
-// curvature-driven one's. Spot (remeshed uniformly, 600 iterations) sits right at it: measured
-// 0.696 vs 0.999, ratio 0.70 (0.71 in an earlier build; the smooth ellipsoid of
-// test/flow/test_density.cpp meets it at 0.65). Exit 1 when the spacing regresses: above 0.8.
+// coefficient of variation). Evenly spaced parallel strands give cv = 1/sqrt(3) = 0.577 (the
+// distance is uniform on [0, s/2]), so cv near 0.58 is as even as a curve gets. Issue 20's
+// target was the uniform curve's cv at most 0.7x the curvature-driven one's: met at 0.696 vs
+// 0.999 when it was written, but since the one flow (issue 18) the curvature-driven reference
+// itself spaces better (cv 0.712) and the uniform curve reaches 0.594: the ratio (0.83) would
+// need a cv near 0.5, more even than parallel strands, so it is printed for information. The
+// regression guard (exit 1) is on the uniform curve itself: cv <= 0.7 (the value the issue
+// accepted) and below the curvature-driven curve's. Measured on spot: 0.594 vs 0.712 at 400, 600
+// and 800 iterations alike.
+//
 // usage: 08_space_filling [MESH [OUTDIR [ITERS]]]   (default examples/data/spot.obj, OUTDIR
 // space_filling_out, ITERS 600; writes OUTDIR/curvature and OUTDIR/uniform: report.html, cut.obj)
 
@@ -69,11 +75,12 @@ int main(int argc, char** argv) {
     }
     const double ratio = cv[0] > 0 ? cv[1] / cv[0] : 1;
     std::printf(
-        "issue target uniform cv <= 0.7x the curvature-driven cv (%.3f vs %.3f, ratio "
-        "%.2f): %s\n",
-        cv[1], cv[0], ratio, ratio <= 0.7 ? "met" : "missed");
-    const bool ok = ratio <= 0.8;
-    std::printf("regression bound ratio <= 0.8: %s\n", ok ? "met" : "MISSED");
+        "issue 20's ratio: uniform cv %.3f vs curvature-driven %.3f, %.2fx (target 0.7x; evenly "
+        "spaced strands give 0.577, %.2fx of this reference)\n",
+        cv[1], cv[0], ratio, cv[0] > 0 ? 0.577 / cv[0] : 1.0);
+    const bool ok = cv[1] <= 0.7 && cv[1] < cv[0];
+    std::printf("regression guard: uniform cv <= 0.7 and below the curvature-driven cv: %s\n",
+                ok ? "met" : "MISSED");
     return ok ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
