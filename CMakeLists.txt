@@ -107,6 +107,7 @@ add_library(cutflow
   src/levelset/multi_level_set.cpp
   src/cut/extract_multi_cut_mesh.cpp
   src/flow/multi_region_flow.cpp
+  src/flow/nucleation.cpp
   src/flow/distortion_target.cpp
   src/flow/write_outputs.cpp
   src/flatten/split_patches.cpp
@@ -197,6 +198,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_step_progress.cpp
     test/flow/test_distortion_target.cpp
     test/flow/test_best_state.cpp
+    test/flow/test_nucleation.cpp
     test/flow/test_density.cpp
     test/levelset/test_init_spec.cpp
     test/cli/test_cli.cpp

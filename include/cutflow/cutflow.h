@@ -30,6 +30,8 @@ inline constexpr double kDefaultMaxDistortion = 0.1;
 /// The initial cut a run gets by default (Options::init): 8 regions clustered by normals (on a
 /// mesh with fewer than 8 vertices, one region per vertex, said in the notes).
 inline constexpr const char* kDefaultInit = "normals:8";
+/// Options::nucleation when unset (trials per flow; 0: off).
+inline constexpr int kDefaultNucleation = 0;
 
 /// \brief Everything a run takes; the defaults are the CLI's. Field names are report.json's
 /// `options`; README.md maps each CLI flag to its field.
@@ -68,6 +70,11 @@ struct Options {
   /// Two regions: a step moves the cut by at most this fraction of the smallest edge length;
   /// unset: 0.5 with a density other than curvature or a length schedule, else no such bound.
   std::optional<double> min_edge_move;
+  /// N-region inits: nucleation of new cuts (flow/nucleation.h), at most this many trials per
+  /// flow (each one Yamabe factorization): a small disk region at a patch's largest |u|, kept
+  /// when E_total falls. 0: off. Unset: kDefaultNucleation; off for two-region and one-sided
+  /// runs and with symmetry (explicit > 0 there is an error).
+  std::optional<int> nucleation;
   /// One-sided patch (Fig. 14, bandages; needs init patch:X,Y,Z,R): the distortion is measured
   /// inside the patch only, the outside is free; cut_mesh.obj, the pattern and the metrics hold
   /// only the patch. The line search rejects a step that makes it other than one disk.

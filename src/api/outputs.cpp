@@ -66,6 +66,7 @@ void write_options(JsonWriter& j, const Result& r) {
   j.field("redistance", internals.redistance).field("redistance_band", o.redistance_band);
   j.field("density", o.density).field("length_schedule", o.length_schedule);
   optional_field(j, "min_edge_move", o.min_edge_move);
+  j.field("nucleation", o.nucleation.value_or(0));
   j.field("one_sided", o.one_sided);
   optional_field(j, "target_area", o.target_area);
   optional_field(j, "area_weight", o.area_weight);

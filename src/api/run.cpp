@@ -82,6 +82,9 @@ CutFlowOptions flow_options(const Options& o) {
   const bool spacing =
       f.density.kind != DensityOptions::Kind::Curvature || f.length_weight_start > 0;
   f.min_edge_move = o.min_edge_move.value_or(spacing ? 0.5 : 0.0);
+  const bool n_regions = parse_init_spec(o.init).multi_region() && !o.one_sided;
+  f.nucleation.max_tries =
+      n_regions && o.symmetry.empty() ? o.nucleation.value_or(kDefaultNucleation) : 0;
   return f;
 }
 
@@ -131,6 +134,7 @@ std::string record_json(const MultiRegionRecord& r, bool two_region) {
   j.field("tau", r.tau).field("rejected_steps", r.rejected_steps).field("seconds", r.seconds);
   j.field("line_search_exhausted", r.line_search_exhausted);
   if (r.patches_absorbed > 0) j.field("patches_absorbed", r.patches_absorbed);
+  if (r.nucleated) j.field("nucleated", true);
   write_stages(j, r.stages);
   return j.str();
 }
@@ -144,6 +148,17 @@ Iteration iteration_of(const MultiRegionRecord& r, bool two_region) {
 // The record (index in flow.history()) whose state the flow holds: the lowest E_total after
 // run(), the last with CutFlowOptions::keep_best false (two-region inits).
 int written_record(const MultiRegionFlow& flow) { return flow.iteration_written(); }
+
+// Nucleation (CutFlowOptions::nucleation): how many records are a new disk region, a note.
+template <class Records>
+void note_nucleations(Result& result, const Records& records) {
+  int kept = 0;
+  for (const auto& r : records) kept += r.nucleated;
+  if (kept == 0) return;
+  result.notes.push_back("nucleation: " + std::to_string(kept) +
+                         " new cut(s) seeded as disk regions (iterations[].nucleated)");
+  say(result.options, result.notes.back());
+}
 
 // Runs `flow` to its stop, the callback seeing every record; a false from it stops the flow.
 template <class Flow, class Record>
@@ -164,6 +179,7 @@ void run_flow(Flow& flow, Result& result, const IterationCallback& on_iteration)
   } catch (const Cancelled&) {
     result.stop_reason = to_string(StopReason::Interrupted);
   }
+  note_nucleations(result, flow.history());
   // Steps whose line search ran out of halvings keep a trial that raised E_total: say so.
   int exhausted = 0;
   for (const Record& r : flow.history()) exhausted += r.line_search_exhausted;
@@ -325,7 +341,9 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   DistortionTargetResult found;
   std::vector<int> stage_written;  // per stage of this search: its state's index in iterations
   size_t stage_start = 0;
+  std::vector<Record> nucleated;  // the records that are nucleations (for the note)
   auto on_record = [&](const Record& r) {
+    if (r.nucleated) nucleated.push_back(r);
     result.iterations.push_back(iteration_of(r, !result.multi_region));
     if (on_iteration && !on_iteration(result.iterations.back())) throw Cancelled{};
   };
@@ -396,6 +414,7 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     }
     options = kept;
   }
+  note_nucleations(result, nucleated);
   options.length_weight = found.final_alpha;
   path.end_array().field("final_alpha", found.final_alpha);
   path.field("flattened_mean_abs_log_area", flattened);
@@ -565,6 +584,7 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
     flow_opt.velocity_smoothing = result.multi_region && flow_opt.length_weight <= 0.1 ? 2.0 : 0.0;
   options.length_weight = flow_opt.length_weight;
   options.velocity_smoothing = flow_opt.velocity_smoothing;
+  options.nucleation = flow_opt.nucleation.max_tries;  // report.json: the effective value
   set_solver_threads(options.threads);
   const int n = tm.num_vertices();
   if (options.max_distortion) {  // the α search instead of one flow (validate(): no --length)
@@ -717,6 +737,11 @@ void validate(const Options& o) {
         "min_edge_move", "--min-edge-move", "must be > 0");
   check(!o.min_edge_move || !n_regions, "min_edge_move", "--min-edge-move",
         "applies to the two-region flow (a plane: init or --one-sided) only");
+  check(!o.nucleation || *o.nucleation >= 0, "nucleation", "--nucleate", "must be >= 0 (trials)");
+  check(o.nucleation.value_or(0) == 0 || (n_regions && o.symmetry.empty()), "nucleation",
+        "--nucleate",
+        "applies to N-region inits (normals:, random:, meancurv:, patch:, labels:) without "
+        "--one-sided or --symmetry");
   check(!o.one_sided || o.init.rfind("patch:", 0) == 0, "one_sided", "--one-sided",
         "needs a patch init (--init patch:X,Y,Z,R)");
   check(!o.one_sided || (o.flow && !o.max_distortion), "one_sided", "--one-sided",

@@ -102,6 +102,9 @@ const std::vector<CliOption> kFlowOptions = with_output_options({
      "two regions: a step moves the cut by at most F x the smallest edge "
      "(default 0.5 with --density uniform/FILE or --length-schedule, "
      "else off)"},
+    {"--nucleate", "N",
+     "N-region inits: new cuts where they pay, at most N trials (on = 8, off = 0; default "
+     "off): a small disk region at a patch's largest |u|, kept when E_total falls"},
     {"--penalty", "FILE",
      "seam control: one penalty >= 0 per input vertex, a number a line in "
      "the mesh file's vertex order, or PLY.ply:NAME (the vertex property "
@@ -216,6 +219,10 @@ Options parse_flow_options(const CliArgs& args) {
   o.density = args.get("--density", o.density);
   o.length_schedule = args.get("--length-schedule", "");
   if (args.has("--min-edge-move")) o.min_edge_move = args.get_double("--min-edge-move", 0);
+  if (args.has("--nucleate")) {
+    const std::string v = args.get("--nucleate", "");
+    o.nucleation = v == "on" ? 8 : v == "off" ? 0 : args.get_int("--nucleate", 0);
+  }
   o.one_sided = args.has("--one-sided");
   if (args.has("--target-area")) o.target_area = args.get_double("--target-area", 0);
   if (args.has("--area-weight")) o.area_weight = args.get_double("--area-weight", 0);

@@ -244,8 +244,11 @@ const MultiRegionRecord& MultiRegionFlow::evaluate() {
   rec.crossings = cut_.num_crossings();
   if (!history_.empty()) {
     const auto& before = history_.back();
-    for (int k = 0; k < num_regions(); ++k)
-      rec.topology_events += before.region_patches[k] != rec.region_patches[k];
+    // Nucleation (or restoring a state before one) changes the number of columns.
+    const auto& a = before.region_patches;
+    const auto& b = rec.region_patches;
+    for (size_t k = 0; k < std::max(a.size(), b.size()); ++k)
+      rec.topology_events += (k < a.size() ? a[k] : 0) != (k < b.size() ? b[k] : 0);
     rec.total_topology_events = before.total_topology_events + rec.topology_events;
   }
   for (const auto& [name, sec] : rec.stages) rec.seconds += sec;
@@ -692,6 +695,7 @@ StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord
         options_, history_, [&] { evaluate(); },
         [&] {
           schedule_length_weight();
+          if (try_nucleation()) return;  // a kept nucleation is this iteration's record
           step();
           evaluate();
           if (options_.step_control == StepControl::LineSearch) guard_step();

@@ -75,6 +75,7 @@ const std::map<std::string, Setter>& setters() {
       {"density", field(&Options::density, "density")},
       {"length_schedule", field(&Options::length_schedule, "length_schedule")},
       {"min_edge_move", field(&Options::min_edge_move, "min_edge_move")},
+      {"nucleate", field(&Options::nucleation, "nucleate")},
       {"one_sided", field(&Options::one_sided, "one_sided")},
       {"target_area", field(&Options::target_area, "target_area")},
       {"area_weight", field(&Options::area_weight, "area_weight")},

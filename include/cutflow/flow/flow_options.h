@@ -13,6 +13,7 @@
 #include "cutflow/flow/density.h"
 #include "cutflow/flow/distortion_energy.h"
 #include "cutflow/flow/length_smoothing.h"
+#include "cutflow/flow/nucleation.h"
 #include "cutflow/flow/one_sided_patch.h"
 #include "cutflow/flow/step_control.h"
 
@@ -120,6 +121,10 @@ struct CutFlowOptions {
   /// run() ends at the record of lowest E_total (φ restored and re-evaluated), else at the last.
   /// Two-region inits: false (as the two-region flow).
   bool keep_best = true;
+  /// New cuts from the topological derivative (nucleation.h; MultiRegionFlow::run()): small
+  /// disk regions seeded at patches' largest |u| when that lowers E_total. Off by default
+  /// (max_tries 0); not with a one-sided patch, symmetry or a length schedule.
+  NucleationOptions nucleation;
 };
 
 /// \brief The descent of the plane/two-region inits (the former two-region flow's) on top of

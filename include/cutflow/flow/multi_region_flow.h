@@ -78,6 +78,8 @@ struct MultiRegionRecord {
   bool line_search_exhausted = false;
   /// run()'s last record only: patches under min_patch_area() given to their neighbours.
   int patches_absorbed = 0;
+  /// run(): this record's state is a kept nucleation (a new disk region, nucleation.h), not a step.
+  bool nucleated = false;
   double tau = 0;             ///< step leading here (0 for the initial cut)
   int cut_loops = 0;          ///< closed cut polylines
   int cut_open_chains = 0;    ///< open cut polylines (between triple points or boundary ends)
@@ -125,6 +127,11 @@ class MultiRegionFlow {
   }
   double min_patch_area() const { return min_patch_area_; }
   double min_patch_rise() const { return min_patch_rise_; }
+  /// \brief The nucleation predictions of the current state (nucleation.h) with the flow's
+  /// energy, α_L, penalty and options.nucleation, best first. \pre evaluate() was called.
+  std::vector<NucleationCandidate> nucleation_candidates() const;
+  /// \brief run()'s nucleation trials (CutFlowOptions::nucleation), kept or undone.
+  const std::vector<NucleationTry>& nucleation_log() const { return nucleation_log_; }
 
   const std::vector<MultiRegionRecord>& history() const { return history_; }
   int num_regions() const { return static_cast<int>(phi_.cols()); }
@@ -178,6 +185,9 @@ class MultiRegionFlow {
   void restore_best();
   double min_patch_area_ = 0, min_patch_rise_ = 0.02;  // set_min_patch_area(); off by default
   bool absorb_small_patches();
+  bool try_nucleation();  // nucleation.cpp: before a step of run()
+  int nucleation_tries_ = 0, nucleation_wait_ = 0;
+  std::vector<NucleationTry> nucleation_log_;
   void advance(double tau);
   void guard_step();
   bool restore_origin(const MultiRegionRecord& origin, double tau);  // line_search.restore_rise
