@@ -478,36 +478,52 @@ TEST_CASE(
   CHECK(d1 <= 1.3 * d0);
 }
 
-// Skipped (issue 19, open): since the one flow (issue 18) the free reference run on knight follows
-// another trajectory. It first differs by 1e-9 relative at iteration 16 (round-off of the N-column
-// solves), and by iteration 300 E_total is 49.8 where the old path reached 23.5 (a patch merge
-// happens or not). The target needs a comparison that does not hang on one trajectory.
+// The issue's target at a fixed weight on decimated_knight, measured so that it does not hang on
+// one trajectory. Every run here is round-off sensitive: rescaling the mesh by 1 + 2^-48 or
+// 1 + 1e-12 moves the free run's end (plane-per-component: E_total 56.0, 50.8, 49.6; normals:4:
+// 21.1, 20.3, 20.6) and each hidden run's visible share by up to ±10 points. So four cameras
+// around the knight (the three-quarter view turned by 90° steps about y, one hidden run each)
+// are summed: the visible cut over all four, the flattened distortion averaged. Measured over
+// the three scalings (W 12): 42.2%, 48.3%, 44.3% at 1.20x, 1.23x, 1.26x (this test on 0c3d2ec:
+// 41.4% at 1.24x, the cameras' specs rounded to 6 decimals); W 10 gives 44.7%, 49.3%,
+// 48.9% at 1.14x-1.22x (too close to the bound), W 14 36.7%-44.7% at up to 1.35x. The
+// plane-per-component start flattens badly (mean |log area| 0.78) and hides 49%-79% from the
+// first camera alone. Without the penalty the hidden runs are the free run: 100%.
 TEST_CASE(
     "hide from a camera at a fixed weight: decimated_knight keeps half the visible cut or less "
-    "at no more distortion" *
-    doctest::test_suite("slow") * doctest::skip()) {
-  // The issue's target on a mesh where the penalized flow from the initial plane stalled: the
-  // penalty blocked the seams' growth (E_distortion 38.9 against the free run's 9.1; visible cut
-  // 28%). Placed without the penalty first, then moved by it: 8.7 (0.96x) at 47% visible.
+    "at no more than 1.3x the flattened distortion, summed over four cameras" *
+    doctest::test_suite("slow")) {
   const std::string mesh = test::shared_mesh("decimated_knight.off");
   Options opt;
-  opt.init = "plane-per-component";
+  opt.init = "normals:4";
   opt.energy = "dirichlet";
   opt.length_weight = 1;
   opt.max_iterations = 300;
-  opt.flatten = false;
+  opt.hide_weight = 12;
   const Result plain = cut_file(mesh, opt);
+  REQUIRE(plain.flattening);
   const Eigen::Vector3d c = plain.surface.V.colwise().mean();
   const double radius = (plain.surface.V.rowwise() - c.transpose()).rowwise().norm().maxCoeff();
-  const Eigen::Vector3d camera = c + 3 * radius * Eigen::Vector3d(1, 0.4, 1).normalized();
-  opt.hide_from = {std::to_string(camera.x()) + "," + std::to_string(camera.y()) + "," +
-                   std::to_string(camera.z())};
-  const Result hidden = cut_file(mesh, opt);
-  REQUIRE(hidden.status != "error");
-  const double v0 = visible_length(plain.surface, plain.cut_polylines, camera);
-  const double v1 = visible_length(plain.surface, hidden.cut_polylines, camera);
-  const double d0 = plain.iterations.back().E_distortion;
-  const double d1 = hidden.iterations.back().E_distortion;  // two regions: the state written
+  const Eigen::Vector3d view = Eigen::Vector3d(1, 0.4, 1).normalized();
+  const double d0 = plain.flattening->metrics.area_distortion_mean_abs_log;
+  double v0 = 0, v1 = 0, d1 = 0;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d camera =
+        c + 3 * radius * (Eigen::AngleAxisd(k * M_PI / 2, Eigen::Vector3d::UnitY()) * view);
+    opt.hide_from = {std::to_string(camera.x()) + "," + std::to_string(camera.y()) + "," +
+                     std::to_string(camera.z())};
+    const Result hidden = cut_file(mesh, opt);
+    REQUIRE(hidden.status != "error");
+    REQUIRE(hidden.flattening);
+    const double seen0 = visible_length(plain.surface, plain.cut_polylines, camera);
+    const double seen1 = visible_length(plain.surface, hidden.cut_polylines, camera);
+    const double d = hidden.flattening->metrics.area_distortion_mean_abs_log;
+    MESSAGE("camera " << opt.hide_from[0] << ": visible " << seen1 << " of the free run's " << seen0
+                      << ", mean |log area| " << d << " against " << d0);
+    v0 += seen0;
+    v1 += seen1;
+    d1 += d / 4;
+  }
   CAPTURE(v0);
   CAPTURE(v1);
   CAPTURE(d0);
