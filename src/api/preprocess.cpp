@@ -142,6 +142,7 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
     j.field("face_limit_hit", r.face_limit_hit);
     j.key("cleanup").begin_object().field("collapses", r.cleanup_collapses);
     j.field("flips", r.cleanup_flips).field("splits", r.cleanup_splits).end_object();
+    j.field("needle_collapses", r.needle_collapses);
     j.field("seconds", r.seconds);
     j.end_object();
     char buf[300];

@@ -155,6 +155,16 @@ class SizingRemesher {
   }
 
   void run(int iterations, double max_aspect) {
+    // Needles first: a CAD fan of long thin triangles bisected by the splits only gives more
+    // needles (peterbilt_truck: 113k -> 907k faces in the first round, 658k above aspect 10).
+    // Their short edges are collapsed before any split, new edges up to the longest one there,
+    // if shorter than 0.8 x the target (the loop would collapse them anyway). Measured on
+    // peterbilt: 9,906 collapses (113k -> 94k faces), the first split round still reaches the
+    // limit, 929 faces above aspect 10 at the end (2,655 before). With caps mended here too it was
+    // 1,329, and spider got 67 degenerate faces (0 without).
+    before_splits_ = true;
+    cleanup_rounds(max_aspect, /*caps=*/false);
+    before_splits_ = false;
     for (int it = 0; it < iterations; ++it) {
       split_long_edges();
       collapse_short_edges();
@@ -196,6 +206,7 @@ class SizingRemesher {
   long cleanup_collapses() const { return cleanup_collapses_; }
   long cleanup_flips() const { return cleanup_flips_; }
   long cleanup_splits() const { return cleanup_splits_; }
+  long needle_collapses() const { return needle_collapses_; }
 
   bool face_limit_hit() const { return face_limit_hit_; }
 
@@ -304,11 +315,14 @@ class SizingRemesher {
     const VertexIndex v0 = m_.source(h), v1 = m_.target(h);
     const EdgeIndex e = m_.edge(h);
     const int k0 = kind_[v0];
-    if (k0 == 2) return false;
     const Vec p0 = p(v0), p1 = p(v1);
+    const bool close = (p1 - p0).norm() < eps_;
+    // In the cleanup a corner closer than the chord error to its neighbour merges into it (a
+    // chamfer or a notch narrower than the chord error: the surface moves by less than that).
+    if (k0 == 2 && !(merge_corners_ && close)) return false;
     // A line vertex slides along its line, or joins another line closer than the chord error
     // (two nearly coincident creases, as in doubled CAD surfaces).
-    const bool across = k0 == 1 && !fixed_[e] && (p1 - p0).norm() < eps_;
+    const bool across = (k0 == 1 && !fixed_[e] && close) || k0 == 2;
     if (fixed_[e] != (k0 == 1) && !across) return false;
     // The side edges (v0, top) and (v0, bottom) disappear: they must not be constrained, except
     // when two lines are joined (`across`): then the edge they merge into is constrained.
@@ -322,9 +336,10 @@ class SizingRemesher {
     if (bottom_side_fixed && !across) return false;
     if (m_.number_of_faces() <= 4) return false;
     if (!CGAL::Euler::does_satisfy_link_condition(e, m_)) return false;
+    if (leaves_an_ear(h) || leaves_an_ear(m_.opposite(h))) return false;
     // A line vertex: its other line neighbour w; the new line segment v1-w must stay within the
     // chord error of v0.
-    if (k0 == 1) {
+    if (k0 >= 1) {
       for (HalfedgeIndex hh : CGAL::halfedges_around_target(v0, m_)) {
         const VertexIndex w = m_.source(hh);
         if (w == v1 || !fixed_[m_.edge(hh)]) continue;
@@ -333,11 +348,16 @@ class SizingRemesher {
         if ((p1 + t * s - p0).norm() > eps_) return false;
       }
     }
-    // No new edge too long, no face turned over or made degenerate.
+    // No new edge too long (before the splits: none longer than the longest one at v0), no face
+    // turned over or made degenerate.
+    double longest = 0;
+    if (before_splits_)
+      for (HalfedgeIndex hh : CGAL::halfedges_around_target(v0, m_))
+        longest = std::max(longest, length(m_.edge(hh)));
     for (HalfedgeIndex hh : CGAL::halfedges_around_target(v0, m_)) {
       const VertexIndex n = m_.source(hh);
       if (n == v1) continue;
-      if ((p(n) - p1).norm() > stretch * target(n, v1)) return false;
+      if ((p(n) - p1).norm() > std::max(longest, stretch * target(n, v1))) return false;
       if (m_.is_border(hh)) continue;
       const FaceIndex f = m_.face(hh);
       const HalfedgeIndex g = m_.halfedge(f);
@@ -374,6 +394,17 @@ class SizingRemesher {
     }
     if (across) kind_[kept] = classify(kept);
     return true;
+  }
+
+  // Collapsing h's edge removes h's face; when exactly one of its two other edges is on the
+  // boundary, the face across the other one gets a boundary edge there. If that face's two
+  // remaining edges are on the boundary already, it would hang on by its corners only.
+  bool leaves_an_ear(HalfedgeIndex h) const {
+    if (m_.is_border(h)) return false;
+    const HalfedgeIndex s0 = m_.opposite(m_.prev(h)), s1 = m_.opposite(m_.next(h));
+    if (m_.is_border(s0) == m_.is_border(s1)) return false;
+    const HalfedgeIndex s = m_.is_border(s0) ? s1 : s0;
+    return m_.is_border(m_.opposite(m_.next(s))) && m_.is_border(m_.opposite(m_.prev(s)));
   }
 
   void collapse_short_edges() {
@@ -466,18 +497,29 @@ class SizingRemesher {
   // The cleanup after the loop (issue 21: aspect ratio <= max_aspect on every face): each face
   // still above it, worst first, gets the local operation its shape asks for.
   // - A needle (its shortest edge under half the middle one): that edge collapses, whatever the
-  //   sizing (new edges up to 3 x the target).
+  //   sizing (new edges up to 3 x the target). Here a corner merges into a neighbour closer than
+  //   the chord error too (merge_corners_): chair.off's needles between two corners were the
+  //   short edges of chamfers and notches narrower than that.
   // - A cap (an angle near 180 degrees), or a needle that would not collapse: the longest edge is
   //   flipped if it is free and the flip lowers the worse aspect of its two faces; else, with the
   //   opposite vertex free, the longest edge is split at that vertex's foot and the vertex
   //   collapsed onto the foot (the vertex leaves; a feature line or boundary stays straight).
   //   With the opposite vertex on a line or a corner and the long edge constrained, closer than
   //   the chord error: the foot is collapsed onto that vertex (the two lines zipped there).
-  // Quality flips follow each round. Left as they are: needles between two corners, and faces
-  // between lines farther apart than the chord error but closer than their size.
+  // Quality flips follow each round. Left as they are: needles between two corners farther apart
+  // than the chord error, faces between lines farther apart than the chord error but closer than
+  // their size, and slits: two boundaries closer than the chord error (joining them would pinch
+  // the surface; splitting their edges was tried and, as the slits narrow to a point, made more
+  // needles: chair.off 9 -> 38 faces above 10).
   // Measured (--remesh adaptive, faces above aspect 10 before -> after the cleanup): ogre 44 -> 12
-  // (max 186 -> 85), chair.off 66 -> 43; CAD cylinder and oak_chair had none.
+  // (max 186 -> 85), chair.off 66 -> 43, with the corner merge 9; CAD cylinder and oak_chair had
+  // none.
   void cleanup(double max_aspect) {
+    merge_corners_ = true;
+    cleanup_rounds(max_aspect);
+  }
+
+  void cleanup_rounds(double max_aspect, bool caps = true) {
     constexpr double kStretch = 3;
     for (int round = 0; round < 6; ++round) {
       std::vector<std::pair<double, FaceIndex>> bad;
@@ -497,16 +539,21 @@ class SizingRemesher {
         std::sort(hs, hs + 3, [&](HalfedgeIndex a, HalfedgeIndex b) {
           return length(m_.edge(a)) < length(m_.edge(b));
         });
-        if (length(m_.edge(hs[0])) < 0.5 * length(m_.edge(hs[1]))) {
-          const HalfedgeIndex h = hs[0];
+        // Before the splits only edges the loop would collapse anyway (shorter than 0.8 x the
+        // target): on a coarse mesh (spider, edges longer than the target) collapsing every
+        // needle there left folded, degenerate faces the loop could not mend.
+        const HalfedgeIndex h = hs[0];
+        const bool short_enough =
+            !before_splits_ || length(m_.edge(h)) < 0.8 * target(m_.source(h), m_.target(h));
+        if (short_enough && length(m_.edge(hs[0])) < 0.5 * length(m_.edge(hs[1]))) {
           const HalfedgeIndex first =
               kind_[m_.source(h)] <= kind_[m_.target(h)] ? h : m_.opposite(h);
           if (try_collapse(first, kStretch) || try_collapse(m_.opposite(first), kStretch)) {
-            ++cleanup_collapses_, ++mended;
+            ++(before_splits_ ? needle_collapses_ : cleanup_collapses_), ++mended;
             continue;
           }
         }
-        if (mend_cap(hs[2], kStretch)) ++mended;
+        if (caps && mend_cap(hs[2], kStretch)) ++mended;
       }
       flip_for_quality();
       if (mended == 0) return;
@@ -634,7 +681,9 @@ class SizingRemesher {
   double eps_, hmin_;
   long face_limit_;
   bool face_limit_hit_ = false;
-  long cleanup_collapses_ = 0, cleanup_flips_ = 0, cleanup_splits_ = 0;
+  bool before_splits_ = false;  // run()'s needle collapses before the loop
+  bool merge_corners_ = false;  // the cleanup: a corner may merge into a neighbour closer than eps
+  long cleanup_collapses_ = 0, cleanup_flips_ = 0, cleanup_splits_ = 0, needle_collapses_ = 0;
   Mesh::Property_map<VertexIndex, double> h_;
   Mesh::Property_map<EdgeIndex, bool> fixed_;
   Mesh::Property_map<VertexIndex, int> kind_;
@@ -791,6 +840,7 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
     out.cleanup_collapses = remesher.cleanup_collapses();
     out.cleanup_flips = remesher.cleanup_flips();
     out.cleanup_splits = remesher.cleanup_splits();
+    out.needle_collapses = remesher.needle_collapses();
   } else {
     remesh_by_classes(m, hmin, std::max(1, o.iterations / 2));
   }

@@ -55,6 +55,34 @@ TriangleMesh cad_cylinder(int n) {
   return tm;
 }
 
+// A unit-square prism (height 1) with a square notch of side d cut out of one vertical edge,
+// tessellated CAD-style: each side a strip of two triangles, each cap a fan from (0, 0). Every
+// polygon corner is a 90-degree crease, so the notch's two faces are strips d wide between
+// feature lines, and its rim edges (length d) join corners.
+TriangleMesh notched_prism(double d) {
+  const double poly[6][2] = {{0, 0}, {1, 0}, {1, 1 - d}, {1 - d, 1 - d}, {1 - d, 1}, {0, 1}};
+  const int n = 6;
+  TriangleMesh tm;
+  tm.V.resize(2 * n, 3);
+  for (int i = 0; i < n; ++i) {
+    tm.V.row(i) << poly[i][0], poly[i][1], 0;
+    tm.V.row(n + i) << poly[i][0], poly[i][1], 1;
+  }
+  std::vector<Eigen::RowVector3i> F;
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    F.emplace_back(i, j, n + j);
+    F.emplace_back(i, n + j, n + i);
+  }
+  for (int i = 1; i + 1 < n; ++i) {
+    F.emplace_back(0, i + 1, i);
+    F.emplace_back(n, n + i, n + i + 1);
+  }
+  tm.F.resize(static_cast<Eigen::Index>(F.size()), 3);
+  for (size_t f = 0; f < F.size(); ++f) tm.F.row(static_cast<Eigen::Index>(f)) = F[f];
+  return tm;
+}
+
 long euler(const TriangleMesh& tm) {
   return tm.num_vertices() - assess_mesh_quality(tm).edges + tm.num_faces();
 }
@@ -141,6 +169,28 @@ TEST_CASE("adaptive remesh: the size follows curvature (small sphere finer than 
   CHECK(len_big / len_small == doctest::Approx(2.0).epsilon(0.25));
   CHECK(len_small == doctest::Approx(std::sqrt(6 * r.chord_error * 1.0)).epsilon(0.35));
   CHECK(assess_mesh_quality(out).max_aspect_ratio <= 10);
+}
+
+TEST_CASE("adaptive remesh: a notch narrower than the chord error is merged, no needles left") {
+  // d = 1e-4 against a chord error of 1e-3 x the diagonal (1.7e-3): the notch's corners are
+  // merged into their neighbours; before that merge 8 needles between corners stayed (max 625).
+  const TriangleMesh in = notched_prism(1e-4);
+  const AdaptiveRemeshResult r = remesh_adaptive(to_surface_mesh(in));
+  const TriangleMesh out = to_triangle_mesh(r.mesh);
+  CAPTURE(r.faces_after);
+  CAPTURE(r.max_aspect_after);
+  CHECK(r.faces_above_max_aspect == 0);
+  CHECK(assess_mesh_quality(out).max_aspect_ratio <= 10);
+  CHECK(euler(out) == 2);
+  CHECK(boundary_vertex_flags(out) == std::vector<char>(out.num_vertices(), 0));
+  // The volume's outline kept: every vertex within the chord error of the prism's surface.
+  for (int v = 0; v < out.num_vertices(); ++v) {
+    const double x = out.V(v, 0), y = out.V(v, 1), z = out.V(v, 2);
+    const double inside = std::min({x, y, 1 - x, 1 - y, z, 1 - z});
+    CHECK(inside >= -1e-9);
+    CHECK(inside <= r.chord_error);
+  }
+  CHECK(face_areas(out).sum() == doctest::Approx(face_areas(in).sum()).epsilon(1e-3));
 }
 
 TEST_CASE("adaptive remesh: bad options throw") {

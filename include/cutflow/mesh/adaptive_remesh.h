@@ -53,6 +53,8 @@ struct AdaptiveRemeshResult {
   /// The cleanup after the loop (faces above max_aspect): needle edges collapsed (with the caps'
   /// apexes moved onto their feet), long edges flipped, long edges split at a cap's foot
   long cleanup_collapses = 0, cleanup_flips = 0, cleanup_splits = 0;
+  /// Needles (faces above max_aspect) whose short edge was collapsed before the first split
+  long needle_collapses = 0;
   double seconds = 0;
 };
 
