@@ -1,4 +1,4 @@
-// Example 05: bilaterally symmetric panels for a chair (paper Fig. 2), Hencky energy. The mirror
+// Example 05: bilaterally symmetric panels for a chair (paper Fig. 2), at the defaults. The mirror
 // plane is detected (`symmetry = "auto"`: principal planes refined by ICP on the AABB tree) and φ
 // is kept symmetric through "mirror, closest point, interpolate" every step. The same run without
 // the constraint is the reference. Prints the plane, the surface's mirror residual and each cut's
@@ -30,11 +30,7 @@ int main(int argc, char** argv) {
   const std::string mesh = argv[1];
   const std::filesystem::path out = argc > 2 ? argv[2] : "panels_out";
   return run_example([&] {
-    cutflow::Options opt;
-    opt.init = "plane-per-component";  // the two-region flow these numbers were measured with
-    opt.energy = "hencky";
-    opt.length_weight = 0.05;
-    opt.max_iterations = 60;
+    cutflow::Options opt;  // the defaults: normals:8, Hencky, the distortion target 0.1
     const TwoRuns runs = run_without_and_with(
         mesh, opt, [](cutflow::Options& o, const cutflow::Result&) { o.symmetry = "auto"; }, out,
         "plain", "symmetric");
