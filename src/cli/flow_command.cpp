@@ -104,7 +104,8 @@ const std::vector<CliOption> kFlowOptions = with_output_options({
      "else off)"},
     {"--nucleate", "N",
      "N-region inits: new cuts where they pay, at most N trials (on = 8, off = 0; default "
-     "off): a small disk region at a patch's largest |u|, kept when E_total falls"},
+     "off): once the flow stagnates, a small disk region at a patch's largest |u|, kept when "
+     "E_total falls"},
     {"--penalty", "FILE",
      "seam control: one penalty >= 0 per input vertex, a number a line in "
      "the mesh file's vertex order, or PLY.ply:NAME (the vertex property "

@@ -244,13 +244,14 @@ std::vector<NucleationCandidate> MultiRegionFlow::nucleation_candidates() const 
                                         options_.length_penalty, mean_edge_, options_.nucleation);
 }
 
-// Before a step of run(): every nucleation.interval iterations (from the first on), the
-// candidates of the current state (nucleation_candidates); the best with a predicted decrease is
-// evaluated as a trial (its φ: the disk in a free column, projected, redistanced) and kept when
-// its E_total is below the current record's. A kept trial is this iteration's record (no step
-// is taken, so the record count is as without nucleation); an undone one goes back to the state
-// before it without re-solving (the factorization is swapped back) and the step follows. Off
-// with a one-sided patch (its one region 0 is the patch), symmetry and a length schedule.
+// Before a step of run(): every nucleation.interval iterations (with nucleation.stagnation only
+// once the flow's progress over that many records is under it), the candidates of the current state
+// (nucleation_candidates); the best with a predicted decrease is evaluated as a trial (its φ: the
+// disk in a free column, projected, redistanced) and kept when its E_total is below the current
+// record's. A kept trial is this iteration's record (no step is taken, so the record count is as
+// without nucleation); an undone one goes back to the state before it without re-solving (the
+// factorization is swapped back) and the step follows. Off with a one-sided patch (its one region 0
+// is the patch), symmetry and a length schedule.
 bool MultiRegionFlow::try_nucleation() {
   const NucleationOptions& opt = options_.nucleation;
   if (opt.max_tries <= 0 || nucleation_tries_ >= opt.max_tries || options_.one_sided.enabled ||
@@ -259,6 +260,15 @@ bool MultiRegionFlow::try_nucleation() {
   if (nucleation_wait_ > 0) {
     --nucleation_wait_;
     return false;
+  }
+  if (opt.stagnation > 0) {  // only where the flow makes little progress
+    const size_t m = history_.size(), w = static_cast<size_t>(std::max(1, opt.interval));
+    if (m <= w) return false;
+    double recent = std::numeric_limits<double>::infinity(), earlier = recent;
+    for (size_t i = 0; i < m; ++i)
+      (i + w >= m ? recent : earlier) =
+          std::min(i + w >= m ? recent : earlier, total_at_current_weight(history_[i]));
+    if (recent < earlier - opt.stagnation * std::abs(earlier)) return false;
   }
   nucleation_wait_ = std::max(0, opt.interval - 1);
   const auto t0 = Clock::now();

@@ -49,6 +49,7 @@ TEST_CASE("nucleation: a disk at the antipode of a small cap pays, as predicted"
   opt.length_weight = 1.0;
   opt.max_iterations = 1;
   opt.nucleation.max_tries = 1;
+  opt.nucleation.stagnation = 0;  // a check at the first iteration
   MultiRegionFlow flow(tm, phi, opt);
   const MultiRegionRecord before = flow.evaluate();
   const std::vector<NucleationCandidate> cands = flow.nucleation_candidates();
@@ -102,6 +103,7 @@ TEST_CASE("nucleation: two near hemispheres under a strong length weight are lef
   opt.max_iterations = 12;
   opt.nucleation.max_tries = 4;
   opt.nucleation.interval = 1;  // a check before every step
+  opt.nucleation.stagnation = 0;
   MultiRegionFlow flow(tm, phi, opt);
   flow.evaluate();
   const std::vector<NucleationCandidate> cands = flow.nucleation_candidates();
@@ -122,6 +124,31 @@ TEST_CASE("nucleation: two near hemispheres under a strong length weight are lef
   for (size_t i = 0; i < plain.history().size(); ++i)
     CHECK(flow.history()[i].E_total == plain.history()[i].E_total);
   CHECK(flow.num_regions() == 2);
+}
+
+TEST_CASE("nucleation: by default only once the flow stagnates") {
+  // The cap of the first test: while E_total falls by more than 1% per window of 2 records no
+  // check is made (the disk that would pay at once is not seeded); with stagnation 0 it is.
+  const TriangleMesh tm = unit_area_sphere();
+  const Eigen::MatrixXd phi = initial_multi_level_set(tm, "patch:0,0,1,0.1");
+  CutFlowOptions opt;
+  opt.energy = DistortionEnergy::Dirichlet;
+  opt.length_weight = 1.0;
+  opt.max_iterations = 6;
+  opt.nucleation.max_tries = 4;
+  opt.nucleation.interval = 2;
+  REQUIRE(opt.nucleation.stagnation == 0.01);
+  MultiRegionFlow flow(tm, phi, opt);
+  flow.run();
+  const auto& h = flow.history();
+  for (size_t i = 2; i < h.size(); ++i)
+    REQUIRE(h[i].E_total < 0.99 * std::min(h[i - 2].E_total, h[i - 1].E_total));
+  CHECK(flow.nucleation_log().empty());
+  opt.nucleation.stagnation = 0;
+  MultiRegionFlow eager(tm, phi, opt);
+  eager.run();
+  CHECK(!eager.nucleation_log().empty());
+  CHECK(eager.history()[1].nucleated);
 }
 
 TEST_CASE("nucleation: off with a one-sided patch, and where the library refuses it") {

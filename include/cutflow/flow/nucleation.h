@@ -47,11 +47,19 @@ struct NucleationOptions {
   /// a candidate is only tried when its predicted ΔE_total < 0). 0: off.
   int max_tries = 0;
   /// A check (the prediction: fast marching around a few maxima and one back-substitution
-  /// each) at run()'s first iteration and then every `interval` iterations.
+  /// each) at most every `interval` iterations (see stagnation).
   int interval = 10;
   double min_radius = 2.0;  ///< smallest disk radius, mean edge lengths
   double max_radius = 8.0;  ///< largest disk radius, mean edge lengths
   int candidates = 3;       ///< patches predicted per check (largest ū², Hencky ū²·area first)
+  /// > 0: a check only where the flow stagnates: the lowest E_total of the last `interval`
+  /// records is at most this fraction (relative) below the lowest before them (and then at
+  /// most every `interval` iterations). 0: every `interval` iterations from the first on.
+  /// Default 1%: measured (Hencky, α_L 0.01, 300 iterations) from one small cap on spot,
+  /// E_total 0.116 without nucleation, 0.184 seeding from the first iteration (the disks
+  /// preempt the cap's growth into a long low-distortion strip), 0.0743 at 1%; from normals:8
+  /// 0.0649 / 0.0670 / 0.0649; hand from a cap 0.0442 / 0.0557 / 0.0442.
+  double stagnation = 0.01;
 };
 
 /// \brief One predicted nucleation (normalized, unit-area units).
