@@ -5,6 +5,7 @@
 
 #include <doctest/doctest.h>
 
+#include "support/cli_runner.h"
 #include "support/mesh_generators.h"
 
 #include "cutflow/core/errors.h"
@@ -186,4 +187,30 @@ TEST_CASE("nucleation: off with a one-sided patch, and where the library refuses
   o.nucleation = -1;
   CHECK_THROWS_WITH_AS(validate(o), doctest::Contains("nucleation (--nucleate) must be"),
                        ArgumentError);
+}
+
+TEST_CASE("cli flow: --nucleate on|off|N reaches the library, bad values exit 2") {
+  using test::cli_scratch;
+  using test::run_cli;
+  using test::shell_quote;
+  const std::string mesh = cli_scratch("nucleate_sphere.off");
+  test::write_off(unit_area_sphere(), mesh);
+  const std::string out = cli_scratch("nucleate_on");
+  const std::string base = "flow " + shell_quote(mesh) + " -o " + shell_quote(out) +
+                           " --init patch:0,0,0.28,0.1 --energy dirichlet --length 1 --iters 3"
+                           " --no-flatten --quiet --nucleate ";
+  test::RunResult r = run_cli(base + "on");
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(test::slurp(out + "/report.json").find("\"nucleation\":8") != std::string::npos);
+  r = run_cli(base + "off");
+  REQUIRE(r.status == 0);
+  CHECK(test::slurp(out + "/report.json").find("\"nucleation\":0") != std::string::npos);
+  r = run_cli(base + "sometimes");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("--nucleate") != std::string::npos);
+  r = run_cli("flow " + shell_quote(mesh) + " -o " + shell_quote(out) +
+              " --init plane:0,0,1,0 --nucleate 2 --quiet");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("nucleation (--nucleate) applies") != std::string::npos);
 }
