@@ -166,7 +166,7 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
       std::snprintf(buf, sizeof buf,
                     "adaptive remesh: %ld faces keep an aspect ratio above %g (max %.3g): "
                     "they lie between feature lines or boundaries closer than the minimum size "
-                    "(--remesh-size)",
+                    "(--remesh-size), or in slits between boundaries closer than the chord error",
                     r.faces_above_max_aspect, ao.max_aspect, r.max_aspect_after);
       result.input_warnings.push_back(buf);
       say(result.options, std::string("warning: ") + buf);
