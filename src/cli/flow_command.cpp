@@ -148,7 +148,7 @@ const std::vector<CliOption> kFlowOptions = with_output_options({
      "(default: 2 with N regions and --length <= 0.1, else 0 = the paper's raw velocity)"},
     {"--stop-tol", "R",
      "converged when the lowest E_total fell by < R per iteration over the last "
-     "30, with at most 1 in 4 of them backtracking (default 1e-5)"},
+     "60 (two regions: 30), with at most 1 in 4 of them backtracking (default 1e-5)"},
     {"--no-flatten", "", "skip flattening (no UVs, pattern.svg or distortion metrics)"},
 });
 

@@ -130,6 +130,13 @@ StopReason run_iterations(const CutFlowOptions& options, const std::vector<Recor
       // steps are at the discrete energy's noise floor (cut crossings jumping between edges).
       if (stop_test_converged(E, rejected, 3 * options.stop_window, options.stop_tolerance, 1.0))
         return StopReason::Stalled;
+      // Most of the last 10 searches exhausted and no progress: the direction no longer
+      // descends at any τ tried (CutFlowOptions::stall_exhausted).
+      std::vector<char> exhausted(history.size() - first);
+      for (size_t i = first; i < history.size(); ++i)
+        exhausted[i - first] = history[i].line_search_exhausted;
+      if (stalled_at_noise_floor(E, exhausted, 10, options.stall_exhausted, options.stop_tolerance))
+        return StopReason::Stalled;
     }
   }
   return history.back().crossings == 0 ? StopReason::CutVanished : StopReason::MaxIterations;

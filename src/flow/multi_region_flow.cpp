@@ -425,8 +425,11 @@ void MultiRegionFlow::guard_step() {
   int rejected = 0;
   double rejected_seconds = 0;
   bool exhausted = false;
+  const int max_retries = line_search_retries(options_.line_search.max_retries,
+                                              options_.line_search.retries_after_exhausted,
+                                              origin.line_search_exhausted);
   while (!accepts(history_[k])) {
-    if (rejected == options_.line_search.max_retries) {
+    if (rejected == max_retries) {
       // The smallest trial failed too: it is kept (E_total rose), flagged, and the run's report
       // counts such steps (a note in its summary). Going back to the origin and
       // stopping instead was measured worse: on spot (Hencky, normals:10, α 0.01) the first
@@ -452,7 +455,11 @@ void MultiRegionFlow::guard_step() {
   }
   const bool restored = exhausted && restore_origin(origin, tau);
   if (restored) history_[k].line_search_exhausted = !accepts(history_[k]);
-  if (options_.line_search.carry_tau) carry_trial_tau(history_[k], tau, restored);
+  if (options_.line_search.carry_tau)
+    carry_trial_tau(history_[k], tau, restored);
+  else if (options_.line_search.grow_after > 0)
+    trial_level_.update(history_[k].rejected_steps, history_[k].line_search_exhausted,
+                        options_.line_search.grow_after, options_.line_search.max_retries);
 }
 
 // An exhausted search's kept trial is undone when E_total rose by more than
@@ -523,6 +530,7 @@ double MultiRegionFlow::step_size(Eigen::MatrixXd& sigma_step, double& speed_lim
     tau = adaptive_time_step(speeds(), tau_max, move);
     speed_limit = move / tau;
     sigma_step = sigma_step.cwiseMax(-speed_limit).cwiseMin(speed_limit);
+    if (ls && !options_.line_search.carry_tau) tau = std::ldexp(tau, -trial_level_.level);
   }
   if (options_.min_edge_move > 0 && sigma_step.rows() > 0) {
     const double bound = options_.min_edge_move * min_edge_;

@@ -58,3 +58,36 @@ bool stop_test_converged(const std::vector<double>& E, const std::vector<int>& r
 }
 
 }  // namespace cutflow
+
+namespace cutflow {
+
+int line_search_retries(int max_retries, int retries_after_exhausted, bool after_exhausted) {
+  if (!after_exhausted || retries_after_exhausted < 0) return max_retries;
+  return std::min(max_retries, retries_after_exhausted);
+}
+
+void TrialLevel::update(int rejected, bool exhausted, int grow_after, int max_level) {
+  if (exhausted) {
+    level = 0, streak = 0;
+  } else if (rejected > 0) {
+    level = std::min(std::max(0, max_level), level + rejected), streak = 0;
+  } else if (++streak >= grow_after) {
+    level = std::max(0, level - 1), streak = 0;
+  }
+}
+
+bool stalled_at_noise_floor(const std::vector<double>& E, const std::vector<char>& exhausted,
+                            int window, int min_exhausted, double tolerance) {
+  const int k = static_cast<int>(E.size()) - 1;
+  if (window <= 0 || min_exhausted <= 0 || k < window || exhausted.size() != E.size()) return false;
+  double best_before = E[0];
+  for (int i = 1; i <= k - window; ++i) best_before = std::min(best_before, E[i]);
+  double best_now = best_before;
+  int count = 0;
+  for (int i = k - window + 1; i <= k; ++i)
+    best_now = std::min(best_now, E[i]), count += exhausted[i];
+  return count >= min_exhausted &&
+         best_before - best_now <= tolerance * window * std::abs(best_now);
+}
+
+}  // namespace cutflow

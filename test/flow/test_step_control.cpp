@@ -110,20 +110,27 @@ TEST_CASE(
     "line search: no accepted increase of E_total over the nonmonotone reference unless the "
     "retries ran out") {
   const int iters = 70;  // long enough to backtrack with the monotone test
-  for (const int M : {0, CutFlowOptions{}.line_search.nonmonotone_window}) {
+  // The plane init's line search (two_region_descent: its nonmonotone window is 10).
+  for (const int M : {0, two_region_descent(CutFlowOptions{}).line_search.nonmonotone_window}) {
     CAPTURE(M);
     const std::vector<MultiRegionRecord> h = spot_history(StepControl::LineSearch, iters, M);
     REQUIRE(h.size() == static_cast<size_t>(iters) + 1);  // rejected trials leave no record
     CutFlowOptions defaults;
     defaults.line_search.nonmonotone_window = M;
+    defaults = two_region_descent(defaults);  // what spot_history() runs
     int rejected = 0;
     for (size_t k = 1; k < h.size(); ++k) {
       CAPTURE(k);
       CHECK(h[k].iter == static_cast<int>(k));
       CHECK(on_power_of_two_ladder(h[k].tau, defaults.time_step));
       rejected += h[k].rejected_steps;
+      // Every halving allowed was used: max_retries, or retries_after_exhausted when the step
+      // started from an exhausted search.
+      const int allowed = line_search_retries(defaults.line_search.max_retries,
+                                              defaults.line_search.retries_after_exhausted,
+                                              h[k - 1].line_search_exhausted);
       if (h[k].line_search_exhausted) {
-        CHECK(h[k].rejected_steps == defaults.line_search.max_retries);
+        CHECK(h[k].rejected_steps == allowed);
       } else {  // nonmonotone (GLL): against the largest E_total of the last M + 1 records
         double reference = h[k - 1].E_total;
         const size_t M = static_cast<size_t>(defaults.line_search.nonmonotone_window);

@@ -126,7 +126,8 @@ TEST_CASE("multi flow: an empty region never comes back, exhausted searches are 
   REQUIRE(h.size() == 301);
   std::vector<char> emptied(static_cast<size_t>(flow.num_regions()), 0);
   int reappeared = 0, exhausted = 0, bad_flags = 0;
-  for (const auto& r : h) {
+  for (size_t i = 0; i < h.size(); ++i) {
+    const MultiRegionRecord& r = h[i];
     for (int k = 0; k < flow.num_regions(); ++k) {
       if (r.region_patches[k] == 0)
         emptied[k] = 1;
@@ -134,8 +135,13 @@ TEST_CASE("multi flow: an empty region never comes back, exhausted searches are 
         ++reappeared;
     }
     exhausted += r.line_search_exhausted;
-    // A flagged step used every halving; an unflagged one with max_retries rejections passed.
-    if (r.line_search_exhausted && r.rejected_steps != opt.line_search.max_retries) ++bad_flags;
+    // A flagged step used every halving allowed (max_retries, or retries_after_exhausted after
+    // an exhausted search); an unflagged one with that many rejections passed.
+    const int allowed = i == 0 ? 0
+                               : line_search_retries(opt.line_search.max_retries,
+                                                     opt.line_search.retries_after_exhausted,
+                                                     h[i - 1].line_search_exhausted);
+    if (r.line_search_exhausted && r.rejected_steps != allowed) ++bad_flags;
   }
   CAPTURE(exhausted);
   CHECK(reappeared == 0);
@@ -145,10 +151,11 @@ TEST_CASE("multi flow: an empty region never comes back, exhausted searches are 
   double lowest = h.front().E_total;
   for (const auto& r : h) lowest = std::min(lowest, r.E_total);
   CHECK(lowest < 0.45 * h.front().E_total);
+  const size_t M = static_cast<size_t>(opt.line_search.nonmonotone_window);
   for (size_t i = 1; i < h.size(); ++i) {  // the guard: every unflagged step passed the GLL test
     if (h[i].line_search_exhausted) continue;
     double ref = h[i - 1].E_total;
-    for (size_t j = i > 11 ? i - 11 : 0; j < i - 1; ++j) ref = std::max(ref, h[j].E_total);
+    for (size_t j = i > M + 1 ? i - M - 1 : 0; j < i - 1; ++j) ref = std::max(ref, h[j].E_total);
     CHECK(h[i].E_total <= ref + 1e-12 * std::abs(ref));
   }
 }

@@ -58,9 +58,22 @@ struct CutFlowOptions {
     int max_retries = 4;  ///< halvings of τ per step; then the smallest trial is accepted
     /// M > 0: nonmonotone test (Grippo–Lampariello–Lucidi), against the largest E_total of the
     /// last M + 1 iterations instead of the previous one. 0: monotone.
-    /// Default 10: the cut's discrete length is rough along a step (crossings jump between
-    /// edges), so a monotone test rejected 50–70% of the trials on real meshes; with M = 10 ≤ 10%.
-    int nonmonotone_window = 10;
+    /// The cut's discrete length is rough along a step (crossings jump between edges), so a
+    /// monotone test rejected 50–70% of the trials on real meshes. Default 30 (N-region inits;
+    /// issue 15, with grow_after): over Hencky, normals:10, α 0.003–0.1, 200 iterations on spot,
+    /// hand and fertility it rejects 3.0% of the trials (M = 10: 7.9%). Two-region inits: 10.
+    int nonmonotone_window = 30;
+    /// > 0 (N-region inits: 2): the first trial τ is the move bound's τ·2^−k, k carried from
+    /// step to step (TrialLevel, step_control.h): k grows by the halvings a step needed (at most
+    /// max_retries), shrinks by one after grow_after first-try acceptances, and is 0 after an
+    /// exhausted search. The move bound's τ itself is not carried (it follows the 95th
+    /// percentile of |σ|, which jumps 100x between steps). 0: off (two-region inits, carry_tau).
+    int grow_after = 2;
+    /// Halvings of a step whose origin came from an exhausted search (every halving failed):
+    /// there the direction no longer descends at τ/16 (E_total at the flow's noise floor, or a
+    /// barrier such as a strip that must vanish), and four more failing trials bought nothing.
+    /// Negative: max_retries (two-region inits).
+    int retries_after_exhausted = 1;
     /// The next iteration's first trial τ: false: the length step's cap (time_step) every
     /// iteration; true: doubled after a first-try acceptance, kept after a backtrack, time_step
     /// after an exhausted search, halved after a restore (two-region inits).
@@ -75,10 +88,18 @@ struct CutFlowOptions {
   /// Converged when the lowest E_total so far fell by at most stop_tolerance·stop_window
   /// (relative) over the last stop_window iterations AND at most a quarter of them backtracked
   /// (a healthy step: a stall from rejected trials is not convergence); stop_test_converged. 0:
-  /// off.
-  int stop_window = 30;
+  /// off. Default 60 (N-region inits; two-region inits 30): it must outlast the nonmonotone
+  /// window, over which accepted steps may sit above the best E_total. With 30 (issue 15) hand,
+  /// Hencky, normals:10, α 0.03 stopped at iteration 104 on a plateau that 300 more iterations
+  /// left 11% lower; with 60 it stops at 305 and 300 more lower it 0.26% (spot α 0.03 and 0.1:
+  /// 0%, fertility α 0.003: 0.48%).
+  int stop_window = 60;
   double stop_tolerance = 1e-5;  ///< per iteration, relative (see stop_window)
-  double sliver_aspect = 5.0;    ///< ρ₀ of Sec. 6.2: smooth σ at vertices of such sub-triangles
+  /// Stalled at the noise floor (stalled_at_noise_floor): at least this many of the last 10
+  /// line searches were exhausted and the lowest E_total fell by at most 10·stop_tolerance
+  /// (relative). 0: off (two-region inits).
+  int stall_exhausted = 8;
+  double sliver_aspect = 5.0;  ///< ρ₀ of Sec. 6.2: smooth σ at vertices of such sub-triangles
   /// Sobolev smoothing of σ along the cut over this many mean edge lengths (0: off), before the
   /// extension (sobolev_smooth_along_cut). The raw σ oscillates from cut vertex to cut vertex;
   /// moved by it the cut zigzags, which lengthened it at first order 4x faster than the move
@@ -129,7 +150,9 @@ struct CutFlowOptions {
 
 /// \brief The descent of the plane/two-region inits (the former two-region flow's) on top of
 /// `o`: line_search.max_move 2, armijo 1e-4, carry_tau, restore_rise 0.01, no island removal,
-/// run() ends at the last record, velocity_smoothing 0 if automatic. MultiRegionFlow from [φ, −φ] with these options reproduces it.
+/// run() ends at the last record, velocity_smoothing 0 if automatic; nonmonotone_window 10,
+/// grow_after 0, retries_after_exhausted −1, stall_exhausted 0 and stop_window 30 where `o`
+/// holds the N-region defaults. MultiRegionFlow from [φ, −φ] with these options reproduces it.
 CutFlowOptions two_region_descent(CutFlowOptions o);
 
 /// \brief The redistancing band for a step τ, in normalized units: redistance_band mean edge
@@ -140,7 +163,8 @@ double redistance_band_width(const CutFlowOptions& options, double mean_edge, do
 
 /// Interrupted: flow_interrupt_requested (flow/interrupt.h) was set. Converged: the stopping test
 /// (CutFlowOptions::stop_window) at a healthy step; Stalled: trials backtracked often, and over
-/// three stop windows the lowest E_total fell by less than the same tolerance.
+/// three stop windows the lowest E_total fell by less than the same tolerance, or most of the last
+/// 10 line searches were exhausted without progress (CutFlowOptions::stall_exhausted).
 enum class StopReason { MaxIterations, Converged, CutVanished, Interrupted, Stalled };
 std::string to_string(StopReason r);
 

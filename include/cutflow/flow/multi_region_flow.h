@@ -154,6 +154,7 @@ class MultiRegionFlow {
   double final_length_weight_ = 0;  // the length schedule's end (options.length_weight)
   double ls_tau_ = 0;               // line_search.carry_tau: the next first trial τ (0: none)
   double ls_rate_ = 0;              // line_search.armijo: the step's predicted rate D
+  TrialLevel trial_level_;          // line_search.grow_after: the first trial's carried level
   void schedule_length_weight();    // before a step: α_L of the length schedule
   double total_at_current_weight(const MultiRegionRecord& r) const;  // E_total at today's α_L
   double step_size(Eigen::MatrixXd& sigma_step, double& speed_limit) const;  // τ; clips σ

@@ -34,3 +34,30 @@ bool stop_test_converged(const std::vector<double>& E, const std::vector<int>& r
                          double tolerance, double max_backtracked = 0.25);
 
 }  // namespace cutflow
+
+namespace cutflow {
+
+/// \brief The line search's halvings for one step: `max_retries`, or at most
+/// `retries_after_exhausted` (negative: max_retries) when the step's origin came from an
+/// exhausted search (CutFlowOptions::LineSearch::retries_after_exhausted).
+int line_search_retries(int max_retries, int retries_after_exhausted, bool after_exhausted);
+
+/// \brief The carried trial level k of the line search (CutFlowOptions::LineSearch::grow_after):
+/// the first trial is the move bound's τ·2^−k.
+struct TrialLevel {
+  int level = 0;   ///< k
+  int streak = 0;  ///< first-try acceptances since k last changed
+  /// After a step that needed `rejected` halvings (exhausted: all failed): k += rejected (at most
+  /// max_level), or k = 0 after an exhausted search, or k −= 1 after grow_after first-try
+  /// acceptances in a row.
+  void update(int rejected, bool exhausted, int grow_after, int max_level);
+};
+
+/// \brief The noise-floor stop (CutFlowOptions::stall_exhausted): over the last `window` records
+/// (E[i] the E_total, exhausted[i] whether record i's line search was exhausted) at least
+/// `min_exhausted` searches were exhausted and the lowest E_total fell by at most
+/// tolerance·window relative. False when window or min_exhausted is 0.
+bool stalled_at_noise_floor(const std::vector<double>& E, const std::vector<char>& exhausted,
+                            int window, int min_exhausted, double tolerance);
+
+}  // namespace cutflow
