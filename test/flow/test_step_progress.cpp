@@ -13,6 +13,7 @@
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/flow/smooth_along_cut.h"
+#include "cutflow/flow/step_control.h"
 #include "cutflow/levelset/multi_level_set.h"
 
 #include <algorithm>
@@ -20,6 +21,59 @@
 #include <vector>
 
 using namespace cutflow;
+
+TEST_CASE("line search: carried trial level, one halving after an exhausted search") {
+  TrialLevel t;
+  t.update(2, false, 2, 4);  // needed two halvings: the next first trial starts there
+  CHECK(t.level == 2);
+  t.update(3, false, 2, 4);  // at most max_retries
+  CHECK(t.level == 4);
+  t.update(0, false, 2, 4);  // one first-try acceptance: not yet
+  CHECK(t.level == 4);
+  t.update(0, false, 2, 4);  // two in a row: one level up
+  CHECK(t.level == 3);
+  t.update(1, false, 2, 4);  // a backtrack resets the streak
+  t.update(0, false, 2, 4);
+  CHECK(t.level == 4);
+  t.update(4, true, 2, 4);  // exhausted: from the move bound's τ again
+  CHECK(t.level == 0);
+  t.update(0, false, 2, 4), t.update(0, false, 2, 4);
+  CHECK(t.level == 0);
+  CHECK(line_search_retries(4, 1, false) == 4);
+  CHECK(line_search_retries(4, 1, true) == 1);
+  CHECK(line_search_retries(4, -1, true) == 4);  // the two-region inits
+  // The N-region defaults, and the two-region inits keep the former flow's.
+  const CutFlowOptions n;
+  CHECK(n.line_search.grow_after == 2);
+  CHECK(n.line_search.nonmonotone_window == 30);
+  CHECK(n.stop_window == 60);
+  const CutFlowOptions two = two_region_descent(n);
+  CHECK(two.line_search.grow_after == 0);
+  CHECK(two.line_search.nonmonotone_window == 10);
+  CHECK(two.line_search.retries_after_exhausted == -1);
+  CHECK(two.stall_exhausted == 0);
+  CHECK(two.stop_window == 30);
+  CutFlowOptions monotone = n;  // a value the caller set is kept
+  monotone.line_search.nonmonotone_window = 0;
+  monotone.stop_window = 0;
+  CHECK(two_region_descent(monotone).line_search.nonmonotone_window == 0);
+  CHECK(two_region_descent(monotone).stop_window == 0);
+}
+
+TEST_CASE("stop test: stalled at the noise floor only when most searches were exhausted") {
+  std::vector<double> E(41, 1.0);
+  E[0] = 2.0;  // fell, then flat from record 1 on
+  std::vector<char> exhausted(41, 0);
+  for (int i = 33; i <= 40; ++i) exhausted[i] = 1;  // 8 of the last 10
+  CHECK(stalled_at_noise_floor(E, exhausted, 10, 8, 1e-5));
+  exhausted[33] = 0;  // 7 of 10: not yet
+  CHECK_FALSE(stalled_at_noise_floor(E, exhausted, 10, 8, 1e-5));
+  exhausted[33] = 1;
+  E[40] = 0.99;  // still falling (1% in the window): not stalled
+  CHECK_FALSE(stalled_at_noise_floor(E, exhausted, 10, 8, 1e-5));
+  E[40] = 1.0;
+  CHECK_FALSE(stalled_at_noise_floor(E, exhausted, 10, 0, 1e-5));  // off
+}
 
 TEST_CASE("stop test: not converged while E_total still falls, not at a stalled step") {
   const int w = 30;
