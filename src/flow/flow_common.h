@@ -15,7 +15,16 @@
 #include <string>
 #include <vector>
 
+namespace cutflow {
+struct MultiCutMesh;
+}
+
 namespace cutflow::internal {
+
+/// Values at every cut-mesh vertex from per-parent-vertex `values`: linear along crossed edges;
+/// a triple point takes the mean of its parent face's corners (multi_region_flow.cpp).
+Eigen::VectorXd multi_cut_values(const MultiCutMesh& cut, const TriangleMesh& parent,
+                                 const Eigen::VectorXd& values);
 
 using Clock = std::chrono::steady_clock;
 inline double seconds_since(Clock::time_point t0) {

@@ -17,26 +17,8 @@ namespace cutflow {
 namespace {
 
 using internal::Clock;
+using internal::multi_cut_values;
 using internal::seconds_since;
-
-// Values at every cut-mesh vertex: linear along crossed edges; a triple point takes the mean of
-// its parent face's corners.
-Eigen::VectorXd multi_cut_values(const MultiCutMesh& cut, const TriangleMesh& parent,
-                                 const Eigen::VectorXd& values) {
-  const int n0 = cut.num_parent_vertices;
-  Eigen::VectorXd out(cut.tm.num_vertices());
-  out.head(n0) = values.head(n0);
-  for (int k = 0; k < cut.num_crossings(); ++k) {
-    const auto [a, b] = cut.crossing_edges[k];
-    out[n0 + k] = (1 - cut.crossing_t[k]) * values[a] + cut.crossing_t[k] * values[b];
-  }
-  for (int t = 0; t < cut.num_triple_points(); ++t) {
-    const int f = cut.triple_point_face[t];
-    out[cut.triple_point_vertex(t)] =
-        (values[parent.F(f, 0)] + values[parent.F(f, 1)] + values[parent.F(f, 2)]) / 3.0;
-  }
-  return out;
-}
 
 // Per cut vertex c and region r: (L_a^r x)_c, the row of region r's (weighted) stiffness matrix.
 Eigen::MatrixXd region_stiffness_at_cut(const MultiCutMesh& cut, const Eigen::MatrixX3d& cot,
@@ -149,6 +131,23 @@ double smallest_edge_length(const TriangleMesh& tm) {
 }
 
 }  // namespace
+
+Eigen::VectorXd internal::multi_cut_values(const MultiCutMesh& cut, const TriangleMesh& parent,
+                                           const Eigen::VectorXd& values) {
+  const int n0 = cut.num_parent_vertices;
+  Eigen::VectorXd out(cut.tm.num_vertices());
+  out.head(n0) = values.head(n0);
+  for (int k = 0; k < cut.num_crossings(); ++k) {
+    const auto [a, b] = cut.crossing_edges[k];
+    out[n0 + k] = (1 - cut.crossing_t[k]) * values[a] + cut.crossing_t[k] * values[b];
+  }
+  for (int t = 0; t < cut.num_triple_points(); ++t) {
+    const int f = cut.triple_point_face[t];
+    out[cut.triple_point_vertex(t)] =
+        (values[parent.F(f, 0)] + values[parent.F(f, 1)] + values[parent.F(f, 2)]) / 3.0;
+  }
+  return out;
+}
 
 // === the flow ====================================================================================
 

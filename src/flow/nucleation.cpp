@@ -67,24 +67,6 @@ std::vector<std::vector<int>> label_components(const TriangleMesh& tm,
   return out;
 }
 
-// The rescaled energy's weight a at every cut-mesh vertex: linear along crossed edges, the face
-// mean at triple points (as the flow's).
-Eigen::VectorXd weights_on_cut(const MultiCutMesh& cut, const TriangleMesh& parent,
-                               const Eigen::VectorXd& a) {
-  const int n0 = cut.num_parent_vertices;
-  Eigen::VectorXd out(cut.tm.num_vertices());
-  out.head(n0) = a.head(n0);
-  for (int k = 0; k < cut.num_crossings(); ++k) {
-    const auto [p, q] = cut.crossing_edges[k];
-    out[n0 + k] = (1 - cut.crossing_t[k]) * a[p] + cut.crossing_t[k] * a[q];
-  }
-  for (int t = 0; t < cut.num_triple_points(); ++t) {
-    const int f = cut.triple_point_face[t];
-    out[cut.triple_point_vertex(t)] = a(parent.F.row(f)).mean();
-  }
-  return out;
-}
-
 // The level set d = r inside faces whose corners all have finite d: its length and the
 // length-weighted means of per-vertex values along it.
 struct Rim {
@@ -237,7 +219,7 @@ Eigen::MatrixXd nucleated_level_sets(const Eigen::MatrixXd& phi, const Eigen::Ve
 std::vector<NucleationCandidate> MultiRegionFlow::nucleation_candidates() const {
   if (history_.empty()) throw Error("multi-region flow: nucleation_candidates() before evaluate()");
   const Eigen::VectorXd a_cut = options_.energy == DistortionEnergy::RescaledDirichlet
-                                    ? weights_on_cut(cut_, tm_, rescaling_)
+                                    ? internal::multi_cut_values(cut_, tm_, rescaling_)
                                     : Eigen::VectorXd();
   return cutflow::nucleation_candidates(tm_, *redistancer_, cut_, yamabe_, dirichlet_,
                                         options_.energy, a_cut, options_.length_weight,
