@@ -698,11 +698,8 @@ std::optional<double> effective_max_distortion(const Options& o) {
 
 void validate(const Options& o) {
   parse_distortion_energy(o.energy);
-  const StepControl step = parse_step_control(o.step_control);
+  parse_step_control(o.step_control);
   const bool n_regions = parse_init_spec(o.init).multi_region() && !o.one_sided;
-  check(!(step == StepControl::Fixed && n_regions), "step_control", "--step",
-        "fixed applies to the two-region flow only (the N-region flow takes adaptive or "
-        "line-search)");
   check(!o.velocity_smoothing || *o.velocity_smoothing >= 0, "velocity_smoothing",
         "--smooth-velocity", "must be >= 0");
   check(o.redistance_band >= 0, "redistance_band", "--band", "must be >= 0");

@@ -169,8 +169,7 @@ TEST_CASE("cli flow: --step selects the step control, a bad value exits 2") {
   using namespace cutflow::test;
   const std::string spot = cutflow::test::bundled_spot();
   for (const std::string& args :
-       std::vector<std::string>{"flow x.obj -o d --step armijo", "flow x.obj -o d --step",
-                                "flow x.obj -o d --step fixed --init normals:6"}) {
+       std::vector<std::string>{"flow x.obj -o d --step armijo", "flow x.obj -o d --step"}) {
     CAPTURE(args);
     const RunResult r = run_cli(args);
     CHECK(r.status == 2);
@@ -186,4 +185,37 @@ TEST_CASE("cli flow: --step selects the step control, a bad value exits 2") {
   CHECK(contains(report, "\"step_control\":\"line-search\""));
   CHECK(contains(report, "\"rejected_steps\":"));
   CHECK(contains(report, "\"iter\":3,"));
+}
+
+// The N-region flow takes the fixed step too (the paper's explicit scheme): τ = --tau on every
+// iteration, no trial rejected, and with a small τ the energy falls monotonically.
+TEST_CASE("cli flow: --step fixed with an N-region init keeps tau and never rejects") {
+  using namespace cutflow::test;
+  const std::string out = cli_scratch("flow_step_fixed_normals");
+  const RunResult r =
+      run_cli("flow " + shell_quote(cutflow::test::bundled_spot()) + " -o " + shell_quote(out) +
+              " --step fixed --tau 1e-5 --init normals:6 --energy hencky --length 0.01 --iters 10"
+              " --no-flatten --quiet");
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  const std::string report = slurp(out + "/report.json");
+  CHECK(contains(report, "\"step_control\":\"fixed\""));
+  CHECK(contains(report, "\"iter\":10,"));
+  // The iteration records: iter 0 (the initial state) to 10.
+  const std::string records = report.substr(report.find("\"iterations\":"));
+  auto count = [&](const std::string& key) {
+    size_t n = 0;
+    for (size_t at = records.find(key); at != std::string::npos; at = records.find(key, at + 1))
+      ++n;
+    return n;
+  };
+  CHECK(count("\"tau\":1e-05,") == 10);  // iter 0 took no step (tau 0)
+  CHECK(count("\"rejected_steps\":0,") == 11);
+  std::vector<double> energies;
+  for (size_t at = records.find("\"E_total\":"); at != std::string::npos;
+       at = records.find("\"E_total\":", at + 1))
+    energies.push_back(std::stod(records.substr(at + 10)));
+  REQUIRE(energies.size() == 11);
+  for (size_t i = 1; i < energies.size(); ++i) CHECK(energies[i] <= energies[i - 1]);
+  CHECK(energies.back() < energies.front());
 }
