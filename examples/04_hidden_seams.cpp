@@ -7,7 +7,10 @@
 // Prints the cut length visible from the camera and the flattening's area
 // distortion (mean |log area ratio|) of both runs and checks the issue's target: at most half
 // the reference's visible length, at no more than 1.3x its distortion (exit 1 if missed).
-// usage: 04_hidden_seams [MESH [OUTDIR]]   (default examples/data/spot.obj, OUTDIR hidden_out)
+// MODE `defaults` runs both at the library's defaults instead (normals:8, Hencky, the distortion
+// target 0.1 with its alpha_L search), the setting issue 19 measures and does not meet yet.
+// usage: 04_hidden_seams [MESH [OUTDIR [MODE]]]   (default examples/data/spot.obj, OUTDIR
+// hidden_out, MODE fixed)
 
 #include "example_args.h"
 #include "two_runs.h"
@@ -21,18 +24,28 @@
 
 int main(int argc, char** argv) {
   const char* usage =
-      "04_hidden_seams [MESH [OUTDIR]]   (default examples/data/spot.obj, OUTDIR hidden_out)";
-  check_example_args(argc, argv, 2, usage);
+      "04_hidden_seams [MESH [OUTDIR [MODE]]]   (default examples/data/spot.obj, OUTDIR "
+      "hidden_out; MODE fixed (default) or defaults)";
+  check_example_args(argc, argv, 3, usage);
   const std::string mesh = argc > 1 ? argv[1] : "examples/data/spot.obj";
   const std::filesystem::path out = argc > 2 ? argv[2] : "hidden_out";
+  const std::string mode = argc > 3 ? argv[3] : "fixed";
+  if (mode != "fixed" && mode != "defaults") {
+    std::fprintf(stderr, "04_hidden_seams: MODE must be fixed or defaults, not '%s'\nusage: %s\n",
+                 mode.c_str(), usage);
+    return 2;
+  }
   return run_example([&] {
     cutflow::Options opt;
     // A fixed length weight, where the target is met. At the defaults (the alpha search, where the
-    // penalty is relative: alpha_L + max(alpha_L, 0.001) eta) spot measured 51% at 1.18x: issue 19.
-    opt.init = "plane-per-component";
-    opt.energy = "dirichlet";
-    opt.length_weight = 1;
-    opt.max_iterations = 300;
+    // penalty is relative: alpha_L + max(alpha_L, 0.001) eta) spot measures 54% at 1.19x, and 57%
+    // at 1.07x with the mesh scaled by 1 + 1e-12 (issue 19; MODE defaults runs it).
+    if (mode == "fixed") {
+      opt.init = "plane-per-component";
+      opt.energy = "dirichlet";
+      opt.length_weight = 1;
+      opt.max_iterations = 300;
+    }
     // A three-quarter view from 3 bounding radii away, placed from the reference's surface.
     Eigen::Vector3d camera;
     std::string spec;
