@@ -31,6 +31,7 @@
 
 #include "cutflow/core/json_writer.h"
 #include "cutflow/flow/initialize.h"
+#include "cutflow/flow/length_smoothing.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/levelset/multi_level_set.h"
@@ -231,9 +232,11 @@ int main(int argc, char** argv) {
       // One run per step control from the same initial cut; each run's JSON is written after
       // all of them (time to quality needs the best E_total of every run).
       struct RunResult {
-        std::string json;           // the run's fields, without braces
-        std::vector<double> E, t;   // E_total and cumulative run seconds per record
-        std::vector<double> cpu;    // process CPU seconds per iteration
+        std::string json;          // the run's fields, without braces
+        std::vector<double> E, t;  // E_total and cumulative run seconds per record
+        std::vector<double> cpu;   // process CPU seconds per iteration
+        // Per iteration: where its CPU went (thread CPU summed over threads, solver counters).
+        std::map<std::string, std::vector<double>> cpu_parts;
         double median_seconds = 0;  // wall seconds per iteration, rejected trials included
         int rejected = 0;
       };
@@ -249,10 +252,41 @@ int main(int argc, char** argv) {
           const SolverStatistics s0 = PositiveDefiniteSolver::statistics();
 #endif
           double cpu_mark = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID);
+#ifndef CUTFLOW_BENCH_NO_STATS
+          SolverStatistics solver_mark = PositiveDefiniteSolver::statistics();
+          LengthStepStatistics length_mark = length_step_statistics();
+#endif
           const auto t0 = Clock::now();
           flow.run([&](const auto& rec) {
             const double now = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID);
             if (rec.iter > 0) res.cpu.push_back(now - cpu_mark);
+#ifndef CUTFLOW_BENCH_NO_STATS
+            const SolverStatistics s = PositiveDefiniteSolver::statistics();
+            const LengthStepStatistics l = length_step_statistics();
+            if (rec.iter > 0) {
+              auto& p = res.cpu_parts;
+              const double length_factor =
+                  l.factorization_cpu_seconds - length_mark.factorization_cpu_seconds;
+              const double length_solve = l.solve_cpu_seconds - length_mark.solve_cpu_seconds;
+              // The length step's factorizations and solves are also solver work: split off.
+              const double analysis = s.analysis_cpu_seconds - solver_mark.analysis_cpu_seconds;
+              const double factor =
+                  s.factorization_cpu_seconds - solver_mark.factorization_cpu_seconds;
+              const double solve = s.solve_cpu_seconds - solver_mark.solve_cpu_seconds;
+              p["analysis"].push_back(analysis);
+              p["factorization_other"].push_back(factor - length_factor);
+              p["solve_other"].push_back(solve - length_solve);
+              p["length_step_factorization"].push_back(length_factor);
+              p["length_step_solve"].push_back(length_solve);
+              p["rest"].push_back(now - cpu_mark - analysis - factor - (solve - length_solve) -
+                                  length_solve);
+              p["length_step_factorizations"].push_back(
+                  static_cast<double>(l.factorizations - length_mark.factorizations));
+              p["analyses"].push_back(static_cast<double>(s.analyses - solver_mark.analyses));
+            }
+            solver_mark = s;
+            length_mark = l;
+#endif
             cpu_mark = now;
           });
           r.field("run_seconds", since(t0));
@@ -271,6 +305,17 @@ int main(int argc, char** argv) {
           }
           res.median_seconds = median(per_iter);
           write_timings(r, flow.history());
+          if (!res.cpu_parts.empty()) {
+            // Mean thread CPU seconds per iteration (and counts) by part; "rest" is the process
+            // CPU outside the solvers: extraction, redistancing, assembly, gradients.
+            r.key("cpu_mean_seconds_per_iteration").begin_object();
+            for (const auto& [name, v] : res.cpu_parts) {
+              double sum = 0;
+              for (double x : v) sum += x;
+              r.field(name, sum / static_cast<double>(v.size()));
+            }
+            r.end_object();
+          }
           r.field("regions_left", flow.history().back().regions);
         };
         if (multi.empty()) {

@@ -4,11 +4,30 @@
 #include "cutflow/geometry/operators.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <ctime>
 
 namespace cutflow {
 
 namespace {
+
+std::atomic<long> g_factorizations{0}, g_solves{0};
+std::atomic<long long> g_factorization_cpu_ns{0}, g_solve_cpu_ns{0};
+
+long long thread_cpu_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<long long>(t.tv_sec) * 1000000000LL + t.tv_nsec;
+}
+
+// Counts one unit of work and its thread CPU time.
+struct Counted {
+  std::atomic<long long>& sum;
+  long long start = thread_cpu_ns();
+  Counted(std::atomic<long>& count, std::atomic<long long>& s) : sum(s) { ++count; }
+  ~Counted() { sum += thread_cpu_ns() - start; }
+};
 
 // −∇·(w∇) with w constant on each face (the mean of its corners'): Σ_f w_f L_f, each face's
 // stiffness L_f PSD, so W_V + τ L_w is positive definite for any τ. Weighting each edge by the
@@ -27,6 +46,15 @@ SparseMatrix face_weighted_laplacian(const TriangleMesh& tm, const Eigen::Vector
 
 }  // namespace
 
+LengthStepStatistics length_step_statistics() {
+  LengthStepStatistics s;
+  s.factorizations = g_factorizations.load();
+  s.solves = g_solves.load();
+  s.factorization_cpu_seconds = 1e-9 * static_cast<double>(g_factorization_cpu_ns.load());
+  s.solve_cpu_seconds = 1e-9 * static_cast<double>(g_solve_cpu_ns.load());
+  return s;
+}
+
 LengthSmoother::LengthSmoother(const TriangleMesh& tm, double tau_alpha)
     : LengthSmoother(vertex_mass_matrix(tm), cotan_laplacian(tm), tau_alpha) {}
 
@@ -36,15 +64,19 @@ LengthSmoother::LengthSmoother(const SparseMatrix& mass, const SparseMatrix& lap
   CUTFLOW_CHECK(tau_alpha > 0, "length step: tau * alpha must be positive");
   solver_.set_context("length step");
   if (analyzed) solver_.adopt_analysis(*analyzed);
+  const Counted counted(g_factorizations, g_factorization_cpu_ns);
   solver_.factorize(SparseMatrix(mass_ + tau_alpha * laplacian));  // analyzes if not adopted
 }
 
 Eigen::VectorXd LengthSmoother::apply(const Eigen::VectorXd& phi) const {
+  const Counted counted(g_solves, g_solve_cpu_ns);
   return solver_.solve(Eigen::VectorXd(mass_ * phi));
 }
 
 Eigen::MatrixXd LengthSmoother::apply(const Eigen::MatrixXd& phi) const {
-  return solver_.solve(Eigen::MatrixXd(mass_ * phi));
+  const Counted counted(g_solves, g_solve_cpu_ns);
+  // Columns in two halves on two threads: the same numbers (solve_split), half the wall time.
+  return solver_.solve_split(Eigen::MatrixXd(mass_ * phi));
 }
 
 const LengthSmoother& LengthSmootherCache::at(double tau) {

@@ -79,6 +79,9 @@ bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm,
   const auto* outer = parent_A_.outerIndexPtr();
   const auto* inner = parent_A_.innerIndexPtr();
   std::vector<double> values(static_cast<size_t>(parent_A_.nonZeros()), 0.0);
+  // The diagonal is summed per vertex (the same terms in the same order as into values[outer[i]],
+  // so the same numbers) and copied in at the end: one indirection less on the hottest access.
+  std::vector<double> diagonal(static_cast<size_t>(n0), 0.0);
   std::vector<char> coupled(values.size(), 0);
   std::vector<int> root(static_cast<size_t>(n0), -1);
   for (int i = 0; i < n0; ++i)
@@ -90,15 +93,18 @@ bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm,
       const int i = tm.F(f, (k + 1) % 3), j = tm.F(f, (k + 2) % 3);
       const double w = 0.5 * cot(f, k);
       const bool free_i = !fixed[i], free_j = !fixed[j];  // free implies a parent vertex
-      if (free_i) values[outer[i]] += w;
-      if (free_j) values[outer[j]] += w;
+      if (free_i) diagonal[i] += w;
+      if (free_j) diagonal[j] += w;
       if (free_i && free_j) {
         const int lo = std::min(i, j), hi = std::max(i, j);
         const auto* first = inner + outer[lo];
         const auto* last = inner + outer[lo + 1];
         const auto* pos = std::lower_bound(first, last, hi);
         if (pos == last || *pos != hi) return false;
-        values[pos - inner] -= w;
+        if (lo == hi)  // a face with a repeated corner: the entry is the diagonal
+          diagonal[lo] -= w;
+        else
+          values[pos - inner] -= w;
         coupled[pos - inner] = 1;
         const int ri = find_root(root, i), rj = find_root(root, j);
         if (ri != rj) root[std::max(ri, rj)] = std::min(ri, rj);  // the root is the smallest
@@ -109,6 +115,7 @@ bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm,
       }
     }
   }
+  for (int i = 0; i < n0; ++i) values[outer[i]] = diagonal[i];
   std::copy(values.begin(), values.end(), parent_A_.valuePtr());
   coupled_ = std::move(coupled);
   block_root_ = std::move(root);

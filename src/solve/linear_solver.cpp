@@ -1,6 +1,7 @@
 #include "cutflow/solve/linear_solver.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/core/parallel.h"
 
 #include <Eigen/SparseCholesky>
 
@@ -13,14 +14,18 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <mutex>
 #include <string>
+#include <thread>
 
 namespace cutflow {
 
 namespace {
 std::atomic<long> g_analyses{0}, g_factorizations{0}, g_solves{0};
 std::atomic<long long> g_factorization_ns{0};  // wall time inside numeric factorizations
+// Thread CPU time inside analyze(), numeric factorizations and solves, summed over threads.
+std::atomic<long long> g_analysis_cpu_ns{0}, g_factorization_cpu_ns{0}, g_solve_cpu_ns{0};
 
 std::atomic<int> g_phase_depth{0};  // open FactorizationPhase scopes
 
@@ -29,6 +34,20 @@ long long now_ns() {
              std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
+
+long long thread_cpu_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<long long>(t.tv_sec) * 1000000000LL + t.tv_nsec;
+}
+
+// Adds the thread CPU time of its scope to `sum`.
+struct CpuTimer {
+  std::atomic<long long>& sum;
+  long long start = thread_cpu_ns();
+  explicit CpuTimer(std::atomic<long long>& s) : sum(s) {}
+  ~CpuTimer() { sum += thread_cpu_ns() - start; }
+};
 
 // Adds the wall time of its scope to g_factorization_ns, unless a FactorizationPhase counts it.
 struct FactorizationTimer {
@@ -120,6 +139,28 @@ class CholmodLLT : public Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower
     return m_analysisIsOk;
   }
 
+  // Solves the columns [first, first + count) of b into the same columns of x with a CHOLMOD
+  // common of its own (the factor is only read), so that two calls can run at once: the same
+  // call as Eigen's solve, on fewer columns. Returns false if CHOLMOD failed.
+  bool solve_columns(const Eigen::MatrixXd& b, Eigen::Index first, Eigen::Index count,
+                     Eigen::MatrixXd& x) const {
+    if (!m_cholmodFactor) return false;
+    Eigen::MatrixXd part = b.middleCols(first, count);
+    cholmod_common c;
+    cholmod_start(&c);
+    c.print = 0;
+    cholmod_dense view = Eigen::viewAsCholmod(part);
+    cholmod_dense* solved = cholmod_solve(CHOLMOD_A, m_cholmodFactor, &view, &c);
+    const bool ok = solved != nullptr;
+    if (ok) {
+      x.middleCols(first, count) =
+          Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(solved->x), b.rows(), count);
+      cholmod_free_dense(&solved, &c);
+    }
+    cholmod_finish(&c);
+    return ok;
+  }
+
   // The fill-reducing order of the current analysis (L->Perm), empty without one.
   std::vector<int> order() const {
     if (!m_cholmodFactor || !m_cholmodFactor->Perm) return {};
@@ -171,6 +212,7 @@ struct PositiveDefiniteSolver::Impl {
     is_factored = false;
     if (n == 0) return;
     ++g_analyses;
+    const CpuTimer cpu(g_analysis_cpu_ns);
 #ifdef CUTFLOW_HAS_CHOLMOD
     if (backend == SolverBackend::Cholmod) {
       apply_blas_threads();
@@ -210,6 +252,7 @@ struct PositiveDefiniteSolver::Impl {
     }
     ++g_factorizations;
     const FactorizationTimer timer;
+    const CpuTimer cpu(g_factorization_cpu_ns);
 #ifdef CUTFLOW_HAS_CHOLMOD
     if (backend == SolverBackend::Cholmod) {
       cholmod.factorize(A);
@@ -229,7 +272,7 @@ struct PositiveDefiniteSolver::Impl {
     is_factored = true;
   }
 
-  Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const {
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& b, bool split = false) const {
     if (!is_factored) throw SolverError(where() + ": solve() called before factorize()");
     if (b.rows() != n)
       throw SolverError(where() + ": right-hand side has " + std::to_string(b.rows()) +
@@ -238,7 +281,29 @@ struct PositiveDefiniteSolver::Impl {
       throw SolverError(where() +
                         ": right-hand side has a non-finite entry (n=" + std::to_string(n) + ")");
     if (n == 0) return b;
+#ifdef CUTFLOW_HAS_CHOLMOD
+    if (split && backend == SolverBackend::Cholmod && b.cols() >= 4 && g_blas_threads.load() == 1 &&
+        std::thread::hardware_concurrency() >= 2) {
+      g_solves += 2;
+      Eigen::MatrixXd x(b.rows(), b.cols());
+      const Eigen::Index half = b.cols() / 2;
+      bool ok[2] = {false, false};
+      parallel_for(
+          2,
+          [&](int part) {
+            const CpuTimer cpu(g_solve_cpu_ns);
+            ok[part] = part == 0 ? cholmod.solve_columns(b, 0, half, x)
+                                 : cholmod.solve_columns(b, half, b.cols() - half, x);
+          },
+          2);
+      if (!ok[0] || !ok[1] || !x.allFinite())
+        throw SolverError(where() + ": solution has a non-finite entry (n=" + std::to_string(n) +
+                          ")");
+      return x;
+    }
+#endif
     ++g_solves;
+    const CpuTimer cpu(g_solve_cpu_ns);
     Eigen::MatrixXd x;
 #ifdef CUTFLOW_HAS_CHOLMOD
     if (backend == SolverBackend::Cholmod)
@@ -308,6 +373,9 @@ void PositiveDefiniteSolver::compute(const SparseMatrix& A) {
 Eigen::MatrixXd PositiveDefiniteSolver::solve(const Eigen::MatrixXd& b) const {
   return impl_->solve(b);
 }
+Eigen::MatrixXd PositiveDefiniteSolver::solve_split(const Eigen::MatrixXd& b) const {
+  return impl_->solve(b, true);
+}
 Eigen::VectorXd PositiveDefiniteSolver::solve(const Eigen::VectorXd& b) const {
   return impl_->solve(Eigen::MatrixXd(b)).col(0);
 }
@@ -329,6 +397,9 @@ SolverStatistics PositiveDefiniteSolver::statistics() {
   s.factorizations = g_factorizations.load();
   s.solves = g_solves.load();
   s.factorization_seconds = 1e-9 * static_cast<double>(g_factorization_ns.load());
+  s.analysis_cpu_seconds = 1e-9 * static_cast<double>(g_analysis_cpu_ns.load());
+  s.factorization_cpu_seconds = 1e-9 * static_cast<double>(g_factorization_cpu_ns.load());
+  s.solve_cpu_seconds = 1e-9 * static_cast<double>(g_solve_cpu_ns.load());
   return s;
 }
 

@@ -14,6 +14,16 @@
 
 namespace cutflow {
 
+/// \brief Process-wide counts of the length step's work (every LengthSmoother; for benchmarks):
+/// numeric factorizations of W_V + τα L and apply() calls, with their thread CPU seconds.
+struct LengthStepStatistics {
+  long factorizations = 0;
+  long solves = 0;
+  double factorization_cpu_seconds = 0;
+  double solve_cpu_seconds = 0;
+};
+LengthStepStatistics length_step_statistics();
+
 class LengthSmoother {
  public:
   /// \brief Factors W_V + τα L once; apply() then costs one solve.
