@@ -139,6 +139,9 @@ struct Options {
   /// (least symmetric Dirichlet energy from the conformal map, flip- and overlap-free; seam
   /// lengths then differ between partner sides, see final.seam_mismatch_max)
   std::string map = "conformal";
+  /// map "isometric": glue charts back together along their seams while the pattern's
+  /// area-weighted mean symmetric Dirichlet energy stays <= this (> 4; glue_charts.h); unset: off
+  std::optional<double> glue;
   std::optional<int> atlas_resolution;  ///< uv "atlas": texels per side; unset: 1024
   std::optional<int> atlas_padding;     ///< uv "atlas": texels between charts; unset: 4
   bool verbose = false;  ///< progress and warning lines on stderr (the CLI without --quiet)

@@ -107,6 +107,7 @@ void write_options(JsonWriter& j, const Result& r) {
   j.end_object();
   j.field("uv", o.uv);
   j.field("map", o.map);
+  optional_field(j, "glue", o.glue);
   optional_field(j, "atlas_resolution", o.atlas_resolution);
   optional_field(j, "atlas_padding", o.atlas_padding);
   j.end_object();
@@ -127,6 +128,13 @@ void write_flatten_metrics(JsonWriter& j, const FlattenResult& f, double sqrt_ar
   j.field("seam_mismatch_max", f.seam_mismatch_max)
       .field("seam_mismatch_mean", f.seam_mismatch_mean);
   j.field("split_patches", f.split_patches).field("split_length", f.split_length);
+  if (f.glue.trials > 0)  // --glue: glue_charts() ran
+    j.field("glues", f.glue.glues)
+        .field("zips", f.glue.zips)
+        .field("glued_length", f.glue.glued_length)
+        .field("glue_symmetric_dirichlet_before", f.glue.symmetric_dirichlet_before)
+        .field("glue_trials", f.glue.trials)
+        .field("glue_seconds", f.glue_seconds);
   j.field("flatten_seconds", f.seconds);
   j.field("skipped_patches", f.skipped_patches);
   j.key("flatten_notes").begin_array();

@@ -203,6 +203,10 @@ void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::Ve
   if (!result.options.flatten) return;
   FlattenOptions fo;
   fo.map = result.options.map == "isometric" ? FlattenMap::Isometric : FlattenMap::Conformal;
+  if (result.options.glue) {
+    fo.glue = true;
+    fo.glue_options.max_symmetric_dirichlet = *result.options.glue;
+  }
   result.flattening = flatten_cut(result.cut, fo, flow_u);
   // A chart off its prediction (a fallback, a flip, an overlap) makes the run a warning.
   if (const std::string w = flatten_warning(*result.flattening); !w.empty()) {
@@ -767,6 +771,9 @@ void validate(const Options& o) {
   check(o.uv == "layout" || o.uv == "atlas", "uv", "--uv", "must be layout or atlas");
   check(o.map == "conformal" || o.map == "isometric", "map", "--map",
         "must be conformal or isometric");
+  check(!o.glue || (*o.glue > 4 && std::isfinite(*o.glue)), "glue", "--glue",
+        "must be a symmetric Dirichlet bound > 4 (4 is an isometry)");
+  check(!o.glue || o.map == "isometric", "glue", "--glue", "applies to --map isometric only");
   check(o.uv == "atlas" || !o.atlas_resolution, "atlas_resolution", "--atlas-resolution",
         "applies to --uv atlas only");
   check(o.uv == "atlas" || !o.atlas_padding, "atlas_padding", "--padding",

@@ -41,6 +41,10 @@ std::vector<CliOption> with_output_options(std::vector<CliOption> options) {
        "each chart's map: conformal (default: true scale, seams keep their 3D "
        "lengths) | isometric (least symmetric Dirichlet, flip- and overlap-free; "
        "seam lengths differ, see final.seam_mismatch_max)"},
+      {"--glue", "SD",
+       "--map isometric: glue charts back together along their seams (whole or part, "
+       "zipping slits from their tips) while the pattern's symmetric Dirichlet stays <= SD "
+       "(OptCuts' bound is 4.1): shorter, open seams; default off"},
       {"--padding", "P", "--uv atlas: texels kept free between charts (default 4)"},
       {"--quiet", "", "no progress output"},
       {"--help", "", "show this help"},
@@ -194,6 +198,7 @@ void parse_pattern_options(const CliArgs& args, Options& o) {
   o.pattern.seam_allowance = args.get_double("--seam-allowance", 0.0);
   o.uv = args.get("--uv", o.uv);
   o.map = args.get("--map", o.map);
+  if (args.has("--glue")) o.glue = args.get_double("--glue", 0);
   if (args.has("--atlas-resolution")) o.atlas_resolution = args.get_int("--atlas-resolution", 0);
   if (args.has("--padding")) o.atlas_padding = args.get_int("--padding", 0);
 }

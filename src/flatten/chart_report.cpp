@@ -30,6 +30,12 @@ std::string per_chart_json(const FlattenResult& result) {
     j.field("untangled_triangles", ch.untangled_triangles)
         .field("untangled_vertices", ch.untangled_vertices);
     if (ch.isometric) j.field("isometric_iterations", ch.isometric_iterations);
+    if (!ch.glued_from.empty()) {
+      j.key("glued_from").begin_array();
+      for (int id : ch.glued_from) j.value(static_cast<long>(id));
+      j.end_array();
+      j.field("glued_length", ch.glued_length);
+    }
     j.end_object();
   }
   j.end_array();

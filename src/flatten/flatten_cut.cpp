@@ -35,6 +35,7 @@ Eigen::MatrixXd corners_of(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
 }  // namespace
 
 std::string Chart::method_name() const {
+  if (!glued_from.empty()) return "isometric_glued";
   if (isometric) {
     switch (method) {
       case FlattenMethod::Tutte:
@@ -57,6 +58,7 @@ std::string Chart::method_name() const {
 
 bool Chart::as_predicted() const {
   if (flipped_triangles > 0 || !boundary_simple) return false;
+  if (!glued_from.empty()) return true;  // held to the glue bound, not to a prediction
   // A fallback map is never as the flow predicted, even when its numbers happen to be close:
   // it threw the true-scale boundary away, so it is always named in the warning.
   if (method == FlattenMethod::Tutte || method == FlattenMethod::TutteCircle) return false;
@@ -299,6 +301,42 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
     }
   }
 
+  // Stage 3c: glue charts back together along their seams under a bound on the pattern's
+  // symmetric Dirichlet energy (reads and replaces the charts).
+  if (options.glue && options.map == FlattenMap::Isometric && res.charts.size() > 1) {
+    const auto t_glue = std::chrono::steady_clock::now();
+    const size_t before = res.charts.size();
+    res.glue = glue_charts(res.charts, options.glue_options, [&](int a, int b) {
+      return extra_edges.count(edge_key(a, b)) > 0;
+    });
+    res.glue_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_glue).count();
+    res.chart_seconds += res.glue_seconds;
+    char buf[224];
+    std::snprintf(buf, sizeof buf,
+                  "glue: %zu charts into %zu (%d glues, %d zips, %d unions flattened): seams %.4g "
+                  "shorter, pattern symmetric Dirichlet %.4f -> %.4f (bound %.4g)",
+                  before, res.charts.size(), res.glue.glues, res.glue.zips, res.glue.trials,
+                  res.glue.glued_length, res.glue.symmetric_dirichlet_before,
+                  res.glue.symmetric_dirichlet_after, options.glue_options.max_symmetric_dirichlet);
+    res.report.push_back(buf);
+    for (const GlueStep& st : res.glue.steps) {
+      std::ostringstream os;
+      os << (st.charts_b.empty() ? "zip: chart" : "glue: charts");
+      for (size_t i = 0; i < st.charts_a.size(); ++i) os << (i ? "+" : " ") << st.charts_a[i];
+      if (!st.charts_b.empty()) {
+        os << " with";
+        for (size_t i = 0; i < st.charts_b.size(); ++i) os << (i ? "+" : " ") << st.charts_b[i];
+      }
+      std::snprintf(buf, sizeof buf,
+                    " along %d edges, length %.4g; pattern symmetric Dirichlet %.4f, mean |log "
+                    "area| %.4f",
+                    st.edges, st.length, st.symmetric_dirichlet, st.mean_abs_log_area);
+      os << buf << " (chart ids before gluing)";
+      res.report.push_back(os.str());
+    }
+  }
+
   // Seams: a seam is the shared boundary of two charts (or of one chart with itself, along an
   // extra cut); its sides are their flat boundary edges over the same cut-mesh edges. Reads
   // chart UVs. Per seam |L₁ − L₂| / L₃D, L the summed lengths of its edges.
@@ -367,7 +405,7 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
       uv.row(static_cast<Eigen::Index>(3 * i + k)) = res.corner_uv.row(3 * used_faces[i] + k);
   }
   res.metrics = distortion_metrics(flat_faces, uv);
-  res.metrics.seam_length = res.cut_length + res.extra_cut_length;
+  res.metrics.seam_length = res.cut_length + res.extra_cut_length - res.glue.glued_length;
   if (res.split_patches > 0)
     res.report.push_back(
         std::to_string(res.split_patches) + " patches split into several charts (split paths " +

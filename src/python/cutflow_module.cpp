@@ -115,6 +115,7 @@ const std::map<std::string, Setter>& setters() {
       {"atlas_resolution", field(&Options::atlas_resolution, "atlas_resolution")},
       {"padding", field(&Options::atlas_padding, "padding")},
       {"map", field(&Options::map, "map")},
+      {"glue", field(&Options::glue, "glue")},
   };
   return table;
 }

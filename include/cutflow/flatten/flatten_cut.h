@@ -8,6 +8,7 @@
 #include "cutflow/flatten/cut_to_disk.h"
 #include "cutflow/flatten/distortion_metrics.h"
 #include "cutflow/flatten/flatten_disk.h"
+#include "cutflow/flatten/glue_charts.h"
 #include "cutflow/flatten/isometric_map.h"
 #include "cutflow/flatten/layout_charts.h"
 #include "cutflow/flatten/split_chart.h"
@@ -40,6 +41,9 @@ struct FlattenOptions {
   /// chart per patch, flatten_disk()'s Tutte fallback directly.
   bool split_charts = true;
   int max_split_depth = 8;  ///< SplitFlattenOptions::max_depth
+  /// FlattenMap::Isometric only: glue_charts() after the charts are flattened (`--glue`).
+  bool glue = false;
+  GlueChartsOptions glue_options;  ///< its bound and parameters
 };
 
 /// \brief One flattened chart (a patch, or a piece of it).
@@ -95,6 +99,11 @@ struct Chart {
   DistortionMetrics conformal_metrics;  ///< the map before isometric_map() (= metrics otherwise)
   int isometric_iterations = 0;         ///< Newton steps of isometric_map()
   std::string isometric_note;           ///< isometric_map()'s note ("" when it ran to convergence)
+  /// glue_charts() (`--glue`): the ids of the charts (before gluing) this one was glued from,
+  /// in increasing order; empty when it was not glued. A glued chart has no flow prediction
+  /// (NaN): it is held to the glue bound on the pattern's symmetric Dirichlet energy instead.
+  std::vector<int> glued_from;
+  double glued_length = 0;  ///< 3D length of the seams closed inside it by glue_charts()
   /// The distortion this chart is held to: the largest of predicted_mean_abs_log_area,
   /// discrete_mean_abs_log_area (when the exact discrete conformal metric converged: what any
   /// conformal map with u = 0 on this chart's boundary must give on this mesh; the flow's
@@ -106,11 +115,13 @@ struct Chart {
   /// "conformal" (the patch's conformal map), "split" (a conformal part of a split patch),
   /// "tutte" (convex-combination map onto the convex conformal polygon) or "tutte_circle";
   /// with FlattenMap::Isometric "isometric" (started from conformal or split), or
-  /// "isometric_from_tutte", "isometric_from_tutte_circle".
+  /// "isometric_from_tutte", "isometric_from_tutte_circle"; "isometric_glued" for a chart
+  /// glue_charts() made.
   std::string method_name() const;
   /// Not a fallback (tutte, tutte_circle, also as an isometric start), flip-free, overlap-free,
   /// boundary edge lengths kept within 2% (not asked of an isometric map, which trades them),
-  /// and, with a prediction, mean |log area| ≤ 1.1 × expected_mean_abs_log_area() + 0.005.
+  /// and, with a prediction, mean |log area| ≤ 1.1 × expected_mean_abs_log_area() + 0.005. A
+  /// glued chart: flip-free and overlap-free (glue_charts() held it to its bound).
   bool as_predicted() const;
 };
 
@@ -119,7 +130,8 @@ struct FlattenResult {
   std::vector<Chart> charts;
   Eigen::MatrixXd corner_uv;    ///< #F_cut·3×2: row 3f+k the UV of corner k of cut face f
   std::vector<int> face_chart;  ///< #F_cut: chart of each face, −1 if skipped
-  DistortionMetrics metrics;    ///< over all charts; seam_length = cut + extra cuts
+  /// over all charts; seam_length = cut + extra cuts − the seams glue_charts() closed
+  DistortionMetrics metrics;
   double cut_length = 0;        ///< Σ cut segment lengths (input cut)
   double extra_cut_length = 0;  ///< added by cut_to_disk() and by splitting
   double split_length = 0;      ///< of that, the split paths
@@ -136,6 +148,10 @@ struct FlattenResult {
   double seam_mismatch_max = 0;
   double seam_mismatch_mean = 0;
   double isometric_seconds = 0;      ///< of chart_seconds, isometric_map() over all charts
+  /// FlattenOptions::glue: what glue_charts() did (steps empty when off). The seams it closed,
+  /// glue.glued_length, are not in metrics.seam_length.
+  GlueChartsResult glue;
+  double glue_seconds = 0;  ///< of chart_seconds, glue_charts()
   Eigen::Vector2d sheet_size{0, 0};  ///< of the layout
   std::vector<std::string> report;   ///< one line per notable action (extra cuts, fallbacks)
   double seconds = 0;                ///< wall time of flatten_cut()
