@@ -143,6 +143,7 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
     j.key("cleanup").begin_object().field("collapses", r.cleanup_collapses);
     j.field("flips", r.cleanup_flips).field("splits", r.cleanup_splits).end_object();
     j.field("needle_collapses", r.needle_collapses);
+    j.field("tips_trimmed", r.tips_trimmed).field("holes_filled", r.holes_filled);
     j.field("seconds", r.seconds);
     j.end_object();
     char buf[300];
@@ -154,6 +155,14 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
         r.max_aspect_after, r.sizing_min, r.sizing_max, r.feature_edges_before,
         r.feature_edges_after, r.seconds);
     say(result.options, buf);
+    if (r.holes_filled > 0) {
+      std::snprintf(buf, sizeof buf,
+                    "adaptive remesh: %ld triangular holes with a perimeter under twice the chord "
+                    "error were filled (the remeshed surface has %ld fewer boundary loops)",
+                    r.holes_filled, r.holes_filled);
+      result.notes.push_back(buf);
+      say(result.options, buf);
+    }
     if (r.face_limit_hit) {
       std::snprintf(buf, sizeof buf,
                     "adaptive remesh: splitting stopped at 4 x the face budget (%ld faces): "

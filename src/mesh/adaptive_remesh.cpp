@@ -145,12 +145,14 @@ long mark_constraints(const Mesh& m, double feature_angle,
 // The split / collapse / flip / relax loop under a sizing field.
 class SizingRemesher {
  public:
-  SizingRemesher(Mesh& m, const Tree& tree, double eps, double hmin, long face_limit)
-      : m_(m), tree_(tree), eps_(eps), hmin_(hmin), face_limit_(face_limit) {
+  SizingRemesher(Mesh& m, const Tree& tree, double eps, double hmin, double gradation,
+                 long face_limit)
+      : m_(m), tree_(tree), eps_(eps), hmin_(hmin), gradation_(gradation), face_limit_(face_limit) {
     m_.set_recycle_garbage(false);
     h_ = m_.property_map<VertexIndex, double>("v:cutflow_h").first;
     fixed_ = m_.property_map<EdgeIndex, bool>("e:cutflow_fixed").first;
     kind_ = m_.add_property_map<VertexIndex, int>("v:cutflow_kind", 0).first;
+    tip_offset_ = m_.add_property_map<VertexIndex, double>("v:cutflow_tip_offset", 0.0).first;
     for (VertexIndex v : m_.vertices()) kind_[v] = classify(v);
   }
 
@@ -162,6 +164,7 @@ class SizingRemesher {
     // peterbilt: 9,906 collapses (113k -> 94k faces), the first split round still reaches the
     // limit, 929 faces above aspect 10 at the end (2,655 before). With caps mended here too it was
     // 1,329, and spider got 67 degenerate faces (0 without).
+    fill_tiny_holes();
     before_splits_ = true;
     cleanup_rounds(max_aspect, /*caps=*/false);
     before_splits_ = false;
@@ -201,12 +204,104 @@ class SizingRemesher {
       flip_for_quality();
     }
     cleanup(max_aspect);
+    // Strips: faces still above max_aspect with all three corners on lines or the boundary span
+    // a strip of surface narrower than the minimum size, mostly between two boundaries closer
+    // than the chord error (truck.obj's and artdemo's thin rims, chair.off's 0.85 x 0.013
+    // components), which cannot be zipped. Good triangles there need edges of a few widths along
+    // the strip (a zigzag of base s across a width w has aspect s / w): the sizing drops to
+    // 3 x the width, down to kStripFloor x the minimum size, graded outwards, and the loop and
+    // the cleanup run again.
+    for (int round = 0; round < 6; ++round) {
+      if (narrow_strip_sizes(max_aspect) == 0) break;
+      split_long_edges();
+      collapse_short_edges();
+      flip_for_quality();
+      relax();
+      flip_for_quality();
+      cleanup_rounds(max_aspect);
+    }
+  }
+
+  // Triangular holes with a perimeter under twice the chord error (optcuts_48_zero_area: left by
+  // the loader's removal of zero-area faces) get their face back; the needles around them can
+  // then be collapsed (a three-edge boundary loop cannot lose an edge).
+  void fill_tiny_holes() {
+    std::vector<HalfedgeIndex> holes;
+    for (HalfedgeIndex h : m_.halfedges()) {
+      if (!m_.is_border(h) || m_.next(m_.next(m_.next(h))) != h) continue;
+      const VertexIndex a = m_.source(h), b = m_.target(h), c = m_.target(m_.next(h));
+      if (!(a < b && a < c)) continue;  // each loop once
+      const double perimeter = (p(b) - p(a)).norm() + (p(c) - p(b)).norm() + (p(a) - p(c)).norm();
+      if (perimeter < 2 * eps_) holes.push_back(h);
+    }
+    for (HalfedgeIndex h : holes) {
+      const HalfedgeIndex loop[3] = {h, m_.next(h), m_.next(m_.next(h))};
+      CGAL::Euler::fill_hole(h, m_);
+      for (HalfedgeIndex g : loop) fixed_[m_.edge(g)] = false;
+      for (HalfedgeIndex g : loop) kind_[m_.target(g)] = classify(m_.target(g));
+      ++holes_filled_;
+    }
+  }
+
+  // Lowers the sizing on the corners of the strip faces (see run()); returns how many faces
+  // got a smaller size.
+  long narrow_strip_sizes(double max_aspect) {
+    constexpr double kStripFloor = 1.0 / 64;
+    long lowered = 0;
+    for (FaceIndex f : m_.faces()) {
+      if (face_aspect(f) <= max_aspect) continue;
+      const HalfedgeIndex h = m_.halfedge(f);
+      const VertexIndex a = m_.source(h), b = m_.target(h), c = m_.target(m_.next(h));
+      const Vec pa = p(a), pb = p(b), pc = p(c);
+      const double lmax = std::max({(pb - pa).norm(), (pc - pb).norm(), (pa - pc).norm()});
+      double width = (pb - pa).cross(pc - pa).norm() / lmax;
+      if (kind_[a] == 0 || kind_[b] == 0 || kind_[c] == 0) {
+        // A needle whose short edge is a free edge between two constrained vertices bridges a
+        // slit (two boundaries or lines closer than the chord error, truck.obj): the sizes drop
+        // to a few bridge lengths around it.
+        HalfedgeIndex s = h;
+        for (HalfedgeIndex g : {m_.next(h), m_.prev(h)})
+          if (length(m_.edge(g)) < length(m_.edge(s))) s = g;
+        const EdgeIndex e = m_.edge(s);
+        if (fixed_[e] || kind_[m_.source(s)] == 0 || kind_[m_.target(s)] == 0) continue;
+        width = length(e);
+      }
+      const double size = std::max(kStripFloor * hmin_, 3 * width);
+      bool any = false;
+      for (VertexIndex v : {a, b, c})
+        if (h_[v] > 1.01 * size) h_[v] = size, any = true;
+      lowered += any ? 1 : 0;
+    }
+    if (lowered > 0) grade_sizes();
+    return lowered;
+  }
+
+  // h(u) <= h(v) + gradation |uv| on the current mesh, smallest first (as sizing_field()).
+  void grade_sizes() {
+    using Item = std::pair<double, VertexIndex>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    for (VertexIndex v : m_.vertices()) queue.emplace(h_[v], v);
+    while (!queue.empty()) {
+      const auto [hv, v] = queue.top();
+      queue.pop();
+      if (hv > h_[v]) continue;
+      for (HalfedgeIndex hh : CGAL::halfedges_around_target(v, m_)) {
+        const VertexIndex u = m_.source(hh);
+        const double bound = hv + gradation_ * (p(u) - p(v)).norm();
+        if (bound < h_[u]) {
+          h_[u] = bound;
+          queue.emplace(bound, u);
+        }
+      }
+    }
   }
 
   long cleanup_collapses() const { return cleanup_collapses_; }
   long cleanup_flips() const { return cleanup_flips_; }
   long cleanup_splits() const { return cleanup_splits_; }
   long needle_collapses() const { return needle_collapses_; }
+  long tips_trimmed() const { return tips_trimmed_; }
+  long holes_filled() const { return holes_filled_; }
 
   bool face_limit_hit() const { return face_limit_hit_; }
 
@@ -534,6 +629,10 @@ class SizingRemesher {
       for (const auto& item : bad) {
         const FaceIndex f = item.second;
         if (m_.is_removed(f) || face_aspect(f) <= max_aspect) continue;
+        if (merge_corners_ && trim_tip(f)) {
+          ++mended;
+          continue;
+        }
         HalfedgeIndex hs[3];  // by increasing length
         hs[0] = m_.halfedge(f), hs[1] = m_.next(hs[0]), hs[2] = m_.next(hs[1]);
         std::sort(hs, hs + 3, [&](HalfedgeIndex a, HalfedgeIndex b) {
@@ -558,6 +657,37 @@ class SizingRemesher {
       flip_for_quality();
       if (mended == 0) return;
     }
+  }
+
+  // A wedge tip: f is an ear (two boundary edges at a corner T of degree 2) sharper than
+  // 1 / max_aspect; refining does not help there (the ear's aspect ratio is about 1 / angle at
+  // any size). The ear is removed when T lies within the chord error of the edge across,
+  // counting what earlier trims there removed (tip_offset_), so the surface never loses more
+  // than that. The topology stays (one vertex, two edges and one face go).
+  bool trim_tip(FaceIndex f) {
+    HalfedgeIndex h = m_.halfedge(f);
+    for (int i = 0; i < 3; ++i, h = m_.next(h)) {
+      // h: a -> b, the edge across the apex T = target(next(h)).
+      const HalfedgeIndex t_in = m_.next(h), t_out = m_.next(t_in);
+      const VertexIndex a = m_.source(h), b = m_.target(h), t = m_.target(t_in);
+      if (!m_.is_border(m_.opposite(t_in)) || !m_.is_border(m_.opposite(t_out))) continue;
+      if (m_.is_border(m_.opposite(h)) || m_.degree(t) != 2) continue;
+      if (m_.number_of_faces() <= 4) return false;
+      const Vec pa = p(a), s = p(b) - pa;
+      const double u = std::clamp((p(t) - pa).dot(s) / std::max(s.squaredNorm(), 1e-300), 0.0, 1.0);
+      const double d = (pa + u * s - p(t)).norm() + tip_offset_[t];
+      if (!(d < eps_)) return false;
+      const EdgeIndex across = m_.edge(h);
+      CGAL::Euler::remove_face(h, m_);
+      fixed_[across] = true;
+      for (VertexIndex v : {a, b}) {
+        tip_offset_[v] = std::max(tip_offset_[v], d);
+        kind_[v] = classify(v);
+      }
+      ++tips_trimmed_;
+      return true;
+    }
+    return false;
   }
 
   double face_aspect(FaceIndex f) const {
@@ -588,10 +718,12 @@ class SizingRemesher {
         std::clamp((pc - pa).dot(pb - pa) / std::max((pb - pa).squaredNorm(), 1e-300), 0.1, 0.9);
     const Vec foot = (1 - t) * pa + t * pb;
     if (kind_[apex] != 0) {
-      // An apex on a feature line, boundary or corner: the long edge's line joins it when closer
-      // than the chord error (a strip between two lines narrower than that is zipped into one
-      // line): split at the foot, the new line vertex collapsed onto the apex (`across`).
-      if (!fixed_[e] || !((pc - foot).norm() < eps_)) return false;
+      // An apex on a feature line, boundary or corner, closer than the chord error to the long
+      // edge: split at the foot, the new vertex collapsed onto the apex. A constrained long edge's
+      // line joins the apex's there (a strip between two lines narrower than that is zipped into
+      // one line, `across`); a free long edge is bent through the apex (hand_yaron_f10000's caps
+      // with the apex on the boundary, truck.obj's between two corners).
+      if (!((pc - foot).norm() < eps_)) return false;
       return split_and_join(h, t, apex, /*new_vertex_moves=*/true, stretch);
     }
     // The split and the collapse that follows must be possible: the apex not already joined to
@@ -678,11 +810,14 @@ class SizingRemesher {
 
   Mesh& m_;
   const Tree& tree_;
-  double eps_, hmin_;
+  double eps_, hmin_, gradation_;
   long face_limit_;
   bool face_limit_hit_ = false;
+  long holes_filled_ = 0;
   bool before_splits_ = false;  // run()'s needle collapses before the loop
   bool merge_corners_ = false;  // the cleanup: a corner may merge into a neighbour closer than eps
+  long tips_trimmed_ = 0;
+  Mesh::Property_map<VertexIndex, double> tip_offset_;
   long cleanup_collapses_ = 0, cleanup_flips_ = 0, cleanup_splits_ = 0, needle_collapses_ = 0;
   Mesh::Property_map<VertexIndex, double> h_;
   Mesh::Property_map<EdgeIndex, bool> fixed_;
@@ -834,13 +969,15 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
     tree.accelerate_distance_queries();
     // A safety stop: splitting never goes past 4 x the face budget (a hang otherwise).
     const long limit = o.max_faces > 0 ? o.max_faces : static_cast<long>(4 * face_cap);
-    SizingRemesher remesher(m, tree, eps, hmin, limit);
+    SizingRemesher remesher(m, tree, eps, hmin, o.gradation, limit);
     remesher.run(o.iterations, o.max_aspect);
     out.face_limit_hit = remesher.face_limit_hit();
     out.cleanup_collapses = remesher.cleanup_collapses();
     out.cleanup_flips = remesher.cleanup_flips();
     out.cleanup_splits = remesher.cleanup_splits();
     out.needle_collapses = remesher.needle_collapses();
+    out.tips_trimmed = remesher.tips_trimmed();
+    out.holes_filled = remesher.holes_filled();
   } else {
     remesh_by_classes(m, hmin, std::max(1, o.iterations / 2));
   }
@@ -854,6 +991,8 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
   m.remove_property_map(hv);
   if (auto kind = m.property_map<VertexIndex, int>("v:cutflow_kind"); kind.second)
     m.remove_property_map(kind.first);
+  if (auto off = m.property_map<VertexIndex, double>("v:cutflow_tip_offset"); off.second)
+    m.remove_property_map(off.first);
   m.collect_garbage();
   m.set_recycle_garbage(true);
   out.vertices_after = m.number_of_vertices();

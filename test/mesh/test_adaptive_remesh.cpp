@@ -20,6 +20,7 @@
 // transfer onto the input is tested on its own below.
 #include "../src/api/output_on_input.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -190,6 +191,74 @@ TEST_CASE("adaptive remesh: a notch narrower than the chord error is merged, no 
     CHECK(inside >= -1e-9);
     CHECK(inside <= r.chord_error);
   }
+  CHECK(face_areas(out).sum() == doctest::Approx(face_areas(in).sum()).epsilon(1e-3));
+}
+
+namespace {
+// Distance in the plane from (x, y) to the triangle t (0 inside).
+double distance_to_triangle(double x, double y, const double t[3][2]) {
+  const auto cross = [&](int i) {
+    const int j = (i + 1) % 3;
+    return (t[j][0] - t[i][0]) * (y - t[i][1]) - (t[j][1] - t[i][1]) * (x - t[i][0]);
+  };
+  const double c0 = cross(0), c1 = cross(1), c2 = cross(2);
+  if ((c0 >= 0 && c1 >= 0 && c2 >= 0) || (c0 <= 0 && c1 <= 0 && c2 <= 0)) return 0;
+  double d = HUGE_VAL;
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3;
+    const double ex = t[j][0] - t[i][0], ey = t[j][1] - t[i][1];
+    const double u =
+        std::clamp(((x - t[i][0]) * ex + (y - t[i][1]) * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+    d = std::min(d, std::hypot(t[i][0] + u * ex - x, t[i][1] + u * ey - y));
+  }
+  return d;
+}
+}  // namespace
+
+TEST_CASE(
+    "adaptive remesh: a strip narrower than the minimum size and a sharp wedge end at "
+    "aspect ratio <= 10") {
+  // Three flat pieces: a unit square, a 1 x 6e-4 strip (two triangles of aspect ratio ~1700;
+  // the minimum size is 3.1e-3, the chord error 1.6e-3) and a wedge of 0.03 rad (aspect ratio
+  // 33 at any size: its tip is trimmed). Before the strip sizing and the tip trim the strip's
+  // faces stayed as they were.
+  const double w = 6e-4;
+  const double tris[5][3][2] = {{{0, 0}, {1, 0}, {1, 1}},
+                                {{0, 0}, {1, 1}, {0, 1}},
+                                {{0, 1.1}, {1, 1.1}, {1, 1.1 + w}},
+                                {{0, 1.1}, {1, 1.1 + w}, {0, 1.1 + w}},
+                                {{0, 1.25}, {1, 1.25}, {1, 1.28}}};
+  TriangleMesh in;
+  in.V.resize(15, 3);
+  in.F.resize(5, 3);
+  for (int f = 0; f < 5; ++f)
+    for (int k = 0; k < 3; ++k) {
+      in.V.row(3 * f + k) << tris[f][k][0], tris[f][k][1], 0;
+      in.F(f, k) = 3 * f + k;
+    }
+  // Shared corners of the square and of the strip joined: three components.
+  in.F.row(1) << 0, 2, 5;
+  in.V.row(5) << 0, 1, 0;
+  in.F.row(3) << 6, 8, 11;
+  in.V.row(11) << 0, 1.1 + w, 0;
+  LoadResult loaded = load_mesh(in.V, in.F, "pieces");
+  REQUIRE(loaded.mesh.number_of_faces() == 5);
+  const AdaptiveRemeshResult r = remesh_adaptive(loaded.mesh);
+  const TriangleMesh out = to_triangle_mesh(r.mesh);
+  CAPTURE(r.faces_after);
+  CAPTURE(r.max_aspect_after);
+  CAPTURE(r.tips_trimmed);
+  CHECK(r.faces_above_max_aspect == 0);
+  CHECK(assess_mesh_quality(out).max_aspect_ratio <= 10);
+  CHECK(r.tips_trimmed > 0);
+  CHECK(euler(out) == 3);  // three disks still
+  for (int v = 0; v < out.num_vertices(); ++v) {
+    double d = HUGE_VAL;
+    for (const auto& t : tris) d = std::min(d, distance_to_triangle(out.V(v, 0), out.V(v, 1), t));
+    CHECK(std::abs(out.V(v, 2)) < 1e-12);
+    CHECK(d <= r.chord_error);
+  }
+  // The area kept but for the wedge's trimmed tip (within the chord error of its end).
   CHECK(face_areas(out).sum() == doctest::Approx(face_areas(in).sum()).epsilon(1e-3));
 }
 

@@ -55,6 +55,12 @@ struct AdaptiveRemeshResult {
   long cleanup_collapses = 0, cleanup_flips = 0, cleanup_splits = 0;
   /// Needles (faces above max_aspect) whose short edge was collapsed before the first split
   long needle_collapses = 0;
+  /// Wedge tips sharper than 1 / max_aspect removed (ears within the chord error, see
+  /// SizingRemesher::trim_tip); the topology stays
+  long tips_trimmed = 0;
+  /// Triangular holes with a perimeter under twice the chord error given a face (the loader's
+  /// zero-area face removal leaves them): the number of boundary loops drops by as many
+  long holes_filled = 0;
   double seconds = 0;
 };
 
