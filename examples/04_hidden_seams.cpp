@@ -1,16 +1,17 @@
 // Example 04: hiding the seams from a camera (paper Sec. 7.1, Fig. 11). The penalty
 // η_i = W v_i n_i·E_i (v the ray-cast visibility from the camera, smoothed; W = hide_weight)
 // keeps the seams where the camera does not see them. The same run without the penalty is the
-// reference; both run until the stopping test (at most 300 iterations: the reference stops near
-// 200 on spot). The hidden run places its seams without the penalty first (the same flow as the
-// reference), then the penalized flow moves them out of view (at most 300 iterations more).
-// Prints the cut length visible from the camera and the flattening's area
-// distortion (mean |log area ratio|) of both runs and checks the issue's target: at most half
-// the reference's visible length, at no more than 1.3x its distortion (exit 1 if missed).
-// MODE `defaults` runs both at the library's defaults instead (normals:8, Hencky, the distortion
-// target 0.1 with its alpha_L search), the setting issue 19 measures and does not meet yet.
+// reference. Both run at the library's defaults (MODE defaults: normals:8, Hencky, the
+// distortion target 0.1 with its alpha_L search, under which the weight is alpha_L + 0.003 eta),
+// or with MODE fixed at a fixed length weight (plane-per-component, Dirichlet, --length 1, at
+// most 300 iterations; the hidden run places its seams without the penalty first, then the
+// penalized flow moves them out of view). Prints the cut length visible from the camera and the
+// flattening's area distortion (mean |log area ratio|) of both runs and checks the issue's
+// target: at most half the reference's visible length, at no more than 1.3x its distortion
+// (exit 1 if missed). On spot: defaults 32% at 1.23x (46% at 1.09x and 32% at 1.24x with the
+// mesh scaled by 1 + 1e-12 and 1 + 2^-48), fixed 44% at 1.07x.
 // usage: 04_hidden_seams [MESH [OUTDIR [MODE]]]   (default examples/data/spot.obj, OUTDIR
-// hidden_out, MODE fixed)
+// hidden_out, MODE defaults)
 
 #include "example_args.h"
 #include "two_runs.h"
@@ -25,11 +26,11 @@
 int main(int argc, char** argv) {
   const char* usage =
       "04_hidden_seams [MESH [OUTDIR [MODE]]]   (default examples/data/spot.obj, OUTDIR "
-      "hidden_out; MODE fixed (default) or defaults)";
+      "hidden_out; MODE defaults (the default) or fixed)";
   check_example_args(argc, argv, 3, usage);
   const std::string mesh = argc > 1 ? argv[1] : "examples/data/spot.obj";
   const std::filesystem::path out = argc > 2 ? argv[2] : "hidden_out";
-  const std::string mode = argc > 3 ? argv[3] : "fixed";
+  const std::string mode = argc > 3 ? argv[3] : "defaults";
   if (mode != "fixed" && mode != "defaults") {
     std::fprintf(stderr, "04_hidden_seams: MODE must be fixed or defaults, not '%s'\nusage: %s\n",
                  mode.c_str(), usage);
@@ -37,9 +38,6 @@ int main(int argc, char** argv) {
   }
   return run_example([&] {
     cutflow::Options opt;
-    // A fixed length weight, where the target is met. At the defaults (the alpha search, where the
-    // penalty is relative: alpha_L + max(alpha_L, 0.001) eta) spot measures 54% at 1.19x, and 57%
-    // at 1.07x with the mesh scaled by 1 + 1e-12 (issue 19; MODE defaults runs it).
     if (mode == "fixed") {
       opt.init = "plane-per-component";
       opt.energy = "dirichlet";

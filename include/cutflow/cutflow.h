@@ -88,8 +88,8 @@ struct Options {
   /// "PATH.ply:NAME", the scalar vertex property NAME of a PLY (the input itself, or one with
   /// its vertices in its order; vertex_penalty.h), added to
   /// α_L in the cut's length term: E_total gains ∫_γ η ds/√A. Under max_distortion it is
-  /// relative: the weight is α_L + max(α_L, α_min) η at every α_L the search tries, α_min 0.001
-  /// for Hencky (distortion_target.h), so η = 10 makes a seam there cost 11 times as much.
+  /// scaled: the weight is α_L + s η at every α_L the search tries, s 0.003 for Hencky
+  /// (distortion_target.h, search_penalty_scale()).
   /// "": none. After preprocessing,
   /// carried onto the preprocessed surface by closest point (transfer_fields.h).
   std::string penalty;

@@ -114,7 +114,7 @@ const std::vector<CliOption> kFlowOptions = with_output_options({
      "seam control: one penalty >= 0 per input vertex, a number a line in "
      "the mesh file's vertex order, or PLY.ply:NAME (the vertex property "
      "NAME of a PLY, e.g. the input's): where the cut runs its weight is "
-     "W + eta with --length W, alpha_L + max(alpha_L, 0.001) eta under the "
+     "W + eta with --length W, alpha_L + 0.003 eta under the "
      "distortion target (Hencky; seams avoid high values; carried onto a "
      "remeshed surface)"},
     {"--penalty-form", "F",

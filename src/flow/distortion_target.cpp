@@ -25,7 +25,9 @@ double predicted_mean_abs_log_area(const Eigen::VectorXd& u, const TriangleMesh&
   return area > 0 ? weighted / area : 0.0;
 }
 
-double penalty_alpha_floor(DistortionEnergy energy) { return default_length_weight(energy) / 50; }
+double search_penalty_scale(DistortionEnergy energy) {
+  return 0.06 * default_length_weight(energy);
+}
 
 double retarget(double predicted_target, double predicted, double flattened) {
   CUTFLOW_CHECK(predicted_target > 0, "distortion target: the predicted target must be positive");
@@ -39,19 +41,20 @@ const TriangleMesh& cut_mesh_of(const MultiRegionFlow& f) { return f.cut().tm; }
 // The record whose state the flow holds after run() (MultiRegionFlow: its lowest E_total).
 int written_record(const MultiRegionFlow& f) { return f.iteration_written(); }
 
-// A stage's options at length weight α. A seam penalty η (--penalty, --hide-from) is relative
-// here: the length step's weight is α + max(α, α_min) η and E_penalty is max(α, α_min) ∫_γ η ds,
-// α_min = 1/50 of the energy's default weight (0.001 for Hencky), so the penalty keeps its share
-// of the length term while the search moves α, down to α_min. Added as in the paper (α + η), a
-// fixed η took over as the search lowered α; fully relative (α(1 + η)) it vanished with α.
-// Example 04's camera, W 10, normals:8, Hencky, D 0.1, visible cut and flattened mean |log area|
-// against the free run: spot 15% at 2.67x (α + η), 80% at 1.13x (α(1 + η)), 43% at 1.27x (this);
-// decimated_knight 17% at 3.94x, 60% at 1.32x, 44% at 1.36x.
+// A stage's options at length weight α. A seam penalty η (--penalty, --hide-from) is the paper's
+// α + s η at every stage, scaled by the constant s = search_penalty_scale() (0.003 for Hencky):
+// weak against the large α of the first stages, where the seams of the start are sorted, strong
+// once the search has lowered α. Measured (example 04's camera, W 10, normals:8, Hencky, D 0.1,
+// visible cut and flattened mean |log area| against the free run, three rescalings of the mesh
+// by 1, 1 + 1e-12 and 1 + 2^-48): spot 32% at 1.23x, 46% at 1.09x, 32% at 1.24x; hand.off 33% at
+// 1.21x, 59% at 0.98x, 48% at 1.04x. Scaled by max(α, 0.001) instead (before, issue 19): spot
+// 54% at 1.19x, 57% at 1.07x; hand 48% at 1.26x, 41% at 1.05x. s = 0.002: spot 40% at 1.16x,
+// hand 54% at 1.08x. Unscaled (s = 1) η took over as the search lowered α (knight 3.9x);
+// fully relative (α(1 + η)) it vanished with α (spot 80% visible).
 CutFlowOptions with_length_weight(const CutFlowOptions& options, double alpha) {
   CutFlowOptions o = options;
   o.length_weight = alpha;
-  if (o.length_penalty.size() > 0)
-    o.length_penalty *= std::max(alpha, penalty_alpha_floor(options.energy));
+  if (o.length_penalty.size() > 0) o.length_penalty *= search_penalty_scale(options.energy);
   return o;
 }
 

@@ -395,14 +395,13 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "penalty under the alpha search: relative, the length weight is alpha + max(alpha, "
-    "alpha_min) eta") {
-  // With a constant η = c the penalty is c max(α, α_min) ℓ at every stage of the search, whatever
-  // its α: relative above α_min = 0.001 (Hencky), fixed below. Added to α (the paper's α + η) it
-  // was c ℓ, and took over as the search lowered α.
+    "penalty under the alpha search: the length weight is alpha + s eta with a constant s") {
+  // With a constant η = c the penalty is c s ℓ at every stage of the search, whatever its α,
+  // s = 0.003 for Hencky (unscaled, the penalty c ℓ took over as the search lowered α).
   const TriangleMesh s = test::icosphere(3);
-  const double c = 3, floor = penalty_alpha_floor(DistortionEnergy::Hencky);
-  CHECK(floor == doctest::Approx(0.001));
+  const double c = 3, scale = search_penalty_scale(DistortionEnergy::Hencky);
+  CHECK(scale == doctest::Approx(0.003));
+  CHECK(search_penalty_scale(DistortionEnergy::Dirichlet) == doctest::Approx(0.06));
   CutFlowOptions opt;
   opt.energy = DistortionEnergy::Hencky;
   opt.max_iterations = 4;
@@ -428,17 +427,16 @@ TEST_CASE(
     REQUIRE(l > 0);
     const double alpha = (rec.E_total - rec.E_distortion - rec.E_penalty) / l;
     CAPTURE(alpha);
-    CHECK(rec.E_penalty == doctest::Approx(c * std::max(alpha, floor) * l).epsilon(1e-6));
-    below += alpha < 0.5 * floor;
-    above += alpha > 2 * floor;
+    CHECK(rec.E_penalty == doctest::Approx(c * scale * l).epsilon(1e-6));
+    below += alpha < scale;  // the same c s ℓ on both sides of α = s
+    above += alpha > scale;
   }
   CHECK(below > 0);
   CHECK(above > 0);
   // The returned flow holds the chosen stage's α and its penalty.
   REQUIRE(flow);
   CHECK(flow->options().length_weight == r.final_alpha);
-  CHECK(flow->options().length_penalty.maxCoeff() ==
-        doctest::Approx(c * std::max(r.final_alpha, floor)));
+  CHECK(flow->options().length_penalty.maxCoeff() == doctest::Approx(c * scale));
 }
 
 TEST_CASE(
@@ -449,8 +447,9 @@ TEST_CASE(
   // penalty added to alpha_L (alpha_L + eta) the search lowered alpha_L under a fixed eta:
   // decimated_knight ended with 17% of the free run's visible cut at 3.9x its flattened mean
   // |log area| (0.608 against 0.154), hand.off 0% at 2.56x.
-  // Relative, alpha_L + max(alpha_L, 0.001) eta (distortion_target.h): on hand.off 42% at 1.02x
-  // (was 0% at 2.56x); decimated_knight 44% at 1.36x, still above the bound (example 04).
+  // Relative, alpha_L + max(alpha_L, 0.001) eta: on hand.off 42% at 1.02x (was 0% at 2.56x),
+  // later 48% at 1.26x. With the constant scale alpha_L + 0.003 eta (distortion_target.h): 33% at
+  // 1.21x (59% at 0.98x with the mesh scaled by 1 + 1e-12: round-off moves this run).
   const std::string mesh = test::shared_mesh("hand.off");
   Options opt;
   opt.init = "normals:8";

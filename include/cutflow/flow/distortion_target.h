@@ -23,10 +23,9 @@
 /// The result is the stage that met the target with the shortest seams; when none did, the
 /// stage with the lowest predicted distortion, and `reached` is false.
 ///
-/// A seam penalty η (CutFlowOptions::length_penalty) is relative during the search: every stage
-/// runs with the weight α + max(α, α_min) η, i.e. length_penalty scaled by max(α, α_min), with
-/// α_min = penalty_alpha_floor(): the penalty keeps its share of the length term as α moves (a
-/// fixed α + η took over as the search lowered α), and does not vanish with a tiny α.
+/// A seam penalty η (CutFlowOptions::length_penalty) is scaled by a constant during the search:
+/// every stage runs with the paper's weight α + s η, s = search_penalty_scale() (unscaled, η = 10
+/// took over as the search lowered α; scaled by α it vanished with α; issue 19).
 
 #include "cutflow/flow/multi_region_flow.h"
 
@@ -70,9 +69,9 @@ struct DistortionTargetResult {
   StopReason last_stop = StopReason::MaxIterations;  ///< Interrupted ends the search at once
 };
 
-/// \brief The smallest scale of a seam penalty during the search: 1/50 of the energy's default
-/// length weight (0.001 for Hencky, 0.02 for Dirichlet).
-double penalty_alpha_floor(DistortionEnergy energy);
+/// \brief The scale s of a seam penalty during the search (weight α + s η at every α): 0.06 of
+/// the energy's default length weight (0.003 for Hencky, 0.06 for Dirichlet).
+double search_penalty_scale(DistortionEnergy energy);
 
 /// \brief The flow's predicted distortion: Σ_f A_f·(|2u_a|+|2u_b|+|2u_c|)/3 / Σ_f A_f over the
 /// cut mesh's faces (u of the last evaluation).
