@@ -57,10 +57,10 @@ int main(int argc, char** argv) {
         }
     }
     cutflow::Options opt;
-    // A fixed length weight. At the defaults (the alpha search, the penalty relative: alpha_L +
-    // max(alpha_L, 0.001) eta) spot measured 2% of the reference's share but at 7.0x its
-    // flattened distortion (0.58, D 0.1 missed; 0c3d2ec), 38% at 2.1x on an earlier build: the
-    // outcome hangs on the trajectory (issue 19).
+    // A fixed length weight. At the defaults (the alpha search, the weight alpha_L + 0.003 eta)
+    // spot measured 47% of the reference's share at 3.7x its flattened distortion (0.309, D 0.1
+    // missed; c9aa33f); with alpha_L + max(alpha_L, 0.001) eta 2% at 7.0x (0c3d2ec), 38% at 2.1x
+    // on an earlier build: the outcome hangs on the trajectory (issue 19).
     opt.init = "plane-per-component";  // the two-region flow these numbers were measured with
     opt.energy = "dirichlet";
     opt.length_weight = 1;
