@@ -25,6 +25,11 @@
 //                       over factorization_cpu_seconds: steadier on a loaded machine
 //   time_to_quality_seconds  cumulative run seconds until E_total ≤ E_best + 1% |E_best|, with
 //                       E_best the lowest E_total any run reached on this mesh (null: never)
+//   cpu_mean_seconds_per_iteration  where an iteration's CPU goes, thread CPU summed over
+//                       threads: symbolic analyses, the other numeric factorizations (Yamabe
+//                       blocks), the length step's factorizations and solves, the other solves,
+//                       and the rest (extraction, redistancing, assembly, gradients)
+//   E_total_per_record  the run's E_total per record (compare trajectories across builds)
 // The first run's fields are also repeated at the top level (the default mode, as before).
 // peak_rss_mb is the process's peak so far, so run one mesh per process to attribute it
 // (benchmarks/run_benchmarks.sh does).
@@ -305,6 +310,11 @@ int main(int argc, char** argv) {
           }
           res.median_seconds = median(per_iter);
           write_timings(r, flow.history());
+          // E_total per record, to check that a change to the solvers leaves the flow's
+          // trajectory as it was (round-off only).
+          r.key("E_total_per_record").begin_array();
+          for (const auto& rec : flow.history()) r.value(rec.E_total);
+          r.end_array();
           if (!res.cpu_parts.empty()) {
             // Mean thread CPU seconds per iteration (and counts) by part; "rest" is the process
             // CPU outside the solvers: extraction, redistancing, assembly, gradients.

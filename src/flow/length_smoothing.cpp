@@ -75,8 +75,7 @@ Eigen::VectorXd LengthSmoother::apply(const Eigen::VectorXd& phi) const {
 
 Eigen::MatrixXd LengthSmoother::apply(const Eigen::MatrixXd& phi) const {
   const Counted counted(g_solves, g_solve_cpu_ns);
-  // Columns in two halves on two threads: the same numbers (solve_split), half the wall time.
-  return solver_.solve_split(Eigen::MatrixXd(mass_ * phi));
+  return solver_.solve(Eigen::MatrixXd(mass_ * phi));
 }
 
 const LengthSmoother& LengthSmootherCache::at(double tau) {

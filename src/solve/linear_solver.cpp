@@ -1,7 +1,6 @@
 #include "cutflow/solve/linear_solver.h"
 
 #include "cutflow/core/errors.h"
-#include "cutflow/core/parallel.h"
 
 #include <Eigen/SparseCholesky>
 
@@ -17,7 +16,6 @@
 #include <ctime>
 #include <mutex>
 #include <string>
-#include <thread>
 
 namespace cutflow {
 
@@ -139,28 +137,6 @@ class CholmodLLT : public Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower
     return m_analysisIsOk;
   }
 
-  // Solves the columns [first, first + count) of b into the same columns of x with a CHOLMOD
-  // common of its own (the factor is only read), so that two calls can run at once: the same
-  // call as Eigen's solve, on fewer columns. Returns false if CHOLMOD failed.
-  bool solve_columns(const Eigen::MatrixXd& b, Eigen::Index first, Eigen::Index count,
-                     Eigen::MatrixXd& x) const {
-    if (!m_cholmodFactor) return false;
-    Eigen::MatrixXd part = b.middleCols(first, count);
-    cholmod_common c;
-    cholmod_start(&c);
-    c.print = 0;
-    cholmod_dense view = Eigen::viewAsCholmod(part);
-    cholmod_dense* solved = cholmod_solve(CHOLMOD_A, m_cholmodFactor, &view, &c);
-    const bool ok = solved != nullptr;
-    if (ok) {
-      x.middleCols(first, count) =
-          Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(solved->x), b.rows(), count);
-      cholmod_free_dense(&solved, &c);
-    }
-    cholmod_finish(&c);
-    return ok;
-  }
-
   // The fill-reducing order of the current analysis (L->Perm), empty without one.
   std::vector<int> order() const {
     if (!m_cholmodFactor || !m_cholmodFactor->Perm) return {};
@@ -272,7 +248,7 @@ struct PositiveDefiniteSolver::Impl {
     is_factored = true;
   }
 
-  Eigen::MatrixXd solve(const Eigen::MatrixXd& b, bool split = false) const {
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const {
     if (!is_factored) throw SolverError(where() + ": solve() called before factorize()");
     if (b.rows() != n)
       throw SolverError(where() + ": right-hand side has " + std::to_string(b.rows()) +
@@ -281,27 +257,6 @@ struct PositiveDefiniteSolver::Impl {
       throw SolverError(where() +
                         ": right-hand side has a non-finite entry (n=" + std::to_string(n) + ")");
     if (n == 0) return b;
-#ifdef CUTFLOW_HAS_CHOLMOD
-    if (split && backend == SolverBackend::Cholmod && b.cols() >= 4 && g_blas_threads.load() == 1 &&
-        std::thread::hardware_concurrency() >= 2) {
-      g_solves += 2;
-      Eigen::MatrixXd x(b.rows(), b.cols());
-      const Eigen::Index half = b.cols() / 2;
-      bool ok[2] = {false, false};
-      parallel_for(
-          2,
-          [&](int part) {
-            const CpuTimer cpu(g_solve_cpu_ns);
-            ok[part] = part == 0 ? cholmod.solve_columns(b, 0, half, x)
-                                 : cholmod.solve_columns(b, half, b.cols() - half, x);
-          },
-          2);
-      if (!ok[0] || !ok[1] || !x.allFinite())
-        throw SolverError(where() + ": solution has a non-finite entry (n=" + std::to_string(n) +
-                          ")");
-      return x;
-    }
-#endif
     ++g_solves;
     const CpuTimer cpu(g_solve_cpu_ns);
     Eigen::MatrixXd x;
@@ -372,9 +327,6 @@ void PositiveDefiniteSolver::compute(const SparseMatrix& A) {
 
 Eigen::MatrixXd PositiveDefiniteSolver::solve(const Eigen::MatrixXd& b) const {
   return impl_->solve(b);
-}
-Eigen::MatrixXd PositiveDefiniteSolver::solve_split(const Eigen::MatrixXd& b) const {
-  return impl_->solve(b, true);
 }
 Eigen::VectorXd PositiveDefiniteSolver::solve(const Eigen::VectorXd& b) const {
   return impl_->solve(Eigen::MatrixXd(b)).col(0);

@@ -190,29 +190,3 @@ TEST_CASE("principal_submatrix: matches dense indexing, any order") {
   CHECK_THROWS_AS(principal_submatrix(A, {-1}), InvalidInputError);
   CHECK_THROWS_AS(principal_submatrix(A, {static_cast<int>(A.rows())}), InvalidInputError);
 }
-
-TEST_CASE("solver: solve_split gives the same bits as solve, every column count") {
-  // The flow's length step solves its N columns in two halves on two threads; each column must
-  // come out exactly as in one solve of all of them (so results do not depend on the split).
-  // icosphere(5): ~10k rows, a supernodal factor with real dense blocks (dgemm/dtrsm paths).
-  const TriangleMesh s = test::icosphere(5);
-  const SparseMatrix A = laplacian_plus_mass(s, 3.0);
-  const int n = static_cast<int>(A.rows());
-  for (SolverBackend backend : available_backends()) {
-    CAPTURE(static_cast<int>(backend));
-    PositiveDefiniteSolver solver(backend);
-    solver.compute(A);
-    for (int k : {1, 2, 3, 4, 5, 8, 10, 11}) {
-      CAPTURE(k);
-      const Eigen::MatrixXd b = test::wavy_columns(n, k);
-      const Eigen::MatrixXd x = solver.solve(b);
-      const Eigen::MatrixXd y = solver.solve_split(b);
-      REQUIRE(y.rows() == n);
-      REQUIRE(y.cols() == k);
-      CHECK((x - y).cwiseAbs().maxCoeff() == 0.0);
-      CHECK((A * y - b).norm() <= 1e-10 * b.norm());
-    }
-  }
-  PositiveDefiniteSolver unfactored;
-  CHECK_THROWS_AS(unfactored.solve_split(Eigen::MatrixXd::Ones(3, 4)), SolverError);
-}

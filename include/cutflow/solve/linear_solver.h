@@ -66,13 +66,6 @@ class PositiveDefiniteSolver {
   /// \throws SolverError if nothing is factored, b is non-finite, or x is non-finite.
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
-  /// \brief solve() with the columns split into two halves solved at the same time on two
-  /// threads (CHOLMOD, one BLAS thread, at least 4 columns and 2 cores; otherwise solve()).
-  /// Each column's result is the same as in solve(): the split is always in two, whatever the
-  /// number of cores, so the result does not depend on the machine (test_linear_solver checks
-  /// that it is bitwise equal). For one large factor solved with many columns (the flow's length
-  /// step); do not call it from inside another parallel loop.
-  Eigen::MatrixXd solve_split(const Eigen::MatrixXd& b) const;
 
   SolverBackend backend() const;  ///< the backend actually in use (never Auto)
   int rows() const;               ///< size of the factored matrix, 0 if none
