@@ -122,7 +122,6 @@ add_library(cutflow
   src/flatten/distortion_metrics.cpp
   src/flatten/flatten_cut.cpp
   src/flatten/isometric_map.cpp
-  src/flatten/glue_charts.cpp
   src/flatten/split_chart.cpp
   src/flatten/chart_report.cpp
   src/flatten/write_pattern.cpp
@@ -196,6 +195,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_two_region_descent.cpp
     test/flow/test_distortion_energy.cpp
     test/flow/test_step_control.cpp
+    test/flow/test_length_gradient.cpp
     test/flow/test_step_progress.cpp
     test/flow/test_distortion_target.cpp
     test/flow/test_best_state.cpp
@@ -214,7 +214,6 @@ if(CUTFLOW_BUILD_TESTS)
     test/flatten/test_flatten.cpp
     test/flatten/test_flatten_split.cpp
     test/flatten/test_isometric_map.cpp
-    test/flatten/test_glue_charts.cpp
     test/flatten/test_discrete_conformal.cpp
     test/flatten/test_pattern_svg.cpp
     test/api/test_api.cpp

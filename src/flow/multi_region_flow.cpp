@@ -162,6 +162,10 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
   CUTFLOW_CHECK(!options_.one_sided.enabled || phi.cols() == 2,
                 "multi-region flow: a one-sided patch needs two regions");
   scale_ = internal::scale_to_unit_area(tm_, options_, "multi-region flow");
+  CUTFLOW_CHECK(
+      options_.min_patch_area >= 0 && options_.min_patch_area < 1 && options_.min_patch_rise >= 0,
+      "multi-region flow: min_patch_area must be in [0, 1), min_patch_rise >= 0");
+  set_min_patch_area(options_.min_patch_area, options_.min_patch_rise);
   phi_ = phi / scale_;
   mean_edge_ = mean_edge_length(tm_);
   final_length_weight_ = options_.length_weight;

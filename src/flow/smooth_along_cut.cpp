@@ -2,6 +2,7 @@
 
 #include "cutflow/geometry/operators.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
 
 #include <algorithm>
@@ -90,6 +91,52 @@ Eigen::MatrixXd sobolev_smooth_along_cut(
       if (active(c, k)) out(c, k) = x[c];
   }
   return out;
+}
+
+}  // namespace cutflow
+
+namespace cutflow {
+
+Eigen::MatrixXd cut_length_gradient_density(const MultiCutMesh& cut, const TriangleMesh& parent) {
+  const int m = cut.num_cut_vertices(), N = cut.num_regions, n0 = cut.num_parent_vertices;
+  std::vector<Eigen::Vector3d> normal(static_cast<size_t>(m) * N, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> grad(normal);
+  for (size_t s = 0; s < cut.segments.size(); ++s) {
+    const int p = cut.segments[s][0], q = cut.segments[s][1];
+    const Eigen::Vector3d xp = cut.tm.V.row(p).transpose(), xq = cut.tm.V.row(q).transpose();
+    const double len = (xq - xp).norm();
+    const int f = cut.segment_face[s];
+    const Eigen::Vector3d a = parent.V.row(parent.F(f, 0)).transpose();
+    const Eigen::Vector3d b = parent.V.row(parent.F(f, 1)).transpose();
+    const Eigen::Vector3d c = parent.V.row(parent.F(f, 2)).transpose();
+    Eigen::Vector3d nf = (b - a).cross(c - a);
+    if (!(len > 0) || !(nf.norm() > 0)) continue;
+    nf.normalize();
+    const Eigen::Vector3d left = nf.cross(xq - xp) / len;  // unit, towards the left region
+    const int L = cut.segment_regions[s][0], R = cut.segment_regions[s][1];
+    for (int e = 0; e < 2; ++e) {
+      const int v = e == 0 ? p : q;
+      const Eigen::Vector3d g = (e == 0 ? xp - xq : xq - xp) / len;  // ∂|s|/∂x_v
+      const size_t iL = static_cast<size_t>(v - n0) * N + L,
+                   iR = static_cast<size_t>(v - n0) * N + R;
+      normal[iL] += left, normal[iR] -= left;
+      grad[iL] += g, grad[iR] += g;
+    }
+  }
+  const Eigen::MatrixXd ell = cut_vertex_region_dual_lengths(cut);
+  Eigen::MatrixXd lambda = Eigen::MatrixXd::Zero(m, N);
+  for (int c = 0; c < m; ++c)
+    for (int k = 0; k < N; ++k) {
+      const size_t i = static_cast<size_t>(c) * N + k;
+      if (ell(c, k) > 0 && normal[i].norm() > 0)
+        lambda(c, k) = grad[i].dot(normal[i].normalized()) / ell(c, k);
+    }
+  return lambda;
+}
+
+double cut_inner_product(const Eigen::MatrixXd& ell, const Eigen::MatrixXd& a,
+                         const Eigen::MatrixXd& b) {
+  return 0.5 * (ell.array() * a.array() * b.array()).sum();
 }
 
 }  // namespace cutflow

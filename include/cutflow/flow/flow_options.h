@@ -139,6 +139,15 @@ struct CutFlowOptions {
   /// After each step, regions' islands smaller than this many mean vertex areas go to their
   /// neighbours (MultiRegionFlow::advance). 0: off (two-region inits, as the two-region flow).
   double island_area = 1.0;
+  /// At the end of run(), patches (components of one region) under this fraction of the surface
+  /// area that touch another region go to their neighbours, each kept while E_total stays within
+  /// (1 + min_patch_rise) of the written state's (MultiRegionFlow::set_min_patch_area; three or
+  /// more regions; a whole mesh component touches none and stays). Set here, every stage of a
+  /// distortion target search hands over too. 0: off (default). Not on by default: at 0.005 and
+  /// 0.02 on the default runs (issue 15) most hand-overs raised E_total 2-5x and were undone
+  /// (spot's horn tip: 3.4x), and the ones kept moved fertility and pig past D = 0.1.
+  double min_patch_area = 0;
+  double min_patch_rise = 0.02;  ///< see min_patch_area
   /// run() ends at the record of lowest E_total (φ restored and re-evaluated), else at the last.
   /// Two-region inits: false (as the two-region flow).
   bool keep_best = true;

@@ -42,3 +42,24 @@ Eigen::MatrixXd sobolev_smooth_along_cut(
     const Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic>& active, double s);
 
 }  // namespace cutflow
+
+namespace cutflow {
+
+/// \brief Per cut vertex c (#cut vertices × N) and region k meeting it: λ_{c,k}, the first
+/// variation of the cut's length per unit dual length when c moves into region k at unit speed
+/// along the in-surface normal (the mean over c's segments of their normals towards k, in each
+/// segment's parent face). The velocity σ_{c,k} moves the cut the same way (region k shrinks
+/// where σ_{c,k} > 0), so for normal speeds w the cut length changes by Σ_c ½ Σ_k ℓ_{c,k} λ_{c,k}
+/// w_{c,k} at first order (ℓ: cut_vertex_region_dual_lengths); the flow's model of E_distortion
+/// changes by −Σ_c ½ Σ_k ℓ_{c,k} σ_{c,k} w_{c,k}. Measured by central differences along the
+/// flow's own velocity on hand's default run (560 steps, issue 15): the length's first variation
+/// came out at a median 1.12 of this prediction, E_distortion's at 0.18 of the model's (its
+/// outliers at small dual lengths are far off). 0 where c has no segment on region k.
+Eigen::MatrixXd cut_length_gradient_density(const MultiCutMesh& cut, const TriangleMesh& parent);
+
+/// \brief ⟨a, b⟩ = Σ_c ½ Σ_k ℓ_{c,k} a_{c,k} b_{c,k}, the inner product of per-cut-vertex,
+/// per-region speeds in which the first variations above are written.
+double cut_inner_product(const Eigen::MatrixXd& ell, const Eigen::MatrixXd& a,
+                         const Eigen::MatrixXd& b);
+
+}  // namespace cutflow
