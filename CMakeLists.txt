@@ -122,6 +122,7 @@ add_library(cutflow
   src/flatten/distortion_metrics.cpp
   src/flatten/flatten_cut.cpp
   src/flatten/isometric_map.cpp
+  src/flatten/glue_charts.cpp
   src/flatten/split_chart.cpp
   src/flatten/chart_report.cpp
   src/flatten/write_pattern.cpp
@@ -214,6 +215,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flatten/test_flatten.cpp
     test/flatten/test_flatten_split.cpp
     test/flatten/test_isometric_map.cpp
+    test/flatten/test_glue_charts.cpp
     test/flatten/test_discrete_conformal.cpp
     test/flatten/test_pattern_svg.cpp
     test/api/test_api.cpp
