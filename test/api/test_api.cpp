@@ -49,8 +49,10 @@ TEST_CASE("api: options are validated in the library, naming the field and the C
   CHECK(message_of(o) == "pattern.svg_scale (--svg-scale) must be > 0");
   o = Options{};
   o.init = "normals:4";
-  o.step_control = "fixed";
-  CHECK(message_of(o).rfind("step_control (--step) fixed", 0) == 0);
+  o.step_control = "fixed";  // the N-region flow takes the fixed step too
+  CHECK(message_of(o).empty());
+  o.step_control = "armijo";
+  CHECK(message_of(o).find("armijo") != std::string::npos);
   o = Options{};
   o.init = "sphere:1";
   CHECK(message_of(o).find("sphere:1") != std::string::npos);
