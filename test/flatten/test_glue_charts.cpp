@@ -17,34 +17,6 @@ using namespace cutflow;
 
 namespace {
 
-// Grid of (nt+1)×(nz+1) vertices over (t, z) ∈ [0,1]², two triangles per cell.
-template <class Place>
-TriangleMesh grid_mesh(int nt, int nz, Place place) {
-  TriangleMesh tm;
-  tm.V.resize((nt + 1) * (nz + 1), 3);
-  for (int i = 0; i <= nt; ++i)
-    for (int j = 0; j <= nz; ++j)
-      tm.V.row(i * (nz + 1) + j) = place(double(i) / nt, double(j) / nz).transpose();
-  tm.F.resize(2 * nt * nz, 3);
-  int f = 0;
-  for (int i = 0; i < nt; ++i)
-    for (int j = 0; j < nz; ++j) {
-      const int a = i * (nz + 1) + j, b = (i + 1) * (nz + 1) + j;
-      tm.F.row(f++) << a, b, b + 1;
-      tm.F.row(f++) << a, b + 1, a + 1;
-    }
-  return tm;
-}
-
-// A sheet rolled into 1.5 turns of the spiral r = 1 + 0.15 θ, 1.5 high: every grid quad is a
-// planar rectangle, so the surface is exactly developable (its isometric map has SD 4).
-TriangleMesh rolled_sheet() {
-  return grid_mesh(60, 8, [](double t, double z) {
-    const double th = 3 * M_PI * t, r = 1 + 0.15 * th;
-    return Eigen::Vector3d(r * std::cos(th), r * std::sin(th), 1.5 * z);
-  });
-}
-
 bool is_disk(const TriangleMesh& tm) {
   return euler_characteristic(tm) == 1 && boundary_loops(tm).size() == 1;
 }
@@ -60,7 +32,7 @@ FlattenOptions isometric(bool glue, double bound = 4.1) {
 }  // namespace
 
 TEST_CASE("glue: two halves of a developable sheet glue into one disk, seams shorter by the arc") {
-  const TriangleMesh sheet = rolled_sheet();
+  const TriangleMesh sheet = test::rolled_sheet(60);
   // Cut straight across the sheet (t = 0.5055, inside one column of planar rectangles).
   Eigen::VectorXd phi(sheet.num_vertices());
   for (int v = 0; v < sheet.num_vertices(); ++v) phi[v] = double(v / 9) / 60 - 0.5055;
@@ -135,8 +107,8 @@ TEST_CASE("glue: a slit is zipped from its tip") {
   // A flat square [-1, 1]² with a slit along y = 0 from its left side to the centre: the
   // vertices on the slit (not the tip) are doubled, those below take the copies.
   const int n = 8;
-  TriangleMesh sq =
-      grid_mesh(n, n, [](double t, double z) { return Eigen::Vector3d(2 * t - 1, 2 * z - 1, 0); });
+  TriangleMesh sq = test::grid_mesh(
+      n, n, [](double t, double z) { return Eigen::Vector3d(2 * t - 1, 2 * z - 1, 0); });
   const int nv = sq.num_vertices();
   std::vector<int> copy(nv, -1);
   int next = nv;

@@ -24,36 +24,6 @@ using namespace cutflow;
 
 namespace {
 
-// Grid of (nt+1)×(nz+1) vertices over (t, z) ∈ [0,1]², two triangles per cell, counter-clockwise
-// in the (t, z) plane; `place` gives each vertex its 3D position.
-template <class Place>
-TriangleMesh grid_mesh(int nt, int nz, Place place) {
-  TriangleMesh tm;
-  tm.V.resize((nt + 1) * (nz + 1), 3);
-  for (int i = 0; i <= nt; ++i)
-    for (int j = 0; j <= nz; ++j)
-      tm.V.row(i * (nz + 1) + j) = place(double(i) / nt, double(j) / nz).transpose();
-  tm.F.resize(2 * nt * nz, 3);
-  int f = 0;
-  for (int i = 0; i < nt; ++i)
-    for (int j = 0; j < nz; ++j) {
-      const int a = i * (nz + 1) + j, b = (i + 1) * (nz + 1) + j;
-      tm.F.row(f++) << a, b, b + 1;
-      tm.F.row(f++) << a, b + 1, a + 1;
-    }
-  return tm;
-}
-
-// A sheet rolled up into a scroll of 1.5 turns: the spiral r = 1 + 0.15 θ extruded along z.
-// Every grid quad is a planar rectangle, so the triangulated surface is exactly developable:
-// its isometric map has symmetric Dirichlet 4.
-TriangleMesh rolled_sheet() {
-  return grid_mesh(90, 8, [](double t, double z) {
-    const double th = 3 * M_PI * t, r = 1 + 0.15 * th;
-    return Eigen::Vector3d(r * std::cos(th), r * std::sin(th), 1.5 * z);
-  });
-}
-
 // Boundary loop of a grid mesh (counter-clockwise in (t, z)).
 std::vector<int> grid_boundary(int nt, int nz) {
   std::vector<int> b;
@@ -108,7 +78,7 @@ TriangleMesh spherical_cap(double rho, int rings) {
 }  // namespace
 
 TEST_CASE("isometric map: a rolled-up developable sheet reaches symmetric Dirichlet < 4.001") {
-  const TriangleMesh sheet = rolled_sheet();
+  const TriangleMesh sheet = test::rolled_sheet(90);
   const std::vector<int> loop = grid_boundary(90, 8);
   SUBCASE("from a strongly distorted injective start (a sheared, tapered rectangle)") {
     // Total arc length of the spiral: the flat sheet is its length × 1.5; start at 0.6× its
@@ -185,7 +155,7 @@ TEST_CASE(
   // angle (0.84 turns, injective): the energy pulls it open until its ends meet.
   const double turns = 1.2;
   const int nt = 180, nr = 5;
-  const TriangleMesh strip = grid_mesh(nt, nr, [&](double t, double s) {
+  const TriangleMesh strip = test::grid_mesh(nt, nr, [&](double t, double s) {
     const double th = 2 * M_PI * turns * t, r = 1 + 0.3 * s;
     return Eigen::Vector3d(r * std::cos(th), r * std::sin(th), 0.02 * th);
   });

@@ -200,4 +200,11 @@ Eigen::MatrixXd wavy_columns(int n, int cols) {
   return b;
 }
 
+TriangleMesh rolled_sheet(int nt) {
+  return grid_mesh(nt, 8, [](double t, double z) {
+    const double th = 3 * M_PI * t, r = 1 + 0.15 * th;
+    return Eigen::Vector3d(r * std::cos(th), r * std::sin(th), 1.5 * z);
+  });
+}
+
 }  // namespace cutflow::test

@@ -26,6 +26,29 @@ TriangleMesh open_cylinder(double h, int n, int m);
 Eigen::MatrixXd three_sectors(const TriangleMesh& tm);
 /// A deterministic, non-trivial n×cols right-hand side: sin(0.37 i + 1.3 j) + 0.1 j.
 Eigen::MatrixXd wavy_columns(int n, int cols);
+/// Grid of (nt+1)×(nz+1) vertices over (t, z) ∈ [0,1]², two triangles per cell, counter-clockwise
+/// in the (t, z) plane; `place(t, z)` gives each vertex its 3D position (an Eigen::Vector3d).
+template <class Place>
+TriangleMesh grid_mesh(int nt, int nz, Place place) {
+  TriangleMesh tm;
+  tm.V.resize((nt + 1) * (nz + 1), 3);
+  for (int i = 0; i <= nt; ++i)
+    for (int j = 0; j <= nz; ++j)
+      tm.V.row(i * (nz + 1) + j) = place(double(i) / nt, double(j) / nz).transpose();
+  tm.F.resize(2 * nt * nz, 3);
+  int f = 0;
+  for (int i = 0; i < nt; ++i)
+    for (int j = 0; j < nz; ++j) {
+      const int a = i * (nz + 1) + j, b = (i + 1) * (nz + 1) + j;
+      tm.F.row(f++) << a, b, b + 1;
+      tm.F.row(f++) << a, b + 1, a + 1;
+    }
+  return tm;
+}
+/// A sheet rolled into a scroll of 1.5 turns: the spiral r = 1 + 0.15 θ extruded 1.5 along z,
+/// an nt×8 grid. Every grid quad is a planar rectangle, so the triangulated surface is exactly
+/// developable: its isometric map has symmetric Dirichlet 4.
+TriangleMesh rolled_sheet(int nt);
 /// Writes an OFF file (for loader and CLI tests).
 void write_off(const TriangleMesh& tm, const std::string& path);
 
