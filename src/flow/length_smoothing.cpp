@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <ctime>
 
 namespace cutflow {
 
@@ -14,12 +13,6 @@ namespace {
 
 std::atomic<long> g_factorizations{0}, g_solves{0};
 std::atomic<long long> g_factorization_cpu_ns{0}, g_solve_cpu_ns{0};
-
-long long thread_cpu_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<long long>(t.tv_sec) * 1000000000LL + t.tv_nsec;
-}
 
 // Counts one unit of work and its thread CPU time.
 struct Counted {

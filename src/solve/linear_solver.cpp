@@ -33,12 +33,6 @@ long long now_ns() {
       .count();
 }
 
-long long thread_cpu_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<long long>(t.tv_sec) * 1000000000LL + t.tv_nsec;
-}
-
 // Adds the thread CPU time of its scope to `sum`.
 struct CpuTimer {
   std::atomic<long long>& sum;
@@ -55,6 +49,12 @@ struct FactorizationTimer {
   }
 };
 }  // namespace
+
+long long thread_cpu_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<long long>(t.tv_sec) * 1000000000LL + t.tv_nsec;
+}
 
 FactorizationPhase::FactorizationPhase() : start_ns_(now_ns()) {
   if (g_phase_depth++ != 0) start_ns_ = -1;  // an outer phase counts this time

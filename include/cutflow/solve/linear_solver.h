@@ -30,6 +30,10 @@ struct SolverStatistics {
   double solve_cpu_seconds = 0;
 };
 
+/// Thread CPU time of the calling thread in nanoseconds (CLOCK_THREAD_CPUTIME_ID): steady on a
+/// loaded machine, for the solvers' CPU counters.
+long long thread_cpu_ns();
+
 class PositiveDefiniteSolver {
  public:
   /// \param backend Auto picks CHOLMOD when cutflow was built with it.
