@@ -203,6 +203,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flow/test_nucleation.cpp
     test/flow/test_density.cpp
     test/levelset/test_init_spec.cpp
+    test/levelset/test_level_set_scans.cpp
     test/cli/test_cli.cpp
     test/cli/test_cli_args.cpp
     src/cli/cli_args.cpp

@@ -19,12 +19,16 @@
 namespace cutflow {
 
 std::vector<int> region_labels(const Eigen::MatrixXd& phi) {
-  std::vector<int> labels(static_cast<size_t>(phi.rows()), 0);
-  for (Eigen::Index v = 0; v < phi.rows(); ++v) {
-    int best = 0;
-    for (int k = 1; k < phi.cols(); ++k)
-      if (phi(v, k) < phi(v, best)) best = k;  // strict: ties stay with the lower index
-    labels[static_cast<size_t>(v)] = best;
+  const Eigen::Index nv = phi.rows();
+  std::vector<int> labels(static_cast<size_t>(nv), 0);
+  if (phi.cols() == 0) return labels;
+  // Column by column (φ is column-major), keeping each row's smallest value so far: the same
+  // comparisons as row by row, read in storage order.
+  std::vector<double> best(phi.col(0).data(), phi.col(0).data() + nv);
+  for (int k = 1; k < phi.cols(); ++k) {
+    const double* x = phi.col(k).data();
+    for (Eigen::Index v = 0; v < nv; ++v)
+      if (x[v] < best[v]) best[v] = x[v], labels[v] = k;  // strict: ties stay with the lower index
   }
   return labels;
 }

@@ -24,18 +24,36 @@ void project_level_set(Eigen::MatrixXd& phi) {
     phi = -phi.cwiseAbs();
     return;
   }
-  for (Eigen::Index v = 0; v < phi.rows(); ++v) {
-    int a = 0;  // smallest (lowest index on ties)
-    for (int k = 1; k < phi.cols(); ++k)
-      if (phi(v, k) < phi(v, a)) a = k;
-    double second = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < phi.cols(); ++k)
-      if (k != a) second = std::min(second, phi(v, k));
-    const double shift = 0.5 * (phi(v, a) + second);
-    phi.row(v).array() -= shift;
-    // An exact tie leaves two zeros; the vertex must still belong to exactly one region.
-    if (!(phi(v, a) < 0)) phi(v, a) = -std::numeric_limits<double>::min();
+  // Per row: the smallest value (lowest index on ties) and the smallest of the others, found
+  // column by column in storage order (the same comparisons as a row-by-row scan, so the same
+  // values), then every entry is shifted by their mean.
+  const Eigen::Index nv = phi.rows();
+  const int N = static_cast<int>(phi.cols());
+  if (N == 0 || nv == 0) return;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<double> first(phi.col(0).data(), phi.col(0).data() + nv), second(nv, kInf);
+  std::vector<int> arg(static_cast<size_t>(nv), 0);
+  for (int k = 1; k < N; ++k) {
+    const double* x = phi.col(k).data();
+    for (Eigen::Index v = 0; v < nv; ++v) {
+      if (x[v] < first[v]) {
+        second[v] = first[v];
+        first[v] = x[v];
+        arg[v] = k;
+      } else if (x[v] < second[v]) {
+        second[v] = x[v];
+      }
+    }
   }
+  std::vector<double>& shift = second;  // reused: 0.5 (smallest + second smallest)
+  for (Eigen::Index v = 0; v < nv; ++v) shift[v] = 0.5 * (first[v] + second[v]);
+  for (int k = 0; k < N; ++k) {
+    double* x = phi.col(k).data();
+    for (Eigen::Index v = 0; v < nv; ++v) x[v] -= shift[v];
+  }
+  // An exact tie leaves two zeros; the vertex must still belong to exactly one region.
+  for (Eigen::Index v = 0; v < nv; ++v)
+    if (!(phi(v, arg[v]) < 0)) phi(v, arg[v]) = -std::numeric_limits<double>::min();
 }
 
 Eigen::MatrixXd level_set_from_labels(const TriangleMesh& tm, const std::vector<int>& labels,
@@ -134,27 +152,47 @@ int IslandRemover::remove(Eigen::MatrixXd& phi, double min_area) const {
   const Eigen::VectorXd& area = area_;
   const std::vector<int>& start = start_;
   const std::vector<int>& nbr = nbr_;
-  std::vector<int> comp(nv, -1), queue;
+  // Components of one label, each searched from its lowest vertex. Areas are non-negative, so a
+  // search stops as soon as its partial sum reaches min_area (the component is no island), or
+  // when it meets a vertex of a component already found to be large; its vertices are marked
+  // large. Only islands are searched to the end, in the same order as a full search, so their
+  // sums and the result are those of searching every component completely.
+  enum : char { kUnseen = 0, kQueued = 1, kLarge = 2, kDone = 3 };
+  std::vector<char> state(static_cast<size_t>(nv), kUnseen);
+  std::vector<int> queue;
   int removed = 0;
   for (int s = 0; s < nv; ++s) {
-    if (comp[s] >= 0) continue;
+    if (state[s] != kUnseen) continue;
+    if (area[s] >= min_area) {  // alone already as large as an island may be
+      state[s] = kLarge;
+      continue;
+    }
     queue.assign(1, s);
-    comp[s] = s;
-    bool touches_other = false;
+    state[s] = kQueued;
+    bool touches_other = false, large = false;
     double sum = 0;
-    for (std::size_t h = 0; h < queue.size(); ++h) {
+    for (std::size_t h = 0; h < queue.size() && !large; ++h) {
       const int v = queue[h];
       sum += area[v];
+      if (sum >= min_area) {
+        large = true;
+        break;
+      }
       for (int j = start[v]; j < start[v + 1]; ++j) {
         const int u = nbr[j];
-        if (label[u] != label[s])
+        if (label[u] != label[s]) {
           touches_other = true;
-        else if (comp[u] < 0)
-          comp[u] = s, queue.push_back(u);
+        } else if (state[u] == kUnseen) {
+          state[u] = kQueued, queue.push_back(u);
+        } else if (state[u] == kLarge) {
+          large = true;
+          break;
+        }
       }
     }
+    for (int v : queue) state[v] = large ? kLarge : kDone;
     // A component alone on its connected component of the mesh is a whole region, not an island.
-    if (!touches_other || sum >= min_area) continue;
+    if (large || !touches_other) continue;
     ++removed;
     const int k = label[s];
     for (int v : queue) {

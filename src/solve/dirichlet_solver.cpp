@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <utility>
 
 namespace cutflow {
 
@@ -26,6 +27,17 @@ void DirichletSolver::set_parent(const TriangleMesh& parent, const std::string& 
   parent_A_.setFromTriplets(t.begin(), t.end());
   parent_A_.makeCompressed();
   parent_n_ = n0;
+  parent_F_ = parent.F;
+  parent_slot_.resize(parent.num_faces(), 3);
+  for (int f = 0; f < parent.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int i = parent.F(f, (k + 1) % 3), j = parent.F(f, (k + 2) % 3);
+      const int lo = std::min(i, j), hi = std::max(i, j);
+      const auto* first = parent_A_.innerIndexPtr() + parent_A_.outerIndexPtr()[lo];
+      const auto* last = parent_A_.innerIndexPtr() + parent_A_.outerIndexPtr()[lo + 1];
+      const auto* pos = std::lower_bound(first, last, hi);
+      parent_slot_(f, k) = lo == hi ? -1 : static_cast<int>(pos - parent_A_.innerIndexPtr());
+    }
   // One fill-reducing order of the whole parent (CHOLMOD's choice, e.g. METIS on large meshes),
   // computed once: a block is analyzed with its restriction, which needs no ordering of its own
   // and fills no more than the whole order does on it.
@@ -45,6 +57,8 @@ void DirichletSolver::set_parent(const DirichletSolver& other) {
                 "DirichletSolver::set_parent: the other solver has no parent");
   parent_A_ = other.parent_A_;
   parent_n_ = other.parent_n_;
+  parent_F_ = other.parent_F_;
+  parent_slot_ = other.parent_slot_;
   parent_rank_ = other.parent_rank_;
   blocks_.clear();
   factored_ = false;
@@ -71,11 +85,13 @@ int find_root(std::vector<int>& root, int v) {
 // not a parent edge).
 bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm,
                                                  const Eigen::MatrixX3d& cot,
-                                                 const std::vector<char>& fixed) {
+                                                 const std::vector<char>& fixed,
+                                                 const std::vector<int>* face_parent) {
   const int n0 = parent_n_, n = tm.num_vertices();
   if (n0 < 0 || n < n0) return false;
   for (int i = n0; i < n; ++i)
     if (!fixed[i]) return false;
+  if (face_parent && static_cast<int>(face_parent->size()) != tm.num_faces()) face_parent = nullptr;
   const auto* outer = parent_A_.outerIndexPtr();
   const auto* inner = parent_A_.innerIndexPtr();
   std::vector<double> values(static_cast<size_t>(parent_A_.nonZeros()), 0.0);
@@ -87,8 +103,14 @@ bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm,
   for (int i = 0; i < n0; ++i)
     if (!fixed[i]) root[i] = i;
   std::vector<Triplet> ib;
+  const int num_parent_faces = static_cast<int>(parent_F_.rows());
   for (int f = 0; f < tm.num_faces(); ++f) {
     if (cot(f, 0) == 0.0 && cot(f, 1) == 0.0 && cot(f, 2) == 0.0) continue;  // degenerate face
+    // A face that is its parent face (same corners, same order) has its entries in the table.
+    int pf = face_parent ? (*face_parent)[f] : -1;
+    if (pf >= 0 && !(pf < num_parent_faces && tm.F(f, 0) == parent_F_(pf, 0) &&
+                     tm.F(f, 1) == parent_F_(pf, 1) && tm.F(f, 2) == parent_F_(pf, 2)))
+      pf = -1;
     for (int k = 0; k < 3; ++k) {
       const int i = tm.F(f, (k + 1) % 3), j = tm.F(f, (k + 2) % 3);
       const double w = 0.5 * cot(f, k);
@@ -97,15 +119,19 @@ bool DirichletSolver::assemble_parent_from_faces(const TriangleMesh& tm,
       if (free_j) diagonal[j] += w;
       if (free_i && free_j) {
         const int lo = std::min(i, j), hi = std::max(i, j);
-        const auto* first = inner + outer[lo];
-        const auto* last = inner + outer[lo + 1];
-        const auto* pos = std::lower_bound(first, last, hi);
-        if (pos == last || *pos != hi) return false;
+        std::ptrdiff_t at = pf >= 0 ? parent_slot_(pf, k) : -1;
+        if (at < 0) {
+          const auto* first = inner + outer[lo];
+          const auto* last = inner + outer[lo + 1];
+          const auto* pos = std::lower_bound(first, last, hi);
+          if (pos == last || *pos != hi) return false;
+          at = pos - inner;
+        }
         if (lo == hi)  // a face with a repeated corner: the entry is the diagonal
           diagonal[lo] -= w;
         else
-          values[pos - inner] -= w;
-        coupled[pos - inner] = 1;
+          values[at] -= w;
+        coupled[at] = 1;
         const int ri = find_root(root, i), rj = find_root(root, j);
         if (ri != rj) root[std::max(ri, rj)] = std::min(ri, rj);  // the root is the smallest
       } else if (free_i) {
@@ -217,33 +243,41 @@ void DirichletSolver::factor_blocks(const std::string& context) {
         const int m = static_cast<int>(dom.size());
         std::vector<char> is_free(static_cast<size_t>(m), 0);
         for (const int local : block.free_local) is_free[local] = 1;
+        // Position in the domain of each parent vertex (−1: outside), per thread: domains of
+        // different blocks may overlap. Reset after use.
+        thread_local std::vector<int> local_of;
+        if (static_cast<int>(local_of.size()) != n0) local_of.assign(static_cast<size_t>(n0), -1);
+        for (int c = 0; c < m; ++c) local_of[dom[c]] = c;
         // Lower triangle on the domain: the parent pattern restricted to it (ascending vertices
         // keep each column's rows ascending), values only between this block's free vertices.
         std::vector<SparseMatrix::StorageIndex> col(static_cast<size_t>(m) + 1, 0), row;
         std::vector<double> val;
+        row.reserve(4 * static_cast<size_t>(m));
+        val.reserve(row.capacity());
         for (int c = 0; c < m; ++c) {
           const int j = dom[c];
           row.push_back(c);  // the diagonal leads each lower column of parent_A_
           val.push_back(is_free[c] ? values[outer[j]] : 1.0);
-          auto from = dom.begin() + c;
           for (auto k = outer[j] + 1; k < outer[j + 1]; ++k) {
-            from = std::lower_bound(from, dom.end(), inner[k]);
-            if (from == dom.end()) break;
-            if (*from != inner[k]) continue;
-            row.push_back(static_cast<SparseMatrix::StorageIndex>(from - dom.begin()));
+            const int local = local_of[inner[k]];
+            if (local < 0) continue;
+            row.push_back(static_cast<SparseMatrix::StorageIndex>(local));
             val.push_back(is_free[c] && coupled_[k] ? values[k] : 0.0);  // coupled: same block
           }
           col[c + 1] = static_cast<SparseMatrix::StorageIndex>(row.size());
         }
+        for (int c = 0; c < m; ++c) local_of[dom[c]] = -1;
         const bool new_pattern = block.A.rows() != m;  // a reused block keeps its domain
         block.A = Eigen::Map<const SparseMatrix>(m, m, static_cast<Eigen::Index>(row.size()),
                                                  col.data(), row.data(), val.data());
         if (new_pattern) block.solver.set_simplicial(m < kSimplicialBelow);
         if (new_pattern && !parent_rank_.empty()) {
+          // The domain in the whole's fill order (ranks are distinct: one order, sorted by value).
+          std::vector<std::pair<int, int>> ranked(static_cast<size_t>(m));
+          for (int c = 0; c < m; ++c) ranked[c] = {parent_rank_[dom[c]], c};
+          std::sort(ranked.begin(), ranked.end());
           std::vector<int> local_order(static_cast<size_t>(m));
-          std::iota(local_order.begin(), local_order.end(), 0);
-          std::sort(local_order.begin(), local_order.end(),
-                    [&](int a, int b) { return parent_rank_[dom[a]] < parent_rank_[dom[b]]; });
+          for (int c = 0; c < m; ++c) local_order[c] = ranked[c].second;
           block.solver.analyze(block.A, local_order);
         }
         block.solver.factorize(block.A);  // numeric only, unless the pattern is new
@@ -302,11 +336,12 @@ void DirichletSolver::factor(const SparseMatrix& L, const std::vector<char>& fix
 }
 
 void DirichletSolver::factor(const TriangleMesh& tm, const FaceOperators& faces,
-                             const std::vector<char>& fixed, const std::string& context) {
+                             const std::vector<char>& fixed, const std::string& context,
+                             const std::vector<int>* face_parent) {
   CUTFLOW_CHECK(faces.cotan.rows() == tm.num_faces(),
                 context + ": face cotangents do not match the mesh");
   begin_factor(tm.num_vertices(), fixed, context);
-  use_parent_ = assemble_parent_from_faces(tm, faces.cotan, fixed);
+  use_parent_ = assemble_parent_from_faces(tm, faces.cotan, fixed, face_parent);
   if (use_parent_)
     factor_blocks(context);
   else

@@ -27,7 +27,7 @@ MultiYamabeResult solve_multi_yamabe(const MultiCutMesh& cut,
   for (int f = 0; f < tm.num_faces(); ++f)
     for (int c = 0; c < 3; ++c) source[tm.F(f, c)] += face_k[f] / 3.0;
 
-  solver.factor(tm, result.faces, result.fixed, "multi-region yamabe");
+  solver.factor(tm, result.faces, result.fixed, "multi-region yamabe", &cut.face_parent);
   result.u = solver.solve(-source, Eigen::VectorXd::Zero(n)).col(0);
 
   // v_{c,k} = (L^k u)_c + (W_F^k K)_c and the energies, face by face.

@@ -125,6 +125,20 @@ TEST_CASE("dirichlet solver: blocks of a cut mesh solve exactly like the assembl
     }
     CHECK(worst < 1e-10 * (1.0 + full.cwiseAbs().maxCoeff()));
     CHECK(worst_general == 0.0);
+
+    // With the cut's face_parent, the faces that are their parent faces find their entries in
+    // set_parent()'s table instead of searching the pattern: the same matrix, the same bits.
+    DirichletSolver tabled;
+    tabled.set_parent(sphere, "test");
+    tabled.factor(cut.tm, face_operators(cut.tm), fixed, "test", &cut.face_parent);
+    REQUIRE(tabled.used_parent_pattern());
+    CHECK(tabled.num_blocks() == 3);
+    CHECK((tabled.solve(f3, g3) - blocks.solve(f3, g3)).cwiseAbs().maxCoeff() == 0.0);
+    CHECK((tabled.solve_entries(f3, g3, column) - picked).cwiseAbs().maxCoeff() == 0.0);
+    // A face_parent of the wrong size is ignored (the search is used).
+    const std::vector<int> short_parent(cut.face_parent.begin(), cut.face_parent.end() - 1);
+    tabled.factor(cut.tm, face_operators(cut.tm), fixed, "test", &short_parent);
+    CHECK((tabled.solve(f3, g3) - blocks.solve(f3, g3)).cwiseAbs().maxCoeff() == 0.0);
   }
 }
 

@@ -54,8 +54,11 @@ class DirichletSolver {
   /// \brief factor() of the cotan Laplacian of `tm`, given its face cotangents, without forming
   /// L: in parent-pattern mode each face's stiffness is added straight into the analyzed pattern.
   /// Same matrix as factor(cotan_laplacian(tm), fixed, context) up to summation order.
+  /// \param face_parent optional, #F(tm): the parent face of each face (a cut mesh's
+  ///        face_parent). A face with its parent face's three corners then finds its edges' entries
+  ///        from a table made by set_parent() instead of searching the pattern; same matrix.
   void factor(const TriangleMesh& tm, const FaceOperators& faces, const std::vector<char>& fixed,
-              const std::string& context);
+              const std::string& context, const std::vector<int>* face_parent = nullptr);
 
   /// \brief Solves L_II x_I = f_I − L_IB g_B for every column; x_B = g_B.
   /// \param f #V×k integrated sources (only interior rows are read)
@@ -93,7 +96,8 @@ class DirichletSolver {
 
   void begin_factor(int n, const std::vector<char>& fixed, const std::string& context);
   bool assemble_parent_from_faces(const TriangleMesh& tm, const Eigen::MatrixX3d& cot,
-                                  const std::vector<char>& fixed);
+                                  const std::vector<char>& fixed,
+                                  const std::vector<int>* face_parent);
   void factor_blocks(const std::string& context);
   void factor_general(const SparseMatrix& L, const std::vector<char>& fixed);
   Eigen::MatrixXd dirichlet_data(const Eigen::MatrixXd& f, const Eigen::MatrixXd& g) const;
@@ -110,8 +114,12 @@ class DirichletSolver {
   PositiveDefiniteSolver solver_;  // general mode
   bool factored_ = false;
   // Parent-pattern mode.
-  int parent_n_ = -1;             // n₀, −1 without set_parent()
-  SparseMatrix parent_A_;         // n₀×n₀ lower triangle, fixed pattern, values per factor()
+  int parent_n_ = -1;          // n₀, −1 without set_parent()
+  SparseMatrix parent_A_;      // n₀×n₀ lower triangle, fixed pattern, values per factor()
+  Eigen::MatrixX3i parent_F_;  // the parent's faces
+  // Per parent face and corner k: the entry of parent_A_ of the edge opposite k (−1: a repeated
+  // corner, searched instead).
+  Eigen::MatrixX3i parent_slot_;
   std::vector<char> coupled_;     // per entry of parent_A_: a free–free coupling of this cut
   std::vector<int> block_root_;   // union–find over free parent vertices (−1: fixed)
   std::vector<int> parent_rank_;  // position of each parent vertex in the whole's fill order
