@@ -2,7 +2,7 @@
 // one numeric Cholesky factorization of the same mesh's cotan Laplacian in the same run.
 //
 // usage: bench_flow [--iters N] [--multi SPEC] [--energy E] [--step S[,S...]] [--subdivide-to F]
-//                   [--threads T] [MESH ...]
+//                   [--threads T] [--max-distortion D] [MESH ...]
 //   --iters N         flow iterations (steps) per mesh, default 10
 //   --multi SPEC      run the N-region flow (MultiRegionFlow) from initial_multi_level_set(SPEC),
 //                     e.g. "normals:10", instead of the two-region flow
@@ -15,6 +15,14 @@
 //                     before running (e.g. 1000000; slow, so off by default)
 //   --threads T       BLAS threads of the factorizations (set_solver_threads; default 1), used
 //                     by the yardstick and the flow alike
+//   --max-distortion D  the CLI's default mode: the distortion target search
+//                     (cut_to_distortion_target, D = 0.1 by default there) instead of one run at
+//                     the energy's default length weight; every stage's iterations count, the
+//                     first stage runs at most N iterations, the later ones the library's 40, each
+//                     with the flow's own stopping test (with a fixed weight there is none: N
+//                     iterations). Needs --multi; `--multi normals:8 --energy hencky
+//                     --max-distortion 0.1` is what `cutflow flow MESH` runs. time_to_quality is
+//                     null there (E_total of different stages is taken at different α)
 //   MESH              default: a ladder of meshes from ../shared/meshes (run from the repo root)
 // Prints one JSON object per mesh on its own line: the mesh, the yardstick
 // (factorization_seconds: the median of 3 numeric factorizations before and 3 after the runs;
@@ -35,6 +43,7 @@
 // (benchmarks/run_benchmarks.sh does).
 
 #include "cutflow/core/json_writer.h"
+#include "cutflow/flow/distortion_target.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/length_smoothing.h"
 #include "cutflow/flow/multi_region_flow.h"
@@ -161,6 +170,7 @@ int main(int argc, char** argv) {
   DistortionEnergy energy = DistortionEnergy::Dirichlet;
   std::vector<StepControl> steps = {StepControl::LineSearch, StepControl::Adaptive};
   std::vector<std::string> meshes;
+  double max_distortion = 0;  // > 0: the distortion target search
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--iters" && i + 1 < argc)
@@ -181,9 +191,16 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--threads" && i + 1 < argc)
       set_solver_threads(std::stoi(argv[++i]));
+    else if (a == "--max-distortion" && i + 1 < argc)
+      max_distortion = std::stod(argv[++i]);
     else
       meshes.push_back(a);
   }
+  if (max_distortion > 0 && multi.empty()) {
+    std::cerr << "bench_flow: --max-distortion needs --multi SPEC\n";
+    return 2;
+  }
+  if (max_distortion > 0) steps.resize(1);  // the search is run once, with the first control
   if (meshes.empty())
     for (const char* name :
          {"spot.obj", "fertility.off", "bunny_watertight.obj", "armadillo.obj", "kitten.obj"})
@@ -233,7 +250,7 @@ int main(int argc, char** argv) {
       opt.length_weight = default_length_weight(energy);
       j.field("energy", to_string(energy));
       opt.max_iterations = iters;
-      opt.stop_window = 0;
+      if (max_distortion <= 0) opt.stop_window = 0;  // a fixed weight: exactly N iterations
       // One run per step control from the same initial cut; each run's JSON is written after
       // all of them (time to quality needs the best E_total of every run).
       struct RunResult {
@@ -252,6 +269,10 @@ int main(int argc, char** argv) {
         JsonWriter r;
         r.begin_object().field("step_control", to_string(step));
         RunResult res;
+        // Runs `flow` (or the target search from it) with the per-record callback, then writes
+        // the run's fields. `records` are the records the callback saw (every stage's).
+        std::vector<MultiRegionRecord> records;
+        Eigen::MatrixXd start_phi;  // the target search's start (input units)
         auto run_flow = [&](auto& flow) {
 #ifndef CUTFLOW_BENCH_NO_STATS
           const SolverStatistics s0 = PositiveDefiniteSolver::statistics();
@@ -262,7 +283,8 @@ int main(int argc, char** argv) {
           LengthStepStatistics length_mark = length_step_statistics();
 #endif
           const auto t0 = Clock::now();
-          flow.run([&](const auto& rec) {
+          auto on_record = [&](const auto& rec) {
+            records.push_back(rec);
             const double now = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID);
             if (rec.iter > 0) res.cpu.push_back(now - cpu_mark);
 #ifndef CUTFLOW_BENCH_NO_STATS
@@ -293,15 +315,28 @@ int main(int argc, char** argv) {
             length_mark = l;
 #endif
             cpu_mark = now;
-          });
+          };
+          if (max_distortion > 0) {
+            DistortionTargetOptions target;
+            target.max_distortion = max_distortion;
+            std::unique_ptr<MultiRegionFlow> chosen;
+            const DistortionTargetResult found =
+                cut_to_distortion_target(tm, start_phi, opt, target, chosen, on_record);
+            r.field("max_distortion", max_distortion);
+            r.field("stages", static_cast<int>(found.path.size()));
+            r.field("final_alpha", found.final_alpha);
+            r.field("reached", found.reached);
+          } else {
+            flow.run(on_record);
+          }
           r.field("run_seconds", since(t0));
 #ifndef CUTFLOW_BENCH_NO_STATS
           write_solver_counts(r, s0, PositiveDefiniteSolver::statistics(),
-                              static_cast<int>(flow.history().size()));
+                              static_cast<int>(records.size()));
 #endif
           double t = 0;
           std::vector<double> per_iter;
-          for (const auto& rec : flow.history()) {
+          for (const auto& rec : records) {
             if (rec.iter > 0) t += rec.seconds, per_iter.push_back(rec.seconds);
             res.rejected += rec.rejected_steps;
             res.E.push_back(rec.E_total);
@@ -309,11 +344,12 @@ int main(int argc, char** argv) {
             E_best = std::min(E_best, rec.E_total);
           }
           res.median_seconds = median(per_iter);
-          write_timings(r, flow.history());
+          if (max_distortion > 0) res.E.clear();  // E_total at different α: no time to quality
+          write_timings(r, records);
           // E_total per record, to check that a change to the solvers leaves the flow's
           // trajectory as it was (round-off only).
           r.key("E_total_per_record").begin_array();
-          for (const auto& rec : flow.history()) r.value(rec.E_total);
+          for (const auto& rec : records) r.value(rec.E_total);
           r.end_array();
           if (!res.cpu_parts.empty()) {
             // Mean thread CPU seconds per iteration (and counts) by part; "rest" is the process
@@ -326,7 +362,7 @@ int main(int argc, char** argv) {
             }
             r.end_object();
           }
-          r.field("regions_left", flow.history().back().regions);
+          r.field("regions_left", records.back().regions);
         };
         if (multi.empty()) {
           r.field("flow", "two_region");
@@ -338,7 +374,8 @@ int main(int argc, char** argv) {
         } else {
           r.field("flow", "multi_region").field("init", multi);
           const auto t0 = Clock::now();
-          MultiRegionFlow flow(tm, initial_multi_level_set(tm, multi), opt);
+          start_phi = initial_multi_level_set(tm, multi);
+          MultiRegionFlow flow(tm, start_phi, opt);
           r.field("regions", flow.num_regions());
           r.field("setup_seconds", since(t0));
           run_flow(flow);
