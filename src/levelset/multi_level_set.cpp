@@ -19,11 +19,11 @@ namespace cutflow {
 
 // === representation ==============================================================================
 
-void project_level_set(Eigen::MatrixXd& phi) {
-  if (phi.cols() == 1) {
-    phi = -phi.cwiseAbs();
-    return;
-  }
+namespace {
+// project_level_set() for two or more columns; `labels` (if given) receives each row's region,
+// the column of its smallest entry, which is afterwards the row's only negative one (the others
+// are at least the shift), so it equals region_labels() of the result.
+void project_columns(Eigen::MatrixXd& phi, std::vector<int>* labels) {
   // Per row: the smallest value (lowest index on ties) and the smallest of the others, found
   // column by column in storage order (the same comparisons as a row-by-row scan, so the same
   // values), then every entry is shifted by their mean.
@@ -54,6 +54,16 @@ void project_level_set(Eigen::MatrixXd& phi) {
   // An exact tie leaves two zeros; the vertex must still belong to exactly one region.
   for (Eigen::Index v = 0; v < nv; ++v)
     if (!(phi(v, arg[v]) < 0)) phi(v, arg[v]) = -std::numeric_limits<double>::min();
+  if (labels) *labels = std::move(arg);
+}
+}  // namespace
+
+void project_level_set(Eigen::MatrixXd& phi) {
+  if (phi.cols() == 1) {
+    phi = -phi.cwiseAbs();
+    return;
+  }
+  project_columns(phi, nullptr);
 }
 
 Eigen::MatrixXd level_set_from_labels(const TriangleMesh& tm, const std::vector<int>& labels,
@@ -114,9 +124,15 @@ Eigen::MatrixXd redistance_multi(const Redistancer& redistancer, const Eigen::Ma
                                  const FastMarchingOptions& options) {
   CUTFLOW_CHECK(phi_in.allFinite(), "redistance_multi: phi has non-finite values");
   Eigen::MatrixXd phi = phi_in;
-  project_level_set(phi);  // now sign(φ_k) < 0 exactly on region k
+  std::vector<int> labels;
+  if (phi.cols() >= 2) {
+    project_columns(phi, &labels);  // now sign(φ_k) < 0 exactly on region k
+  } else {
+    project_level_set(phi);
+    labels = region_labels(phi);
+  }
   std::vector<char> used(static_cast<size_t>(phi.cols()), 0);
-  for (int l : region_labels(phi)) used[static_cast<size_t>(l)] = 1;
+  for (int l : labels) used[static_cast<size_t>(l)] = 1;
   phi = redistancer.redistance_columns(phi, used, options);
   project_level_set(phi);
   return phi;
