@@ -7,9 +7,11 @@
 // most 300 iterations; the hidden run places its seams without the penalty first, then the
 // penalized flow moves them out of view). Prints the cut length visible from the camera and the
 // flattening's area distortion (mean |log area ratio|) of both runs and checks the issue's
-// target: at most half the reference's visible length, at no more than 1.3x its distortion
-// (exit 1 if missed). On spot: defaults 32% at 1.23x (46% at 1.09x and 32% at 1.24x with the
-// mesh scaled by 1 + 1e-12 and 1 + 2^-48), fixed 44% at 1.07x.
+// target: at most half the reference's visible length, at no more than 1.3x its distortion,
+// and at the defaults the hidden run meets the distortion target too, status ok (exit 1 if
+// missed). When the full penalty keeps D out of reach, the search relaxes it (a note). On spot:
+// defaults 39% at 1.18x, D met (41% at 1.21x and 43% at 1.17x with the mesh scaled by
+// 1 + 1e-12 and 1 + 2^-48), fixed 44% at 1.07x.
 // usage: 04_hidden_seams [MESH [OUTDIR [MODE]]]   (default examples/data/spot.obj, OUTDIR
 // hidden_out, MODE defaults)
 
@@ -73,7 +75,18 @@ int main(int argc, char** argv) {
         "area| %.4f (%.2fx), %zu iterations\n",
         v1, hidden.iterations.back().cut_length, 100 * v1 / v0, d1, d1 / d0,
         hidden.iterations.size() - 1);
-    return report_check("target visible <= 50% of the reference's, distortion <= 1.3x",
-                        v1 <= 0.5 * v0 && d1 <= 1.3 * d0);
+    for (const std::string& n : hidden.notes)
+      if (n.rfind("penalty: relaxed", 0) == 0) std::printf("  note: %s\n", n.c_str());
+    for (const std::string& w : hidden.warnings) std::printf("  warning: %s\n", w.c_str());
+    bool met = v1 <= 0.5 * v0 && d1 <= 1.3 * d0;
+    if (hidden.options.max_distortion) {
+      const double D = *hidden.options.max_distortion;
+      std::printf("distortion target %g: hidden run %s, status %s\n", D,
+                  d1 <= D ? "met" : "missed", hidden.status.c_str());
+      met = met && d1 <= D && hidden.status == "ok";
+    }
+    return report_check(
+        "target visible <= 50% of the reference's, distortion <= 1.3x (and D met, status ok)",
+        met);
   });
 }

@@ -339,6 +339,9 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   const double D = *options.max_distortion;
   DistortionTargetOptions target;
   target.max_distortion = D;
+  // A painted penalty (--penalty) is held at full weight: it says where seams must not go.
+  // The visibility penalty alone (--hide-from) is relaxed when it keeps D out of reach.
+  if (!options.penalty.empty()) target.relaxation_stages = 0;
   JsonWriter path;
   path.begin_object().field("max_distortion", D).key("searches").begin_array();
   std::unique_ptr<Flow> flow;
@@ -385,7 +388,9 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
       path.field("stop_reason", s.stop_reason)
           .field("predicted_distortion", s.predicted_distortion);
       path.field("cut_length_over_sqrt_area", s.cut_length_normalized);
-      path.field("E_total", s.E_total).field("meets", s.meets).end_object();
+      path.field("E_total", s.E_total).field("meets", s.meets);
+      if (flow_opt.length_penalty.size() > 0) path.field("penalty_factor", s.penalty_factor);
+      path.end_object();
     }
     path.end_array().field("chosen", found.chosen).field("final_alpha", found.final_alpha);
     path.end_object();
@@ -407,6 +412,7 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     target.predicted_target =
         retarget(target.predicted_target > 0 ? target.predicted_target : D, predicted, flattened);
     target.alpha_start = found.final_alpha;
+    target.penalty_factor = found.path[found.chosen].penalty_factor;
     const Phi start = flow->phi();
     const Options kept = options;
     if (search(start)) {
@@ -419,6 +425,15 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     options = kept;
   }
   note_nucleations(result, nucleated);
+  if (!found.path.empty() && found.path[found.chosen].penalty_factor < 1) {
+    char buf[240];
+    std::snprintf(buf, sizeof buf,
+                  "penalty: relaxed to %.3g of its weight, since no stage met max_distortion %g "
+                  "with the full penalty (it holds back seams the distortion needs)",
+                  found.path[found.chosen].penalty_factor, D);
+    result.notes.push_back(buf);
+    say(options, buf);
+  }
   options.length_weight = found.final_alpha;
   path.end_array().field("final_alpha", found.final_alpha);
   path.field("flattened_mean_abs_log_area", flattened);

@@ -50,11 +50,14 @@ int written_record(const MultiRegionFlow& f) { return f.iteration_written(); }
 // 1.21x, 59% at 0.98x, 48% at 1.04x. Scaled by max(α, 0.001) instead (before, issue 19): spot
 // 54% at 1.19x, 57% at 1.07x; hand 48% at 1.26x, 41% at 1.05x. s = 0.002: spot 40% at 1.16x,
 // hand 54% at 1.08x. Unscaled (s = 1) η took over as the search lowered α (knight 3.9x);
-// fully relative (α(1 + η)) it vanished with α (spot 80% visible).
-CutFlowOptions with_length_weight(const CutFlowOptions& options, double alpha) {
+// fully relative (α(1 + η)) it vanished with α (spot 80% visible). `penalty_factor` < 1: the
+// relaxation stages (DistortionTargetOptions::penalty_relaxation).
+CutFlowOptions with_length_weight(const CutFlowOptions& options, double alpha,
+                                  double penalty_factor = 1) {
   CutFlowOptions o = options;
   o.length_weight = alpha;
-  if (o.length_penalty.size() > 0) o.length_penalty *= search_penalty_scale(options.energy);
+  if (o.length_penalty.size() > 0)
+    o.length_penalty *= penalty_factor * search_penalty_scale(options.energy);
   return o;
 }
 
@@ -68,7 +71,9 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
                 "--max-distortion must be a positive number");
   CUTFLOW_CHECK(target.predicted_target >= 0 && target.alpha_start >= 0 &&
                     target.stage_iterations > 0 && target.max_stages > 0 && target.growth > 1 &&
-                    target.bracket_ratio > 1,
+                    target.bracket_ratio > 1 && target.penalty_factor > 0 &&
+                    target.relaxation_stages >= 0 && target.penalty_relaxation > 0 &&
+                    target.penalty_relaxation < 1,
                 "distortion target: bad search settings");
   const double goal = target.predicted_target > 0 ? target.predicted_target : target.max_distortion;
   double alpha =
@@ -79,17 +84,20 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
   std::vector<Phi> ends;  // each stage's final level set (input units)
   double alpha_meet = 0, alpha_fail = std::numeric_limits<double>::infinity();
   Phi start = phi0;
-  for (int stage = 0; stage < target.max_stages; ++stage) {
-    CutFlowOptions o = with_length_weight(options, alpha);
-    if (stage > 0) o.max_iterations = std::min(options.max_iterations, target.stage_iterations);
-    out = std::make_unique<Flow>(tm, start, o);
+  // Runs one stage at (α, penalty factor) from `from` and records it.
+  auto run_stage = [&](double a, double factor, const Phi& from, bool later) -> const AlphaStage& {
+    CutFlowOptions o = with_length_weight(options, a, factor);
+    if (later) o.max_iterations = std::min(options.max_iterations, target.stage_iterations);
+    if (later && out) o.line_search.start_level = out->trial_level();
+    out = std::make_unique<Flow>(tm, from, o);
     const StopReason why = out->run(on_iteration);
     result.last_stop = why;
     const int written = written_record(*out);
     const Record& last = out->history()[static_cast<size_t>(written)];
     AlphaStage s;
     s.iteration_written = written;
-    s.alpha = alpha;
+    s.alpha = a;
+    s.penalty_factor = factor;
     s.iterations = static_cast<int>(out->history().size()) - 1;
     s.stop_reason = to_string(why);
     s.predicted_distortion =
@@ -102,7 +110,11 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
     result.path.push_back(s);
     ends.push_back(out->phi());
     if (on_stage) on_stage(s);
-    if (why == StopReason::Interrupted) break;
+    return result.path.back();
+  };
+  for (int stage = 0; stage < target.max_stages; ++stage) {
+    const AlphaStage& s = run_stage(alpha, target.penalty_factor, start, stage > 0);
+    if (s.stop_reason == to_string(StopReason::Interrupted)) break;
 
     if (s.meets)
       alpha_meet = std::max(alpha_meet, alpha);
@@ -140,6 +152,28 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
       alpha = std::sqrt(alpha_meet * alpha_fail);
   }
 
+  // No stage met the target with the seam penalty: relax the penalty by penalty_relaxation per
+  // stage at the least distorted stage's α, each stage continuing from the last, until one meets
+  // it. Starting from the penalized state keeps the seams where the penalty put them; only the
+  // ones the distortion needs come back (hidden from example 04's camera at the defaults: spot
+  // 39%-43% of the free run's visible cut at 1.17x-1.21x its distortion, D met, at three
+  // rescalings of the mesh; without the relaxation 32%-35% at 1.23x-1.26x, D missed).
+  if (options.length_penalty.size() > 0 && alpha_meet == 0 && !result.path.empty() &&
+      result.last_stop != StopReason::Interrupted) {
+    int best = 0;
+    for (int k = 1; k < static_cast<int>(result.path.size()); ++k)
+      if (result.path[k].predicted_distortion < result.path[best].predicted_distortion) best = k;
+    const double a = result.path[best].alpha;
+    double factor = result.path[best].penalty_factor;
+    Phi from = ends[best];
+    for (int k = 0; k < target.relaxation_stages; ++k) {
+      factor *= target.penalty_relaxation;
+      const AlphaStage& s = run_stage(a, factor, from, true);
+      if (s.stop_reason == to_string(StopReason::Interrupted) || s.meets) break;
+      from = ends.back();
+    }
+  }
+
   // The shortest seams that meet the target, else the least distortion.
   int chosen = 0;
   for (int k = 1; k < static_cast<int>(result.path.size()); ++k) {
@@ -156,7 +190,9 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
   if (chosen != static_cast<int>(result.path.size()) - 1) {
     // Rebuild the chosen stage's state: its level set is a redistanced distance function, so
     // the constructor's redistancing keeps its zero set.
-    out = std::make_unique<Flow>(tm, ends[chosen], with_length_weight(options, result.final_alpha));
+    out = std::make_unique<Flow>(
+        tm, ends[chosen],
+        with_length_weight(options, result.final_alpha, result.path[chosen].penalty_factor));
     out->evaluate();
   }
   return result;

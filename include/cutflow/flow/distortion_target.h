@@ -25,7 +25,9 @@
 ///
 /// A seam penalty η (CutFlowOptions::length_penalty) is scaled by a constant during the search:
 /// every stage runs with the paper's weight α + s η, s = search_penalty_scale() (unscaled, η = 10
-/// took over as the search lowered α; scaled by α it vanished with α; issue 19).
+/// took over as the search lowered α; scaled by α it vanished with α; issue 19). When no stage
+/// meets the target with it, the penalty is relaxed from the least distorted state
+/// (DistortionTargetOptions::relaxation_stages): the target D comes first.
 
 #include "cutflow/flow/multi_region_flow.h"
 
@@ -45,11 +47,19 @@ struct DistortionTargetOptions {
   int max_stages = 7;          ///< stages at most, the first included
   double growth = 4.0;         ///< α factor while the bracket is open (> 1)
   double bracket_ratio = 1.5;  ///< stop when α_fail / α_meet < this (> 1)
+  /// The seam penalty's factor at the first stage (a second search starts from the first's).
+  double penalty_factor = 1;
+  /// With a seam penalty and no stage meeting the target: at most this many more stages at the
+  /// least distorted stage's α, the penalty's factor times penalty_relaxation at each, until one
+  /// meets it (0: none).
+  int relaxation_stages = 6;
+  double penalty_relaxation = 0.7;  ///< in (0, 1)
 };
 
 /// \brief One stage of the α search.
 struct AlphaStage {
   double alpha = 0;                  ///< α_L of the stage
+  double penalty_factor = 1;         ///< the seam penalty's factor (< 1: a relaxation stage)
   int iterations = 0;                ///< flow steps of the stage
   std::string stop_reason;           ///< the stage's StopReason
   double predicted_distortion = 0;   ///< area-weighted mean |2u| at the stage's end
