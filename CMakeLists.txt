@@ -109,6 +109,7 @@ add_library(cutflow
   src/flow/multi_region_flow.cpp
   src/flow/nucleation.cpp
   src/flow/distortion_target.cpp
+  src/flow/penalized_start.cpp
   src/flow/write_outputs.cpp
   src/flatten/split_patches.cpp
   src/flatten/cut_to_disk.cpp

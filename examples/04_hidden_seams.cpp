@@ -81,12 +81,11 @@ int main(int argc, char** argv) {
     bool met = v1 <= 0.5 * v0 && d1 <= 1.3 * d0;
     if (hidden.options.max_distortion) {
       const double D = *hidden.options.max_distortion;
-      std::printf("distortion target %g: hidden run %s, status %s\n", D,
-                  d1 <= D ? "met" : "missed", hidden.status.c_str());
+      std::printf("distortion target %g: hidden run %s, status %s\n", D, d1 <= D ? "met" : "missed",
+                  hidden.status.c_str());
       met = met && d1 <= D && hidden.status == "ok";
     }
     return report_check(
-        "target visible <= 50% of the reference's, distortion <= 1.3x (and D met, status ok)",
-        met);
+        "target visible <= 50% of the reference's, distortion <= 1.3x (and D met, status ok)", met);
   });
 }

@@ -17,6 +17,7 @@
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/flow/one_sided_patch.h"
+#include "cutflow/flow/penalized_start.h"
 #include "cutflow/flow/symmetry.h"
 #include "cutflow/flow/vertex_penalty.h"
 #include "cutflow/flow/visibility.h"
@@ -441,11 +442,15 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   path.field("reached", reached).end_object();
   result.distortion_target_json = path.str();
   if (!reached) {
-    char buf[240];
+    char buf[320];
     std::snprintf(buf, sizeof buf,
                   "max_distortion %g not reached: the closest result has mean |log area| %.4f "
-                  "(length weight %.4g)",
-                  D, flattened, found.final_alpha);
+                  "(length weight %.4g)%s",
+                  D, flattened, found.final_alpha,
+                  options.penalty.empty()
+                      ? ""
+                      : "; the penalty (--penalty) is held at full weight and keeps the seams "
+                        "out of the area where the distortion needs them");
     result.warnings.push_back(buf);
     say(options, std::string("warning: ") + buf);
   }
@@ -522,6 +527,24 @@ void add_visibility_penalty(Result& result, const TriangleMesh& tm, Eigen::Vecto
   say(options, "hide_from: " + std::to_string(cams.size()) + " camera(s), up to " +
                    std::to_string(seen) + " of " + std::to_string(tm.num_vertices()) +
                    " vertices visible from one");
+}
+
+// Options::penalty under the distortion target: the init's region boundaries that lie mostly
+// where the painted penalty is high are merged away (penalized_start.h), a note says so. The
+// flow only moves the cuts it has and a penalty only shortens them: from normals:8, spot with
+// η = 50 on x > 0 kept 47% of the free run's share of cut length there; from the merged start
+// 11% (issue 19).
+Eigen::MatrixXd painted_start(Result& result, const TriangleMesh& tm, const Eigen::MatrixXd& phi,
+                              const Eigen::VectorXd& eta) {
+  const PenalizedStart start = merge_penalized_boundaries(tm, phi, eta);
+  if (start.merged > 0) {
+    result.notes.push_back("penalty: " + std::to_string(start.merged) +
+                           " region boundaries of the init in the penalized area were merged "
+                           "away, the flow starts from " +
+                           std::to_string(start.phi.cols()) + " regions");
+    say(result.options, result.notes.back());
+  }
+  return start.phi;
 }
 
 // With a length penalty (--penalty, --hide-from) the seams are first placed without it, then the
@@ -609,8 +632,11 @@ void run_loaded(Result& result, const Mesh& mesh, const IterationCallback& on_it
   if (options.max_distortion) {  // the α search instead of one flow (validate(): no --length)
     options.length_weight.reset();
     if (result.multi_region) {
+      Eigen::MatrixXd phi0 = initial_multi_level_set(tm, options.init);
+      if (!options.penalty.empty())
+        phi0 = painted_start(result, tm, phi0, flow_opt.length_penalty);
       run_to_target<MultiRegionFlow, MultiRegionRecord, Eigen::MatrixXd>(
-          result, tm, symmetric_start(initial_multi_level_set(tm, options.init)), flow_opt,
+          result, tm, symmetric_start(phi0), flow_opt,
           on_iteration, [&](MultiRegionFlow& flow) {
             Eigen::VectorXd region(n);
             const std::vector<int> labels = flow.vertex_regions();

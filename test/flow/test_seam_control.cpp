@@ -8,9 +8,11 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/cut/extract_cut_mesh.h"
+#include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/cutflow.h"
 #include "cutflow/flow/distortion_target.h"
 #include "cutflow/flow/multi_region_flow.h"
+#include "cutflow/flow/penalized_start.h"
 #include "cutflow/flow/symmetry.h"
 #include "cutflow/flow/visibility.h"
 #include "cutflow/geometry/closest_point.h"
@@ -397,8 +399,61 @@ TEST_CASE(
   CHECK(restarts == 2);
 }
 
+namespace {
+
+// Length of the region boundary (edges whose end labels differ) with both ends in z > 0, and
+// with both ends in z < 0.
+void boundary_by_half(const TriangleMesh& tm, const Eigen::MatrixXd& phi, double& up,
+                      double& down) {
+  const std::vector<int> labels = region_labels(phi);
+  up = down = 0;
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int i = tm.F(f, c), j = tm.F(f, (c + 1) % 3);
+      if (i > j || labels[i] == labels[j]) continue;
+      const double len = (tm.V.row(i) - tm.V.row(j)).norm();
+      if (tm.V(i, 2) > 0 && tm.V(j, 2) > 0) up += len;
+      if (tm.V(i, 2) < 0 && tm.V(j, 2) < 0) down += len;
+    }
+}
+
+}  // namespace
+
 TEST_CASE(
-    "penalty under the alpha search: the length weight is alpha + s eta with a constant s") {
+    "painted start: the init's region boundaries inside the penalized half are merged away, the "
+    "others kept") {
+  const TriangleMesh s = test::icosphere(3);
+  const Eigen::MatrixXd phi = initial_multi_level_set(s, "normals:8");
+  Eigen::VectorXd eta(s.num_vertices());
+  for (int i = 0; i < s.num_vertices(); ++i) eta[i] = s.V(i, 2) > 0 ? 50 : 0;
+  const PenalizedStart start = merge_penalized_boundaries(s, phi, eta);
+  double up0 = 0, down0 = 0, up1 = 0, down1 = 0;
+  boundary_by_half(s, phi, up0, down0);
+  boundary_by_half(s, start.phi, up1, down1);
+  CAPTURE(up0);
+  CAPTURE(up1);
+  CAPTURE(down0);
+  CAPTURE(down1);
+  REQUIRE(up0 > 0);
+  CHECK(start.merged > 0);
+  CHECK(start.phi.cols() <= phi.cols() - start.merged);
+  CHECK(up1 <= 0.3 * up0);
+  CHECK(down1 >= 0.5 * down0);
+  // Every vertex keeps a region, and regions only merge: vertices that shared one still do.
+  const std::vector<int> a = region_labels(phi), b = region_labels(start.phi);
+  for (int i = 0; i < s.num_vertices(); ++i)
+    for (int j : {0, s.num_vertices() / 2})
+      if (a[i] == a[j]) CHECK(b[i] == b[j]);
+  // No penalty, or two regions: unchanged.
+  const PenalizedStart none =
+      merge_penalized_boundaries(s, phi, Eigen::VectorXd::Zero(s.num_vertices()));
+  CHECK(none.merged == 0);
+  CHECK(none.phi == phi);
+  const Eigen::MatrixXd two = initial_multi_level_set(s, "normals:2");
+  CHECK(merge_penalized_boundaries(s, two, eta).merged == 0);
+}
+
+TEST_CASE("penalty under the alpha search: the length weight is alpha + s eta with a constant s") {
   // With a constant η = c the penalty is c s ℓ at every stage of the search, whatever its α,
   // s = 0.003 for Hencky (unscaled, the penalty c ℓ took over as the search lowered α).
   const TriangleMesh s = test::icosphere(3);
@@ -513,8 +568,7 @@ TEST_CASE(
     const Result plain = cut(V, spot.F, opt);
     REQUIRE(plain.flattening);
     const Eigen::Vector3d c = plain.surface.V.colwise().mean();
-    const double radius =
-        (plain.surface.V.rowwise() - c.transpose()).rowwise().norm().maxCoeff();
+    const double radius = (plain.surface.V.rowwise() - c.transpose()).rowwise().norm().maxCoeff();
     const Eigen::Vector3d camera = c + 3 * radius * Eigen::Vector3d(1, 0.4, 1).normalized();
     char spec[128];
     std::snprintf(spec, sizeof spec, "%.6g,%.6g,%.6g", camera.x(), camera.y(), camera.z());
