@@ -6,59 +6,201 @@
 
 #include "cutflow/core/json_writer.h"
 #include "cutflow/cut/extract_multi_cut_mesh.h"
+#include "cutflow/geometry/closest_point.h"
 #include "cutflow/geometry/transfer_fields.h"
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <unordered_map>
 
 namespace cutflow::api {
 
 namespace {
 
-// Region islands of at most kIsland input vertices that the transfer made: where the input is
-// coarser than the remeshed surface, a region narrower than an input edge leaves single-vertex
-// islands (chair.off: 45 single-vertex islands, 125 same-label patches on the input against 39 on
-// the remeshed surface), each then a chart of its own. Each island takes its neighbours' most
-// common label, by swapping the two columns of phi at its vertices (the argmin moves, the values
-// stay). Returns the number of vertices relabelled.
-long absorb_region_islands(const TriangleMesh& mesh, Eigen::MatrixXd& phi) {
-  constexpr int kIsland = 3;
-  const int n = mesh.num_vertices();
-  std::vector<int> label = region_labels(phi);
-  std::vector<std::vector<int>> adj(n);
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
-      adj[a].push_back(b);
-      adj[b].push_back(a);
-    }
-  std::vector<int> seen(n, 0);
-  long moved = 0;
-  for (int s = 0; s < n; ++s) {
-    if (seen[s]) continue;
-    std::vector<int> island{s};
-    seen[s] = 1;
-    for (size_t i = 0; i < island.size(); ++i)
-      for (int w : adj[island[i]])
-        if (!seen[w] && label[w] == label[s]) {
-          seen[w] = 1;
-          island.push_back(w);
-        }
-    if (static_cast<int>(island.size()) > kIsland) continue;
-    std::vector<int> votes(phi.cols(), 0);
-    for (int v : island)
-      for (int w : adj[v])
-        if (label[w] != label[s]) ++votes[label[w]];
-    const int to = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
-    if (votes[to] == 0) continue;  // a whole small component: kept
-    for (int v : island) {
-      std::swap(phi(v, label[s]), phi(v, to));
-      label[v] = to;
-      ++moved;
-    }
+// --- The input refined where its edges cannot carry the transferred labels ---
+//
+// A vertex level set on the input can only cut an input edge once, at the crossing interpolated
+// between its two end values. Where the input is much coarser than the flow's surface (a CAD
+// mesh of long slivers), a region of the flow can lie inside input faces without holding an
+// input vertex: the transfer then loses it, and the regions on either side merge into one chart
+// that the flow never flattened. Measured on chair.off (--remesh auto, the defaults): a chair
+// leg of 12 slivers per side was three charts on the remeshed surface (regions 0, 3, 0 along
+// it) and one chart of mean |log area| 0.45 on the input, 0.032 of the input's 0.085 (remeshed
+// 0.059); truck.obj's input charts merged up to six remeshed ones.
+//
+// So each input edge is sampled at half the flow surface's local edge length (the longest edge
+// of the closest face; a sample farther from the surface than a quarter of that is skipped) and
+// the region (N regions: the smallest phi column; two: the sign of phi) read at every sample
+// through the closest point. Where the label changes more than once along an edge, the two
+// samples bracketing each change become vertices on that edge, and every input face with such
+// vertices is triangulated again, best ear first. The surface does not move: the new vertices
+// lie on the input's own edges, after its vertices in the output.
+//
+// Islands are kept as the transfer gives them. f982895 gave islands of at most 3 input vertices
+// their neighbours' region (chair.off 125 -> 82 same-label patches); with the refinement that
+// cost distortion (--remesh auto, defaults, mean |log area| on the input against --output-on
+// remeshed 0.0587 on chair.off and 0.0309 on truck.obj): chair 0.0632 with it, 0.0553 without;
+// truck.obj 0.0901 with it, 0.0530 without (only islands of input vertices: 0.0840).
+struct RefinedInput {
+  TriangleMesh mesh;             // input vertices first, in order, then the new ones
+  std::vector<int> face_parent;  // per face of mesh: its input face
+  long edges_split = 0;
+};
+
+// The region at a surface point s: phi interpolated there, then as region_labels() (N regions)
+// or by its sign (two: region 0 is phi < 0).
+int label_at(const TriangleMesh& surface, const Eigen::MatrixXd& phi, bool multi_region,
+             const SurfacePoint& s) {
+  Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(phi.cols());
+  for (int c = 0; c < 3; ++c) row += s.bary[c] * phi.row(surface.F(s.face, c));
+  if (!multi_region) return row[0] < 0 ? 0 : 1;
+  int best = 0;
+  for (int k = 1; k < row.size(); ++k)
+    if (row[k] < row[best]) best = k;  // ties stay with the lower index, as region_labels()
+  return best;
+}
+
+// Smallest angle of a triangle (radians; 0 when degenerate).
+double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  auto angle = [](const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
+    const Eigen::Vector3d u = q - p, v = r - p;
+    return std::atan2(u.cross(v).norm(), u.dot(v));
+  };
+  return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+}
+
+RefinedInput refine_for_labels(const TriangleMesh& input, const TriangleMesh& surface,
+                               const Eigen::MatrixXd& phi, bool multi_region) {
+  RefinedInput out;
+  out.mesh = input;
+  const int nf = input.num_faces();
+  out.face_parent.resize(static_cast<size_t>(nf));
+  for (int f = 0; f < nf; ++f) out.face_parent[static_cast<size_t>(f)] = f;
+  if (nf == 0 || surface.num_faces() == 0) return out;
+  const ClosestPointTree tree(surface);
+  std::vector<double> size(static_cast<size_t>(surface.num_faces()));
+  for (int f = 0; f < surface.num_faces(); ++f) {
+    double l = 0;
+    for (int k = 0; k < 3; ++k)
+      l = std::max(
+          l, (surface.V.row(surface.F(f, k)) - surface.V.row(surface.F(f, (k + 1) % 3))).norm());
+    size[static_cast<size_t>(f)] = l;
   }
-  return moved;
+  // Per undirected input edge (a < b): the new vertices on it, by t from a.
+  constexpr int kMaxSamples = 4096;
+  std::unordered_map<long long, std::vector<std::pair<double, int>>> on_edge;
+  std::vector<Eigen::Vector3d> added;
+  const long long n = input.num_vertices();
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      int a = input.F(f, k), b = input.F(f, (k + 1) % 3);
+      if (a > b) std::swap(a, b);
+      const long long key = a * n + b;
+      if (on_edge.count(key)) continue;
+      auto& points = on_edge[key];
+      const Eigen::Vector3d pa = input.V.row(a), pb = input.V.row(b);
+      const double len = (pb - pa).norm();
+      if (!(len > 0)) continue;
+      std::vector<double> ts{0.0};
+      std::vector<int> labels;
+      SurfacePoint s = tree.closest(pa);
+      labels.push_back(label_at(surface, phi, multi_region, s));
+      double t = 0;
+      while (static_cast<int>(ts.size()) < kMaxSamples) {
+        const double step =
+            std::max(0.5 * size[static_cast<size_t>(s.face)] / len, 1.0 / kMaxSamples);
+        t = std::min(1.0, t + step);
+        const SurfacePoint near = tree.closest((1 - t) * pa + t * pb);
+        if (t >= 1) {
+          s = near;
+          ts.push_back(t);
+          labels.push_back(label_at(surface, phi, multi_region, s));
+          break;
+        }
+        // A sample farther from the flow's surface than a quarter of its local edge length
+        // (across a thin part whose remesh moved by up to the chord error) is not read.
+        if (near.distance > 0.25 * size[static_cast<size_t>(near.face)]) continue;
+        s = near;
+        ts.push_back(t);
+        labels.push_back(label_at(surface, phi, multi_region, s));
+      }
+      const size_t last = ts.size() - 1;
+      if (last < 2) continue;  // no interior sample
+      long switches = 0;
+      for (size_t i = 0; i < last; ++i) switches += labels[i] != labels[i + 1];
+      if (switches < 2) continue;  // one change: the crossing between the ends carries it
+      std::vector<size_t> at;
+      for (size_t i = 0; i < last; ++i)
+        if (labels[i] != labels[i + 1]) {
+          if (i > 0 && (at.empty() || at.back() != i)) at.push_back(i);
+          if (i + 1 < last) at.push_back(i + 1);
+        }
+      if (at.empty()) continue;
+      ++out.edges_split;
+      for (size_t i : at) {
+        points.emplace_back(ts[i], static_cast<int>(n + added.size()));
+        added.push_back((1 - ts[i]) * pa + ts[i] * pb);
+      }
+    }
+  if (added.empty()) return out;
+  out.mesh.V.conservativeResize(static_cast<Eigen::Index>(n + added.size()), 3);
+  for (size_t i = 0; i < added.size(); ++i)
+    out.mesh.V.row(static_cast<Eigen::Index>(n + i)) = added[i].transpose();
+  const Eigen::MatrixX3d& V = out.mesh.V;
+  std::vector<Eigen::Vector3i> faces;
+  std::vector<int> parents;
+  faces.reserve(static_cast<size_t>(nf) + 2 * added.size());
+  for (int f = 0; f < nf; ++f) {
+    // The face's boundary in its orientation, and for each point the corner edges it lies on
+    // (bit k: edge k from corner k to corner k + 1).
+    std::vector<int> poly;
+    std::vector<int> edges;
+    for (int k = 0; k < 3; ++k) {
+      const int a = input.F(f, k), b = input.F(f, (k + 1) % 3);
+      poly.push_back(a);
+      edges.push_back((1 << k) | (1 << ((k + 2) % 3)));
+      const auto it = on_edge.find(static_cast<long long>(std::min(a, b)) * n + std::max(a, b));
+      if (it == on_edge.end() || it->second.empty()) continue;
+      std::vector<std::pair<double, int>> pts = it->second;
+      std::sort(pts.begin(), pts.end());
+      if (a > b) std::reverse(pts.begin(), pts.end());
+      for (const auto& [t, v] : pts) poly.push_back(v), edges.push_back(1 << k);
+    }
+    if (poly.size() == 3) {
+      faces.emplace_back(poly[0], poly[1], poly[2]);
+      parents.push_back(f);
+      continue;
+    }
+    // Ear clipping on the (convex) face. An ear (p, i, q) whose p and q lie on one side of the
+    // face is not taken: its diagonal would run along that side (flat, or leaving a flat rest).
+    // Among the others the one with the largest smallest angle goes first.
+    while (poly.size() > 3) {
+      const size_t m = poly.size();
+      size_t best = m;
+      double best_angle = -1;
+      for (size_t i = 0; i < m; ++i) {
+        const size_t p = (i + m - 1) % m, q = (i + 1) % m;
+        if (edges[p] & edges[q]) continue;
+        const double angle = min_angle(V.row(poly[p]), V.row(poly[i]), V.row(poly[q]));
+        if (angle > best_angle) best_angle = angle, best = i;
+      }
+      if (best == m) break;  // cannot happen on a triangle; keeps the loop finite
+      const size_t p = (best + m - 1) % m, q = (best + 1) % m;
+      faces.emplace_back(poly[p], poly[best], poly[q]);
+      parents.push_back(f);
+      poly.erase(poly.begin() + static_cast<long>(best));
+      edges.erase(edges.begin() + static_cast<long>(best));
+    }
+    faces.emplace_back(poly[0], poly[1], poly[2]);
+    parents.push_back(f);
+  }
+  out.mesh.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (size_t i = 0; i < faces.size(); ++i)
+    out.mesh.F.row(static_cast<Eigen::Index>(i)) = faces[i].transpose();
+  out.face_parent = std::move(parents);
+  return out;
 }
 
 }  // namespace
@@ -69,23 +211,25 @@ InputSurfaceCut cut_on_input(const TriangleMesh& input, const TriangleMesh& surf
                              const CutMeshOptions& cut_options) {
   const auto t0 = std::chrono::steady_clock::now();
   InputSurfaceCut out;
-  const int n = input.num_vertices();
+  RefinedInput refined = refine_for_labels(input, surface, phi, multi_region);
+  out.surface = std::move(refined.mesh);
+  const TriangleMesh& on = out.surface;
+  const int n = on.num_vertices();
   FieldTransferStats phi_stats, u_stats;
-  Eigen::MatrixXd phi_in = transfer_vertex_fields(surface, phi, input.V, &phi_stats);
-  long absorbed = 0;
+  Eigen::MatrixXd phi_in = transfer_vertex_fields(surface, phi, on.V, &phi_stats);
   if (multi_region) {
-    absorbed = absorb_region_islands(input, phi_in);
-    const MultiCutMesh mc = extract_multi_cut_mesh(input, phi_in, cut_options);
+    const MultiCutMesh mc = extract_multi_cut_mesh(on, phi_in, cut_options);
     out.lines = cut_polylines(mc);
     out.cut = as_cut_mesh(mc);
     const std::vector<int> labels = region_labels(phi_in);
     out.fields.emplace_back("region",
                             Eigen::Map<const Eigen::VectorXi>(labels.data(), n).cast<double>());
   } else {
-    out.cut = extract_cut_mesh(input, phi_in.col(0), cut_options);
+    out.cut = extract_cut_mesh(on, phi_in.col(0), cut_options);
     out.lines = cut_polylines(out.cut);
     out.fields.emplace_back("phi", phi_in.col(0));
   }
+  for (int& f : out.cut.face_parent) f = refined.face_parent[static_cast<size_t>(f)];
   const bool with_u =
       flow_u.size() > 0 && flow_u.size() == flow_cut.num_vertices() && flow_cut.num_faces() > 0;
   if (with_u) {
@@ -98,18 +242,22 @@ InputSurfaceCut cut_on_input(const TriangleMesh& input, const TriangleMesh& surf
   JsonWriter j;
   j.begin_object().field("from_vertices", static_cast<long>(surface.num_vertices()));
   j.field("from_faces", static_cast<long>(surface.num_faces()));
-  j.field("vertices", static_cast<long>(n)).field("faces", static_cast<long>(input.num_faces()));
+  j.field("vertices", static_cast<long>(input.num_vertices()))
+      .field("faces", static_cast<long>(input.num_faces()));
+  j.field("edges_refined", refined.edges_split)
+      .field("vertices_added", static_cast<long>(n - input.num_vertices()));
   j.field("cut_mesh_faces", static_cast<long>(out.cut.tm.num_faces()))
       .field("cut_vertices", cut_vertices);
   j.field("max_distance", phi_stats.max_distance).field("mean_distance", phi_stats.mean_distance);
-  j.field("island_vertices_relabelled", absorbed);
   j.field("u_transferred", with_u).field("seconds", seconds).end_object();
   out.json = j.str();
-  char buf[240];
+  char buf[320];
   std::snprintf(buf, sizeof buf,
                 "output on the input: the level set carried from %d to %d vertices "
-                "(closest point up to %.3g away), %ld cut vertices, %.2f s",
-                surface.num_vertices(), n, phi_stats.max_distance, cut_vertices, seconds);
+                "(closest point up to %.3g away; %d of them added on %ld input edges where the "
+                "regions change within an edge), %ld cut vertices, %.2f s",
+                surface.num_vertices(), n, phi_stats.max_distance, n - input.num_vertices(),
+                refined.edges_split, cut_vertices, seconds);
   out.summary = buf;
   return out;
 }

@@ -13,13 +13,16 @@ namespace cutflow::api {
 
 /// \brief The cut on the loaded input and what belongs to it.
 struct InputSurfaceCut {
-  /// On the input (input units): vertices [0, #V_input) are the input's, in its order, then the
-  /// crossings (and triple points); face_parent gives the input face of every face.
+  /// The input, refined where its edges could not carry the transferred regions: its vertices
+  /// first, in order, then the vertices added on its edges (the surface itself is unchanged).
+  TriangleMesh surface;
+  /// On `surface` (input units): vertices [0, #V_surface) are surface's, then the crossings (and
+  /// triple points); face_parent gives the input face of every face.
   CutMesh cut;
   std::vector<std::vector<int>> lines;  ///< cut polylines (cut-mesh vertex indices)
   Eigen::VectorXd u;  ///< per cut-mesh vertex: the flow's u carried over; empty without
   std::vector<std::pair<std::string, Eigen::VectorXd>>
-      fields;           ///< per input vertex: phi or region, u
+      fields;           ///< per vertex of `surface`: phi or region, u
   std::string json;     ///< report.json "output_transfer"
   std::string summary;  ///< one line for stderr
 };

@@ -243,7 +243,7 @@ void finish_on(Result& result, const TriangleMesh* input, const Eigen::MatrixXd&
   say(result.options, c.summary);
   result.output_transfer_json = c.json;
   result.fields = std::move(c.fields);
-  result.surface = *input;
+  result.surface = std::move(c.surface);
   TriangleMesh on_input = c.cut.tm;
   finish(result, std::move(c.cut), std::move(on_input), c.u, c.lines);
 }

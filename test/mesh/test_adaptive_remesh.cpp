@@ -297,8 +297,12 @@ TEST_CASE("cli flow: --remesh auto remeshes a CAD mesh of slivers and says why -
   CHECK(report.find("\"slivers\":0,") != std::string::npos);
   CHECK(report.find("\"remesh\":\"auto\"") != std::string::npos);  // options.preprocessing
   CHECK(report.find("\"output_on\":\"input\"") != std::string::npos);
-  CHECK(test::slurp(out + "/fields.ply").find("element vertex 96\n") !=
-        std::string::npos);  // on the input
+  // On the input: its 96 vertices, then those added on its edges (output_on_input.cpp).
+  const size_t added_at = report.find("\"vertices_added\":");
+  REQUIRE(added_at != std::string::npos);
+  const int added = std::stoi(report.substr(added_at + 17));
+  CHECK(test::slurp(out + "/fields.ply")
+            .find("element vertex " + std::to_string(96 + added) + "\n") != std::string::npos);
 
   const std::string kept = test::cli_scratch("flow_remesh_none");
   const test::RunResult n =
@@ -398,62 +402,78 @@ TEST_CASE("adaptive remesh: splitting stops at max_faces and says so, the surfac
   CHECK_THROWS_AS(remesh_adaptive(sphere, o), ArgumentError);
 }
 
-TEST_CASE("output on the input: region islands of at most 3 input vertices join their neighbours") {
-  // [0,1]^2: the input an 4 x 4 grid (spacing 0.25), the flow's surface a 40 x 40 grid over it,
-  // so every input vertex is a surface vertex and the transfer is exact there. Regions on the
-  // surface: 0 left of x = 0.5, 1 right of it, and 2 in two discs: one of radius 0.08 around
-  // the input vertex (0.25, 0.75), which only that input vertex sees (an island of one among 0s
-  // and 1s), and one of radius 0.3 around (0.75, 0.5), which holds 5 input vertices and stays.
-  auto grid = [](int n) {
-    TriangleMesh tm;
-    tm.V.resize((n + 1) * (n + 1), 3);
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) tm.V.row(j * (n + 1) + i) << double(i) / n, double(j) / n, 0;
-    tm.F.resize(2 * n * n, 3);
-    int f = 0;
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-        tm.F.row(f++) << a, b, d;
-        tm.F.row(f++) << a, d, c;
-      }
-    return tm;
-  };
-  const TriangleMesh input = grid(4), surface = grid(40);
-  auto region_at = [](double x, double y) {
-    if (std::hypot(x - 0.25, y - 0.75) < 0.08 || std::hypot(x - 0.75, y - 0.5) < 0.3) return 2;
-    return x < 0.5 ? 0 : 1;
-  };
-  Eigen::MatrixXd phi = Eigen::MatrixXd::Constant(surface.num_vertices(), 3, 1.0);
+TEST_CASE("output on the input: a region inside long input faces survives the transfer") {
+  // A CAD-like strip [0,1] x [0,0.1] of two long slivers, and the flow's surface a 40 x 4 grid
+  // over it. The middle region |x - 0.5| < 0.1 holds no input vertex: carried to the input's
+  // four vertices alone it would vanish (chair.off's leg: three charts on the remeshed surface,
+  // one of mean |log area| 0.45 on the input). The input is refined on its edges instead: the
+  // crossings on the input's edges lie exactly at x = 0.4 and 0.6 (phi is linear in x between
+  // the two vertices added around each), those on the new diagonals within the faces may be off
+  // (phi interpolated linearly over the kink at x = 0.5).
+  TriangleMesh input;
+  input.V.resize(4, 3);
+  input.V << 0, 0, 0, 1, 0, 0, 1, 0.1, 0, 0, 0.1, 0;
+  input.F.resize(2, 3);
+  input.F << 0, 1, 2, 0, 2, 3;
+  TriangleMesh surface;
+  const int nx = 40, ny = 4;
+  surface.V.resize((nx + 1) * (ny + 1), 3);
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i)
+      surface.V.row(j * (nx + 1) + i) << double(i) / nx, 0.1 * j / ny, 0;
+  surface.F.resize(2 * nx * ny, 3);
+  for (int j = 0, f = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = c + 1;
+      surface.F.row(f++) << a, b, d;
+      surface.F.row(f++) << a, d, c;
+    }
+  Eigen::MatrixXd phi(surface.num_vertices(), 2);
   for (int v = 0; v < surface.num_vertices(); ++v)
-    phi(v, region_at(surface.V(v, 0), surface.V(v, 1))) = -1;
-  const api::InputSurfaceCut c =
-      api::cut_on_input(input, surface, phi, /*multi_region=*/true, TriangleMesh{}, {});
-  CAPTURE(c.json);
-  CHECK(c.json.find("\"island_vertices_relabelled\":1,") != std::string::npos);
-  REQUIRE(c.fields.front().first == "region");
-  const Eigen::VectorXd& region = c.fields.front().second;
-  REQUIRE(region.size() == input.num_vertices());
-  long in_two = 0;
-  for (int v = 0; v < input.num_vertices(); ++v) {
-    const double x = input.V(v, 0), y = input.V(v, 1);
-    CAPTURE(v);
-    if (x == 0.25 && y == 0.75)
-      CHECK(region(v) == 0);  // was 2, alone among 0s and 1s (0s the most)
-    else
-      CHECK(region(v) == region_at(x, y));
-    in_two += region(v) == 2;
+    phi.row(v) << 0, std::abs(surface.V(v, 0) - 0.5) - 0.1;  // region 1 in the middle
+  for (const bool multi : {true, false}) {
+    CAPTURE(multi);
+    const api::InputSurfaceCut c =
+        multi ? api::cut_on_input(input, surface, phi, true, TriangleMesh{}, {})
+              : api::cut_on_input(input, surface, phi.col(1), false, TriangleMesh{}, {});
+    CAPTURE(c.json);
+    CHECK(c.json.find("\"edges_refined\":0,") == std::string::npos);
+    // The input's vertices first, unchanged; every added vertex on an input edge (y = 0,
+    // y = 0.1 or the diagonal y = 0.1 x); every face inside one input face.
+    REQUIRE(c.surface.num_vertices() > 4);
+    CHECK(c.surface.V.topRows(4) == input.V);
+    CHECK(c.cut.tm.V.topRows(c.surface.num_vertices()) == c.surface.V);
+    for (int v = 4; v < c.surface.num_vertices(); ++v) {
+      const double x = c.surface.V(v, 0), y = c.surface.V(v, 1);
+      CHECK(std::min({std::abs(y), std::abs(y - 0.1), std::abs(y - 0.1 * x)}) < 1e-12);
+    }
+    REQUIRE(c.fields.front().second.size() == c.surface.num_vertices());
+    REQUIRE(c.cut.face_parent.size() == static_cast<size_t>(c.cut.tm.num_faces()));
+    for (int f : c.cut.face_parent) CHECK((f == 0 || f == 1));
+    // The middle region on the input: crossings on the input's edges at x = 0.4 and 0.6 (four),
+    // its faces between x = 0.3 and 0.7, its area within 20% of 0.2 x 0.1 (0 without the added
+    // vertices).
+    long exact = 0;
+    for (int v = c.surface.num_vertices(); v < c.cut.tm.num_vertices(); ++v) {
+      const double x = c.cut.tm.V(v, 0), y = c.cut.tm.V(v, 1);
+      const bool on_input_edge = std::min({std::abs(y), std::abs(y - 0.1), std::abs(y - 0.1 * x)}) < 1e-12;
+      exact += on_input_edge && std::abs(std::abs(x - 0.5) - 0.1) < 1e-9;
+    }
+    CHECK(exact >= 4);
+    const int middle = multi ? 1 : 0;  // two regions: side 0 is phi < 0
+    const Eigen::VectorXd area = face_areas(c.cut.tm);
+    double in_middle = 0, total = 0;
+    for (int f = 0; f < c.cut.tm.num_faces(); ++f) {
+      total += area[f];
+      if (c.cut.face_side[static_cast<size_t>(f)] != middle) continue;
+      in_middle += area[f];
+      double x = 0;
+      for (int k = 0; k < 3; ++k) x += c.cut.tm.V(c.cut.tm.F(f, k), 0) / 3;
+      CHECK(std::abs(x - 0.5) < 0.2);
+    }
+    CHECK(total == doctest::Approx(0.1).epsilon(1e-12));
+    CHECK(in_middle == doctest::Approx(0.02).epsilon(0.2));
   }
-  CHECK(in_two == 5);
-  // The cut mesh holds the input's vertices first; no crossing left of x = 0.25 any more.
-  CHECK(c.cut.num_parent_vertices == input.num_vertices());
-  CHECK(c.cut.tm.V.topRows(input.num_vertices()) == input.V);
-  for (int v = c.cut.num_parent_vertices; v < c.cut.tm.num_vertices(); ++v)
-    CHECK(c.cut.tm.V(v, 0) > 0.25);
-  // Two regions: no relabelling.
-  const api::InputSurfaceCut two =
-      api::cut_on_input(input, surface, phi.col(0), /*multi_region=*/false, TriangleMesh{}, {});
-  CHECK(two.json.find("\"island_vertices_relabelled\":0,") != std::string::npos);
 }
 
 // --- Results on the user's mesh (Options::output_on, issue 21) ---
@@ -499,13 +519,14 @@ namespace {
 Eigen::MatrixXi faces_of(const TriangleMesh& tm) { return tm.F; }
 
 // Every flattened chart flip-free, the cut mesh's first vertices the input's (same order,
-// same positions), one parent per face.
+// same positions; then those added on its edges, see output_on_input.cpp), one parent per face.
 void check_on_input(const cutflow::Result& r, const TriangleMesh& in) {
   CHECK(r.output_on == "input");
   CHECK(!r.output_transfer_json.empty());
-  REQUIRE(r.cut.num_parent_vertices == in.num_vertices());
+  REQUIRE(r.cut.num_parent_vertices >= in.num_vertices());
   CHECK(r.cut.tm.V.topRows(in.num_vertices()) == in.V);
-  CHECK(r.surface.num_vertices() == in.num_vertices());
+  CHECK(r.surface.num_vertices() == r.cut.num_parent_vertices);
+  CHECK(r.surface.V.topRows(in.num_vertices()) == in.V);
   REQUIRE(r.cut.face_parent.size() == static_cast<size_t>(r.cut.tm.num_faces()));
   for (int f : r.cut.face_parent) {
     CHECK(f >= 0);
@@ -534,7 +555,7 @@ TEST_CASE(
   SUBCASE("two regions") {
     const cutflow::Result r = cutflow::cut(in.V, faces_of(in), o);
     CHECK(r.fields.front().first == "phi");
-    CHECK(r.fields.front().second.size() == 96);
+    CHECK(r.fields.front().second.size() == r.surface.num_vertices());
     check_on_input(r, in);
   }
   SUBCASE("N regions") {

@@ -188,9 +188,14 @@ TEST_CASE("cli flow: --remesh and --refine-curvature run on the preprocessed sur
   CHECK(report.find("\"remeshed\":{\"vertices_before\":162,\"faces_before\":320") !=
         std::string::npos);
   CHECK(report.find("\"refine_curvature\":{\"bound\":0.25,") != std::string::npos);
-  // By default (--output-on input) fields.ply is back on the input's 162 vertices; with
+  // By default (--output-on input) fields.ply is back on the input's 162 vertices, with those
+  // added on its edges after them (report.json output_transfer.vertices_added); with
   // --output-on remeshed it stays on the preprocessed surface.
-  CHECK(test::slurp(out + "/fields.ply").find("element vertex 162\n") != std::string::npos);
+  const size_t added_at = report.find("\"vertices_added\":");
+  REQUIRE(added_at != std::string::npos);
+  const int added = std::stoi(report.substr(added_at + 17));
+  CHECK(test::slurp(out + "/fields.ply")
+            .find("element vertex " + std::to_string(162 + added) + "\n") != std::string::npos);
   const std::string kept = test::cli_scratch("flow_remesh_kept");
   const test::RunResult k =
       test::run_cli("flow " + test::shell_quote(mesh) + " -o " + test::shell_quote(kept) +
