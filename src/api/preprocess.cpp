@@ -73,11 +73,42 @@ void record_input_quality(const Mesh& mesh, Result& result) {
                    std::to_string(input.num_faces()) + " faces");
   const MeshQualityReport quality = assess_mesh_quality(input);
   result.quality_json = quality.to_json();
-  result.input_warnings = quality.warnings;
-  for (const auto& w : quality.warnings) say(options, "warning: " + w);
+  result.input_warnings = quality.warnings;  // said by preprocess(), once it knows what it did
 }
 
+namespace {
+
+// The input's quality warnings (the first `count` of Result::input_warnings) on stderr. Their
+// remedy "consider --remesh" is replaced by what was done when the flow runs on a remesh, e.g.
+// "; remeshed adaptively (--remesh auto): 5140 faces, max aspect ratio 9.83".
+void say_input_warnings(Result& result, size_t count, const std::string& done) {
+  static const std::string kRemedy = "; consider --remesh";
+  for (size_t i = 0; i < count && i < result.input_warnings.size(); ++i) {
+    std::string& w = result.input_warnings[i];
+    const size_t at = w.rfind(kRemedy);
+    if (!done.empty() && at != std::string::npos && at + kRemedy.size() == w.size())
+      w = w.substr(0, at) + "; " + done;
+    say(result.options, "warning: " + w);
+  }
+}
+
+TriangleMesh preprocess_quietly(const Mesh& mesh, Result& result, std::string* done);
+
+}  // namespace
+
 TriangleMesh preprocess(const Mesh& mesh, Result& result) {
+  const size_t quality_warnings = result.input_warnings.size();
+  std::string done;
+  TriangleMesh tm = preprocess_quietly(mesh, result, &done);
+  say_input_warnings(result, quality_warnings, done);
+  return tm;
+}
+
+namespace {
+
+// preprocess() but for the input's quality warnings; *done says what became of a poor
+// triangulation (empty when the flow runs on the input's own).
+TriangleMesh preprocess_quietly(const Mesh& mesh, Result& result, std::string* done) {
   const Options::Preprocessing& pre = result.options.preprocessing;
   TriangleMesh tm = to_triangle_mesh(mesh);
   RemeshSpec spec = parse_remesh_spec(pre.remesh);
@@ -155,6 +186,10 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
         r.max_aspect_after, r.sizing_min, r.sizing_max, r.feature_edges_before,
         r.feature_edges_after, r.seconds);
     say(result.options, buf);
+    std::snprintf(buf, sizeof buf,
+                  "remeshed adaptively (--remesh %s): %ld faces, max aspect ratio %.3g",
+                  automatic ? "auto" : pre.remesh.c_str(), r.faces_after, r.max_aspect_after);
+    *done = buf;
     if (r.holes_filled > 0) {
       std::snprintf(buf, sizeof buf,
                     "adaptive remesh: %ld triangular holes with a perimeter under twice the chord "
@@ -194,6 +229,8 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
     say(result.options, "remeshed to " + std::to_string(r.vertices_after) + " vertices, " +
                             std::to_string(r.faces_after) + " faces (target edge " +
                             std::to_string(r.target_edge_length) + ")");
+    *done = "remeshed uniformly (--remesh " + pre.remesh + "): " +
+            std::to_string(r.faces_after) + " faces";
   }
   if (pre.refine_curvature) {
     CurvatureRefineOptions co;
@@ -225,5 +262,7 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
   result.preprocessing_json = j.str();
   return tm;
 }
+
+}  // namespace
 
 }  // namespace cutflow::api

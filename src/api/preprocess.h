@@ -23,7 +23,8 @@ void validate_preprocessing(const Options& o);
 Mesh load_input(Result& result, const std::string& path);
 Mesh load_input(Result& result, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
 
-/// Result::quality_json and input_warnings: assess_mesh_quality of the loaded mesh.
+/// Result::quality_json and input_warnings: assess_mesh_quality of the loaded mesh (the
+/// warnings go to stderr in preprocess(), which replaces "consider --remesh" by what it did).
 void record_input_quality(const Mesh& mesh, Result& result);
 
 /// Preprocessing of the triangulation before the flow (paper Sec. 6.1, Options::preprocessing):

@@ -289,7 +289,14 @@ TEST_CASE("cli flow: --remesh auto remeshes a CAD mesh of slivers and says why -
   CAPTURE(r.err);
   REQUIRE(r.status == 0);
   CHECK(r.err.find("--remesh auto: remeshed adaptively") != std::string::npos);
+  // The input's sliver warning says what was done instead of "consider --remesh", once.
+  CHECK(r.err.find("consider --remesh") == std::string::npos);
+  const size_t said = r.err.find("are slivers (aspect ratio > 20, max");
+  REQUIRE(said != std::string::npos);
+  CHECK(r.err.find("are slivers (aspect ratio > 20, max", said + 1) == std::string::npos);
+  CHECK(r.err.find("; remeshed adaptively (--remesh auto): ", said) != std::string::npos);
   const std::string report = test::slurp(out + "/report.json");
+  CHECK(report.find("consider --remesh") == std::string::npos);
   CHECK(report.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":true") !=
         std::string::npos);
   CHECK(report.find("\"adaptive\":{\"mode\":\"auto\",\"tolerance\":0.001") != std::string::npos);
@@ -310,6 +317,7 @@ TEST_CASE("cli flow: --remesh auto remeshes a CAD mesh of slivers and says why -
                     " --remesh none --iters 1 --no-flatten --quiet");
   REQUIRE(n.status == 0);
   CHECK(test::slurp(kept + "/fields.ply").find("element vertex 96\n") != std::string::npos);
+  CHECK(test::slurp(kept + "/report.json").find("; consider --remesh") != std::string::npos);
   CHECK(test::slurp(kept + "/report.json").find("\"remeshed\":") == std::string::npos);
 
   // A clean mesh under auto: untouched, and the report says so.
