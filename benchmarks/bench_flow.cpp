@@ -25,8 +25,10 @@
 //                     null there (E_total of different stages is taken at different α)
 //   MESH              default: a ladder of meshes from ../shared/meshes (run from the repo root)
 // Prints one JSON object per mesh on its own line: the mesh, the yardstick
-// (factorization_seconds: the median of 3 numeric factorizations before and 3 after the runs;
-// factorization_cpu_seconds: the same in thread CPU time) and "runs", one object per step control:
+// (factorization_seconds: the median of the numeric factorizations timed 3 times before the
+// runs, 3 times after and once every 5 iterations in between, outside the iterations' timings,
+// so that the yardstick meets the same load; factorization_cpu_seconds: the same in thread CPU
+// time; factorization_samples: their number) and "runs", one object per step control:
 //   factorization_equivalents_per_iteration  median over iterations of the iteration's wall
 //                       seconds (rejected trials included) / factorization_seconds
 //   cpu_factorization_equivalents_per_iteration  the same in process CPU seconds (all threads)
@@ -66,6 +68,10 @@
 
 using namespace cutflow;
 using Clock = std::chrono::steady_clock;
+
+// The yardstick is sampled 3 times before the runs, 3 times after, and once every this many
+// iterations in between (outside the iterations' timings).
+constexpr int kYardstickEvery = 5;
 
 static double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -234,8 +240,8 @@ int main(int argc, char** argv) {
       j.field("backend", yardstick.backend() == SolverBackend::Cholmod ? "cholmod" : "eigen_ldlt");
       j.field("analyze_seconds", since(t_analyze));
       std::vector<double> samples, cpu_samples;
-      auto sample_factorizations = [&] {
-        for (int rep = 0; rep < 3; ++rep) {
+      auto sample_factorizations = [&](int reps) {
+        for (int rep = 0; rep < reps; ++rep) {
           const auto t0 = Clock::now();
           const double c0 = cpu_seconds(CLOCK_THREAD_CPUTIME_ID);
           yardstick.factorize(A);
@@ -243,7 +249,7 @@ int main(int argc, char** argv) {
           samples.push_back(since(t0));
         }
       };
-      sample_factorizations();
+      sample_factorizations(3);
 
       CutFlowOptions opt;
       opt.energy = energy;
@@ -315,6 +321,16 @@ int main(int argc, char** argv) {
             length_mark = l;
 #endif
             cpu_mark = now;
+            // One more yardstick sample every kYardstickEvery iterations, between iterations (the
+            // marks are taken again after it), so that it meets the load the iterations met.
+            if (rec.iter > 0 && rec.iter % kYardstickEvery == 0) {
+              sample_factorizations(1);
+              cpu_mark = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID);
+#ifndef CUTFLOW_BENCH_NO_STATS
+              solver_mark = PositiveDefiniteSolver::statistics();
+              length_mark = length_step_statistics();
+#endif
+            }
           };
           if (max_distortion > 0) {
             DistortionTargetOptions target;
@@ -384,8 +400,9 @@ int main(int argc, char** argv) {
         res.json = r.str();
         results.push_back(std::move(res));
       }
-      sample_factorizations();
+      sample_factorizations(3);
       const double factor = median(samples), factor_cpu = median(cpu_samples);
+      j.field("factorization_samples", static_cast<int>(samples.size()));
       j.field("factorization_seconds", factor);
       j.field("factorization_cpu_seconds", factor_cpu);
       j.field("E_total_best_any_mode", E_best);
