@@ -147,6 +147,21 @@ StopReason run_iterations(const CutFlowOptions& options, const std::vector<Recor
       if (stalled_at_noise_floor(E, exhausted, 10, options.stall_exhausted, options.stop_tolerance))
         return StopReason::Stalled;
     }
+    // At the smoothed flow's rest point the direction no longer descends at any τ tried
+    // (CutFlowOptions::rest_window): from the first records on, also in a short stage.
+    if (options.stop_window > 0 && options.rest_window > 0 && history.size() > first &&
+        static_cast<int>(history.size() - first) > options.rest_window) {
+      std::vector<double> E(history.size() - first);
+      std::vector<char> ascent(history.size() - first);
+      std::vector<int> events(history.size() - first);
+      for (size_t i = first; i < history.size(); ++i) {
+        E[i - first] = history[i].E_total, ascent[i - first] = history[i].ascent;
+        events[i - first] = history[i].topology_events;
+      }
+      if (at_rest(E, ascent, events, options.rest_window, options.rest_ascents,
+                  options.rest_tolerance, options.rest_band))
+        return StopReason::Stalled;
+    }
   }
   return history.back().crossings == 0 ? StopReason::CutVanished : StopReason::MaxIterations;
 }

@@ -46,6 +46,7 @@ CutFlowOptions two_region_descent(CutFlowOptions o) {
   two_region(o.line_search.grow_after, d.line_search.grow_after, 0);
   two_region(o.line_search.retries_after_exhausted, d.line_search.retries_after_exhausted, -1);
   two_region(o.stall_exhausted, d.stall_exhausted, 0);
+  two_region(o.rest_window, d.rest_window, 0);
   two_region(o.stop_window, d.stop_window, 30);
   o.island_area = 0;
   o.keep_best = false;

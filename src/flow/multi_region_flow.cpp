@@ -166,6 +166,8 @@ MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& 
       options_.min_patch_area >= 0 && options_.min_patch_area < 1 && options_.min_patch_rise >= 0,
       "multi-region flow: min_patch_area must be in [0, 1), min_patch_rise >= 0");
   set_min_patch_area(options_.min_patch_area, options_.min_patch_rise);
+  trial_level_.level = std::clamp(options_.line_search.start_level, 0,
+                                  std::max(0, options_.line_search.max_retries));
   phi_ = phi / scale_;
   mean_edge_ = mean_edge_length(tm_);
   final_length_weight_ = options_.length_weight;
@@ -407,7 +409,8 @@ void MultiRegionFlow::guard_step() {
   // and the M records before it (M = line_search.nonmonotone_window; 0: the origin's).
   const size_t k = history_.size() - 1;
   const MultiRegionRecord origin = history_[k - 1];  // a copy: the retries push to history_
-  double E_ref = total_at_current_weight(origin);
+  const double E_origin = total_at_current_weight(origin);
+  double E_ref = E_origin;
   {
     const size_t M = static_cast<size_t>(std::max(0, options_.line_search.nonmonotone_window));
     for (size_t i = k - 1 > M ? k - 1 - M : 0; i < k - 1; ++i)
@@ -452,6 +455,7 @@ void MultiRegionFlow::guard_step() {
   MultiRegionRecord& r = history_[k];
   r.rejected_steps = rejected;
   r.line_search_exhausted = exhausted;
+  r.ascent = rejected > 0 && r.E_total > E_origin + 1e-12 * std::abs(E_origin);
   if (rejected > 0) {
     r.stages["rejected_trials"] = rejected_seconds;
     r.seconds += rejected_seconds;
@@ -653,18 +657,8 @@ bool MultiRegionFlow::absorb_small_patches() {
       if (touches_other && untried && sum < best_area) best_area = sum, best = queue;
     }
     if (best.empty()) break;
-    Eigen::MatrixXd phi = accepted;
     const int k = label[best[0]];
-    for (int v : best) {
-      double second = std::numeric_limits<double>::infinity();
-      for (int r = 0; r < phi.cols(); ++r)
-        if (r != k) second = std::min(second, phi(v, r));
-      phi(v, k) = second + std::abs(second) + 1e-12;
-    }
-    project_level_set(phi);
-    if (options_.redistance) phi = redistance_multi(*redistancer_, phi, band_);
-    if (options_.symmetry) options_.symmetry->apply(phi);
-    retire_empty_regions(phi);
+    const Eigen::MatrixXd phi = handed_over(accepted, best, k);
     phi_ = phi;
     pending_stages_.clear();
     pending_islands_ = 0;
@@ -695,6 +689,113 @@ bool MultiRegionFlow::absorb_small_patches() {
   written_record_ = static_cast<int>(history_.size()) - 1;
   history_.back().patches_absorbed = absorbed;
   return true;
+}
+
+Eigen::MatrixXd MultiRegionFlow::handed_over(Eigen::MatrixXd phi, const std::vector<int>& patch,
+                                             int k) const {
+  for (int v : patch) {
+    double second = std::numeric_limits<double>::infinity();
+    for (int r = 0; r < phi.cols(); ++r)
+      if (r != k) second = std::min(second, phi(v, r));
+    phi(v, k) = second + std::abs(second) + 1e-12;
+  }
+  project_level_set(phi);
+  if (options_.redistance) phi = redistance_multi(*redistancer_, phi, band_);
+  if (options_.symmetry) options_.symmetry->apply(phi);
+  retire_empty_regions(phi);
+  return phi;
+}
+
+namespace {
+
+// The components of equal labels over the edges of `tm`: per vertex its component's lowest
+// vertex, and per component (by that vertex) whether it touches another label.
+std::vector<std::vector<int>> label_components(const TriangleMesh& tm, const std::vector<int>& label,
+                                               std::vector<char>& touches_other) {
+  std::vector<std::vector<int>> nbr(static_cast<size_t>(tm.num_vertices()));
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) nbr[tm.F(f, c)].push_back(tm.F(f, (c + 1) % 3));
+  std::vector<int> comp(label.size(), -1);
+  std::vector<std::vector<int>> out;
+  touches_other.clear();
+  for (int s = 0; s < static_cast<int>(label.size()); ++s) {
+    if (comp[s] >= 0) continue;
+    std::vector<int> queue{s};
+    comp[s] = s;
+    bool other = false;
+    for (size_t h = 0; h < queue.size(); ++h)
+      for (int u : nbr[queue[h]]) {
+        if (label[u] != label[s])
+          other = true;
+        else if (comp[u] < 0)
+          comp[u] = s, queue.push_back(u);
+      }
+    out.push_back(std::move(queue));
+    touches_other.push_back(other);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<MultiRegionFlow::Patch> MultiRegionFlow::small_patches(double max_area) const {
+  const std::vector<int> label = region_labels(phi_);
+  std::vector<char> touches;
+  const std::vector<std::vector<int>> comps = label_components(tm_, label, touches);
+  // Parent faces -> their cut faces, whose areas (unit total) measure a patch as it is cut: the
+  // dual areas of its vertices can be twice that for a thin patch.
+  std::vector<std::vector<int>> pieces(static_cast<size_t>(tm_.num_faces()));
+  for (int f = 0; f < static_cast<int>(cut_.face_parent.size()); ++f)
+    pieces[cut_.face_parent[f]].push_back(f);
+  std::vector<std::vector<int>> faces_of(static_cast<size_t>(tm_.num_vertices()));
+  for (int f = 0; f < tm_.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) faces_of[tm_.F(f, c)].push_back(f);
+  std::vector<int> seen(static_cast<size_t>(tm_.num_faces()), -1);
+  std::vector<Patch> out;
+  for (size_t c = 0; c < comps.size(); ++c) {
+    if (!touches[c]) continue;
+    Patch p;
+    p.seed = comps[c].front();
+    p.region = label[p.seed];
+    p.vertices = static_cast<int>(comps[c].size());
+    // Its region's part of every parent face at one of its vertices.
+    for (int v : comps[c])
+      for (int f : faces_of[v]) {
+        if (seen[f] == static_cast<int>(c)) continue;
+        seen[f] = static_cast<int>(c);
+        for (int g : pieces[f])
+          if (cut_.face_region[g] == p.region) p.area += yamabe_.faces.area[g];
+      }
+    if (p.area < max_area) out.push_back(p);
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Patch& a, const Patch& b) { return a.area < b.area; });
+  return out;
+}
+
+const MultiRegionRecord& MultiRegionFlow::hand_over_patch(int seed) {
+  CUTFLOW_CHECK(seed >= 0 && seed < tm_.num_vertices(), "hand_over_patch: no such vertex");
+  const std::vector<int> label = region_labels(phi_);
+  std::vector<char> touches;
+  for (const std::vector<int>& c : label_components(tm_, label, touches))
+    if (std::find(c.begin(), c.end(), seed) != c.end()) {
+      phi_ = handed_over(phi_, c, label[seed]);
+      break;
+    }
+  pending_stages_.clear();
+  pending_islands_ = 0;
+  last_tau_ = 0;
+  return evaluate();
+}
+
+const MultiRegionRecord& MultiRegionFlow::restore_state(const Eigen::MatrixXd& state) {
+  CUTFLOW_CHECK(state.rows() == phi_.rows() && state.cols() == phi_.cols() && state.allFinite(),
+                "restore_state: the level set does not match the flow's");
+  phi_ = state;
+  pending_stages_.clear();
+  pending_islands_ = 0;
+  last_tau_ = 0;
+  return evaluate();
 }
 
 StopReason MultiRegionFlow::run(const std::function<void(const MultiRegionRecord&)>& on_iteration) {

@@ -90,6 +90,47 @@ TEST_CASE("api: report.json final is the written (lowest E_total) record and say
   CHECK(length == doctest::Approx(r.iterations[best].cut_length).epsilon(1e-6));
 }
 
+TEST_CASE("multi flow: small_patches, hand_over_patch and restore_state (the tiny-chart pass)") {
+  // The cap of the test below (0.3% of the area, region 2) on the line between north and south.
+  const TriangleMesh tm = test::icosphere(4);
+  const Eigen::Vector3d centre = Eigen::Vector3d(1.0, 0.2, 0.05).normalized();
+  std::vector<int> labels(static_cast<size_t>(tm.num_vertices()));
+  for (int v = 0; v < tm.num_vertices(); ++v) {
+    const Eigen::Vector3d x = tm.V.row(v).transpose();
+    labels[v] = (x - centre).norm() < 0.12 ? 2 : x.z() > 0.05 ? 0 : 1;
+  }
+  const Eigen::VectorXd area = vertex_dual_areas(tm);
+  double cap = 0;
+  int cap_vertices = 0, lowest = -1;
+  for (int v = 0; v < tm.num_vertices(); ++v)
+    if (labels[v] == 2) cap += area[v], ++cap_vertices, lowest = lowest < 0 ? v : lowest;
+  CutFlowOptions opt;
+  opt.energy = DistortionEnergy::Hencky;
+  opt.length_weight = 0.01;
+  MultiRegionFlow flow(tm, level_set_from_labels(tm, labels, 3), opt);
+  const MultiRegionRecord start = flow.evaluate();
+  REQUIRE(start.region_patches[2] == 1);
+  const std::vector<MultiRegionFlow::Patch> small = flow.small_patches(0.005);
+  REQUIRE(small.size() == 1);  // north and south are half the sphere each
+  CHECK(small[0].region == 2);
+  CHECK(small[0].seed == lowest);
+  CHECK(small[0].vertices == cap_vertices);
+  // As cut: the region's parts of the faces at its vertices, near its vertices' dual area (the
+  // cut runs about halfway between the cap's vertices and their neighbours).
+  CHECK(small[0].area > 0.5 * cap / area.sum());
+  CHECK(small[0].area < 1.5 * cap / area.sum());
+  CHECK(flow.small_patches(0.5 * small[0].area).empty());
+  const Eigen::MatrixXd state = flow.state();
+  const MultiRegionRecord handed = flow.hand_over_patch(small[0].seed);
+  CHECK(handed.region_patches[2] == 0);  // the line between north and south is whole again
+  CHECK(handed.patches == start.patches - 1);
+  CHECK(flow.small_patches(0.005).empty());
+  const MultiRegionRecord back = flow.restore_state(state);
+  CHECK(back.E_total == start.E_total);  // the same state, bitwise
+  CHECK(back.region_patches == start.region_patches);
+  CHECK(flow.history().size() == 3);  // each call is one evaluation, one record
+}
+
 TEST_CASE("multi flow: a patch under min_patch_area goes to its neighbours when E_total allows") {
   // Unit icosphere, three regions: north (z > 0.05), south, and a small cap of region 2 on the
   // line between them (0.3% of the area, under the default 0.5%). With no iterations run() ends

@@ -10,6 +10,7 @@
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 
+#include "cutflow/flow/distortion_target.h"
 #include "cutflow/flow/initialize.h"
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/flow/smooth_along_cut.h"
@@ -18,6 +19,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <string>
 #include <vector>
 
 using namespace cutflow;
@@ -73,6 +76,31 @@ TEST_CASE("stop test: stalled at the noise floor only when most searches were ex
   CHECK_FALSE(stalled_at_noise_floor(E, exhausted, 10, 8, 1e-5));
   E[40] = 1.0;
   CHECK_FALSE(stalled_at_noise_floor(E, exhausted, 10, 0, 1e-5));  // off
+}
+
+TEST_CASE("stop test: at rest only when steps ascend at the best state, without topology events") {
+  // Fell, then a stage at rest: the last 4 steps backtracked twice and still rose a little.
+  std::vector<double> E = {2.0, 1.0, 1.0, 1.00001, 1.00002, 1.00003};
+  std::vector<char> ascent = {0, 0, 0, 1, 0, 1};
+  std::vector<int> events(E.size(), 0);
+  CHECK(at_rest(E, ascent, events, 4, 2, 1e-4, 0.01));
+  CHECK_FALSE(at_rest(E, ascent, events, 4, 3, 1e-4, 0.01));  // one ascent short
+  CHECK_FALSE(at_rest(E, ascent, events, 0, 2, 1e-4, 0.01));  // off
+  CHECK_FALSE(at_rest(E, ascent, events, 4, 0, 1e-4, 0.01));  // off
+  events[4] = 1;  // patches merged or split in the window: a barrier, not a rest
+  CHECK_FALSE(at_rest(E, ascent, events, 4, 2, 1e-4, 0.01));
+  events[4] = 0;
+  std::vector<double> climbing = E;  // the last state 5% above the best: climbing a barrier
+  climbing.back() = 1.05;
+  CHECK_FALSE(at_rest(climbing, ascent, events, 4, 2, 1e-4, 0.01));
+  std::vector<double> falling = E;  // the best fell 1% in the window: still descending
+  falling[3] = 0.99;
+  CHECK_FALSE(at_rest(falling, ascent, events, 4, 2, 1e-4, 0.01));
+  CHECK_FALSE(at_rest({1.0, 1.0}, {0, 1}, {0, 0}, 4, 2, 1e-4, 0.01));  // too few records
+  // The N-region default is on, the two-region inits keep theirs (off).
+  const CutFlowOptions n;
+  CHECK(n.rest_window > 0);
+  CHECK(two_region_descent(n).rest_window == 0);
 }
 
 TEST_CASE("stop test: not converged while E_total still falls, not at a stalled step") {
@@ -212,4 +240,44 @@ TEST_CASE("multi flow: an empty region never comes back, exhausted searches are 
     for (size_t j = i > M + 1 ? i - M - 1 : 0; j < i - 1; ++j) ref = std::max(ref, h[j].E_total);
     CHECK(h[i].E_total <= ref + 1e-12 * std::abs(ref));
   }
+}
+
+TEST_CASE("distortion target: a stage at the smoothed flow's rest point stops, few trials rejected" *
+          doctest::test_suite("slow")) {
+  // hand.off, normals:8, Hencky, D 0.1 (the CLI's default search). The later stages start from
+  // an already converged state; there the smoothed direction no longer lowers E_total and every
+  // halving failed. Measured before the rest stop: 89 of 306 trials rejected (29%) in this
+  // search, 54 of them in one 40-iteration stage whose E_total fell 0.02%.
+  const TriangleMesh tm = to_triangle_mesh(load_mesh(test::shared_mesh("hand.off")).mesh);
+  CutFlowOptions opt;
+  opt.energy = DistortionEnergy::Hencky;
+  opt.velocity_smoothing = 2;  // the CLI's value for N regions at these weights
+  DistortionTargetOptions target;
+  std::unique_ptr<MultiRegionFlow> flow;
+  int records = 0, rejected = 0, rises = 0;
+  double E_start = 0, E_best = 0;
+  std::vector<std::string> reasons;
+  std::vector<int> lengths;
+  const DistortionTargetResult found = cut_to_distortion_target(
+      tm, initial_multi_level_set(tm, "normals:8"), opt, target, flow,
+      [&](const MultiRegionRecord& r) {
+        ++records, rejected += r.rejected_steps;
+        if (r.iter == 0) E_start = E_best = r.E_total;
+        E_best = std::min(E_best, r.E_total);
+      },
+      [&](const AlphaStage& s) {
+        reasons.push_back(s.stop_reason), lengths.push_back(s.iterations);
+        rises += s.E_total > E_start * (1 + 1e-12);  // the stage's state: its lowest E_total
+        CHECK(s.E_total == doctest::Approx(E_best).epsilon(1e-12));
+      });
+  CAPTURE(rejected);
+  CAPTURE(records);
+  MESSAGE("hand, rest stop: " << rejected << " of " << records << " trials rejected");
+  CHECK(found.reached);
+  CHECK(rises == 0);  // no stage ends above its start
+  CHECK(rejected <= 0.15 * records);
+  int rests = 0;  // stages stopped before their budget at the rest point
+  for (size_t k = 1; k < reasons.size(); ++k)
+    rests += reasons[k] == "stalled" && lengths[k] < target.stage_iterations;
+  CHECK(rests >= 1);
 }

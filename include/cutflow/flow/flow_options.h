@@ -69,6 +69,10 @@ struct CutFlowOptions {
     /// exhausted search. The move bound's τ itself is not carried (it follows the 95th
     /// percentile of |σ|, which jumps 100x between steps). 0: off (two-region inits, carry_tau).
     int grow_after = 2;
+    /// The first step's trial level k (with grow_after > 0): a distortion target search passes
+    /// each later stage the level its previous stage ended with (that stage's state is this one's
+    /// start), instead of the move bound's τ again (issue 15).
+    int start_level = 0;
     /// Halvings of a step whose origin came from an exhausted search (every halving failed):
     /// there the direction no longer descends at τ/16 (E_total at the flow's noise floor, or a
     /// barrier such as a strip that must vanish), and four more failing trials bought nothing.
@@ -99,6 +103,16 @@ struct CutFlowOptions {
   /// line searches were exhausted and the lowest E_total fell by at most 10·stop_tolerance
   /// (relative). 0: off (two-region inits).
   int stall_exhausted = 8;
+  /// At rest (at_rest()): at least rest_ascents of the last rest_window steps backtracked and
+  /// still ended above their origin's E_total, and the lowest E_total fell by at most
+  /// stop_tolerance·rest_window (relative): converged. The smoothed flow rests where Sσ = α_L λ
+  /// (S the velocity smoothing, λ the length gradient), where its direction is no descent
+  /// direction of E_total: every halving there fails, so its rejections are the convergence
+  /// signal, not a step size to find (issue 15). 0: off (two-region inits).
+  int rest_window = 4;
+  int rest_ascents = 2;          ///< see rest_window
+  double rest_tolerance = 1e-4;  ///< per iteration, relative (see rest_window)
+  double rest_band = 0.02;       ///< the last E_total within this of the lowest (see rest_window)
   double sliver_aspect = 5.0;  ///< ρ₀ of Sec. 6.2: smooth σ at vertices of such sub-triangles
   /// Sobolev smoothing of σ along the cut over this many mean edge lengths (0: off), before the
   /// extension (sobolev_smooth_along_cut). The raw σ oscillates from cut vertex to cut vertex;

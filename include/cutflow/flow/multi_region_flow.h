@@ -76,6 +76,8 @@ struct MultiRegionRecord {
   /// Every trial failed the guard (line_search.max_retries halvings) and the smallest was kept:
   /// E_total may have risen above the reference (report.json: this field and a note).
   bool line_search_exhausted = false;
+  /// The step backtracked and its kept trial still ended above its origin's E_total (at_rest()).
+  bool ascent = false;
   /// run()'s last record only: patches under min_patch_area() given to their neighbours.
   int patches_absorbed = 0;
   /// run(): this record's state is a kept nucleation (a new disk region, nucleation.h), not a step.
@@ -117,6 +119,8 @@ class MultiRegionFlow {
   /// \brief The index in history() of the record whose state φ, cut() and yamabe() hold: after
   /// run() the lowest E_total, else the last evaluation.
   int iteration_written() const { return written_record_; }
+  /// \brief The line search's carried trial level k (CutFlowOptions::LineSearch::start_level).
+  int trial_level() const { return trial_level_.level; }
   /// \brief At the end of run(), patches (components of one region) covering less than
   /// `fraction` of the surface go to their neighbours one at a time, smallest first; each
   /// hand-over is kept while E_total stays within (1 + rise) of the written state's, else undone.
@@ -127,6 +131,23 @@ class MultiRegionFlow {
   }
   double min_patch_area() const { return min_patch_area_; }
   double min_patch_rise() const { return min_patch_rise_; }
+  /// \brief A patch: a component of one region's vertices (on the flow's mesh).
+  struct Patch {
+    int seed = -1;      ///< its lowest vertex index
+    int region = -1;    ///< its region
+    double area = 0;    ///< its area as cut (the last evaluation), a fraction of the surface's
+    int vertices = 0;   ///< how many vertices it has
+  };
+  /// \brief The patches under `max_area` (a fraction of the surface) that touch another region,
+  /// smallest first (a whole mesh component touches none). \pre evaluate() was called.
+  std::vector<Patch> small_patches(double max_area) const;
+  /// \brief Hands the patch holding vertex `seed` to its neighbours (each of its vertices to its
+  /// second-lowest level set, as absorb_small_patches() does), then evaluate(): a new record.
+  const MultiRegionRecord& hand_over_patch(int seed);
+  /// \brief The level set in the flow's own (unit-area) units, for restore_state().
+  const Eigen::MatrixXd& state() const { return phi_; }
+  /// \brief φ := `state` (as state() returned it), then evaluate(): a new record.
+  const MultiRegionRecord& restore_state(const Eigen::MatrixXd& state);
   /// \brief The nucleation predictions of the current state (nucleation.h) with the flow's
   /// energy, α_L, penalty and options.nucleation, best first. \pre evaluate() was called.
   std::vector<NucleationCandidate> nucleation_candidates() const;
@@ -186,6 +207,9 @@ class MultiRegionFlow {
   void restore_best();
   double min_patch_area_ = 0, min_patch_rise_ = 0.02;  // set_min_patch_area(); off by default
   bool absorb_small_patches();
+  // φ with the vertices `patch` (all of region k) handed to their second-lowest level sets,
+  // projected, redistanced, symmetrized, empty regions retired (normalized units).
+  Eigen::MatrixXd handed_over(Eigen::MatrixXd phi, const std::vector<int>& patch, int k) const;
   bool try_nucleation();  // nucleation.cpp: before a step of run()
   int nucleation_tries_ = 0, nucleation_wait_ = 0;
   std::vector<NucleationTry> nucleation_log_;

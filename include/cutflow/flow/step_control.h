@@ -60,4 +60,16 @@ struct TrialLevel {
 bool stalled_at_noise_floor(const std::vector<double>& E, const std::vector<char>& exhausted,
                             int window, int min_exhausted, double tolerance);
 
+/// \brief The rest point of the smoothed flow (CutFlowOptions::rest_window): over the last
+/// `window` records (E[i] the E_total; ascent[i]: step i backtracked and its kept trial still
+/// ended above its origin's E_total; events[i]: topology events of record i) at least
+/// `min_ascents` steps were ascents, no topology event happened, the lowest E_total fell by at
+/// most tolerance·window relative, and the last E_total is within `band` (relative) of that
+/// lowest. There the direction no longer lowers E_total at any τ tried while the state stays at
+/// its best: a barrier the flow is climbing (E_total well above its best, or patches merging or
+/// splitting) is not a rest. False when window or min_ascents is 0.
+bool at_rest(const std::vector<double>& E, const std::vector<char>& ascent,
+             const std::vector<int>& events, int window, int min_ascents, double tolerance,
+             double band);
+
 }  // namespace cutflow
