@@ -606,7 +606,12 @@ TEST_CASE(
 // Skipped since the N-region step control of fd1ea68 (issue 15): its free run ends lower
 // (mean |log area| 0.1298, was 0.1374) and the four hidden runs measure 45.3% at 1.33x
 // (8.98 of 19.84; 0.1721), a miss on distortion by 0.03x. The margin was never wider than the
-// round-off spread above, so this stays a measurement (issue 19's note), not a guard.
+// round-off spread above, so this stays a measurement (issue 19's note), not a guard. Measured
+// again on 63d4a0b (the fixed-weight path unchanged), mesh scaled by 1, 1 + 1e-12, 1 + 2^-48:
+// W 10: 49.3% at 1.22x, 46.5% at 1.29x, 56.9% at 1.17x; W 11: 47.9% at 1.23x, 47.1% at 1.32x,
+// 45.8% at 1.29x; W 12: 45.3% at 1.33x. No weight meets both bounds at all three rescalings:
+// the hiding/distortion trade-off of this mesh runs along the bound, within the round-off
+// spread, so the check cannot pass reliably and stays skipped.
 TEST_CASE(
     "hide from a camera at a fixed weight: decimated_knight keeps half the visible cut or less "
     "at no more than 1.3x the flattened distortion, summed over four cameras" *
