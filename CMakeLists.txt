@@ -137,6 +137,7 @@ add_library(cutflow
   src/api/run.cpp
   src/api/preprocess.cpp
   src/api/output_on_input.cpp
+  src/api/tiny_charts.cpp
   src/api/outputs.cpp
 )
 add_library(cutflow::cutflow ALIAS cutflow)
@@ -221,6 +222,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flatten/test_discrete_conformal.cpp
     test/flatten/test_pattern_svg.cpp
     test/api/test_api.cpp
+    test/api/test_tiny_charts.cpp
     test/report/test_report_html.cpp
     test/flatten/test_pack_atlas.cpp
     test/report/test_report_browser.cpp

@@ -6,6 +6,7 @@
 #include "cutflow/cutflow.h"
 #include "output_on_input.h"
 #include "preprocess.h"
+#include "tiny_charts.h"
 
 #include "cutflow/core/errors.h"
 #include "cutflow/core/json_writer.h"
@@ -38,6 +39,8 @@
 namespace cutflow {
 
 using api::check;
+using api::hand_over_tiny_charts;
+using api::kTinyChartArea;
 using api::load_input;
 using api::preprocess;
 using api::record_input_quality;
@@ -435,11 +438,19 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     result.notes.push_back(buf);
     say(options, buf);
   }
+  // Charts under 0.5% of the area go to their neighbours unless D is then missed (tiny_charts.h).
+  std::string tiny;
+  if (go_on && result.multi_region && result.flattening && !(flattened > D) &&
+      flow->num_regions() > 2)
+    tiny = hand_over_tiny_charts(result, *flow, D, kTinyChartArea, finish_flow, on_record,
+                                 flattened);
   options.length_weight = found.final_alpha;
   path.end_array().field("final_alpha", found.final_alpha);
   path.field("flattened_mean_abs_log_area", flattened);
   const bool reached = !(flattened > D);
-  path.field("reached", reached).end_object();
+  path.field("reached", reached);
+  if (!tiny.empty()) path.key("tiny_charts").raw(tiny);
+  path.end_object();
   result.distortion_target_json = path.str();
   if (!reached) {
     char buf[320];
