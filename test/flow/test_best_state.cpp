@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <string>
+#include <vector>
 
 using namespace cutflow;
 
@@ -30,6 +31,18 @@ int lowest_record(const Records& h, Energy energy) {
   for (int i = 1; i < static_cast<int>(h.size()); ++i)
     if (energy(h[i]) < energy(h[best])) best = i;
   return best;
+}
+
+// Three regions on a unit icosphere: north (z > 0.05), south, and a small cap of region 2 on the
+// line between them (about 0.3% of the area).
+std::vector<int> cap_labels(const TriangleMesh& tm) {
+  const Eigen::Vector3d centre = Eigen::Vector3d(1.0, 0.2, 0.05).normalized();
+  std::vector<int> labels(static_cast<size_t>(tm.num_vertices()));
+  for (int v = 0; v < tm.num_vertices(); ++v) {
+    const Eigen::Vector3d x = tm.V.row(v).transpose();
+    labels[v] = (x - centre).norm() < 0.12 ? 2 : x.z() > 0.05 ? 0 : 1;
+  }
+  return labels;
 }
 
 }  // namespace
@@ -93,12 +106,7 @@ TEST_CASE("api: report.json final is the written (lowest E_total) record and say
 TEST_CASE("multi flow: small_patches, hand_over_patch and restore_state (the tiny-chart pass)") {
   // The cap of the test below (0.3% of the area, region 2) on the line between north and south.
   const TriangleMesh tm = test::icosphere(4);
-  const Eigen::Vector3d centre = Eigen::Vector3d(1.0, 0.2, 0.05).normalized();
-  std::vector<int> labels(static_cast<size_t>(tm.num_vertices()));
-  for (int v = 0; v < tm.num_vertices(); ++v) {
-    const Eigen::Vector3d x = tm.V.row(v).transpose();
-    labels[v] = (x - centre).norm() < 0.12 ? 2 : x.z() > 0.05 ? 0 : 1;
-  }
+  const std::vector<int> labels = cap_labels(tm);
   const Eigen::VectorXd area = vertex_dual_areas(tm);
   double cap = 0;
   int cap_vertices = 0, lowest = -1;
@@ -137,12 +145,7 @@ TEST_CASE("multi flow: a patch under min_patch_area goes to its neighbours when 
   // on the initial cut, then hands the cap to its neighbours (the line between north and south
   // is whole again; measured: E_total 0.2035 -> 0.2066, within the default 2%).
   const TriangleMesh tm = test::icosphere(4);
-  const Eigen::Vector3d centre = Eigen::Vector3d(1.0, 0.2, 0.05).normalized();
-  std::vector<int> labels(static_cast<size_t>(tm.num_vertices()));
-  for (int v = 0; v < tm.num_vertices(); ++v) {
-    const Eigen::Vector3d x = tm.V.row(v).transpose();
-    labels[v] = (x - centre).norm() < 0.12 ? 2 : x.z() > 0.05 ? 0 : 1;
-  }
+  const std::vector<int> labels = cap_labels(tm);
   const Eigen::VectorXd area = vertex_dual_areas(tm);
   double cap = 0;
   for (int v = 0; v < tm.num_vertices(); ++v) cap += labels[v] == 2 ? area[v] : 0.0;
