@@ -93,21 +93,16 @@ bool stalled_at_noise_floor(const std::vector<double>& E, const std::vector<char
 bool at_rest(const std::vector<double>& E, const std::vector<char>& ascent,
              const std::vector<int>& events, int window, int min_ascents, double tolerance,
              double band) {
-  const int k = static_cast<int>(E.size()) - 1;
-  if (window <= 0 || min_ascents <= 0 || k < window || ascent.size() != E.size() ||
-      events.size() != E.size())
+  // The noise-floor test with ascents for the exhausted searches, no topology event in the
+  // window, and the last E_total near the lowest.
+  if (events.size() != E.size() ||
+      !stalled_at_noise_floor(E, ascent, window, min_ascents, tolerance))
     return false;
-  double best_before = E[0];
-  for (int i = 1; i <= k - window; ++i) best_before = std::min(best_before, E[i]);
-  double best_now = best_before;
-  int ascents = 0;
-  for (int i = k - window + 1; i <= k; ++i) {
+  const int k = static_cast<int>(E.size()) - 1;
+  for (int i = k - window + 1; i <= k; ++i)
     if (events[i] > 0) return false;
-    best_now = std::min(best_now, E[i]), ascents += ascent[i];
-  }
-  return ascents >= min_ascents &&
-         best_before - best_now <= tolerance * window * std::abs(best_now) &&
-         E[k] - best_now <= band * std::abs(best_now);
+  const double best = *std::min_element(E.begin(), E.end());
+  return E[k] - best <= band * std::abs(best);
 }
 
 }  // namespace cutflow
