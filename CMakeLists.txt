@@ -326,6 +326,8 @@ if(CUTFLOW_BUILD_BENCHMARKS)
   target_link_libraries(bench_convergence PRIVATE cutflow)
   add_executable(bench_flatten benchmarks/bench_flatten.cpp)
   target_link_libraries(bench_flatten PRIVATE cutflow)
+  add_executable(bench_remesh benchmarks/bench_remesh.cpp)
+  target_link_libraries(bench_remesh PRIVATE cutflow)
 endif()
 
 if(CUTFLOW_BUILD_FUZZERS)
