@@ -136,6 +136,7 @@ add_library(cutflow
   ${CUTFLOW_REPORT_ASSETS_CPP}
   src/api/run.cpp
   src/api/preprocess.cpp
+  src/api/carry_uv.cpp
   src/api/output_on_input.cpp
   src/api/tiny_charts.cpp
   src/api/outputs.cpp
@@ -223,6 +224,7 @@ if(CUTFLOW_BUILD_TESTS)
     test/flatten/test_pattern_svg.cpp
     test/api/test_api.cpp
     test/api/test_tiny_charts.cpp
+    test/api/test_carry_uv.cpp
     test/report/test_report_html.cpp
     test/flatten/test_pack_atlas.cpp
     test/report/test_report_browser.cpp

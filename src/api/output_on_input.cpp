@@ -262,4 +262,15 @@ InputSurfaceCut cut_on_input(const TriangleMesh& input, const TriangleMesh& surf
   return out;
 }
 
+std::string with_carried_uv(const std::string& json, int tried, int taken, size_t charts,
+                            double flow_flatten_seconds) {
+  JsonWriter j;
+  j.begin_object().field("charts_carried_tried", static_cast<long>(tried));
+  j.field("charts_carried", static_cast<long>(taken)).field("charts", static_cast<long>(charts));
+  j.field("flow_flatten_seconds", flow_flatten_seconds).end_object();
+  const std::string more = j.str();  // "{...}": spliced into json's object
+  if (json.size() < 2 || json.back() != '}' || more.size() <= 2) return json;
+  return json.substr(0, json.size() - 1) + "," + more.substr(1);
+}
+
 }  // namespace cutflow::api

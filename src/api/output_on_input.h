@@ -36,4 +36,10 @@ InputSurfaceCut cut_on_input(const TriangleMesh& input, const TriangleMesh& surf
                              const TriangleMesh& flow_cut, const Eigen::VectorXd& flow_u,
                              const CutMeshOptions& cut_options = {});
 
+/// \brief `json` (cut_on_input()'s "output_transfer" object) with the flattening's carried-UV
+/// counts added: charts_carried_tried (a counterpart was found), charts_carried (took its UVs,
+/// carry_uv.h), charts, and flow_flatten_seconds (the flow surface's flattening they came from).
+std::string with_carried_uv(const std::string& json, int tried, int taken, size_t charts,
+                            double flow_flatten_seconds);
+
 }  // namespace cutflow::api

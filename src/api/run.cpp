@@ -4,6 +4,7 @@
 // The Result is filled as the run goes, so after a failure it still holds what was done.
 
 #include "cutflow/cutflow.h"
+#include "carry_uv.h"
 #include "output_on_input.h"
 #include "preprocess.h"
 #include "tiny_charts.h"
@@ -35,6 +36,7 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 
 namespace cutflow {
 
@@ -194,9 +196,22 @@ void run_flow(Flow& flow, Result& result, const IterationCallback& on_iteration)
                            "iterations[].line_search_exhausted)");
 }
 
-// The cut in input units, its polylines, and (with Options::flatten) its flat pattern.
+FlattenOptions flatten_options(const Options& options) {
+  FlattenOptions fo;
+  fo.map = options.map == "isometric" ? FlattenMap::Isometric : FlattenMap::Conformal;
+  if (options.glue) {
+    fo.glue = true;
+    fo.glue_options.max_symmetric_dirichlet = *options.glue;
+  }
+  return fo;
+}
+
+// The cut in input units, its polylines, and (with Options::flatten) its flat pattern. With
+// `carry_from` (the flow surface's flattening, output_on "input"), each chart may take the UVs
+// of its counterpart there instead of its own (carry_uv.h).
 void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::VectorXd& flow_u,
-            const std::vector<std::vector<int>>& lines) {
+            const std::vector<std::vector<int>>& lines,
+            const FlattenResult* carry_from = nullptr) {
   for (const auto& line : lines) {
     Eigen::MatrixX3d p(line.size(), 3);
     for (size_t k = 0; k < line.size(); ++k) p.row(k) = positions.V.row(line[k]);
@@ -205,11 +220,11 @@ void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::Ve
   cut.tm = std::move(positions);
   result.cut = std::move(cut);
   if (!result.options.flatten) return;
-  FlattenOptions fo;
-  fo.map = result.options.map == "isometric" ? FlattenMap::Isometric : FlattenMap::Conformal;
-  if (result.options.glue) {
-    fo.glue = true;
-    fo.glue_options.max_symmetric_dirichlet = *result.options.glue;
+  FlattenOptions fo = flatten_options(result.options);
+  std::unique_ptr<api::CarriedUv> carried;
+  if (carry_from) {
+    carried = std::make_unique<api::CarriedUv>(*carry_from);
+    fo.alternative_map = [&carried](const Chart& c) { return (*carried)(c); };
   }
   result.flattening = flatten_cut(result.cut, fo, flow_u);
   // A chart off its prediction (a fallback, a flip, an overlap) makes the run a warning.
@@ -244,11 +259,30 @@ void finish_on(Result& result, const TriangleMesh* input, const Eigen::MatrixXd&
   api::InputSurfaceCut c = api::cut_on_input(*input, result.surface, phi, result.multi_region,
                                              positions, flow_u, CutFlowOptions{}.cut);
   say(result.options, c.summary);
-  result.output_transfer_json = c.json;
+  // The flow surface's own flattening, whose charts' UVs the input's charts may take.
+  std::optional<FlattenResult> on_flow;
+  if (result.options.flatten) {
+    cut.tm = positions;
+    on_flow = flatten_cut(cut, flatten_options(result.options), flow_u);
+  }
   result.fields = std::move(c.fields);
   result.surface = std::move(c.surface);
   TriangleMesh on_input = c.cut.tm;
-  finish(result, std::move(c.cut), std::move(on_input), c.u, c.lines);
+  finish(result, std::move(c.cut), std::move(on_input), c.u, c.lines,
+         on_flow ? &*on_flow : nullptr);
+  result.output_transfer_json = c.json;
+  if (result.flattening) {
+    const FlattenResult& f = *result.flattening;
+    result.output_transfer_json = api::with_carried_uv(c.json, f.alternative_maps_tried,
+                                                       f.alternative_maps_taken, f.charts.size(),
+                                                       on_flow->seconds);
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "output on the input: %d of %zu charts took the flow surface's UVs carried "
+                  "over (injective and less distorted than their own flattening)",
+                  f.alternative_maps_taken, f.charts.size());
+    say(result.options, buf);
+  }
 }
 
 // Options::one_sided: only the patch (side 0) is kept, flattened and written; it must be one

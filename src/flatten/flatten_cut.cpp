@@ -32,9 +32,56 @@ Eigen::MatrixXd corners_of(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
   return c;
 }
 
+// The chart's boundary measures that depend on its map: boundary_log_area (shoelace over the
+// flat boundary loop against the 3D area) and boundary_length_error.
+void measure_flat_boundary(Chart& c) {
+  const size_t nb = c.boundary.size();
+  double enclosed = 0;
+  c.boundary_length_error = 0;
+  for (size_t i = 0; i < nb; ++i) {
+    const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
+    const Eigen::RowVector2d a = c.uv.row(u), b = c.uv.row(w);
+    enclosed += 0.5 * (a.x() * b.y() - a.y() * b.x());
+    const double l = (c.disk.V.row(u) - c.disk.V.row(w)).norm();
+    if (l > 0)
+      c.boundary_length_error = std::max(c.boundary_length_error, std::abs((b - a).norm() - l) / l);
+  }
+  c.boundary_log_area = enclosed > 0 && c.metrics.area_3d > 0
+                            ? std::log(enclosed / c.metrics.area_3d)
+                            : 0.0;
+}
+
 }  // namespace
 
+bool prefer_alternative_map(const Chart& chart, const Eigen::MatrixX2d& uv,
+                            DistortionMetrics* metrics) {
+  if (uv.rows() != chart.disk.num_vertices() || !uv.allFinite()) return false;
+  const DistortionMetrics m = distortion_metrics(chart.disk, corners_of(chart.disk, uv));
+  if (metrics) *metrics = m;
+  if (m.flipped_triangles > 0) return false;
+  Eigen::MatrixX2d polygon(static_cast<Eigen::Index>(chart.boundary.size()), 2);
+  for (size_t i = 0; i < chart.boundary.size(); ++i)
+    polygon.row(static_cast<Eigen::Index>(i)) = uv.row(chart.boundary[i]);
+  if (!polygon_is_simple(polygon)) return false;
+  // Its seams must still match their partners as well as the own map's (or within 2%).
+  if (!chart.isometric) {
+    double length_error = 0;
+    const size_t nb = chart.boundary.size();
+    for (size_t i = 0; i < nb; ++i) {
+      const int u = chart.boundary[i], w = chart.boundary[(i + 1) % nb];
+      const double l = (chart.disk.V.row(u) - chart.disk.V.row(w)).norm();
+      if (l > 0)
+        length_error = std::max(length_error, std::abs((uv.row(u) - uv.row(w)).norm() - l) / l);
+    }
+    if (length_error > std::max(0.02, chart.boundary_length_error)) return false;
+  }
+  const bool own_injective = chart.flipped_triangles == 0 && chart.boundary_simple;
+  return !own_injective ||
+         m.area_distortion_mean_abs_log < chart.metrics.area_distortion_mean_abs_log;
+}
+
 std::string Chart::method_name() const {
+  if (carried) return "carried";
   if (!glued_from.empty()) return "isometric_glued";
   if (isometric) {
     switch (method) {
@@ -279,6 +326,23 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
             res.report.push_back("chart " + std::to_string(res.charts.size()) +
                                  " isometric map: " + iso.note);
         }
+        if (options.alternative_map) {
+          // Stage 3c: the alternative map, kept when injective and less distorted.
+          const Eigen::MatrixX2d alt = options.alternative_map(c);
+          DistortionMetrics m;
+          if (alt.rows() > 0) ++res.alternative_maps_tried;
+          if (alt.rows() > 0 && prefer_alternative_map(c, alt, &m)) {
+            ++res.alternative_maps_taken;
+            if (c.method != FlattenMethod::Harmonic) --res.fallbacks;  // no longer the fallback
+            c.method = FlattenMethod::Harmonic;
+            c.carried = true;
+            c.uv = alt;
+            c.metrics = m;
+            c.flipped_triangles = 0;
+            c.boundary_simple = true;
+            measure_flat_boundary(c);
+          }
+        }
         if (flow_u.size() == cut.tm.num_vertices()) {
           const Eigen::VectorXd A = face_areas(c.disk);
           double num = 0, den = 0;
@@ -301,7 +365,7 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
     }
   }
 
-  // Stage 3c: glue charts back together along their seams under a bound on the pattern's
+  // Stage 3d: glue charts back together along their seams under a bound on the pattern's
   // symmetric Dirichlet energy (reads and replaces the charts).
   if (options.glue && options.map == FlattenMap::Isometric && res.charts.size() > 1) {
     const auto t_glue = std::chrono::steady_clock::now();

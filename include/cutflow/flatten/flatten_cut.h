@@ -13,11 +13,14 @@
 #include "cutflow/flatten/layout_charts.h"
 #include "cutflow/flatten/split_chart.h"
 
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
 
 namespace cutflow {
+
+struct Chart;
 
 /// \brief The map of each chart (Options::map, `--map`).
 enum class FlattenMap {
@@ -44,6 +47,11 @@ struct FlattenOptions {
   /// FlattenMap::Isometric only: glue_charts() after the charts are flattened (`--glue`).
   bool glue = false;
   GlueChartsOptions glue_options;  ///< its bound and parameters
+  /// Another map to try for each chart after its own (and after the isometric map): given the
+  /// chart with its own map, a #V_disk×2 candidate map of its disk, or an empty matrix for none.
+  /// prefer_alternative_map() decides per chart. Used by output_on "input": the UVs of the flow
+  /// surface's matching chart carried over to the input's coarser chart.
+  std::function<Eigen::MatrixX2d(const Chart&)> alternative_map;
 };
 
 /// \brief One flattened chart (a patch, or a piece of it).
@@ -104,6 +112,9 @@ struct Chart {
   /// (NaN): it is held to the glue bound on the pattern's symmetric Dirichlet energy instead.
   std::vector<int> glued_from;
   double glued_length = 0;  ///< 3D length of the seams closed inside it by glue_charts()
+  /// Its map is FlattenOptions::alternative_map's, kept by prefer_alternative_map() (method
+  /// "carried"); metrics and boundary flags are those of that map.
+  bool carried = false;
   /// The distortion this chart is held to: the largest of predicted_mean_abs_log_area,
   /// discrete_mean_abs_log_area (when the exact discrete conformal metric converged: what any
   /// conformal map with u = 0 on this chart's boundary must give on this mesh; the flow's
@@ -116,7 +127,7 @@ struct Chart {
   /// "tutte" (convex-combination map onto the convex conformal polygon) or "tutte_circle";
   /// with FlattenMap::Isometric "isometric" (started from conformal or split), or
   /// "isometric_from_tutte", "isometric_from_tutte_circle"; "isometric_glued" for a chart
-  /// glue_charts() made.
+  /// glue_charts() made; "carried" for FlattenOptions::alternative_map's map.
   std::string method_name() const;
   /// Not a fallback (tutte, tutte_circle, also as an isometric start), flip-free, overlap-free,
   /// boundary edge lengths kept within 2% (not asked of an isometric map, which trades them),
@@ -140,6 +151,9 @@ struct FlattenResult {
   int harmonic_flipped_triangles = 0;   ///< Σ flips of the harmonic maps before the fallbacks
   int self_overlapping_boundaries = 0;  ///< charts whose conformal polygon self-intersected
   int skipped_patches = 0;
+  /// FlattenOptions::alternative_map: charts it gave a candidate for, and those that took it.
+  int alternative_maps_tried = 0;
+  int alternative_maps_taken = 0;
   /// Seams: a seam is the shared boundary of a pair of charts (or of one chart with itself,
   /// along an extra cut), its two sides the flat boundary edges over the same cut-mesh edges.
   /// Per seam the relative length mismatch |L₁ − L₂| / L₃D of its sides (summed edge lengths);
@@ -168,6 +182,17 @@ struct FlattenResult {
 /// \throws TopologyError if a patch cannot be cut into a disk; SolverError on a failed solve.
 FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options = {},
                           const Eigen::VectorXd& flow_u = Eigen::VectorXd());
+
+/// \brief Whether `uv` (#V_disk×2, a map of chart.disk) replaces the chart's own map (chart.uv,
+/// chart.metrics): it must be injective -- no face_is_flipped() (exact orientation) and the
+/// boundary loop chart.boundary a simple polygon, which with every face counter-clockwise makes a
+/// disk's map one-to-one --, its boundary edges off their 3D lengths by no more than the own
+/// map's or 2% (seams keep matching their partners; not asked of an isometric chart), and
+/// either less area-distorted (mean |log area| over the disk) than the own map, or the own map
+/// is not injective.
+/// \param metrics when given, set to uv's metrics
+bool prefer_alternative_map(const Chart& chart, const Eigen::MatrixX2d& uv,
+                            DistortionMetrics* metrics = nullptr);
 
 /// \brief One line naming the charts that are not Chart::as_predicted() and what was done with
 /// them (methods, flips, overlap, distortion against prediction); empty if every chart is.
