@@ -82,14 +82,22 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
 
   DistortionTargetResult result;
   std::vector<Phi> ends;  // each stage's final level set (input units)
+  // Each stage's records up to its final state, as many as the nonmonotone window reaches.
+  std::vector<std::vector<Record>> tails;
   double alpha_meet = 0, alpha_fail = std::numeric_limits<double>::infinity();
   Phi start = phi0;
-  // Runs one stage at (α, penalty factor) from `from` and records it.
-  auto run_stage = [&](double a, double factor, const Phi& from, bool later) -> const AlphaStage& {
+  int start_stage = -1;  // the stage whose end `start` is (-1: phi0)
+  // Runs one stage at (α, penalty factor) from `from` (the end of stage `from_stage`; -1: not a
+  // stage's end) and records it. A later stage continues its start stage's trajectory: its line
+  // search starts at the trial level the last stage ended with, and its nonmonotone reference
+  // reaches back into the start stage's records.
+  auto run_stage = [&](double a, double factor, const Phi& from, bool later,
+                       int from_stage = -1) -> const AlphaStage& {
     CutFlowOptions o = with_length_weight(options, a, factor);
     if (later) o.max_iterations = std::min(options.max_iterations, target.stage_iterations);
     if (later && out) o.line_search.start_level = out->trial_level();
     out = std::make_unique<Flow>(tm, from, o);
+    if (later && from_stage >= 0) out->set_prior_records(tails[static_cast<size_t>(from_stage)]);
     const StopReason why = out->run(on_iteration);
     result.last_stop = why;
     const int written = written_record(*out);
@@ -109,11 +117,16 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
         why != StopReason::CutVanished && last.crossings > 0 && s.predicted_distortion <= goal;
     result.path.push_back(s);
     ends.push_back(out->phi());
+    const auto& h = out->history();
+    const size_t window = static_cast<size_t>(std::max(0, o.line_search.nonmonotone_window)) + 1;
+    const size_t end = static_cast<size_t>(written) + 1;
+    tails.emplace_back(h.begin() + static_cast<std::ptrdiff_t>(end - std::min(window, end)),
+                       h.begin() + static_cast<std::ptrdiff_t>(end));
     if (on_stage) on_stage(s);
     return result.path.back();
   };
   for (int stage = 0; stage < target.max_stages; ++stage) {
-    const AlphaStage& s = run_stage(alpha, target.penalty_factor, start, stage > 0);
+    const AlphaStage& s = run_stage(alpha, target.penalty_factor, start, stage > 0, start_stage);
     if (s.stop_reason == to_string(StopReason::Interrupted)) break;
 
     if (s.meets)
@@ -135,6 +148,7 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
       if (better) from = k;
     }
     start = ends[from];
+    start_stage = from;
     // Lowering α no longer pays: the prediction fell by less than 2% over the last stage (the
     // flow moves the cuts it has and adds none, so the seams stop growing).
     const size_t m = result.path.size();

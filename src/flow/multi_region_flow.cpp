@@ -415,6 +415,10 @@ void MultiRegionFlow::guard_step() {
     const size_t M = static_cast<size_t>(std::max(0, options_.line_search.nonmonotone_window));
     for (size_t i = k - 1 > M ? k - 1 - M : 0; i < k - 1; ++i)
       E_ref = std::max(E_ref, total_at_current_weight(history_[i]));
+    // A continued trajectory (set_prior_records()): the window reaches back into its records.
+    const size_t more = std::min(prior_.size(), k <= M ? M + 1 - k : 0);
+    for (size_t i = prior_.size() - more; i < prior_.size(); ++i)
+      E_ref = std::max(E_ref, total_at_current_weight(prior_[i]));
   }
   // Under a length schedule the earlier records are compared at the current α_L (for a fixed
   // α_L this is E_total itself). Armijo (line_search.armijo > 0): the bound is lowered by

@@ -242,12 +242,14 @@ TEST_CASE("multi flow: an empty region never comes back, exhausted searches are 
   }
 }
 
-TEST_CASE("distortion target: a stage at the smoothed flow's rest point stops, few trials rejected" *
+TEST_CASE("distortion target: later stages continue their start's trajectory, few trials rejected" *
           doctest::test_suite("slow")) {
   // hand.off, normals:8, Hencky, D 0.1 (the CLI's default search). The later stages start from
   // an already converged state; there the smoothed direction no longer lowers E_total and every
   // halving failed. Measured before the rest stop: 89 of 306 trials rejected (29%) in this
-  // search, 54 of them in one 40-iteration stage whose E_total fell 0.02%.
+  // search, 54 of them in one 40-iteration stage whose E_total fell 0.02%. With the rest stop,
+  // a later stage still began with an exhausted search (its start the only nonmonotone
+  // reference); the reference now reaches into the start stage's records (set_prior_records()).
   const TriangleMesh tm = to_triangle_mesh(load_mesh(test::shared_mesh("hand.off")).mesh);
   CutFlowOptions opt;
   opt.energy = DistortionEnergy::Hencky;
@@ -256,8 +258,6 @@ TEST_CASE("distortion target: a stage at the smoothed flow's rest point stops, f
   std::unique_ptr<MultiRegionFlow> flow;
   int records = 0, rejected = 0, rises = 0;
   double E_start = 0, E_best = 0;
-  std::vector<std::string> reasons;
-  std::vector<int> lengths;
   const DistortionTargetResult found = cut_to_distortion_target(
       tm, initial_multi_level_set(tm, "normals:8"), opt, target, flow,
       [&](const MultiRegionRecord& r) {
@@ -266,18 +266,54 @@ TEST_CASE("distortion target: a stage at the smoothed flow's rest point stops, f
         E_best = std::min(E_best, r.E_total);
       },
       [&](const AlphaStage& s) {
-        reasons.push_back(s.stop_reason), lengths.push_back(s.iterations);
         rises += s.E_total > E_start * (1 + 1e-12);  // the stage's state: its lowest E_total
         CHECK(s.E_total == doctest::Approx(E_best).epsilon(1e-12));
       });
   CAPTURE(rejected);
   CAPTURE(records);
-  MESSAGE("hand, rest stop: " << rejected << " of " << records << " trials rejected");
+  MESSAGE("hand, later stages: " << rejected << " of " << records << " trials rejected");
   CHECK(found.reached);
   CHECK(rises == 0);  // no stage ends above its start
-  CHECK(rejected <= 0.15 * records);
-  int rests = 0;  // stages stopped before their budget at the rest point
-  for (size_t k = 1; k < reasons.size(); ++k)
-    rests += reasons[k] == "stalled" && lengths[k] < target.stage_iterations;
-  CHECK(rests >= 1);
+  CHECK(rejected <= 0.10 * records);  // issue 15's target
+}
+
+TEST_CASE("multi flow: a continued trajectory's nonmonotone reference reaches into its records") {
+  // set_prior_records(): a distortion target search's later stage starts where its start stage
+  // ended, and the first steps' reference is the largest E_total of the last M + 1 records of
+  // both, at this flow's α_L. A prior record 10x above the start makes the first M steps pass
+  // at their first trial; the same continuation without it backtracks there (window M = 2,
+  // moves of up to 8 mean edge lengths).
+  const TriangleMesh tm = to_triangle_mesh(load_mesh(test::bundled_spot()).mesh);
+  CutFlowOptions opt;
+  opt.energy = DistortionEnergy::Hencky;
+  opt.length_weight = 0.01;
+  opt.max_iterations = 30;
+  opt.stop_window = 0;
+  MultiRegionFlow first(tm, initial_multi_level_set(tm, "normals:10"), opt);
+  first.run();
+  MultiRegionRecord high = first.history()[static_cast<size_t>(first.iteration_written())];
+  const double alpha_next = 0.005;  // the next stage's weight: priors are compared at it
+  high.E_total *= 10;
+  opt.length_weight = alpha_next;
+  opt.max_iterations = 6;
+  opt.line_search.nonmonotone_window = 2;
+  opt.line_search.max_move = 8;  // first trials that overshoot: E_total rises without the prior
+  MultiRegionFlow with_prior(tm, first.phi(), opt), without(tm, first.phi(), opt);
+  with_prior.set_prior_records({high});
+  with_prior.run();
+  without.run();
+  const auto& a = with_prior.history();
+  const auto& b = without.history();
+  REQUIRE(a.size() == 7);
+  REQUIRE(b.size() == 7);
+  CHECK(a[0].E_total == b[0].E_total);  // the same start
+  CHECK(a[1].rejected_steps + a[2].rejected_steps == 0);
+  CHECK(b[1].rejected_steps + b[2].rejected_steps > 0);  // the case exercises the reference
+  // From the third step on the prior is out of the window: each unflagged step passed the test
+  // against its own last M + 1 records.
+  for (size_t i = 3; i < a.size(); ++i) {
+    if (a[i].line_search_exhausted) continue;
+    const double ref = std::max({a[i - 1].E_total, a[i - 2].E_total, a[i - 3].E_total});
+    CHECK(a[i].E_total <= ref + 1e-12 * std::abs(ref));
+  }
 }

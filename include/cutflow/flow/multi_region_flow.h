@@ -121,6 +121,13 @@ class MultiRegionFlow {
   int iteration_written() const { return written_record_; }
   /// \brief The line search's carried trial level k (CutFlowOptions::LineSearch::start_level).
   int trial_level() const { return trial_level_.level; }
+  /// \brief The records of another flow whose trajectory this one continues (a distortion
+  /// target search's later stage: its start stage's records up to the state this flow starts
+  /// from, oldest first). The nonmonotone reference of the first steps reaches back into them,
+  /// compared at this flow's α_L, as it would within one run. Issue 15: a later stage starts at
+  /// its start stage's noise floor; with that start as the only reference its first steps
+  /// rejected rises of 0.01–0.5% until every halving failed.
+  void set_prior_records(std::vector<MultiRegionRecord> records) { prior_ = std::move(records); }
   /// \brief At the end of run(), patches (components of one region) covering less than
   /// `fraction` of the surface go to their neighbours one at a time, smallest first; each
   /// hand-over is kept while E_total stays within (1 + rise) of the written state's, else undone.
@@ -196,6 +203,7 @@ class MultiRegionFlow {
   DirichletSolver extension_;  // when the extension's Dirichlet set differs
   Eigen::MatrixXd sigma_;
   std::vector<MultiRegionRecord> history_;
+  std::vector<MultiRegionRecord> prior_;  // set_prior_records()
   Eigen::MatrixXd step_origin_;    // φ before the step (a retry restarts from it)
   Eigen::MatrixXd step_velocity_;  // #V×N extended, clipped velocity of the step
   std::vector<char> step_frozen_;  // per region: empty at the step's origin
