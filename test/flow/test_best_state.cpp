@@ -2,7 +2,9 @@
 // search's nonmonotone (GLL) acceptance and the exhausted searches it keeps let the last record
 // sit above the best (up to 2% on spot at 300 steps); run() goes back to the best. The tests use
 // the adaptive step with a long move (no energy guard), whose E_total swings by 10-25%, so that
-// the last record is well above the lowest whatever the line search does.
+// the last record is well above the lowest whatever the line search does. Where in the swing a
+// given step count ends depends on round-off (the BLAS kernels the CPU selects), so each test
+// first runs 40 steps and then reruns up to the last step that ended above the lowest before it.
 
 #include <doctest/doctest.h>
 
@@ -33,6 +35,13 @@ int lowest_record(const Records& h, Energy energy) {
   return best;
 }
 
+// The largest k such that E[k] is at least 1% above min(E[0..k-1]), or -1 if there is none.
+int last_step_above_lowest(const std::vector<double>& E) {
+  for (int k = static_cast<int>(E.size()) - 1; k > 0; --k)
+    if (E[k] > 1.01 * *std::min_element(E.begin(), E.begin() + k)) return k;
+  return -1;
+}
+
 // Three regions on a unit icosphere: north (z > 0.05), south, and a small cap of region 2 on the
 // line between them (about 0.3% of the area).
 std::vector<int> cap_labels(const TriangleMesh& tm) {
@@ -48,20 +57,30 @@ std::vector<int> cap_labels(const TriangleMesh& tm) {
 }  // namespace
 
 TEST_CASE("multi flow: run() ends on the lowest E_total, not on the last record") {
-  // Spot, Hencky, normals:10, alpha 0.01, adaptive step, max_move 4, 28 steps: the lowest
-  // E_total is at record 26 (0.0926), the last 25% above it (0.1156, measured).
+  // Spot, Hencky, normals:10, alpha 0.01, adaptive step, max_move 4 (with AVX2 kernels the 28th
+  // step ends 25% above the lowest record, measured).
   const TriangleMesh tm = to_triangle_mesh(load_mesh(test::bundled_spot()).mesh);
   CutFlowOptions opt;
   opt.energy = DistortionEnergy::Hencky;
   opt.length_weight = 0.01;
   opt.step_control = StepControl::Adaptive;
   opt.max_move = 4;
-  opt.max_iterations = 28;
+  opt.max_iterations = 40;
   opt.stop_window = 0;
+  std::vector<double> swing;
+  {
+    MultiRegionFlow probe(tm, initial_multi_level_set(tm, "normals:10"), opt);
+    probe.run();
+    for (const MultiRegionRecord& r : probe.history()) swing.push_back(r.E_total);
+  }
+  const int steps = last_step_above_lowest(swing);
+  REQUIRE(steps > 0);
+  opt.max_iterations = steps;
   MultiRegionFlow flow(tm, initial_multi_level_set(tm, "normals:10"), opt);
   flow.run();
   const auto& h = flow.history();
-  REQUIRE(h.size() == 29);  // the re-evaluation of the best state adds no record
+  REQUIRE(static_cast<int>(h.size()) == steps + 1);  // re-evaluating the best state adds no record
+  CHECK(h.back().E_total == swing[steps]);  // the same trajectory, cut short
   const int best = lowest_record(h, [](const MultiRegionRecord& r) { return r.E_total; });
   CAPTURE(best);
   CAPTURE(h.back().E_total);
@@ -81,11 +100,16 @@ TEST_CASE("api: report.json final is the written (lowest E_total) record and say
   o.length_weight = 0.01;
   o.step_control = "adaptive";
   o.max_move = 4;
-  o.max_iterations = 28;
+  o.max_iterations = 40;
   o.stop_tolerance = 0;  // the stop test cannot fire while E_total swings
   o.flatten = false;
+  std::vector<double> swing;
+  for (const Iteration& it : cut_file(test::bundled_spot(), o).iterations) swing.push_back(it.E_total);
+  const int steps = last_step_above_lowest(swing);
+  REQUIRE(steps > 0);
+  o.max_iterations = steps;
   const Result r = cut_file(test::bundled_spot(), o);
-  REQUIRE(r.iterations.size() == 29);
+  REQUIRE(static_cast<int>(r.iterations.size()) == steps + 1);
   const int best = lowest_record(r.iterations, [](const Iteration& it) { return it.E_total; });
   REQUIRE(r.iterations.back().E_total > r.iterations[best].E_total);
   CHECK(r.iteration_written == best);
