@@ -84,6 +84,34 @@ TriangleMesh notched_prism(double d) {
   return tm;
 }
 
+// peterbilt_truck's worst part in small (issue 21): a bar L x w x t (1520 x 6.1 x 0.3 there), each
+// side two triangles, each end two, so its long faces are needles of aspect ratio L / w and L / t;
+// plus a 5-unit tetrahedron 1580 away, so that the diagonal, and with it the chord error (2.16)
+// and the sizes, are the truck's.
+TriangleMesh thin_bar(double L, double w, double t) {
+  TriangleMesh tm;
+  tm.V.resize(12, 3);
+  for (int i = 0; i < 8; ++i) tm.V.row(i) << (i & 4 ? L : 0), (i & 2 ? w : 0), (i & 1 ? t : 0);
+  tm.V.row(8) << 0, 1500, 500;
+  tm.V.row(9) << 5, 1500, 500;
+  tm.V.row(10) << 0, 1505, 500;
+  tm.V.row(11) << 0, 1500, 505;
+  const int quads[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1},
+                           {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
+  std::vector<Eigen::RowVector3i> F;
+  for (const auto& q : quads) {
+    F.emplace_back(q[0], q[1], q[2]);
+    F.emplace_back(q[0], q[2], q[3]);
+  }
+  F.emplace_back(8, 10, 9);
+  F.emplace_back(8, 9, 11);
+  F.emplace_back(8, 11, 10);
+  F.emplace_back(9, 10, 11);
+  tm.F.resize(static_cast<Eigen::Index>(F.size()), 3);
+  for (size_t f = 0; f < F.size(); ++f) tm.F.row(static_cast<Eigen::Index>(f)) = F[f];
+  return tm;
+}
+
 long euler(const TriangleMesh& tm) {
   return tm.num_vertices() - assess_mesh_quality(tm).edges + tm.num_faces();
 }
@@ -386,6 +414,34 @@ TEST_CASE("adaptive remesh: oak_chair (17% slivers) ends with every face at aspe
   CHECK(r.max_aspect_after <= 10);
   CHECK(r.faces_above_max_aspect == 0);
   CHECK(r.feature_edges_after > 0);
+}
+
+// Skipped: the issue 21 target this bar misses at 7fd0dab (780 faces, 76 above aspect 10, max
+// 351, 0.02 s), kept as a 0.02 s reproduction of what peterbilt_truck fails on. There the first
+// split round goes to the face limit (906,665 faces) because of such bars: one 1520 x 6.1 face
+// (h = 4.4) had 8,748 faces after it. Midpoint bisection of a thin rectangle with its diagonal
+// halves length and width alike, so the pieces keep the aspect ratio L / w and their number grows
+// 4x per level. Measured alternatives (bench_remesh, peterbilt at HEAD: 95.7 s, 161 faces above
+// 10, max 1e8, face limit hit): Botsch-Kobbelt alternation, one split pass per iteration (up to
+// 20, until splits < 2% of the faces) with quality flips after the splits and the valence flips:
+// this bar 0 above 10 (max 10.0) but 31,588 faces, its 0.3-wide sides meshed instead of zipped;
+// peterbilt no face limit, 5,476 above 10 after the loop (695,204 at HEAD) in 42 s (68 s), but
+// 729-1,034 above 10 after the cleanup and strip rounds (161 at HEAD). The 8 other meshes auto
+// remeshes kept 0 above 10 with it. Merging corners closer than the chord error before the first
+// split: peterbilt 9,340 -> 4,407 faces above 10 before splitting, still the face limit, 1,395 at
+// the end. Terminal-edge (LEPP) splits only, and a collapse pass after each split pass: both
+// still at the face limit.
+TEST_CASE("adaptive remesh: peterbilt's thin bar ends with every face at aspect ratio <= 10" *
+          doctest::skip()) {
+  const TriangleMesh in = thin_bar(1520, 6.1, 0.3);
+  const AdaptiveRemeshResult r = remesh_adaptive(to_surface_mesh(in));
+  MESSAGE("thin bar: " << r.faces_after << " faces, " << r.faces_above_max_aspect
+                       << " above aspect 10, max " << r.max_aspect_after << ", " << r.seconds
+                       << " s");
+  CHECK(r.slivers_before == 12);
+  CHECK(euler(to_triangle_mesh(r.mesh)) == 4);  // two closed components
+  CHECK(r.faces_above_max_aspect == 0);
+  CHECK(r.max_aspect_after <= 10);
 }
 
 TEST_CASE("adaptive remesh: splitting stops at max_faces and says so, the surface stays closed") {
