@@ -7,8 +7,9 @@
 // input chart at mean |log area| 0.299, its 580-face remeshed counterpart 0.014). The remeshed
 // chart's map read at the input's vertices is a map of the input chart too; flatten_cut() keeps
 // it where it is injective and less distorted (prefer_alternative_map()).
-// Measured (truck.obj, --remesh auto, the defaults): 4 of 591 input charts take it, 408 have a
-// counterpart. Most candidates flip or overlap (the input chart runs across a seam the flow
+// Measured (truck.obj, --remesh auto, the defaults): 28 of 591 input charts take it, 408 have a
+// counterpart; mean |log area| on the input 0.0525 -> 0.0446 (0.0310 on the remeshed surface).
+// Most candidates flip or overlap (the input chart runs across a seam the flow
 // surface's chart was cut or split along: its disk is cut elsewhere) or are more distorted: the
 // fine map read only at the coarse vertices is not the best map of the coarse faces (a cap in
 // the test: 0.371 carried, 0.341 its own, 0.308 the fine map).

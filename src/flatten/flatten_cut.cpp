@@ -63,17 +63,24 @@ bool prefer_alternative_map(const Chart& chart, const Eigen::MatrixX2d& uv,
   for (size_t i = 0; i < chart.boundary.size(); ++i)
     polygon.row(static_cast<Eigen::Index>(i)) = uv.row(chart.boundary[i]);
   if (!polygon_is_simple(polygon)) return false;
-  // Its seams must still match their partners as well as the own map's (or within 2%).
+  // Its seams must still match their partners about as well as the own map's: the boundary's
+  // flat edge lengths off their 3D lengths by at most 2% on average (Σ|l_uv − l_3D| / Σ l_3D),
+  // or no more than the own map's. Not per edge: a carried map moves the boundary vertices by
+  // up to the closest-point error, which on the short edges next to cut vertices is a large
+  // fraction of their length (truck.obj: a 40-face chart at 0.30 own, 0.053 carried).
   if (!chart.isometric) {
-    double length_error = 0;
-    const size_t nb = chart.boundary.size();
-    for (size_t i = 0; i < nb; ++i) {
-      const int u = chart.boundary[i], w = chart.boundary[(i + 1) % nb];
-      const double l = (chart.disk.V.row(u) - chart.disk.V.row(w)).norm();
-      if (l > 0)
-        length_error = std::max(length_error, std::abs((uv.row(u) - uv.row(w)).norm() - l) / l);
-    }
-    if (length_error > std::max(0.02, chart.boundary_length_error)) return false;
+    auto off = [&](const Eigen::MatrixX2d& map) {
+      double err = 0, len = 0;
+      const size_t nb = chart.boundary.size();
+      for (size_t i = 0; i < nb; ++i) {
+        const int u = chart.boundary[i], w = chart.boundary[(i + 1) % nb];
+        const double l = (chart.disk.V.row(u) - chart.disk.V.row(w)).norm();
+        err += std::abs((map.row(u) - map.row(w)).norm() - l);
+        len += l;
+      }
+      return len > 0 ? err / len : 0.0;
+    };
+    if (off(uv) > std::max(0.02, off(chart.uv))) return false;
   }
   const bool own_injective = chart.flipped_triangles == 0 && chart.boundary_simple;
   return !own_injective ||
@@ -109,8 +116,9 @@ bool Chart::as_predicted() const {
   // A fallback map is never as the flow predicted, even when its numbers happen to be close:
   // it threw the true-scale boundary away, so it is always named in the warning.
   if (method == FlattenMethod::Tutte || method == FlattenMethod::TutteCircle) return false;
-  // Its seams would not match their partners (an isometric map trades them by design).
-  if (!isometric && boundary_length_error > 0.02) return false;
+  // Its seams would not match their partners (an isometric map trades them by design; a carried
+  // one was held to 2% on average by prefer_alternative_map()).
+  if (!isometric && !carried && boundary_length_error > 0.02) return false;
   const double expected = expected_mean_abs_log_area();
   return !(expected == expected) ||  // NaN: no prediction
          metrics.area_distortion_mean_abs_log <= 1.1 * expected + 0.005;

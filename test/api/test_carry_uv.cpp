@@ -154,7 +154,7 @@ TEST_CASE("prefer_alternative_map: injective and less distorted, or the own map 
   CHECK(!prefer_alternative_map(scaled, 1.3 * xy));
   CHECK(prefer_alternative_map(scaled, 1.1 * xy));
   // Own map not injective: an injective map replaces it, even a more distorted one, unless its
-  // seams no longer match (boundary edges more than 2% off their 3D lengths).
+  // seams no longer match (boundary edges more than 2% off their 3D lengths on average).
   const Chart flipped = chart_of(disk, mirrored);
   REQUIRE(flipped.flipped_triangles > 0);
   CHECK(prefer_alternative_map(flipped, 1.01 * xy));

@@ -130,7 +130,8 @@ struct Chart {
   /// glue_charts() made; "carried" for FlattenOptions::alternative_map's map.
   std::string method_name() const;
   /// Not a fallback (tutte, tutte_circle, also as an isometric start), flip-free, overlap-free,
-  /// boundary edge lengths kept within 2% (not asked of an isometric map, which trades them),
+  /// boundary edge lengths kept within 2% (not asked of an isometric map, which trades them,
+  /// nor of a carried one, held to 2% on average by prefer_alternative_map()),
   /// and, with a prediction, mean |log area| ≤ 1.1 × expected_mean_abs_log_area() + 0.005. A
   /// glued chart: flip-free and overlap-free (glue_charts() held it to its bound).
   bool as_predicted() const;
@@ -186,8 +187,9 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options = {}
 /// \brief Whether `uv` (#V_disk×2, a map of chart.disk) replaces the chart's own map (chart.uv,
 /// chart.metrics): it must be injective -- no face_is_flipped() (exact orientation) and the
 /// boundary loop chart.boundary a simple polygon, which with every face counter-clockwise makes a
-/// disk's map one-to-one --, its boundary edges off their 3D lengths by no more than the own
-/// map's or 2% (seams keep matching their partners; not asked of an isometric chart), and
+/// disk's map one-to-one --, its boundary edges off their 3D lengths by at most 2% on average
+/// (Σ|l_uv − l_3D| / Σ l_3D) or no more than the own map's (seams keep matching their partners;
+/// not asked of an isometric chart), and
 /// either less area-distorted (mean |log area| over the disk) than the own map, or the own map
 /// is not injective.
 /// \param metrics when given, set to uv's metrics
