@@ -324,6 +324,15 @@ TEST_CASE("flatten: polygon_is_simple") {
   CHECK_FALSE(polygon_is_simple(bow));
   CHECK_FALSE(polygon_is_simple(fold));
   CHECK_FALSE(polygon_is_simple(touch));
+  // A keyhole: a square ring cut open along y = 2, the slit's sides at 2 -/+ e. Closed to
+  // rounding (e = 1e-15, as a flat annulus's isometric map gives) the exact test alone passes it,
+  // but a UV file welds it shut: not simple. Open (e = 1e-3): simple.
+  for (const double e : {1e-15, 1e-3}) {
+    Eigen::MatrixX2d key(12, 2);
+    key << 0, 2 - e, 0, 0, 4, 0, 4, 4, 0, 4, 0, 2 + e, 1, 2 + e, 1, 3, 3, 3, 3, 1, 1, 1, 1, 2 - e;
+    CAPTURE(e);
+    CHECK(polygon_is_simple(key) == (e > 1e-6));
+  }
 }
 
 TEST_CASE("flatten: degenerate faces count as flipped only if they had an orientation") {
