@@ -6,6 +6,7 @@
 
 #include "cutflow/flatten/flatten_cut.h"
 #include "cutflow/geometry/topology.h"
+#include "support/mesh_generators.h"
 
 // Internal to src/api (not installed), reached through the test include directory.
 #include "../src/api/carry_uv.h"
@@ -18,20 +19,11 @@ using namespace cutflow;
 
 namespace {
 
-// A planar nx x ny grid over [0, nx] x [0, ny] at z = 0, counter-clockwise faces.
+// A planar nx x ny grid over [0, nx] x [0, ny] at z = 0, counter-clockwise faces; vertex (i, j)
+// is row i * (ny + 1) + j.
 TriangleMesh grid(int nx, int ny) {
-  TriangleMesh tm;
-  tm.V.resize((nx + 1) * (ny + 1), 3);
-  for (int j = 0; j <= ny; ++j)
-    for (int i = 0; i <= nx; ++i) tm.V.row(j * (nx + 1) + i) << i, j, 0;
-  tm.F.resize(2 * nx * ny, 3);
-  for (int j = 0, f = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = c + 1;
-      tm.F.row(f++) << a, b, d;
-      tm.F.row(f++) << a, d, c;
-    }
-  return tm;
+  return test::grid_mesh(nx, ny,
+                         [&](double t, double z) { return Eigen::Vector3d(nx * t, ny * z, 0); });
 }
 
 Eigen::MatrixXd corners(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
@@ -148,7 +140,7 @@ TEST_CASE("prefer_alternative_map: injective and less distorted, or the own map 
   CHECK(m.flipped_triangles == disk.num_faces());
   // One interior vertex, (3, 1), pushed across the boundary y = 0: its faces flip.
   Eigen::MatrixX2d dented = xy;
-  dented.row(1 * 7 + 3) << 3, -0.5;
+  dented.row(3 * 4 + 1) << 3, -0.5;
   CHECK(!prefer_alternative_map(scaled, dented));
   // Injective but more distorted than the own map.
   CHECK(!prefer_alternative_map(scaled, 1.3 * xy));
