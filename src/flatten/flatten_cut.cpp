@@ -32,23 +32,29 @@ Eigen::MatrixXd corners_of(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
   return c;
 }
 
-// The chart's boundary measures that depend on its map: boundary_log_area (shoelace over the
-// flat boundary loop against the 3D area) and boundary_length_error.
-void measure_flat_boundary(Chart& c) {
+// The largest relative difference between a boundary edge's flat and 3D lengths (a seam's two
+// sides are sewn together, so they must keep their length).
+double boundary_length_error_of(const Chart& c) {
   const size_t nb = c.boundary.size();
-  double enclosed = 0;
-  c.boundary_length_error = 0;
+  double worst = 0;
   for (size_t i = 0; i < nb; ++i) {
     const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
-    const Eigen::RowVector2d a = c.uv.row(u), b = c.uv.row(w);
-    enclosed += 0.5 * (a.x() * b.y() - a.y() * b.x());
     const double l = (c.disk.V.row(u) - c.disk.V.row(w)).norm();
-    if (l > 0)
-      c.boundary_length_error = std::max(c.boundary_length_error, std::abs((b - a).norm() - l) / l);
+    if (l > 0) worst = std::max(worst, std::abs((c.uv.row(w) - c.uv.row(u)).norm() - l) / l);
   }
-  c.boundary_log_area = enclosed > 0 && c.metrics.area_3d > 0
-                            ? std::log(enclosed / c.metrics.area_3d)
-                            : 0.0;
+  return worst;
+}
+
+// log(area enclosed by the flat boundary loop (shoelace) / the chart's 3D area); 0 when either
+// is not positive.
+double boundary_log_area_of(const Chart& c) {
+  const size_t nb = c.boundary.size();
+  double enclosed = 0;
+  for (size_t i = 0; i < nb; ++i) {
+    const Eigen::RowVector2d a = c.uv.row(c.boundary[i]), b = c.uv.row(c.boundary[(i + 1) % nb]);
+    enclosed += 0.5 * (a.x() * b.y() - a.y() * b.x());
+  }
+  return enclosed > 0 && c.metrics.area_3d > 0 ? std::log(enclosed / c.metrics.area_3d) : 0.0;
 }
 
 }  // namespace
@@ -282,21 +288,12 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
                                flat.discrete_conformal_note +
                                "; the harmonic map of the conformal boundary instead");
         const size_t nb = c.boundary.size();
-        double enclosed = 0;  // shoelace over the flat boundary loop
-        for (size_t i = 0; i < nb; ++i) {
-          const Eigen::RowVector2d a = c.uv.row(c.boundary[i]),
-                                   b = c.uv.row(c.boundary[(i + 1) % nb]);
-          enclosed += 0.5 * (a.x() * b.y() - a.y() * b.x());
-        }
-        if (enclosed > 0 && c.metrics.area_3d > 0)
-          c.boundary_log_area = std::log(enclosed / c.metrics.area_3d);
+        c.boundary_log_area = boundary_log_area_of(c);
+        c.boundary_length_error = boundary_length_error_of(c);
         for (size_t i = 0; i < nb; ++i) {
           const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
           const double l = (c.disk.V.row(u) - c.disk.V.row(w)).norm();
           c.boundary_length += l;
-          const double l2 = (c.uv.row(u) - c.uv.row(w)).norm();
-          if (l > 0)
-            c.boundary_length_error = std::max(c.boundary_length_error, std::abs(l2 - l) / l);
           if (extra_edges.count(edge_key(c.vertex_to_cut[u], c.vertex_to_cut[w])))
             c.extra_cut_length += 0.5 * l;
         }
@@ -321,14 +318,7 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
             for (size_t i = 0; i < nb; ++i)
               polygon.row(static_cast<Eigen::Index>(i)) = c.uv.row(c.boundary[i]);
             c.boundary_simple = polygon_is_simple(polygon);
-            c.boundary_length_error = 0;
-            for (size_t i = 0; i < nb; ++i) {
-              const int u = c.boundary[i], w = c.boundary[(i + 1) % nb];
-              const double l = (c.disk.V.row(u) - c.disk.V.row(w)).norm();
-              if (l > 0)
-                c.boundary_length_error = std::max(
-                    c.boundary_length_error, std::abs((c.uv.row(u) - c.uv.row(w)).norm() - l) / l);
-            }
+            c.boundary_length_error = boundary_length_error_of(c);
           }
           if (!iso.note.empty())
             res.report.push_back("chart " + std::to_string(res.charts.size()) +
@@ -348,7 +338,8 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
             c.metrics = m;
             c.flipped_triangles = 0;
             c.boundary_simple = true;
-            measure_flat_boundary(c);
+            c.boundary_log_area = boundary_log_area_of(c);
+            c.boundary_length_error = boundary_length_error_of(c);
           }
         }
         if (flow_u.size() == cut.tm.num_vertices()) {
