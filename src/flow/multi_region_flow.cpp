@@ -609,6 +609,38 @@ void MultiRegionFlow::restore_best() {
   written_record_ = best_record_;
 }
 
+namespace {
+
+// The components of equal labels over the edges of `tm`, each as its vertices in breadth-first
+// order from its lowest one, and per component whether it touches another label.
+std::vector<std::vector<int>> label_components(const TriangleMesh& tm, const std::vector<int>& label,
+                                               std::vector<char>& touches_other) {
+  std::vector<std::vector<int>> nbr(static_cast<size_t>(tm.num_vertices()));
+  for (int f = 0; f < tm.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) nbr[tm.F(f, c)].push_back(tm.F(f, (c + 1) % 3));
+  std::vector<int> comp(label.size(), -1);
+  std::vector<std::vector<int>> out;
+  touches_other.clear();
+  for (int s = 0; s < static_cast<int>(label.size()); ++s) {
+    if (comp[s] >= 0) continue;
+    std::vector<int> queue{s};
+    comp[s] = s;
+    bool other = false;
+    for (size_t h = 0; h < queue.size(); ++h)
+      for (int u : nbr[queue[h]]) {
+        if (label[u] != label[s])
+          other = true;
+        else if (comp[u] < 0)
+          comp[u] = s, queue.push_back(u);
+      }
+    out.push_back(std::move(queue));
+    touches_other.push_back(other);
+  }
+  return out;
+}
+
+}  // namespace
+
 // run(), at the end: patches (components of one region) covering less than min_patch_area() of
 // the surface go to their neighbours one at a time, smallest first (each vertex to its
 // second-lowest level set, as the islands after a step). A hand-over is kept when E_total stays
@@ -625,9 +657,6 @@ bool MultiRegionFlow::absorb_small_patches() {
   const double E_bound = history_[static_cast<size_t>(before)].E_total +
                          min_patch_rise_ * std::abs(history_[static_cast<size_t>(before)].E_total);
   const Eigen::VectorXd area = vertex_dual_areas(tm_);  // unit total
-  std::vector<std::vector<int>> nbr(static_cast<size_t>(tm_.num_vertices()));
-  for (int f = 0; f < tm_.num_faces(); ++f)
-    for (int c = 0; c < 3; ++c) nbr[tm_.F(f, c)].push_back(tm_.F(f, (c + 1) % 3));
   std::vector<std::pair<int, int>> tried;  // (vertex, region) of patches whose hand-over failed
   Eigen::MatrixXd accepted = phi_;
   MultiRegionRecord kept;
@@ -639,26 +668,19 @@ bool MultiRegionFlow::absorb_small_patches() {
   while (tries < max_tries) {
     // The smallest untried patch under the bound that touches another region.
     const std::vector<int> label = region_labels(accepted);
-    std::vector<int> comp(label.size(), -1), best;
+    std::vector<char> touches;
+    const std::vector<std::vector<int>> comps = label_components(tm_, label, touches);
+    std::vector<int> best;
     double best_area = min_patch_area_;
-    for (int s = 0; s < static_cast<int>(label.size()); ++s) {
-      if (comp[s] >= 0) continue;
-      std::vector<int> queue{s};
-      comp[s] = s;
-      bool touches_other = false, untried = true;
+    for (size_t c = 0; c < comps.size(); ++c) {
+      if (!touches[c]) continue;
+      bool untried = true;
       double sum = 0;
-      for (size_t h = 0; h < queue.size(); ++h) {
-        const int v = queue[h];
+      for (int v : comps[c]) {
         sum += area[v];
         for (const auto& t : tried) untried = untried && !(t.first == v && t.second == label[v]);
-        for (int u : nbr[v]) {
-          if (label[u] != label[s])
-            touches_other = true;
-          else if (comp[u] < 0)
-            comp[u] = s, queue.push_back(u);
-        }
       }
-      if (touches_other && untried && sum < best_area) best_area = sum, best = queue;
+      if (untried && sum < best_area) best_area = sum, best = comps[c];
     }
     if (best.empty()) break;
     const int k = label[best[0]];
@@ -709,38 +731,6 @@ Eigen::MatrixXd MultiRegionFlow::handed_over(Eigen::MatrixXd phi, const std::vec
   retire_empty_regions(phi);
   return phi;
 }
-
-namespace {
-
-// The components of equal labels over the edges of `tm`: per vertex its component's lowest
-// vertex, and per component (by that vertex) whether it touches another label.
-std::vector<std::vector<int>> label_components(const TriangleMesh& tm, const std::vector<int>& label,
-                                               std::vector<char>& touches_other) {
-  std::vector<std::vector<int>> nbr(static_cast<size_t>(tm.num_vertices()));
-  for (int f = 0; f < tm.num_faces(); ++f)
-    for (int c = 0; c < 3; ++c) nbr[tm.F(f, c)].push_back(tm.F(f, (c + 1) % 3));
-  std::vector<int> comp(label.size(), -1);
-  std::vector<std::vector<int>> out;
-  touches_other.clear();
-  for (int s = 0; s < static_cast<int>(label.size()); ++s) {
-    if (comp[s] >= 0) continue;
-    std::vector<int> queue{s};
-    comp[s] = s;
-    bool other = false;
-    for (size_t h = 0; h < queue.size(); ++h)
-      for (int u : nbr[queue[h]]) {
-        if (label[u] != label[s])
-          other = true;
-        else if (comp[u] < 0)
-          comp[u] = s, queue.push_back(u);
-      }
-    out.push_back(std::move(queue));
-    touches_other.push_back(other);
-  }
-  return out;
-}
-
-}  // namespace
 
 std::vector<MultiRegionFlow::Patch> MultiRegionFlow::small_patches(double max_area) const {
   const std::vector<int> label = region_labels(phi_);
