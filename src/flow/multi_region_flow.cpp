@@ -470,7 +470,8 @@ void MultiRegionFlow::guard_step() {
     carry_trial_tau(history_[k], tau, restored);
   else if (options_.line_search.grow_after > 0)
     trial_level_.update(history_[k].rejected_steps, history_[k].line_search_exhausted,
-                        options_.line_search.grow_after, options_.line_search.max_retries);
+                        options_.line_search.grow_after, options_.line_search.max_retries,
+                        options_.line_search.probe_backoff);
 }
 
 // An exhausted search's kept trial is undone when E_total rose by more than
@@ -518,7 +519,9 @@ void MultiRegionFlow::carry_trial_tau(const MultiRegionRecord& r, double tau, bo
 // clipped velocity `sigma_step` it moves with (|σ̂| ≤ speed_limit). Adaptive: τ is halved until
 // the cut moves at most max_move mean edge lengths at the 95th percentile of |σ| (outliers
 // beyond are clipped, which keeps a descent direction). Line search: the same with
-// line_search.max_move (0: max_move), from the carried trial τ (line_search.carry_tau). Fixed:
+// line_search.max_move (0: max_move), from the carried trial τ (line_search.carry_tau), or
+// the move bound's τ·2^−k of the carried trial level with σ clipped at that τ, so that every cut
+// vertex moves at most the bound (line_search_first_trial). Fixed:
 // τ = time_step, no clipping. Then min_edge_move (Sec. 7.4): no cut vertex moves more than that
 // many smallest edges (τ and the clipping as for max_move).
 double MultiRegionFlow::step_size(Eigen::MatrixXd& sigma_step, double& speed_limit) const {
@@ -538,10 +541,11 @@ double MultiRegionFlow::step_size(Eigen::MatrixXd& sigma_step, double& speed_lim
     const double move = bound * mean_edge_;
     const double cap = internal::length_step_cap(options_, mean_edge_);
     const double tau_max = std::min(ls && ls_tau_ > 0 ? ls_tau_ : options_.time_step, cap);
-    tau = adaptive_time_step(speeds(), tau_max, move);
-    speed_limit = move / tau;
+    const int level = ls && !options_.line_search.carry_tau ? trial_level_.level : 0;
+    const FirstTrial first = line_search_first_trial(speeds(), tau_max, move, level);
+    tau = first.tau;
+    speed_limit = first.speed_limit;  // at this τ: a box of `move` around the cut
     sigma_step = sigma_step.cwiseMax(-speed_limit).cwiseMin(speed_limit);
-    if (ls && !options_.line_search.carry_tau) tau = std::ldexp(tau, -trial_level_.level);
   }
   if (options_.min_edge_move > 0 && sigma_step.rows() > 0) {
     const double bound = options_.min_edge_move * min_edge_;

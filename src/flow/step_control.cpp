@@ -66,14 +66,27 @@ int line_search_retries(int max_retries, int retries_after_exhausted, bool after
   return std::min(max_retries, retries_after_exhausted);
 }
 
-void TrialLevel::update(int rejected, bool exhausted, int grow_after, int max_level) {
+void TrialLevel::update(int rejected, bool exhausted, int grow_after, int max_level,
+                        int max_backoff) {
+  const bool probe = probing;
+  probing = false;
   if (exhausted) {
-    level = 0, streak = 0;
+    level = 0, streak = 0, backoff = 0;
   } else if (rejected > 0) {
+    if (probe) backoff = std::min(backoff + 1, std::max(0, max_backoff));
     level = std::min(std::max(0, max_level), level + rejected), streak = 0;
-  } else if (++streak >= grow_after) {
-    level = std::max(0, level - 1), streak = 0;
+  } else {
+    if (probe) backoff = 0;
+    if (++streak >= (grow_after << backoff)) level = std::max(0, level - 1), streak = 0, probing = true;
   }
+}
+
+FirstTrial line_search_first_trial(const std::vector<double>& speeds, double tau_max,
+                                   double max_move_length, int level) {
+  FirstTrial t;
+  t.tau = std::ldexp(adaptive_time_step(speeds, tau_max, max_move_length), -std::max(0, level));
+  t.speed_limit = max_move_length / t.tau;
+  return t;
 }
 
 bool stalled_at_noise_floor(const std::vector<double>& E, const std::vector<char>& exhausted,

@@ -63,6 +63,60 @@ TEST_CASE("line search: carried trial level, one halving after an exhausted sear
   CHECK(two_region_descent(monotone).stop_window == 0);
 }
 
+TEST_CASE("line search: a probe of a larger trial that backtracks is tried again half as often") {
+  TrialLevel t;
+  t.level = 2;
+  t.update(0, false, 2, 4, 2), t.update(0, false, 2, 4, 2);  // two first-try acceptances
+  CHECK(t.level == 1);
+  CHECK(t.probing);
+  t.update(1, false, 2, 4, 2);  // the probe at 2τ backtracked: back to k = 2, b = 1
+  CHECK(t.level == 2);
+  CHECK(t.backoff == 1);
+  for (int i = 0; i < 3; ++i) t.update(0, false, 2, 4, 2);
+  CHECK(t.level == 2);  // now four acceptances are needed, not two
+  t.update(0, false, 2, 4, 2);
+  CHECK(t.level == 1);
+  t.update(1, false, 2, 4, 2);  // failed again: b = 2 ...
+  CHECK(t.backoff == 2);
+  for (int i = 0; i < 8; ++i) t.update(0, false, 2, 4, 2);
+  CHECK(t.level == 1);
+  t.update(1, false, 2, 4, 2);  // ... and at most max_backoff
+  CHECK(t.backoff == 2);
+  for (int i = 0; i < 8; ++i) t.update(0, false, 2, 4, 2);
+  t.update(0, false, 2, 4, 2);  // a probe that passes: b = 0, two acceptances again
+  CHECK(t.backoff == 0);
+  CHECK(t.level == 1);
+  t.update(0, false, 2, 4, 2);
+  CHECK(t.level == 0);
+  t.level = 3, t.backoff = 2;
+  t.update(4, true, 2, 4, 2);  // an exhausted search starts over
+  CHECK(t.level == 0);
+  CHECK(t.backoff == 0);
+  // max_backoff 0 (the default argument): the former rule.
+  TrialLevel u;
+  u.level = 2;
+  u.update(0, false, 2, 4), u.update(0, false, 2, 4), u.update(1, false, 2, 4);
+  CHECK(u.backoff == 0);
+  CHECK(CutFlowOptions().line_search.probe_backoff == 2);
+}
+
+TEST_CASE("line search: the first trial clips the speeds to the move bound at its own tau") {
+  // 99 cut vertices at speed 1 and one outlier at 1000; the move bound 0.5: the 95th percentile
+  // gives τ = 0.5 (from tau_max 1). Level 2: τ = 0.125, and every vertex moves at most 0.5, so the
+  // outlier is clipped at 4, not at the level-0 bound's 1 (then it would move 0.125 while the
+  // unclipped length step at that vertex is not scaled down with it).
+  std::vector<double> speeds(99, 1.0);
+  speeds.push_back(1000.0);
+  const FirstTrial t0 = line_search_first_trial(speeds, 1.0, 0.5, 0);
+  CHECK(t0.tau == 0.5);
+  CHECK(t0.speed_limit == 1.0);
+  const FirstTrial t2 = line_search_first_trial(speeds, 1.0, 0.5, 2);
+  CHECK(t2.tau == 0.125);
+  CHECK(t2.speed_limit == 4.0);
+  CHECK(t2.tau * t2.speed_limit == 0.5);
+  CHECK(adaptive_time_step(speeds, 1.0, 0.5) == t0.tau);  // the adaptive step: level 0
+}
+
 TEST_CASE("stop test: stalled at the noise floor only when most searches were exhausted") {
   std::vector<double> E(41, 1.0);
   E[0] = 2.0;  // fell, then flat from record 1 on
@@ -186,6 +240,34 @@ TEST_CASE("multi flow: few rejected trials and a falling energy on spot, Hencky,
   CAPTURE(h.back().E_total);
   CHECK(rejected <= 0.1 * (h.size() - 1));
   CHECK(h.back().E_total < 0.7 * h.front().E_total);
+}
+
+TEST_CASE("multi flow: hand at alpha 0.3 keeps descending, few trials rejected" *
+          doctest::test_suite("slow")) {
+  // Issue 15's weight sweep (Hencky, normals:10, 200 iterations) at its largest weight. Before,
+  // from iteration 133 on a sub-resolution dart of region 8 into region 6 held region 6's
+  // distortion down; the pull keeping it open sat on a few outlier cut vertices, clipped at the
+  // move bound's τ while the trial was 2^−k of it, and the length step retracted the dart at
+  // every trial τ: E_total climbed 1.10 -> 1.24, 28 of 201 trials rejected, lowest 1.0931. The
+  // first trial now clips at its own τ (line_search_first_trial) and a failed probe of 2τ (the
+  // length step there wipes out a small patch) backs off (TrialLevel). Measured after (AVX-512
+  // machine): 18 rejected, lowest E_total 1.0296.
+  const TriangleMesh tm = to_triangle_mesh(load_mesh(test::shared_mesh("hand.off")).mesh);
+  CutFlowOptions opt;
+  opt.energy = DistortionEnergy::Hencky;
+  opt.length_weight = 0.3;
+  opt.max_iterations = 200;
+  MultiRegionFlow flow(tm, initial_multi_level_set(tm, "normals:10"), opt);
+  flow.run();
+  const auto& h = flow.history();
+  int rejected = 0;
+  for (const auto& r : h) rejected += r.rejected_steps;
+  const double best = h[static_cast<size_t>(flow.iteration_written())].E_total;
+  CAPTURE(rejected);
+  CAPTURE(h.size());
+  CAPTURE(best);
+  CHECK(rejected <= 0.1 * static_cast<double>(h.size()));
+  CHECK(best < 1.07);
 }
 
 TEST_CASE("multi flow: an empty region never comes back, exhausted searches are flagged" *

@@ -69,6 +69,10 @@ struct CutFlowOptions {
     /// exhausted search. The move bound's τ itself is not carried (it follows the 95th
     /// percentile of |σ|, which jumps 100x between steps). 0: off (two-region inits, carry_tau).
     int grow_after = 2;
+    /// A probe (the step after k was lowered) that backtracks doubles the acceptances needed
+    /// before the next, up to grow_after·2^probe_backoff; one that passes resets it
+    /// (TrialLevel). 0: off.
+    int probe_backoff = 2;
     /// The first step's trial level k (with grow_after > 0): a distortion target search passes
     /// each later stage the level its previous stage ended with (that stage's state is this one's
     /// start), instead of the move bound's τ again (issue 15).

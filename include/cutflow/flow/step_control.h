@@ -23,6 +23,21 @@ StepControl parse_step_control(const std::string& name);
 /// τ·speed ≤ max_move_length at the 95th percentile of `speeds`, at most 30 times.
 double adaptive_time_step(std::vector<double> speeds, double tau_max, double max_move_length);
 
+/// \brief A line search's first trial: τ = adaptive_time_step(speeds, tau_max, max_move_length)·
+/// 2^−level, and the speed σ is clipped to, max_move_length / τ at that τ. Every cut vertex then
+/// moves by τσ, but at most max_move_length: the move bound is a box around the cut, as τ
+/// shrinks fewer vertices reach it, and the step tends to the unclipped gradient step. Clipping
+/// at the move bound's τ instead (before the 2^−level) kept the outliers at 2^−level of the
+/// bound: where the distortion's pull sits on a few outliers (a sub-resolution dart's tip) the
+/// unclipped length step then won, every trial raised E_total and the flow climbed (issue 15:
+/// hand, Hencky, normals:10, α 0.3: 28 of 201 trials rejected, E_total 1.10 → 1.24).
+struct FirstTrial {
+  double tau = 0;
+  double speed_limit = 0;
+};
+FirstTrial line_search_first_trial(const std::vector<double>& speeds, double tau_max,
+                                   double max_move_length, int level);
+
 /// \brief The stopping test: E changed by at most tolerance·window relative over `window` steps.
 bool window_converged(double E_before, double E_now, int window, double tolerance);
 
@@ -45,12 +60,18 @@ int line_search_retries(int max_retries, int retries_after_exhausted, bool after
 /// \brief The carried trial level k of the line search (CutFlowOptions::LineSearch::grow_after):
 /// the first trial is the move bound's τ·2^−k.
 struct TrialLevel {
-  int level = 0;   ///< k
-  int streak = 0;  ///< first-try acceptances since k last changed
+  int level = 0;    ///< k
+  int streak = 0;   ///< first-try acceptances since k last changed
+  int backoff = 0;  ///< b: k is lowered after grow_after·2^b first-try acceptances
+  bool probing = false;  ///< the last update tried to lower k: the next step is a probe
   /// After a step that needed `rejected` halvings (exhausted: all failed): k += rejected (at most
-  /// max_level), or k = 0 after an exhausted search, or k −= 1 after grow_after first-try
-  /// acceptances in a row.
-  void update(int rejected, bool exhausted, int grow_after, int max_level);
+  /// max_level), or k = 0 after an exhausted search, or k −= 1 after grow_after·2^b first-try
+  /// acceptances in a row. A probe (the step after that) that backtracks raises b by one (at most
+  /// max_backoff), one accepted at its first trial sets b = 0, as does an exhausted search: a
+  /// τ that failed is tried again half as often. Without it, where a feature caps τ below the
+  /// move bound's (hand, Hencky, normals:10, α 0.3: the length step at 2τ wipes out a small
+  /// patch, E_total +30%), every third step probed 2τ and was rejected.
+  void update(int rejected, bool exhausted, int grow_after, int max_level, int max_backoff = 0);
 };
 
 /// \brief The noise-floor stop (CutFlowOptions::stall_exhausted): over the last `window` records
