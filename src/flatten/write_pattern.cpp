@@ -179,7 +179,9 @@ void write_pattern_obj(const std::string& path, const FlattenResult& result,
       faces << "f";
       for (int k = 0; k < 3; ++k) {
         const Eigen::RowVector2d t = ch.uv.row(ch.disk.F(f, k));
-        std::snprintf(buf, sizeof buf, "vt %.10g %.10g\n", t[0], t[1]);
+        // Round-trip precision: with 10 digits a sliver at a layout offset of ~16 (artdemo, area
+        // ~1e-11) read back with a negative area, a flip in the file that the report did not count.
+        std::snprintf(buf, sizeof buf, "vt %.17g %.17g\n", t[0], t[1]);
         os << buf;
         faces << ' ' << ch.vertex_to_cut[ch.disk.F(f, k)] + 1 << '/' << ++vt;
       }

@@ -458,3 +458,42 @@ TEST_CASE("preview: the mesh on the left and the pattern on the right, as a PNG"
   CHECK(png.substr(png.size() - 8, 4) == "IEND");
   fs::remove_all(dir);
 }
+
+TEST_CASE("cut_mesh.obj: a thin triangle far from the origin reads back with positive area") {
+  // A sliver of area 2e-12 at y = 16 (artdemo --remesh auto: three such, area ~1e-11, read back
+  // from 10-digit vt records with a negative area, flips for uvcheck.py that the report, which
+  // tests the doubles, did not count). Written to round-trip, the file's area is the report's.
+  FlattenResult result;
+  Chart chart;
+  chart.disk.V.resize(3, 3);
+  chart.disk.V << 0, 0, 0, 0.01, 0, 0, 0.005, 4e-10, 0;
+  chart.disk.F.resize(1, 3);
+  chart.disk.F << 0, 1, 2;
+  chart.uv.resize(3, 2);
+  chart.uv << 3.25, 16, 3.26, 16, 3.255, 16.0000000004;
+  chart.vertex_to_cut = {0, 1, 2};
+  chart.face_to_cut = {0};
+  chart.boundary = {0, 1, 2};
+  result.charts.push_back(chart);
+  result.face_chart = {0};
+  const double area = 0.5 * ((chart.uv(1, 0) - chart.uv(0, 0)) * (chart.uv(2, 1) - chart.uv(0, 1)) -
+                             (chart.uv(2, 0) - chart.uv(0, 0)) * (chart.uv(1, 1) - chart.uv(0, 1)));
+  REQUIRE(area > 0);
+  const std::string dir = scratch("obj_precision");
+  write_pattern_obj(dir + "/cut_mesh.obj", result, chart.disk);
+  std::istringstream in(read(dir + "/cut_mesh.obj"));
+  std::vector<Eigen::Vector2d> vt;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("vt ", 0) == 0) {
+      std::istringstream l(line.substr(3));
+      Eigen::Vector2d t;
+      l >> t.x() >> t.y();
+      vt.push_back(t);
+    }
+  REQUIRE(vt.size() == 3);
+  const double read_back =
+      0.5 * ((vt[1].x() - vt[0].x()) * (vt[2].y() - vt[0].y()) -
+             (vt[2].x() - vt[0].x()) * (vt[1].y() - vt[0].y()));
+  CHECK(read_back == area);
+  fs::remove_all(dir);
+}
