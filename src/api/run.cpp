@@ -407,17 +407,23 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     say(options, buf);
   };
   int interrupted_written = -1;  // a stopped stage: the state its flow holds
+  bool searched = false;         // the last search returned (its path can be recorded)
   auto search = [&](const Phi& start) {
     stage_written.clear();
     stage_start = result.iterations.size();
+    searched = false;
     try {
       found = cut_to_distortion_target(tm, start, flow_opt, target, flow, on_record, on_stage);
+      searched = true;
       result.stop_reason = to_string(found.last_stop);
     } catch (const Cancelled&) {
       result.stop_reason = to_string(StopReason::Interrupted);
       if (flow) interrupted_written = static_cast<int>(stage_start) + written_record(*flow);
       return false;
     }
+    return found.last_stop != StopReason::Interrupted;
+  };
+  auto record_search = [&] {
     path.begin_object().field("predicted_target",
                               target.predicted_target > 0 ? target.predicted_target : D);
     path.key("stages").begin_array();
@@ -425,6 +431,8 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
       path.begin_object().field("alpha", s.alpha).field("iterations", s.iterations);
       path.field("stop_reason", s.stop_reason)
           .field("predicted_distortion", s.predicted_distortion);
+      if (!std::isnan(s.flattened_distortion))
+        path.field("flattened_distortion", s.flattened_distortion);
       path.field("cut_length_over_sqrt_area", s.cut_length_normalized);
       path.field("E_total", s.E_total).field("meets", s.meets);
       if (flow_opt.length_penalty.size() > 0) path.field("penalty_factor", s.penalty_factor);
@@ -432,10 +440,11 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     }
     path.end_array().field("chosen", found.chosen).field("final_alpha", found.final_alpha);
     path.end_object();
-    return found.last_stop != StopReason::Interrupted;
   };
   bool go_on = search(phi0);
   result.sqrt_area = flow->scale();
+  // From here on, warnings are the flattening's: a state flattened again drops its old ones.
+  const size_t flattening_warnings = result.warnings.size();
   finish_flow(*flow);
   if (go_on)
     written();
@@ -444,6 +453,61 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   double flattened = result.flattening ? result.flattening->metrics.area_distortion_mean_abs_log
                                        : std::numeric_limits<double>::quiet_NaN();
   double predicted = found.path.empty() ? 0.0 : found.path[found.chosen].predicted_distortion;
+  if (go_on) found.path[found.chosen].flattened_distortion = flattened;
+  if (searched) record_search();
+  // After the retargeted search: the shortest-seamed stage whose flattening meets D, not the one
+  // the lowered predicted bound picked (shortest_flattened_within()). A stage tried is rebuilt
+  // and flattened into `result`, then `result` is put back unless it is the best so far.
+  auto keep_shortest_flattened = [&](double& chosen_flattened) {
+    found.path[found.chosen].flattened_distortion = chosen_flattened;
+    int best_stage = -1;  // the stage whose flow and flattening best_* hold
+    std::unique_ptr<Flow> best_flow;
+    std::optional<Result> best_result;
+    const bool quiet = !options.verbose;
+    const int k = shortest_flattened_within(found.path, found.chosen, D, [&](int stage) {
+      std::unique_ptr<Flow> trial;
+      restore_stage(tm, flow_opt, found, stage, trial);
+      Result saved = result;
+      options.verbose = false;  // the tries' flattenings say nothing
+      result.flattening.reset();
+      result.cut_polylines.clear();
+      result.warnings.resize(flattening_warnings);
+      finish_flow(*trial);
+      options.verbose = !quiet;
+      const double f = result.flattening ? result.flattening->metrics.area_distortion_mean_abs_log
+                                         : std::numeric_limits<double>::quiet_NaN();
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "alpha %.4g: seam/sqrt(area) %.3f flattens to %.4f%s",
+                    found.path[stage].alpha, found.path[stage].cut_length_normalized, f,
+                    f <= D ? "" : " (above max_distortion)");
+      say(options, buf);
+      // Bisection: every stage that meets D has shorter seams than the one before.
+      if (f <= D) best_stage = stage, best_flow = std::move(trial), best_result = std::move(result);
+      result = std::move(saved);
+      return f;
+    });
+    if (k == found.chosen) return;
+    found.chosen = k;
+    found.final_alpha = found.path[k].alpha;
+    found.reached = found.path[k].meets;
+    if (k == best_stage) {
+      flow = std::move(best_flow);
+      result = std::move(*best_result);
+    } else {  // none met D: the least distorted, flattened once more
+      restore_stage(tm, flow_opt, found, k, flow);
+      result.flattening.reset();
+      result.cut_polylines.clear();
+      result.warnings.resize(flattening_warnings);
+      finish_flow(*flow);
+    }
+    written();
+    chosen_flattened = result.flattening->metrics.area_distortion_mean_abs_log;
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "kept alpha %.4g by its flattening: mean |log area| %.4f, seam/sqrt(area) %.3f",
+                  found.final_alpha, chosen_flattened, found.path[k].cut_length_normalized);
+    say(options, buf);
+  };
   if (go_on && result.flattening && flattened > D) {
     say(options, "flattened mean |log area| " + std::to_string(flattened) + " > " +
                      std::to_string(D) + ": searching again with a lower predicted bound");
@@ -456,10 +520,13 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     if (search(start)) {
       result.flattening.reset();
       result.cut_polylines.clear();
+      result.warnings.resize(flattening_warnings);
       finish_flow(*flow);
       written();
       flattened = result.flattening->metrics.area_distortion_mean_abs_log;
+      keep_shortest_flattened(flattened);
     }
+    if (searched) record_search();
     options = kept;
   }
   note_nucleations(result, nucleated);

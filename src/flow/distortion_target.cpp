@@ -113,8 +113,8 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
     s.cut_length_normalized = last.cut_length_normalized;
     s.E_total = last.E_total;
     // A vanished cut leaves a closed surface unflattenable: never a solution.
-    s.meets =
-        why != StopReason::CutVanished && last.crossings > 0 && s.predicted_distortion <= goal;
+    s.has_cut = why != StopReason::CutVanished && last.crossings > 0;
+    s.meets = s.has_cut && s.predicted_distortion <= goal;
     result.path.push_back(s);
     ends.push_back(out->phi());
     const auto& h = out->history();
@@ -201,18 +201,70 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
   result.chosen = chosen;
   result.final_alpha = result.path[chosen].alpha;
   result.reached = result.path[chosen].meets;
-  if (chosen != static_cast<int>(result.path.size()) - 1) {
-    // Rebuild the chosen stage's state: its level set is a redistanced distance function, so
-    // the constructor's redistancing keeps its zero set.
-    out = std::make_unique<Flow>(
-        tm, ends[chosen],
-        with_length_weight(options, result.final_alpha, result.path[chosen].penalty_factor));
-    out->evaluate();
-  }
+  result.stage_phi = std::move(ends);
+  if (chosen != static_cast<int>(result.path.size()) - 1)
+    restore_stage(tm, options, result, chosen, out);
   return result;
 }
 
 }  // namespace
+
+void restore_stage(const TriangleMesh& tm, const CutFlowOptions& options,
+                   const DistortionTargetResult& found, int k,
+                   std::unique_ptr<MultiRegionFlow>& flow) {
+  CUTFLOW_CHECK(k >= 0 && k < static_cast<int>(found.path.size()) &&
+                    found.stage_phi.size() == found.path.size(),
+                "distortion target: no such stage to restore");
+  const AlphaStage& s = found.path[static_cast<size_t>(k)];
+  // A stage's level set is a redistanced distance function, so the constructor's redistancing
+  // keeps its zero set.
+  flow = std::make_unique<MultiRegionFlow>(tm, found.stage_phi[static_cast<size_t>(k)],
+                                           with_length_weight(options, s.alpha, s.penalty_factor));
+  flow->evaluate();
+}
+
+int shortest_flattened_within(std::vector<AlphaStage>& path, int chosen, double D,
+                              const std::function<double(int)>& flatten) {
+  CUTFLOW_CHECK(chosen >= 0 && chosen < static_cast<int>(path.size()) &&
+                    !std::isnan(path[static_cast<size_t>(chosen)].flattened_distortion),
+                "distortion target: the chosen stage's flattening must be measured");
+  const AlphaStage& c = path[static_cast<size_t>(chosen)];
+  const bool chosen_meets = c.flattened_distortion <= D;
+  std::vector<int> candidates;
+  for (int k = 0; k < static_cast<int>(path.size()); ++k) {
+    const AlphaStage& p = path[static_cast<size_t>(k)];
+    if (k != chosen && p.has_cut && p.predicted_distortion <= D &&
+        (!chosen_meets || p.cut_length_normalized < c.cut_length_normalized))
+      candidates.push_back(k);
+  }
+  std::stable_sort(candidates.begin(), candidates.end(), [&](int a, int b) {
+    return path[static_cast<size_t>(a)].cut_length_normalized <
+           path[static_cast<size_t>(b)].cut_length_normalized;
+  });
+  // Bisection for the shortest candidate that meets D, about log2 of their number of
+  // flattenings; a chosen stage that meets D stands above the longest.
+  int best = chosen_meets ? chosen : -1;
+  size_t lo = 0, hi = candidates.size();
+  while (lo < hi) {
+    const size_t mid = lo + (hi - lo) / 2;
+    const int k = candidates[mid];
+    const double f = flatten(k);
+    path[static_cast<size_t>(k)].flattened_distortion = f;
+    if (f <= D) {
+      best = k;
+      hi = mid;
+    } else {
+      lo = mid + 1;
+    }
+  }
+  if (best >= 0) return best;
+  best = chosen;  // none meets D: the closest result
+  for (int k = 0; k < static_cast<int>(path.size()); ++k)
+    if (path[static_cast<size_t>(k)].flattened_distortion <
+        path[static_cast<size_t>(best)].flattened_distortion)
+      best = k;
+  return best;
+}
 
 DistortionTargetResult cut_to_distortion_target(
     const TriangleMesh& tm, const Eigen::MatrixXd& phi, const CutFlowOptions& options,

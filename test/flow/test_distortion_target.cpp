@@ -15,6 +15,7 @@
 #include "cutflow/levelset/multi_level_set.h"
 
 #include <cmath>
+#include <vector>
 
 using namespace cutflow;
 
@@ -36,6 +37,62 @@ TEST_CASE("retarget: lowers the predicted bound by the flattening's loss") {
   CHECK(retarget(0.1, 0.08, 0.12) == doctest::Approx(0.95 * 0.1 * 0.08 / 0.12));
   CHECK(retarget(0.1, 0.08, 0.06) == doctest::Approx(0.095));  // never raised
   CHECK_THROWS(retarget(0, 0.1, 0.1));
+}
+
+namespace {
+AlphaStage stage_of(double seam, double predicted, bool has_cut = true) {
+  AlphaStage s;
+  s.cut_length_normalized = seam;
+  s.predicted_distortion = predicted;
+  s.has_cut = has_cut;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("retargeted search: the shortest seams whose flattening meets D, found by bisection") {
+  // Fertility's case: the lowered bound picked the longest seams (chosen, flattened 0.090), while
+  // shorter-seamed stages flatten within D = 0.1.
+  std::vector<AlphaStage> path = {stage_of(5.0, 0.12),  stage_of(5.5, 0.08, false),
+                                  stage_of(6.0, 0.099), stage_of(7.0, 0.095),
+                                  stage_of(8.0, 0.090), stage_of(9.0, 0.085)};
+  const int chosen = 5;
+  path[chosen].flattened_distortion = 0.090;
+  const std::vector<double> flat = {0.13, 0.09, 0.105, 0.099, 0.096, 0.090};
+  std::vector<int> tried;
+  auto flatten = [&](int k) {
+    tried.push_back(k);
+    return flat[static_cast<size_t>(k)];
+  };
+  CHECK(shortest_flattened_within(path, chosen, 0.1, flatten) == 3);
+  // Candidates 2, 3, 4 (prediction within D, a cut, shorter than the chosen's): 2 flattenings.
+  CHECK(tried == std::vector<int>{3, 2});
+  CHECK(path[3].flattened_distortion == 0.099);
+  CHECK(path[2].flattened_distortion == 0.105);
+  CHECK(std::isnan(path[0].flattened_distortion));  // predicted above D: never flattened
+  CHECK(std::isnan(path[1].flattened_distortion));  // no cut
+  CHECK(std::isnan(path[4].flattened_distortion));
+
+  // The chosen stage meets D and nothing shorter can: kept, nothing flattened.
+  std::vector<AlphaStage> alone = {stage_of(4.0, 0.15), stage_of(6.0, 0.09)};
+  alone[1].flattened_distortion = 0.095;
+  tried.clear();
+  CHECK(shortest_flattened_within(alone, 1, 0.1, flatten) == 1);
+  CHECK(tried.empty());
+
+  // The chosen stage misses D: longer seams are candidates too; none meets, so the least
+  // distorted flattening is kept.
+  std::vector<AlphaStage> miss = {stage_of(6.0, 0.095), stage_of(7.0, 0.097), stage_of(8.0, 0.092)};
+  miss[1].flattened_distortion = 0.112;
+  const std::vector<double> miss_flat = {0.104, 0.112, 0.103};
+  tried.clear();
+  CHECK(shortest_flattened_within(miss, 1, 0.1, [&](int k) {
+          tried.push_back(k);
+          return miss_flat[static_cast<size_t>(k)];
+        }) == 2);
+  CHECK(tried == std::vector<int>{2});  // the longest candidate misses: so would the shorter
+  // Unmeasured chosen stage: refused.
+  std::vector<AlphaStage> unmeasured = {stage_of(6.0, 0.09)};
+  CHECK_THROWS(shortest_flattened_within(unmeasured, 0, 0.1, flatten));
 }
 
 namespace {
@@ -69,6 +126,13 @@ TEST_CASE("distortion target: the shortest seams of the stages that meet D, and 
   CHECK(r.path[0].alpha == doctest::Approx(default_length_weight(DistortionEnergy::Hencky)));
   CHECK(r.final_alpha == r.path[r.chosen].alpha);
   CHECK(flow->options().length_weight == r.final_alpha);
+  REQUIRE(r.stage_phi.size() == r.path.size());
+  // Any stage can be rebuilt from its level set: the first stage's prediction again.
+  std::unique_ptr<MultiRegionFlow> first;
+  restore_stage(s.tm, s.options, r, 0, first);
+  CHECK(first->options().length_weight == r.path[0].alpha);
+  CHECK(predicted_mean_abs_log_area(first->yamabe().u, first->cut().tm, first->yamabe().faces) ==
+        doctest::Approx(r.path[0].predicted_distortion).epsilon(0.02));
   // The returned flow is the chosen state: its own prediction and seam length.
   const double predicted =
       predicted_mean_abs_log_area(flow->yamabe().u, flow->cut().tm, flow->yamabe().faces);

@@ -8,7 +8,8 @@
 /// with scale factor u has log area ratio 2u, so the prediction is the area-weighted mean of |2u|
 /// over the cut mesh (what tools/fieldcheck.py reads from fields.ply). The caller flattens the
 /// final cut and checks the real value; when the flattening loses more than predicted it calls
-/// again with a lower `predicted_target` (see retarget()).
+/// again with a lower `predicted_target` (see retarget()), and keeps that search's
+/// shortest-seamed stage whose flattening meets D (shortest_flattened_within()).
 ///
 /// Controller (continuation on α from long seams to short): stage 0 runs the flow at
 /// alpha_start for options.max_iterations (with the flow's own stopping test). Every later stage
@@ -32,6 +33,7 @@
 #include "cutflow/flow/multi_region_flow.h"
 
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -68,7 +70,10 @@ struct AlphaStage {
   /// The record (index in the stage flow's history) of the state the stage ended on: the
   /// N-region flow's lowest E_total, the two-region flow's last; the fields above are its
   int iteration_written = 0;
-  bool meets = false;  ///< predicted_distortion ≤ the predicted target
+  bool has_cut = false;  ///< the state has a cut (not vanished): it can be flattened
+  bool meets = false;    ///< has_cut and predicted_distortion ≤ the predicted target
+  /// Mean |log area| of the stage's flattening where the caller measured it (NaN: not measured).
+  double flattened_distortion = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct DistortionTargetResult {
@@ -77,6 +82,8 @@ struct DistortionTargetResult {
   double final_alpha = 0;        ///< path[chosen].alpha
   bool reached = false;          ///< whether the chosen stage meets the predicted target
   StopReason last_stop = StopReason::MaxIterations;  ///< Interrupted ends the search at once
+  /// Each stage's final level set (input units), as path: restore_stage() rebuilds one.
+  std::vector<Eigen::MatrixXd> stage_phi;
 };
 
 /// \brief The scale s of a seam penalty during the search (weight α + s η at every α): 0.06 of
@@ -98,6 +105,31 @@ DistortionTargetResult cut_to_distortion_target(
     const DistortionTargetOptions& target, std::unique_ptr<MultiRegionFlow>& flow,
     const std::function<void(const MultiRegionRecord&)>& on_iteration = {},
     const std::function<void(const AlphaStage&)>& on_stage = {});
+
+/// \brief Rebuilds stage `k` of `found` into `flow`, evaluated: its level set at its α and
+/// penalty factor, with the `options` the search ran with.
+void restore_stage(const TriangleMesh& tm, const CutFlowOptions& options,
+                   const DistortionTargetResult& found, int k,
+                   std::unique_ptr<MultiRegionFlow>& flow);
+
+/// \brief After a retargeted search, the stage to keep by its flattening rather than its
+/// prediction: the shortest-seamed stage whose flattened mean |log area| is ≤ D.
+///
+/// Why: the retargeted bound is the prediction's stand-in for D, lowered by a margin and by the
+/// loss measured on another state, so a stage that meets it flattens well below D, with longer
+/// seams than D needs. Fertility at the defaults: the bound 0.0888 picked seam/√A 10.5 at a
+/// prediction of 0.0850, flattened 0.0899, while the stage at 9.3 (predicted 0.0918) flattens to
+/// 0.0973.
+///
+/// `path[chosen].flattened_distortion` must be measured. The candidates are the other stages
+/// with a cut whose prediction is ≤ D (a flattening measures about its prediction or more),
+/// and, when the chosen stage's flattening meets D, shorter seams than its. They are searched in
+/// order of seam length by bisection, longer seams assumed less distorted: `flatten(k)` flattens
+/// stage k and returns its mean |log area|, which is stored in path[k].flattened_distortion.
+/// Returns the shortest-seamed stage found that meets D; when none does, the least distorted
+/// flattening.
+int shortest_flattened_within(std::vector<AlphaStage>& path, int chosen, double D,
+                              const std::function<double(int)>& flatten);
 
 /// \brief The predicted target for a second search when the flattening of the first result
 /// measured `flattened` against its prediction `predicted`: the old target scaled by
