@@ -97,7 +97,10 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
     if (later) o.max_iterations = std::min(options.max_iterations, target.stage_iterations);
     if (later && out) o.line_search.start_level = out->trial_level();
     out = std::make_unique<Flow>(tm, from, o);
-    if (later && from_stage >= 0) out->set_prior_records(tails[static_cast<size_t>(from_stage)]);
+    if (later && from_stage >= 0)  // at this stage's penalty; α is re-scored by the flow
+      out->set_prior_records(with_penalty_scaled(
+          tails[static_cast<size_t>(from_stage)],
+          factor / result.path[static_cast<size_t>(from_stage)].penalty_factor));
     const StopReason why = out->run(on_iteration);
     result.last_stop = why;
     const int written = written_record(*out);
@@ -180,11 +183,15 @@ DistortionTargetResult search(const TriangleMesh& tm, const Phi& phi0,
     const double a = result.path[best].alpha;
     double factor = result.path[best].penalty_factor;
     Phi from = ends[best];
+    // Each relaxation stage continues its start stage's trajectory (issue 15: hidden from example
+    // 04's camera, rejected trials in these stages spot 7 -> 2 of 82, hand 7 -> 5 of 82).
+    int from_stage = best;
     for (int k = 0; k < target.relaxation_stages; ++k) {
       factor *= target.penalty_relaxation;
-      const AlphaStage& s = run_stage(a, factor, from, true);
+      const AlphaStage& s = run_stage(a, factor, from, true, from_stage);
       if (s.stop_reason == to_string(StopReason::Interrupted) || s.meets) break;
       from = ends.back();
+      from_stage = static_cast<int>(result.path.size()) - 1;
     }
   }
 

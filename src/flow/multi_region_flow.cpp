@@ -149,6 +149,15 @@ Eigen::VectorXd internal::multi_cut_values(const MultiCutMesh& cut, const Triang
   return out;
 }
 
+std::vector<MultiRegionRecord> with_penalty_scaled(std::vector<MultiRegionRecord> records,
+                                                   double ratio) {
+  for (MultiRegionRecord& r : records) {
+    r.E_total += (ratio - 1) * r.E_penalty;
+    r.E_penalty *= ratio;
+  }
+  return records;
+}
+
 // === the flow ====================================================================================
 
 MultiRegionFlow::MultiRegionFlow(const TriangleMesh& tm, const Eigen::MatrixXd& phi,

@@ -93,6 +93,13 @@ struct MultiRegionRecord {
   std::map<std::string, double> stages;  ///< seconds per stage
 };
 
+/// \brief `records` as a flow whose seam penalty is `ratio` times theirs scores them: E_penalty
+/// (linear in the penalty) times `ratio`, E_total changed by the difference. A distortion target
+/// search's relaxation stage (the penalty lowered by a factor) continues its start stage's
+/// trajectory with its records scored so (MultiRegionFlow::set_prior_records()).
+std::vector<MultiRegionRecord> with_penalty_scaled(std::vector<MultiRegionRecord> records,
+                                                   double ratio);
+
 class MultiRegionFlow {
  public:
   /// \param tm the input mesh (input units)
