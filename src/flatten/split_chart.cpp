@@ -222,14 +222,15 @@ struct Splitter {
   const SplitFlattenOptions& options;
   SplitFlattenResult& out;
 
+  // depth: splits above this part; counted: those of them that count toward max_depth.
   void run(const TriangleMesh& m, const std::vector<int>& v2in, const std::vector<int>& f2in,
-           int depth) {
+           int depth, int counted) {
     FlattenDiskOptions plain = options.flatten;
     plain.tutte_fallback = false;
     FlattenDiskResult r = flatten_disk(m, plain);
     const bool ok = r.flipped_triangles == 0 && r.boundary_simple;
     const int pieces_if_split = static_cast<int>(out.pieces.size()) + 2;
-    if (!ok && depth < options.max_depth && pieces_if_split <= options.max_pieces) {
+    if (!ok && pieces_if_split <= options.max_pieces) {
       const Graph g = build_graph(m, r.boundary);
       const std::vector<int> path = split_path(m, r, g);
       if (path.size() >= 2) {
@@ -239,7 +240,15 @@ struct Splitter {
           std::vector<int> vm[2], fm[2];
           TriangleMesh sub[2] = {sub_mesh(m, side, 0, vm[0], fm[0]),
                                  sub_mesh(m, side, 1, vm[1], fm[1])};
-          if (is_disk(sub[0]) && is_disk(sub[1])) {
+          // A split that only shaves off a sliver (under 2% of the faces: a boundary crossing at
+          // a corner or a thin tongue of the cut) does not count toward max_depth, so the part's
+          // real failure still gets its splits. artdemo_nonmanifold --remesh auto: a 2,057-face
+          // patch spent its 8 splits on pieces of 1-16 faces and ended as a 1,490-face Tutte
+          // circle of mean |log area| 1.68, 0.147 of the input's 0.340. Every split makes both
+          // parts smaller and max_pieces still bounds them.
+          const bool shaved =
+              50 * std::min(sub[0].num_faces(), sub[1].num_faces()) < m.num_faces();
+          if ((shaved || counted < options.max_depth) && is_disk(sub[0]) && is_disk(sub[1])) {
             double len = 0;
             for (size_t k = 0; k + 1 < path.size(); ++k) {
               out.split_edges.push_back({v2in[path[k]], v2in[path[k + 1]]});
@@ -259,7 +268,7 @@ struct Splitter {
               std::vector<int> v2(vm[s].size()), f2(fm[s].size());
               for (size_t i = 0; i < vm[s].size(); ++i) v2[i] = v2in[vm[s][i]];
               for (size_t i = 0; i < fm[s].size(); ++i) f2[i] = f2in[fm[s][i]];
-              run(sub[s], v2, f2, depth + 1);
+              run(sub[s], v2, f2, depth + 1, counted + (shaved ? 0 : 1));
             }
             return;
           }
@@ -341,7 +350,7 @@ SplitFlattenResult flatten_disk_split(const TriangleMesh& disk,
   std::vector<int> v2in(disk.num_vertices()), f2in(disk.num_faces());
   for (int i = 0; i < disk.num_vertices(); ++i) v2in[i] = i;
   for (int f = 0; f < disk.num_faces(); ++f) f2in[f] = f;
-  Splitter{options, out}.run(disk, v2in, f2in, 0);
+  Splitter{options, out}.run(disk, v2in, f2in, 0, 0);
   return out;
 }
 

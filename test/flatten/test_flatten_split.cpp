@@ -16,6 +16,7 @@
 #include "cutflow/mesh/load_mesh.h"
 #include "cutflow/mesh/mesh_conversion.h"
 #include "cutflow/solve/yamabe.h"
+#include "support/mesh_generators.h"
 #include "support/test_paths.h"
 
 #include <cmath>
@@ -295,4 +296,53 @@ TEST_CASE("flatten split: spot after the default two-region flow has no fallback
   }
   MESSAGE("spot defaults: " << fr.charts.size() << " charts, " << off << " off their expectation, "
                             << flatten_warning(fr));
+}
+
+TEST_CASE("flatten split: a split that only shaves off a sliver does not use up max_depth") {
+  // A flat 30 x 30 grid (1,800 faces) with a ruffled fan of 12 triangles at its corner
+  // (0, 0): the fan winds 1.95 pi around the corner on a slow helix, so the corner's angle sum
+  // is 2.45 pi and the flat image of the fan overlaps the grid. Splitting the fan off (under 2%
+  // of the faces) is a shave: allowed even at max_depth 0, where no split at all used to be, and
+  // the whole disk was one Tutte circle (artdemo: 8 shaves of 1-16 faces used up the depth and a
+  // 1,490-face part fell back to a circle at mean |log area| 1.68).
+  const int n = 30;
+  TriangleMesh tm = test::grid_mesh(n, n, [&](double s, double t) {
+    return Eigen::Vector3d(n * s, n * t, 0);
+  });
+  const int corner = 0, along_x = n + 1;  // vertex (i, j) is i * (n + 1) + j: (0,0) and (1,0)
+  REQUIRE(tm.V.row(along_x).isApprox(Eigen::RowVector3d(1, 0, 0)));
+  const int k = 12, first = tm.num_vertices(), faces = tm.num_faces();
+  tm.V.conservativeResize(first + k, 3);
+  tm.F.conservativeResize(faces + k, 3);
+  const double sweep = 1.95 * M_PI;
+  for (int i = 1; i <= k; ++i) {
+    const double theta = -sweep * i / k;  // clockwise from the x axis, below the grid
+    tm.V.row(first + i - 1) << std::cos(theta), std::sin(theta), 0.2 * i / k;
+  }
+  for (int i = 0; i < k; ++i) {
+    const int a = i == 0 ? along_x : first + i - 1, b = first + i;
+    tm.F.row(faces + i) << corner, b, a;  // counter-clockwise seen from +z, like the grid's
+  }
+  REQUIRE(euler_characteristic(tm) == 1);
+  REQUIRE(boundary_loops(tm).size() == 1);
+  FlattenDiskOptions o;
+  o.tutte_fallback = false;
+  const FlattenDiskResult whole = flatten_disk(tm, o);
+  REQUIRE_FALSE((whole.boundary_simple && whole.flipped_triangles == 0));
+  SplitFlattenOptions so;
+  so.max_depth = 0;
+  const SplitFlattenResult r = flatten_disk_split(tm, so);
+  REQUIRE(r.pieces.size() >= 2);
+  // The grid's part: a conformal map, not a fallback, and nearly isometric (it is flat).
+  const FlatPiece* big = &r.pieces[0];
+  for (const FlatPiece& p : r.pieces)
+    if (p.disk.num_faces() > big->disk.num_faces()) big = &p;
+  CHECK(big->disk.num_faces() >= faces - 36);
+  CHECK(big->flat.method == FlattenMethod::Harmonic);
+  CHECK(big->flat.flipped_triangles == 0);
+  CHECK(big->flat.boundary_simple);
+  Eigen::MatrixXd corners(3 * big->disk.num_faces(), 2);
+  for (int f = 0; f < big->disk.num_faces(); ++f)
+    for (int c = 0; c < 3; ++c) corners.row(3 * f + c) = big->flat.uv.row(big->disk.F(f, c));
+  CHECK(distortion_metrics(big->disk, corners).area_distortion_mean_abs_log < 0.05);
 }

@@ -28,7 +28,9 @@ namespace cutflow {
 /// \brief Parameters of flatten_disk_split().
 struct SplitFlattenOptions {
   FlattenDiskOptions flatten;  ///< per part; its tutte_fallback applies to the leaves only
-  int max_depth = 8;           ///< splits along one branch of the recursion
+  /// Splits along one branch of the recursion, not counting those that cut off under 2% of the
+  /// part's faces (a corner or a thin tongue: the part's own failure is still to be split).
+  int max_depth = 8;
   int max_pieces = 64;         ///< total parts of one disk
 };
 
