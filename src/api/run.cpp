@@ -35,6 +35,7 @@
 #include <cstdio>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -433,6 +434,8 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
           .field("predicted_distortion", s.predicted_distortion);
       if (!std::isnan(s.flattened_distortion))
         path.field("flattened_distortion", s.flattened_distortion);
+      if (!std::isnan(s.flattened_seam))
+        path.field("flattened_seam_over_sqrt_area", s.flattened_seam);
       path.field("cut_length_over_sqrt_area", s.cut_length_normalized);
       path.field("E_total", s.E_total).field("meets", s.meets);
       if (flow_opt.length_penalty.size() > 0) path.field("penalty_factor", s.penalty_factor);
@@ -453,16 +456,21 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   double flattened = result.flattening ? result.flattening->metrics.area_distortion_mean_abs_log
                                        : std::numeric_limits<double>::quiet_NaN();
   double predicted = found.path.empty() ? 0.0 : found.path[found.chosen].predicted_distortion;
-  if (go_on) found.path[found.chosen].flattened_distortion = flattened;
+  if (go_on && result.flattening) {
+    found.path[found.chosen].flattened_distortion = flattened;
+    found.path[found.chosen].flattened_seam =
+        result.flattening->metrics.seam_length / result.sqrt_area;
+  }
   if (searched) record_search();
   // After the retargeted search: the shortest-seamed stage whose flattening meets D, not the one
   // the lowered predicted bound picked (shortest_flattened_within()). A stage tried is rebuilt
   // and flattened into `result`, then `result` is put back unless it is the best so far.
   auto keep_shortest_flattened = [&](double& chosen_flattened) {
     found.path[found.chosen].flattened_distortion = chosen_flattened;
-    int best_stage = -1;  // the stage whose flow and flattening best_* hold
-    std::unique_ptr<Flow> best_flow;
-    std::optional<Result> best_result;
+    found.path[found.chosen].flattened_seam =
+        result.flattening->metrics.seam_length / result.sqrt_area;
+    // The stages tried whose flattening met D: their flows and flattened results.
+    std::map<int, std::pair<std::unique_ptr<Flow>, Result>> met;
     const bool quiet = !options.verbose;
     const int k = shortest_flattened_within(found.path, found.chosen, D, [&](int stage) {
       std::unique_ptr<Flow> trial;
@@ -474,15 +482,19 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
       result.warnings.resize(flattening_warnings);
       finish_flow(*trial);
       options.verbose = !quiet;
-      const double f = result.flattening ? result.flattening->metrics.area_distortion_mean_abs_log
-                                         : std::numeric_limits<double>::quiet_NaN();
+      StageFlattening f{std::numeric_limits<double>::quiet_NaN(),
+                        std::numeric_limits<double>::quiet_NaN()};
+      if (result.flattening)
+        f = {result.flattening->metrics.area_distortion_mean_abs_log,
+             result.flattening->metrics.seam_length / result.sqrt_area};
       char buf[200];
-      std::snprintf(buf, sizeof buf, "alpha %.4g: seam/sqrt(area) %.3f flattens to %.4f%s",
-                    found.path[stage].alpha, found.path[stage].cut_length_normalized, f,
-                    f <= D ? "" : " (above max_distortion)");
+      std::snprintf(buf, sizeof buf,
+                    "alpha %.4g: seam/sqrt(area) %.3f flattens to %.4f, seam/sqrt(area) %.3f%s",
+                    found.path[stage].alpha, found.path[stage].cut_length_normalized,
+                    f.distortion, f.seam, f.distortion <= D ? "" : " (above max_distortion)");
       say(options, buf);
-      // Bisection: every stage that meets D has shorter seams than the one before.
-      if (f <= D) best_stage = stage, best_flow = std::move(trial), best_result = std::move(result);
+      if (f.distortion <= D)
+        met.emplace(stage, std::make_pair(std::move(trial), std::move(result)));
       result = std::move(saved);
       return f;
     });
@@ -490,9 +502,9 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     found.chosen = k;
     found.final_alpha = found.path[k].alpha;
     found.reached = found.path[k].meets;
-    if (k == best_stage) {
-      flow = std::move(best_flow);
-      result = std::move(*best_result);
+    if (const auto m = met.find(k); m != met.end()) {
+      flow = std::move(m->second.first);
+      result = std::move(m->second.second);
     } else {  // none met D: the least distorted, flattened once more
       restore_stage(tm, flow_opt, found, k, flow);
       result.flattening.reset();
@@ -505,7 +517,7 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     char buf[200];
     std::snprintf(buf, sizeof buf,
                   "kept alpha %.4g by its flattening: mean |log area| %.4f, seam/sqrt(area) %.3f",
-                  found.final_alpha, chosen_flattened, found.path[k].cut_length_normalized);
+                  found.final_alpha, chosen_flattened, found.path[k].flattened_seam);
     say(options, buf);
   };
   if (go_on && result.flattening && flattened > D) {

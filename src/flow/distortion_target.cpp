@@ -231,9 +231,10 @@ void restore_stage(const TriangleMesh& tm, const CutFlowOptions& options,
 }
 
 int shortest_flattened_within(std::vector<AlphaStage>& path, int chosen, double D,
-                              const std::function<double(int)>& flatten) {
+                              const std::function<StageFlattening(int)>& flatten) {
   CUTFLOW_CHECK(chosen >= 0 && chosen < static_cast<int>(path.size()) &&
-                    !std::isnan(path[static_cast<size_t>(chosen)].flattened_distortion),
+                    !std::isnan(path[static_cast<size_t>(chosen)].flattened_distortion) &&
+                    !std::isnan(path[static_cast<size_t>(chosen)].flattened_seam),
                 "distortion target: the chosen stage's flattening must be measured");
   const AlphaStage& c = path[static_cast<size_t>(chosen)];
   const bool chosen_meets = c.flattened_distortion <= D;
@@ -250,19 +251,24 @@ int shortest_flattened_within(std::vector<AlphaStage>& path, int chosen, double 
   });
   // Bisection for the shortest candidate that meets D, about log2 of their number of
   // flattenings; a chosen stage that meets D stands above the longest.
-  int best = chosen_meets ? chosen : -1;
   size_t lo = 0, hi = candidates.size();
   while (lo < hi) {
     const size_t mid = lo + (hi - lo) / 2;
-    const int k = candidates[mid];
-    const double f = flatten(k);
-    path[static_cast<size_t>(k)].flattened_distortion = f;
-    if (f <= D) {
-      best = k;
+    AlphaStage& p = path[static_cast<size_t>(candidates[mid])];
+    const StageFlattening f = flatten(candidates[mid]);
+    p.flattened_distortion = f.distortion;
+    p.flattened_seam = f.seam;
+    if (f.distortion <= D)
       hi = mid;
-    } else {
+    else
       lo = mid + 1;
-    }
+  }
+  int best = -1;  // of the flattenings that meet D, the shortest seam
+  for (int k = 0; k < static_cast<int>(path.size()); ++k) {
+    const AlphaStage& p = path[static_cast<size_t>(k)];
+    if (p.flattened_distortion <= D &&
+        (best < 0 || p.flattened_seam < path[static_cast<size_t>(best)].flattened_seam))
+      best = k;
   }
   if (best >= 0) return best;
   best = chosen;  // none meets D: the closest result

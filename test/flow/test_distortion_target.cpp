@@ -51,30 +51,46 @@ AlphaStage stage_of(double seam, double predicted, bool has_cut = true) {
 
 TEST_CASE("retargeted search: the shortest seams whose flattening meets D, found by bisection") {
   // Fertility's case: the lowered bound picked the longest seams (chosen, flattened 0.090), while
-  // shorter-seamed stages flatten within D = 0.1.
+  // shorter-seamed stages flatten within D = 0.1. A flattening's seam is the stage's plus its
+  // cuts to disks (here 0.5, but 1.5 for stage 3).
   std::vector<AlphaStage> path = {stage_of(5.0, 0.12),  stage_of(5.5, 0.08, false),
                                   stage_of(6.0, 0.099), stage_of(7.0, 0.095),
                                   stage_of(8.0, 0.090), stage_of(9.0, 0.085)};
   const int chosen = 5;
   path[chosen].flattened_distortion = 0.090;
+  path[chosen].flattened_seam = 9.5;
   const std::vector<double> flat = {0.13, 0.09, 0.105, 0.099, 0.096, 0.090};
+  std::vector<double> extra = {0.5, 0.5, 0.5, 0.5, 0.5, 0.5};
   std::vector<int> tried;
   auto flatten = [&](int k) {
     tried.push_back(k);
-    return flat[static_cast<size_t>(k)];
+    const auto i = static_cast<size_t>(k);
+    return StageFlattening{flat[i], path[i].cut_length_normalized + extra[i]};
   };
   CHECK(shortest_flattened_within(path, chosen, 0.1, flatten) == 3);
   // Candidates 2, 3, 4 (prediction within D, a cut, shorter than the chosen's): 2 flattenings.
   CHECK(tried == std::vector<int>{3, 2});
   CHECK(path[3].flattened_distortion == 0.099);
+  CHECK(path[3].flattened_seam == 7.5);
   CHECK(path[2].flattened_distortion == 0.105);
   CHECK(std::isnan(path[0].flattened_distortion));  // predicted above D: never flattened
   CHECK(std::isnan(path[1].flattened_distortion));  // no cut
   CHECK(std::isnan(path[4].flattened_distortion));
 
+  // The output's seam decides between the flattenings that meet D: stage 3's cuts to disks make
+  // it longer than the chosen stage's.
+  for (AlphaStage& st : path) st.flattened_distortion = st.flattened_seam = NAN;
+  path[chosen].flattened_distortion = 0.090;
+  path[chosen].flattened_seam = 9.5;
+  extra[3] = 3.0;
+  tried.clear();
+  CHECK(shortest_flattened_within(path, chosen, 0.1, flatten) == chosen);
+  CHECK(tried == std::vector<int>{3, 2});
+
   // The chosen stage meets D and nothing shorter can: kept, nothing flattened.
   std::vector<AlphaStage> alone = {stage_of(4.0, 0.15), stage_of(6.0, 0.09)};
   alone[1].flattened_distortion = 0.095;
+  alone[1].flattened_seam = 6.5;
   tried.clear();
   CHECK(shortest_flattened_within(alone, 1, 0.1, flatten) == 1);
   CHECK(tried.empty());
@@ -83,11 +99,12 @@ TEST_CASE("retargeted search: the shortest seams whose flattening meets D, found
   // distorted flattening is kept.
   std::vector<AlphaStage> miss = {stage_of(6.0, 0.095), stage_of(7.0, 0.097), stage_of(8.0, 0.092)};
   miss[1].flattened_distortion = 0.112;
+  miss[1].flattened_seam = 7.5;
   const std::vector<double> miss_flat = {0.104, 0.112, 0.103};
   tried.clear();
   CHECK(shortest_flattened_within(miss, 1, 0.1, [&](int k) {
           tried.push_back(k);
-          return miss_flat[static_cast<size_t>(k)];
+          return StageFlattening{miss_flat[static_cast<size_t>(k)], 8.5};
         }) == 2);
   CHECK(tried == std::vector<int>{2});  // the longest candidate misses: so would the shorter
   // Unmeasured chosen stage: refused.

@@ -72,8 +72,10 @@ struct AlphaStage {
   int iteration_written = 0;
   bool has_cut = false;  ///< the state has a cut (not vanished): it can be flattened
   bool meets = false;    ///< has_cut and predicted_distortion ≤ the predicted target
-  /// Mean |log area| of the stage's flattening where the caller measured it (NaN: not measured).
+  /// Mean |log area| of the stage's flattening where the caller measured it (NaN: not measured),
+  /// and that flattening's seam/√A (its charts' cut, with the cuts to disks it adds).
   double flattened_distortion = std::numeric_limits<double>::quiet_NaN();
+  double flattened_seam = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct DistortionTargetResult {
@@ -117,19 +119,23 @@ void restore_stage(const TriangleMesh& tm, const CutFlowOptions& options,
 ///
 /// Why: the retargeted bound is the prediction's stand-in for D, lowered by a margin and by the
 /// loss measured on another state, so a stage that meets it flattens well below D, with longer
-/// seams than D needs. Fertility at the defaults: the bound 0.0888 picked seam/√A 10.5 at a
-/// prediction of 0.0850, flattened 0.0899, while the stage at 9.3 (predicted 0.0918) flattens to
-/// 0.0973.
+/// seams than D needs. Fertility at the defaults (69f99fe): the bound 0.0888 picked seam/√A 10.5
+/// at a prediction of 0.0850, flattened 0.0899, while the stage at 9.3 (predicted 0.0918)
+/// flattens to 0.0973.
 ///
-/// `path[chosen].flattened_distortion` must be measured. The candidates are the other stages
-/// with a cut whose prediction is ≤ D (a flattening measures about its prediction or more),
-/// and, when the chosen stage's flattening meets D, shorter seams than its. They are searched in
-/// order of seam length by bisection, longer seams assumed less distorted: `flatten(k)` flattens
-/// stage k and returns its mean |log area|, which is stored in path[k].flattened_distortion.
-/// Returns the shortest-seamed stage found that meets D; when none does, the least distorted
-/// flattening.
+/// `path[chosen]`'s flattening must be measured. The candidates are the other stages with a cut
+/// whose prediction is ≤ D (a flattening measures about its prediction or more), and, when the
+/// chosen stage's flattening meets D, shorter seams than its. They are searched in order of seam
+/// length by bisection, longer seams assumed less distorted: `flatten(k)` flattens stage k and
+/// returns its mean |log area| and seam/√A, stored in path[k]. Returns, of the stages flattened,
+/// the one whose flattening meets D with the shortest seam (the output's: the flattening's cuts
+/// to disks differ between stages); when none meets D, the least distorted.
+struct StageFlattening {
+  double distortion = 0;  ///< mean |log area|
+  double seam = 0;        ///< seam/√A
+};
 int shortest_flattened_within(std::vector<AlphaStage>& path, int chosen, double D,
-                              const std::function<double(int)>& flatten);
+                              const std::function<StageFlattening(int)>& flatten);
 
 /// \brief The predicted target for a second search when the flattening of the first result
 /// measured `flattened` against its prediction `predicted`: the old target scaled by
