@@ -430,6 +430,13 @@ class SizingRemesher {
     if (top_side_fixed && !across) return false;
     if (bottom_side_fixed && !across) return false;
     if (m_.number_of_faces() <= 4) return false;
+    // What the link condition lets through but collapse_edge cannot do: an interior end of
+    // degree 2 (its two faces share both their other edges, and would become one face glued to
+    // itself). It corrupts the halfedge structure, and a later collapse never ends: one 1,547-face
+    // peterbilt_truck part, remeshed alone with the truck's diagonal, hung so in the loop's
+    // collapses (collapse_edge -> join_face).
+    auto flap = [&](VertexIndex v) { return m_.degree(v) <= 2 && !on_border(v); };
+    if (flap(v0) || flap(v1)) return false;
     if (!CGAL::Euler::does_satisfy_link_condition(e, m_)) return false;
     if (leaves_an_ear(h) || leaves_an_ear(m_.opposite(h))) return false;
     // A line vertex: its other line neighbour w; the new line segment v1-w must stay within the
