@@ -431,6 +431,17 @@ TEST_CASE("adaptive remesh: oak_chair (17% slivers) ends with every face at aspe
 // split: peterbilt 9,340 -> 4,407 faces above 10 before splitting, still the face limit, 1,395 at
 // the end. Terminal-edge (LEPP) splits only, and a collapse pass after each split pass: both
 // still at the face limit.
+// Zipping before the splits, measured on 69f99fe (not landed): corner merges closer than the
+// chord error, caps narrower than it mended, and a merge allowed to lengthen an edge by its own
+// length, with the one-split-pass loop. The bar's 0.3-wide sides and ends zip (16 -> 8 faces: a
+// flat two-sided 1520 x 6.1 sheet, both sides on the same vertices), but on that sheet a side's
+// good diagonal is refused whenever the other side has that edge already, and the last cross edge
+// fails the link condition unless a diagonal is flipped first (bar 1,574 faces, 13 above 10;
+// with strip diagonals left unsplit 2,426 faces, 1 above 10). On peterbilt: 9,340 -> 2,915
+// faces above 10 before splitting, 42 s, no face limit, but 2,467 above 10 at the end (nearly
+// all narrower than the chord error, their zips refused by the link condition in the cleanup);
+// 695 in 38 s without the lengthening, 12,215 and 14,619 with the flips and the unsplit strip
+// diagonals (the strip rounds then reach 310k-333k faces).
 TEST_CASE("adaptive remesh: peterbilt's thin bar ends with every face at aspect ratio <= 10" *
           doctest::skip()) {
   const TriangleMesh in = thin_bar(1520, 6.1, 0.3);
