@@ -448,6 +448,12 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   result.sqrt_area = flow->scale();
   // From here on, warnings are the flattening's: a state flattened again drops its old ones.
   const size_t flattening_warnings = result.warnings.size();
+  auto flatten_again = [&](Flow& f) {
+    result.flattening.reset();
+    result.cut_polylines.clear();
+    result.warnings.resize(flattening_warnings);
+    finish_flow(f);
+  };
   finish_flow(*flow);
   if (go_on)
     written();
@@ -477,10 +483,7 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
       restore_stage(tm, flow_opt, found, stage, trial);
       Result saved = result;
       options.verbose = false;  // the tries' flattenings say nothing
-      result.flattening.reset();
-      result.cut_polylines.clear();
-      result.warnings.resize(flattening_warnings);
-      finish_flow(*trial);
+      flatten_again(*trial);
       options.verbose = !quiet;
       StageFlattening f{std::numeric_limits<double>::quiet_NaN(),
                         std::numeric_limits<double>::quiet_NaN()};
@@ -507,10 +510,7 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
       result = std::move(m->second.second);
     } else {  // none met D: the least distorted, flattened once more
       restore_stage(tm, flow_opt, found, k, flow);
-      result.flattening.reset();
-      result.cut_polylines.clear();
-      result.warnings.resize(flattening_warnings);
-      finish_flow(*flow);
+      flatten_again(*flow);
     }
     written();
     chosen_flattened = result.flattening->metrics.area_distortion_mean_abs_log;
@@ -530,10 +530,7 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
     const Phi start = flow->phi();
     const Options kept = options;
     if (search(start)) {
-      result.flattening.reset();
-      result.cut_polylines.clear();
-      result.warnings.resize(flattening_warnings);
-      finish_flow(*flow);
+      flatten_again(*flow);
       written();
       flattened = result.flattening->metrics.area_distortion_mean_abs_log;
       keep_shortest_flattened(flattened);
