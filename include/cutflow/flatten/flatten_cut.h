@@ -43,7 +43,7 @@ struct FlattenOptions {
   /// Split a disk whose conformal map flips or overlaps itself (flatten_disk_split()); off: one
   /// chart per patch, flatten_disk()'s Tutte fallback directly.
   bool split_charts = true;
-  int max_split_depth = 8;  ///< SplitFlattenOptions::max_depth
+  int max_split_depth = SplitFlattenOptions{}.max_depth;  ///< SplitFlattenOptions::max_depth
   /// FlattenMap::Isometric only: glue_charts() after the charts are flattened (`--glue`).
   bool glue = false;
   GlueChartsOptions glue_options;  ///< its bound and parameters

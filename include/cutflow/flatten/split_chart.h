@@ -30,7 +30,10 @@ struct SplitFlattenOptions {
   FlattenDiskOptions flatten;  ///< per part; its tutte_fallback applies to the leaves only
   /// Splits along one branch of the recursion, not counting those that cut off under 2% of the
   /// part's faces (a corner or a thin tongue: the part's own failure is still to be split).
-  int max_depth = 8;
+  /// 16, not 8: on artdemo_nonmanifold's input (`--remesh auto`) 8 ran out on a genus-2 patch
+  /// whose splits mostly cut off small pieces, and 7 charts fell back to Tutte circles (4 with
+  /// 16). max_pieces bounds the work either way.
+  int max_depth = 16;
   int max_pieces = 64;         ///< total parts of one disk
 };
 
