@@ -32,6 +32,10 @@ inline constexpr double kDefaultMaxDistortion = 0.1;
 inline constexpr const char* kDefaultInit = "normals:8";
 /// Options::nucleation when unset (trials per flow; 0: off).
 inline constexpr int kDefaultNucleation = 0;
+/// Options::preprocessing.remesh by default (the CLI's and `cutflow batch`'s too): remesh
+/// adaptively only a poor triangulation (over 1% slivers); report.json input.remesh_decision
+/// says whether and why.
+inline constexpr const char* kDefaultRemesh = "auto";
 
 /// \brief Everything a run takes; the defaults are the CLI's. Field names are report.json's
 /// `options`; README.md maps each CLI flag to its field.
@@ -109,10 +113,11 @@ struct Options {
   double symmetry_tolerance = 1;  ///< auto: largest mirror residual accepted, mean edge lengths
   int threads = 1;                ///< BLAS threads (1: byte-identical everywhere)
   struct Preprocessing {
-    /// "none" (the default) | "auto": adaptive remeshing only when more than 1% of the faces are
-    /// slivers (aspect ratio > 20) | "adaptive[:TOL]" (TOL: chord error / bbox diagonal, default
-    /// 1e-3) | a number: uniform isotropic remeshing to that × the mean edge length
-    std::string remesh = "none";
+    /// "auto" (the default, kDefaultRemesh): adaptive remeshing only when more than 1% of the
+    /// faces are slivers (aspect ratio > 20), a clean mesh is left as it is | "none" |
+    /// "adaptive[:TOL]" (TOL: chord error / bbox diagonal, default 1e-3) | a number: uniform
+    /// isotropic remeshing to that × the mean edge length
+    std::string remesh = kDefaultRemesh;
     /// adaptive: the edge-length range as fractions of the bbox diagonal; unset: 0.002, 0.03
     std::optional<std::array<double, 2>> remesh_size;
     double feature_angle = 60;  ///< adaptive: dihedral angle (degrees) above which an edge is kept

@@ -76,11 +76,38 @@ void record_input_quality(const Mesh& mesh, Result& result) {
   result.input_warnings = quality.warnings;  // said by preprocess(), once it knows what it did
 }
 
+AutoRemeshDecision decide_auto_remesh(const TriangleMesh& tm, const Options& options) {
+  AutoRemeshDecision d;
+  const MeshQualityReport q = assess_mesh_quality(tm);
+  d.slivers = q.slivers;
+  d.faces = q.faces;
+  d.sliver_fraction = q.faces > 0 ? static_cast<double>(q.slivers) / q.faces : 0;
+  d.names_input_vertices = options.init.rfind("labels:", 0) == 0 || uses_density_file(options);
+  d.remesh = !d.names_input_vertices && d.sliver_fraction > kAutoSliverFraction;
+  char reason[240];
+  if (d.names_input_vertices)
+    std::snprintf(reason, sizeof reason,
+                  "not remeshed: labels: or --density FILE name the input's vertices");
+  else
+    std::snprintf(reason, sizeof reason,
+                  "%s: %ld of %ld faces (%.2f%%) are slivers (aspect ratio > %g), %s 1%%",
+                  d.remesh ? "remeshed adaptively" : "not remeshed", q.slivers, q.faces,
+                  100 * d.sliver_fraction, q.sliver_aspect, d.remesh ? "above" : "at most");
+  d.reason = reason;
+  JsonWriter j;
+  j.begin_object().field("mode", "auto").field("remeshed", d.remesh).field("slivers", q.slivers);
+  j.field("faces", q.faces).field("sliver_fraction", d.sliver_fraction);
+  j.field("threshold", kAutoSliverFraction).field("reason", d.reason).end_object();
+  d.json = j.str();
+  return d;
+}
+
 namespace {
 
 // The input's quality warnings (the first `count` of Result::input_warnings) on stderr. Their
 // remedy "consider --remesh" is replaced by what was done when the flow runs on a remesh, e.g.
-// "; remeshed adaptively (--remesh auto): 5140 faces, max aspect ratio 9.83".
+// "; remeshed adaptively (--remesh auto): 5140 faces, max aspect ratio 9.83", or by why --remesh
+// auto kept the input.
 void say_input_warnings(Result& result, size_t count, const std::string& done) {
   static const std::string kRemedy = "; consider --remesh";
   for (size_t i = 0; i < count && i < result.input_warnings.size(); ++i) {
@@ -107,39 +134,27 @@ TriangleMesh preprocess(const Mesh& mesh, Result& result) {
 namespace {
 
 // preprocess() but for the input's quality warnings; *done says what became of a poor
-// triangulation (empty when the flow runs on the input's own).
+// triangulation (empty when the flow runs on the input's own, unless --remesh auto chose so).
 TriangleMesh preprocess_quietly(const Mesh& mesh, Result& result, std::string* done) {
   const Options::Preprocessing& pre = result.options.preprocessing;
   TriangleMesh tm = to_triangle_mesh(mesh);
   RemeshSpec spec = parse_remesh_spec(pre.remesh);
   const bool automatic = spec.kind == RemeshSpec::Kind::Auto;
   if (automatic) {  // adaptive only on a poor triangulation (issue 21)
-    constexpr double kAutoSliverFraction = 0.01;
-    const MeshQualityReport q = assess_mesh_quality(tm);
-    const double fraction = q.faces > 0 ? static_cast<double>(q.slivers) / q.faces : 0;
-    const bool labels = result.options.init.rfind("labels:", 0) == 0 ||
-                        uses_density_file(result.options);  // a density file names them too
-    const bool remesh = !labels && fraction > kAutoSliverFraction;
-    char reason[240];
-    if (labels)
-      std::snprintf(reason, sizeof reason,
-                    "not remeshed: labels: or --density FILE name the input's vertices");
-    else
-      std::snprintf(reason, sizeof reason,
-                    "%s: %ld of %ld faces (%.2f%%) are slivers (aspect ratio > %g), %s 1%%",
-                    remesh ? "remeshed adaptively" : "not remeshed", q.slivers, q.faces,
-                    100 * fraction, q.sliver_aspect, remesh ? "above" : "at most");
-    JsonWriter d;
-    d.begin_object().field("mode", "auto").field("remeshed", remesh).field("slivers", q.slivers);
-    d.field("faces", q.faces).field("sliver_fraction", fraction);
-    d.field("threshold", kAutoSliverFraction).field("reason", std::string(reason)).end_object();
-    result.remesh_decision_json = d.str();
-    if (remesh) {
-      say(result.options, std::string("--remesh auto: ") + reason);
-      result.notes.push_back(std::string("--remesh auto: ") + reason +
-                             " (--remesh none keeps the input)");
+    const AutoRemeshDecision d = decide_auto_remesh(tm, result.options);
+    result.remesh_decision_json = d.json;
+    if (d.remesh) {
+      say(result.options, "--remesh auto: " + d.reason);
+      result.notes.push_back("--remesh auto: " + d.reason + " (--remesh none keeps the input)");
+    } else if (!d.names_input_vertices) {  // "consider --remesh" would be what the run did
+      char kept[160];
+      std::snprintf(kept, sizeof kept,
+                    "--remesh auto keeps it (%.2f%% slivers, at most 1%%); consider --remesh "
+                    "adaptive",
+                    100 * d.sliver_fraction);
+      *done = kept;
     }
-    spec.kind = remesh ? RemeshSpec::Kind::Adaptive : RemeshSpec::Kind::None;
+    spec.kind = d.remesh ? RemeshSpec::Kind::Adaptive : RemeshSpec::Kind::None;
     spec.value = AdaptiveRemeshOptions{}.tolerance;
   }
   if (spec.kind == RemeshSpec::Kind::None && !pre.refine_curvature) return tm;

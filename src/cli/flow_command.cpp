@@ -61,8 +61,9 @@ const std::vector<CliOption> kFlowOptions = with_output_options({
      "plane:NX,NY,NZ,D | plane-per-component (two regions: a plane through the "
      "centroid, normal to the longest axis, one per connected component)"},
     {"--remesh", "MODE",
-     "none (default) | auto (adaptive remeshing when over 1% of the faces are "
-     "slivers, aspect ratio > 20) | adaptive[:TOL] (edge length from the curvature, "
+     "auto (default: adaptive remeshing only when over 1% of the faces are "
+     "slivers, aspect ratio > 20; a clean mesh is left as it is) | none (the input's "
+     "own triangulation) | adaptive[:TOL] (edge length from the curvature, "
      "chord error TOL x the bbox diagonal, default 1e-3; sharp edges and the "
      "boundary kept) | a number T (uniform, T x the mean edge length); the "
      "outputs go back on the input (--output-on)"},
@@ -169,9 +170,11 @@ const char* kFlowDescription =
     "labels), preview.png, report.html (open it in a browser: 3D view, pattern, plots, summary;\n"
     "offline) and fields.ply (per-vertex phi or region, and u). Weights are dimensionless: the\n"
     "surface is scaled to unit area internally; lengths in the report are in input units.\n"
-    "When remeshed (--remesh auto does so only on a poor triangulation; report.json\n"
-    "input.remesh_decision says why) or with --refine-curvature, the flow runs on the\n"
-    "preprocessed surface (report.json input.remeshed gives the counts before and after); by\n"
+    "A poor triangulation (over 1% slivers, as CAD exports have) is remeshed adaptively first\n"
+    "(--remesh auto, the default; --remesh none keeps the input's own; report.json\n"
+    "input.remesh_decision says whether and why). When remeshed, or with --refine-curvature,\n"
+    "the flow runs on the preprocessed surface (report.json input.remeshed gives the counts\n"
+    "before and after); by\n"
     "default (--output-on input) its final level set is carried back to the loaded mesh and every\n"
     "output is there: cut_mesh.obj starts with the input's vertices in their order, and\n"
     "face_parent.txt gives each of its faces' input face. --output-on remeshed keeps the outputs\n"

@@ -160,3 +160,55 @@ TEST_CASE("cli flatten: flattens a labelled cut without running the flow") {
   CHECK(run_cli("flatten " + shell_quote(spot()) + " -o " + shell_quote(out)).status ==
         2);  // no --labels
 }
+
+// Issue 21: --remesh auto is the default. A clean mesh (spot) is left as it is; a CAD-style
+// triangulation of slivers is remeshed, its outputs carried back onto it; --remesh none keeps it.
+TEST_CASE("cli flow: at the defaults spot is not remeshed, a mesh of slivers is") {
+  const std::string out = cli_scratch("flow_default_remesh_spot");
+  const RunResult r = run_cli("flow " + shell_quote(spot()) + " -o " + shell_quote(out) +
+                              " --iters 0 --no-flatten");
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  std::string report = slurp(out + "/report.json");
+  CHECK(contains(report, "\"remesh\":\"auto\""));  // options.preprocessing
+  CHECK(contains(report,
+                 "\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":false,\"slivers\":0,"
+                 "\"faces\":5856,"));
+  CHECK(!contains(report, "\"remeshed\":{"));
+  CHECK(contains(slurp(out + "/fields.ply"), "element vertex 2930\n"));
+  // Its edge-length warning does not advise what the run already did.
+  CHECK(contains(r.err,
+                 "--remesh auto keeps it (0.00% slivers, at most 1%); consider --remesh "
+                 "adaptive"));
+  CHECK(!contains(report, "consider --remesh\""));
+
+  // A 40 x 1 x 1 box, two triangles per side: the 8 long faces (aspect ratio ~40) are slivers.
+  const std::string box = cli_scratch("long_box.obj");
+  {
+    std::ofstream f(box);
+    for (int k = 0; k < 8; ++k)
+      f << "v " << 40 * (k & 1) << " " << ((k >> 1) & 1) << " " << ((k >> 2) & 1) << "\n";
+    f << "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\n"
+         "f 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+  }
+  const std::string remeshed = cli_scratch("flow_default_remesh_box");
+  const RunResult b = run_cli("flow " + shell_quote(box) + " -o " + shell_quote(remeshed) +
+                              " --iters 0 --no-flatten");
+  CAPTURE(b.err);
+  REQUIRE(b.status == 0);
+  CHECK(contains(b.err, "--remesh auto: remeshed adaptively: 8 of 12 faces"));
+  report = slurp(remeshed + "/report.json");
+  CHECK(contains(report, "\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":true"));
+  CHECK(contains(report, "\"remeshed\":{"));
+  CHECK(contains(report, "\"output_on\":\"input\""));  // the outputs are back on the box
+  CHECK(contains(slurp(remeshed + "/cut_mesh.obj"), "v 40 1 1\n"));
+
+  const std::string kept = cli_scratch("flow_default_remesh_none");
+  REQUIRE(run_cli("flow " + shell_quote(box) + " -o " + shell_quote(kept) +
+                  " --iters 0 --no-flatten --remesh none --quiet")
+              .status == 0);
+  report = slurp(kept + "/report.json");
+  CHECK(!contains(report, "\"remesh_decision\""));
+  CHECK(!contains(report, "\"remeshed\":{"));
+  CHECK(contains(slurp(kept + "/fields.ply"), "element vertex 8\n"));
+}

@@ -13,6 +13,12 @@
 
 #include "support/cli_runner.h"
 
+#include "cutflow/core/errors.h"
+#include "cutflow/cutflow.h"
+#include "cutflow/mesh/mesh_conversion.h"
+// Internal to src/api (not installed), reached through the test include directory.
+#include "../src/api/preprocess.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -292,6 +298,51 @@ TEST_CASE("cli flow: the largest shared meshes (>150k faces) run 5 iterations" *
     SUBCASE(name.c_str()) { check_mesh(name, 5); }
   }
   fs::remove_all(scratch_root());
+}
+
+/// The shared meshes --remesh auto (the default) remeshes: more than 1% of their faces are
+/// slivers (aspect ratio > 20). CAD exports and a few decimated scans.
+const std::set<std::string>& poorly_triangulated_meshes() {
+  static const std::set<std::string> s = {"artdemo_nonmanifold.obj",       // 1.08% slivers
+                                          "chair.off",                     // 17.0%
+                                          "hand_yaron_f10000.obj",         // 1.06%
+                                          "oak_chair.obj",                 // 16.9%
+                                          "optcuts_48_zero_area.obj",      // 3.42%
+                                          "peterbilt_truck.obj",           // 13.6%
+                                          "spider.obj",                    // 11.7%
+                                          "truck.obj",                     // 5.01%
+                                          "ultimaker_robot_support.stl"};  // 1.35%
+  return s;
+}
+
+// Issue 21: "clean meshes stay untouched: spot, bunny and armadillo of the shared set must not
+// be remeshed". The decision at the defaults, without remeshing or a flow (the loader and the
+// quality measures only): every clean shared mesh is left as it is, the poor ones are remeshed.
+TEST_CASE("remesh auto at the defaults: the clean shared meshes are left as they are" *
+          doctest::test_suite("slow")) {
+  const cutflow::Options defaults;
+  REQUIRE(defaults.preprocessing.remesh == "auto");
+  const std::vector<std::string> names = shared_meshes();
+  REQUIRE(names.size() >= 40);
+  for (const std::string& name : {"spot.obj", "bunny_watertight.obj", "armadillo.obj"})
+    REQUIRE(!poorly_triangulated_meshes().count(name));
+  int remeshed = 0;
+  for (const std::string& name : names) {
+    CAPTURE(name);
+    cutflow::LoadResult loaded;
+    try {
+      loaded = cutflow::load_mesh(mesh_path(name));
+    } catch (const cutflow::Error&) {
+      CHECK(unrepairable_meshes().count(name) == 1);  // moebius: refused before any remeshing
+      continue;
+    }
+    const cutflow::api::AutoRemeshDecision d =
+        cutflow::api::decide_auto_remesh(cutflow::to_triangle_mesh(loaded.mesh), defaults);
+    CAPTURE(d.reason);
+    CHECK(d.remesh == (poorly_triangulated_meshes().count(name) == 1));
+    remeshed += d.remesh ? 1 : 0;
+  }
+  CHECK(remeshed == static_cast<int>(poorly_triangulated_meshes().size()));
 }
 
 /// Runs `flow MESH opts` under each environment and checks every run matches the first.
