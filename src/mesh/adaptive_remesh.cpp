@@ -13,6 +13,7 @@
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/detect_features.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/boost/graph/Euler_operations.h>
@@ -23,6 +24,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <memory>
 #include <queue>
 #include <utility>
 #include <vector>
@@ -128,6 +130,38 @@ std::vector<double> sizing_field(const Mesh& m, const Mesh::Property_map<EdgeInd
   return h;
 }
 
+// Components smaller than the chord error (bounding-box diagonal below eps) with a face above
+// max_aspect: no remeshing within the chord error can give them good triangles, and all of them
+// lies within eps of any of its points. peterbilt_truck's loader output has such lone triangles
+// (0.13 long, aspect 34-35, each a face repeated in the input); fill_tiny_holes() made each into a
+// closed two-face pillow, and one later collapsed to a face of zero area. Returns the faces removed.
+long remove_tiny_components(Mesh& m, double eps, double max_aspect) {
+  auto part = m.add_property_map<FaceIndex, std::size_t>("f:cutflow_tiny_part", 0).first;
+  const std::size_t parts = PMP::connected_components(m, part);
+  std::vector<Vec> lo(parts, Vec::Constant(HUGE_VAL)), hi(parts, Vec::Constant(-HUGE_VAL));
+  std::vector<char> bad(parts, 0);
+  for (FaceIndex f : m.faces()) {
+    const std::size_t c = part[f];
+    const HalfedgeIndex h = m.halfedge(f);
+    const Vec a = vec(m.point(m.source(h))), b = vec(m.point(m.target(h))),
+              d = vec(m.point(m.target(m.next(h))));
+    for (const Vec& x : {a, b, d}) lo[c] = lo[c].cwiseMin(x), hi[c] = hi[c].cwiseMax(x);
+    if (aspect(a, b, d) > max_aspect) bad[c] = 1;
+  }
+  std::vector<std::size_t> drop;
+  for (std::size_t c = 0; c < parts; ++c)
+    if (bad[c] && (hi[c] - lo[c]).norm() < eps) drop.push_back(c);
+  long removed = 0;
+  if (!drop.empty()) {
+    for (FaceIndex f : m.faces())
+      if (std::binary_search(drop.begin(), drop.end(), part[f])) ++removed;
+    PMP::remove_connected_components(m, drop, part);
+  }
+  m.remove_property_map(part);
+  m.collect_garbage();
+  return removed;
+}
+
 // Sharp edges (CGAL) or'ed with the boundary: the edges the remeshing keeps.
 long mark_constraints(const Mesh& m, double feature_angle,
                       Mesh::Property_map<EdgeIndex, bool>& fixed) {
@@ -145,9 +179,12 @@ long mark_constraints(const Mesh& m, double feature_angle,
 // The split / collapse / flip / relax loop under a sizing field.
 class SizingRemesher {
  public:
-  SizingRemesher(Mesh& m, const Tree& tree, double eps, double hmin, double gradation,
-                 long face_limit)
-      : m_(m), tree_(tree), eps_(eps), hmin_(hmin), gradation_(gradation), face_limit_(face_limit) {
+  // trees[c]: the input's component c; part: each vertex's component (its projection target).
+  SizingRemesher(Mesh& m, const std::vector<std::unique_ptr<Tree>>& trees,
+                 Mesh::Property_map<VertexIndex, int> part, double eps, double hmin,
+                 double gradation, long face_limit)
+      : m_(m), trees_(trees), part_(part), eps_(eps), hmin_(hmin), gradation_(gradation),
+        face_limit_(face_limit) {
     m_.set_recycle_garbage(false);
     h_ = m_.property_map<VertexIndex, double>("v:cutflow_h").first;
     fixed_ = m_.property_map<EdgeIndex, bool>("e:cutflow_fixed").first;
@@ -168,8 +205,16 @@ class SizingRemesher {
     before_splits_ = true;
     cleanup_rounds(max_aspect, /*caps=*/false);
     before_splits_ = false;
+    // Each round refines by at most two halvings, and quality flips come before the collapses:
+    // slivers refined to the sizing in one round are bisected into slivers (a fan of long needles
+    // around a vertex, a thin CAD bar), which the collapses cannot undo until flips have made
+    // them into fatter triangles. Measured on peterbilt_truck (113k faces; face limit 906k): with
+    // every split pass in the first round and no flips, 94k -> 490k -> 894k faces (the limit) in
+    // two rounds, 695k faces above aspect 10 after the loop, 95-125 s in all; so, 94k -> 101k ->
+    // 161k -> 201k -> 188k -> 179k faces, 5,057 above 10 after the loop, no limit, 38 s.
     for (int it = 0; it < iterations; ++it) {
-      split_long_edges();
+      split_long_edges(/*passes=*/2);
+      flip_for_quality();
       collapse_short_edges();
       flip_for_valence();
       relax();
@@ -342,6 +387,7 @@ class SizingRemesher {
     m_.point(mv) = point(mid);
     h_[mv] = hm;
     kind_[mv] = was_fixed ? 1 : 0;
+    part_[mv] = part_[a];
     fixed_[m_.edge(hnew)] = was_fixed;
     if (!m_.is_border(hnew)) {
       const HalfedgeIndex d = CGAL::Euler::split_face(hnew, m_.next(h), m_);
@@ -378,8 +424,8 @@ class SizingRemesher {
   // So the growth is slivers bisected into slivers (each one's longest edge propagating into its
   // sliver neighbours), not feature lines closer than the minimum size. Quality flips before
   // every pass did not stop it (still at the limit, 288 s against 84 s), so they are not done.
-  void split_long_edges() {
-    for (int pass = 0; pass < 40; ++pass) {
+  void split_long_edges(int passes = 40) {
+    for (int pass = 0; pass < passes; ++pass) {
       std::vector<std::pair<double, HalfedgeIndex>> todo;
       for (EdgeIndex e : m_.edges()) {
         const HalfedgeIndex h = m_.halfedge(e);
@@ -776,7 +822,13 @@ class SizingRemesher {
   }
 
   // Tangential relaxation of the free vertices towards the area-weighted centroid of their faces,
-  // projected back onto the input; a move that would turn a face over is skipped.
+  // projected back onto the input; a move that would turn a face over is skipped, and so is one
+  // that leaves a face around the vertex above aspect kRelaxAspect and worse than the worst one
+  // before. On a thin pipe (radius 1.9, edges of 4.3) the tangent plane is far from the surface,
+  // and the projected centroid made caps that no flip could mend (their flips fold by more than
+  // 60 degrees): a 310-face piece of peterbilt_truck's pipes (test_adaptive_remesh.cpp) had 50
+  // faces above aspect 10 (max 1.8e7) without the check, 0 with it.
+  static constexpr double kRelaxAspect = 5;
   void relax() {
     for (VertexIndex v : m_.vertices()) {
       if (kind_[v] != 0) continue;
@@ -797,8 +849,10 @@ class SizingRemesher {
       c /= area;
       n.normalize();
       Vec q = pv + (c - pv) - n * n.dot(c - pv);
-      q = vec(tree_.closest_point(point(q)));
+      if (part_[v] < 0) continue;
+      q = vec(trees_[part_[v]]->closest_point(point(q)));
       bool ok = true;
+      double worst_before = 0, worst_after = 0;
       for (FaceIndex f : CGAL::faces_around_target(m_.halfedge(v), m_)) {
         if (f == Mesh::null_face()) continue;
         const HalfedgeIndex g = m_.halfedge(f);
@@ -810,13 +864,17 @@ class SizingRemesher {
           ok = false;
           break;
         }
+        worst_before = std::max(worst_before, face_aspect(f));
+        worst_after = std::max(worst_after, aspect(t[0], t[1], t[2]));
       }
+      if (ok && worst_after > std::max(worst_before, kRelaxAspect)) ok = false;
       if (ok) m_.point(v) = point(q);
     }
   }
 
   Mesh& m_;
-  const Tree& tree_;
+  const std::vector<std::unique_ptr<Tree>>& trees_;
+  Mesh::Property_map<VertexIndex, int> part_;
   double eps_, hmin_, gradation_;
   long face_limit_;
   bool face_limit_hit_ = false;
@@ -938,6 +996,8 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
   out.size_min = hmin;
   out.size_max = hmax;
 
+  out.tiny_component_faces_removed = remove_tiny_components(m, eps, o.max_aspect);
+  if (m.number_of_faces() == 0) return out;
   auto fixed = m.add_property_map<EdgeIndex, bool>("e:cutflow_fixed", false).first;
   out.feature_edges_before = mark_constraints(m, o.feature_angle, fixed);
   std::vector<double> h = sizing_field(m, fixed, eps, hmin, hmax, o.gradation);
@@ -971,12 +1031,28 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
   }
 
   if (o.method == AdaptiveRemeshOptions::Method::SizingField) {
-    const Mesh reference = input;  // projection target
-    Tree tree(faces(reference).first, faces(reference).second, reference);
-    tree.accelerate_distance_queries();
+    // Projection targets: one tree per connected component of the input, each vertex projected
+    // onto its own part only, never onto another part passing close by (CAD parts overlap and
+    // cross: peterbilt_truck's pipes run through each other and through its panels).
+    const Mesh reference = m;
+    auto face_part = m.add_property_map<FaceIndex, std::size_t>("f:cutflow_part", 0).first;
+    const std::size_t parts = PMP::connected_components(m, face_part);
+    auto part = m.add_property_map<VertexIndex, int>("v:cutflow_part", -1).first;
+    std::vector<std::vector<FaceIndex>> part_faces(parts);
+    for (FaceIndex f : m.faces()) {
+      part_faces[face_part[f]].push_back(f);
+      for (VertexIndex v : CGAL::vertices_around_face(m.halfedge(f), m))
+        part[v] = static_cast<int>(face_part[f]);
+    }
+    m.remove_property_map(face_part);
+    std::vector<std::unique_ptr<Tree>> trees;
+    for (const auto& fs : part_faces) {
+      trees.push_back(std::make_unique<Tree>(fs.begin(), fs.end(), reference));
+      trees.back()->accelerate_distance_queries();
+    }
     // A safety stop: splitting never goes past 4 x the face budget (a hang otherwise).
     const long limit = o.max_faces > 0 ? o.max_faces : static_cast<long>(4 * face_cap);
-    SizingRemesher remesher(m, tree, eps, hmin, o.gradation, limit);
+    SizingRemesher remesher(m, trees, part, eps, hmin, o.gradation, limit);
     remesher.run(o.iterations, o.max_aspect);
     out.face_limit_hit = remesher.face_limit_hit();
     out.cleanup_collapses = remesher.cleanup_collapses();
@@ -985,6 +1061,7 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
     out.needle_collapses = remesher.needle_collapses();
     out.tips_trimmed = remesher.tips_trimmed();
     out.holes_filled = remesher.holes_filled();
+    m.remove_property_map(part);
   } else {
     remesh_by_classes(m, hmin, std::max(1, o.iterations / 2));
   }

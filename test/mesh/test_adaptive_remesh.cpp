@@ -455,6 +455,38 @@ TEST_CASE("adaptive remesh: peterbilt's thin bar ends with every face at aspect 
   CHECK(r.max_aspect_after <= 10);
 }
 
+// Three of peterbilt_truck's pipes (radius 1.9, 10-16 facets 1.16 wide and 48-60 long around),
+// with the truck's diagonal (test/data/peterbilt_pipes.obj): remeshed at edges of 4.3, two or
+// three around, the relaxation's projected centroids made caps whose flips fold by more than 60
+// degrees. 86a80f1: 555 faces, 33 above aspect 10, max 1.8e7.
+TEST_CASE("adaptive remesh: thin pipes of peterbilt_truck end with every face at aspect <= 10") {
+  const LoadResult loaded = load_mesh(test::bundled_mesh("peterbilt_pipes.obj"));
+  const AdaptiveRemeshResult r = remesh_adaptive(loaded.mesh);
+  CAPTURE(r.faces_after);
+  CAPTURE(r.max_aspect_after);
+  CHECK(r.slivers_before > r.faces_before / 4);
+  CHECK(r.faces_above_max_aspect == 0);
+  CHECK(r.max_aspect_after <= 10);
+  CHECK(r.feature_edges_after > 0);
+  CHECK(euler(to_triangle_mesh(r.mesh)) == euler(to_triangle_mesh(loaded.mesh)));
+}
+
+// One 1,547-face part of peterbilt_truck with the truck's diagonal
+// (test/data/peterbilt_part_c007.obj). At 69f99fe it hung in the loop's collapses (a degree-2
+// interior end, 9b001d0). At 86a80f1: 4 faces above aspect 10, max 1e8: the loader leaves three
+// lone triangles 0.06-3.2 long (faces repeated in the input), and fill_tiny_holes() made the two
+// smaller than the chord error into two-face pillows, one of which then lost all its area.
+TEST_CASE("adaptive remesh: a peterbilt_truck part ends, with every face at aspect <= 10") {
+  const LoadResult loaded = load_mesh(test::bundled_mesh("peterbilt_part_c007.obj"));
+  const AdaptiveRemeshResult r = remesh_adaptive(loaded.mesh);
+  CAPTURE(r.faces_after);
+  CAPTURE(r.max_aspect_after);
+  CHECK(r.tiny_component_faces_removed == 2);
+  CHECK(r.faces_above_max_aspect == 0);
+  CHECK(r.max_aspect_after <= 10);
+  CHECK(r.feature_edges_after > 0);
+}
+
 TEST_CASE("adaptive remesh: splitting stops at max_faces and says so, the surface stays closed") {
   // A unit sphere asked for edges of 0.02 x the diagonal: about 6000 faces.
   const Mesh sphere = to_surface_mesh(test::icosphere(2));

@@ -61,6 +61,9 @@ struct AdaptiveRemeshResult {
   /// Triangular holes with a perimeter under twice the chord error given a face (the loader's
   /// zero-area face removal leaves them): the number of boundary loops drops by as many
   long holes_filled = 0;
+  /// Faces of components smaller than the chord error (bounding-box diagonal) with a face above
+  /// max_aspect, removed: nothing within the chord error gives them good triangles
+  long tiny_component_faces_removed = 0;
   double seconds = 0;
 };
 
