@@ -8,6 +8,7 @@
 
 #include "cutflow/core/atomic_file.h"
 #include "cutflow/core/errors.h"
+#include "cutflow/cutflow.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -269,8 +270,13 @@ void assign_names(std::vector<Entry>& entries) {
 // ---- the resume key ----
 
 std::string options_text(const CliArgs& args) {
+  auto values = args.all_values;  // std::map: sorted, so order-independent
+  // The default --remesh spelled out: records from before it became auto (issue 21; same
+  // version) ran on the input's own triangulation and are rerun, and `--remesh auto` given
+  // explicitly shares the default's records.
+  values.emplace("--remesh", std::vector<std::string>{kDefaultRemesh});
   std::string text;
-  for (const auto& [name, all] : args.all_values)  // std::map: sorted, so order-independent
+  for (const auto& [name, all] : values)
     if (!kBatchOnly.count(name) && !kNotInKey.count(name))
       for (const auto& value : all)
         text += name + "=" + value + "\n";  // repeatable: each, in order
@@ -436,8 +442,10 @@ class Progress {
     if (quiet_) return;
     if (tty_) std::fprintf(stderr, "\r\033[K");
     const int w = static_cast<int>(std::to_string(total_).size());
-    std::fprintf(stderr, "[%*zu/%zu] %-11s %7.1fs  %s%s%s\n", w, done_, total_, r.status.c_str(),
-                 r.seconds, r.input.c_str(), resumed ? "  (done before)" : "",
+    const std::string remeshed =
+        r.remeshed == 1 ? "  (remeshed: " + std::to_string(r.remeshed_faces) + " faces)" : "";
+    std::fprintf(stderr, "[%*zu/%zu] %-11s %7.1fs  %s%s%s%s\n", w, done_, total_, r.status.c_str(),
+                 r.seconds, r.input.c_str(), remeshed.c_str(), resumed ? "  (done before)" : "",
                  r.reason.empty() || is_success(r.status) ? "" : ("  " + r.reason).c_str());
     bar();
   }

@@ -61,9 +61,10 @@ std::string number_cell(double x, bool integer) {
 }
 
 // The columns of summary.csv and index.html, in order.
-const char* kColumns[] = {"input",       "output",      "status",     "exit_code", "reason",
-                          "vertices",    "faces",       "repairs",    "charts",    "distortion",
-                          "seam_length", "stop_reason", "iterations", "seconds",   "peak_rss_kb"};
+const char* kColumns[] = {"input",       "output",        "status",     "exit_code", "reason",
+                          "vertices",    "faces",         "repairs",    "charts",    "distortion",
+                          "seam_length", "stop_reason",   "iterations", "seconds",   "peak_rss_kb",
+                          "remeshed",    "remeshed_faces"};
 
 std::vector<std::string> cells(const BatchRecord& r) {
   return {r.input,
@@ -80,7 +81,9 @@ std::vector<std::string> cells(const BatchRecord& r) {
           r.stop_reason,
           number_cell(static_cast<double>(r.iterations), true),
           number_cell(r.seconds, false),
-          number_cell(static_cast<double>(r.peak_rss_kb), true)};
+          number_cell(static_cast<double>(r.peak_rss_kb), true),
+          r.remeshed < 0 ? "" : (r.remeshed ? "true" : "false"),
+          number_cell(static_cast<double>(r.remeshed_faces), true)};
 }
 
 std::string index_html(const fs::path& out, const std::vector<BatchRecord>& records) {
@@ -149,6 +152,11 @@ std::string record_json(const BatchRecord& r, bool with_key) {
   j.field("stop_reason", r.stop_reason);
   count_field(j, "iterations", r.iterations);
   j.field("seconds", r.seconds).field("peak_rss_kb", r.peak_rss_kb);
+  if (r.remeshed < 0)
+    j.key("remeshed").null();
+  else
+    j.field("remeshed", r.remeshed == 1);
+  count_field(j, "remeshed_faces", r.remeshed_faces);
   if (with_key) j.field("key", r.key);
   j.end_object();
   return j.str();
@@ -174,6 +182,9 @@ BatchRecord parse_record(const std::string& line, const std::string& what) {
   r.iterations = count_at(v, "iterations");
   r.seconds = v.number_at("seconds", 0);
   r.peak_rss_kb = static_cast<long>(v.number_at("peak_rss_kb", 0));
+  if (const JsonValue* m = v.find("remeshed"); m && m->type == JsonValue::Type::Bool)
+    r.remeshed = m->boolean ? 1 : 0;
+  r.remeshed_faces = count_at(v, "remeshed_faces");
   r.key = v.string_at("key", "");
   return r;
 }
@@ -207,6 +218,11 @@ bool read_report_metrics(const fs::path& report, BatchRecord& r) {
       for (const auto& [name, count] : rep->object)
         if (count.type == JsonValue::Type::Number) r.repairs += static_cast<long>(count.number);
     }
+    // input.remeshed is there when the flow ran on a preprocessed surface (e.g. --remesh auto,
+    // the default, on a poor triangulation); input.remesh_decision says why.
+    const JsonValue* pre = in->find("remeshed");
+    r.remeshed = pre && pre->type == JsonValue::Type::Object ? 1 : 0;
+    r.remeshed_faces = r.remeshed ? count_at(*pre, "faces") : -1;
   }
   if (const JsonValue* it = v.find("iterations"); it && it->type == JsonValue::Type::Array)
     r.iterations = it->array.empty() ? -1 : static_cast<long>(it->array.size()) - 1;

@@ -16,6 +16,10 @@ struct BatchRecord {
   int exit_code = -1;  ///< the child's exit code; -1 when it ran into a signal or did not run
   std::string reason;  ///< why the status is not ok ("" when ok)
   long vertices = -1, faces = -1, repairs = -1, charts = -1;  ///< -1: unknown (written null)
+  /// Whether the flow ran on a preprocessed surface (report.json input.remeshed: --remesh auto
+  /// remeshed a poor triangulation, or --remesh/--refine-curvature asked for it); -1: unknown
+  int remeshed = -1;
+  long remeshed_faces = -1;  ///< faces of that surface; -1: not remeshed or unknown
   double distortion = -1;   ///< mean |log area ratio| of the flattening; -1: unknown
   double seam_length = -1;  ///< seams of the flattening (cut length without it), input units
   std::string stop_reason;  ///< the flow's stop_reason

@@ -126,6 +126,8 @@ TEST_CASE("batch: a list with a good mesh, garbage, a duplicate and a missing fi
   const std::string csv = slurp(out + "/summary.csv");
   CHECK(count_lines(csv) == 5);  // header + one row per input
   CHECK(csv.rfind("input,output,status,exit_code,reason,vertices,faces,repairs,charts,", 0) == 0);
+  CHECK(contains(csv, ",peak_rss_kb,remeshed,remeshed_faces\n"));
+  CHECK(contains(summary, "\"remeshed\":false,\"remeshed_faces\":null"));  // spot: clean
   CHECK(contains(slurp(out + "/index.html"), "<table"));
   // Named after the path as given, separators mapped.
   const std::string folder = column(out + "/summary.jsonl", "output").at(spot());
@@ -187,6 +189,10 @@ TEST_CASE("batch: a rerun skips complete inputs, changed options and --retry-fai
   const RunResult retry = run_cli(base + " --iters 1 --retry-failed");
   CHECK(contains(retry.err, "spot.obj  (done before)"));
   CHECK(!contains(retry.err, "garbage.off  (done before)"));
+
+  // The default --remesh (auto) is part of the key: given explicitly it is the same run.
+  CHECK(contains(run_cli(base + " --iters 1 --remesh auto").err, "spot.obj  (done before)"));
+  CHECK(!contains(run_cli(base + " --iters 1 --remesh none").err, "spot.obj  (done before)"));
 
   const RunResult changed = run_cli(base + " --iters 2");
   CHECK(!contains(changed.err, "spot.obj  (done before)"));
@@ -344,4 +350,36 @@ TEST_CASE("batch: an input over --memory-limit is recorded and the batch goes on
   REQUIRE(st.size() == 2);
   CHECK((st.at(spot()) == "crashed" || st.at(spot()) == "failed"));
   CHECK(!contains(slurp(dir + "/out/summary.jsonl"), "\"reason\":\"\""));  // every line says why
+}
+
+// Issue 21: the children run at the flow's defaults, --remesh auto included, and the summary
+// says per input whether it was remeshed (a poor triangulation) and into how many faces.
+TEST_CASE("batch: the summary says which inputs the default --remesh auto remeshed") {
+  const std::string dir = fresh("batch_remeshed");
+  // A 40 x 1 x 1 box, two triangles per side: 8 of its 12 faces are slivers.
+  std::string box;
+  for (int k = 0; k < 8; ++k)
+    box += "v " + std::to_string(40 * (k & 1)) + " " + std::to_string((k >> 1) & 1) + " " +
+           std::to_string((k >> 2) & 1) + "\n";
+  box +=
+      "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\n"
+      "f 1 7 3\nf 2 4 8\nf 2 8 6\n";
+  write(dir + "/box.obj", box);
+  const std::string out = dir + "/out";
+  const RunResult r = run_cli("batch " + shell_quote(dir + "/box.obj") + " " + shell_quote(spot()) +
+                              " -o " + shell_quote(out) + " -j 1 --iters 0 --no-flatten");
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  std::map<std::string, std::string> lines;
+  std::istringstream in(slurp(out + "/summary.jsonl"));
+  for (std::string line; std::getline(in, line);) lines[field(line, "input")] = line;
+  REQUIRE(lines.size() == 2);
+  const std::string& b = lines.at(dir + "/box.obj");
+  CHECK(contains(b, "\"remeshed\":true,\"remeshed_faces\":"));
+  CHECK(!contains(b, "\"remeshed_faces\":null"));
+  CHECK(contains(lines.at(spot()), "\"remeshed\":false,\"remeshed_faces\":null"));
+  CHECK(contains(r.err, "box.obj  (remeshed: "));  // the progress line
+  const std::string csv = slurp(out + "/summary.csv");
+  CHECK(contains(csv, ",true,"));
+  CHECK(contains(csv, ",false,\n"));
 }
