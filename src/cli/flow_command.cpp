@@ -174,11 +174,10 @@ const char* kFlowDescription =
     "(--remesh auto, the default; --remesh none keeps the input's own; report.json\n"
     "input.remesh_decision says whether and why). When remeshed, or with --refine-curvature,\n"
     "the flow runs on the preprocessed surface (report.json input.remeshed gives the counts\n"
-    "before and after); by\n"
-    "default (--output-on input) its final level set is carried back to the loaded mesh and every\n"
-    "output is there: cut_mesh.obj starts with the input's vertices in their order, and\n"
-    "face_parent.txt gives each of its faces' input face. --output-on remeshed keeps the outputs\n"
-    "on the preprocessed surface. report.json output_on says which.";
+    "before and after); by default (--output-on input) its final level set is carried back to\n"
+    "the loaded mesh and every output is there: cut_mesh.obj starts with the input's vertices in\n"
+    "their order, and face_parent.txt gives each of its faces' input face. --output-on remeshed\n"
+    "keeps the outputs on the preprocessed surface. report.json output_on says which.";
 
 const std::vector<CliOption> kFlattenOptions = with_output_options({
     {"--output", "OUTDIR", "output directory (also -o); created if missing"},
