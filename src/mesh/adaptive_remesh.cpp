@@ -265,6 +265,65 @@ class SizingRemesher {
       flip_for_quality();
       cleanup_rounds(max_aspect);
     }
+    last_resort(max_aspect);
+  }
+
+  // The last resort on faces still above max_aspect: an edge of the face shorter than the chord
+  // error collapses whatever its ends are (corners and lines merge, the lines within eps of the
+  // vertex that goes), if the new faces are all at most max_aspect or the worst of them is better
+  // than the worst before. Quality flips follow each round. Measured on peterbilt_truck: 70 -> 52
+  // faces above aspect 10 (max 272 -> 111); most of the collapses it still refuses fail the link
+  // condition, at the rims of two-sided sheets 0.03 thick (a wedge of them near (+-53, -132, 275)).
+  void last_resort(double max_aspect) {
+    force_ = true;
+    force_aspect_ = max_aspect;
+    for (int round = 0; round < 8; ++round) {
+      std::vector<std::pair<double, FaceIndex>> bad;
+      for (FaceIndex f : m_.faces()) {
+        const double r = face_aspect(f);
+        if (r > max_aspect) bad.emplace_back(r, f);
+      }
+      if (bad.empty()) break;
+      std::sort(bad.begin(), bad.end(),
+                [](const auto& a, const auto& b) { return a.first > b.first; });
+      long mended = 0;
+      for (const auto& item : bad) {
+        const FaceIndex f = item.second;
+        if (m_.is_removed(f) || face_aspect(f) <= max_aspect) continue;
+        HalfedgeIndex hs[3];  // by increasing length
+        hs[0] = m_.halfedge(f), hs[1] = m_.next(hs[0]), hs[2] = m_.next(hs[1]);
+        std::sort(hs, hs + 3, [&](HalfedgeIndex a, HalfedgeIndex b) {
+          return length(m_.edge(a)) < length(m_.edge(b));
+        });
+        for (HalfedgeIndex h : hs) {
+          if (!(length(m_.edge(h)) < eps_)) break;
+          const HalfedgeIndex first =
+              kind_[m_.source(h)] <= kind_[m_.target(h)] ? h : m_.opposite(h);
+          const HalfedgeIndex second = m_.opposite(first);
+          const VertexIndex end1 = m_.target(first), end2 = m_.target(second);
+          VertexIndex kept;
+          if (try_collapse(first, kNoLengthLimit))
+            kept = end1;
+          else if (try_collapse(second, kNoLengthLimit))
+            kept = end2;
+          else
+            continue;
+          reclassify_around(kept);
+          ++cleanup_collapses_, ++mended;
+          break;
+        }
+      }
+      flip_for_quality();
+      if (mended == 0) break;
+    }
+    force_ = false;
+  }
+
+  // After a collapse that merged lines: the kinds of a vertex and its neighbours again.
+  void reclassify_around(VertexIndex v) {
+    kind_[v] = classify(v);
+    for (HalfedgeIndex hh : CGAL::halfedges_around_target(v, m_))
+      kind_[m_.source(hh)] = classify(m_.source(hh));
   }
 
   // Triangular holes with a perimeter under twice the chord error (optcuts_48_zero_area: left by
@@ -460,10 +519,11 @@ class SizingRemesher {
     const bool close = (p1 - p0).norm() < eps_;
     // In the cleanup a corner closer than the chord error to its neighbour merges into it (a
     // chamfer or a notch narrower than the chord error: the surface moves by less than that).
+    if (force_ && !close) return false;  // last_resort(): the surface moves by less than eps
     if (k0 == 2 && !(merge_corners_ && close)) return false;
     // A line vertex slides along its line, or joins another line closer than the chord error
     // (two nearly coincident creases, as in doubled CAD surfaces).
-    const bool across = (k0 == 1 && !fixed_[e] && close) || k0 == 2;
+    const bool across = (k0 == 1 && !fixed_[e] && close) || k0 == 2 || force_;
     if (fixed_[e] != (k0 == 1) && !across) return false;
     // The side edges (v0, top) and (v0, bottom) disappear: they must not be constrained, except
     // when two lines are joined (`across`): then the edge they merge into is constrained.
@@ -502,7 +562,10 @@ class SizingRemesher {
     if (before_splits_)
       for (HalfedgeIndex hh : CGAL::halfedges_around_target(v0, m_))
         longest = std::max(longest, length(m_.edge(hh)));
+    double worst_before = 0, worst_after = 0;
     for (HalfedgeIndex hh : CGAL::halfedges_around_target(v0, m_)) {
+      if (force_ && !m_.is_border(hh))
+        worst_before = std::max(worst_before, face_aspect(m_.face(hh)));
       const VertexIndex n = m_.source(hh);
       if (n == v1) continue;
       if ((p(n) - p1).norm() > std::max(longest, stretch * target(n, v1))) return false;
@@ -522,7 +585,10 @@ class SizingRemesher {
       if (!(n_new.norm() > 1e-12 * n_old.norm()) ||
           n_new.dot(n_old) < 0.5 * n_new.norm() * n_old.norm())
         return false;
+      if (force_) worst_after = std::max(worst_after, aspect(q[0], q[1], q[2]));
     }
+    // last_resort(): only if it helps.
+    if (force_ && worst_after > force_aspect_ && !(worst_after < worst_before)) return false;
     const bool top_fixed = has_top && (fixed_[m_.edge(m_.next(h))] || top_side_fixed);
     const bool bottom_fixed =
         has_bottom && (fixed_[m_.edge(m_.prev(m_.opposite(h)))] || bottom_side_fixed);
@@ -881,6 +947,9 @@ class SizingRemesher {
   long holes_filled_ = 0;
   bool before_splits_ = false;  // run()'s needle collapses before the loop
   bool merge_corners_ = false;  // the cleanup: a corner may merge into a neighbour closer than eps
+  bool force_ = false;  // last_resort(): any edge shorter than eps may collapse, if it helps
+  double force_aspect_ = 10;
+  static constexpr double kNoLengthLimit = 1e300;
   long tips_trimmed_ = 0;
   Mesh::Property_map<VertexIndex, double> tip_offset_;
   long cleanup_collapses_ = 0, cleanup_flips_ = 0, cleanup_splits_ = 0, needle_collapses_ = 0;
