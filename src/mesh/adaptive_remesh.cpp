@@ -271,9 +271,11 @@ class SizingRemesher {
   // The last resort on faces still above max_aspect: an edge of the face shorter than the chord
   // error collapses whatever its ends are (corners and lines merge, the lines within eps of the
   // vertex that goes), if the new faces are all at most max_aspect or the worst of them is better
-  // than the worst before. Quality flips follow each round. Measured on peterbilt_truck: 70 -> 52
-  // faces above aspect 10 (max 272 -> 111); most of the collapses it still refuses fail the link
-  // condition, at the rims of two-sided sheets 0.03 thick (a wedge of them near (+-53, -132, 275)).
+  // than the worst before; else mend_cap() as in the cleanup, its join under the same rule.
+  // Quality flips follow each round. Measured on peterbilt_truck: 70 -> 52 faces above aspect 10
+  // with the collapses, 38 with mend_cap() too. Most of the collapses it still refuses fail the
+  // link condition, in the zero-thickness two-sided panels (each face repeated reversed on the
+  // same vertices in the input: a wedge of them near (+-53, -132, 275)).
   void last_resort(double max_aspect) {
     force_ = true;
     force_aspect_ = max_aspect;
@@ -295,6 +297,7 @@ class SizingRemesher {
         std::sort(hs, hs + 3, [&](HalfedgeIndex a, HalfedgeIndex b) {
           return length(m_.edge(a)) < length(m_.edge(b));
         });
+        bool f_done = false;
         for (HalfedgeIndex h : hs) {
           if (!(length(m_.edge(h)) < eps_)) break;
           const HalfedgeIndex first =
@@ -310,8 +313,11 @@ class SizingRemesher {
             continue;
           reclassify_around(kept);
           ++cleanup_collapses_, ++mended;
+          f_done = true;
           break;
         }
+        // Else a cap's long edge flipped, or split at the apex's foot and the two joined.
+        if (!f_done && mend_cap(hs[2], kNoLengthLimit)) ++mended;
       }
       flip_for_quality();
       if (mended == 0) break;
