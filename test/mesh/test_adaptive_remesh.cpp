@@ -416,40 +416,22 @@ TEST_CASE("adaptive remesh: oak_chair (17% slivers) ends with every face at aspe
   CHECK(r.feature_edges_after > 0);
 }
 
-// Skipped: the issue 21 target this bar misses at 7fd0dab (780 faces, 76 above aspect 10, max
-// 351, 0.02 s), kept as a 0.02 s reproduction of what peterbilt_truck fails on. There the first
-// split round goes to the face limit (906,665 faces) because of such bars: one 1520 x 6.1 face
-// (h = 4.4) had 8,748 faces after it. Midpoint bisection of a thin rectangle with its diagonal
-// halves length and width alike, so the pieces keep the aspect ratio L / w and their number grows
-// 4x per level. Measured alternatives (bench_remesh, peterbilt at HEAD: 95.7 s, 161 faces above
-// 10, max 1e8, face limit hit): Botsch-Kobbelt alternation, one split pass per iteration (up to
-// 20, until splits < 2% of the faces) with quality flips after the splits and the valence flips:
-// this bar 0 above 10 (max 10.0) but 31,588 faces, its 0.3-wide sides meshed instead of zipped;
-// peterbilt no face limit, 5,476 above 10 after the loop (695,204 at HEAD) in 42 s (68 s), but
-// 729-1,034 above 10 after the cleanup and strip rounds (161 at HEAD). The 8 other meshes auto
-// remeshes kept 0 above 10 with it. Merging corners closer than the chord error before the first
-// split: peterbilt 9,340 -> 4,407 faces above 10 before splitting, still the face limit, 1,395 at
-// the end. Terminal-edge (LEPP) splits only, and a collapse pass after each split pass: both
-// still at the face limit.
-// Zipping before the splits, measured on 69f99fe (not landed): corner merges closer than the
-// chord error, caps narrower than it mended, and a merge allowed to lengthen an edge by its own
-// length, with the one-split-pass loop. The bar's 0.3-wide sides and ends zip (16 -> 8 faces: a
-// flat two-sided 1520 x 6.1 sheet, both sides on the same vertices), but on that sheet a side's
-// good diagonal is refused whenever the other side has that edge already, and the last cross edge
-// fails the link condition unless a diagonal is flipped first (bar 1,574 faces, 13 above 10;
-// with strip diagonals left unsplit 2,426 faces, 1 above 10). On peterbilt: 9,340 -> 2,915
-// faces above 10 before splitting, 42 s, no face limit, but 2,467 above 10 at the end (nearly
-// all narrower than the chord error, their zips refused by the link condition in the cleanup);
-// 695 in 38 s without the lengthening, 12,215 and 14,619 with the flips and the unsplit strip
-// diagonals (the strip rounds then reach 310k-333k faces).
-TEST_CASE("adaptive remesh: peterbilt's thin bar ends with every face at aspect ratio <= 10" *
-          doctest::skip()) {
+// peterbilt_truck's failure in small (issue 21). Midpoint bisection of a thin rectangle with its
+// diagonal halves length and width alike, so the pieces keep the aspect ratio L / w and their
+// number grows 4x per level: on the truck the first split round went to the face limit (906,665
+// faces), and this bar ended with 780 faces, 76 above aspect 10 (max 351) at 7fd0dab-86a80f1.
+// With two split passes per round and quality flips before the collapses (968556f): 0 above 10,
+// its 0.3-wide sides meshed (not zipped) into some 37,700 faces, 0.3 s. Zipping the sides before
+// the splits was tried on 69f99fe: the bar becomes a two-sided sheet on shared vertices, whose
+// flips and last zips are refused (1,574 faces, 13 above 10).
+TEST_CASE("adaptive remesh: peterbilt's thin bar ends with every face at aspect ratio <= 10") {
   const TriangleMesh in = thin_bar(1520, 6.1, 0.3);
   const AdaptiveRemeshResult r = remesh_adaptive(to_surface_mesh(in));
   MESSAGE("thin bar: " << r.faces_after << " faces, " << r.faces_above_max_aspect
                        << " above aspect 10, max " << r.max_aspect_after << ", " << r.seconds
                        << " s");
   CHECK(r.slivers_before == 12);
+  CHECK(!r.face_limit_hit);
   CHECK(euler(to_triangle_mesh(r.mesh)) == 4);  // two closed components
   CHECK(r.faces_above_max_aspect == 0);
   CHECK(r.max_aspect_after <= 10);
