@@ -199,23 +199,32 @@ std::vector<std::array<int, 2>> polygon_self_intersections(const Eigen::MatrixX2
   return out;
 }
 
-// Two vertices of P within tol of each other (a sweep over x).
-bool has_close_vertices(const Eigen::MatrixX2d& P, double tol) {
+// Up to max_pairs pairs (i, j), i < j, of vertices of P within tol of each other (a sweep over x).
+std::vector<std::array<int, 2>> close_vertex_pairs(const Eigen::MatrixX2d& P, double tol,
+                                                   int max_pairs) {
+  std::vector<std::array<int, 2>> out;
   std::vector<int> order(static_cast<size_t>(P.rows()));
   for (int i = 0; i < P.rows(); ++i) order[static_cast<size_t>(i)] = i;
   std::sort(order.begin(), order.end(), [&](int a, int b) { return P(a, 0) < P(b, 0); });
   for (size_t i = 0; i < order.size(); ++i)
     for (size_t j = i + 1; j < order.size() && P(order[j], 0) - P(order[i], 0) <= tol; ++j)
-      if ((P.row(order[i]) - P.row(order[j])).norm() <= tol) return true;
-  return false;
+      if ((P.row(order[i]) - P.row(order[j])).norm() <= tol) {
+        out.push_back({std::min(order[i], order[j]), std::max(order[i], order[j])});
+        if (static_cast<int>(out.size()) >= max_pairs) return out;
+      }
+  return out;
+}
+
+double close_vertex_tolerance(const Eigen::MatrixX2d& P) {
+  const double diameter = (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
+  return 1e-9 * (1 + diameter);
 }
 
 bool polygon_is_simple(const Eigen::MatrixX2d& P) {
   if (P.rows() < 3 || !polygon_self_intersections(P, 1).empty()) return false;
   // A slit closed to rounding (a flat annulus cut open and mapped isometrically: both sides of
   // the cut at the same points up to 1e-15) passes the exact test, but a UV file welds it shut.
-  const double diameter = (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm();
-  return !has_close_vertices(P, 1e-9 * (1 + diameter));
+  return close_vertex_pairs(P, close_vertex_tolerance(P), 1).empty();
 }
 
 FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOptions& options) {

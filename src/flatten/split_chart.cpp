@@ -57,18 +57,20 @@ std::vector<int> trace(const std::vector<int>& parent, int v) {
   return p;
 }
 
-// Split path for a boundary crossing between boundary edges i and j (positions in the loop).
-std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std::vector<int>& b,
-                               int i, int j) {
+// The shortest interior path from the first `candidates` vertices of arc 1 to those of arc 2
+// (positions from1..to1 and from2..to2 along the loop), candidates taken by the smallest
+// |d_A − d_B|, d the edge-graph distances to the source sets A and B: the path then runs about
+// half-way between A and B. Vertices whose edges are all boundary edges (the tip of a single
+// triangle) cannot start an interior path and are not candidates.
+std::vector<int> bisector_path(const Graph& g, const std::vector<int>& b,
+                               const std::vector<int>& sources_a,
+                               const std::vector<int>& sources_b, int from1, int to1, int from2,
+                               int to2, size_t candidates) {
   const int nb = static_cast<int>(b.size());
   std::vector<double> di, dj;
   std::vector<int> parent;
-  dijkstra(g, {b[i], b[(i + 1) % nb]}, false, {}, di, parent);
-  dijkstra(g, {b[j], b[(j + 1) % nb]}, false, {}, dj, parent);
-  // Arc 1 runs from b[i+1] (s = d_i − d_j < 0) to b[j] (s > 0), arc 2 from b[j+1] (s > 0) to
-  // b[i] (s < 0); the bisector meets each arc where s changes sign. Candidate ends: the arc's
-  // vertices with the smallest |s| that have an interior edge (a vertex whose edges are all
-  // boundary edges, the tip of a single triangle, cannot start an interior path).
+  dijkstra(g, sources_a, false, {}, di, parent);
+  dijkstra(g, sources_b, false, {}, dj, parent);
   auto crossings = [&](int from, int to) {
     std::vector<std::pair<double, int>> c;  // (|s|, vertex)
     for (int k = from;; k = (k + 1) % nb) {
@@ -80,12 +82,12 @@ std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std
       if (k == to) break;
     }
     std::sort(c.begin(), c.end());
-    if (c.size() > 6) c.resize(6);
+    if (c.size() > candidates) c.resize(candidates);
     return c;
   };
-  const auto c1 = crossings((i + 1) % nb, j), c2 = crossings((j + 1) % nb, i);
-  // The shortest interior path from any candidate on arc 1 to any on arc 2: one Dijkstra from
-  // all of arc 1's candidates at once (each vertex is reached from its nearest source).
+  const auto c1 = crossings(from1, to1), c2 = crossings(from2, to2);
+  // One Dijkstra from all of arc 1's candidates at once (each vertex is reached from its
+  // nearest source).
   std::vector<int> sources;
   for (const auto& [s1, a] : c1) sources.push_back(a);
   std::vector<double> dist;
@@ -97,8 +99,17 @@ std::vector<int> bisector_path(const TriangleMesh& tm, const Graph& g, const std
       best_len = dist[e];
       best = trace(parent, e);
     }
-  (void)tm;
   return best;
+}
+
+// Split path for a boundary crossing between boundary edges i and j (positions in the loop).
+// Arc 1 runs from b[i+1] to b[j], arc 2 from b[j+1] to b[i]; the path joins them half-way
+// between edge i and edge j.
+std::vector<int> bisector_path(const Graph& g, const std::vector<int>& b, int i, int j,
+                               size_t candidates = 6) {
+  const int nb = static_cast<int>(b.size());
+  return bisector_path(g, b, {b[i], b[(i + 1) % nb]}, {b[j], b[(j + 1) % nb]}, (i + 1) % nb, j,
+                       (j + 1) % nb, i, candidates);
 }
 
 // Split path through vertex v (a vertex of a flipped face): two legs to the boundary.
@@ -303,13 +314,13 @@ std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& f
   std::vector<double> arc(nb + 1, 0.0);  // 3D arc length along the loop up to position k
   for (int k = 0; k < nb; ++k)
     arc[k + 1] = arc[k] + (disk.V.row(b[k]) - disk.V.row(b[(k + 1) % nb])).norm();
+  Eigen::MatrixX2d P(nb, 2);
+  for (int k = 0; k < nb; ++k) P.row(k) = failed.uv.row(b[k]);
+  // Crossing pairs farthest apart along the boundary first: the split then falls between two
+  // large overlapping parts rather than next to a local kink. The next pair is tried when no
+  // interior path separates one.
+  std::vector<std::pair<double, std::array<int, 2>>> pairs;
   if (!failed.boundary_simple) {
-    Eigen::MatrixX2d P(nb, 2);
-    for (int k = 0; k < nb; ++k) P.row(k) = failed.uv.row(b[k]);
-    // Crossing pairs farthest apart along the boundary first: the split then falls between two
-    // large overlapping parts rather than next to a local kink. The next pair is tried when no
-    // interior path separates one.
-    std::vector<std::pair<double, std::array<int, 2>>> pairs;
     for (const auto& [i, j] : polygon_self_intersections(P, 256)) {
       if (j - i < 2 || (i == 0 && j == nb - 1)) continue;  // zero-length or folding adjacent edges
       const double d = std::abs(arc[j] - arc[i + 1]);
@@ -318,7 +329,7 @@ std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& f
     std::sort(pairs.begin(), pairs.end(),
               [](const auto& x, const auto& y) { return x.first > y.first; });
     for (const auto& [sep, ij] : pairs) {
-      std::vector<int> path = bisector_path(disk, g, b, ij[0], ij[1]);
+      std::vector<int> path = bisector_path(g, b, ij[0], ij[1]);
       if (!path.empty()) return path;
     }
   }
@@ -328,20 +339,39 @@ std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& f
   int worst = -1;
   for (int f = 0; f < disk.num_faces(); ++f)
     if (area[f] <= 0 && (worst < 0 || area[f] < area[worst])) worst = f;
-  int v = -1;
+  std::vector<int> path;
   if (worst >= 0) {
+    int v = -1;
     for (int k = 0; k < 3; ++k)
       if (!g.on_boundary[disk.F(worst, k)]) v = disk.F(worst, k);
     if (v < 0) v = disk.F(worst, 0);
+    path = two_leg_path(g, b, arc, v);
   } else {
     // A fold of adjacent boundary edges without flips: split from the fold vertex.
-    Eigen::MatrixX2d P(nb, 2);
-    for (int k = 0; k < nb; ++k) P.row(k) = failed.uv.row(b[k]);
-    const auto pairs = polygon_self_intersections(P, 1);
-    if (pairs.empty()) return {};
-    v = b[pairs[0][1]];
+    const auto folds = polygon_self_intersections(P, 1);
+    if (!folds.empty()) path = two_leg_path(g, b, arc, b[folds[0][1]]);
   }
-  return two_leg_path(g, b, arc, v);
+  if (!path.empty()) return path;
+  // None of those exists. Measured on artdemo_nonmanifold's input (--remesh auto), where 4
+  // charts fell back to Tutte circles for this reason alone: parts of 7-435 faces with two
+  // boundary vertices at one 3D point (copies of one point of the non-manifold input), so the
+  // map closes the slit between them, or a crossing right next to such a point, where the six
+  // most balanced candidates have no interior path between them. Two wider searches:
+  // (a) two boundary vertices at one flat point: a path separating them, half-way between;
+  for (const auto& [i, j] : close_vertex_pairs(P, close_vertex_tolerance(P), 256)) {
+    if (j - i < 2 || nb - (j - i) < 2) continue;  // neighbours: no vertex between them
+    for (size_t candidates : {size_t{6}, static_cast<size_t>(nb)}) {
+      path = bisector_path(g, b, {b[i]}, {b[j]}, i + 1, j - 1, (j + 1) % nb, (i + nb - 1) % nb,
+                           candidates);
+      if (!path.empty()) return path;
+    }
+  }
+  // (b) each crossing, every vertex of both arcs a candidate.
+  for (const auto& [sep, ij] : pairs) {
+    path = bisector_path(g, b, ij[0], ij[1], static_cast<size_t>(nb));
+    if (!path.empty()) return path;
+  }
+  return {};
 }
 
 SplitFlattenResult flatten_disk_split(const TriangleMesh& disk,

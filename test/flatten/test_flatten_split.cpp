@@ -346,3 +346,47 @@ TEST_CASE("flatten split: a split that only shaves off a sliver does not use up 
     for (int c = 0; c < 3; ++c) corners.row(3 * f + c) = big->flat.uv.row(big->disk.F(f, c));
   CHECK(distortion_metrics(big->disk, corners).area_distortion_mean_abs_log < 0.05);
 }
+
+TEST_CASE("flatten split: two boundary vertices at one point are split apart, not a Tutte circle") {
+  // A 7-face part of artdemo_nonmanifold's input (--remesh auto, patch 199 at 86a80f1): its
+  // boundary vertices 5 and 8 are copies of one point of the non-manifold mesh, so the
+  // true-scale map puts them 7e-12 apart. The boundary is then not simple (a UV file would weld
+  // them), but no two edges cross and nothing flips, so no crossing or flip path existed and the
+  // part fell back to a Tutte circle (mean |log area| 0.62). A path separating the two copies
+  // leaves two flat parts.
+  TriangleMesh tm;
+  tm.V.resize(9, 3);
+  tm.V << 0.55780418161460443, 2.3447188080995702, -0.17467921579982126,  //
+      0.5613361, 2.34456563, -0.179591164,                                 //
+      0.55760472999999999, 2.3447802100000001, -0.17789986699999999,       //
+      0.55742528838379402, 2.3447404867783934, -0.17450015989675371,       //
+      0.55974433344073604, 2.3448040943576154, -0.1886226239015239,        //
+      0.56043978551577966, 2.3447634981851189, -0.18889783445889638,       //
+      0.5582101321283186, 2.3449138917915651, -0.18936946010113762,        //
+      0.6870575946765507, 2.3366710487188569, -0.19197610330177636,        //
+      0.56043978551577966, 2.3447634981851189, -0.18889783445889638;
+  tm.F.resize(7, 3);
+  tm.F << 0, 1, 2, 0, 2, 3, 4, 2, 1, 4, 1, 5, 2, 4, 6, 1, 7, 8, 1, 0, 7;
+  REQUIRE(tm.V.row(5) == tm.V.row(8));
+  REQUIRE(euler_characteristic(tm) == 1);
+  REQUIRE(boundary_loops(tm).size() == 1);
+  FlattenDiskOptions o;
+  o.tutte_fallback = false;
+  const FlattenDiskResult whole = flatten_disk(tm, o);
+  REQUIRE_FALSE(whole.boundary_simple);
+  REQUIRE(whole.flipped_triangles == 0);
+  const std::vector<int> path = split_path(tm, whole);
+  REQUIRE(path.size() >= 2);
+  const SplitFlattenResult r = flatten_disk_split(tm);
+  REQUIRE(r.pieces.size() >= 2);
+  for (const FlatPiece& p : r.pieces) {
+    CAPTURE(p.disk.num_faces());
+    CHECK(p.flat.method == FlattenMethod::Harmonic);
+    CHECK(p.flat.flipped_triangles == 0);
+    CHECK(p.flat.boundary_simple);
+    Eigen::MatrixXd corners(3 * p.disk.num_faces(), 2);
+    for (int f = 0; f < p.disk.num_faces(); ++f)
+      for (int c = 0; c < 3; ++c) corners.row(3 * f + c) = p.flat.uv.row(p.disk.F(f, c));
+    CHECK(distortion_metrics(p.disk, corners).area_distortion_mean_abs_log < 0.05);
+  }
+}

@@ -128,7 +128,9 @@ struct FlattenDiskResult {
 FlattenDiskResult flatten_disk(const TriangleMesh& disk, const FlattenDiskOptions& options = {});
 
 /// \brief True if the closed polygon (rows in order, last joined to first) does not touch
-/// itself: no two non-adjacent edges meet and no two adjacent edges fold back onto each other.
+/// itself: no two non-adjacent edges meet, no two adjacent edges fold back onto each other, and
+/// no two vertices lie within close_vertex_tolerance() of each other (a slit closed to rounding,
+/// which a UV file would weld shut).
 /// Sweep over edges sorted by x, O(n log n + k) with k the edge pairs whose x-ranges overlap;
 /// exact predicates (CGAL's filtered orientation and segment intersection), so the answer is
 /// that of the polygon as stored, not of its rounding. Fewer than 3 vertices: not simple.
@@ -136,10 +138,19 @@ bool polygon_is_simple(const Eigen::MatrixX2d& polygon);
 
 /// \brief Up to `max_pairs` pairs (i, j), i ≤ j, of edges that touch though they should not
 /// (edge i runs from row i to row i+1): a zero-length edge gives (i, i), two adjacent edges
-/// folding back onto each other (i−1, i), any other two edges that meet (i, j). Empty exactly
-/// when polygon_is_simple() (for ≥ 3 vertices).
+/// folding back onto each other (i−1, i), any other two edges that meet (i, j). With
+/// close_vertex_pairs() at close_vertex_tolerance(), both empty exactly when polygon_is_simple()
+/// (for ≥ 3 vertices).
 std::vector<std::array<int, 2>> polygon_self_intersections(const Eigen::MatrixX2d& polygon,
                                                            int max_pairs);
+
+/// \brief Up to `max_pairs` pairs (i, j), i < j, of polygon vertices within `tol` of each other.
+std::vector<std::array<int, 2>> close_vertex_pairs(const Eigen::MatrixX2d& polygon, double tol,
+                                                   int max_pairs);
+
+/// \brief The distance below which polygon_is_simple() calls two vertices of `polygon` one
+/// point: 1e-9 · (1 + its bounding-box diagonal).
+double close_vertex_tolerance(const Eigen::MatrixX2d& polygon);
 
 /// \brief #F signed areas of the faces of `tm` mapped to `uv` (positive = counter-clockwise).
 Eigen::VectorXd signed_uv_areas(const TriangleMesh& tm, const Eigen::MatrixX2d& uv);

@@ -12,7 +12,9 @@
 ///    (for a strip: straight across it);
 ///  - flips only: the path runs from a vertex of a flipped triangle to the boundary in two
 ///    directions (the second leg avoiding the first and ending at least as far along the
-///    boundary as the path is long, so neither part is a sliver).
+///    boundary as the path is long, so neither part is a sliver);
+///  - when neither exists: a path separating two boundary vertices the map put at one point (a
+///    closed slit), or a crossing's path with every vertex of both arcs a candidate.
 /// Each part is a disk whose whole boundary, the new cut included, keeps u = 0 and its 3D
 /// lengths, so both sides of a split sew back edge for edge. Only a part that still fails at the
 /// depth limit, or for which no path is found, gets flatten_disk()'s Tutte fallback.
