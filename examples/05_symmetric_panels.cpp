@@ -4,6 +4,11 @@
 // the constraint is the reference. Prints the plane, the surface's mirror residual and each cut's
 // (95th percentile distance of the mirrored cut to the cut, in mean edge lengths) and checks the
 // issue's target: within 1 mean edge length with the constraint.
+// At the defaults oak_chair (17% slivers) is remeshed first (--remesh auto), so its tessellation
+// is no longer mirror-symmetric; the constraint does not need it to be (closest point, not a
+// vertex map), and the cuts, carried back, are measured on the chair's own mesh (Result::surface).
+// Measured with the remesher of 968556f (a loaded 2-core machine, 144 s): the cut mirror
+// residual 5.18 edges without the constraint, 0.41 with it.
 // usage: 05_symmetric_panels MESH [OUTDIR]   (e.g. ../shared/meshes/oak_chair.obj; default OUTDIR
 // panels_out)
 

@@ -191,6 +191,30 @@ const std::set<std::string>& benchmark_length_meshes() {
   return s;
 }
 
+/// The shared meshes --remesh auto (the default) remeshes: more than 1% of their faces are
+/// slivers (aspect ratio > 20). CAD exports and a few decimated scans.
+const std::set<std::string>& poorly_triangulated_meshes() {
+  static const std::set<std::string> s = {"artdemo_nonmanifold.obj",       // 1.08% slivers
+                                          "chair.off",                     // 17.0%
+                                          "hand_yaron_f10000.obj",         // 1.06%
+                                          "oak_chair.obj",                 // 16.9%
+                                          "optcuts_48_zero_area.obj",      // 3.42%
+                                          "peterbilt_truck.obj",           // 13.6%
+                                          "spider.obj",                    // 11.7%
+                                          "truck.obj",                     // 5.01%
+                                          "ultimaker_robot_support.stl"};  // 1.35%
+  return s;
+}
+
+/// Run in a case of their own: peterbilt_truck (113k faces, 13.6% slivers) is remeshed at the
+/// defaults (--remesh auto), which makes it the longest run below 150k faces (5 iterations:
+/// 306 s at 86a80f1 with 140 s of remeshing, 490 s of ctest on a loaded 2-core machine at
+/// b910d16; 37 s with --remesh none).
+const std::set<std::string>& own_case_meshes() {
+  static const std::set<std::string> s = {"peterbilt_truck.obj"};
+  return s;
+}
+
 std::vector<std::string> shared_meshes() {
   std::vector<std::string> names;
   for (const auto& entry : fs::directory_iterator(cutflow::test::shared_mesh_dir()))
@@ -200,7 +224,9 @@ std::vector<std::string> shared_meshes() {
   return names;
 }
 
-void check_mesh(const std::string& name, int iters) {
+/// Runs `flow NAME --iters ITERS --length 1` at the other defaults (--remesh auto included);
+/// `remeshed`: the report must also say the flow ran on a remeshed surface, outputs on the input.
+void check_mesh(const std::string& name, int iters, bool remeshed = false) {
   CAPTURE(name);
   const fs::path outdir = scratch_root() / name;
   // The old default's fixed weight (Dirichlet, 1): this checks robustness over every mesh, not
@@ -221,6 +247,12 @@ void check_mesh(const std::string& name, int iters) {
     // The initial evaluation + one per step.
     check_ok_report(outdir, iters + 1,
                     early == early_stopping_meshes().end() ? "" : early->second.stop_reason);
+    if (remeshed) {
+      const std::string report = slurp((outdir / "report.json").string());
+      CHECK(report.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":true") !=
+            std::string::npos);
+      CHECK(json_member(report, "output_on") == "\"input\"");
+    }
   }
   fs::remove_all(outdir);
 }
@@ -285,8 +317,17 @@ TEST_CASE("cli flow: every shared mesh below ~150k faces runs 5 iterations or is
   const std::vector<std::string> names = shared_meshes();
   REQUIRE(names.size() >= 40);
   for (const std::string& name : names) {
-    if (benchmark_length_meshes().count(name)) continue;
-    SUBCASE(name.c_str()) { check_mesh(name, 5); }
+    if (benchmark_length_meshes().count(name) || own_case_meshes().count(name)) continue;
+    SUBCASE(name.c_str()) { check_mesh(name, 5, poorly_triangulated_meshes().count(name) == 1); }
+  }
+  fs::remove_all(scratch_root());
+}
+
+// At the defaults the flow runs on the remeshed surface and the outputs go back onto the input.
+TEST_CASE("cli flow: peterbilt_truck is remeshed at the defaults and runs 5 iterations" *
+          doctest::test_suite("slow")) {
+  for (const std::string& name : own_case_meshes()) {
+    SUBCASE(name.c_str()) { check_mesh(name, 5, /*remeshed=*/true); }
   }
   fs::remove_all(scratch_root());
 }
@@ -295,24 +336,9 @@ TEST_CASE("cli flow: every shared mesh below ~150k faces runs 5 iterations or is
 TEST_CASE("cli flow: the largest shared meshes (>150k faces) run 5 iterations" *
           doctest::test_suite("slow")) {
   for (const std::string& name : benchmark_length_meshes()) {
-    SUBCASE(name.c_str()) { check_mesh(name, 5); }
+    SUBCASE(name.c_str()) { check_mesh(name, 5, poorly_triangulated_meshes().count(name) == 1); }
   }
   fs::remove_all(scratch_root());
-}
-
-/// The shared meshes --remesh auto (the default) remeshes: more than 1% of their faces are
-/// slivers (aspect ratio > 20). CAD exports and a few decimated scans.
-const std::set<std::string>& poorly_triangulated_meshes() {
-  static const std::set<std::string> s = {"artdemo_nonmanifold.obj",       // 1.08% slivers
-                                          "chair.off",                     // 17.0%
-                                          "hand_yaron_f10000.obj",         // 1.06%
-                                          "oak_chair.obj",                 // 16.9%
-                                          "optcuts_48_zero_area.obj",      // 3.42%
-                                          "peterbilt_truck.obj",           // 13.6%
-                                          "spider.obj",                    // 11.7%
-                                          "truck.obj",                     // 5.01%
-                                          "ultimaker_robot_support.stl"};  // 1.35%
-  return s;
 }
 
 // Issue 21: "clean meshes stay untouched: spot, bunny and armadillo of the shared set must not
@@ -364,7 +390,8 @@ void check_deterministic(const std::string& name, const std::string& opts,
 
 TEST_CASE("cli flow: two runs with the same input and options give identical outputs" *
           doctest::test_suite("slow")) {
-  // spot: clean; spider: repaired (merged vertices, removed faces, reoriented).
+  // spot: clean; spider: repaired (merged vertices, removed faces, reoriented) and, at the
+  // defaults, remeshed (11.7% slivers: 1,312 -> 26k faces) with its outputs carried back.
   for (const std::string name : {"spot.obj", "spider.obj"})
     check_deterministic(
         name, "--iters 5 --length 1",
