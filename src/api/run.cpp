@@ -552,7 +552,7 @@ void run_to_target(Result& result, const TriangleMesh& tm, const Phi& phi0,
   std::string tiny;
   if (go_on && result.multi_region && result.flattening && !(flattened > D) &&
       flow->num_regions() > 2)
-    tiny = hand_over_tiny_charts(result, *flow, D, kTinyChartArea, finish_flow, on_record,
+    tiny = hand_over_tiny_charts(result, *flow, D, kTinyChartArea, flatten_again, on_record,
                                  flattened);
   options.length_weight = found.final_alpha;
   path.end_array().field("final_alpha", found.final_alpha);

@@ -18,7 +18,7 @@
 namespace cutflow::api {
 
 std::string hand_over_tiny_charts(Result& result, MultiRegionFlow& flow, double D, double max_area,
-                                  const std::function<void(MultiRegionFlow&)>& finish_flow,
+                                  const std::function<void(MultiRegionFlow&)>& flatten_again,
                                   const std::function<void(const MultiRegionRecord&)>& on_record,
                                   double& flattened) {
   const double before = flattened;
@@ -44,9 +44,7 @@ std::string hand_over_tiny_charts(Result& result, MultiRegionFlow& flow, double 
     double without = std::numeric_limits<double>::quiet_NaN();
     if (r.crossings > 0 && std::isfinite(r.E_total)) {
       result.options.verbose = false;  // the tries' flattenings say nothing
-      result.flattening.reset();
-      result.cut_polylines.clear();
-      finish_flow(flow);
+      flatten_again(flow);             // a kept hand-over keeps only its own flattening's warnings
       result.options.verbose = !quiet;
       if (result.flattening) without = result.flattening->metrics.area_distortion_mean_abs_log;
     }

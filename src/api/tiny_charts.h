@@ -15,13 +15,14 @@ constexpr double kTinyChartArea = 0.005;
 
 /// \brief After a distortion target search that met D: every patch of the chosen state under
 /// `max_area` of the surface (smallest first, at most 8 tries) is handed to its neighbours and
-/// the result flattened again (`finish_flow`, which fills `result`); the hand-over is kept when
+/// the result flattened again (`flatten_again`, which drops the old flattening, its cut
+/// polylines and warnings, and fills `result` anew); the hand-over is kept when
 /// the flattened mean |log area| stays <= D, else undone (`result` and the flow's state back).
 /// A kept patch is one the shape demands: without it D is missed. With a hand-over kept, the
 /// state is one more record (`on_record`), the one written. Returns report.json's
 /// distortion_target.tiny_charts object and sets `flattened` to the final value.
 std::string hand_over_tiny_charts(Result& result, MultiRegionFlow& flow, double D, double max_area,
-                                  const std::function<void(MultiRegionFlow&)>& finish_flow,
+                                  const std::function<void(MultiRegionFlow&)>& flatten_again,
                                   const std::function<void(const MultiRegionRecord&)>& on_record,
                                   double& flattened);
 

@@ -61,3 +61,27 @@ TEST_CASE("api: at the defaults a tiny chart stays only when D is missed without
   CHECK(tiny_charts <= static_cast<int>(without.size()));
   CHECK(without.size() >= 1);  // the horn tip: the shape demands it
 }
+
+TEST_CASE("api: a kept hand-over leaves only its own flattening's warnings" *
+          doctest::test_suite("slow")) {
+  // chair.off on its own triangulation: 3 tiny patches are handed over, and every flattening has
+  // 2 charts off their prediction. Each kept hand-over used to append its flattening's warning
+  // to the one before (4 copies here; 9 on spider with --remesh auto).
+  Options o;
+  o.preprocessing.remesh = "none";
+  const Result r = cut_file(test::shared_mesh("chair.off"), o);
+  const std::string& json = r.distortion_target_json;
+  const size_t at = json.find("\"tiny_charts\":");
+  REQUIRE(at != std::string::npos);
+  const std::vector<double> handed = numbers_after(json.substr(at), "handed_over");
+  REQUIRE(handed.size() == 1);
+  CHECK(handed[0] >= 1);
+  int off_prediction = 0;
+  for (size_t i = 0; i < r.warnings.size(); ++i) {
+    CAPTURE(r.warnings[i]);
+    off_prediction +=
+        r.warnings[i].find("not flattened as the flow predicted") != std::string::npos;
+    for (size_t k = 0; k < i; ++k) CHECK(r.warnings[k] != r.warnings[i]);
+  }
+  CHECK(off_prediction <= 1);
+}
