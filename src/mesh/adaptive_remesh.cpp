@@ -272,9 +272,11 @@ class SizingRemesher {
   // error collapses whatever its ends are (corners and lines merge, the lines within eps of the
   // vertex that goes), if the new faces are all at most max_aspect or the worst of them is better
   // than the worst before; else mend_cap() as in the cleanup, its join under the same rule.
-  // Quality flips follow each round. Measured on peterbilt_truck: 70 -> 52 faces above aspect 10
-  // with the collapses, 38 with mend_cap() too. Most of the collapses it still refuses fail the
-  // link condition, in the zero-thickness two-sided panels (each face repeated reversed on the
+  // A collapse refused by the link condition is tried once more after
+  // open_separating_triangles(), which is undone if it still fails. Quality flips follow each
+  // round. Measured on peterbilt_truck: 70 -> 52 faces above aspect 10 with the collapses, 38
+  // with mend_cap() too, 25 (max 14.2) with the separating triangles opened. Most refusals were
+  // the link condition's, in zero-thickness two-sided panels (each face repeated reversed on the
   // same vertices in the input: a wedge of them near (+-53, -132, 275)).
   void last_resort(double max_aspect) {
     force_ = true;
@@ -305,12 +307,18 @@ class SizingRemesher {
           const HalfedgeIndex second = m_.opposite(first);
           const VertexIndex end1 = m_.target(first), end2 = m_.target(second);
           VertexIndex kept;
+          link_refused_ = false;
           if (try_collapse(first, kNoLengthLimit))
             kept = end1;
           else if (try_collapse(second, kNoLengthLimit))
             kept = end2;
-          else
+          else if (link_refused_ && open_separating_triangles(first) &&
+                   try_collapse(first, kNoLengthLimit))
+            kept = end1;
+          else {
+            close_opened();
             continue;
+          }
           reclassify_around(kept);
           ++cleanup_collapses_, ++mended;
           f_done = true;
@@ -324,6 +332,58 @@ class SizingRemesher {
     }
     force_ = false;
   }
+
+  // The link condition refuses to collapse h's edge (v0, v1) when a third vertex w joins both
+  // without being one of the edge's two face apexes: the triangle (v0, v1, w) separates the
+  // surface. In peterbilt_truck's zero-thickness two-sided panels, w is a fold vertex joined to
+  // v1 by a diagonal of the other side. Those edges (v1, w) are split at their midpoints
+  // (constrained if they were), so the triangles are gone, unless a split would make a face worse
+  // than max(its two faces before, max_aspect): then nothing is split (without that check
+  // peterbilt_truck had 50 faces above 10 after the last resort, max 3,910, against 38 without
+  // the splits). Returns whether anything was split.
+  bool open_separating_triangles(HalfedgeIndex h) {
+    const VertexIndex v0 = m_.source(h), v1 = m_.target(h);
+    VertexIndex top, bottom;
+    if (!m_.is_border(h)) top = m_.target(m_.next(h));
+    if (!m_.is_border(m_.opposite(h))) bottom = m_.target(m_.next(m_.opposite(h)));
+    std::vector<HalfedgeIndex> cut;
+    for (HalfedgeIndex hh : CGAL::halfedges_around_target(v1, m_)) {
+      const VertexIndex w = m_.source(hh);
+      if (w == v0 || w == top || w == bottom) continue;
+      if (CGAL::halfedge(v0, w, m_).second) cut.push_back(hh);
+    }
+    // Only splits whose four faces are no worse than max(the two faces before, max_aspect).
+    for (HalfedgeIndex hh : cut) {
+      const VertexIndex w = m_.source(hh);
+      const Vec mid = 0.5 * (p(w) + p(v1));
+      double before = 0, after = 0;
+      for (HalfedgeIndex g : {hh, m_.opposite(hh)}) {
+        if (m_.is_border(g)) continue;
+        const Vec x = p(m_.target(m_.next(g)));
+        before = std::max(before, face_aspect(m_.face(g)));
+        after = std::max({after, aspect(p(w), mid, x), aspect(mid, p(v1), x)});
+      }
+      if (after > std::max(before, force_aspect_)) return false;
+    }
+    opened_.clear();
+    for (HalfedgeIndex hh : cut) {
+      const VertexIndex w = m_.source(hh);
+      const auto [g, found] = CGAL::halfedge(w, v1, m_);
+      if (found) opened_.emplace_back(split(g), w);
+    }
+    return !cut.empty();
+  }
+
+  // Undoes open_separating_triangles(): each new vertex back into the end it came from.
+  void close_opened() {
+    for (const auto& [mv, w] : opened_) {
+      if (m_.is_removed(mv)) continue;
+      const auto [g, found] = CGAL::halfedge(mv, w, m_);
+      if (found) try_collapse(g, kNoLengthLimit);
+    }
+    opened_.clear();
+  }
+  std::vector<std::pair<VertexIndex, VertexIndex>> opened_;
 
   // After a collapse that merged lines: the kinds of a vertex and its neighbours again.
   void reclassify_around(VertexIndex v) {
@@ -549,7 +609,10 @@ class SizingRemesher {
     // collapses (collapse_edge -> join_face).
     auto flap = [&](VertexIndex v) { return m_.degree(v) <= 2 && !on_border(v); };
     if (flap(v0) || flap(v1)) return false;
-    if (!CGAL::Euler::does_satisfy_link_condition(e, m_)) return false;
+    if (!CGAL::Euler::does_satisfy_link_condition(e, m_)) {
+      link_refused_ = true;
+      return false;
+    }
     if (leaves_an_ear(h) || leaves_an_ear(m_.opposite(h))) return false;
     // A line vertex: its other line neighbour w; the new line segment v1-w must stay within the
     // chord error of v0.
@@ -956,6 +1019,7 @@ class SizingRemesher {
   bool force_ = false;  // last_resort(): any edge shorter than eps may collapse, if it helps
   double force_aspect_ = 10;
   static constexpr double kNoLengthLimit = 1e300;
+  bool link_refused_ = false;  // the last try_collapse() was refused by the link condition
   long tips_trimmed_ = 0;
   Mesh::Property_map<VertexIndex, double> tip_offset_;
   long cleanup_collapses_ = 0, cleanup_flips_ = 0, cleanup_splits_ = 0, needle_collapses_ = 0;
