@@ -275,7 +275,8 @@ class SizingRemesher {
   // A collapse refused by the link condition is tried once more after
   // open_separating_triangles(), which is undone if it still fails. Quality flips follow each
   // round. Measured on peterbilt_truck: 70 -> 52 faces above aspect 10 with the collapses, 38
-  // with mend_cap() too, 25 (max 14.2) with the separating triangles opened. Most refusals were
+  // with mend_cap() too, 25 (max 14.2) with the separating triangles opened, 21 (max 12.9) with
+  // move_to_best() after them (a free corner of the face moved). Most refusals were
   // the link condition's, in zero-thickness two-sided panels (each face repeated reversed on the
   // same vertices in the input: a wedge of them near (+-53, -132, 275)).
   void last_resort(double max_aspect) {
@@ -325,7 +326,14 @@ class SizingRemesher {
           break;
         }
         // Else a cap's long edge flipped, or split at the apex's foot and the two joined.
-        if (!f_done && mend_cap(hs[2], kNoLengthLimit)) ++mended;
+        if (!f_done && mend_cap(hs[2], kNoLengthLimit)) ++mended, f_done = true;
+        // Else a free corner moved to where the worst face around it is best.
+        if (!f_done)
+          for (HalfedgeIndex h : hs)
+            if (!m_.is_removed(f) && kind_[m_.target(h)] == 0 && move_to_best(m_.target(h))) {
+              ++mended;
+              break;
+            }
       }
       flip_for_quality();
       if (mended == 0) break;
@@ -384,6 +392,51 @@ class SizingRemesher {
     opened_.clear();
   }
   std::vector<std::pair<VertexIndex, VertexIndex>> opened_;
+
+  // The worst aspect of v's faces with v at q (0 when a face would turn over by more than
+  // about 78 degrees or lose its area).
+  double ring_worst(VertexIndex v, const Vec& q) const {
+    double worst = 0;
+    for (FaceIndex f : CGAL::faces_around_target(m_.halfedge(v), m_)) {
+      if (f == Mesh::null_face()) continue;
+      Vec t[3];
+      HalfedgeIndex x = m_.halfedge(f);
+      for (int i = 0; i < 3; ++i, x = m_.next(x)) t[i] = m_.target(x) == v ? q : p(m_.target(x));
+      const Vec n_old = normal(f), n_new = (t[1] - t[0]).cross(t[2] - t[0]);
+      if (!(n_new.dot(n_old) > 0.2 * n_old.norm() * n_new.norm())) return HUGE_VAL;
+      worst = std::max(worst, aspect(t[0], t[1], t[2]));
+    }
+    return worst;
+  }
+
+  // A free vertex moved, within the chord error, to the best of a few points towards the
+  // centroid of its neighbours and towards each of them (projected onto its input part), if that
+  // lowers the worst aspect of its faces. Returns whether it moved.
+  bool move_to_best(VertexIndex v) {
+    if (part_[v] < 0) return false;
+    const Vec pv = p(v);
+    Vec c = Vec::Zero();
+    std::vector<Vec> ring;
+    for (HalfedgeIndex hh : CGAL::halfedges_around_target(v, m_)) ring.push_back(p(m_.source(hh)));
+    if (ring.size() < 3) return false;
+    for (const Vec& x : ring) c += x / static_cast<double>(ring.size());
+    std::vector<Vec> aims = ring;
+    aims.push_back(c);
+    double best = ring_worst(v, pv);
+    Vec best_q = pv;
+    for (const Vec& aim : aims)
+      for (double t : {0.15, 0.35, 0.6, 1.0}) {
+        if (&aim != &aims.back() && t > 0.35) continue;  // towards a neighbour: part of the way
+        Vec q = pv + t * (aim - pv);
+        q = vec(trees_[part_[v]]->closest_point(point(q)));
+        if (!((q - pv).norm() < eps_)) continue;
+        const double w = ring_worst(v, q);
+        if (w < best) best = w, best_q = q;
+      }
+    if (best_q == pv) return false;
+    m_.point(v) = point(best_q);
+    return true;
+  }
 
   // After a collapse that merged lines: the kinds of a vertex and its neighbours again.
   void reclassify_around(VertexIndex v) {
