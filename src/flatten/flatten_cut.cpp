@@ -248,8 +248,16 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
       }
       if (parts.pieces.size() > 1) ++res.split_patches;
       res.split_length += parts.split_length;
+      // Stage 3c splits a chart at most this deep for its carried map.
+      constexpr int kMaxCarrySplits = 3;
       res.extra_cut_length += chart.topology.extra_cut_length + parts.split_length;
-      for (FlatPiece& piece : parts.pieces) {
+      // Pieces are taken in turn; a piece split because of its carried map (stage 3c) puts its
+      // parts at the end. carry_splits: such splits above each piece.
+      std::vector<int> carry_splits(parts.pieces.size(), 0);
+      bool split_patch = parts.pieces.size() > 1;
+      for (size_t k = 0; k < parts.pieces.size(); ++k) {
+        FlatPiece piece = std::move(parts.pieces[k]);
+        const size_t report_lines = res.report.size();
         Chart c;
         c.side = patch.side;
         c.patch = static_cast<int>(p);
@@ -340,6 +348,61 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
             c.boundary_simple = true;
             c.boundary_log_area = boundary_log_area_of(c);
             c.boundary_length_error = boundary_length_error_of(c);
+          } else if (alt.rows() == c.disk.num_vertices() && alt.allFinite() &&
+                     carry_splits[k] < kMaxCarrySplits &&
+                     c.metrics.area_distortion_mean_abs_log >
+                         2 * m.area_distortion_mean_abs_log + 0.05) {
+            // Refused, though far less distorted than the own map: the carried map fails only
+            // where the input chart runs past the flow surface's chart (a thin tongue along
+            // sliver faces). Split the chart where the carried map flips or overlaps; each part
+            // is flattened and offered its carried map again. spider.obj, --remesh auto: a chart
+            // at 0.636 on its own map, 0.054 carried but with flips at the tongues.
+            FlattenDiskResult failed;
+            failed.uv = alt;
+            failed.boundary = c.boundary;
+            Eigen::MatrixX2d polygon(static_cast<Eigen::Index>(nb), 2);
+            for (size_t i = 0; i < nb; ++i)
+              polygon.row(static_cast<Eigen::Index>(i)) = alt.row(c.boundary[i]);
+            failed.boundary_simple = polygon_is_simple(polygon);
+            failed.flipped_triangles = m.flipped_triangles;
+            SplitFlattenOptions so;
+            so.flatten = options.flatten;
+            so.max_depth = options.max_split_depth;
+            SplitFlattenResult more;
+            if (failed.flipped_triangles > 0 || !failed.boundary_simple)
+              more = flatten_disk_split_along(c.disk, split_path(c.disk, failed), so);
+            if (!more.pieces.empty()) {
+              res.report.resize(report_lines);  // this chart is replaced by its parts
+              for (const auto& e : more.split_edges)
+                extra_edges.insert(edge_key(c.vertex_to_cut[e[0]], c.vertex_to_cut[e[1]]));
+              res.split_length += more.split_length;
+              res.extra_cut_length += more.split_length;
+              res.harmonic_flipped_triangles -= flat.harmonic_flipped_triangles;
+              res.self_overlapping_boundaries -= !flat.harmonic_boundary_simple;
+              if (flat.method != FlattenMethod::Harmonic) --res.fallbacks;
+              --res.alternative_maps_tried;  // tried again on the parts
+              if (!split_patch) ++res.split_patches;
+              split_patch = true;
+              char buf[200];
+              std::snprintf(buf, sizeof buf,
+                            "patch %zu: a %d-face chart (mean |log area| %.3g; carried %.3g with "
+                            "%d flips) split where its carried map fails, along %zu edges, "
+                            "length %.4g, into %zu parts",
+                            p, c.disk.num_faces(), c.metrics.area_distortion_mean_abs_log,
+                            m.area_distortion_mean_abs_log, m.flipped_triangles,
+                            more.split_edges.size(), more.split_length, more.pieces.size());
+              res.report.push_back(buf);
+              for (const std::string& w : more.notes)
+                res.report.push_back("patch " + std::to_string(p) + ": " + w);
+              for (FlatPiece& q : more.pieces) {
+                for (int& v : q.vertex_to_input) v = piece.vertex_to_input[v];
+                for (int& f : q.face_to_input) f = piece.face_to_input[f];
+                q.depth += piece.depth;
+                parts.pieces.push_back(std::move(q));
+                carry_splits.push_back(carry_splits[k] + 1);
+              }
+              continue;
+            }
           }
         }
         if (flow_u.size() == cut.tm.num_vertices()) {

@@ -374,6 +374,26 @@ std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& f
   return {};
 }
 
+SplitFlattenResult flatten_disk_split_along(const TriangleMesh& disk, const std::vector<int>& path,
+                                            const SplitFlattenOptions& options) {
+  SplitFlattenResult out;
+  if (path.size() < 2) return out;
+  const Graph g{build_edge_graph(disk), {}};
+  int parts = 0;
+  const std::vector<int> side = face_sides(disk, g, path, parts);
+  if (parts != 2) return out;
+  std::vector<int> vm[2], fm[2];
+  const TriangleMesh sub[2] = {sub_mesh(disk, side, 0, vm[0], fm[0]),
+                               sub_mesh(disk, side, 1, vm[1], fm[1])};
+  if (!is_disk(sub[0]) || !is_disk(sub[1])) return out;
+  for (size_t k = 0; k + 1 < path.size(); ++k) {
+    out.split_edges.push_back({path[k], path[k + 1]});
+    out.split_length += (disk.V.row(path[k]) - disk.V.row(path[k + 1])).norm();
+  }
+  for (int s = 0; s < 2; ++s) Splitter{options, out}.run(sub[s], vm[s], fm[s], 1, 1);
+  return out;
+}
+
 SplitFlattenResult flatten_disk_split(const TriangleMesh& disk,
                                       const SplitFlattenOptions& options) {
   SplitFlattenResult out;

@@ -260,3 +260,51 @@ TEST_CASE("carried UVs: a coarse chart reads the fine surface's map at its verti
   CHECK(g.method_name() == (taken ? "carried" : "conformal"));
   CHECK(g.metrics.area_distortion_mean_abs_log == doctest::Approx(std::min(d_own, d_carried)));
 }
+
+TEST_CASE(
+    "flatten_cut: a chart whose carried map is far less distorted but flips is split where it "
+    "flips") {
+  // A spherical cap (polar angle up to 1 rad) flattened as one chart: its own conformal map
+  // (boundary lengths kept) concentrates the cap's curvature in area distortion. The offered
+  // map is the equal-area (Lambert) map, but with one vertex next to the rim pushed past it, so
+  // it flips triangles there, as a carried map does at an input chart's thin tongue. Refused as
+  // it is, it is far less distorted than the own map, so the chart is split where the offered
+  // map fails, and each part is flattened again (spider.obj, --remesh auto: 0.0949 -> 0.0878).
+  const TriangleMesh tm = cap(8, 32);
+  const int pushed = 1 + 6 * 32 + 5;  // ring 7 of 8
+  const auto lambert = [&](const TriangleMesh& disk) {
+    Eigen::MatrixX2d uv(disk.num_vertices(), 2);
+    for (int v = 0; v < disk.num_vertices(); ++v) {
+      const Eigen::Vector3d p = disk.V.row(v);
+      const double theta = std::acos(std::clamp(p.z(), -1.0, 1.0)), a = std::atan2(p.y(), p.x());
+      const double r = 2 * std::sin(theta / 2);
+      uv.row(v) << r * std::cos(a), r * std::sin(a);
+      if ((p - tm.V.row(pushed).transpose()).norm() < 1e-12) uv.row(v) *= 1.6;
+    }
+    return uv;
+  };
+  const FlattenResult own = flatten_cut(one_patch(tm, 2));
+  REQUIRE(own.charts.size() == 1);
+  FlattenOptions fo;
+  fo.alternative_map = [&](const Chart& ch) { return lambert(ch.disk); };
+  const FlattenResult got = flatten_cut(one_patch(tm, 2), fo);
+  const double d_own = own.charts[0].metrics.area_distortion_mean_abs_log;
+  const DistortionMetrics offered = distortion_metrics(tm, corners(tm, lambert(tm)));
+  CAPTURE(d_own);
+  CAPTURE(offered.area_distortion_mean_abs_log);
+  REQUIRE(offered.flipped_triangles > 0);
+  REQUIRE(d_own > 2 * offered.area_distortion_mean_abs_log + 0.05);
+  CHECK(got.charts.size() >= 2);
+  CHECK(got.split_length > 0);
+  CHECK(got.metrics.flipped_triangles == 0);
+  for (const Chart& c : got.charts) {
+    CHECK(c.flipped_triangles == 0);
+    CHECK(c.boundary_simple);
+    CHECK(euler_characteristic(c.disk) == 1);
+  }
+  // Measured: own 0.272, offered 0.033 with 2 flips; split into 3 charts, 0.140 (the offered
+  // map is not taken on the parts: its rim is 14% longer than the cap's).
+  CHECK(got.metrics.area_distortion_mean_abs_log < 0.7 * d_own);
+  // Without an offered map nothing is split: the rule needs the far better map.
+  CHECK(own.split_length == 0);
+}

@@ -50,7 +50,10 @@ struct FlattenOptions {
   /// Another map to try for each chart after its own (and after the isometric map): given the
   /// chart with its own map, a #V_disk×2 candidate map of its disk, or an empty matrix for none.
   /// prefer_alternative_map() decides per chart. Used by output_on "input": the UVs of the flow
-  /// surface's matching chart carried over to the input's coarser chart.
+  /// surface's matching chart carried over to the input's coarser chart. A chart whose candidate
+  /// is refused but flips or overlaps while far less distorted than its own map (own mean |log
+  /// area| above 2x the candidate's + 0.05) is split where the candidate fails (split_path() of
+  /// the candidate), at most 3 times, and its parts are flattened and offered a candidate again.
   std::function<Eigen::MatrixX2d(const Chart&)> alternative_map;
 };
 

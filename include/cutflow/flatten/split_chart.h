@@ -61,6 +61,12 @@ struct SplitFlattenResult {
 SplitFlattenResult flatten_disk_split(const TriangleMesh& disk,
                                       const SplitFlattenOptions& options = {});
 
+/// \brief `disk` cut in two along `path` (an edge path between two boundary vertices through the
+/// interior, e.g. split_path() of a map that is not injective) and each part flattened by
+/// flatten_disk_split() below depth 1; no pieces if the path does not leave two disks.
+SplitFlattenResult flatten_disk_split_along(const TriangleMesh& disk, const std::vector<int>& path,
+                                            const SplitFlattenOptions& options = {});
+
 /// \brief The split path for a failed conformal map `failed` of `disk` (see the file comment):
 /// a simple edge path between two distinct boundary vertices through the interior (its inner
 /// vertices are interior vertices, no edge is a boundary edge). Empty if none is found.
