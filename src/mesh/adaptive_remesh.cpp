@@ -276,9 +276,10 @@ class SizingRemesher {
   // open_separating_triangles(), which is undone if it still fails. Quality flips follow each
   // round. Measured on peterbilt_truck: 70 -> 52 faces above aspect 10 with the collapses, 38
   // with mend_cap() too, 25 (max 14.2) with the separating triangles opened, 21 (max 12.9) with
-  // move_to_best() after them (a free corner of the face moved). Most refusals were
-  // the link condition's, in zero-thickness two-sided panels (each face repeated reversed on the
-  // same vertices in the input: a wedge of them near (+-53, -132, 275)).
+  // move_to_best() after them on free corners, 14 (max 13.2) on line corners too. Most refusals
+  // were the link condition's, in zero-thickness two-sided panels (each face repeated reversed on
+  // the same vertices in the input: a wedge of them near (+-53, -132, 275)). The faces left have
+  // a corner of two feature lines 4-6 degrees apart, or lie next to one.
   void last_resort(double max_aspect) {
     force_ = true;
     force_aspect_ = max_aspect;
@@ -327,10 +328,10 @@ class SizingRemesher {
         }
         // Else a cap's long edge flipped, or split at the apex's foot and the two joined.
         if (!f_done && mend_cap(hs[2], kNoLengthLimit)) ++mended, f_done = true;
-        // Else a free corner moved to where the worst face around it is best.
+        // Else a free corner, or one on a line, moved to where the worst face around it is best.
         if (!f_done)
           for (HalfedgeIndex h : hs)
-            if (!m_.is_removed(f) && kind_[m_.target(h)] == 0 && move_to_best(m_.target(h))) {
+            if (!m_.is_removed(f) && kind_[m_.target(h)] <= 1 && move_to_best(m_.target(h))) {
               ++mended;
               break;
             }
@@ -411,7 +412,8 @@ class SizingRemesher {
 
   // A free vertex moved, within the chord error, to the best of a few points towards the
   // centroid of its neighbours and towards each of them (projected onto its input part), if that
-  // lowers the worst aspect of its faces. Returns whether it moved.
+  // lowers the worst aspect of its faces; a line vertex likewise along its line, part of the way
+  // to either line neighbour. Returns whether it moved.
   bool move_to_best(VertexIndex v) {
     if (part_[v] < 0) return false;
     const Vec pv = p(v);
@@ -422,6 +424,24 @@ class SizingRemesher {
     for (const Vec& x : ring) c += x / static_cast<double>(ring.size());
     std::vector<Vec> aims = ring;
     aims.push_back(c);
+    if (kind_[v] == 1) {
+      // A line vertex slides along its line, part of the way to either line neighbour.
+      aims.clear();
+      for (HalfedgeIndex hh : CGAL::halfedges_around_target(v, m_))
+        if (fixed_[m_.edge(hh)]) aims.push_back(p(m_.source(hh)));
+      double best = ring_worst(v, pv);
+      Vec best_q = pv;
+      for (const Vec& aim : aims)
+        for (double t : {0.1, 0.2, 0.35}) {
+          const Vec q = pv + t * (aim - pv);
+          if (!((q - pv).norm() < eps_)) continue;  // the line moves by less than eps
+          const double w = ring_worst(v, q);
+          if (w < best) best = w, best_q = q;
+        }
+      if (best_q == pv) return false;
+      m_.point(v) = point(best_q);
+      return true;
+    }
     double best = ring_worst(v, pv);
     Vec best_q = pv;
     for (const Vec& aim : aims)
