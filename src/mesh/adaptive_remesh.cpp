@@ -268,6 +268,20 @@ class SizingRemesher {
     last_resort(max_aspect);
   }
 
+  // The faces above max_aspect, worst first: the mending passes take them in that order.
+  std::vector<FaceIndex> faces_above(double max_aspect) const {
+    std::vector<std::pair<double, FaceIndex>> bad;
+    for (FaceIndex f : m_.faces()) {
+      const double r = face_aspect(f);
+      if (r > max_aspect) bad.emplace_back(r, f);
+    }
+    std::sort(bad.begin(), bad.end(),
+              [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<FaceIndex> faces;
+    for (const auto& item : bad) faces.push_back(item.second);
+    return faces;
+  }
+
   // The last resort on faces still above max_aspect: an edge of the face shorter than the chord
   // error collapses whatever its ends are (corners and lines merge, the lines within eps of the
   // vertex that goes), if the new faces are all at most max_aspect or the worst of them is better
@@ -284,17 +298,10 @@ class SizingRemesher {
     force_ = true;
     force_aspect_ = max_aspect;
     for (int round = 0; round < 8; ++round) {
-      std::vector<std::pair<double, FaceIndex>> bad;
-      for (FaceIndex f : m_.faces()) {
-        const double r = face_aspect(f);
-        if (r > max_aspect) bad.emplace_back(r, f);
-      }
+      const std::vector<FaceIndex> bad = faces_above(max_aspect);
       if (bad.empty()) break;
-      std::sort(bad.begin(), bad.end(),
-                [](const auto& a, const auto& b) { return a.first > b.first; });
       long mended = 0;
-      for (const auto& item : bad) {
-        const FaceIndex f = item.second;
+      for (const FaceIndex f : bad) {
         if (m_.is_removed(f) || face_aspect(f) <= max_aspect) continue;
         HalfedgeIndex hs[3];  // by increasing length
         hs[0] = m_.halfedge(f), hs[1] = m_.next(hs[0]), hs[2] = m_.next(hs[1]);
@@ -878,17 +885,10 @@ class SizingRemesher {
   void cleanup_rounds(double max_aspect, bool caps = true) {
     constexpr double kStretch = 3;
     for (int round = 0; round < 6; ++round) {
-      std::vector<std::pair<double, FaceIndex>> bad;
-      for (FaceIndex f : m_.faces()) {
-        const double r = face_aspect(f);
-        if (r > max_aspect) bad.emplace_back(r, f);
-      }
+      const std::vector<FaceIndex> bad = faces_above(max_aspect);
       if (bad.empty()) return;
-      std::sort(bad.begin(), bad.end(),
-                [](const auto& a, const auto& b) { return a.first > b.first; });
       long mended = 0;
-      for (const auto& item : bad) {
-        const FaceIndex f = item.second;
+      for (const FaceIndex f : bad) {
         if (m_.is_removed(f) || face_aspect(f) <= max_aspect) continue;
         if (merge_corners_ && trim_tip(f)) {
           ++mended;
