@@ -32,6 +32,14 @@ Eigen::MatrixXd corners_of(const TriangleMesh& tm, const Eigen::MatrixX2d& uv) {
   return c;
 }
 
+// Whether a map's boundary loop is a simple polygon (polygon_is_simple).
+bool boundary_is_simple(const Eigen::MatrixX2d& uv, const std::vector<int>& boundary) {
+  Eigen::MatrixX2d polygon(static_cast<Eigen::Index>(boundary.size()), 2);
+  for (size_t i = 0; i < boundary.size(); ++i)
+    polygon.row(static_cast<Eigen::Index>(i)) = uv.row(boundary[i]);
+  return polygon_is_simple(polygon);
+}
+
 // The largest relative difference between a boundary edge's flat and 3D lengths (a seam's two
 // sides are sewn together, so they must keep their length).
 double boundary_length_error_of(const Chart& c) {
@@ -65,10 +73,7 @@ bool prefer_alternative_map(const Chart& chart, const Eigen::MatrixX2d& uv,
   const DistortionMetrics m = distortion_metrics(chart.disk, corners_of(chart.disk, uv));
   if (metrics) *metrics = m;
   if (m.flipped_triangles > 0) return false;
-  Eigen::MatrixX2d polygon(static_cast<Eigen::Index>(chart.boundary.size()), 2);
-  for (size_t i = 0; i < chart.boundary.size(); ++i)
-    polygon.row(static_cast<Eigen::Index>(i)) = uv.row(chart.boundary[i]);
-  if (!polygon_is_simple(polygon)) return false;
+  if (!boundary_is_simple(uv, chart.boundary)) return false;
   // Its seams must still match their partners about as well as the own map's: the boundary's
   // flat edge lengths off their 3D lengths by at most 2% on average (Σ|l_uv − l_3D| / Σ l_3D),
   // or no more than the own map's. Not per edge: a carried map moves the boundary vertices by
@@ -322,10 +327,7 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
             c.isometric_note = iso.note;
             c.metrics = distortion_metrics(c.disk, corners_of(c.disk, c.uv));
             c.flipped_triangles = c.metrics.flipped_triangles;
-            Eigen::MatrixX2d polygon(nb, 2);
-            for (size_t i = 0; i < nb; ++i)
-              polygon.row(static_cast<Eigen::Index>(i)) = c.uv.row(c.boundary[i]);
-            c.boundary_simple = polygon_is_simple(polygon);
+            c.boundary_simple = boundary_is_simple(c.uv, c.boundary);
             c.boundary_length_error = boundary_length_error_of(c);
           }
           if (!iso.note.empty())
@@ -360,10 +362,7 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
             FlattenDiskResult failed;
             failed.uv = alt;
             failed.boundary = c.boundary;
-            Eigen::MatrixX2d polygon(static_cast<Eigen::Index>(nb), 2);
-            for (size_t i = 0; i < nb; ++i)
-              polygon.row(static_cast<Eigen::Index>(i)) = alt.row(c.boundary[i]);
-            failed.boundary_simple = polygon_is_simple(polygon);
+            failed.boundary_simple = boundary_is_simple(alt, c.boundary);
             failed.flipped_triangles = m.flipped_triangles;
             SplitFlattenOptions so;
             so.flatten = options.flatten;
