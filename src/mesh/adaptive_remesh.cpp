@@ -401,7 +401,7 @@ class SizingRemesher {
   }
   std::vector<std::pair<VertexIndex, VertexIndex>> opened_;
 
-  // The worst aspect of v's faces with v at q (0 when a face would turn over by more than
+  // The worst aspect of v's faces with v at q (HUGE_VAL when a face would turn over by more than
   // about 78 degrees or lose its area).
   double ring_worst(VertexIndex v, const Vec& q) const {
     double worst = 0;
@@ -1059,24 +1059,12 @@ class SizingRemesher {
       Vec q = pv + (c - pv) - n * n.dot(c - pv);
       if (part_[v] < 0) continue;
       q = vec(trees_[part_[v]]->closest_point(point(q)));
-      bool ok = true;
-      double worst_before = 0, worst_after = 0;
-      for (FaceIndex f : CGAL::faces_around_target(m_.halfedge(v), m_)) {
-        if (f == Mesh::null_face()) continue;
-        const HalfedgeIndex g = m_.halfedge(f);
-        Vec t[3];
-        HalfedgeIndex x = g;
-        for (int i = 0; i < 3; ++i, x = m_.next(x)) t[i] = m_.target(x) == v ? q : p(m_.target(x));
-        const Vec n_old = normal(f), n_new = (t[1] - t[0]).cross(t[2] - t[0]);
-        if (n_new.dot(n_old) <= 0.2 * n_old.norm() * n_new.norm()) {
-          ok = false;
-          break;
-        }
-        worst_before = std::max(worst_before, face_aspect(f));
-        worst_after = std::max(worst_after, aspect(t[0], t[1], t[2]));
-      }
-      if (ok && worst_after > std::max(worst_before, kRelaxAspect)) ok = false;
-      if (ok) m_.point(v) = point(q);
+      const double worst_after = ring_worst(v, q);  // HUGE_VAL: a face would fold
+      if (worst_after == HUGE_VAL) continue;
+      double worst_before = 0;
+      for (FaceIndex f : CGAL::faces_around_target(m_.halfedge(v), m_))
+        if (f != Mesh::null_face()) worst_before = std::max(worst_before, face_aspect(f));
+      if (worst_after <= std::max(worst_before, kRelaxAspect)) m_.point(v) = point(q);
     }
   }
 
