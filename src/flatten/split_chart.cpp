@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 namespace cutflow {
@@ -222,6 +223,37 @@ bool is_disk(const TriangleMesh& tm) {
   }
 }
 
+// `m` cut along `path` into its two sides, each with its vertex and face maps into `m`.
+struct TwoParts {
+  TriangleMesh sub[2];
+  std::vector<int> vm[2], fm[2];
+};
+
+// The two sides of `path`, when it cuts `m` into exactly two disks.
+std::optional<TwoParts> cut_in_two(const TriangleMesh& m, const Graph& g,
+                                   const std::vector<int>& path) {
+  if (path.size() < 2) return std::nullopt;
+  int parts = 0;
+  const std::vector<int> side = face_sides(m, g, path, parts);
+  if (parts != 2) return std::nullopt;
+  TwoParts two;
+  for (int s = 0; s < 2; ++s) two.sub[s] = sub_mesh(m, side, s, two.vm[s], two.fm[s]);
+  if (!is_disk(two.sub[0]) || !is_disk(two.sub[1])) return std::nullopt;
+  return two;
+}
+
+// Appends the path's edges (as input vertices) to out.split_edges; returns its 3D length.
+double record_split(const TriangleMesh& m, const std::vector<int>& v2in,
+                    const std::vector<int>& path, SplitFlattenResult& out) {
+  double len = 0;
+  for (size_t k = 0; k + 1 < path.size(); ++k) {
+    out.split_edges.push_back({v2in[path[k]], v2in[path[k + 1]]});
+    len += (m.V.row(path[k]) - m.V.row(path[k + 1])).norm();
+  }
+  out.split_length += len;
+  return len;
+}
+
 }  // namespace
 
 std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& failed,
@@ -244,45 +276,33 @@ struct Splitter {
     if (!ok && pieces_if_split <= options.max_pieces) {
       const Graph g = build_graph(m, r.boundary);
       const std::vector<int> path = split_path(m, r, g);
-      if (path.size() >= 2) {
-        int parts = 0;
-        const std::vector<int> side = face_sides(m, g, path, parts);
-        if (parts == 2) {
-          std::vector<int> vm[2], fm[2];
-          TriangleMesh sub[2] = {sub_mesh(m, side, 0, vm[0], fm[0]),
-                                 sub_mesh(m, side, 1, vm[1], fm[1])};
-          // A split that only shaves off a sliver (under 2% of the faces: a boundary crossing at
-          // a corner or a thin tongue of the cut) does not count toward max_depth, so the part's
-          // real failure still gets its splits. artdemo_nonmanifold --remesh auto: a 2,057-face
-          // patch spent its 8 splits on pieces of 1-16 faces and ended as a 1,490-face Tutte
-          // circle of mean |log area| 1.68, 0.147 of the input's 0.340. Every split makes both
-          // parts smaller and max_pieces still bounds them.
-          const bool shaved =
-              50 * std::min(sub[0].num_faces(), sub[1].num_faces()) < m.num_faces();
-          if ((shaved || counted < options.max_depth) && is_disk(sub[0]) && is_disk(sub[1])) {
-            double len = 0;
-            for (size_t k = 0; k + 1 < path.size(); ++k) {
-              out.split_edges.push_back({v2in[path[k]], v2in[path[k + 1]]});
-              len += (m.V.row(path[k]) - m.V.row(path[k + 1])).norm();
-            }
-            out.split_length += len;
-            std::ostringstream os;
-            os << "split (" << (r.boundary_simple ? "" : "boundary crosses itself")
-               << (r.boundary_simple || r.flipped_triangles == 0 ? "" : ", ")
-               << (r.flipped_triangles > 0
-                       ? std::to_string(r.flipped_triangles) + " flipped triangles"
-                       : "")
-               << ") along " << path.size() - 1 << " edges, length " << len << ", into "
-               << sub[0].num_faces() << " + " << sub[1].num_faces() << " faces";
-            out.notes.push_back(os.str());
-            for (int s = 0; s < 2; ++s) {
-              std::vector<int> v2(vm[s].size()), f2(fm[s].size());
-              for (size_t i = 0; i < vm[s].size(); ++i) v2[i] = v2in[vm[s][i]];
-              for (size_t i = 0; i < fm[s].size(); ++i) f2[i] = f2in[fm[s][i]];
-              run(sub[s], v2, f2, depth + 1, counted + (shaved ? 0 : 1));
-            }
-            return;
+      if (std::optional<TwoParts> two = cut_in_two(m, g, path)) {
+        // A split that only shaves off a sliver (under 2% of the faces: a boundary crossing at
+        // a corner or a thin tongue of the cut) does not count toward max_depth, so the part's
+        // real failure still gets its splits. artdemo_nonmanifold --remesh auto: a 2,057-face
+        // patch spent its 8 splits on pieces of 1-16 faces and ended as a 1,490-face Tutte
+        // circle of mean |log area| 1.68, 0.147 of the input's 0.340. Every split makes both
+        // parts smaller and max_pieces still bounds them.
+        const bool shaved =
+            50 * std::min(two->sub[0].num_faces(), two->sub[1].num_faces()) < m.num_faces();
+        if (shaved || counted < options.max_depth) {
+          const double len = record_split(m, v2in, path, out);
+          std::ostringstream os;
+          os << "split (" << (r.boundary_simple ? "" : "boundary crosses itself")
+             << (r.boundary_simple || r.flipped_triangles == 0 ? "" : ", ")
+             << (r.flipped_triangles > 0
+                     ? std::to_string(r.flipped_triangles) + " flipped triangles"
+                     : "")
+             << ") along " << path.size() - 1 << " edges, length " << len << ", into "
+             << two->sub[0].num_faces() << " + " << two->sub[1].num_faces() << " faces";
+          out.notes.push_back(os.str());
+          for (int s = 0; s < 2; ++s) {
+            std::vector<int> v2(two->vm[s].size()), f2(two->fm[s].size());
+            for (size_t i = 0; i < two->vm[s].size(); ++i) v2[i] = v2in[two->vm[s][i]];
+            for (size_t i = 0; i < two->fm[s].size(); ++i) f2[i] = f2in[two->fm[s][i]];
+            run(two->sub[s], v2, f2, depth + 1, counted + (shaved ? 0 : 1));
           }
+          return;
         }
       }
     }
@@ -377,20 +397,12 @@ std::vector<int> split_path(const TriangleMesh& disk, const FlattenDiskResult& f
 SplitFlattenResult flatten_disk_split_along(const TriangleMesh& disk, const std::vector<int>& path,
                                             const SplitFlattenOptions& options) {
   SplitFlattenResult out;
-  if (path.size() < 2) return out;
-  const Graph g{build_edge_graph(disk), {}};
-  int parts = 0;
-  const std::vector<int> side = face_sides(disk, g, path, parts);
-  if (parts != 2) return out;
-  std::vector<int> vm[2], fm[2];
-  const TriangleMesh sub[2] = {sub_mesh(disk, side, 0, vm[0], fm[0]),
-                               sub_mesh(disk, side, 1, vm[1], fm[1])};
-  if (!is_disk(sub[0]) || !is_disk(sub[1])) return out;
-  for (size_t k = 0; k + 1 < path.size(); ++k) {
-    out.split_edges.push_back({path[k], path[k + 1]});
-    out.split_length += (disk.V.row(path[k]) - disk.V.row(path[k + 1])).norm();
-  }
-  for (int s = 0; s < 2; ++s) Splitter{options, out}.run(sub[s], vm[s], fm[s], 1, 1);
+  const std::optional<TwoParts> two = cut_in_two(disk, Graph{build_edge_graph(disk), {}}, path);
+  if (!two) return out;
+  std::vector<int> identity(disk.num_vertices());
+  for (int i = 0; i < disk.num_vertices(); ++i) identity[i] = i;
+  record_split(disk, identity, path, out);
+  for (int s = 0; s < 2; ++s) Splitter{options, out}.run(two->sub[s], two->vm[s], two->fm[s], 1, 1);
   return out;
 }
 
