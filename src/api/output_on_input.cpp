@@ -7,12 +7,14 @@
 #include "cutflow/core/json_writer.h"
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/geometry/closest_point.h"
+#include "cutflow/geometry/operators.h"
 #include "cutflow/geometry/transfer_fields.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <unordered_map>
 
 namespace cutflow::api {
@@ -38,11 +40,12 @@ namespace {
 // vertices is triangulated again, best ear first. The surface does not move: the new vertices
 // lie on the input's own edges, after its vertices in the output.
 //
-// Islands are kept as the transfer gives them. f982895 gave islands of at most 3 input vertices
-// their neighbours' region (chair.off 125 -> 82 same-label patches); with the refinement that
-// cost distortion (--remesh auto, defaults, mean |log area| on the input against --output-on
-// remeshed 0.0587 on chair.off and 0.0309 on truck.obj): chair 0.0632 with it, 0.0553 without;
-// truck.obj 0.0901 with it, 0.0530 without (only islands of input vertices: 0.0840).
+// Islands are not judged by their input vertices: f982895 gave islands of at most 3 input
+// vertices their neighbours' region, and on coarse input faces such a vertex's star is large
+// (--remesh auto, defaults, mean |log area| on the input against --output-on remeshed 0.0587 on
+// chair.off and 0.0309 on truck.obj): chair 0.0632 with it, 0.0553 without; truck.obj 0.0901
+// with it, 0.0530 without. The patches too small to be panels are judged by the area they cut
+// out (remove_small_patches() below).
 struct RefinedInput {
   TriangleMesh mesh;             // input vertices first, in order, then the new ones
   std::vector<int> face_parent;  // per face of mesh: its input face
@@ -203,6 +206,169 @@ RefinedInput refine_for_labels(const TriangleMesh& input, const TriangleMesh& su
   return out;
 }
 
+// --- Patches of the carried regions too small to be panels ---
+//
+// Measured on chair.off (--remesh auto, the defaults): the flow's surface has 38 patches
+// (components of one region), the input's cut 147, and 152 of its 172 charts hold under 0.1%
+// of the area (106 under 0.001%; many are fans of 1-4 near-empty triangles around one vertex).
+// They sit where the flow's boundaries pass next to an input vertex, mostly where two or
+// three regions meet: the vertex is in its region by a small margin of the carried phi, its
+// input neighbours are not, so its crossings lie next to it. 23 of the charts hold only
+// vertices added on the input's edges above (a region crosses an edge, reaching no vertex).
+// None of them is a region the flow resolved: each patch of the input's cut under one mean
+// vertex area of the flow's surface (the unit of the flow's own island_area, flow_options.h)
+// that borders another region goes to the region it shares the longest boundary with,
+// smallest first, and the cut is extracted again. chair.off: 172 -> 47 charts (remeshed 39),
+// mean |log area| 0.0545 -> 0.0566 (remeshed 0.0581). The cost, on oak_chair: 343 -> 79
+// charts (remeshed 68), but 0.112 -> 0.135 (remeshed 0.131), because the small patches along
+// three dowels were slits that held them open; without them each dowel is one chart near the
+// flow's own prediction for it (mean |log area| 7-8). Keeping the small patches that border
+// one patch only (holes) kept oak_chair at 0.112 but also at 324 charts (chair.off 70).
+
+struct Patches {
+  std::vector<int> of_face;                       // per cut-mesh face: its patch
+  std::vector<double> area;                       // per patch
+  std::vector<int> region;                        // per patch
+  std::vector<std::unordered_map<int, double>> border;  // per patch: neighbour patch -> length
+  std::vector<char> open;  // per patch: holds an edge of the mesh boundary
+};
+
+// Patches of a region-labelled cut mesh: faces of one region joined across shared edges.
+Patches patches_of(const MultiCutMesh& mc) {
+  const TriangleMesh& tm = mc.tm;
+  const int nf = tm.num_faces();
+  std::vector<int> root(static_cast<size_t>(nf));
+  for (int f = 0; f < nf; ++f) root[static_cast<size_t>(f)] = f;
+  auto find = [&root](int x) {
+    while (root[static_cast<size_t>(x)] != x)
+      x = root[static_cast<size_t>(x)] = root[static_cast<size_t>(root[static_cast<size_t>(x)])];
+    return x;
+  };
+  const long long n = tm.num_vertices();
+  std::unordered_map<long long, std::vector<int>> faces_at;  // undirected edge -> its faces
+  faces_at.reserve(static_cast<size_t>(3 * nf));
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const long long a = tm.F(f, k), b = tm.F(f, (k + 1) % 3);
+      faces_at[std::min(a, b) * n + std::max(a, b)].push_back(f);
+    }
+  for (const auto& [edge, faces] : faces_at)
+    for (size_t i = 1; i < faces.size(); ++i)
+      if (mc.face_region[static_cast<size_t>(faces[i])] ==
+          mc.face_region[static_cast<size_t>(faces[0])])
+        root[static_cast<size_t>(find(faces[i]))] = find(faces[0]);
+  Patches p;
+  p.of_face.assign(static_cast<size_t>(nf), -1);
+  std::unordered_map<int, int> id;
+  const Eigen::VectorXd area = face_areas(tm);
+  for (int f = 0; f < nf; ++f) {
+    const auto [it, fresh] = id.emplace(find(f), static_cast<int>(p.area.size()));
+    if (fresh) {
+      p.area.push_back(0);
+      p.region.push_back(mc.face_region[static_cast<size_t>(f)]);
+    }
+    p.of_face[static_cast<size_t>(f)] = it->second;
+    p.area[static_cast<size_t>(it->second)] += area[f];
+  }
+  p.border.resize(p.area.size());
+  p.open.assign(p.area.size(), 0);
+  for (const auto& [edge, faces] : faces_at) {
+    if (faces.size() == 1) p.open[static_cast<size_t>(p.of_face[static_cast<size_t>(faces[0])])] = 1;
+    const double len = (tm.V.row(static_cast<Eigen::Index>(edge / n)) -
+                        tm.V.row(static_cast<Eigen::Index>(edge % n)))
+                           .norm();
+    for (size_t i = 0; i < faces.size(); ++i)
+      for (size_t j = 0; j < faces.size(); ++j) {
+        const int a = p.of_face[static_cast<size_t>(faces[i])];
+        const int b = p.of_face[static_cast<size_t>(faces[j])];
+        if (p.region[static_cast<size_t>(a)] != p.region[static_cast<size_t>(b)])
+          p.border[static_cast<size_t>(a)][b] += len;
+      }
+  }
+  return p;
+}
+
+// Hands the patches of region_labels(phi) under min_area that border another region to their
+// neighbours (see above) and returns how many went; `mc` is the cut of the final phi. With two
+// regions phi is [phi0, -phi0] and stays so.
+int remove_small_patches(const TriangleMesh& on, Eigen::MatrixXd& phi, bool multi_region,
+                         double min_area, const CutMeshOptions& cut_options, MultiCutMesh& mc) {
+  constexpr int kMaxRounds = 8;  // a hand-over can leave a new small patch next to it
+  int removed = 0;
+  mc = extract_multi_cut_mesh(on, phi, cut_options);
+  for (int round = 0; round < kMaxRounds; ++round) {
+    const Patches p = patches_of(mc);
+    std::vector<char> is_small(p.area.size(), 0);
+    for (size_t i = 0; i < p.area.size(); ++i)
+      is_small[i] = p.area[i] < min_area && !p.border[i].empty();
+    // A patch without mesh boundary whose every neighbour is small would be closed up by the
+    // hand-overs, and a closed patch is flattened cut open along a shortest path: its small
+    // neighbours stay, as the holes it opens at. Measured on chair.off: a closed part of 56
+    // faces with three such neighbours flattened at mean |log area| 4.46 against the flow's
+    // expected 3.44 without them (status warning), within the expectation with them.
+    std::vector<char> keep(p.area.size(), 0);
+    for (size_t i = 0; i < p.area.size(); ++i) {
+      if (p.open[i] || is_small[i] || p.border[i].empty()) continue;
+      bool closes = true;
+      for (const auto& [q, len] : p.border[i]) closes = closes && is_small[static_cast<size_t>(q)];
+      if (closes)
+        for (const auto& [q, len] : p.border[i]) keep[static_cast<size_t>(q)] = 1;
+    }
+    std::vector<int> small;
+    for (size_t i = 0; i < p.area.size(); ++i)
+      if (is_small[i] && !keep[i]) small.push_back(static_cast<int>(i));
+    if (small.empty()) break;
+    std::stable_sort(small.begin(), small.end(), [&p](int a, int b) {
+      return p.area[static_cast<size_t>(a)] < p.area[static_cast<size_t>(b)];
+    });
+    // The parent vertices of each patch (every patch holds one: each sub-face belongs to the
+    // region of one corner of its parent face and touches that corner).
+    std::vector<std::vector<int>> vertices(p.area.size());
+    for (int f = 0; f < mc.tm.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k)
+        if (const int v = mc.tm.F(f, k); v < mc.num_parent_vertices)
+          vertices[static_cast<size_t>(p.of_face[static_cast<size_t>(f)])].push_back(v);
+    for (auto& vs : vertices) {
+      std::sort(vs.begin(), vs.end());
+      vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+    }
+    std::vector<char> changed(p.area.size(), 0);
+    int this_round = 0;
+    for (int i : small) {
+      // A neighbour handed over in this round has other borders now: next round.
+      bool next_to_changed = false;
+      std::unordered_map<int, double> by_region;
+      for (const auto& [q, len] : p.border[static_cast<size_t>(i)]) {
+        next_to_changed = next_to_changed || changed[static_cast<size_t>(q)];
+        by_region[p.region[static_cast<size_t>(q)]] += len;
+      }
+      if (next_to_changed) continue;
+      int to = -1;
+      double longest = 0;
+      for (const auto& [r, len] : by_region)
+        if (to < 0 || len > longest || (len == longest && r < to)) to = r, longest = len;
+      const int from = p.region[static_cast<size_t>(i)];
+      // Its vertices go on the boundary: `to` by the least margin, every other region at
+      // least as far off as `from` was inside, so the crossings around each vertex move next
+      // to it and its star is shared among the neighbours' regions rather than given whole to
+      // `to` (chair.off: 43 charts, mean |log area| 0.0557; given whole, 52 and 0.0584).
+      constexpr double kLeast = std::numeric_limits<double>::denorm_min();
+      for (int v : vertices[static_cast<size_t>(i)]) {
+        const double depth = std::max(-phi(v, from), kLeast);
+        for (int r = 0; r < phi.cols(); ++r) phi(v, r) = std::max(phi(v, r), depth);
+        phi(v, to) = -kLeast;
+        if (!multi_region) phi(v, from) = kLeast;  // phi stays [phi0, -phi0]
+      }
+      changed[static_cast<size_t>(i)] = 1;
+      ++this_round;
+    }
+    if (this_round == 0) break;
+    removed += this_round;
+    mc = extract_multi_cut_mesh(on, phi, cut_options);
+  }
+  return removed;
+}
+
 }  // namespace
 
 InputSurfaceCut cut_on_input(const TriangleMesh& input, const TriangleMesh& surface,
@@ -217,8 +383,13 @@ InputSurfaceCut cut_on_input(const TriangleMesh& input, const TriangleMesh& surf
   const int n = on.num_vertices();
   FieldTransferStats phi_stats, u_stats;
   Eigen::MatrixXd phi_in = transfer_vertex_fields(surface, phi, on.V, &phi_stats);
+  if (!multi_region) phi_in.conservativeResize(Eigen::NoChange, 2), phi_in.col(1) = -phi_in.col(0);
+  const double min_patch_area =
+      surface.num_vertices() > 0 ? face_areas(on).sum() / surface.num_vertices() : 0;
+  MultiCutMesh mc;
+  const int patches_removed =
+      remove_small_patches(on, phi_in, multi_region, min_patch_area, cut_options, mc);
   if (multi_region) {
-    const MultiCutMesh mc = extract_multi_cut_mesh(on, phi_in, cut_options);
     out.lines = cut_polylines(mc);
     out.cut = as_cut_mesh(mc);
     const std::vector<int> labels = region_labels(phi_in);
@@ -246,18 +417,21 @@ InputSurfaceCut cut_on_input(const TriangleMesh& input, const TriangleMesh& surf
       .field("faces", static_cast<long>(input.num_faces()));
   j.field("edges_refined", refined.edges_split)
       .field("vertices_added", static_cast<long>(n - input.num_vertices()));
+  j.field("patches_removed", static_cast<long>(patches_removed))
+      .field("patch_min_area", min_patch_area);
   j.field("cut_mesh_faces", static_cast<long>(out.cut.tm.num_faces()))
       .field("cut_vertices", cut_vertices);
   j.field("max_distance", phi_stats.max_distance).field("mean_distance", phi_stats.mean_distance);
   j.field("u_transferred", with_u).field("seconds", seconds).end_object();
   out.json = j.str();
-  char buf[320];
+  char buf[420];
   std::snprintf(buf, sizeof buf,
                 "output on the input: the level set carried from %d to %d vertices "
                 "(closest point up to %.3g away; %d of them added on %ld input edges where the "
-                "regions change within an edge), %ld cut vertices, %.2f s",
+                "regions change within an edge), %d patches under %.3g (the flow surface's "
+                "mean vertex area) given to their neighbours, %ld cut vertices, %.2f s",
                 surface.num_vertices(), n, phi_stats.max_distance, n - input.num_vertices(),
-                refined.edges_split, cut_vertices, seconds);
+                refined.edges_split, patches_removed, min_patch_area, cut_vertices, seconds);
   out.summary = buf;
   return out;
 }

@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 using namespace cutflow;
@@ -114,6 +115,62 @@ TriangleMesh thin_bar(double L, double w, double t) {
 
 long euler(const TriangleMesh& tm) {
   return tm.num_vertices() - assess_mesh_quality(tm).edges + tm.num_faces();
+}
+
+// A zero-thickness two-sided panel in the plane z = 0: the quad (0, 0), (L, -h), (1.05 L, 0),
+// (L, h), its tip at the origin `degrees` wide, the front split along one diagonal and the back
+// (the same quad reversed) along the other, as peterbilt_truck's panels are.
+TriangleMesh two_sided_tip(double L, double degrees) {
+  const double h = std::tan(degrees * M_PI / 360) * L;
+  TriangleMesh tm;
+  tm.V.resize(4, 3);
+  tm.V << 0, 0, 0, L, -h, 0, 1.05 * L, 0, 0, L, h, 0;
+  tm.F.resize(4, 3);
+  tm.F << 0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 2;
+  return tm;
+}
+
+// Distance from x to the triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
+double point_triangle_distance(const Eigen::Vector3d& x, const Eigen::Vector3d& a,
+                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = x - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return (x - a).norm();
+  const Eigen::Vector3d bp = x - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return (x - b).norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (x - (a + d1 / (d1 - d3) * ab)).norm();
+  const Eigen::Vector3d cp = x - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return (x - c).norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (x - (a + d2 / (d2 - d6) * ac)).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return (x - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b))).norm();
+  const double denom = 1 / (va + vb + vc);
+  return (x - (a + ab * vb * denom + ac * vc * denom)).norm();
+}
+
+// The largest distance from points of `from` (its vertices and a grid of 28 points on each face)
+// to the surface `to`, brute force (small meshes only).
+double one_sided_distance(const TriangleMesh& from, const TriangleMesh& to) {
+  double worst = 0;
+  for (Eigen::Index f = 0; f < from.F.rows(); ++f)
+    for (int i = 0; i <= 6; ++i)
+      for (int j = 0; i + j <= 6; ++j) {
+        const Eigen::Vector3d x = (i * from.V.row(from.F(f, 0)).transpose() +
+                                   j * from.V.row(from.F(f, 1)).transpose() +
+                                   (6 - i - j) * from.V.row(from.F(f, 2)).transpose()) / 6;
+        double best = HUGE_VAL;
+        for (Eigen::Index g = 0; g < to.F.rows(); ++g)
+          best = std::min(best, point_triangle_distance(x, to.V.row(to.F(g, 0)).transpose(),
+                                                        to.V.row(to.F(g, 1)).transpose(),
+                                                        to.V.row(to.F(g, 2)).transpose()));
+        worst = std::max(worst, best);
+      }
+  return worst;
 }
 
 }  // namespace
@@ -469,6 +526,56 @@ TEST_CASE("adaptive remesh: a peterbilt_truck part ends, with every face at aspe
   CHECK(r.feature_edges_after > 0);
 }
 
+// A two-sided panel whose two fold lines meet at 2.6 degrees (peterbilt_truck's, 100 long here):
+// every face at the tip has an angle below asin(1 / 10) there, so an aspect ratio above 10, in any
+// triangulation while the tip is kept. At 1593b0a: 1,018 faces, 9 above aspect 10, max 12.8. Its
+// tip is cut off at half the chord error (blunt_needles): both sides together, so they stay on
+// the plane and cover each other (as much area facing up as down, no face turned on its edge).
+TEST_CASE("adaptive remesh: the tip of a two-sided panel at 2.6 degrees is cut, every face <= 10") {
+  const TriangleMesh in = two_sided_tip(100, 2.6);
+  const AdaptiveRemeshResult r = remesh_adaptive(to_surface_mesh(in));
+  const TriangleMesh out = to_triangle_mesh(r.mesh);
+  MESSAGE("two-sided tip: " << r.faces_after << " faces, max aspect " << r.max_aspect_after);
+  CHECK(r.needles_blunted == 1);
+  CHECK(r.faces_above_max_aspect == 0);
+  CHECK(r.max_aspect_after <= 10);
+  CHECK(euler(out) == 2);  // still one closed surface
+  double up = 0, down = 0, max_z = 0;
+  for (Eigen::Index f = 0; f < out.F.rows(); ++f) {
+    const Eigen::Vector3d a = out.V.row(out.F(f, 0)), b = out.V.row(out.F(f, 1)),
+                          c = out.V.row(out.F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    CHECK(std::abs(n.z()) > (1 - 1e-9) * n.norm());
+    (n.z() > 0 ? up : down) += 0.5 * n.norm();
+    for (const Eigen::Vector3d& x : {a, b, c}) max_z = std::max(max_z, std::abs(x.z()));
+  }
+  CHECK(max_z < 1e-9);
+  CHECK(std::abs(up - down) < 1e-9 * up);
+  // The surface moved by less than the chord error, both ways.
+  CHECK(one_sided_distance(out, in) < 1e-9);
+  const double moved = one_sided_distance(in, out);
+  CHECK(moved > 0.4 * r.chord_error);  // the tip went
+  CHECK(moved <= r.chord_error);
+}
+
+// Two parts of peterbilt_truck with the truck's diagonal (test/data/peterbilt_needles.obj): a
+// two-sided panel whose fold lines meet at 2.6 degrees, and a part with a fin that the loop turns
+// into a spike of three faces (4.9, 5.1 and 9.5 degrees at its tip, 1.3 long), cut in the last
+// resort (blunt_spike). At 1593b0a: 436 faces, 21 above aspect 10, max 24.5.
+TEST_CASE("adaptive remesh: peterbilt's needle tip and spike are cut, every face <= 10") {
+  const LoadResult loaded = load_mesh(test::bundled_mesh("peterbilt_needles.obj"));
+  const AdaptiveRemeshResult r = remesh_adaptive(loaded.mesh);
+  CAPTURE(r.faces_after);
+  CAPTURE(r.max_aspect_after);
+  CHECK(r.needles_blunted == 1);
+  CHECK(r.spikes_blunted == 1);
+  CHECK(r.faces_above_max_aspect == 0);
+  CHECK(r.max_aspect_after <= 10);
+  const TriangleMesh in = to_triangle_mesh(loaded.mesh), out = to_triangle_mesh(r.mesh);
+  CHECK(one_sided_distance(out, in) < 1e-6 * r.diagonal);
+  CHECK(one_sided_distance(in, out) <= r.chord_error);
+}
+
 TEST_CASE("adaptive remesh: splitting stops at max_faces and says so, the surface stays closed") {
   // A unit sphere asked for edges of 0.02 x the diagonal: about 6000 faces.
   const Mesh sphere = to_surface_mesh(test::icosphere(2));
@@ -563,6 +670,126 @@ TEST_CASE("output on the input: a region inside long input faces survives the tr
     CHECK(total == doctest::Approx(0.1).epsilon(1e-12));
     CHECK(in_middle == doctest::Approx(0.02).epsilon(0.2));
   }
+}
+
+TEST_CASE("output on the input: a region that reaches an input vertex by a hair leaves no island") {
+  // The input a 4 x 4 grid of the unit square, the flow's surface a 40 x 40 grid over it, and
+  // region 1 a disk of radius 0.06 whose rim passes 1e-3 beyond the input vertex (0.5, 0.5):
+  // that vertex is in region 1, its neighbours are not, and no input edge crosses the disk
+  // twice (so the edge refinement adds nothing). Carried over, region 1 would be a star of
+  // near-empty triangles around the vertex, about 3e-6 of the area (chair.off at the defaults:
+  // 147 patches on the input for the flow's 38, 152 of 172 charts under 0.1% of the area). It
+  // goes to region 0. A disk centred on the vertex (a region the input can hold: its star is
+  // ~1% of the area) stays.
+  const auto grid = [](int n) {
+    TriangleMesh tm;
+    tm.V.resize((n + 1) * (n + 1), 3);
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) tm.V.row(j * (n + 1) + i) << double(i) / n, double(j) / n, 0;
+    tm.F.resize(2 * n * n, 3);
+    for (int j = 0, f = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+        tm.F.row(f++) << a, b, d;
+        tm.F.row(f++) << a, d, c;
+      }
+    return tm;
+  };
+  const TriangleMesh input = grid(4), surface = grid(40);
+  const double r = 0.06;
+  for (const double cx : {0.5 + r - 1e-3, 0.5}) {
+    const bool hair = cx != 0.5;
+    Eigen::MatrixXd phi(surface.num_vertices(), 2);  // [region 0, region 1], signed distances
+    for (int v = 0; v < surface.num_vertices(); ++v) {
+      const double d = std::hypot(surface.V(v, 0) - cx, surface.V(v, 1) - 0.5) - r;
+      phi.row(v) << -d, d;
+    }
+    for (const bool multi : {true, false}) {
+      CAPTURE(hair);
+      CAPTURE(multi);
+      // Two regions: phi < 0 is side 0, so region 1 is side 0 there.
+      const api::InputSurfaceCut c =
+          multi ? api::cut_on_input(input, surface, phi, true, TriangleMesh{}, {})
+                : api::cut_on_input(input, surface, phi.col(1), false, TriangleMesh{}, {});
+      CAPTURE(c.json);
+      const int disk = multi ? 1 : 0;
+      CHECK(c.json.find("\"edges_refined\":0,") != std::string::npos);
+      CHECK(c.surface.V == input.V);
+      const Eigen::VectorXd area = face_areas(c.cut.tm);
+      double in_disk = 0;
+      for (int f = 0; f < c.cut.tm.num_faces(); ++f)
+        if (c.cut.face_side[static_cast<size_t>(f)] == disk) in_disk += area[f];
+      CHECK(area.sum() == doctest::Approx(1.0).epsilon(1e-12));
+      REQUIRE(c.cut.face_parent.size() == static_cast<size_t>(c.cut.tm.num_faces()));
+      for (int f : c.cut.face_parent) CHECK((f >= 0 && f < input.num_faces()));
+      if (hair) {
+        CHECK(c.json.find("\"patches_removed\":1,") != std::string::npos);
+        CHECK(in_disk == 0);
+        CHECK(c.lines.empty());
+      } else {
+        CHECK(c.json.find("\"patches_removed\":0,") != std::string::npos);
+        CHECK(in_disk > 0.005);
+        CHECK(in_disk < 0.02);
+      }
+    }
+  }
+}
+
+TEST_CASE("output on the input: a closed part keeps the small patch it is cut open at") {
+  // The input an octahedron, the flow's surface the same octahedron subdivided 4 times, and
+  // region 1 a ball whose surface passes 1e-3 beyond the input vertex (1, 0, 0). On the input
+  // region 1 is a star of near-empty triangles around that vertex, region 0 the rest: handed
+  // over, region 0 would be a closed patch, which the flattening cuts open along a shortest
+  // path (chair.off: a closed part of 56 faces at mean |log area| 4.46 against the flow's
+  // expected 3.44). So the star stays.
+  const TriangleMesh input = test::octahedron();
+  TriangleMesh surface = input;
+  for (int level = 0; level < 4; ++level) {  // midpoint subdivision, the surface unchanged
+    std::map<std::pair<int, int>, int> mid;
+    std::vector<Eigen::RowVector3d> V;
+    for (int v = 0; v < surface.num_vertices(); ++v) V.push_back(surface.V.row(v));
+    auto at = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto [it, fresh] = mid.emplace(key, static_cast<int>(V.size()));
+      if (fresh) V.push_back(0.5 * (surface.V.row(a) + surface.V.row(b)));
+      return it->second;
+    };
+    Eigen::MatrixX3i F(4 * surface.num_faces(), 3);
+    for (int f = 0; f < surface.num_faces(); ++f) {
+      const int a = surface.F(f, 0), b = surface.F(f, 1), c = surface.F(f, 2);
+      const int ab = at(a, b), bc = at(b, c), ca = at(c, a);
+      F.row(4 * f) << a, ab, ca;
+      F.row(4 * f + 1) << ab, b, bc;
+      F.row(4 * f + 2) << ca, bc, c;
+      F.row(4 * f + 3) << ab, bc, ca;
+    }
+    surface.V.resize(static_cast<Eigen::Index>(V.size()), 3);
+    for (size_t v = 0; v < V.size(); ++v) surface.V.row(static_cast<Eigen::Index>(v)) = V[v];
+    surface.F = F;
+  }
+  int tip = -1;
+  for (int v = 0; v < input.num_vertices(); ++v)
+    if ((input.V.row(v) - Eigen::RowVector3d(1, 0, 0)).norm() < 1e-12) tip = v;
+  REQUIRE(tip >= 0);
+  const double r = 0.1;
+  const Eigen::RowVector3d centre(1 - (r - 1e-3), 0, 0);
+  Eigen::MatrixXd phi(surface.num_vertices(), 2);
+  for (int v = 0; v < surface.num_vertices(); ++v) {
+    const double d = (surface.V.row(v) - centre).norm() - r;
+    phi.row(v) << -d, d;
+  }
+  const api::InputSurfaceCut c = api::cut_on_input(input, surface, phi, true, TriangleMesh{}, {});
+  CAPTURE(c.json);
+  CHECK(c.json.find("\"edges_refined\":0,") != std::string::npos);
+  CHECK(c.json.find("\"patches_removed\":0,") != std::string::npos);
+  const Eigen::VectorXd area = face_areas(c.cut.tm);
+  double in_ball = 0;
+  for (int f = 0; f < c.cut.tm.num_faces(); ++f)
+    if (c.cut.face_side[static_cast<size_t>(f)] == 1) in_ball += area[f];
+  CHECK(in_ball > 0);
+  CHECK(in_ball < 1e-4 * area.sum());  // the star: below the removal's threshold
+  CHECK(c.json.find("\"patch_min_area\":") != std::string::npos);
+  CHECK(c.fields.front().second[tip] == 1);
 }
 
 // --- Results on the user's mesh (Options::output_on, issue 21) ---
