@@ -190,6 +190,7 @@ TriangleMesh preprocess_quietly(const Mesh& mesh, Result& result, std::string* d
     j.field("flips", r.cleanup_flips).field("splits", r.cleanup_splits).end_object();
     j.field("needle_collapses", r.needle_collapses);
     j.field("tips_trimmed", r.tips_trimmed).field("holes_filled", r.holes_filled);
+    j.field("needles_blunted", r.needles_blunted).field("spikes_blunted", r.spikes_blunted);
     j.field("tiny_component_faces_removed", r.tiny_component_faces_removed);
     j.field("seconds", r.seconds);
     j.end_object();

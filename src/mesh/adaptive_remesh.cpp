@@ -20,10 +20,12 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <iterator>
 #include <memory>
 #include <queue>
 #include <utility>
@@ -48,6 +50,29 @@ double aspect(const Vec& a, const Vec& b, const Vec& c) {
   const double l2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
   const double twice_area = (b - a).cross(c - a).norm();
   return twice_area > 0 ? std::min(l2 / twice_area, 1e8) : 1e8;
+}
+
+// Distance from x to the triangle t (Ericson, Real-Time Collision Detection, 5.1.5).
+double point_triangle_distance(const Vec& x, const std::array<Vec, 3>& t) {
+  const Vec &a = t[0], &b = t[1], &c = t[2];
+  const Vec ab = b - a, ac = c - a, ap = x - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return (x - a).norm();
+  const Vec bp = x - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return (x - b).norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (x - (a + d1 / (d1 - d3) * ab)).norm();
+  const Vec cp = x - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return (x - c).norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (x - (a + d2 / (d2 - d6) * ac)).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return (x - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b))).norm();
+  const double denom = 1 / (va + vb + vc);
+  return (x - (a + ab * vb * denom + ac * vc * denom)).norm();
 }
 
 struct Quality {
@@ -180,16 +205,19 @@ long mark_constraints(const Mesh& m, double feature_angle,
 class SizingRemesher {
  public:
   // trees[c]: the input's component c; part: each vertex's component (its projection target).
-  SizingRemesher(Mesh& m, const std::vector<std::unique_ptr<Tree>>& trees,
+  SizingRemesher(Mesh& m, const Mesh& reference, const std::vector<std::unique_ptr<Tree>>& trees,
                  Mesh::Property_map<VertexIndex, int> part, double eps, double hmin,
                  double gradation, long face_limit)
-      : m_(m), trees_(trees), part_(part), eps_(eps), hmin_(hmin), gradation_(gradation),
-        face_limit_(face_limit) {
+      : m_(m), reference_(reference), trees_(trees), part_(part), eps_(eps), hmin_(hmin),
+        gradation_(gradation), face_limit_(face_limit) {
     m_.set_recycle_garbage(false);
     h_ = m_.property_map<VertexIndex, double>("v:cutflow_h").first;
     fixed_ = m_.property_map<EdgeIndex, bool>("e:cutflow_fixed").first;
     kind_ = m_.add_property_map<VertexIndex, int>("v:cutflow_kind", 0).first;
     tip_offset_ = m_.add_property_map<VertexIndex, double>("v:cutflow_tip_offset", 0.0).first;
+    trim_ = m_.add_property_map<EdgeIndex, bool>("e:cutflow_trim", false).first;
+    needle_side_ = m_.add_property_map<EdgeIndex, bool>("e:cutflow_needle_side", false).first;
+    needle_vertex_ = m_.add_property_map<VertexIndex, bool>("v:cutflow_needle", false).first;
     for (VertexIndex v : m_.vertices()) kind_[v] = classify(v);
   }
 
@@ -202,6 +230,7 @@ class SizingRemesher {
     // limit, 929 faces above aspect 10 at the end (2,655 before). With caps mended here too it was
     // 1,329, and spider got 67 degenerate faces (0 without).
     fill_tiny_holes();
+    needles_blunted_ = blunt_needles(max_aspect);
     before_splits_ = true;
     cleanup_rounds(max_aspect, /*caps=*/false);
     before_splits_ = false;
@@ -292,8 +321,9 @@ class SizingRemesher {
   // with mend_cap() too, 25 (max 14.2) with the separating triangles opened, 21 (max 12.9) with
   // move_to_best() after them on free corners, 14 (max 13.2) on line corners too. Most refusals
   // were the link condition's, in zero-thickness two-sided panels (each face repeated reversed on
-  // the same vertices in the input: a wedge of them near (+-53, -132, 275)). The faces left have
-  // a corner of two feature lines 4-6 degrees apart, or lie next to one.
+  // the same vertices in the input: a wedge of them near (+-53, -132, 275)). The faces left had
+  // a corner of two feature lines 4-6 degrees apart (those tips are cut before the loop now,
+  // blunt_needles()) or a fin's tip turned into a spike: blunt_spike() as the last try, 0 left.
   void last_resort(double max_aspect) {
     force_ = true;
     force_aspect_ = max_aspect;
@@ -339,6 +369,14 @@ class SizingRemesher {
         if (!f_done)
           for (HalfedgeIndex h : hs)
             if (!m_.is_removed(f) && kind_[m_.target(h)] <= 1 && move_to_best(m_.target(h))) {
+              ++mended;
+              f_done = true;
+              break;
+            }
+        // Else a spike of three faces at a corner of f cut off (blunt_spike()).
+        if (!f_done)
+          for (HalfedgeIndex h : hs)
+            if (!m_.is_removed(f) && blunt_spike(m_.target(h), max_aspect)) {
               ++mended;
               break;
             }
@@ -465,6 +503,259 @@ class SizingRemesher {
     return true;
   }
 
+  // Needle corners: a corner T whose fan has a sector between two constrained edges (feature
+  // lines or the boundary) e1 = (T, a) and e2 = (T, b) with an angle at T below
+  // asin(1 / max_aspect). Every face there has an angle below that at T, so (aspect >= 1 / sin)
+  // an aspect ratio above max_aspect in any triangulation while T stays on both lines:
+  // peterbilt_truck's zero-thickness two-sided panels end in such tips (2.6 degrees, both sides
+  // between the same two fold lines). The tip is cut off at distance d (kBluntFraction x the
+  // chord error, at most half of either edge) from T: e1 and e2 split at A and B, T collapsed
+  // into A, so the two lines end in a trim edge AB (constrained, never collapsed, its corners
+  // about 90 degrees) of width 2 d sin(angle / 2). The surface moves by less than d; the sides of
+  // a two-sided panel share T, e1 and e2 and are cut together. Only when every sector below the
+  // angle is bounded by the same two edges and no face left around T turns over. Returns how
+  // many tips were cut.
+  static constexpr double kBluntFraction = 0.5;
+  long blunt_needles(double max_aspect) {
+    const double needle_angle = std::asin(1 / max_aspect);
+    std::vector<VertexIndex> corners;
+    for (VertexIndex v : m_.vertices())
+      if (kind_[v] == 2) corners.push_back(v);
+    long blunted = 0;
+    for (VertexIndex t : corners) {
+      if (m_.is_removed(t)) continue;
+      std::vector<HalfedgeIndex> hs;  // x_i -> t; face(hs[i]) lies between edges i and i + 1
+      for (HalfedgeIndex h : CGAL::halfedges_around_target(t, m_)) hs.push_back(h);
+      const std::size_t k = hs.size();
+      auto constrained = [&](std::size_t i) {
+        return fixed_[m_.edge(hs[i % k])] || m_.is_border(m_.edge(hs[i % k]));
+      };
+      std::vector<std::size_t> ends;  // the bounding edges of the needle sectors
+      bool wide = false;  // a sector at T that is not a needle
+      for (std::size_t c = 0; c < k; ++c) {
+        if (!constrained(c) || m_.is_border(hs[c])) continue;
+        double angle = 0;
+        std::size_t j = c;
+        do {
+          const Vec u = p(m_.source(hs[j % k])) - p(t), w = p(m_.source(hs[(j + 1) % k])) - p(t);
+          angle += std::atan2(u.cross(w).norm(), u.dot(w));
+          ++j;
+        } while (!constrained(j));
+        if (angle < needle_angle && j % k != c) {
+          ends.push_back(c);
+          ends.push_back(j % k);
+        } else {
+          wide = true;
+        }
+      }
+      std::sort(ends.begin(), ends.end());
+      ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
+      if (ends.size() != 2) continue;
+      // Only the tips of two-sided panels: every sector a needle, T not on the boundary. A
+      // one-sided tip is an ear for trim_tip(); a corner with a wide sector too is mended by the
+      // cleanup's zips and corner merges. Measured on peterbilt_truck (without the sizes below):
+      // all its 132 needle corners cut, 340,547 faces and 845 above aspect 10; the 55 without a
+      // wide sector, 201,805 and 1; its 2 two-sided tips, 201,065 and 0.
+      if (wide || on_border(t)) continue;
+      const VertexIndex a = m_.source(hs[ends[0]]), b = m_.source(hs[ends[1]]);
+      const Vec pt = p(t), pa = p(a), pb = p(b);
+      const double d = std::min({kBluntFraction * eps_, 0.5 * (pa - pt).norm(), 0.5 * (pb - pt).norm()});
+      const Vec qa = pt + d * (pa - pt).normalized(), qb = pt + d * (pb - pt).normalized();
+      // The faces left around T (at A after the collapse), none turned over or degenerate: a face
+      // on e1 loses its part at T; one on e2 keeps (T, B, x) as (A, B, x); the others get A.
+      bool ok = m_.degree(t) >= 3;
+      for (HalfedgeIndex h : hs) {
+        if (!ok || m_.is_border(h)) continue;
+        Vec q[3];
+        HalfedgeIndex x = m_.halfedge(m_.face(h));
+        bool on_e1 = false;
+        for (int i = 0; i < 3; ++i, x = m_.next(x)) {
+          const VertexIndex v = m_.target(x);
+          on_e1 = on_e1 || v == a;
+          q[i] = v == t ? qa : v == b ? qb : p(v);
+        }
+        if (on_e1) continue;
+        const Vec n_old = normal(m_.face(h)), n_new = (q[1] - q[0]).cross(q[2] - q[0]);
+        if (!(n_new.dot(n_old) > 0.2 * n_old.norm() * n_new.norm())) ok = false;
+      }
+      if (!ok) continue;
+      const VertexIndex va = split(CGAL::halfedge(t, a, m_).first, d / (pa - pt).norm());
+      const VertexIndex vb = split(CGAL::halfedge(t, b, m_).first, d / (pb - pt).norm());
+      const HalfedgeIndex g = CGAL::halfedge(t, va, m_).first;
+      if (!CGAL::Euler::does_satisfy_link_condition(m_.edge(g), m_)) continue;
+      // The faces of (T, A) go; their edges (T, x) and (A, x) become one.
+      std::vector<std::pair<VertexIndex, bool>> merged;
+      for (HalfedgeIndex s : {g, m_.opposite(g)}) {
+        if (m_.is_border(s)) continue;
+        const VertexIndex x = m_.target(m_.next(s));
+        merged.emplace_back(x, x == vb || fixed_[m_.edge(m_.next(s))] ||
+                                   fixed_[m_.edge(m_.prev(s))]);
+      }
+      const double ha = h_[va];
+      const int part = part_[va];
+      const VertexIndex kept = CGAL::Euler::collapse_edge(m_.edge(g), m_);
+      m_.point(kept) = point(qa);
+      h_[kept] = ha;
+      part_[kept] = part;
+      for (const auto& [x, f] : merged) {
+        const auto [e, found] = CGAL::halfedge(kept, x, m_);
+        if (found) fixed_[m_.edge(e)] = f;
+      }
+      const auto [trim, found] = CGAL::halfedge(kept, vb, m_);
+      if (found) fixed_[m_.edge(trim)] = true, trim_[m_.edge(trim)] = true;
+      for (const auto& [from, to] : {std::pair{kept, a}, std::pair{vb, b}}) {
+        const auto [side, on] = CGAL::halfedge(from, to, m_);
+        if (on) needle_side_[m_.edge(side)] = true;
+        needle_vertex_[from] = true;
+      }
+      reclassify_around(kept);
+      reclassify_around(vb);
+      // Sizes of 3 x the lines' distance at both ends of each line: split() interpolates them
+      // along the lines, which part linearly, so the strip between them is refined to about its
+      // width from the trim on. With the sizing field's sizes a 1-degree two-sided tip 100 long
+      // ended with 38,190 faces, 600 above aspect 10 (2.6 degrees: 13,622 faces); with these at
+      // the trim only, peterbilt_needles.obj (test/data) ended with 12 above 10.
+      const double width = (qb - qa).norm();
+      for (const auto& [v, length] : {std::pair{kept, d}, std::pair{vb, d},
+                                      std::pair{a, (pa - pt).norm()}, std::pair{b, (pb - pt).norm()}})
+        h_[v] = std::min(h_[v], std::max(3 * width * length / d, hmin_ / 64));
+      ++blunted;
+    }
+    return blunted;
+  }
+
+  // A spike: an interior vertex T with three faces (T, n_i, n_i+1) so narrow that they cannot
+  // all meet max_aspect (peterbilt_truck, after the loop: a fin's tip, 4.9 + 5.1 + 9.5 degrees at
+  // T, its three neighbours 1.3 away; last_resort() found nothing else to do there). Its tip is cut off at distance d from T (at
+  // most kBluntFraction x the chord error and 0.9 x the shortest of its edges): the three edges
+  // split at s_i, T collapsed into s_1, so the cap is the face (s_1, s_2, s_3), shaped like the
+  // spike's section. Done only if the seven faces left are all at most max_aspect, or their worst
+  // is better than the worst of the three before, none turned over. Returns whether cut.
+  bool blunt_spike(VertexIndex t, double max_aspect) {
+    if (m_.degree(t) != 3 || on_border(t) || m_.number_of_faces() <= 8) return false;
+    std::vector<VertexIndex> n;  // n[i] -> t, face(n[i] -> t) = (n[i], t, n[i + 1])
+    std::vector<FaceIndex> fs;
+    for (HalfedgeIndex h : CGAL::halfedges_around_target(t, m_)) {
+      n.push_back(m_.source(h));
+      fs.push_back(m_.face(h));
+    }
+    double before = 0, shortest = HUGE_VAL;
+    for (int i = 0; i < 3; ++i) {
+      before = std::max(before, face_aspect(fs[i]));
+      shortest = std::min(shortest, (p(n[i]) - p(t)).norm());
+    }
+    if (!(before > max_aspect)) return false;
+    const Vec pt = p(t);
+    // The shortest cut that meets max_aspect (the surface moves least), else the best one.
+    double best = before, best_d = 0;
+    for (double fraction : {0.5, 0.625, 0.75, 0.875, 1.0}) {
+      if (best <= max_aspect) break;
+      const double d = fraction * std::min(kBluntFraction * eps_, 0.9 * shortest);
+      Vec s[3];
+      for (int i = 0; i < 3; ++i) s[i] = pt + d * (p(n[i]) - pt).normalized();
+      // The faces after the cut, each as oriented as the face (n_i, t, n_i+1) it lies in, and the
+      // cap (s_1, s_0, s_2).
+      double worst = 0;
+      bool folded = false;
+      std::vector<std::array<Vec, 3>> after;
+      for (int i = 0; i < 3; ++i) {
+        const int j = (i + 1) % 3;
+        const Vec n_old = normal(fs[i]);
+        // split() joins each new vertex to the far corner: faces 0 and 1 get the diagonal
+        // (s_i, n_i+1), face 2 (whose two edges are split first and last) (n_2, s_0).
+        const std::array<std::array<Vec, 3>, 2> parts =
+            i < 2 ? std::array<std::array<Vec, 3>, 2>{{{p(n[i]), s[i], p(n[j])}, {s[i], s[j], p(n[j])}}}
+                  : std::array<std::array<Vec, 3>, 2>{{{p(n[i]), s[i], s[j]}, {p(n[i]), s[j], p(n[j])}}};
+        for (const auto& tri : parts) {
+          const Vec nn = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
+          if (!(nn.dot(n_old) > 0.2 * nn.norm() * n_old.norm())) folded = true;
+          worst = std::max(worst, aspect(tri[0], tri[1], tri[2]));
+          after.push_back(tri);
+        }
+      }
+      const Vec cap_normal = (s[0] - s[1]).cross(s[2] - s[1]);
+      const Vec spike_normal = normal(fs[0]) + normal(fs[1]) + normal(fs[2]);
+      if (!(cap_normal.dot(spike_normal) > 0)) folded = true;
+      worst = std::max(worst, aspect(s[0], s[1], s[2]));
+      after.push_back({s[1], s[0], s[2]});
+      if (!folded && worst < best && input_stays_close(t, after)) best = worst, best_d = d;
+    }
+    if (!(best_d > 0) || (best > max_aspect && !(best < before))) return false;
+    VertexIndex cut[3];
+    for (int i = 0; i < 3; ++i) {
+      const auto [h, found] = CGAL::halfedge(t, n[i], m_);
+      if (!found) return false;
+      cut[i] = split(h, best_d / (p(n[i]) - pt).norm());
+    }
+    const auto [g, found] = CGAL::halfedge(t, cut[0], m_);
+    if (!found || !CGAL::Euler::does_satisfy_link_condition(m_.edge(g), m_)) return false;
+    const double h0 = h_[cut[0]];
+    const int part = part_[cut[0]];
+    const Vec q0 = p(cut[0]);
+    const VertexIndex kept = CGAL::Euler::collapse_edge(m_.edge(g), m_);
+    m_.point(kept) = point(q0);
+    h_[kept] = h0;
+    part_[kept] = part;
+    // The cap's edges are free (the lines through T, if any, end at their s_i).
+    for (HalfedgeIndex hh : CGAL::halfedges_around_target(kept, m_)) {
+      const VertexIndex x = m_.source(hh);
+      if (x == cut[1] || x == cut[2]) fixed_[m_.edge(hh)] = false;
+    }
+    reclassify_around(kept);
+    ++spikes_blunted_;
+    return true;
+  }
+
+  // Whether the spike's cut keeps the input within the chord error where it was: every point of
+  // the input near T (a grid of 28 on each input face within 2 eps) at most max(eps, its distance
+  // before) from T's two rings, with T's three faces replaced by `after`. The loop's collapses
+  // have used part of the chord error already at such spikes (peterbilt_needles.obj: the input
+  // 1.73 from the surface next to the fin's tip before the cut, 2.24 after one of 0.81).
+  bool input_stays_close(VertexIndex t, const std::vector<std::array<Vec, 3>>& after) const {
+    if (part_[t] < 0) return false;
+    std::vector<std::array<Vec, 3>> ring, before;  // the faces around T's neighbours; T's own
+    for (HalfedgeIndex h : CGAL::halfedges_around_target(t, m_)) {
+      const VertexIndex n = m_.source(h);
+      for (FaceIndex f : CGAL::faces_around_target(m_.halfedge(n), m_)) {
+        if (f == Mesh::null_face()) continue;
+        std::array<Vec, 3> tri;
+        bool at_t = false;
+        HalfedgeIndex x = m_.halfedge(f);
+        for (int i = 0; i < 3; ++i, x = m_.next(x)) {
+          tri[i] = p(m_.target(x));
+          at_t = at_t || m_.target(x) == t;
+        }
+        (at_t ? before : ring).push_back(tri);
+      }
+    }
+    const Vec pt = p(t);
+    const CGAL::Bbox_3 box(pt.x() - 2 * eps_, pt.y() - 2 * eps_, pt.z() - 2 * eps_,
+                           pt.x() + 2 * eps_, pt.y() + 2 * eps_, pt.z() + 2 * eps_);
+    std::vector<Primitive::Id> near;
+    trees_[part_[t]]->all_intersected_primitives(box, std::back_inserter(near));
+    auto distance = [](const Vec& x, const std::vector<std::array<Vec, 3>>& tris) {
+      double best = HUGE_VAL;
+      for (const auto& tri : tris) best = std::min(best, point_triangle_distance(x, tri));
+      return best;
+    };
+    for (const Primitive::Id f : near) {
+      Vec c[3];
+      int i = 0;
+      for (VertexIndex v : CGAL::vertices_around_face(reference_.halfedge(f), reference_))
+        c[i++] = vec(reference_.point(v));
+      for (int a = 0; a <= 6; ++a)
+        for (int b = 0; a + b <= 6; ++b) {
+          const Vec x = (a * c[0] + b * c[1] + (6 - a - b) * c[2]) / 6;
+          if ((x - pt).norm() > 2 * eps_) continue;
+          const double others = distance(x, ring);
+          const double was = std::min(others, distance(x, before));
+          const double now = std::min(others, distance(x, after));
+          if (now > std::max(eps_, was)) return false;
+        }
+    }
+    return true;
+  }
+
   // After a collapse that merged lines: the kinds of a vertex and its neighbours again.
   void reclassify_around(VertexIndex v) {
     kind_[v] = classify(v);
@@ -551,6 +842,8 @@ class SizingRemesher {
   long cleanup_splits() const { return cleanup_splits_; }
   long needle_collapses() const { return needle_collapses_; }
   long tips_trimmed() const { return tips_trimmed_; }
+  long needles_blunted() const { return needles_blunted_; }
+  long spikes_blunted() const { return spikes_blunted_; }
   long holes_filled() const { return holes_filled_; }
 
   bool face_limit_hit() const { return face_limit_hit_; }
@@ -585,6 +878,7 @@ class SizingRemesher {
   VertexIndex split(HalfedgeIndex h, double t = 0.5) {
     const VertexIndex a = m_.source(h), b = m_.target(h);
     const bool was_fixed = fixed_[m_.edge(h)];
+    const bool was_needle = needle_side_[m_.edge(h)];
     const Vec mid = (1 - t) * p(a) + t * p(b);
     const double hm = (1 - t) * h_[a] + t * h_[b];
     const HalfedgeIndex hnew = CGAL::Euler::split_edge(h, m_);  // hnew: a -> m, h: m -> b
@@ -594,6 +888,8 @@ class SizingRemesher {
     kind_[mv] = was_fixed ? 1 : 0;
     part_[mv] = part_[a];
     fixed_[m_.edge(hnew)] = was_fixed;
+    needle_side_[m_.edge(hnew)] = was_needle;
+    needle_vertex_[mv] = was_needle;
     if (!m_.is_border(hnew)) {
       const HalfedgeIndex d = CGAL::Euler::split_face(hnew, m_.next(h), m_);
       fixed_[m_.edge(d)] = false;
@@ -666,6 +962,9 @@ class SizingRemesher {
     // In the cleanup a corner closer than the chord error to its neighbour merges into it (a
     // chamfer or a notch narrower than the chord error: the surface moves by less than that).
     if (force_ && !close) return false;  // last_resort(): the surface moves by less than eps
+    // A blunted needle (blunt_needles) keeps its trim edge, and its lines never join each other
+    // (that would make a new tip where they part).
+    if (trim_[e] || (needle_vertex_[v0] && !fixed_[e])) return false;
     if (k0 == 2 && !(merge_corners_ && close)) return false;
     // A line vertex slides along its line, or joins another line closer than the chord error
     // (two nearly coincident creases, as in doubled CAD surfaces).
@@ -741,19 +1040,38 @@ class SizingRemesher {
     const bool top_fixed = has_top && (fixed_[m_.edge(m_.next(h))] || top_side_fixed);
     const bool bottom_fixed =
         has_bottom && (fixed_[m_.edge(m_.prev(m_.opposite(h)))] || bottom_side_fixed);
+    // A blunted needle's marks on the two side edges that become one (see blunt_needles()).
+    auto marks = [&](HalfedgeIndex x, HalfedgeIndex y) {
+      return std::pair{trim_[m_.edge(x)] || trim_[m_.edge(y)],
+                       needle_side_[m_.edge(x)] || needle_side_[m_.edge(y)]};
+    };
+    const auto top_marks = has_top ? marks(m_.next(h), m_.prev(h)) : std::pair{false, false};
+    const auto bottom_marks = has_bottom
+                                  ? marks(m_.next(m_.opposite(h)), m_.prev(m_.opposite(h)))
+                                  : std::pair{false, false};
     const double h1 = h_[v1];
     const int k1 = kind_[v1];
+    const bool needle1 = needle_vertex_[v1];
     const VertexIndex kept = CGAL::Euler::collapse_edge(e, m_);
     m_.point(kept) = point(p1);
     h_[kept] = h1;
     kind_[kept] = k1;
+    needle_vertex_[kept] = needle1;
     if (has_top) {
       const auto [th, found] = CGAL::halfedge(top, kept, m_);
-      if (found) fixed_[m_.edge(th)] = top_fixed;
+      if (found) {
+        fixed_[m_.edge(th)] = top_fixed;
+        trim_[m_.edge(th)] = top_marks.first;
+        needle_side_[m_.edge(th)] = top_marks.second;
+      }
     }
     if (has_bottom) {
       const auto [bh, found] = CGAL::halfedge(bottom, kept, m_);
-      if (found) fixed_[m_.edge(bh)] = bottom_fixed;
+      if (found) {
+        fixed_[m_.edge(bh)] = bottom_fixed;
+        trim_[m_.edge(bh)] = bottom_marks.first;
+        needle_side_[m_.edge(bh)] = bottom_marks.second;
+      }
     }
     if (across) kind_[kept] = classify(kept);
     return true;
@@ -1069,6 +1387,7 @@ class SizingRemesher {
   }
 
   Mesh& m_;
+  const Mesh& reference_;  // the input, the trees' faces
   const std::vector<std::unique_ptr<Tree>>& trees_;
   Mesh::Property_map<VertexIndex, int> part_;
   double eps_, hmin_, gradation_;
@@ -1082,6 +1401,11 @@ class SizingRemesher {
   static constexpr double kNoLengthLimit = 1e300;
   bool link_refused_ = false;  // the last try_collapse() was refused by the link condition
   long tips_trimmed_ = 0;
+  long needles_blunted_ = 0, spikes_blunted_ = 0;
+  Mesh::Property_map<EdgeIndex, bool> trim_;  // blunt_needles()' trim edges: never collapsed
+  // blunt_needles()' lines (edges) and their vertices: they stay on them (no zip across)
+  Mesh::Property_map<EdgeIndex, bool> needle_side_;
+  Mesh::Property_map<VertexIndex, bool> needle_vertex_;
   Mesh::Property_map<VertexIndex, double> tip_offset_;
   long cleanup_collapses_ = 0, cleanup_flips_ = 0, cleanup_splits_ = 0, needle_collapses_ = 0;
   Mesh::Property_map<VertexIndex, double> h_;
@@ -1252,7 +1576,7 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
     }
     // A safety stop: splitting never goes past 4 x the face budget (a hang otherwise).
     const long limit = o.max_faces > 0 ? o.max_faces : static_cast<long>(4 * face_cap);
-    SizingRemesher remesher(m, trees, part, eps, hmin, o.gradation, limit);
+    SizingRemesher remesher(m, reference, trees, part, eps, hmin, o.gradation, limit);
     remesher.run(o.iterations, o.max_aspect);
     out.face_limit_hit = remesher.face_limit_hit();
     out.cleanup_collapses = remesher.cleanup_collapses();
@@ -1260,6 +1584,8 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
     out.cleanup_splits = remesher.cleanup_splits();
     out.needle_collapses = remesher.needle_collapses();
     out.tips_trimmed = remesher.tips_trimmed();
+    out.needles_blunted = remesher.needles_blunted();
+    out.spikes_blunted = remesher.spikes_blunted();
     out.holes_filled = remesher.holes_filled();
     m.remove_property_map(part);
   } else {
@@ -1277,6 +1603,12 @@ AdaptiveRemeshResult remesh_adaptive(const Mesh& input, const AdaptiveRemeshOpti
     m.remove_property_map(kind.first);
   if (auto off = m.property_map<VertexIndex, double>("v:cutflow_tip_offset"); off.second)
     m.remove_property_map(off.first);
+  if (auto trim = m.property_map<EdgeIndex, bool>("e:cutflow_trim"); trim.second)
+    m.remove_property_map(trim.first);
+  if (auto side = m.property_map<EdgeIndex, bool>("e:cutflow_needle_side"); side.second)
+    m.remove_property_map(side.first);
+  if (auto nv = m.property_map<VertexIndex, bool>("v:cutflow_needle"); nv.second)
+    m.remove_property_map(nv.first);
   m.collect_garbage();
   m.set_recycle_garbage(true);
   out.vertices_after = m.number_of_vertices();

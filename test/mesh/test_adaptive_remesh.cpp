@@ -117,6 +117,62 @@ long euler(const TriangleMesh& tm) {
   return tm.num_vertices() - assess_mesh_quality(tm).edges + tm.num_faces();
 }
 
+// A zero-thickness two-sided panel in the plane z = 0: the quad (0, 0), (L, -h), (1.05 L, 0),
+// (L, h), its tip at the origin `degrees` wide, the front split along one diagonal and the back
+// (the same quad reversed) along the other, as peterbilt_truck's panels are.
+TriangleMesh two_sided_tip(double L, double degrees) {
+  const double h = std::tan(degrees * M_PI / 360) * L;
+  TriangleMesh tm;
+  tm.V.resize(4, 3);
+  tm.V << 0, 0, 0, L, -h, 0, 1.05 * L, 0, 0, L, h, 0;
+  tm.F.resize(4, 3);
+  tm.F << 0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 2;
+  return tm;
+}
+
+// Distance from x to the triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
+double point_triangle_distance(const Eigen::Vector3d& x, const Eigen::Vector3d& a,
+                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = x - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return (x - a).norm();
+  const Eigen::Vector3d bp = x - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return (x - b).norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (x - (a + d1 / (d1 - d3) * ab)).norm();
+  const Eigen::Vector3d cp = x - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return (x - c).norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (x - (a + d2 / (d2 - d6) * ac)).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return (x - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b))).norm();
+  const double denom = 1 / (va + vb + vc);
+  return (x - (a + ab * vb * denom + ac * vc * denom)).norm();
+}
+
+// The largest distance from points of `from` (its vertices and a grid of 28 points on each face)
+// to the surface `to`, brute force (small meshes only).
+double one_sided_distance(const TriangleMesh& from, const TriangleMesh& to) {
+  double worst = 0;
+  for (Eigen::Index f = 0; f < from.F.rows(); ++f)
+    for (int i = 0; i <= 6; ++i)
+      for (int j = 0; i + j <= 6; ++j) {
+        const Eigen::Vector3d x = (i * from.V.row(from.F(f, 0)).transpose() +
+                                   j * from.V.row(from.F(f, 1)).transpose() +
+                                   (6 - i - j) * from.V.row(from.F(f, 2)).transpose()) / 6;
+        double best = HUGE_VAL;
+        for (Eigen::Index g = 0; g < to.F.rows(); ++g)
+          best = std::min(best, point_triangle_distance(x, to.V.row(to.F(g, 0)).transpose(),
+                                                        to.V.row(to.F(g, 1)).transpose(),
+                                                        to.V.row(to.F(g, 2)).transpose()));
+        worst = std::max(worst, best);
+      }
+  return worst;
+}
+
 }  // namespace
 
 TEST_CASE("adaptive remesh: a CAD cylinder of slivers becomes good triangles, rims kept") {
@@ -468,6 +524,58 @@ TEST_CASE("adaptive remesh: a peterbilt_truck part ends, with every face at aspe
   CHECK(r.faces_above_max_aspect == 0);
   CHECK(r.max_aspect_after <= 10);
   CHECK(r.feature_edges_after > 0);
+}
+
+// A two-sided panel whose two fold lines meet at 2.6 degrees (peterbilt_truck's, 100 long here):
+// every face at the tip has an angle below asin(1 / 10) there, so an aspect ratio above 10, in any
+// triangulation while the tip is kept. At 1593b0a: 1,018 faces, 9 above aspect 10, max 12.8. Its
+// tip is cut off at half the chord error (blunt_needles): both sides together, so they stay on
+// the plane and cover each other (as much area facing up as down, no face turned on its edge).
+TEST_CASE("adaptive remesh: the tip of a two-sided panel at 2.6 degrees is cut, every face <= 10") {
+  const TriangleMesh in = two_sided_tip(100, 2.6);
+  const AdaptiveRemeshResult r = remesh_adaptive(to_surface_mesh(in));
+  const TriangleMesh out = to_triangle_mesh(r.mesh);
+  MESSAGE("two-sided tip: " << r.faces_after << " faces, max aspect " << r.max_aspect_after);
+  CHECK(r.needles_blunted == 1);
+  CHECK(r.faces_above_max_aspect == 0);
+  CHECK(r.max_aspect_after <= 10);
+  CHECK(euler(out) == 2);  // still one closed surface
+  double up = 0, down = 0, max_z = 0;
+  for (Eigen::Index f = 0; f < out.F.rows(); ++f) {
+    const Eigen::Vector3d a = out.V.row(out.F(f, 0)), b = out.V.row(out.F(f, 1)),
+                          c = out.V.row(out.F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    CHECK(std::abs(n.z()) > (1 - 1e-9) * n.norm());
+    (n.z() > 0 ? up : down) += 0.5 * n.norm();
+    for (const Eigen::Vector3d& x : {a, b, c}) max_z = std::max(max_z, std::abs(x.z()));
+  }
+  CHECK(max_z < 1e-9);
+  CHECK(std::abs(up - down) < 1e-9 * up);
+  // The surface moved by less than the chord error, both ways.
+  CHECK(one_sided_distance(out, in) < 1e-9);
+  const double moved = one_sided_distance(in, out);
+  CHECK(moved > 0.4 * r.chord_error);  // the tip went
+  CHECK(moved <= r.chord_error);
+}
+
+// Two parts of peterbilt_truck with the truck's diagonal (test/data/peterbilt_needles.obj): a
+// two-sided panel whose fold lines meet at 2.6 degrees, and a part with a fin that the loop turns
+// into a spike of three faces (4.9, 5.1 and 9.5 degrees at its tip, 1.3 long), cut in the last
+// resort (blunt_spike) only as far as keeps the input within the chord error (2.16) of the
+// surface: the input is 2.14 from it after the cut, 1.73 at 1593b0a (436 faces, 21 above aspect
+// 10, max 24.5), 2.46 with a cut of half the chord error.
+TEST_CASE("adaptive remesh: peterbilt's needle tip and spike are cut, every face <= 10") {
+  const LoadResult loaded = load_mesh(test::bundled_mesh("peterbilt_needles.obj"));
+  const AdaptiveRemeshResult r = remesh_adaptive(loaded.mesh);
+  CAPTURE(r.faces_after);
+  CAPTURE(r.max_aspect_after);
+  CHECK(r.needles_blunted == 1);
+  CHECK(r.spikes_blunted == 1);
+  CHECK(r.faces_above_max_aspect == 0);
+  CHECK(r.max_aspect_after <= 10);
+  const TriangleMesh in = to_triangle_mesh(loaded.mesh), out = to_triangle_mesh(r.mesh);
+  CHECK(one_sided_distance(out, in) <= r.chord_error);
+  CHECK(one_sided_distance(in, out) <= r.chord_error);
 }
 
 TEST_CASE("adaptive remesh: splitting stops at max_faces and says so, the surface stays closed") {

@@ -58,6 +58,12 @@ struct AdaptiveRemeshResult {
   /// Wedge tips sharper than 1 / max_aspect removed (ears within the chord error, see
   /// SizingRemesher::trim_tip); the topology stays
   long tips_trimmed = 0;
+  /// Tips of two-sided panels cut off (SizingRemesher::blunt_needles): two constrained lines
+  /// meeting at an angle below asin(1 / max_aspect) on both sides, where no face can meet
+  /// max_aspect; each tip cut at half the chord error from the corner into a constrained trim edge
+  long needles_blunted = 0;
+  /// Spikes of three faces too narrow for max_aspect cut off in the last resort (blunt_spike)
+  long spikes_blunted = 0;
   /// Triangular holes with a perimeter under twice the chord error given a face (the loader's
   /// zero-area face removal leaves them): the number of boundary loops drops by as many
   long holes_filled = 0;
