@@ -31,6 +31,26 @@ using namespace cutflow;
 
 namespace {
 
+// [0,1]^2 in n x n cells, each split along the diagonal (i, j)-(i+1, j+1), or with `flip` the
+// other one.
+TriangleMesh unit_square_grid(int n, bool flip = false) {
+  TriangleMesh tm;
+  tm.V.resize((n + 1) * (n + 1), 3);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) tm.V.row(j * (n + 1) + i) << double(i) / n, double(j) / n, 0;
+  tm.F.resize(2 * n * n, 3);
+  int f = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      if (flip)
+        tm.F.row(f++) << a, b, c, tm.F.row(f++) << b, d, c;
+      else
+        tm.F.row(f++) << a, b, d, tm.F.row(f++) << a, d, c;
+    }
+  return tm;
+}
+
 // A CAD-style closed cylinder (radius 1, height 2, n segments): each side strip two long
 // triangles, each cap a fan from one rim vertex, so nearly every face is a sliver; the rims are
 // 90-degree creases.
@@ -683,21 +703,7 @@ TEST_CASE("output on the input: a region that reaches an input vertex by a hair 
   // 147 patches on the input for the flow's 38, 152 of 172 charts under 0.1% of the area). It
   // goes to region 0. A disk centred on the vertex (a region the input can hold: its star is
   // ~1% of the area) stays.
-  const auto grid = [](int n) {
-    TriangleMesh tm;
-    tm.V.resize((n + 1) * (n + 1), 3);
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) tm.V.row(j * (n + 1) + i) << double(i) / n, double(j) / n, 0;
-    tm.F.resize(2 * n * n, 3);
-    for (int j = 0, f = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-        tm.F.row(f++) << a, b, d;
-        tm.F.row(f++) << a, d, c;
-      }
-    return tm;
-  };
-  const TriangleMesh input = grid(4), surface = grid(40);
+  const TriangleMesh input = unit_square_grid(4), surface = unit_square_grid(40);
   const double r = 0.06;
   for (const double cx : {0.5 + r - 1e-3, 0.5}) {
     const bool hair = cx != 0.5;
@@ -798,24 +804,7 @@ TEST_CASE("output on the input: a closed part keeps the small patch it is cut op
 
 TEST_CASE(
     "transfer_vertex_fields: a linear field between two triangulations of a square is exact") {
-  auto grid = [](int n, bool flip) {  // [0,1]^2 in n x n cells, diagonals one way or the other
-    TriangleMesh tm;
-    tm.V.resize((n + 1) * (n + 1), 3);
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i) tm.V.row(j * (n + 1) + i) << double(i) / n, double(j) / n, 0;
-    tm.F.resize(2 * n * n, 3);
-    int f = 0;
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-        if (flip)
-          tm.F.row(f++) << a, b, c, tm.F.row(f++) << b, d, c;
-        else
-          tm.F.row(f++) << a, b, d, tm.F.row(f++) << a, d, c;
-      }
-    return tm;
-  };
-  const TriangleMesh from = grid(7, false), to = grid(11, true);
+  const TriangleMesh from = unit_square_grid(7), to = unit_square_grid(11, true);
   Eigen::MatrixXd values(from.num_vertices(), 2);
   for (int v = 0; v < from.num_vertices(); ++v)
     values.row(v) << from.V(v, 0) + 2 * from.V(v, 1) - 0.5, -3 * from.V(v, 0);
