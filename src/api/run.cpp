@@ -228,11 +228,14 @@ void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::Ve
     fo.alternative_map = [&carried](const Chart& c) { return (*carried)(c); };
   }
   result.flattening = flatten_cut(result.cut, fo, flow_u);
-  // A chart off its prediction (a fallback, a flip, an overlap) makes the run a warning.
-  if (const std::string w = flatten_warning(*result.flattening); !w.empty()) {
-    result.warnings.push_back(w);
-    say(result.options, "warning: " + w);
-  }
+  // A chart off its prediction (a fallback, a flip, an overlap) or a skipped patch (faces left
+  // without UVs) makes the run a warning.
+  for (const std::string& w :
+       {flatten_warning(*result.flattening), skipped_patches_warning(*result.flattening)})
+    if (!w.empty()) {
+      result.warnings.push_back(w);
+      say(result.options, "warning: " + w);
+    }
   if (result.options.uv == "atlas") {
     AtlasOptions ao;
     ao.resolution = result.options.atlas_resolution.value_or(ao.resolution);

@@ -133,10 +133,22 @@ void cut_handles(const TriangleMesh& patch, const EdgeGraph& t, const DiskCutOpt
   if (closed && generators.empty()) {
     if (!options.slit_spheres)
       throw TopologyError("cut_to_disk: closed genus-0 patch (slit_spheres is off)");
-    int far = sources[0];
-    for (int v = 0; v < nv; ++v)
-      if (dist[v] < std::numeric_limits<double>::infinity() && dist[v] > dist[far]) far = v;
+    // Slit along the tree path to the farthest vertex. A slit of one edge would leave a disk
+    // whose two boundary edges join the same two vertices, which the edge graph (keyed by the
+    // ends) reads as one interior edge: still a sphere. So when the farthest vertex neighbours
+    // the root, the next farthest adds a second leg. peterbilt_truck's input: two closed 62-face
+    // panels fanned from one vertex, left without UVs.
+    const auto farthest = [&](int skip) {
+      int far = sources[0];
+      for (int v = 0; v < nv; ++v)
+        if (v != skip && dist[v] < std::numeric_limits<double>::infinity() && dist[v] > dist[far])
+          far = v;
+      return far;
+    };
+    const int far = farthest(-1);
     marks.cut_path_to_source(t, far, parent_edge);
+    if (parent_edge[far] >= 0 && t.other_end(parent_edge[far], far) == sources[0])
+      marks.cut_path_to_source(t, farthest(far), parent_edge);
   }
 }
 

@@ -169,6 +169,19 @@ std::string flatten_warning(const FlattenResult& result) {
          " charts not flattened as the flow predicted: " + os.str();
 }
 
+std::string skipped_patches_warning(const FlattenResult& result) {
+  if (result.skipped_patches == 0) return "";
+  std::string named;
+  int listed = 0;
+  constexpr int kListed = 5;  // a 400k-face scan may skip many; the report lists them all
+  for (const std::string& line : result.report)
+    if (line.find(") skipped: ") != std::string::npos && listed++ < kListed)
+      named += (named.empty() ? "" : "; ") + line;
+  if (listed > kListed) named += "; ...";
+  return std::to_string(result.skipped_patches) +
+         " patches not flattened (their faces have no UVs in cut_mesh.obj): " + named;
+}
+
 FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
                           const Eigen::VectorXd& flow_u) {
   CUTFLOW_CHECK(flow_u.size() == 0 || flow_u.size() == cut.tm.num_vertices(),

@@ -100,6 +100,33 @@ TEST_CASE("flatten: topology helpers and cut_to_disk on closed and bounded surfa
     CHECK(boundary_loops(r.disk).size() == 1);
     CHECK_THROWS_AS(cut_to_disk(test::icosphere(1), DiskCutOptions{false}), TopologyError);
   }
+  SUBCASE("closed sphere whose every vertex neighbours the first: the slit gets two legs") {
+    // A one-edge slit leaves two boundary edges on the same two vertices, which reads as a
+    // sphere again (peterbilt_truck's fan-triangulated closed panels): a tetrahedron, and a
+    // closed fan of 6 rim vertices around vertex 0 capped from one rim vertex.
+    TriangleMesh tet;
+    tet.V.resize(4, 3);
+    tet.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+    tet.F.resize(4, 3);
+    tet.F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+    TriangleMesh fan;
+    const int n = 6;
+    fan.V.resize(n + 1, 3);
+    fan.V.row(0) << 0, 0, 1;
+    for (int i = 0; i < n; ++i)
+      fan.V.row(i + 1) << std::cos(2 * M_PI * i / n), std::sin(2 * M_PI * i / n), 0;
+    fan.F.resize(2 * n - 2, 3);
+    for (int i = 0; i < n; ++i) fan.F.row(i) << 0, 1 + i, 1 + (i + 1) % n;
+    for (int i = 1; i + 1 < n; ++i) fan.F.row(n + i - 1) << 1, 2 + i, 1 + i;  // the cap
+    for (const TriangleMesh* m : {&tet, &fan}) {
+      REQUIRE(euler_characteristic(*m) == 2);
+      REQUIRE(boundary_loops(*m).empty());
+      const DiskCutResult r = cut_to_disk(*m);
+      CHECK(r.cut_edges.size() >= 2);
+      CHECK(euler_characteristic(r.disk) == 1);
+      CHECK(boundary_loops(r.disk).size() == 1);
+    }
+  }
   SUBCASE("open cylinder: two loops joined by one path") {
     const TriangleMesh c = test::open_cylinder(2.0, 24, 8);
     const DiskCutResult r = cut_to_disk(c);
@@ -111,6 +138,20 @@ TEST_CASE("flatten: topology helpers and cut_to_disk on closed and bounded surfa
     CHECK(r.extra_cut_length >= 2.0 - 1e-9);
     CHECK(r.extra_cut_length < 2.0 * std::sqrt(2.0) + 1e-9);
   }
+}
+
+TEST_CASE("flatten: skipped patches are named in a warning, their faces left without UVs") {
+  const CutMesh cut = plane_cut(test::flat_disk(8), Eigen::Vector3d(1, 0.3, 0), 0.1);
+  CHECK(skipped_patches_warning(flatten_cut(cut)).empty());
+  FlattenOptions fo;
+  fo.min_patch_faces = 1 << 20;  // every patch is "too small"
+  const FlattenResult r = flatten_cut(cut, fo);
+  CHECK(r.charts.empty());
+  CHECK(r.skipped_patches == 2);
+  const std::string w = skipped_patches_warning(r);
+  CAPTURE(w);
+  CHECK(w.rfind("2 patches not flattened (their faces have no UVs", 0) == 0);
+  CHECK(count_substr(w, "skipped: too small") == 2);
 }
 
 TEST_CASE("flatten: a flat disk flattens isometrically") {

@@ -203,4 +203,8 @@ bool prefer_alternative_map(const Chart& chart, const Eigen::MatrixX2d& uv,
 /// them (methods, flips, overlap, distortion against prediction); empty if every chart is.
 std::string flatten_warning(const FlattenResult& result);
 
+/// \brief One line naming the patches that were skipped (their faces have no UVs) and why; empty
+/// if none was.
+std::string skipped_patches_warning(const FlattenResult& result);
+
 }  // namespace cutflow
