@@ -9,6 +9,7 @@
 
 #include "cutflow/core/errors.h"
 #include "cutflow/cutflow.h"
+#include "cutflow/geometry/closest_point.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/geometry/transfer_fields.h"
 #include "cutflow/mesh/adaptive_remesh.h"
@@ -150,32 +151,10 @@ TriangleMesh two_sided_tip(double L, double degrees) {
   return tm;
 }
 
-// Distance from x to the triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
-double point_triangle_distance(const Eigen::Vector3d& x, const Eigen::Vector3d& a,
-                               const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = x - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return (x - a).norm();
-  const Eigen::Vector3d bp = x - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return (x - b).norm();
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (x - (a + d1 / (d1 - d3) * ab)).norm();
-  const Eigen::Vector3d cp = x - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return (x - c).norm();
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (x - (a + d2 / (d2 - d6) * ac)).norm();
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
-    return (x - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b))).norm();
-  const double denom = 1 / (va + vb + vc);
-  return (x - (a + ab * vb * denom + ac * vc * denom)).norm();
-}
-
 // The largest distance from points of `from` (its vertices and a grid of 28 points on each face)
-// to the surface `to`, brute force (small meshes only).
+// to the surface `to`, through CGAL's AABB tree (not the remesher's own point-triangle distance).
 double one_sided_distance(const TriangleMesh& from, const TriangleMesh& to) {
+  const ClosestPointTree tree(to);
   double worst = 0;
   for (Eigen::Index f = 0; f < from.F.rows(); ++f)
     for (int i = 0; i <= 6; ++i)
@@ -183,12 +162,7 @@ double one_sided_distance(const TriangleMesh& from, const TriangleMesh& to) {
         const Eigen::Vector3d x = (i * from.V.row(from.F(f, 0)).transpose() +
                                    j * from.V.row(from.F(f, 1)).transpose() +
                                    (6 - i - j) * from.V.row(from.F(f, 2)).transpose()) / 6;
-        double best = HUGE_VAL;
-        for (Eigen::Index g = 0; g < to.F.rows(); ++g)
-          best = std::min(best, point_triangle_distance(x, to.V.row(to.F(g, 0)).transpose(),
-                                                        to.V.row(to.F(g, 1)).transpose(),
-                                                        to.V.row(to.F(g, 2)).transpose()));
-        worst = std::max(worst, best);
+        worst = std::max(worst, tree.closest(x).distance);
       }
   return worst;
 }
