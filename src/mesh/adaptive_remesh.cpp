@@ -45,6 +45,12 @@ constexpr double kSliverAspect = 20;
 Vec vec(const Point3& p) { return {p.x(), p.y(), p.z()}; }
 Point3 point(const Vec& v) { return {v.x(), v.y(), v.z()}; }
 
+// Whether a face with normal n_old would, with normal n_new, turn over by more than about 78
+// degrees or lose its area: the fold test of every move the last resort tries.
+bool turns_over(const Vec& n_old, const Vec& n_new) {
+  return !(n_new.dot(n_old) > 0.2 * n_old.norm() * n_new.norm());
+}
+
 // Longest edge / shortest altitude, as face_aspect_ratio computes it (capped for degenerate).
 double aspect(const Vec& a, const Vec& b, const Vec& c) {
   const double l2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
@@ -449,7 +455,7 @@ class SizingRemesher {
       HalfedgeIndex x = m_.halfedge(f);
       for (int i = 0; i < 3; ++i, x = m_.next(x)) t[i] = m_.target(x) == v ? q : p(m_.target(x));
       const Vec n_old = normal(f), n_new = (t[1] - t[0]).cross(t[2] - t[0]);
-      if (!(n_new.dot(n_old) > 0.2 * n_old.norm() * n_new.norm())) return HUGE_VAL;
+      if (turns_over(n_old, n_new)) return HUGE_VAL;
       worst = std::max(worst, aspect(t[0], t[1], t[2]));
     }
     return worst;
@@ -576,7 +582,7 @@ class SizingRemesher {
         }
         if (on_e1) continue;
         const Vec n_old = normal(m_.face(h)), n_new = (q[1] - q[0]).cross(q[2] - q[0]);
-        if (!(n_new.dot(n_old) > 0.2 * n_old.norm() * n_new.norm())) ok = false;
+        if (turns_over(n_old, n_new)) ok = false;
       }
       if (!ok) continue;
       const VertexIndex va = split(CGAL::halfedge(t, a, m_).first, d / (pa - pt).norm());
@@ -668,7 +674,7 @@ class SizingRemesher {
                   : std::array<std::array<Vec, 3>, 2>{{{p(n[i]), s[i], s[j]}, {p(n[i]), s[j], p(n[j])}}};
         for (const auto& tri : parts) {
           const Vec nn = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
-          if (!(nn.dot(n_old) > 0.2 * nn.norm() * n_old.norm())) folded = true;
+          if (turns_over(n_old, nn)) folded = true;
           worst = std::max(worst, aspect(tri[0], tri[1], tri[2]));
           after.push_back(tri);
         }
