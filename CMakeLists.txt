@@ -118,6 +118,7 @@ add_library(cutflow
   src/flatten/discrete_conformal.cpp
   src/flatten/intrinsic_conformal.cpp
   src/flatten/untangle_map.cpp
+  src/flatten/lift_degenerate_faces.cpp
   src/flatten/conformal_newton.cpp
   src/flatten/layout_charts.cpp
   src/flatten/distortion_metrics.cpp
@@ -215,12 +216,14 @@ if(CUTFLOW_BUILD_TESTS)
     test/cli/test_batch.cpp
     test/support/cli_runner.cpp
     test/support/xml_check.cpp
+    test/support/obj_uv_check.cpp
     test/cli/test_flow_all_meshes.cpp
     test/flatten/test_flatten.cpp
     test/flatten/test_flatten_split.cpp
     test/flatten/test_isometric_map.cpp
     test/flatten/test_glue_charts.cpp
     test/flatten/test_discrete_conformal.cpp
+    test/flatten/test_lift_degenerate_faces.cpp
     test/flatten/test_pattern_svg.cpp
     test/api/test_api.cpp
     test/api/test_tiny_charts.cpp

@@ -128,6 +128,8 @@ void write_flatten_metrics(JsonWriter& j, const FlattenResult& f, double sqrt_ar
   j.field("seam_mismatch_max", f.seam_mismatch_max)
       .field("seam_mismatch_mean", f.seam_mismatch_mean);
   j.field("split_patches", f.split_patches).field("split_length", f.split_length);
+  j.field("unsafe_uv_faces", f.unsafe_uv_faces)
+      .field("unsafe_uv_faces_left", f.unsafe_uv_faces_left);
   if (f.glue.trials > 0)  // --glue: glue_charts() ran
     j.field("glues", f.glue.glues)
         .field("zips", f.glue.zips)
@@ -168,6 +170,8 @@ void write_summary(JsonWriter& j, const Result& r) {
     j.key("atlas").begin_object();
     j.field("resolution", r.atlas->resolution).field("padding", r.atlas->padding);
     j.field("utilization", r.atlas->utilization).field("texels_per_unit", r.atlas->texels_per_unit);
+    j.field("unsafe_uv_faces", r.atlas->unsafe_uv_faces)
+        .field("unsafe_uv_faces_left", r.atlas->unsafe_uv_faces_left);
     j.end_object();
   } else {
     j.key("atlas").null();

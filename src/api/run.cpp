@@ -247,6 +247,13 @@ void finish(Result& result, CutMesh cut, TriangleMesh positions, const Eigen::Ve
                   result.flattening->charts.size(), ao.resolution, ao.resolution, ao.padding,
                   100 * result.atlas->utilization);
     say(result.options, buf);
+    if (result.atlas->unsafe_uv_faces_left > 0) {
+      const std::string w = "atlas: " + std::to_string(result.atlas->unsafe_uv_faces_left) +
+                            " near-degenerate faces keep a UV area that a reader's rounding can "
+                            "make <= 0";
+      result.warnings.push_back(w);
+      say(result.options, "warning: " + w);
+    }
   }
 }
 

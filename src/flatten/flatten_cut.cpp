@@ -1,6 +1,7 @@
 #include "cutflow/flatten/flatten_cut.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/flatten/lift_degenerate_faces.h"
 #include "cutflow/flatten/split_patches.h"
 #include "cutflow/geometry/operators.h"
 
@@ -164,9 +165,14 @@ std::string flatten_warning(const FlattenResult& result) {
                   ch.metrics.area_distortion_mean_abs_log, ch.expected_mean_abs_log_area());
     os << buf;
   }
-  if (bad == 0) return "";
-  return std::to_string(bad) + " of " + std::to_string(result.charts.size()) +
-         " charts not flattened as the flow predicted: " + os.str();
+  std::string out;
+  if (bad > 0)
+    out = std::to_string(bad) + " of " + std::to_string(result.charts.size()) +
+          " charts not flattened as the flow predicted: " + os.str();
+  if (result.unsafe_uv_faces_left > 0)
+    out += (out.empty() ? "" : "; ") + std::to_string(result.unsafe_uv_faces_left) +
+           " near-degenerate faces keep a UV area that a reader's rounding can make <= 0";
+  return out;
 }
 
 std::string skipped_patches_warning(const FlattenResult& result) {
@@ -524,6 +530,10 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
   for (size_t c = 0; c < res.charts.size(); ++c) {
     Chart& chart = res.charts[c];
     chart.uv = apply_layout(layout, static_cast<int>(c), chart.uv);
+    // In the coordinates written out: the layout's rotation and offset round them too.
+    const LiftResult lift = lift_degenerate_faces(chart.disk, chart.boundary, chart.uv);
+    res.unsafe_uv_faces += lift.unsafe_before;
+    res.unsafe_uv_faces_left += lift.left;
     for (int f = 0; f < chart.disk.num_faces(); ++f) {
       const int cf = chart.face_to_cut[f];
       res.face_chart[cf] = static_cast<int>(c);
@@ -554,6 +564,10 @@ FlattenResult flatten_cut(const CutMesh& cut, const FlattenOptions& options,
         " charts replaced by a Tutte fallback (harmonic maps flipped " +
         std::to_string(res.harmonic_flipped_triangles) + " triangles; " +
         std::to_string(res.self_overlapping_boundaries) + " self-intersecting boundaries)");
+  if (res.unsafe_uv_faces > 0)
+    res.report.push_back(std::to_string(res.unsafe_uv_faces) +
+                         " near-degenerate faces given a UV area rounding cannot flip (" +
+                         std::to_string(res.unsafe_uv_faces_left) + " could not be)");
   if (res.metrics.flipped_triangles > 0)
     res.report.push_back(std::to_string(res.metrics.flipped_triangles) +
                          " flipped triangles in the pattern");

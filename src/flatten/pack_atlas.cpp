@@ -4,6 +4,7 @@
 #include "cutflow/flatten/pack_atlas.h"
 
 #include "cutflow/core/errors.h"
+#include "cutflow/flatten/lift_degenerate_faces.h"
 
 #include <algorithm>
 #include <cmath>
@@ -191,6 +192,11 @@ Atlas pack_atlas(const FlattenResult& result, const AtlasOptions& options) {
     uv.col(0).array() += best_at[c].x() + 0.5 * pad;
     uv.col(1).array() += best_at[c].y() + 0.5 * pad;
     atlas.chart_uv[c] = uv / side;
+    // Scaled to [0, 1]² and moved, the UVs round again (lift_degenerate_faces.h).
+    const LiftResult lift = lift_degenerate_faces(result.charts[c].disk,
+                                                  result.charts[c].boundary, atlas.chart_uv[c]);
+    atlas.unsafe_uv_faces += lift.unsafe_before;
+    atlas.unsafe_uv_faces_left += lift.left;
   }
   atlas.utilization = total_area * lo * lo / (side * side);
   atlas.corner_uv = Eigen::MatrixXd::Zero(result.corner_uv.rows(), 2);

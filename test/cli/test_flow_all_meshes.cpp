@@ -12,6 +12,7 @@
 #include "support/test_paths.h"
 
 #include "support/cli_runner.h"
+#include "support/obj_uv_check.h"
 
 #include "cutflow/core/errors.h"
 #include "cutflow/cutflow.h"
@@ -252,6 +253,12 @@ void check_mesh(const std::string& name, int iters, bool remeshed = false) {
       CHECK(report.find("\"remesh_decision\":{\"mode\":\"auto\",\"remeshed\":true") !=
             std::string::npos);
       CHECK(json_member(report, "output_on") == "\"input\"");
+      // Issue 21: every face of the user's mesh flattened, none with a UV area <= 0 as read.
+      const cutflow::test::ObjUvCounts uv =
+          cutflow::test::obj_uv_counts((outdir / "cut_mesh.obj").string());
+      CHECK(uv.faces > 0);
+      CHECK(uv.faces_without_uv == 0);
+      CHECK(uv.nonpositive_uv == 0);
     }
   }
   fs::remove_all(outdir);

@@ -152,6 +152,10 @@ struct FlattenResult {
   double split_length = 0;      ///< of that, the split paths
   int split_patches = 0;        ///< patches flattened in more than one part
   int fallbacks = 0;            ///< charts flattened by a Tutte fallback (method ≠ Harmonic)
+  /// Faces of the laid-out charts whose UV area rounding could turn ≤ 0, and of them those left
+  /// so (lift_degenerate_faces(): the rest were lifted to a safe area).
+  int unsafe_uv_faces = 0;
+  int unsafe_uv_faces_left = 0;
   int harmonic_flipped_triangles = 0;   ///< Σ flips of the harmonic maps before the fallbacks
   int self_overlapping_boundaries = 0;  ///< charts whose conformal polygon self-intersected
   int skipped_patches = 0;
@@ -200,7 +204,8 @@ bool prefer_alternative_map(const Chart& chart, const Eigen::MatrixX2d& uv,
                             DistortionMetrics* metrics = nullptr);
 
 /// \brief One line naming the charts that are not Chart::as_predicted() and what was done with
-/// them (methods, flips, overlap, distortion against prediction); empty if every chart is.
+/// them (methods, flips, overlap, distortion against prediction), and the faces
+/// lift_degenerate_faces() left unsafe; empty if every chart is as predicted and none is left.
 std::string flatten_warning(const FlattenResult& result);
 
 /// \brief One line naming the patches that were skipped (their faces have no UVs) and why; empty

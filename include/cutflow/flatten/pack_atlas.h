@@ -24,6 +24,8 @@ struct Atlas {
   double texels_per_unit = 0;  ///< the common scale: texels per input length unit
   double utilization = 0;      ///< Σ chart area in the atlas / atlas area
   int resolution = 0, padding = 0;
+  /// Faces whose atlas UV area rounding could turn ≤ 0, and those lift_degenerate_faces() left so.
+  int unsafe_uv_faces = 0, unsafe_uv_faces_left = 0;
 };
 
 /// \brief Packs \p result's charts. \throws ArgumentError for a resolution or padding out of
