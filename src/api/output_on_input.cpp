@@ -7,6 +7,7 @@
 #include "cutflow/core/json_writer.h"
 #include "cutflow/cut/extract_multi_cut_mesh.h"
 #include "cutflow/geometry/closest_point.h"
+#include "cutflow/geometry/curvature.h"
 #include "cutflow/geometry/operators.h"
 #include "cutflow/geometry/transfer_fields.h"
 
@@ -224,6 +225,18 @@ RefinedInput refine_for_labels(const TriangleMesh& input, const TriangleMesh& su
 // three dowels were slits that held them open; without them each dowel is one chart near the
 // flow's own prediction for it (mean |log area| 7-8). Keeping the small patches that border
 // one patch only (holes) kept oak_chair at 0.112 but also at 324 charts (chair.off 70).
+//
+// A small patch that holds a cone point (a vertex off the mesh boundary whose angles sum to
+// less than pi, an angle defect above pi) stays: handed over, the cone would lie inside the
+// neighbour's chart, and a conformal map scales the area at distance r from a cone of angle
+// sum theta by r^(2(2pi/theta - 1)), whatever the chart's size. The flow keeps such a patch
+// as a hole at the tip: on artdemo_nonmanifold with the flow's islands kept (cf0bbab, reverted
+// in 72daab0) the remeshed surface had six tips of defect 5.3-5.6, each in a cap of
+// 0.0004-0.003% of the area; handed over on the input, each lay inside a chart of 50-280 faces
+// and mean |log area| 4-13, and the input's mean |log area| was 0.430 against 0.128 on the
+// remeshed surface. At HEAD's flow (islands removed) such caps were larger, and the rule moved
+// only truck.obj, spider and oak_chair on the input (417, 166 and 75 charts; mean |log area|
+// 0.0443 -> 0.0445, 0.1112 -> 0.1063, 0.1346 -> 0.1330).
 
 struct Patches {
   std::vector<int> of_face;                       // per cut-mesh face: its patch
@@ -294,13 +307,33 @@ Patches patches_of(const MultiCutMesh& mc) {
 int remove_small_patches(const TriangleMesh& on, Eigen::MatrixXd& phi, bool multi_region,
                          double min_area, const CutMeshOptions& cut_options, MultiCutMesh& mc) {
   constexpr int kMaxRounds = 8;  // a hand-over can leave a new small patch next to it
+  // A small patch holding a cone point stays (see above). Interior vertices only: a sharp
+  // corner of the mesh boundary stays on a chart's boundary whichever region it goes to.
+  constexpr double kConeDefect = M_PI;
+  const Eigen::VectorXd defect = vertex_angle_defects(on);
+  const std::vector<char> on_boundary = boundary_vertex_flags(on);
   int removed = 0;
   mc = extract_multi_cut_mesh(on, phi, cut_options);
   for (int round = 0; round < kMaxRounds; ++round) {
     const Patches p = patches_of(mc);
+    // The parent vertices of each patch (every patch holds one: each sub-face belongs to the
+    // region of one corner of its parent face and touches that corner).
+    std::vector<std::vector<int>> vertices(p.area.size());
+    for (int f = 0; f < mc.tm.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k)
+        if (const int v = mc.tm.F(f, k); v < mc.num_parent_vertices)
+          vertices[static_cast<size_t>(p.of_face[static_cast<size_t>(f)])].push_back(v);
+    for (auto& vs : vertices) {
+      std::sort(vs.begin(), vs.end());
+      vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+    }
     std::vector<char> is_small(p.area.size(), 0);
-    for (size_t i = 0; i < p.area.size(); ++i)
-      is_small[i] = p.area[i] < min_area && !p.border[i].empty();
+    for (size_t i = 0; i < p.area.size(); ++i) {
+      bool cone = false;  // a hand-over would move it into a neighbour's interior
+      for (int v : vertices[i])
+        cone = cone || (!on_boundary[static_cast<size_t>(v)] && defect[v] > kConeDefect);
+      is_small[i] = p.area[i] < min_area && !p.border[i].empty() && !cone;
+    }
     // A patch without mesh boundary whose every neighbour is small would be closed up by the
     // hand-overs, and a closed patch is flattened cut open along a shortest path: its small
     // neighbours stay, as the holes it opens at. Measured on chair.off: a closed part of 56
@@ -321,17 +354,6 @@ int remove_small_patches(const TriangleMesh& on, Eigen::MatrixXd& phi, bool mult
     std::stable_sort(small.begin(), small.end(), [&p](int a, int b) {
       return p.area[static_cast<size_t>(a)] < p.area[static_cast<size_t>(b)];
     });
-    // The parent vertices of each patch (every patch holds one: each sub-face belongs to the
-    // region of one corner of its parent face and touches that corner).
-    std::vector<std::vector<int>> vertices(p.area.size());
-    for (int f = 0; f < mc.tm.num_faces(); ++f)
-      for (int k = 0; k < 3; ++k)
-        if (const int v = mc.tm.F(f, k); v < mc.num_parent_vertices)
-          vertices[static_cast<size_t>(p.of_face[static_cast<size_t>(f)])].push_back(v);
-    for (auto& vs : vertices) {
-      std::sort(vs.begin(), vs.end());
-      vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
-    }
     std::vector<char> changed(p.area.size(), 0);
     int this_round = 0;
     for (int i : small) {

@@ -717,6 +717,39 @@ TEST_CASE("output on the input: a region that reaches an input vertex by a hair 
   }
 }
 
+namespace {
+
+// `tm` with every face split into four at its edge midpoints, `levels` times: the same surface,
+// finer (the flow's surface over a coarse input).
+TriangleMesh midpoint_subdivided(TriangleMesh tm, int levels) {
+  for (int level = 0; level < levels; ++level) {
+    std::map<std::pair<int, int>, int> mid;
+    std::vector<Eigen::RowVector3d> V;
+    for (int v = 0; v < tm.num_vertices(); ++v) V.push_back(tm.V.row(v));
+    auto at = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto [it, fresh] = mid.emplace(key, static_cast<int>(V.size()));
+      if (fresh) V.push_back(0.5 * (tm.V.row(a) + tm.V.row(b)));
+      return it->second;
+    };
+    Eigen::MatrixX3i F(4 * tm.num_faces(), 3);
+    for (int f = 0; f < tm.num_faces(); ++f) {
+      const int a = tm.F(f, 0), b = tm.F(f, 1), c = tm.F(f, 2);
+      const int ab = at(a, b), bc = at(b, c), ca = at(c, a);
+      F.row(4 * f) << a, ab, ca;
+      F.row(4 * f + 1) << ab, b, bc;
+      F.row(4 * f + 2) << ca, bc, c;
+      F.row(4 * f + 3) << ab, bc, ca;
+    }
+    tm.V.resize(static_cast<Eigen::Index>(V.size()), 3);
+    for (size_t v = 0; v < V.size(); ++v) tm.V.row(static_cast<Eigen::Index>(v)) = V[v];
+    tm.F = F;
+  }
+  return tm;
+}
+
+}  // namespace
+
 TEST_CASE("output on the input: a closed part keeps the small patch it is cut open at") {
   // The input an octahedron, the flow's surface the same octahedron subdivided 4 times, and
   // region 1 a ball whose surface passes 1e-3 beyond the input vertex (1, 0, 0). On the input
@@ -725,30 +758,7 @@ TEST_CASE("output on the input: a closed part keeps the small patch it is cut op
   // path (chair.off: a closed part of 56 faces at mean |log area| 4.46 against the flow's
   // expected 3.44). So the star stays.
   const TriangleMesh input = test::octahedron();
-  TriangleMesh surface = input;
-  for (int level = 0; level < 4; ++level) {  // midpoint subdivision, the surface unchanged
-    std::map<std::pair<int, int>, int> mid;
-    std::vector<Eigen::RowVector3d> V;
-    for (int v = 0; v < surface.num_vertices(); ++v) V.push_back(surface.V.row(v));
-    auto at = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      const auto [it, fresh] = mid.emplace(key, static_cast<int>(V.size()));
-      if (fresh) V.push_back(0.5 * (surface.V.row(a) + surface.V.row(b)));
-      return it->second;
-    };
-    Eigen::MatrixX3i F(4 * surface.num_faces(), 3);
-    for (int f = 0; f < surface.num_faces(); ++f) {
-      const int a = surface.F(f, 0), b = surface.F(f, 1), c = surface.F(f, 2);
-      const int ab = at(a, b), bc = at(b, c), ca = at(c, a);
-      F.row(4 * f) << a, ab, ca;
-      F.row(4 * f + 1) << ab, b, bc;
-      F.row(4 * f + 2) << ca, bc, c;
-      F.row(4 * f + 3) << ab, bc, ca;
-    }
-    surface.V.resize(static_cast<Eigen::Index>(V.size()), 3);
-    for (size_t v = 0; v < V.size(); ++v) surface.V.row(static_cast<Eigen::Index>(v)) = V[v];
-    surface.F = F;
-  }
+  const TriangleMesh surface = midpoint_subdivided(input, 4);
   int tip = -1;
   for (int v = 0; v < input.num_vertices(); ++v)
     if ((input.V.row(v) - Eigen::RowVector3d(1, 0, 0)).norm() < 1e-12) tip = v;
@@ -772,6 +782,56 @@ TEST_CASE("output on the input: a closed part keeps the small patch it is cut op
   CHECK(in_ball < 1e-4 * area.sum());  // the star: below the removal's threshold
   CHECK(c.json.find("\"patch_min_area\":") != std::string::npos);
   CHECK(c.fields.front().second[tip] == 1);
+}
+
+TEST_CASE("output on the input: a small patch around a sharp cone tip is not handed over") {
+  // An open square pyramid of height h (4 input faces), the flow's surface the same pyramid
+  // subdivided 4 times, and region 1 the cap within 0.02 of the apex: on the input a star of 4
+  // small triangles around the apex (h = 2: 0.009% of the area), under the removal's threshold
+  // (the surface's mean vertex area, 0.18%). At h = 2 the apex is a cone point of angle defect
+  // 4.4 (above pi): given to region 0 it would lie inside that region's chart, whose conformal
+  // flattening scales the area at distance r from it by r^4.6 (r^(2(2pi/theta - 1)), theta its
+  // angle sum; artdemo_nonmanifold with the flow's islands kept: tips of defect 5.3 inside
+  // 100-200-face charts of mean |log area| 10-13). So the cap stays, the hole that holds the
+  // cone. At h = 0.2 (defect 0.3) it goes to region 0 as before.
+  for (const double h : {2.0, 0.2}) {
+    TriangleMesh input;
+    input.V.resize(5, 3);
+    input.V << 0, 0, h, -0.5, -0.5, 0, 0.5, -0.5, 0, 0.5, 0.5, 0, -0.5, 0.5, 0;
+    input.F.resize(4, 3);
+    input.F << 0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1;
+    const TriangleMesh surface = midpoint_subdivided(input, 4);
+    Eigen::MatrixXd phi(surface.num_vertices(), 2);
+    for (int v = 0; v < surface.num_vertices(); ++v) {
+      const double d = (surface.V.row(v) - input.V.row(0)).norm() - 0.02;
+      phi.row(v) << -d, d;
+    }
+    for (const bool multi : {true, false}) {
+      const bool sharp = h > 1;
+      CAPTURE(sharp);
+      CAPTURE(multi);
+      const api::InputSurfaceCut c =
+          multi ? api::cut_on_input(input, surface, phi, true, TriangleMesh{}, {})
+                : api::cut_on_input(input, surface, phi.col(1), false, TriangleMesh{}, {});
+      CAPTURE(c.json);
+      CHECK(c.json.find("\"edges_refined\":0,") != std::string::npos);
+      const int cap = multi ? 1 : 0;  // two regions: phi < 0 is side 0
+      const Eigen::VectorXd area = face_areas(c.cut.tm);
+      double in_cap = 0;
+      for (int f = 0; f < c.cut.tm.num_faces(); ++f)
+        if (c.cut.face_side[static_cast<size_t>(f)] == cap) in_cap += area[f];
+      CHECK(in_cap < area.sum() / surface.num_vertices());  // below the removal's threshold
+      if (sharp) {
+        CHECK(c.json.find("\"patches_removed\":0,") != std::string::npos);
+        CHECK(in_cap > 0);
+        CHECK(c.lines.size() == 1);  // the cap's rim
+      } else {
+        CHECK(c.json.find("\"patches_removed\":1,") != std::string::npos);
+        CHECK(in_cap == 0);
+        CHECK(c.lines.empty());
+      }
+    }
+  }
 }
 
 // --- Results on the user's mesh (Options::output_on, issue 21) ---
