@@ -39,7 +39,9 @@ LiftResult lift_degenerate_faces(const TriangleMesh& disk, const std::vector<int
   const auto corner = [&](int f, int k) -> Eigen::Vector2d {
     return uv.row(disk.F(f, k % 3)).transpose();
   };
-  const auto safe = [&](int f) { return uv_area_is_safe(corner(f, 0), corner(f, 1), corner(f, 2)); };
+  const auto safe = [&](int f) {
+    return uv_area_is_safe(corner(f, 0), corner(f, 1), corner(f, 2));
+  };
   std::vector<int> unsafe;
   for (int f = 0; f < nf; ++f)
     if (!safe(f)) unsafe.push_back(f);
@@ -69,8 +71,8 @@ LiftResult lift_degenerate_faces(const TriangleMesh& disk, const std::vector<int
       const Kernel::Segment_2 s(pt(uv, boundary[a]), pt(uv, boundary[(a + 1) % nb]));
       for (int j = 0; j < nb; ++j) {
         if (j == a || j == (a + 1) % nb || (j + 1) % nb == a) continue;  // shares a vertex
-        if (CGAL::do_intersect(s, Kernel::Segment_2(pt(uv, boundary[j]),
-                                                    pt(uv, boundary[(j + 1) % nb]))))
+        if (CGAL::do_intersect(
+                s, Kernel::Segment_2(pt(uv, boundary[j]), pt(uv, boundary[(j + 1) % nb]))))
           return false;
       }
     }
@@ -79,38 +81,23 @@ LiftResult lift_degenerate_faces(const TriangleMesh& disk, const std::vector<int
 
   const auto area_of = [&](int g) { return signed_area(corner(g, 0), corner(g, 1), corner(g, 2)); };
 
-  // Moves corner k of face f off its opposite edge, to give f the area `target`: straight off
-  // it, or (`fan`) along the sum of the unit area gradients of every unsafe face at the corner,
-  // which lifts a fan of slivers together. Kept only if f ends safe, every other face around the
-  // corner that was safe stays safe and none that was not loses area, and the boundary stays
-  // simple.
-  const auto try_lift = [&](int f, int k, double target, bool fan) {
+  // Moves corner k of face f straight off its opposite edge, to give f the area `target`. Kept
+  // only if f ends safe, every other face around the corner that was safe stays safe and none
+  // that was not loses area, and the boundary stays simple.
+  const auto try_lift = [&](int f, int k, double target) {
     const int v = disk.F(f, k);
     const Eigen::Vector2d p = corner(f, k + 1), q = corner(f, k + 2), x0 = corner(f, k);
     const double len = (q - p).norm();
     if (!(len > 0)) return false;
     const Eigen::Vector2d normal(-(q - p).y() / len, (q - p).x() / len);  // left of p → q
-    Eigen::Vector2d dir = normal;
-    if (fan) {
-      dir.setZero();
-      for (int g : faces_of[v]) {
-        if (safe(g)) continue;
-        int kg = 0;
-        while (disk.F(g, kg) != v) ++kg;
-        const Eigen::Vector2d e = corner(g, kg + 2) - corner(g, kg + 1);
-        if (e.norm() > 0) dir += Eigen::Vector2d(-e.y(), e.x()) / e.norm();
-      }
-      if (!(dir.dot(normal) > 1e-3 * dir.norm())) return false;
-      dir.normalize();
-    }
     // At least 2-4 units in the last place of the coordinates, or the move rounds away.
-    const double reach = std::max({x0.cwiseAbs().maxCoeff(), p.cwiseAbs().maxCoeff(),
-                                   q.cwiseAbs().maxCoeff()});
+    const double reach =
+        std::max({x0.cwiseAbs().maxCoeff(), p.cwiseAbs().maxCoeff(), q.cwiseAbs().maxCoeff()});
     const double height =
         std::max(2 * target / len, 2 * std::numeric_limits<double>::epsilon() * reach);
     std::vector<std::pair<char, double>> before;  // (safe, area) per face around v
     for (int g : faces_of[v]) before.push_back({safe(g), area_of(g)});
-    uv.row(v) = (x0 + (height - (x0 - p).dot(normal)) / dir.dot(normal) * dir).transpose();
+    uv.row(v) = (x0 + (height - (x0 - p).dot(normal)) * normal).transpose();
     bool ok = safe(f);
     for (size_t i = 0; i < faces_of[v].size() && ok; ++i) {
       const int g = faces_of[v][i];
@@ -141,7 +128,7 @@ LiftResult lift_degenerate_faces(const TriangleMesh& disk, const std::vector<int
       bool done = false;
       for (double target = wanted; !done; target = std::max(target / 10, least)) {
         for (int k : order)
-          if ((done = try_lift(f, k, target, false) || try_lift(f, k, target, true))) break;
+          if ((done = try_lift(f, k, target))) break;
         if (target == least) break;
       }
       if (!done) still.push_back(f);

@@ -40,9 +40,9 @@ bool boundary_simple(const Eigen::MatrixX2d& uv, const std::vector<int>& loop) {
 TEST_CASE("uv_area_is_safe: counter-clockwise with an area no reader's rounding can flip") {
   const Vec2 o(1e5, -3e5);
   CHECK(uv_area_is_safe(o, o + Vec2(1, 0), o + Vec2(0, 1)));
-  CHECK_FALSE(uv_area_is_safe(o, o + Vec2(0, 1), o + Vec2(1, 0)));      // clockwise
-  CHECK_FALSE(uv_area_is_safe(o, o + Vec2(1, 0), o + Vec2(2, 0)));      // on one line
-  CHECK_FALSE(uv_area_is_safe(o, o, o));                                // a point
+  CHECK_FALSE(uv_area_is_safe(o, o + Vec2(0, 1), o + Vec2(1, 0)));        // clockwise
+  CHECK_FALSE(uv_area_is_safe(o, o + Vec2(1, 0), o + Vec2(2, 0)));        // on one line
+  CHECK_FALSE(uv_area_is_safe(o, o, o));                                  // a point
   CHECK_FALSE(uv_area_is_safe(o, o + Vec2(700, 0), o + Vec2(1, 1e-12)));  // 7e-16·ℓ²
   CHECK(uv_area_is_safe(o, o + Vec2(700, 0), o + Vec2(1, 1e-7)));
 }
@@ -103,15 +103,16 @@ TEST_CASE("lift_degenerate_faces: a face lifted without spoiling its neighbours"
   CHECK(boundary_simple(uv, loop));
   // The target is the face's 3D area (0.005) in the chart's scale (≈ 1): the move is ~0.01.
   double moved = 0;
-  const Eigen::MatrixX2d start = (Eigen::MatrixX2d(5, 2) << 0, 0, 1, 0, 1, 1, 0, 1, 0.5, 0).finished();
+  const Eigen::MatrixX2d start =
+      (Eigen::MatrixX2d(5, 2) << 0, 0, 1, 0, 1, 1, 0, 1, 0.5, 0).finished();
   for (int v = 0; v < 5; ++v) moved = std::max(moved, (uv.row(v) - start.row(v)).norm());
   CHECK(moved < 0.05);
 }
 
 // Safe faces are left exactly as they are.
 TEST_CASE("lift_degenerate_faces: a map without unsafe faces is unchanged") {
-  const TriangleMesh tm = mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}},
-                               {{0, 1, 2}, {0, 2, 3}});
+  const TriangleMesh tm =
+      mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}});
   Eigen::MatrixX2d uv(4, 2);
   uv << 5e4, 5e4, 5e4 + 1, 5e4, 5e4 + 1, 5e4 + 1, 5e4, 5e4 + 1;
   const Eigen::MatrixX2d before = uv;

@@ -11,11 +11,10 @@
 ///
 /// A face is safe when its signed UV area, computed in doubles, is at least kSafeAreaRatio of
 /// its longest UV edge squared: above the rounding of any reader's formula on the same doubles,
-/// so every reader finds it counter-clockwise. An unsafe face gets one corner moved off its
-/// opposite edge (straight off it, or along the direction that lifts every unsafe face at that
-/// corner), to the height that gives the face its 3D area times the chart's area scale, or if
-/// that spoils a neighbour 10×, 100×, … less, down to kLiftAreaRatio·ℓ². A move is kept only if
-/// every face around the corner that was safe stays safe, none that was not loses area, and, for
+/// so every reader finds it counter-clockwise. An unsafe face gets one corner moved straight off
+/// its opposite edge, to the height that gives the face its 3D area times the chart's area scale,
+/// or if that spoils a neighbour 10×, 100×, … less, down to kLiftAreaRatio·ℓ². A move is kept only
+/// if every face around the corner that was safe stays safe, none that was not loses area, and, for
 /// a boundary corner, its two boundary edges cross no other boundary edge. The corner facing the
 /// longest edge is tried first, as it moves least: the tip of a sliver ear along the boundary,
 /// which has no other face, or a near corner of a needle.
