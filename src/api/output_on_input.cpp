@@ -234,17 +234,9 @@ RefinedInput refine_for_labels(const TriangleMesh& input, const TriangleMesh& su
 // in 72daab0) the remeshed surface had six tips of defect 5.3-5.6, each in a cap of
 // 0.0004-0.003% of the area; handed over on the input, each lay inside a chart of 50-280 faces
 // and mean |log area| 4-13, and the input's mean |log area| was 0.430 against 0.128 on the
-// remeshed surface. With the flow's islands removed at every step such caps were larger, and
-// the rule moved only truck.obj, spider and oak_chair on the input (417, 166 and 75 charts;
-// mean |log area| 0.0443 -> 0.0445, 0.1112 -> 0.1063, 0.1346 -> 0.1330).
-//
-// A small patch on an island the flow kept stays too. The flow hands its islands (components
-// of a region under one mean vertex area that border another) to their neighbours after every
-// step unless that raised its energy (multi_region_flow.cpp guard_step()), so an island in its
-// final phi is a patch it resolved, not a crossing passing next to an input vertex. Measured on
-// artdemo_nonmanifold (the input against --output-on remeshed 0.1277, bound 0.1633): the cone
-// rule alone (summing a patch's defects) 0.1644, 189 charts; with this rule too 0.1604, 197
-// charts. Without islands in the flow's phi it changes nothing (chair.off byte for byte).
+// remeshed surface. At HEAD's flow (islands removed) such caps were larger, and the rule moved
+// only truck.obj, spider and oak_chair on the input (417, 166 and 75 charts; mean |log area|
+// 0.0443 -> 0.0445, 0.1112 -> 0.1063, 0.1346 -> 0.1330).
 
 struct Patches {
   std::vector<int> of_face;                       // per cut-mesh face: its patch
@@ -309,58 +301,11 @@ Patches patches_of(const MultiCutMesh& mc) {
   return p;
 }
 
-// Per vertex of `surface` and region: 1 where the vertex lies in an island of that region (a
-// component of its vertices under min_area that borders another region; vertex dual areas, as
-// the flow's IslandRemover), a patch the flow resolved (see above).
-Eigen::MatrixXd flow_islands(const TriangleMesh& surface, const Eigen::MatrixXd& phi,
-                             bool multi_region, double min_area) {
-  const int nv = surface.num_vertices();
-  std::vector<int> label;  // as label_at(): region_labels(), or region 0 where phi < 0
-  if (multi_region) {
-    label = region_labels(phi);
-  } else {
-    for (int v = 0; v < nv; ++v) label.push_back(phi(v, 0) < 0 ? 0 : 1);
-  }
-  const int regions = multi_region ? static_cast<int>(phi.cols()) : 2;
-  std::vector<std::vector<int>> nbr(static_cast<size_t>(nv));
-  for (int f = 0; f < surface.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = surface.F(f, k), b = surface.F(f, (k + 1) % 3);
-      nbr[static_cast<size_t>(a)].push_back(b);
-      nbr[static_cast<size_t>(b)].push_back(a);
-    }
-  const Eigen::VectorXd area = vertex_dual_areas(surface);
-  Eigen::MatrixXd island = Eigen::MatrixXd::Zero(nv, regions);
-  std::vector<char> seen(static_cast<size_t>(nv), 0);
-  std::vector<int> component;
-  for (int s = 0; s < nv; ++s) {
-    if (seen[static_cast<size_t>(s)]) continue;
-    component.assign(1, s);
-    seen[static_cast<size_t>(s)] = 1;
-    double sum = 0;
-    bool touches_other = false;  // else a whole component of the mesh, no island
-    for (size_t h = 0; h < component.size(); ++h) {
-      const int v = component[h];
-      sum += area[v];
-      for (int u : nbr[static_cast<size_t>(v)]) {
-        const bool same = label[static_cast<size_t>(u)] == label[static_cast<size_t>(s)];
-        touches_other = touches_other || !same;
-        if (same && !seen[static_cast<size_t>(u)])
-          seen[static_cast<size_t>(u)] = 1, component.push_back(u);
-      }
-    }
-    if (sum < min_area && touches_other)
-      for (int v : component) island(v, label[static_cast<size_t>(s)]) = 1;
-  }
-  return island;
-}
-
 // Hands the patches of region_labels(phi) under min_area that border another region to their
 // neighbours (see above) and returns how many went; `mc` is the cut of the final phi. With two
 // regions phi is [phi0, -phi0] and stays so.
 int remove_small_patches(const TriangleMesh& on, Eigen::MatrixXd& phi, bool multi_region,
-                         double min_area, const Eigen::MatrixXd& flow_island,
-                         const CutMeshOptions& cut_options, MultiCutMesh& mc) {
+                         double min_area, const CutMeshOptions& cut_options, MultiCutMesh& mc) {
   constexpr int kMaxRounds = 8;  // a hand-over can leave a new small patch next to it
   // A small patch holding a cone point stays (see above). Interior vertices only: a sharp
   // corner of the mesh boundary stays on a chart's boundary whichever region it goes to.
@@ -387,10 +332,7 @@ int remove_small_patches(const TriangleMesh& on, Eigen::MatrixXd& phi, bool mult
       bool cone = false;  // a hand-over would move it into a neighbour's interior
       for (int v : vertices[i])
         cone = cone || (!on_boundary[static_cast<size_t>(v)] && defect[v] > kConeDefect);
-      bool kept_by_flow = false;  // it lies on an island of its region that the flow kept
-      for (int v : vertices[i])
-        kept_by_flow = kept_by_flow || flow_island(v, p.region[i]) > 0;
-      is_small[i] = p.area[i] < min_area && !p.border[i].empty() && !cone && !kept_by_flow;
+      is_small[i] = p.area[i] < min_area && !p.border[i].empty() && !cone;
     }
     // A patch without mesh boundary whose every neighbour is small would be closed up by the
     // hand-overs, and a closed patch is flattened cut open along a shortest path: its small
@@ -466,14 +408,9 @@ InputSurfaceCut cut_on_input(const TriangleMesh& input, const TriangleMesh& surf
   if (!multi_region) phi_in.conservativeResize(Eigen::NoChange, 2), phi_in.col(1) = -phi_in.col(0);
   const double min_patch_area =
       surface.num_vertices() > 0 ? face_areas(on).sum() / surface.num_vertices() : 0;
-  // The flow's own islands, read at the input's vertices (> 0 where a corner of the closest
-  // face is in one).
-  const double flow_island_area = face_areas(surface).sum() / surface.num_vertices();
-  const Eigen::MatrixXd island_in = transfer_vertex_fields(
-      surface, flow_islands(surface, phi, multi_region, flow_island_area), on.V);
   MultiCutMesh mc;
-  const int patches_removed = remove_small_patches(on, phi_in, multi_region, min_patch_area,
-                                                   island_in, cut_options, mc);
+  const int patches_removed =
+      remove_small_patches(on, phi_in, multi_region, min_patch_area, cut_options, mc);
   if (multi_region) {
     out.lines = cut_polylines(mc);
     out.cut = as_cut_mesh(mc);

@@ -369,7 +369,7 @@ void MultiRegionFlow::step() {
 
 // Steps (5)–(7) from step_origin_ along step_velocity_ with step τ: explicit distortion step,
 // implicit length step, redistancing, then removal of sub-resolution islands.
-void MultiRegionFlow::advance(double tau, bool remove_islands) {
+void MultiRegionFlow::advance(double tau) {
   const int N = num_regions();
   auto t0 = Clock::now();
   const Eigen::MatrixXd& phi_old = step_origin_;
@@ -398,7 +398,7 @@ void MultiRegionFlow::advance(double tau, bool remove_islands) {
   // tiny and their σ are the flow's worst outliers (measured up to 10⁵× the clip limit); left
   // alone they flicker in and out every other step (see issue 4). Hand them to their
   // neighbours and redistance again.
-  pending_islands_ = options_.island_area > 0 && remove_islands
+  pending_islands_ = options_.island_area > 0
                          ? islands_->remove(phi_, options_.island_area / tm_.num_vertices())
                          : 0;
   if (pending_islands_ > 0 && options_.redistance)
@@ -447,46 +447,8 @@ void MultiRegionFlow::guard_step() {
   const int max_retries = line_search_retries(options_.line_search.max_retries,
                                               options_.line_search.retries_after_exhausted,
                                               origin.line_search_exhausted);
-  // Islands: their removal does not depend on τ, so no halving undoes it. On the remeshed
-  // oak_chair an island of 8 fine vertices (0.8 mean vertex areas) was the hole that made a
-  // closed leg's cap patch an annulus; removed at every trial it raised that patch's
-  // E_distortion 280x, every search from there was exhausted, its kept trial raised E_total
-  // about 4x (0.67 -> 2.48) and the α search's later stages never got below their start. So an
-  // exhausted search whose smallest trial removed islands tries that τ once more with them
-  // kept, and keeps the lower; once that was lower, every rejected trial that removed islands
-  // is retried at its τ with them kept (and the halvings after it keep them too). Runs whose
-  // removals never exhaust a search are unchanged (spot at the defaults: byte for byte).
-  bool remove_islands = true;
-  int extra = 0;  // trials that are no halvings
-  const auto retry_keeping_islands = [&] {
-    rejected_seconds += history_[k].seconds;
-    history_.pop_back();
-    ++rejected;
-    ++extra;
-    remove_islands = false;
-    advance(tau, remove_islands);
-    evaluate();
-  };
   while (!accepts(history_[k])) {
-    const bool removed = remove_islands && history_[k].islands_removed > 0;
-    if (removed && islands_block_descent_) {
-      retry_keeping_islands();
-      continue;
-    }
-    if (rejected == max_retries + extra) {
-      if (removed) {
-        const MultiRegionRecord with = history_[k];
-        retry_keeping_islands();
-        if (history_[k].E_total < with.E_total) {
-          islands_block_descent_ = true;
-          if (accepts(history_[k])) break;
-        } else {  // back to the trial that removed them (the same step, the same record)
-          rejected_seconds += history_[k].seconds - with.seconds;
-          history_.pop_back();
-          advance(tau);
-          evaluate();
-        }
-      }
+    if (rejected == max_retries) {
       // The smallest trial failed too: it is kept (E_total rose), flagged, and the run's report
       // counts such steps (a note in its summary). Going back to the origin and
       // stopping instead was measured worse: on spot (Hencky, normals:10, α 0.01) the first
@@ -500,7 +462,7 @@ void MultiRegionFlow::guard_step() {
     history_.pop_back();
     ++rejected;
     tau *= 0.5;
-    advance(tau, remove_islands);
+    advance(tau);
     evaluate();  // overwrites the cut, the Yamabe result and its factorization
   }
   MultiRegionRecord& r = history_[k];

@@ -16,7 +16,6 @@
 #include "cutflow/flow/multi_region_flow.h"
 #include "cutflow/flow/smooth_along_cut.h"
 #include "cutflow/flow/step_control.h"
-#include "cutflow/geometry/operators.h"
 #include "cutflow/levelset/multi_level_set.h"
 
 #include <algorithm>
@@ -428,43 +427,4 @@ TEST_CASE("multi flow: a continued trajectory's nonmonotone reference reaches in
     const double ref = std::max({a[i - 1].E_total, a[i - 2].E_total, a[i - 3].E_total});
     CHECK(a[i].E_total <= ref + 1e-12 * std::abs(ref));
   }
-}
-
-TEST_CASE("multi flow: an island that no halving can keep does not exhaust the search") {
-  // A sphere cut into a cap and the rest, with a one-vertex island of the cap's region at the
-  // opposite pole: a hole that pins u = 0 in the middle of the large region. Island removal hands
-  // it over at every trial τ, so every halving of the first step raised E_total; the search was
-  // exhausted and its kept trial rose (the remeshed oak_chair's tenfold rises). Now the smallest
-  // trial is tried with the island kept, which is lower, and later trials keep it as well.
-  const TriangleMesh tm = test::icosphere(3);
-  const int nv = tm.num_vertices();
-  const Eigen::VectorXd area = vertex_dual_areas(tm);
-  // far: the vertex farthest from vertex 0, whose dual area is below the mean
-  int pole = 0, far = 0;
-  for (int v = 0; v < nv; ++v)
-    if ((tm.V.row(v) - tm.V.row(pole)).norm() > (tm.V.row(far) - tm.V.row(pole)).norm()) far = v;
-  REQUIRE(area[far] < area.sum() / nv);  // an island: under one mean vertex area
-  std::vector<int> labels(static_cast<size_t>(nv), 1);
-  for (int v = 0; v < nv; ++v)
-    if (tm.V.row(v).dot(tm.V.row(pole)) > 0.5 * tm.V.row(pole).squaredNorm()) labels[v] = 0;
-  labels[far] = 0;
-  CutFlowOptions opt;
-  opt.energy = DistortionEnergy::Hencky;
-  opt.length_weight = 0.01;
-  opt.max_iterations = 3;
-  opt.stop_window = 0;
-  MultiRegionFlow flow(tm, level_set_from_labels(tm, labels, 2), opt);
-  flow.set_min_patch_area(0, 0);
-  flow.run();
-  const auto& h = flow.history();
-  REQUIRE(h.size() == 4);
-  CAPTURE(h[0].E_total);
-  CAPTURE(h[1].E_total);
-  CHECK(h[0].patches == 3);
-  for (size_t i = 1; i < h.size(); ++i) {
-    CHECK_FALSE(h[i].line_search_exhausted);
-    CHECK(h[i].islands_removed == 0);
-    CHECK(h[i].E_total <= h[i - 1].E_total);
-  }
-  CHECK(h.back().patches == 3);  // the island is still there
 }

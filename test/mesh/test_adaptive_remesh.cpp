@@ -786,15 +786,14 @@ TEST_CASE("output on the input: a closed part keeps the small patch it is cut op
 
 TEST_CASE("output on the input: a small patch around a sharp cone tip is not handed over") {
   // An open square pyramid of height h (4 input faces), the flow's surface the same pyramid
-  // subdivided 4 times, and region 1 a ball of radius 0.3 whose surface passes 1e-3 beyond the
-  // apex (as in "a region that reaches an input vertex by a hair"): on the flow's surface a cap
-  // of many vertices (no island), on the input a star of 4 near-empty triangles around the
-  // apex, under the removal's threshold (the surface's mean vertex area). At h = 2 the apex is
-  // a cone point of angle defect 4.4 (above pi): given to region 0 it would lie inside that
-  // region's chart, whose conformal flattening scales the area at distance r from it by r^4.6
-  // (r^(2(2pi/theta - 1)), theta its angle sum; artdemo_nonmanifold with the flow's islands
-  // kept: tips of defect 5.3 inside 100-200-face charts of mean |log area| 10-13). So the star
-  // stays. At h = 0.2 (defect 0.3) it goes to region 0 as before.
+  // subdivided 4 times, and region 1 the cap within 0.02 of the apex: on the input a star of 4
+  // small triangles around the apex (h = 2: 0.009% of the area), under the removal's threshold
+  // (the surface's mean vertex area, 0.18%). At h = 2 the apex is a cone point of angle defect
+  // 4.4 (above pi): given to region 0 it would lie inside that region's chart, whose conformal
+  // flattening scales the area at distance r from it by r^4.6 (r^(2(2pi/theta - 1)), theta its
+  // angle sum; artdemo_nonmanifold with the flow's islands kept: tips of defect 5.3 inside
+  // 100-200-face charts of mean |log area| 10-13). So the cap stays, the hole that holds the
+  // cone. At h = 0.2 (defect 0.3) it goes to region 0 as before.
   for (const double h : {2.0, 0.2}) {
     TriangleMesh input;
     input.V.resize(5, 3);
@@ -802,10 +801,9 @@ TEST_CASE("output on the input: a small patch around a sharp cone tip is not han
     input.F.resize(4, 3);
     input.F << 0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1;
     const TriangleMesh surface = midpoint_subdivided(input, 4);
-    const Eigen::RowVector3d centre(0, 0, h - (0.3 - 1e-3));
     Eigen::MatrixXd phi(surface.num_vertices(), 2);
     for (int v = 0; v < surface.num_vertices(); ++v) {
-      const double d = (surface.V.row(v) - centre).norm() - 0.3;
+      const double d = (surface.V.row(v) - input.V.row(0)).norm() - 0.02;
       phi.row(v) << -d, d;
     }
     for (const bool multi : {true, false}) {
@@ -833,38 +831,6 @@ TEST_CASE("output on the input: a small patch around a sharp cone tip is not han
         CHECK(c.lines.empty());
       }
     }
-  }
-}
-
-TEST_CASE("output on the input: an island the flow kept is not handed over") {
-  // The flow's surface a 40 x 40 grid of the unit square, the input a 4 x 4 grid, and region 1
-  // one vertex of the flow's surface, (0.5, 0) on the boundary (dual area 0.53 mean vertex
-  // areas): an island, which the flow removes after every step unless that raised its energy
-  // (guard_step()), so one left in its final phi is a patch the flow resolved. On the input it
-  // is a star of small triangles around the input vertex there, under the removal's threshold;
-  // it stays. A region the flow's surface holds over many vertices but the input only by a hair
-  // still goes ("a region that reaches an input vertex by a hair leaves no island").
-  const TriangleMesh input = unit_square_grid(4), surface = unit_square_grid(40);
-  Eigen::MatrixXd phi(surface.num_vertices(), 2);
-  for (int v = 0; v < surface.num_vertices(); ++v) {
-    const double d = std::hypot(surface.V(v, 0) - 0.5, surface.V(v, 1)) - 0.01;
-    phi.row(v) << -d, d;
-  }
-  for (const bool multi : {true, false}) {
-    CAPTURE(multi);
-    const api::InputSurfaceCut c =
-        multi ? api::cut_on_input(input, surface, phi, true, TriangleMesh{}, {})
-              : api::cut_on_input(input, surface, phi.col(1), false, TriangleMesh{}, {});
-    CAPTURE(c.json);
-    CHECK(c.json.find("\"edges_refined\":0,") != std::string::npos);
-    CHECK(c.json.find("\"patches_removed\":0,") != std::string::npos);
-    const int island = multi ? 1 : 0;  // two regions: phi < 0 is side 0
-    const Eigen::VectorXd area = face_areas(c.cut.tm);
-    double in_island = 0;
-    for (int f = 0; f < c.cut.tm.num_faces(); ++f)
-      if (c.cut.face_side[static_cast<size_t>(f)] == island) in_island += area[f];
-    CHECK(in_island > 0);
-    CHECK(in_island < 1.0 / surface.num_vertices());  // below the removal's threshold
   }
 }
 

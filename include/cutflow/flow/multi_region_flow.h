@@ -28,9 +28,7 @@
 ///      line_search.max_retries (4) times; the last trial is kept (or undone, see
 ///      line_search.restore_rise). The direction (Yamabe, σ, extension) is not recomputed, so the
 ///      extension still costs one factorization per iteration; each retry costs one extraction
-///      and one Yamabe solve. Island removal does not depend on τ: an exhausted search whose
-///      smallest trial removed islands tries it once more with them kept, and once that ended
-///      lower, rejected trials that removed islands are retried with them kept (guard_step()).
+///      and one Yamabe solve.
 /// With N = 2 from [φ, −φ] and two_region_descent() options this is the two-region flow (Fig. 9),
 /// including its length schedule, min_edge_move and one-sided patch (region 0 is the patch).
 /// Why (7): σ is heavy-tailed on small patches (95th percentile ≈ 40× the median on spot
@@ -230,11 +228,8 @@ class MultiRegionFlow {
   bool try_nucleation();  // nucleation.cpp: before a step of run()
   int nucleation_tries_ = 0, nucleation_wait_ = 0;
   std::vector<NucleationTry> nucleation_log_;
-  /// remove_islands false: the step keeps its sub-resolution islands (guard_step()).
-  void advance(double tau, bool remove_islands = true);
+  void advance(double tau);
   void guard_step();
-  // Set once an exhausted search ended lower with its islands kept (guard_step()).
-  bool islands_block_descent_ = false;
   bool restore_origin(const MultiRegionRecord& origin, double tau);  // line_search.restore_rise
   void carry_trial_tau(const MultiRegionRecord& r, double tau, bool restored);
   std::map<std::string, double> pending_stages_;
