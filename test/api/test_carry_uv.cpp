@@ -13,7 +13,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 using namespace cutflow;
 
@@ -77,35 +76,6 @@ TriangleMesh cap(int rings, int sectors, double twist = 0) {
     }
   tm.F.resize(static_cast<Eigen::Index>(f.size()), 3);
   for (size_t i = 0; i < f.size(); ++i) tm.F.row(static_cast<Eigen::Index>(i)) = f[i].transpose();
-  return tm;
-}
-
-// Each face split into four at its edge midpoints, `times` times: the same surface, the
-// vertices of `tm` first and in order.
-TriangleMesh midpoint_split(TriangleMesh tm, int times) {
-  for (int t = 0; t < times; ++t) {
-    std::map<std::pair<int, int>, int> mid;
-    std::vector<Eigen::RowVector3d> v;
-    for (int i = 0; i < tm.num_vertices(); ++i) v.push_back(tm.V.row(i));
-    auto at = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      const auto [it, fresh] = mid.emplace(key, static_cast<int>(v.size()));
-      if (fresh) v.push_back(0.5 * (tm.V.row(a) + tm.V.row(b)));
-      return it->second;
-    };
-    Eigen::MatrixXi F(4 * tm.num_faces(), 3);
-    for (int f = 0; f < tm.num_faces(); ++f) {
-      const int a = tm.F(f, 0), b = tm.F(f, 1), c = tm.F(f, 2);
-      const int ab = at(a, b), bc = at(b, c), ca = at(c, a);
-      F.row(4 * f) << a, ab, ca;
-      F.row(4 * f + 1) << ab, b, bc;
-      F.row(4 * f + 2) << ca, bc, c;
-      F.row(4 * f + 3) << ab, bc, ca;
-    }
-    tm.V.resize(static_cast<Eigen::Index>(v.size()), 3);
-    for (size_t i = 0; i < v.size(); ++i) tm.V.row(static_cast<Eigen::Index>(i)) = v[i];
-    tm.F = F;
-  }
   return tm;
 }
 
@@ -194,7 +164,7 @@ TEST_CASE("carried UVs: a coarse chart reads the fine surface's map at its verti
   // As after a remesh: the flow's surface lies on the input's faces (here the coarse cap, 3
   // rings of 8 sectors, each ring twisted by half a sector: long thin faces, split 1-to-4 three
   // times at edge midpoints). Each flattened as one chart.
-  const TriangleMesh coarse = cap(3, 8, 0.5), fine = midpoint_split(coarse, 3);
+  const TriangleMesh coarse = cap(3, 8, 0.5), fine = test::midpoint_subdivided(coarse, 3);
   const FlattenResult from = flatten_cut(one_patch(fine, 2));
   REQUIRE(from.charts.size() == 1);
   const FlattenResult own = flatten_cut(one_patch(coarse, 2));

@@ -25,7 +25,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <map>
 #include <sstream>
 
 using namespace cutflow;
@@ -717,39 +716,6 @@ TEST_CASE("output on the input: a region that reaches an input vertex by a hair 
   }
 }
 
-namespace {
-
-// `tm` with every face split into four at its edge midpoints, `levels` times: the same surface,
-// finer (the flow's surface over a coarse input).
-TriangleMesh midpoint_subdivided(TriangleMesh tm, int levels) {
-  for (int level = 0; level < levels; ++level) {
-    std::map<std::pair<int, int>, int> mid;
-    std::vector<Eigen::RowVector3d> V;
-    for (int v = 0; v < tm.num_vertices(); ++v) V.push_back(tm.V.row(v));
-    auto at = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      const auto [it, fresh] = mid.emplace(key, static_cast<int>(V.size()));
-      if (fresh) V.push_back(0.5 * (tm.V.row(a) + tm.V.row(b)));
-      return it->second;
-    };
-    Eigen::MatrixX3i F(4 * tm.num_faces(), 3);
-    for (int f = 0; f < tm.num_faces(); ++f) {
-      const int a = tm.F(f, 0), b = tm.F(f, 1), c = tm.F(f, 2);
-      const int ab = at(a, b), bc = at(b, c), ca = at(c, a);
-      F.row(4 * f) << a, ab, ca;
-      F.row(4 * f + 1) << ab, b, bc;
-      F.row(4 * f + 2) << ca, bc, c;
-      F.row(4 * f + 3) << ab, bc, ca;
-    }
-    tm.V.resize(static_cast<Eigen::Index>(V.size()), 3);
-    for (size_t v = 0; v < V.size(); ++v) tm.V.row(static_cast<Eigen::Index>(v)) = V[v];
-    tm.F = F;
-  }
-  return tm;
-}
-
-}  // namespace
-
 TEST_CASE("output on the input: a closed part keeps the small patch it is cut open at") {
   // The input an octahedron, the flow's surface the same octahedron subdivided 4 times, and
   // region 1 a ball whose surface passes 1e-3 beyond the input vertex (1, 0, 0). On the input
@@ -758,7 +724,7 @@ TEST_CASE("output on the input: a closed part keeps the small patch it is cut op
   // path (chair.off: a closed part of 56 faces at mean |log area| 4.46 against the flow's
   // expected 3.44). So the star stays.
   const TriangleMesh input = test::octahedron();
-  const TriangleMesh surface = midpoint_subdivided(input, 4);
+  const TriangleMesh surface = test::midpoint_subdivided(input, 4);
   int tip = -1;
   for (int v = 0; v < input.num_vertices(); ++v)
     if ((input.V.row(v) - Eigen::RowVector3d(1, 0, 0)).norm() < 1e-12) tip = v;
@@ -800,7 +766,7 @@ TEST_CASE("output on the input: a small patch around a sharp cone tip is not han
     input.V << 0, 0, h, -0.5, -0.5, 0, 0.5, -0.5, 0, 0.5, 0.5, 0, -0.5, 0.5, 0;
     input.F.resize(4, 3);
     input.F << 0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1;
-    const TriangleMesh surface = midpoint_subdivided(input, 4);
+    const TriangleMesh surface = test::midpoint_subdivided(input, 4);
     Eigen::MatrixXd phi(surface.num_vertices(), 2);
     for (int v = 0; v < surface.num_vertices(); ++v) {
       const double d = (surface.V.row(v) - input.V.row(0)).norm() - 0.02;

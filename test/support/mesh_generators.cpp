@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <map>
 #include <unordered_map>
 #include <vector>
 
@@ -66,6 +67,35 @@ TriangleMesh icosphere(int levels) {
     F.swap(F2);
   }
   return from_lists(V, F);
+}
+
+// === midpoint subdivision =======================================================================
+
+TriangleMesh midpoint_subdivided(TriangleMesh tm, int levels) {
+  for (int level = 0; level < levels; ++level) {
+    std::map<std::pair<int, int>, int> mid;
+    std::vector<Eigen::RowVector3d> V;
+    for (int v = 0; v < tm.num_vertices(); ++v) V.push_back(tm.V.row(v));
+    auto at = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      const auto [it, fresh] = mid.emplace(key, static_cast<int>(V.size()));
+      if (fresh) V.push_back(0.5 * (tm.V.row(a) + tm.V.row(b)));
+      return it->second;
+    };
+    Eigen::MatrixX3i F(4 * tm.num_faces(), 3);
+    for (int f = 0; f < tm.num_faces(); ++f) {
+      const int a = tm.F(f, 0), b = tm.F(f, 1), c = tm.F(f, 2);
+      const int ab = at(a, b), bc = at(b, c), ca = at(c, a);
+      F.row(4 * f) << a, ab, ca;
+      F.row(4 * f + 1) << ab, b, bc;
+      F.row(4 * f + 2) << ca, bc, c;
+      F.row(4 * f + 3) << ab, bc, ca;
+    }
+    tm.V.resize(static_cast<Eigen::Index>(V.size()), 3);
+    for (size_t v = 0; v < V.size(); ++v) tm.V.row(static_cast<Eigen::Index>(v)) = V[v];
+    tm.F = F;
+  }
+  return tm;
 }
 
 // === flat disk ================================================================================

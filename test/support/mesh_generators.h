@@ -12,6 +12,9 @@ TriangleMesh icosphere(int levels);
 /// Flat unit disk in the z=0 plane: `rings` concentric rings, about equilateral triangles,
 /// boundary vertices exactly on the unit circle.
 TriangleMesh flat_disk(int rings);
+/// `tm` with every face split into four at its edge midpoints, `levels` times: the same surface,
+/// finer, with the vertices of `tm` first and in order.
+TriangleMesh midpoint_subdivided(TriangleMesh tm, int levels);
 /// Regular tetrahedron, octahedron.
 TriangleMesh tetrahedron();
 TriangleMesh octahedron();
